@@ -1,0 +1,1 @@
+"""rootlocus_grader: release, execute and grade the rootlocus-kit lesson notebooks."""

@@ -1,0 +1,113 @@
+#!/usr/bin/env python3
+"""Set up rootlocus-kit's virtual environment and run one of its jobs.
+
+Usage (needs nothing but ``python3`` >= 3.11)::
+
+    python3 kit.py demo     # set up .venv, then run the kit's main job
+    python3 kit.py test     # set up .venv with the test extra, then run the whole test suite
+    python3 kit.py lab      # set up .venv with JupyterLab, then open the lessons
+    python3 kit.py bench    # set up .venv, then run the benchmarks in bench/
+
+Each job creates ``.venv`` beside this file on first use and reinstalls the kit
+into it whenever ``pyproject.toml`` changes. Extra arguments after the job name
+are passed on (to pytest for ``test``, for example ``python3 kit.py test -m 'not kernel'``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import subprocess
+import sys
+import venv
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent
+VENV = ROOT / ".venv"
+PYTHON = VENV / "bin" / "python"
+
+PYTEST_NO_TESTS_COLLECTED = 5
+
+
+def _install_fingerprint(extras: tuple[str, ...]) -> str:
+    digest = hashlib.sha256((ROOT / "pyproject.toml").read_bytes())
+    digest.update(",".join(sorted(extras)).encode())
+    return digest.hexdigest()
+
+
+def ensure_environment(extras: tuple[str, ...]) -> None:
+    """Create ``.venv`` and install the kit with ``extras`` unless already done."""
+    if sys.version_info < (3, 11):
+        sys.exit(f"rootlocus-kit needs Python >= 3.11; this is {sys.version.split()[0]}.")
+    stamp = VENV / ".rootlocus-kit-installed"
+    wanted = _install_fingerprint(extras)
+    if PYTHON.exists() and stamp.exists() and stamp.read_text().strip() == wanted:
+        return
+    if not PYTHON.exists():
+        print(f"kit: creating {VENV.relative_to(ROOT)} ...", flush=True)
+        venv.EnvBuilder(with_pip=True).create(VENV)
+    target = "." + (f"[{','.join(extras)}]" if extras else "")
+    print(f"kit: installing rootlocus-kit{target[1:]} into .venv ...", flush=True)
+    _run([str(PYTHON), "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
+          "--editable", target])
+    stamp.write_text(wanted + "\n")
+
+
+def _run(command: list[str], env: dict[str, str] | None = None) -> int:
+    completed = subprocess.run(command, cwd=ROOT, env=env)
+    if completed.returncode != 0 and command[1:3] == ["-m", "pip"]:
+        sys.exit(f"kit: '{' '.join(command)}' failed with exit code {completed.returncode}.")
+    return completed.returncode
+
+
+def _job_env() -> dict[str, str]:
+    env = dict(os.environ)
+    env.setdefault("MPLBACKEND", "Agg")
+    env["PATH"] = f"{VENV / 'bin'}{os.pathsep}{env.get('PATH', '')}"
+    return env
+
+
+def demo(args: list[str]) -> int:
+    ensure_environment(())
+    return _run([str(PYTHON), "-m", "rootlocus.demo", *args], env=_job_env())
+
+
+def test(args: list[str]) -> int:
+    ensure_environment(("test",))
+    code = _run([str(PYTHON), "-m", "pytest", *args], env=_job_env())
+    if code == PYTEST_NO_TESTS_COLLECTED:
+        print("kit: pytest collected no tests; a test run that tests nothing is a failure.",
+              file=sys.stderr)
+        return 1
+    return code
+
+
+def lab(args: list[str]) -> int:
+    ensure_environment(("lab",))
+    return _run([str(VENV / "bin" / "jupyter"), "lab", str(ROOT / "lessons"), *args],
+                env=_job_env())
+
+
+def bench(args: list[str]) -> int:
+    ensure_environment(())
+    scripts = sorted((ROOT / "bench").glob("*.py")) if not args else [ROOT / a for a in args]
+    worst = 0
+    for script in scripts:
+        print(f"kit: running {script.relative_to(ROOT)}", flush=True)
+        worst = max(worst, _run([str(PYTHON), str(script)], env=_job_env()))
+    return worst
+
+
+JOBS = {"demo": demo, "test": test, "lab": lab, "bench": bench}
+
+
+def main(argv: list[str]) -> int:
+    if not argv or argv[0] not in JOBS:
+        print(__doc__, file=sys.stderr)
+        print(f"kit: name one job of: {', '.join(JOBS)}.", file=sys.stderr)
+        return 2
+    return JOBS[argv[0]](argv[1:])
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
