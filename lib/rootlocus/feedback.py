@@ -1,0 +1,146 @@
+"""Scalar feedback: closed-loop transfer functions, characteristic polynomials, the pitch-rate loop.
+
+For a plant H(s) = k n(s) / d(s) (an :class:`~rootlocus.openloop.OpenLoop` whose numerator is
+k n(s), gain included) and the negative-feedback law u = K (y_c - y), the closed loop is
+
+    y(s) / y_c(s) = K H / (1 + K H) = K k n(s) / (d(s) + K k n(s)),
+
+so the closed-loop roots solve d(s) + K k n(s) = 0: the root locus of the loop in the gain K.
+
+The pitch-rate loop feeds the pitch rate q back to the elevator, deltaE = K (q_c - q), on the
+short-period model. Its closed-loop polynomial is the short-period polynomial with M_q replaced by
+M_q - K M_dE in the s coefficient (exactly), plus K (M_dE L_alpha - M_alpha L_dE) / V_N in the
+constant term; replacing M_q by M_q - K M_dE adds K M_dE L_alpha / V_N there, so the two agree
+except for -K M_alpha L_dE / V_N, which vanishes when the elevator's lift L_dE is neglected. So
+the feedback adds pitch damping (makes the effective M_q more negative) when K M_dE > 0: with the
+usual M_dE < 0 (trailing edge down pitches the nose down) that is K < 0, deltaE = |K| q.
+
+Examples
+--------
+>>> from rootlocus import OpenLoop, s
+>>> closed_loop_transfer_function(2, OpenLoop(num=s + 1, den=s**2))
+(Poly(2*s + 2, s, domain='ZZ'), Poly(s**2 + 2*s + 2, s, domain='ZZ'))
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import sympy
+
+from .aircraft import as_square_matrix, characteristic_polynomial, short_period_control_vector, \
+    short_period_matrix
+from .errors import MatrixShapeError
+from .openloop import OpenLoop, as_coefficient
+from .symbols import s
+
+
+def closed_loop_transfer_function(K: Any, loop: OpenLoop) -> tuple[sympy.Poly, sympy.Poly]:
+    """Numerator and denominator of K H(s) / (1 + K H(s)) for H(s) = loop.num / loop.den.
+
+    Parameters
+    ----------
+    K
+        The feedback gain (a number or a sympy expression), with u = K (y_c - y).
+    loop
+        The plant H(s) = k n(s) / d(s); ``loop.num`` is k n(s), its gain included.
+
+    Returns
+    -------
+    (numerator, denominator) : tuple of sympy.Poly
+        K k n(s) and d(s) + K k n(s), with no common factor cancelled.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from rootlocus import OpenLoop, s
+    >>> K = sympy.Symbol("K")
+    >>> num, den = closed_loop_transfer_function(K, OpenLoop(num=3, den=s + 1))
+    >>> num.as_expr(), den.as_expr()
+    (3*K, 3*K + s + 1)
+    """
+    gain = as_coefficient(K, "K")
+    return sympy.Poly(gain * loop.num.as_expr(), s), closed_loop_polynomial(gain, loop)
+
+
+def closed_loop_polynomial(K: Any, loop: OpenLoop) -> sympy.Poly:
+    """Delta_closed-loop(s) = d(s) + K k n(s), whose roots are the closed-loop poles.
+
+    This is :meth:`OpenLoop.closed_loop_polynomial <rootlocus.openloop.OpenLoop.closed_loop_polynomial>`
+    of the loop; it is here beside the transfer function it is the denominator of.
+
+    Examples
+    --------
+    >>> from rootlocus import OpenLoop, s
+    >>> closed_loop_polynomial(4, OpenLoop(num=s, den=s**2 + 1)).as_expr()
+    s**2 + 4*s + 1
+    """
+    return loop.closed_loop_polynomial(K)
+
+
+def siso_transfer_function(F: Any, b: Any, c: Any) -> OpenLoop:
+    """y(s)/u(s) = c (sI - F)^-1 b of dx/dt = F x + b u, y = c x, exactly, as an OpenLoop.
+
+    Computed as c adj(sI - F) b / det(sI - F), so no common factor is cancelled.
+
+    Parameters
+    ----------
+    F
+        An n x n matrix (sympy Matrix, nested list or array; symbols allowed).
+    b
+        The input column, n entries.
+    c
+        The output row, n entries.
+
+    Raises
+    ------
+    MatrixShapeError
+        If F is not square or b, c do not have n entries.
+
+    Examples
+    --------
+    >>> siso_transfer_function([[0, 1], [-2, -3]], [0, 1], [1, 0])
+    OpenLoop(num=1, den=s**2 + 3*s + 2)
+    """
+    matrix = as_square_matrix(F, "F")
+    size = matrix.shape[0]
+    column = _vector(b, size, "b")
+    row = _vector(c, size, "c").T
+    numerator = sympy.expand((row * (s * sympy.eye(size) - matrix).adjugate() * column)[0, 0])
+    return OpenLoop(num=numerator, den=characteristic_polynomial(matrix))
+
+
+def pitch_rate_loop() -> OpenLoop:
+    """q(s)/deltaE(s) of the short-period model, k_q (s - z_q) / (s^2 + 2 zeta omega_n s + omega_n^2).
+
+    Derived from the short-period matrix and the elevator column (M_dE, -L_dE/V_N) with
+    :func:`siso_transfer_function`: k_q = M_dE and z_q = (M_alpha L_dE - M_dE L_alpha) / (M_dE V_N),
+    which is -L_alpha/V_N when L_dE = 0. Feeding back deltaE = K (q_c - q) gives the closed-loop
+    polynomial :func:`closed_loop_polynomial` (K, loop); see the module notes for how K acts like
+    a change of M_q.
+
+    Examples
+    --------
+    >>> loop = pitch_rate_loop()
+    >>> [sympy.expand(c) for c in loop.num.all_coeffs()]
+    [M_dE, L_alpha*M_dE/V_N - L_dE*M_alpha/V_N]
+    >>> loop.den.degree()
+    2
+    """
+    return siso_transfer_function(short_period_matrix(), short_period_control_vector(), [1, 0])
+
+
+def _vector(value: Any, size: int, where: str) -> sympy.Matrix:
+    try:
+        vector = sympy.Matrix(value)
+    except (TypeError, ValueError) as error:
+        raise MatrixShapeError(f"{where} is not a vector ({error})") from None
+    if len(vector) != size or 1 not in vector.shape:
+        raise MatrixShapeError(
+            f"{where} has shape {vector.shape[0]}x{vector.shape[1]}; it must hold {size} entries, "
+            "one per state")
+    return vector.reshape(size, 1)
+
+
+__all__ = ["closed_loop_transfer_function", "closed_loop_polynomial", "siso_transfer_function",
+           "pitch_rate_loop"]

@@ -1,0 +1,240 @@
+"""Initial-condition responses: the state transition matrix and modal superposition.
+
+The response of dx/dt = F x to x(0) is x(t) = Phi(t) x(0) with Phi(t) = e^(F t), and the Laplace
+transform of Phi(t) is (sI - F)^-1, so Phi(t) is the inverse Laplace transform of (sI - F)^-1.
+
+For a 2x2 matrix this is done in closed form. With sigma = tr(F)/2, A = F - sigma I and
+D = sigma^2 - det(F), the adjugate of sI - F is (s - sigma) I + A and det(sI - F) =
+(s - sigma)^2 - D, so partial fractions give
+
+    Phi(t) = e^(sigma t) [cosh(sqrt(D) t) I + A sinh(sqrt(D) t) / sqrt(D)],
+
+which is cos / sin of sqrt(-D) t for an oscillatory matrix (D < 0) and e^(sigma t) (I + A t)
+when D = 0.
+
+For an n x n numeric matrix, :func:`initial_condition_response` superposes the modes: with
+eigenvectors v_i and left eigenvectors w_i (rows of V^-1), x(t) = sum_i v_i e^(lambda_i t) w_i x(0);
+each complex pair is combined into one real contribution.
+
+Examples
+--------
+>>> import sympy
+>>> t = sympy.Symbol("t")
+>>> state_transition_matrix(sympy.Matrix([[0, 1], [-1, 0]]), t)
+Matrix([
+[ cos(t), sin(t)],
+[-sin(t), cos(t)]])
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import scipy.linalg
+import sympy
+
+from .aircraft import as_square_matrix
+from .errors import DefectiveMatrixError, MatrixShapeError, SymbolicCoefficientsError
+from .modes import Mode, modes
+
+#: Largest condition number of the eigenvector matrix accepted for a modal superposition.
+_MAX_EIGENVECTOR_CONDITION = 1e10
+
+
+def state_transition_matrix(F: Any, t: sympy.Expr) -> sympy.Matrix:
+    """Phi(t) = inverse Laplace transform of (sI - F)^-1 for a 2x2 matrix, exactly.
+
+    Parameters
+    ----------
+    F
+        A 2x2 matrix, numeric or symbolic (sympy Matrix, nested list or array).
+    t
+        The time: a sympy symbol (or any expression).
+
+    Returns
+    -------
+    sympy.Matrix
+        Phi(t), equal to ``sympy.exp(F*t)``.
+
+    Raises
+    ------
+    MatrixShapeError
+        If F is not 2x2 (use :func:`transition_matrix_numeric` for larger numeric matrices).
+
+    Examples
+    --------
+    >>> import sympy
+    >>> t = sympy.Symbol("t")
+    >>> state_transition_matrix([[-1, 1], [0, -1]], t)
+    Matrix([
+    [exp(-t), t*exp(-t)],
+    [      0,   exp(-t)]])
+    """
+    matrix = as_square_matrix(F, "F")
+    if matrix.shape != (2, 2):
+        raise MatrixShapeError(
+            f"F is {matrix.shape[0]}x{matrix.shape[1]}; the closed-form Phi(t) is for 2x2 matrices, "
+            "use transition_matrix_numeric for a larger numeric one")
+    time = sympy.sympify(t)
+    sigma = sympy.cancel(matrix.trace() / 2)
+    A = matrix - sigma * sympy.eye(2)
+    D = sympy.cancel(sigma**2 - matrix.det())
+    if D == 0:
+        bracket = sympy.eye(2) + A * time
+    elif D.is_number and D.is_negative:
+        w = sympy.sqrt(-D)
+        bracket = sympy.cos(w * time) * sympy.eye(2) + A * (sympy.sin(w * time) / w)
+    else:
+        r = sympy.sqrt(D)
+        bracket = sympy.cosh(r * time) * sympy.eye(2) + A * (sympy.sinh(r * time) / r)
+    return (sympy.exp(sigma * time) * bracket).applyfunc(sympy.expand)
+
+
+def transition_matrix_numeric(F: Any, times: Sequence[float] | np.ndarray) -> np.ndarray:
+    """Phi(t) = e^(F t) at each time, for a numeric n x n matrix.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (len(times), n, n).
+
+    Raises
+    ------
+    MatrixShapeError
+        If F is not square or ``times`` is not one-dimensional.
+    SymbolicCoefficientsError
+        If F holds symbols.
+
+    Examples
+    --------
+    >>> phi = transition_matrix_numeric([[0.0, 1.0], [-1.0, 0.0]], [0.0, np.pi / 2, np.pi])
+    >>> phi.shape
+    (3, 2, 2)
+    >>> np.allclose(phi[1], [[0.0, 1.0], [-1.0, 0.0]]), np.allclose(phi[2], -np.eye(2))
+    (True, True)
+    """
+    matrix = _numeric_matrix(F)
+    grid = _times(times)
+    return scipy.linalg.expm(grid[:, None, None] * matrix[None, :, :])
+
+
+@dataclass(frozen=True, eq=False)
+class InitialConditionResponse:
+    """x(t) = Phi(t) x(0) sampled at ``times``, with the contribution of each mode.
+
+    Attributes
+    ----------
+    times : numpy.ndarray
+        Shape (T,).
+    states : numpy.ndarray
+        Shape (T, n): the state at each time.
+    modes : tuple of Mode
+        The modes of F, by increasing natural frequency (see :func:`rootlocus.modes.modes`).
+    modal_contributions : numpy.ndarray
+        Shape (len(modes), T, n), real: ``modal_contributions[i]`` is the part of the response
+        carried by ``modes[i]``; they sum to ``states``.
+
+    The arrays are read-only.
+    """
+
+    times: np.ndarray
+    states: np.ndarray
+    modes: tuple[Mode, ...]
+    modal_contributions: np.ndarray
+
+
+def initial_condition_response(F: Any, x0: Sequence[float] | np.ndarray,
+                               times: Sequence[float] | np.ndarray) -> InitialConditionResponse:
+    """The response of dx/dt = F x to x(0) = x0, by modal superposition.
+
+    Parameters
+    ----------
+    F
+        A numeric n x n matrix with a full set of eigenvectors.
+    x0
+        The initial state, n numbers.
+    times
+        One-dimensional sequence of times.
+
+    Returns
+    -------
+    InitialConditionResponse
+
+    Raises
+    ------
+    MatrixShapeError
+        If the shapes do not agree.
+    DefectiveMatrixError
+        If F lacks a full set of independent eigenvectors (a repeated eigenvalue with a single
+        eigenvector), where the modes cannot be separated; use :func:`transition_matrix_numeric`.
+    SymbolicCoefficientsError
+        If F holds symbols.
+
+    Examples
+    --------
+    >>> response = initial_condition_response([[-1.0, 0.0], [0.0, -3.0]], [1.0, 1.0], [0.0, 1.0])
+    >>> [m.roots[0].real for m in response.modes]
+    [-1.0, -3.0]
+    >>> response.modal_contributions[:, 1, :].round(4)
+    array([[0.3679, 0.    ],
+           [0.    , 0.0498]])
+    """
+    matrix = _numeric_matrix(F)
+    size = matrix.shape[0]
+    initial = np.asarray(x0, dtype=float).ravel()
+    if initial.shape != (size,) or not np.all(np.isfinite(initial)):
+        raise MatrixShapeError(f"x0 has {initial.size} entries; F is {size}x{size}, give {size} finite numbers")
+    grid = _times(times)
+    eigenvalues, vectors = np.linalg.eig(matrix)
+    if np.linalg.cond(vectors) > _MAX_EIGENVECTOR_CONDITION:
+        raise DefectiveMatrixError(
+            f"F has the eigenvalues {np.round(eigenvalues, 6).tolist()} without a full set of "
+            "independent eigenvectors, so its modes cannot be superposed; use "
+            "transition_matrix_numeric for its response")
+    weights = np.linalg.solve(vectors, initial.astype(complex))
+    found = modes(list(eigenvalues))
+    unused = list(range(size))
+    contributions = np.zeros((len(found), grid.size, size))
+    for index, mode in enumerate(found):
+        for root in mode.roots:
+            nearest = min(unused, key=lambda i: abs(eigenvalues[i] - root))
+            unused.remove(nearest)
+            term = np.exp(np.outer(grid, eigenvalues[nearest])) * (vectors[:, nearest] * weights[nearest])
+            contributions[index] += term.real
+    states = contributions.sum(axis=0)
+    for array in (grid, states, contributions):
+        array.setflags(write=False)
+    return InitialConditionResponse(times=grid, states=states, modes=found,
+                                    modal_contributions=contributions)
+
+
+def _numeric_matrix(F: Any) -> np.ndarray:
+    if isinstance(F, np.ndarray) and F.dtype.kind in "iuf":
+        if F.ndim != 2 or F.shape[0] != F.shape[1] or F.shape[0] == 0:
+            raise MatrixShapeError(f"F has shape {F.shape}; give a non-empty square matrix")
+        if not np.all(np.isfinite(F)):
+            raise MatrixShapeError("F holds infinite or NaN entries; give finite real numbers")
+        return F.astype(float)
+    matrix = as_square_matrix(F, "F")
+    symbols = sorted(str(x) for x in matrix.free_symbols)
+    if symbols:
+        raise SymbolicCoefficientsError(
+            f"F holds the symbols {', '.join(symbols)}; substitute numbers first, e.g. F.subs({{...}})")
+    values = np.array(matrix.evalf().tolist(), dtype=complex)
+    if np.any(values.imag != 0) or not np.all(np.isfinite(values)):
+        raise MatrixShapeError("F holds complex, infinite or NaN entries; give finite real numbers")
+    return values.real.astype(float)
+
+
+def _times(times: Sequence[float] | np.ndarray) -> np.ndarray:
+    grid = np.array(times, dtype=float)
+    if grid.ndim != 1 or not np.all(np.isfinite(grid)):
+        raise MatrixShapeError(f"times has shape {grid.shape}; give a one-dimensional sequence of finite times")
+    return grid
+
+
+__all__ = ["state_transition_matrix", "transition_matrix_numeric", "InitialConditionResponse",
+           "initial_condition_response"]

@@ -1,0 +1,227 @@
+"""Tests of rootlocus.split: Delta(s) = d(s) + k n(s) for the lecture's parameters."""
+
+from __future__ import annotations
+
+import pytest
+import sympy
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from rootlocus import OpenLoop, s
+from rootlocus.aircraft import (
+    characteristic_polynomial,
+    longitudinal_matrix,
+    phugoid_polynomial,
+    short_period_polynomial,
+)
+from rootlocus.errors import (
+    ImproperSystemError,
+    InvalidParameterError,
+    NonlinearParameterError,
+    NotPolynomialError,
+    ParameterNotFoundError,
+)
+from rootlocus.split import split
+
+D_V, D_alpha, L_V, L_alpha, M_V, M_alpha, M_q, g, V_N = sympy.symbols(
+    "D_V D_alpha L_V L_alpha M_V M_alpha M_q g V_N")
+a = sympy.symbols("a_0:4")
+GENERIC_QUARTIC = s**4 + a[3] * s**3 + a[2] * s**2 + a[1] * s + a[0]
+DELTA_LON = characteristic_polynomial(longitudinal_matrix())
+
+
+def assert_recombines(poly: sympy.Poly | sympy.Expr, k: sympy.Expr, d: sympy.Poly, n: sympy.Poly) -> None:
+    original = poly.as_expr() if isinstance(poly, sympy.Poly) else poly
+    assert sympy.expand(d.as_expr() + k * n.as_expr() - original) == 0
+    assert d.gens == (s,) and n.gens == (s,)
+
+
+def same(p: sympy.Poly | sympy.Expr, q: sympy.Expr) -> bool:
+    left = p.as_expr() if isinstance(p, sympy.Poly) else p
+    return sympy.expand(left - q) == 0
+
+
+@pytest.mark.parametrize("i", range(4))
+def test_every_coefficient_of_the_generic_quartic(i: int) -> None:
+    d, n = split(GENERIC_QUARTIC, a[i])
+    assert_recombines(GENERIC_QUARTIC, a[i], d, n)
+    assert same(n, s**i)
+    assert same(d, GENERIC_QUARTIC.subs(a[i], 0))
+
+
+@pytest.mark.parametrize("k", [M_q, M_alpha, D_V], ids=str)
+def test_symbols_of_delta_lon(k: sympy.Symbol) -> None:
+    d, n = split(DELTA_LON, k)
+    assert_recombines(DELTA_LON, k, d, n)
+    assert k not in d.free_symbols | n.free_symbols
+    # Independent oracle: d is Delta at k = 0 and n is dDelta/dk.
+    assert same(d, DELTA_LON.as_expr().subs(k, 0))
+    assert same(n, sympy.diff(DELTA_LON.as_expr(), k))
+
+
+def test_m_alpha_moves_the_roots_towards_the_phugoid_approximation() -> None:
+    """n(s) for k = M_alpha is minus the phugoid polynomial: its zeros are the phugoid approximation."""
+    _, n = split(DELTA_LON, M_alpha)
+    assert same(n, -phugoid_polynomial().as_expr())
+
+
+def test_d_v_zeros_are_the_short_period_approximation_and_the_origin() -> None:
+    _, n = split(DELTA_LON, D_V)
+    assert same(n, s * short_period_polynomial().as_expr())
+
+
+def test_m_q_has_a_zero_at_the_origin() -> None:
+    _, n = split(DELTA_LON, M_q)
+    assert n.eval(0) == 0 and n.degree() == 3 and n.LC() == -1
+
+
+def test_ratio_l_alpha_over_v_n_on_delta_lon() -> None:
+    k = L_alpha / V_N
+    d, n = split(DELTA_LON, k)
+    assert_recombines(DELTA_LON, k, d, n)
+    assert L_alpha not in d.free_symbols | n.free_symbols
+    # L_alpha enters Delta_Lon only as L_alpha/V_N, so n = V_N dDelta/dL_alpha.
+    assert same(n, sympy.cancel(V_N * sympy.diff(DELTA_LON.as_expr(), L_alpha)))
+
+
+def test_ratio_one_over_v_n_is_affine() -> None:
+    k = 1 / V_N
+    d, n = split(DELTA_LON, k)
+    assert_recombines(DELTA_LON, k, d, n)
+    assert V_N not in d.free_symbols | n.free_symbols
+
+
+def test_product_g_l_v_over_v_n_with_each_choice_of_symbol() -> None:
+    k = g * L_V / V_N
+    d, n = split(DELTA_LON, k)
+    assert_recombines(DELTA_LON, k, d, n)
+    assert L_V not in d.free_symbols | n.free_symbols
+    d_g, n_g = split(DELTA_LON, k, solve_for=g)
+    assert_recombines(DELTA_LON, k, d_g, n_g)
+    assert g not in d_g.free_symbols | n_g.free_symbols
+    with pytest.raises(InvalidParameterError, match="solve_for=M_q"):
+        split(DELTA_LON, k, solve_for=M_q)
+
+
+def test_phugoid_splits_of_slides_33_and_34() -> None:
+    """k = g L_V/V_N: d = s (s + D_V), n = 1; k = D_V: d = (s + j w)(s - j w), w^2 = g L_V/V_N, n = s."""
+    d, n = split(phugoid_polynomial(), g * L_V / V_N)
+    assert same(d, s * (s + D_V)) and same(n, 1)
+    d, n = split(phugoid_polynomial(), D_V)
+    w = sympy.sqrt(g * L_V / V_N)
+    assert same(d, (s + sympy.I * w) * (s - sympy.I * w)) and same(n, s)
+
+
+def test_short_period_m_alpha_split_of_slide_36() -> None:
+    """Slide 36 writes Delta = (s + L_alpha/V_N)(s - M_q) - k: so n(s) = -1, not +1.
+
+    An increase of M_alpha (k > 0) therefore follows the negative-gain locus of 1/d(s).
+    """
+    d, n = split(short_period_polynomial(), M_alpha)
+    assert same(d, (s + L_alpha / V_N) * (s - M_q))
+    assert same(n, -1)
+
+
+def test_short_period_m_q_split_and_the_misprint_of_slide_37() -> None:
+    """k = M_q: d = s^2 + (L_alpha/V_N) s - M_alpha and n = -(s + L_alpha/V_N).
+
+    Slide 37 factors d as {s - [L_alpha/(2 V_N) + r]}{s - [L_alpha/(2 V_N) - r]} with
+    r = sqrt((L_alpha/(2 V_N))^2 + M_alpha); that product has -(L_alpha/V_N) s. The roots of d are
+    -L_alpha/(2 V_N) +- r: the printed sign of L_alpha/(2 V_N) is a misprint.
+    """
+    d, n = split(short_period_polynomial(), M_q)
+    assert same(d, s**2 + L_alpha / V_N * s - M_alpha)
+    assert same(n, -(s + L_alpha / V_N))
+    half = L_alpha / (2 * V_N)
+    r = sympy.sqrt(half**2 + M_alpha)
+    printed = (s - (half + r)) * (s - (half - r))
+    assert not same(d, printed)
+    assert same(d, (s - (-half + r)) * (s - (-half - r)))
+
+
+def test_short_period_l_alpha_split_and_the_misprint_of_slide_38() -> None:
+    """k = L_alpha/V_N: d = s^2 - M_q s - M_alpha and n = s - M_q.
+
+    Slide 38 factors d as {s + [M_q/2 - r]}{s + [M_q/2 + r]} with r = sqrt((M_q/2)^2 + M_alpha),
+    which expands to s^2 + M_q s - M_alpha; the roots of d are M_q/2 +- r, so the printed sign of
+    M_q/2 is a misprint.
+    """
+    d, n = split(short_period_polynomial(), L_alpha / V_N)
+    assert same(d, s**2 - M_q * s - M_alpha)
+    assert same(n, s - M_q)
+    r = sympy.sqrt((M_q / 2) ** 2 + M_alpha)
+    assert not same(d, (s + (M_q / 2 - r)) * (s + (M_q / 2 + r)))
+    assert same(d, (s - (M_q / 2 - r)) * (s - (M_q / 2 + r)))
+
+
+def test_airspeed_does_not_enter_affinely() -> None:
+    with pytest.raises(NonlinearParameterError, match=r"V_N does not enter.*appears in a denominator"):
+        split(DELTA_LON, V_N)
+
+
+def test_a_quadratic_parameter_is_reported_with_its_degree() -> None:
+    with pytest.raises(NonlinearParameterError, match=r"M_q does not enter.*degree 2"):
+        split(s**2 - M_q**2 * s + M_alpha, M_q)
+    with pytest.raises(NonlinearParameterError, match=r"\(L_alpha/V_N\) does not enter.*degree 2"):
+        split(s**2 + (L_alpha / V_N) ** 2 * s + 1, L_alpha / V_N)
+
+
+def test_a_parameter_inside_a_function_is_not_affine() -> None:
+    gamma_N = sympy.Symbol("gamma_N")
+    F = longitudinal_matrix(flight_path_angle=True)
+    with pytest.raises(NonlinearParameterError, match="gamma_N does not enter.*not linear"):
+        split(characteristic_polynomial(F), gamma_N)
+
+
+def test_a_parameter_that_scales_the_leading_coefficient() -> None:
+    """k multiplying s^n leaves deg n(s) > deg d(s): a valid split but an improper open loop.
+
+    The locus of such a k is studied through 1/k (swap the roles of d and n).
+    """
+    m, c, stiffness = sympy.symbols("m c k_s")
+    d, n = split(m * s**2 + c * s + stiffness, m)
+    assert same(d, c * s + stiffness) and same(n, s**2)
+    with pytest.raises(ImproperSystemError):
+        OpenLoop(num=n, den=d)
+    a4 = sympy.Symbol("a_4")
+    d, n = split(a4 * s**4 + GENERIC_QUARTIC - s**4, a4)
+    assert same(n, s**4) and d.degree() == 3
+
+
+def test_missing_and_invalid_parameters() -> None:
+    with pytest.raises(ParameterNotFoundError, match="M_V does not occur"):
+        split(short_period_polynomial(), M_V)
+    with pytest.raises(ParameterNotFoundError, match="D_V does not occur"):
+        split(short_period_polynomial(), D_V * M_q)
+    with pytest.raises(InvalidParameterError, match="single product/ratio"):
+        split(DELTA_LON, M_q + M_alpha)
+    with pytest.raises(InvalidParameterError, match="strings are never parsed"):
+        split(DELTA_LON, "M_q")
+    with pytest.raises(InvalidParameterError, match="number"):
+        split(DELTA_LON, sympy.Integer(3))
+    with pytest.raises(InvalidParameterError, match="contains s"):
+        split(DELTA_LON, M_q * s)
+    with pytest.raises(InvalidParameterError, match="power 1 or -1"):
+        split(DELTA_LON, M_q**2)
+    with pytest.raises(InvalidParameterError, match="solve_for"):
+        split(DELTA_LON, M_q, solve_for=M_alpha)
+    with pytest.raises(NotPolynomialError):
+        split(1 / s + M_q, M_q)
+
+
+small_polys = st.lists(st.integers(-5, 5), min_size=1, max_size=4).map(
+    lambda cs: sum((c * s**i for i, c in enumerate(cs)), sympy.Integer(0)))
+
+
+@settings(max_examples=40, deadline=None)
+@given(small_polys, small_polys)
+def test_split_recovers_any_affine_construction(d0: sympy.Expr, n0: sympy.Expr) -> None:
+    if n0 == 0:
+        with pytest.raises(ParameterNotFoundError):
+            split(s**5 + d0 + M_q * n0, M_q)
+        return
+    d, n = split(s**5 + d0 + M_q * n0, M_q)
+    assert same(d, s**5 + d0) and same(n, n0)
+    k = L_alpha / V_N
+    d, n = split(s**5 + d0 + k * n0 + V_N * s, k)
+    assert same(d, s**5 + d0 + V_N * s) and same(n, n0)
