@@ -33,3 +33,58 @@ class SymbolicCoefficientsError(RootLocusError):
 
 class NotSISOError(RootLocusError):
     """A python-control system with more than one input or output was given where SISO is needed."""
+
+
+class LocusSignError(RootLocusError):
+    """The sign of the gain was given as something other than +1 (k > 0) or -1 (k < 0)."""
+
+
+class UndefinedGainError(RootLocusError):
+    """The gain -d(s0)/n(s0) or the phase of n(s0)/d(s0) was asked at a root of n(s) or d(s)."""
+
+
+# --- model, split, modes, responses and feedback ---
+
+
+class ParameterNotFoundError(RootLocusError):
+    """The parameter to split on does not occur in the polynomial (or cancels out of it)."""
+
+
+class InvalidParameterError(RootLocusError):
+    """The parameter is neither a symbol nor a single product/ratio of symbols such as L_alpha/V_N."""
+
+
+class MatrixShapeError(RootLocusError):
+    """A matrix (or vector) has the wrong shape: not square, not 2x2 where 2x2 is needed, ..."""
+
+
+class PolynomialDegreeError(RootLocusError):
+    """A polynomial has the wrong degree (or is not monic) for what was asked of it."""
+
+
+class UnpairedRootError(RootLocusError):
+    """A complex root was given without its complex conjugate."""
+
+
+class ModeIdentificationError(RootLocusError):
+    """Modes cannot be named as asked: no two oscillatory pairs in a quartic, no quadratic of a real mode."""
+
+
+class DefectiveMatrixError(RootLocusError):
+    """A matrix has too few independent eigenvectors for a modal (eigenvector) superposition."""
+
+
+class FlightConditionError(RootLocusError):
+    """A flight condition (airspeed, lift-to-drag ratio, g) is not a positive finite number."""
+
+
+class InvalidGainsError(RootLocusError):
+    """Explicit gains for a root locus are empty, not finite, of the wrong sign or out of order."""
+
+
+class DegenerateLocusError(RootLocusError):
+    """d(s) is a constant multiple of n(s), so d(s) + k n(s) vanishes identically at one gain."""
+
+
+class InvalidRootError(RootLocusError):
+    """A root given to the modes functions is not a finite number (or no sequence of roots was given)."""
