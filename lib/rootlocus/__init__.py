@@ -34,21 +34,27 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
+from .modes import modes
+from .split import split
 from .symbols import s
+
+# ``split`` and ``modes`` share their names with their modules, so they are imported here
+# eagerly: a lazy name would be shadowed by the submodule as soon as anything imports it.
 
 _LAZY: dict[str, str] = {
     # aircraft
     "longitudinal_matrix": "aircraft",
     "characteristic_polynomial": "aircraft",
+    "example_quartic": "aircraft",
+    "example_flight_condition": "aircraft",
     "phugoid_matrix": "aircraft",
     "short_period_matrix": "aircraft",
     "phugoid_polynomial": "aircraft",
     "short_period_polynomial": "aircraft",
+    "second_order_parameters": "aircraft",
     "phugoid_airspeed_approximation": "aircraft",
     "phugoid_table": "aircraft",
     "STABILITY_DERIVATIVES": "aircraft",
-    # split
-    "split": "split",
     # openloop
     "OpenLoop": "openloop",
     # evans
@@ -57,11 +63,23 @@ _LAZY: dict[str, str] = {
     # routh
     "routh_array": "routh",
     # modes
-    "modes": "modes",
+    "Mode": "modes",
+    "LongitudinalModes": "modes",
+    "longitudinal_modes": "modes",
+    "factor_quartic": "modes",
+    "real_factors": "modes",
+    # response
+    "state_transition_matrix": "response",
+    "transition_matrix_numeric": "response",
+    "initial_condition_response": "response",
+    # feedback
+    "closed_loop_transfer_function": "feedback",
+    "pitch_rate_loop": "feedback",
     # locus and plot
     "root_locus_map": "locus",
     "LocusData": "locus",
     "root_locus_plot": "plot",
+    "LocusPlot": "plot",
 }
 
 
@@ -78,4 +96,4 @@ def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_LAZY))
 
 
-__all__ = ["s", *_LAZY]
+__all__ = ["s", "split", "modes", *_LAZY]

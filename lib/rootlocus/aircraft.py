@@ -31,8 +31,9 @@ from __future__ import annotations
 
 import math
 import numbers
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Any
 
 import sympy
@@ -206,6 +207,42 @@ def example_quartic() -> sympy.Poly:
     R = sympy.Rational
     return sympy.Poly(s**4 + R(257, 100) * s**3 + R(968, 100) * s**2 + R(202, 1000) * s
                       + R(145, 1000), s)
+
+
+def example_flight_condition() -> Mapping[sympy.Symbol, sympy.Rational]:
+    """A representative flight condition for the lessons: exact numbers for every symbol of F.
+
+    The lecture prints only the coefficients of its example quartic (:func:`example_quartic`),
+    not the stability derivatives behind them. These numbers describe a jet transport at
+    V_N = 100 m/s (lift-to-drag ratio about 10), obtained as follows: V_N, g = 9.81 m/s^2,
+    L_alpha = 125 m/s^2 (so L_alpha/V_N = 1.25 1/s), D_alpha = 0.5 m/s^2 and M_V = 0 were set
+    by hand; D_V, L_V, M_q and M_alpha were then solved from the four equations "coefficient of
+    det(sI - F) = coefficient of the lecture's quartic" and rounded to four significant figures,
+    so that Delta_Lon(s) reproduces 2.57, 9.68, 0.202 and 0.145 to the printed three figures.
+    The elevator derivatives M_dE = -5 1/s^2 and L_dE = 10 m/s^2 (per radian) are illustrative
+    values of the usual signs, for the pitch-rate loop.
+
+    Returns
+    -------
+    Mapping
+        A read-only mapping from the symbols of this module to sympy Rationals, ready for
+        ``F.subs(...)``.
+
+    Examples
+    --------
+    >>> condition = example_flight_condition()
+    >>> condition[V_N], condition[M_q]
+    (100, -1301/1000)
+    >>> quartic = characteristic_polynomial(longitudinal_matrix().subs(condition))
+    >>> [round(float(c), 3) for c in quartic.all_coeffs()]
+    [1.0, 2.57, 9.679, 0.202, 0.145]
+    """
+    R = sympy.Rational
+    return MappingProxyType({
+        V_N: R(100), g: R(981, 100), L_alpha: R(125), D_alpha: R(1, 2), M_V: R(0),
+        D_V: R(1868, 100000), L_V: R(185, 1000), M_q: R(-1301, 1000), M_alpha: R(-7988, 1000),
+        M_dE: R(-5), L_dE: R(10),
+    })
 
 
 def phugoid_matrix() -> sympy.Matrix:
@@ -455,7 +492,7 @@ def _positive(value: Any, name: str) -> float:
 
 __all__ = [
     "D_V", "D_alpha", "L_V", "L_alpha", "M_V", "M_alpha", "M_q", "g", "V_N", "L_q", "D_q",
-    "gamma_N", "M_dE", "L_dE", "STABILITY_DERIVATIVES", "STANDARD_GRAVITY",
+    "gamma_N", "M_dE", "L_dE", "STABILITY_DERIVATIVES", "STANDARD_GRAVITY", "example_flight_condition",
     "longitudinal_matrix", "characteristic_polynomial", "as_square_matrix", "example_quartic",
     "phugoid_matrix", "short_period_matrix", "short_period_control_vector", "phugoid_polynomial",
     "short_period_polynomial", "second_order_parameters", "PhugoidApproximation",

@@ -60,22 +60,7 @@ def closed_loop_transfer_function(K: Any, loop: OpenLoop) -> tuple[sympy.Poly, s
     (3*K, 3*K + s + 1)
     """
     gain = as_coefficient(K, "K")
-    return sympy.Poly(gain * loop.num.as_expr(), s), closed_loop_polynomial(gain, loop)
-
-
-def closed_loop_polynomial(K: Any, loop: OpenLoop) -> sympy.Poly:
-    """Delta_closed-loop(s) = d(s) + K k n(s), whose roots are the closed-loop poles.
-
-    This is :meth:`OpenLoop.closed_loop_polynomial <rootlocus.openloop.OpenLoop.closed_loop_polynomial>`
-    of the loop; it is here beside the transfer function it is the denominator of.
-
-    Examples
-    --------
-    >>> from rootlocus import OpenLoop, s
-    >>> closed_loop_polynomial(4, OpenLoop(num=s, den=s**2 + 1)).as_expr()
-    s**2 + 4*s + 1
-    """
-    return loop.closed_loop_polynomial(K)
+    return sympy.Poly(gain * loop.num.as_expr(), s), loop.closed_loop_polynomial(gain)
 
 
 def siso_transfer_function(F: Any, b: Any, c: Any) -> OpenLoop:
@@ -116,7 +101,7 @@ def pitch_rate_loop() -> OpenLoop:
     Derived from the short-period matrix and the elevator column (M_dE, -L_dE/V_N) with
     :func:`siso_transfer_function`: k_q = M_dE and z_q = (M_alpha L_dE - M_dE L_alpha) / (M_dE V_N),
     which is -L_alpha/V_N when L_dE = 0. Feeding back deltaE = K (q_c - q) gives the closed-loop
-    polynomial :func:`closed_loop_polynomial` (K, loop); see the module notes for how K acts like
+    polynomial ``loop.closed_loop_polynomial(K)``; see the module notes for how K acts like
     a change of M_q.
 
     Examples
@@ -142,5 +127,5 @@ def _vector(value: Any, size: int, where: str) -> sympy.Matrix:
     return vector.reshape(size, 1)
 
 
-__all__ = ["closed_loop_transfer_function", "closed_loop_polynomial", "siso_transfer_function",
+__all__ = ["closed_loop_transfer_function", "siso_transfer_function",
            "pitch_rate_loop"]

@@ -225,3 +225,25 @@ def test_phugoid_table_rejects_bad_flight_conditions() -> None:
         phugoid_airspeed_approximation(50, float("inf"))
     with pytest.raises(FlightConditionError, match="g is"):
         phugoid_airspeed_approximation(50, 5, g="9.8")
+
+
+def test_example_flight_condition_solves_the_lecture_quartic_to_four_figures():
+    """D_V, L_V, M_q, M_alpha are the coefficient-matching solution, rounded to 4 significant figures.
+
+    With the hand-set V_N, g, L_alpha, D_alpha and M_V, solving "coefficients of det(sI - F) =
+    coefficients of the lecture's quartic" for the other four must land on the stored values.
+    """
+    from rootlocus.aircraft import example_flight_condition
+
+    condition = example_flight_condition()
+    chosen = {x: condition[x] for x in (V_N, g, L_alpha, D_alpha, M_V)}
+    unknowns = (D_V, L_V, M_q, M_alpha)
+    quartic = characteristic_polynomial(longitudinal_matrix().subs(chosen))
+    equations = [c - target for c, target in
+                 zip(quartic.all_coeffs()[1:], example_quartic().all_coeffs()[1:])]
+    solution = sympy.nsolve(equations, unknowns, [float(condition[x]) for x in unknowns])
+    for symbol, value in zip(unknowns, solution):
+        assert float(condition[symbol]) == pytest.approx(float(value), rel=5e-4), symbol
+    fitted = characteristic_polynomial(longitudinal_matrix().subs(condition))
+    printed = [1, 2.57, 9.68, 0.202, 0.145]
+    assert [float(f"{float(c):.3g}") for c in fitted.all_coeffs()] == printed

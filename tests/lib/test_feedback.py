@@ -11,7 +11,6 @@ from rootlocus import OpenLoop, s
 from rootlocus.aircraft import short_period_matrix, short_period_polynomial
 from rootlocus.errors import MatrixShapeError
 from rootlocus.feedback import (
-    closed_loop_polynomial,
     closed_loop_transfer_function,
     pitch_rate_loop,
     siso_transfer_function,
@@ -36,7 +35,7 @@ def test_closed_loop_transfer_function_against_python_control() -> None:
     scale = ref_den[0]
     np.testing.assert_allclose(coefficients(den), ref_den / scale)
     np.testing.assert_allclose(coefficients(num), np.trim_zeros(ref_num / scale, "f"))
-    np.testing.assert_allclose(np.sort_complex(np.roots(coefficients(closed_loop_polynomial(4, plant)))),
+    np.testing.assert_allclose(np.sort_complex(np.roots(coefficients(plant.closed_loop_polynomial(4)))),
                                np.sort_complex(reference.poles()))
 
 
@@ -45,7 +44,7 @@ def test_closed_loop_is_k_n_over_d_plus_k_n() -> None:
     num, den = closed_loop_transfer_function(K, OpenLoop(num=n, den=d))
     assert sympy.expand(num.as_expr() - K * n) == 0
     assert sympy.expand(den.as_expr() - (d + K * n)) == 0
-    assert closed_loop_polynomial(K, OpenLoop(num=n, den=d)) == den
+    assert OpenLoop(num=n, den=d).closed_loop_polynomial(K) == den
 
 
 def test_pitch_rate_loop_is_derived_from_the_short_period_model() -> None:
@@ -74,7 +73,7 @@ def test_pitch_rate_feedback_acts_like_more_pitch_damping() -> None:
     In the constant term the two differ by -K M_alpha L_dE / V_N, which vanishes when the
     elevator's lift L_dE is neglected; then the closed loop is the short period with more -M_q.
     """
-    closed = closed_loop_polynomial(K, pitch_rate_loop())
+    closed = pitch_rate_loop().closed_loop_polynomial(K)
     more_damping = sympy.Poly(short_period_polynomial().as_expr().subs(M_q, M_q - K * M_dE), s)
     _, s_closed, c_closed = closed.all_coeffs()
     _, s_damped, c_damped = more_damping.all_coeffs()
@@ -87,7 +86,7 @@ def test_gain_of_the_sign_of_m_de_raises_the_short_period_damping() -> None:
     """M_dE < 0 here, so K < 0 (K M_dE > 0) adds damping and K > 0 removes it."""
     loop = pitch_rate_loop().subs(NUMBERS)
     gains = (-0.1, -0.05, 0.0, 0.05)
-    damping = [modes(closed_loop_polynomial(gain, loop))[0].damping_ratio for gain in gains]
+    damping = [modes(loop.closed_loop_polynomial(gain))[0].damping_ratio for gain in gains]
     assert damping == sorted(damping, reverse=True) and len(set(damping)) == len(gains)
 
 
