@@ -1,0 +1,1225 @@
+"""Evans' rules of the root locus as exact data, for k > 0 and for k < 0.
+
+The locus is the set of roots of the characteristic equation d(s) + k n(s) = 0 of an
+:class:`~rootlocus.openloop.OpenLoop` as the real parameter k runs over (0, +oo) (``sign=+1``)
+or over (-oo, 0) (``sign=-1``, the complementary locus). With n = deg d and q = deg n,
+:func:`evans_rules` gathers what the classical rules say about it: n branches start at the
+poles (roots of d), q of them end at the zeros (roots of n) and n - q leave along asymptotes;
+real-axis segments; points where branches meet; departure and arrival angles; crossings of
+the imaginary axis; and the gains at which something happens (:meth:`EvansRules.event_gains`).
+
+Three kinds of coefficient are handled, and the kind decides the types of the results:
+
+* rational (``int``, ``Fraction``, ``sympy.Rational``): roots are exact sympy numbers
+  (radicals for low degrees, ``CRootOf`` otherwise), and so are the gains of breakaway points
+  and crossings;
+* floating point (or exact irrationals such as ``sqrt(2)``): roots are ``float`` when real and
+  ``complex`` otherwise, found with ``numpy.roots``; repeated roots are recognised when numpy's
+  copies of an m-fold root agree to within ``100 eps**(1/m)`` relative and the polynomial's first
+  m - 1 derivatives vanish at their mean;
+* symbols (stability derivatives): the rules that need no root, namely the number and angles of
+  the asymptotes, their centroid, the breakaway polynomial and the imaginary-axis polynomial,
+  are exact expressions; everything else raises
+  :class:`~rootlocus.errors.SymbolicCoefficientsError` naming the symbols to substitute.
+
+Common factors of n and d are *fixed roots*: closed-loop roots for every k. They are listed in
+:attr:`EvansRules.fixed_roots` and divided out before the breakaway points, crossings and
+angles are computed (the rules then speak of the roots that move).
+
+Examples
+--------
+>>> from rootlocus import OpenLoop, s
+>>> rules = evans_rules(OpenLoop(num=1, den=s*(s + 1)*(s + 2)))
+>>> rules.asymptotes(+1).degrees
+(60, 180, 300)
+>>> rules.asymptotes(+1).centroid
+-1
+>>> [(b.s, b.gain, b.multiplicity) for b in rules.breakaway_points]
+[(-1 - sqrt(3)/3, -2*sqrt(3)/9, 2), (-1 + sqrt(3)/3, 2*sqrt(3)/9, 2)]
+>>> [(c.omega, c.gain) for c in rules.imaginary_axis_crossings]
+[(sqrt(2), 6)]
+>>> rules.event_gains(+1)
+(0.3849..., 6.0)
+"""
+
+from __future__ import annotations
+
+import cmath
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from fractions import Fraction
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+import sympy
+
+from .errors import LocusSignError, SymbolicCoefficientsError, UndefinedGainError
+from .openloop import OpenLoop
+from .symbols import s
+
+#: The frequency variable of the imaginary-axis polynomial, s = j omega.
+omega: sympy.Symbol = sympy.Symbol("omega", real=True)
+
+_K = sympy.Symbol("K")
+_EPS = float(np.finfo(float).eps)
+_REAL_RTOL = 1e-7        # |Im r| below this (relative) makes a numeric root real
+_GAIN_IMAG_RTOL = 1e-6   # |Im K| below this (relative) makes a numeric gain real
+_NEAR_RTOL = 1e-6        # a numeric root this close (relative) to a pole or zero is that point
+_DEDUPE_RTOL = 1e-9      # event gains closer than this (relative) are one event
+
+Root = sympy.Expr | float | complex
+Gain = sympy.Expr | float
+
+
+@dataclass(frozen=True)
+class Asymptotes:
+    """The straight lines that the n - q branches going to infinity approach.
+
+    Attributes
+    ----------
+    count : int
+        n - q, the number of asymptotes (0 when deg n = deg d: then there are none).
+    angles : tuple of sympy.Expr
+        Exact multiples of pi in [0, 2 pi), increasing.
+    centroid : sympy.Expr or None
+        The real point all asymptotes pass through, (sum of poles - sum of zeros)/(n - q),
+        computed from the coefficients; ``None`` when there are no asymptotes.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> Asymptotes(count=2, angles=(sympy.pi/2, 3*sympy.pi/2), centroid=sympy.Integer(-1)).degrees
+    (90, 270)
+    """
+
+    count: int
+    angles: tuple[sympy.Expr, ...]
+    centroid: sympy.Expr | None
+
+    @property
+    def degrees(self) -> tuple[sympy.Expr, ...]:
+        """The angles in degrees, exact.
+
+        Examples
+        --------
+        >>> import sympy
+        >>> Asymptotes(count=1, angles=(sympy.pi,), centroid=sympy.Integer(0)).degrees
+        (180,)
+        """
+        return tuple(angle * 180 / sympy.pi for angle in self.angles)
+
+
+@dataclass(frozen=True)
+class BreakawayPoint:
+    """A point where branches of the locus meet (and leave again), at one gain.
+
+    Attributes
+    ----------
+    s : sympy.Expr, float or complex
+        The point (may be complex: complex breakaway points exist).
+    gain : sympy.Expr or float
+        The real gain K = -d(s)/n(s) there; its sign says on which locus (k > 0 or k < 0).
+    multiplicity : int
+        How many branches meet: the multiplicity of ``s`` as a root of d + K n, which is the
+        order of ``s`` as a root of n d' - n' d plus one.
+
+    Examples
+    --------
+    >>> BreakawayPoint(s=-0.5, gain=0.25, multiplicity=2).gain
+    0.25
+    """
+
+    s: Root
+    gain: Gain
+    multiplicity: int
+
+
+@dataclass(frozen=True)
+class AxisCrossing:
+    """A gain at which a closed-loop root sits on the imaginary axis at s = +/- j omega.
+
+    Attributes
+    ----------
+    omega : sympy.Expr or float
+        The frequency, >= 0; ``omega = 0`` is a real root passing through the origin.
+    gain : sympy.Expr or float
+        The gain K (either sign) at which d(j omega) + K n(j omega) = 0.
+
+    Examples
+    --------
+    >>> AxisCrossing(omega=1.0, gain=2.0).omega
+    1.0
+    """
+
+    omega: Gain
+    gain: Gain
+
+
+def evans_rules(openloop: OpenLoop) -> EvansRules:
+    """Evans' rules of the locus of d(s) + k n(s) = 0, for both signs of k.
+
+    Parameters
+    ----------
+    openloop
+        The open loop k n(s)/d(s).
+
+    Returns
+    -------
+    EvansRules
+        An immutable value; its parts are computed on first use.
+
+    Examples
+    --------
+    >>> from rootlocus import OpenLoop, s
+    >>> rules = evans_rules(OpenLoop(num=s + 3, den=s*(s + 1)))
+    >>> rules.poles, rules.zeros, rules.branches_to_infinity
+    ((-1, 0), (-3,), 1)
+    >>> rules.real_axis_segments(+1)
+    (Interval(-oo, -3), Interval(-1, 0))
+    """
+    if not isinstance(openloop, OpenLoop):
+        raise TypeError(f"evans_rules takes an OpenLoop, not {type(openloop).__name__}; "
+                        "build one with OpenLoop(num=..., den=...)")
+    return EvansRules(openloop)
+
+
+@dataclass(frozen=True)
+class EvansRules:
+    """Evans' rules of one open loop as data; build it with :func:`evans_rules`.
+
+    Attributes
+    ----------
+    openloop : OpenLoop
+        The loop whose locus solves d(s) + k n(s) = 0.
+
+    Notes
+    -----
+    Roots are exact sympy numbers for rational coefficients and ``float`` / ``complex``
+    otherwise (see the module docstring). Real roots come first in increasing order, then
+    complex ones by real part and imaginary part. Methods taking ``sign`` accept +1 (k > 0)
+    and -1 (k < 0) only.
+
+    Examples
+    --------
+    >>> from rootlocus import OpenLoop, s
+    >>> rules = evans_rules(OpenLoop(num=1, den=(s + 1)**2))
+    >>> rules.departure_angles(+1)
+    {-1: (-90.0, 90.0)}
+    >>> rules.departure_angles(-1)
+    {-1: (0.0, 180.0)}
+    """
+
+    openloop: OpenLoop
+
+    # ------------------------------------------------------------------ kinds and reductions
+    @cached_property
+    def kind(self) -> str:
+        """``"exact"`` (rational coefficients), ``"float"`` or ``"symbolic"``.
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, s
+        >>> evans_rules(OpenLoop(num=1, den=s + 0.5)).kind
+        'float'
+        """
+        if not self.openloop.is_numeric:
+            return "symbolic"
+        coefficients = self.openloop.num_coeffs + self.openloop.den_coeffs
+        return "exact" if all(c.is_Rational for c in coefficients) else "float"
+
+    def _require_numbers(self, what: str) -> None:
+        if self.kind == "symbolic":
+            names = ", ".join(sorted(str(x) for x in self.openloop.symbols))
+            raise SymbolicCoefficientsError(
+                f"{what} needs numeric coefficients, but the loop holds the symbols {names}; "
+                f"substitute numbers for them first, for example evans_rules(loop.subs({{...}}))"
+            )
+
+    @cached_property
+    def _exact(self) -> _ExactLoop:
+        return _ExactLoop.build(self.openloop.den, self.openloop.num)
+
+    @cached_property
+    def _float(self) -> _FloatLoop:
+        return _FloatLoop.build(self.openloop.den_array, self.openloop.num_array)
+
+    # ------------------------------------------------------------------ counts and roots
+    @property
+    def branches(self) -> int:
+        """n = deg d(s), the number of branches (closed-loop roots).
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, s
+        >>> evans_rules(OpenLoop(num=s, den=s**3 + 1)).branches
+        3
+        """
+        return self.openloop.order
+
+    @property
+    def branches_to_infinity(self) -> int:
+        """n - q, the number of branches that leave for infinity as |k| grows.
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, s
+        >>> evans_rules(OpenLoop(num=s, den=s**3 + 1)).branches_to_infinity
+        2
+        """
+        return self.openloop.relative_degree
+
+    @cached_property
+    def poles(self) -> tuple[Root, ...]:
+        """The roots of d(s), repeated by multiplicity: the origins of the branches (k = 0).
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, s
+        >>> evans_rules(OpenLoop(num=1, den=(s + 2)*(s**2 + 1))).poles
+        (-2, -I, I)
+        """
+        self._require_numbers("the poles")
+        if self.kind == "exact":
+            return self._exact.poles
+        return _expand(self._float.poles)
+
+    @cached_property
+    def zeros(self) -> tuple[Root, ...]:
+        """The roots of n(s), repeated by multiplicity: where q branches end as |k| grows.
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, s
+        >>> evans_rules(OpenLoop(num=2.0*s + 1.0, den=s**2 + 1)).zeros
+        (-0.5,)
+        """
+        self._require_numbers("the zeros")
+        if self.kind == "exact":
+            return self._exact.zeros
+        return _expand(self._float.zeros)
+
+    @cached_property
+    def fixed_roots(self) -> tuple[Root, ...]:
+        """Common roots of n and d, repeated by multiplicity: roots that no gain moves.
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, s
+        >>> evans_rules(OpenLoop(num=s + 1, den=(s + 1)*(s + 4))).fixed_roots
+        (-1,)
+        """
+        self._require_numbers("the fixed roots")
+        if self.kind == "exact":
+            return self._exact.fixed
+        return _expand(self._float.fixed)
+
+    @cached_property
+    def escape_gain(self) -> Gain | None:
+        """For deg n = deg d, the gain -lc(d)/lc(n) at which one root passes through infinity.
+
+        There the leading coefficient of d + k n vanishes, so one root leaves for infinity
+        and comes back from the other side of the plane. ``None`` when deg n < deg d.
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, s
+        >>> evans_rules(OpenLoop(num=s**2, den=s**2 + s + 1)).escape_gain
+        -1
+        >>> evans_rules(OpenLoop(num=s, den=s**2 + 1)).escape_gain is None
+        True
+        """
+        if self.openloop.relative_degree != 0:
+            return None
+        ratio = -self.openloop.den.LC() / self.openloop.num.LC()
+        if self.kind == "float":
+            return float(ratio)
+        return sympy.cancel(ratio)
+
+    # ------------------------------------------------------------------ asymptotes
+    def _effective_sign(self, sign: int) -> int:
+        """sign * sign(lc(n)/lc(d)): +1 when the odd-multiple rules of k > 0 apply."""
+        _check_sign(sign)
+        ratio = sympy.cancel(self.openloop.num.LC() / self.openloop.den.LC())
+        if ratio.is_positive:
+            return sign
+        if ratio.is_negative:
+            return -sign
+        raise SymbolicCoefficientsError(
+            f"the sign of lc(n)/lc(d) = {ratio} decides which rules hold for k > 0 and k < 0, and "
+            "it is not known; substitute numbers, or declare the symbols with positive=True or "
+            "negative=True"
+        )
+
+    def asymptotes(self, sign: int) -> Asymptotes:
+        """The asymptotes of the n - q branches that leave for infinity, for k of ``sign``.
+
+        The angles are (2m + 1) pi/(n - q) for k > 0 and 2 m pi/(n - q) for k < 0
+        (m = 0, ..., n - q - 1) when lc(n)/lc(d) > 0; a negative ratio swaps the two.
+        The centroid follows from the coefficients by Vieta's formulas, without any root:
+        (-d_(n-1)/d_n + n_(q-1)/n_q)/(n - q).
+
+        Parameters
+        ----------
+        sign
+            +1 for k > 0, -1 for k < 0.
+
+        Examples
+        --------
+        >>> import sympy
+        >>> from rootlocus import OpenLoop, s
+        >>> M_q = sympy.Symbol("M_q")
+        >>> evans_rules(OpenLoop(num=s - 2, den=s**2 - M_q*s + 4)).asymptotes(+1)
+        Asymptotes(count=1, angles=(pi,), centroid=M_q - 2)
+        >>> evans_rules(OpenLoop(num=s + 1, den=s + 2)).asymptotes(-1)
+        Asymptotes(count=0, angles=(), centroid=None)
+        """
+        effective = self._effective_sign(sign)
+        count = self.openloop.relative_degree
+        if count == 0:
+            return Asymptotes(count=0, angles=(), centroid=None)
+        offset = 1 if effective > 0 else 0
+        angles = tuple(sympy.pi * (2 * m + offset) / count for m in range(count))
+        return Asymptotes(count=count, angles=angles, centroid=self.centroid)
+
+    @cached_property
+    def centroid(self) -> sympy.Expr | None:
+        """(sum of poles - sum of zeros)/(n - q) from the coefficients; ``None`` if q = n.
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, s
+        >>> evans_rules(OpenLoop(num=1, den=s**4 + 2.57*s**3 + 9.68*s**2 + 0.202*s)).centroid
+        -0.6425
+        """
+        count = self.openloop.relative_degree
+        if count == 0:
+            return None
+        den = self.openloop.den_coeffs
+        num = self.openloop.num_coeffs
+        zero_sum = -num[1] / num[0] if len(num) > 1 else sympy.Integer(0)
+        pole_sum = -den[1] / den[0]
+        return sympy.cancel((pole_sum - zero_sum) / count)
+
+    # ------------------------------------------------------------------ real axis
+    def real_axis_segments(self, sign: int) -> tuple[sympy.Interval, ...]:
+        """The parts of the real axis on the locus of ``sign``, merged, in increasing order.
+
+        A real point that is neither a pole nor a zero is on the locus when the gain
+        -d(x)/n(x) there has the sign asked for; with lc(n)/lc(d) > 0 this is the rule of
+        an odd (k > 0) or even (k < 0) count of real poles and zeros to its right, counted
+        with multiplicity (a negative ratio swaps odd and even). Fixed roots count twice and
+        so change nothing. Intervals are closed at finite ends and may be unbounded either
+        way (on either side when deg n = deg d, as the escaping root comes back).
+
+        Parameters
+        ----------
+        sign
+            +1 for k > 0, -1 for k < 0.
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, s
+        >>> rules = evans_rules(OpenLoop(num=1, den=s*(s + 1)*(s + 2)))
+        >>> rules.real_axis_segments(+1)
+        (Interval(-oo, -2), Interval(-1, 0))
+        >>> rules.real_axis_segments(-1)
+        (Interval(-2, -1), Interval(0, oo))
+        """
+        effective = self._effective_sign(sign)
+        self._require_numbers("the real-axis segments")
+        if self.kind == "exact":
+            points = self._exact.real_critical_points
+        else:
+            points = self._float.real_critical_points
+        # gap i lies left of points[i] (gap len(points) is right of the last point)
+        counts_right = [sum(m for _, m in points[i:]) for i in range(len(points) + 1)]
+        on_locus = [((-1) ** (count + 1)) * effective > 0 for count in counts_right]
+        edges: list[Any] = [-sympy.oo, *[p for p, _ in points], sympy.oo]
+        segments: list[sympy.Interval] = []
+        start = None
+        for i, on in enumerate(on_locus):
+            if on and start is None:
+                start = edges[i]
+            if start is not None and (not on or i == len(on_locus) - 1):
+                end = edges[i + 1] if on else edges[i]
+                segments.append(sympy.Interval(start, end))
+                start = None
+        return tuple(segments)
+
+    # ------------------------------------------------------------------ breakaway points
+    @cached_property
+    def breakaway_polynomial(self) -> sympy.Poly:
+        """n d' - n' d, whose roots hold every point where branches meet (works with symbols).
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, s
+        >>> evans_rules(OpenLoop(num=s + 3, den=s*(s + 1))).breakaway_polynomial
+        Poly(s**2 + 6*s + 3, s, domain='ZZ')
+        """
+        num, den = self.openloop.num, self.openloop.den
+        return num * den.diff(s) - num.diff(s) * den
+
+    @cached_property
+    def breakaway_points(self) -> tuple[BreakawayPoint, ...]:
+        """Every point where two or more branches meet at a real nonzero gain.
+
+        They are the roots of n1 d1' - n1' d1, where n1/d1 is n/d with the fixed roots divided
+        out, whose gain K = -d1/n1 is real; roots of n1 d1' - n1' d1 that are also roots of d1
+        (repeated poles, K = 0) or of n1 (repeated zeros, K infinite) are not breakaway
+        points. Complex breakaway points are included. Sorted by gain, then by point.
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, s
+        >>> points = evans_rules(OpenLoop(num=s + 3, den=s*(s + 1))).breakaway_points
+        >>> [(p.s, p.gain) for p in points]
+        [(-3 + sqrt(6), 5 - 2*sqrt(6)), (-3 - sqrt(6), 2*sqrt(6) + 5)]
+        """
+        self._require_numbers("the breakaway points")
+        if self.kind == "exact":
+            return self._exact.breakaway_points
+        return self._float.breakaway_points
+
+    # ------------------------------------------------------------------ angles
+    def departure_angles(self, sign: int) -> dict[Root, tuple[float, ...]]:
+        """The angles (degrees, in (-180, 180]) at which branches leave each distinct pole.
+
+        Given for every distinct pole that moves (fixed roots are divided out first); an
+        m-fold pole has m angles, increasing. For k of ``sign`` the angle condition is
+        arg(sign n(s)/d(s)) = 180 deg.
+
+        Parameters
+        ----------
+        sign
+            +1 for k > 0, -1 for k < 0.
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, s
+        >>> angles = evans_rules(OpenLoop(num=1, den=s*(s**2 + 2*s + 2))).departure_angles(+1)
+        >>> {pole: tuple(round(a, 6) for a in value) for pole, value in angles.items()}
+        {0: (180.0,), -1 - I: (45.0,), -1 + I: (-45.0,)}
+        """
+        effective = self._effective_sign(sign)
+        self._require_numbers("the departure angles")
+        poles, zeros = self._moving_roots()
+        return _branch_angles(poles, zeros, effective, departing=True)
+
+    def arrival_angles(self, sign: int) -> dict[Root, tuple[float, ...]]:
+        """The angles (degrees, in (-180, 180]) at which branches arrive at each distinct zero.
+
+        An m-fold zero has m angles. Same conventions as :meth:`departure_angles`.
+
+        Parameters
+        ----------
+        sign
+            +1 for k > 0, -1 for k < 0.
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, s
+        >>> evans_rules(OpenLoop(num=s**2 + 1, den=s**3)).arrival_angles(+1)
+        {-I: (0.0,), I: (0.0,)}
+        """
+        effective = self._effective_sign(sign)
+        self._require_numbers("the arrival angles")
+        poles, zeros = self._moving_roots()
+        return _branch_angles(poles, zeros, effective, departing=False)
+
+    def _moving_roots(self) -> tuple[list[tuple[Root, int]], list[tuple[Root, int]]]:
+        if self.kind == "exact":
+            return self._exact.moving_poles, self._exact.moving_zeros
+        return self._float.poles_moving, self._float.zeros_moving
+
+    # ------------------------------------------------------------------ imaginary axis
+    @cached_property
+    def jw_crossing_polynomial(self) -> sympy.Poly:
+        """Im[d(j omega) n(-j omega)] as a polynomial in :data:`omega` (works with symbols).
+
+        With d(j omega) = dR + j dI and n(j omega) = nR + j nI, a root is on the imaginary axis
+        at some real K exactly when d(j omega)/n(j omega) is real, i.e. dI nR - dR nI = 0;
+        then K = -(dR nR + dI nI)/(nR**2 + nI**2). The polynomial is odd, so omega = 0 is
+        always one of its roots.
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, s
+        >>> evans_rules(OpenLoop(num=1, den=s*(s + 1)*(s + 2))).jw_crossing_polynomial
+        Poly(-omega**3 + 2*omega, omega, domain='ZZ')
+        """
+        d_re, d_im = _jw_parts(self.openloop.den)
+        n_re, n_im = _jw_parts(self.openloop.num)
+        return d_im * n_re - d_re * n_im
+
+    @cached_property
+    def imaginary_axis_crossings(self) -> tuple[AxisCrossing, ...]:
+        """The gains (either sign) at which a closed-loop root is at s = +/- j omega.
+
+        Found from the real and imaginary parts of d(j omega) + K n(j omega) = 0 after the
+        fixed roots are divided out. ``omega = 0`` counts: a real root passing through the
+        origin at K = -d(0)/n(0) (when that is finite and nonzero). Each omega > 0 stands for
+        the conjugate pair. Sorted by omega, then gain.
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, s
+        >>> crossings = evans_rules(OpenLoop(num=s - 1, den=s**2 + 3*s + 2)).imaginary_axis_crossings
+        >>> [(c.omega, c.gain) for c in crossings]
+        [(0, 2), (sqrt(5), -3)]
+        """
+        self._require_numbers("the imaginary-axis crossings")
+        if self.kind == "exact":
+            return self._exact.crossings
+        return self._float.crossings
+
+    # ------------------------------------------------------------------ point criteria
+    def gain_at(self, s0: Any) -> sympy.Expr | complex:
+        """The gain K = -d(s0)/n(s0) that puts a closed-loop root at ``s0`` (magnitude criterion).
+
+        It is real exactly when ``s0`` is on the locus of one sign. Exact for a rational or
+        symbolic loop and an exact ``s0`` (a sympy number, int or Fraction); a ``complex``
+        otherwise.
+
+        Raises
+        ------
+        UndefinedGainError
+            If ``s0`` is a root of n(s) (no finite gain puts a root there).
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, s
+        >>> rules = evans_rules(OpenLoop(num=1, den=s*(s + 1)*(s + 2)))
+        >>> rules.gain_at(sympy.sqrt(2)*sympy.I)
+        6
+        >>> rules.gain_at(-0.5)
+        (0.375+0j)
+        """
+        if self.kind != "float" and isinstance(s0, (int, Fraction, sympy.Basic)) \
+                and not isinstance(s0, bool):
+            point = sympy.Rational(s0.numerator, s0.denominator) if isinstance(s0, Fraction) \
+                else sympy.sympify(s0)
+            num = self.openloop.num.as_expr().subs(s, point)
+            if sympy.simplify(num) == 0:
+                raise UndefinedGainError(
+                    f"s0 = {point} is a zero of n(s); no finite gain puts a root there (it is "
+                    "where branches end as |k| grows)")
+            return sympy.simplify(-self.openloop.den.as_expr().subs(s, point) / num)
+        self._require_numbers("a numeric gain")
+        point = complex(s0)
+        den, num = self._float_arrays()
+        n_value = np.polyval(num, point)
+        if abs(n_value) <= _EPS * _scale(num, point):
+            raise UndefinedGainError(
+                f"s0 = {point} is a zero of n(s); no finite gain puts a root there (it is where "
+                "branches end as |k| grows)")
+        gain = complex(-np.polyval(den, point) / n_value)
+        return complex(gain.real + 0.0, gain.imag + 0.0)
+
+    def phase_error(self, s0: Any, sign: int) -> float:
+        """How far (radians, in (-pi, pi]) ``s0`` misses the angle criterion for k of ``sign``.
+
+        Zero when arg(sign n(s0)/d(s0)) = pi, i.e. when ``s0`` is on the locus of that sign.
+
+        Raises
+        ------
+        UndefinedGainError
+            If ``s0`` is a root of n(s) or of d(s), where the phase is not defined.
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, s
+        >>> rules = evans_rules(OpenLoop(num=1, den=s**2 + 1))
+        >>> rules.phase_error(2j, +1), rules.phase_error(2j, -1)
+        (0.0, 3.141592653589793)
+        """
+        _check_sign(sign)
+        self._require_numbers("the angle criterion")
+        point = complex(s0)
+        den, num = self._float_arrays()
+        n_value, d_value = np.polyval(num, point), np.polyval(den, point)
+        for value, array, name in ((n_value, num, "n"), (d_value, den, "d")):
+            if abs(value) <= _EPS * _scale(array, point):
+                raise UndefinedGainError(
+                    f"s0 = {point} is a root of {name}(s), where the phase of n(s)/d(s) is not "
+                    "defined; test a point near it instead")
+        error = cmath.phase(-sign * n_value / d_value)
+        return float(error + 2 * math.pi if error <= -math.pi else error) + 0.0
+
+    def angle_criterion(self, s0: Any, sign: int, tol: float = 1e-6) -> bool:
+        """True when ``s0`` satisfies the angle criterion of the locus of ``sign``.
+
+        Parameters
+        ----------
+        s0
+            A point of the s-plane.
+        sign
+            +1 for k > 0, -1 for k < 0.
+        tol
+            The largest accepted :meth:`phase_error`, in radians.
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, s
+        >>> rules = evans_rules(OpenLoop(num=1, den=s**2 + 1))
+        >>> rules.angle_criterion(2j, +1), rules.angle_criterion(2j, -1)
+        (True, False)
+        """
+        return abs(self.phase_error(s0, sign)) <= tol
+
+    def _float_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.openloop.den_array, self.openloop.num_array
+
+    # ------------------------------------------------------------------ events
+    def event_gains(self, sign: int) -> tuple[float, ...]:
+        """The gains of ``sign`` at which the locus does something a tracer must not step over.
+
+        Breakaway and break-in gains, imaginary-axis crossing gains and, for deg n = deg d,
+        the escape gain -lc(d)/lc(n). Sorted, strictly of the given sign, nonzero, finite
+        and without repeats. For floating-point loops this uses numpy only.
+
+        Parameters
+        ----------
+        sign
+            +1 for k > 0, -1 for k < 0.
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, s
+        >>> evans_rules(OpenLoop(num=s**2, den=s**2 + 3*s + 2)).event_gains(-1)
+        (-1.0,)
+        """
+        _check_sign(sign)
+        self._require_numbers("the event gains")
+        if self.kind == "float":
+            gains = self._float.event_gains
+        else:
+            loop = self._exact
+            gains = [float(p.gain) for p in loop.breakaway_points]
+            gains += [float(c.gain) for c in loop.crossings]
+            if self.escape_gain is not None:
+                gains.append(float(self.escape_gain))
+        return _select_gains(gains, sign)
+
+    # ------------------------------------------------------------------ rendering
+    def summary(self) -> str:
+        """A plain-text account of the rules for both signs of k (for printing).
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, s
+        >>> print(evans_rules(OpenLoop(num=1, den=s*(s + 2))).summary())
+        Locus of d(s) + k n(s) = 0 with n(s) = 1, d(s) = s**2 + 2*s
+          2 branches; poles: -2, 0; zeros: none; 2 go to infinity
+        k > 0:
+          asymptotes: 90, 270 deg about -1
+          real axis: [-2, 0]
+          breakaway points: s = -1 at K = 1 (2 branches)
+          imaginary-axis crossings: none
+          departure angles: -2: 0; 0: 180
+          event gains: 1
+        k < 0:
+          asymptotes: 0, 180 deg about -1
+          real axis: (-oo, -2], [0, oo)
+          breakaway points: none
+          imaginary-axis crossings: none
+          departure angles: -2: 180; 0: 0
+          event gains: none
+        """
+        return _render_summary(self)
+
+
+# ====================================================================== exact backend
+@dataclass(frozen=True)
+class _ExactLoop:
+    """The root-dependent rules of a loop with rational coefficients, computed by sympy."""
+
+    poles: tuple[sympy.Expr, ...]
+    zeros: tuple[sympy.Expr, ...]
+    fixed: tuple[sympy.Expr, ...]
+    moving_poles: list[tuple[sympy.Expr, int]]
+    moving_zeros: list[tuple[sympy.Expr, int]]
+    real_critical_points: list[tuple[sympy.Expr, int]]
+    breakaway_points: tuple[BreakawayPoint, ...]
+    crossings: tuple[AxisCrossing, ...]
+
+    @classmethod
+    def build(cls, den: sympy.Poly, num: sympy.Poly) -> _ExactLoop:
+        common = sympy.gcd(den, num)
+        den1, num1 = den.quo(common), num.quo(common)
+        moving_poles, moving_zeros = _grouped(_exact_roots(den1)), _grouped(_exact_roots(num1))
+        real_points = sorted(((r, m) for r, m in moving_poles + moving_zeros if r.is_real),
+                             key=lambda item: item[0])
+        merged: list[tuple[sympy.Expr, int]] = []
+        for root, multiplicity in real_points:
+            if merged and merged[-1][0] == root:
+                merged[-1] = (root, merged[-1][1] + multiplicity)
+            else:
+                merged.append((root, multiplicity))
+        return cls(
+            poles=_exact_roots(den), zeros=_exact_roots(num), fixed=_exact_roots(common),
+            moving_poles=moving_poles, moving_zeros=moving_zeros, real_critical_points=merged,
+            breakaway_points=_exact_breakaways(den1, num1),
+            crossings=_exact_crossings(den1, num1),
+        )
+
+
+def _exact_roots(poly: sympy.Poly) -> tuple[sympy.Expr, ...]:
+    """All roots of a rational polynomial, repeated by multiplicity; real first, increasing."""
+    if poly.degree() <= 0:
+        return ()
+    roots = poly.all_roots()
+    real = [r for r in roots if r.is_real]
+    complex_ = sorted((r for r in roots if not r.is_real),
+                      key=lambda r: (_approx(r).real, _approx(r).imag))
+    return tuple(real + complex_)
+
+
+def _approx(value: Root) -> complex:
+    """A double-precision value of a root, cheap even for a complex ``CRootOf``.
+
+    sympy refines a complex ``CRootOf`` slowly; instead numpy's roots of its (irreducible,
+    so square-free) polynomial are computed and the one inside the root's isolating
+    rectangle is taken.
+    """
+    if not isinstance(value, sympy.Basic):
+        return complex(value)
+    if not isinstance(value, sympy.CRootOf) or value.is_real:
+        return complex(value.evalf(17))
+    candidates = np.roots([float(c) for c in value.poly.all_coeffs()])
+    box = value._get_interval()  # isolating rectangle: exactly one root inside
+    low = complex(float(box.ax), float(box.ay))
+    high = complex(float(box.bx), float(box.by))
+    centre = (low + high) / 2
+    inside = [c for c in candidates
+              if low.real <= c.real <= high.real and low.imag <= c.imag <= high.imag]
+    return complex(min(inside or list(candidates), key=lambda c: abs(c - centre)))
+
+
+def _grouped(roots: Sequence[Root]) -> list[tuple[Any, int]]:
+    groups: list[tuple[Any, int]] = []
+    for root in roots:
+        if groups and groups[-1][0] == root:
+            groups[-1] = (root, groups[-1][1] + 1)
+        else:
+            groups.append((root, 1))
+    return groups
+
+
+def _tidy(value: sympy.Expr) -> sympy.Expr:
+    """Simplify an exact number unless it holds CRootOf (then leave it as it is)."""
+    if value.has(sympy.CRootOf):
+        return value
+    return sympy.radsimp(sympy.expand(value))
+
+
+def _exact_breakaways(den: sympy.Poly, num: sympy.Poly) -> tuple[BreakawayPoint, ...]:
+    candidate = num * den.diff(s) - num.diff(s) * den
+    if candidate.is_zero:
+        return ()
+    both = den * num
+    while True:  # remove every root shared with d or n (repeated poles and zeros)
+        shared = sympy.gcd(candidate, both)
+        if shared.degree() <= 0:
+            break
+        candidate = candidate.quo(shared)
+    points: list[BreakawayPoint] = []
+    den_array = np.array([complex(c) for c in den.all_coeffs()])
+    num_array = np.array([complex(c) for c in num.all_coeffs()])
+    _, factors = candidate.sqf_list()
+    for factor, order in factors:
+        resultant = sympy.Poly(sympy.resultant(factor.as_expr(), (den + _K * num).as_expr(), s), _K)
+        real_gains = resultant.real_roots()
+        for root in factor.all_roots():
+            point = _approx(root)
+            value = complex(-np.polyval(den_array, point) / np.polyval(num_array, point))
+            if abs(value.imag) > _GAIN_IMAG_RTOL * max(abs(value), 1e-300):
+                continue
+            if root.is_real:
+                gain = _tidy(-den.as_expr().subs(s, root) / num.as_expr().subs(s, root))
+            else:
+                gain = min(real_gains, key=lambda g: abs(float(g) - value.real))
+            points.append(BreakawayPoint(s=root, gain=gain, multiplicity=order + 1))
+    keys = {id(p): (float(p.gain), *_root_key(p.s)) for p in points}
+    return tuple(sorted(points, key=lambda p: keys[id(p)]))
+
+
+def _jw_parts(poly: sympy.Poly) -> tuple[sympy.Poly, sympy.Poly]:
+    """Real and imaginary parts of poly(j omega) as polynomials in omega."""
+    real = sympy.Integer(0)
+    imag = sympy.Integer(0)
+    for (power,), coefficient in poly.terms():
+        term = coefficient * omega**power
+        quarter = power % 4
+        if quarter == 0:
+            real += term
+        elif quarter == 1:
+            imag += term
+        elif quarter == 2:
+            real -= term
+        else:
+            imag -= term
+    return sympy.Poly(real, omega), sympy.Poly(imag, omega)
+
+
+def _exact_crossings(den: sympy.Poly, num: sympy.Poly) -> tuple[AxisCrossing, ...]:
+    crossings: list[AxisCrossing] = []
+    d0, n0 = den.eval(0), num.eval(0)
+    if den.degree() > 0 and d0 != 0 and n0 != 0:
+        crossings.append(AxisCrossing(omega=sympy.Integer(0), gain=sympy.cancel(-d0 / n0)))
+    d_re, d_im = _jw_parts(den)
+    n_re, n_im = _jw_parts(num)
+    x = sympy.Symbol("x")
+
+    def in_x(poly: sympy.Poly, shift: int = 0) -> sympy.Poly:
+        """The even (shift 0) or odd (shift 1, divided by omega) polynomial in x = omega**2."""
+        terms = [c * x ** ((power - shift) // 2) for (power,), c in poly.terms()
+                 if power % 2 == shift]
+        return sympy.Poly(sum(terms, sympy.Integer(0)), x)
+
+    crossing = d_im * n_re - d_re * n_im
+    if crossing.is_zero:
+        return tuple(crossings)
+    reduced = in_x(crossing, shift=1)
+    gain_num = in_x(d_re * n_re + d_im * n_im)
+    gain_den = in_x(n_re**2 + n_im**2)
+    excluded = gain_den * in_x(d_re**2 + d_im**2)
+    while reduced.degree() > 0:  # drop omegas where n(j omega) = 0 or d(j omega) = 0
+        shared = sympy.gcd(reduced, excluded)
+        if shared.degree() <= 0:
+            break
+        reduced = reduced.quo(shared)
+    if reduced.degree() <= 0:
+        return tuple(crossings)
+    for root in sorted(set(reduced.real_roots())):
+        if not root.is_positive:
+            continue
+        gain = _tidy(-gain_num.as_expr().subs(x, root) / gain_den.as_expr().subs(x, root))
+        crossings.append(AxisCrossing(omega=_tidy(sympy.sqrt(root)), gain=gain))
+    return tuple(sorted(crossings, key=lambda c: (float(c.omega), float(c.gain))))
+
+
+# ====================================================================== float backend
+@dataclass(frozen=True)
+class _FloatLoop:
+    """The root-dependent rules of a floating-point loop, computed with numpy only."""
+
+    poles: list[tuple[Root, int]]
+    zeros: list[tuple[Root, int]]
+    fixed: list[tuple[Root, int]]
+    poles_moving: list[tuple[Root, int]]
+    zeros_moving: list[tuple[Root, int]]
+    den1: np.ndarray
+    num1: np.ndarray
+
+    @classmethod
+    def build(cls, den: np.ndarray, num: np.ndarray) -> _FloatLoop:
+        poles, zeros = _float_roots(den), _float_roots(num)
+        moving_poles = list(poles)
+        moving_zeros: list[tuple[Root, int]] = []
+        fixed: list[tuple[Root, int]] = []
+        for zero, z_mult in zeros:
+            for index, (pole, p_mult) in enumerate(moving_poles):
+                if _close(zero, pole):
+                    common = min(z_mult, p_mult)
+                    fixed.append((pole, common))
+                    moving_poles[index] = (pole, p_mult - common)
+                    z_mult -= common
+                    break
+            if z_mult:
+                moving_zeros.append((zero, z_mult))
+        moving_poles = [(p, m) for p, m in moving_poles if m]
+        if fixed:
+            den1 = den[_leading(den)] * np.real(np.poly(_expand(moving_poles))) \
+                if moving_poles else den[_leading(den):_leading(den) + 1]
+            num1 = num[_leading(num)] * np.real(np.poly(_expand(moving_zeros))) \
+                if moving_zeros else num[_leading(num):_leading(num) + 1]
+        else:
+            den1, num1 = den[_leading(den):], num[_leading(num):]
+        return cls(poles=poles, zeros=zeros, fixed=fixed, poles_moving=moving_poles,
+                   zeros_moving=moving_zeros, den1=np.atleast_1d(den1), num1=np.atleast_1d(num1))
+
+    @property
+    def real_critical_points(self) -> list[tuple[float, int]]:
+        merged: dict[float, int] = {}
+        for root, multiplicity in self.poles_moving + self.zeros_moving:
+            if isinstance(root, float):
+                key = next((p for p in merged if _close(p, root)), root)
+                merged[key] = merged.get(key, 0) + multiplicity
+        return sorted(merged.items())
+
+    @cached_property
+    def breakaway_points(self) -> tuple[BreakawayPoint, ...]:
+        den, num = self.den1, self.num1
+        candidate = _trim(np.polysub(np.polymul(num, np.polyder(den)), np.polymul(np.polyder(num), den)))
+        if candidate.size <= 1:
+            return ()
+        special = [r for r, _ in self.poles_moving + self.zeros_moving]
+        points = []
+        for root, order in _float_roots(candidate):
+            if any(_close(root, other, _NEAR_RTOL) for other in special):
+                continue
+            value = complex(-np.polyval(den, root) / np.polyval(num, root))
+            if abs(value.imag) > _GAIN_IMAG_RTOL * abs(value) or value == 0:
+                continue
+            points.append(BreakawayPoint(s=root, gain=value.real, multiplicity=order + 1))
+        return tuple(sorted(points, key=lambda p: (p.gain, *_root_key(p.s))))
+
+    @cached_property
+    def crossings(self) -> tuple[AxisCrossing, ...]:
+        den, num = self.den1, self.num1
+        crossings = []
+        if den.size > 1 and den[-1] != 0 and num[-1] != 0:
+            crossings.append(AxisCrossing(omega=0.0, gain=float(-den[-1] / num[-1])))
+        d_re, d_im = _float_jw_parts(den)
+        n_re, n_im = _float_jw_parts(num)
+        polynomial = _trim(np.polysub(np.polymul(d_im, n_re), np.polymul(d_re, n_im)))
+        if polynomial.size > 1:
+            size = 1.0 + max((abs(r) for r, _ in self.poles_moving + self.zeros_moving), default=0.0)
+            for root, _ in _float_roots(polynomial):
+                if not isinstance(root, float) or root <= 1e-9 * size:
+                    continue
+                point = 1j * root
+                n_value, d_value = np.polyval(num, point), np.polyval(den, point)
+                if abs(n_value) <= _NEAR_RTOL * _scale(num, point) or \
+                        abs(d_value) <= _NEAR_RTOL * _scale(den, point):
+                    continue
+                crossings.append(AxisCrossing(omega=root, gain=float((-d_value / n_value).real)))
+        return tuple(sorted(crossings, key=lambda c: (c.omega, c.gain)))
+
+    @cached_property
+    def event_gains(self) -> list[float]:
+        gains = [p.gain for p in self.breakaway_points] + [c.gain for c in self.crossings]
+        if self.den1.size == self.num1.size:
+            gains.append(float(-self.den1[0] / self.num1[0]))
+        return gains
+
+
+def _leading(coefficients: np.ndarray) -> int:
+    nonzero = np.flatnonzero(coefficients)
+    return int(nonzero[0]) if nonzero.size else 0
+
+
+def _trim(coefficients: np.ndarray) -> np.ndarray:
+    """Drop leading coefficients that are rounding noise (relative to the largest one)."""
+    coefficients = np.atleast_1d(np.asarray(coefficients, dtype=float))
+    top = float(np.max(np.abs(coefficients))) if coefficients.size else 0.0
+    if top == 0.0:
+        return coefficients[:1] * 0.0
+    keep = np.flatnonzero(np.abs(coefficients) > 1e-12 * top)
+    return coefficients[keep[0]:]
+
+
+def _scale(coefficients: np.ndarray, point: complex) -> float:
+    """sum |c_i| |point|**i: the size against which a polynomial value counts as zero."""
+    return float(np.polyval(np.abs(coefficients), abs(point))) * 64
+
+
+def _close(a: complex, b: complex, rtol: float = 1e-6) -> bool:
+    return abs(a - b) <= rtol * max(1.0, abs(a), abs(b))
+
+
+def _float_jw_parts(coefficients: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    powers = np.arange(coefficients.size - 1, -1, -1)
+    rotated = coefficients * np.array([1, 1j, -1, -1j])[powers % 4]
+    return np.real(rotated).copy(), np.imag(rotated).copy()
+
+
+def _float_roots(coefficients: np.ndarray) -> list[tuple[Root, int]]:
+    """Distinct roots with multiplicities: real ones as float, complex ones as complex.
+
+    Copies of an m-fold root, which numpy returns spread over about eps**(1/m), are merged
+    when they agree to within 100 eps**(1/m) relative and the first m - 1 derivatives vanish
+    at their mean as well; conjugate pairs are made exact.
+    """
+    raw = np.roots(coefficients)
+    if raw.size == 0:
+        return []
+    values = [complex(r) for r in raw]
+    groups: list[tuple[complex, int]] = []
+    unused = list(range(len(values)))
+    while unused:
+        first = unused[0]
+        by_distance = sorted(unused, key=lambda i: abs(values[i] - values[first]))
+        for size in range(len(by_distance), 0, -1):
+            members = by_distance[:size]
+            mean = sum(values[i] for i in members) / size
+            spread = max(abs(values[i] - mean) for i in members)
+            if size == 1 or (spread <= 100 * _EPS ** (1 / size) * max(1.0, abs(mean))
+                             and _is_multiple_root(coefficients, mean, size)):
+                groups.append((mean, size))
+                unused = [i for i in unused if i not in members]
+                break
+    result: list[tuple[Root, int]] = []
+    for mean, size in groups:
+        if abs(mean.imag) <= _REAL_RTOL * max(1.0, abs(mean)):
+            result.append((float(mean.real), size))
+        elif mean.imag > 0:
+            result.append((mean, size))
+            result.append((mean.conjugate(), size))
+    # a pair of real copies of a double root may have come back as a complex pair: count them
+    counted = sum(m for _, m in result)
+    if counted != len(values):
+        raise RuntimeError(  # pragma: no cover - numpy returns conjugate pairs exactly
+            f"could not group the roots {values} into conjugate pairs; report this polynomial")
+    return sorted(result, key=lambda item: _root_key(item[0]))
+
+
+def _is_multiple_root(coefficients: np.ndarray, point: complex, multiplicity: int) -> bool:
+    """True when the first ``multiplicity - 1`` derivatives vanish at ``point`` too (relative)."""
+    derivative = np.asarray(coefficients, dtype=float)
+    for _ in range(multiplicity - 1):
+        derivative = np.polyder(derivative)
+        if abs(np.polyval(derivative, point)) > 1e-9 * _scale(derivative, point):
+            return False
+    return True
+
+
+def _expand(groups: Sequence[tuple[Root, int]]) -> tuple[Root, ...]:
+    return tuple(root for root, multiplicity in groups for _ in range(multiplicity))
+
+
+def _root_key(root: Root) -> tuple[int, float, float]:
+    value = _approx(root)
+    is_complex = 0 if (isinstance(root, float) or (isinstance(root, sympy.Expr) and root.is_real)) else 1
+    return (is_complex, value.real, value.imag)
+
+
+# ====================================================================== shared helpers
+def _check_sign(sign: int) -> None:
+    if isinstance(sign, bool) or sign not in (1, -1):
+        raise LocusSignError(f"sign is {sign!r}; pass +1 for the locus of k > 0 or -1 for k < 0")
+
+
+def _select_gains(gains: Sequence[float], sign: int) -> tuple[float, ...]:
+    chosen = sorted(g for g in gains if math.isfinite(g) and g * sign > 0)
+    unique: list[float] = []
+    for gain in chosen:
+        if not unique or abs(gain - unique[-1]) > _DEDUPE_RTOL * max(abs(gain), abs(unique[-1])):
+            unique.append(gain)
+    return tuple(unique)
+
+
+def _branch_angles(poles: list[tuple[Root, int]], zeros: list[tuple[Root, int]], effective: int,
+                   departing: bool) -> dict[Root, tuple[float, ...]]:
+    """Departure (or arrival) angles of the branches at each distinct pole (or zero).
+
+    On the locus, sum of angles from the zeros - sum of angles from the poles = target
+    (mod 2 pi), with target = pi when the effective sign (sign times that of lc(n)/lc(d)) is
+    positive and 0 otherwise. Near an m-fold pole p the m angles theta of s - p solve
+    m theta = sum_z arg(p - z) - sum_(other poles) arg(p - p_j) - target (mod 2 pi); near an
+    m-fold zero, m theta = target + sum_p arg(z - p) - sum_(other zeros) arg(z - z_i).
+    """
+    target = math.pi if effective > 0 else 0.0
+    own, other = (poles, zeros) if departing else (zeros, poles)
+    result: dict[Root, tuple[float, ...]] = {}
+    values = {r: _approx(r) for r, _ in own + other}
+    for root, multiplicity in own:
+        point = values[root]
+        same = sum(m * cmath.phase(point - values[r]) for r, m in own if r != root)
+        opposite = sum(m * cmath.phase(point - values[r]) for r, m in other)
+        if departing:
+            total = opposite - same - target
+        else:
+            total = target + opposite - same
+        angles = sorted(_wrap_degrees(math.degrees((total + 2 * math.pi * l) / multiplicity))
+                        for l in range(multiplicity))
+        result[root] = tuple(angles)
+    return result
+
+
+def _wrap_degrees(angle: float) -> float:
+    wrapped = math.fmod(angle, 360.0)
+    if wrapped <= -180.0 + 1e-9:
+        wrapped += 360.0
+    elif wrapped > 180.0 + 1e-9:
+        wrapped -= 360.0
+    wrapped = round(wrapped, 9)
+    return 180.0 if wrapped == -180.0 else wrapped + 0.0
+
+
+def _render_summary(rules: EvansRules) -> str:
+    return "\n".join(_summary_lines(rules))
+
+
+def _fmt(value: Any) -> str:
+    if isinstance(value, sympy.Expr):
+        if value.free_symbols or value.is_Rational:
+            return str(value)
+        value = _approx(value)
+    if isinstance(value, complex):
+        if value.imag == 0:
+            return f"{value.real:.4g}"
+        sign = "+" if value.imag > 0 else "-"
+        return f"{value.real:.4g} {sign} {abs(value.imag):.4g}j"
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    return str(value)
+
+
+def _fmt_interval(interval: sympy.Interval) -> str:
+    left = "(-oo" if interval.start == -sympy.oo else f"[{_fmt(interval.start)}"
+    right = "oo)" if interval.end == sympy.oo else f"{_fmt(interval.end)}]"
+    return f"{left}, {right}"
+
+
+def _summary_lines(rules: EvansRules) -> list[str]:
+    loop = rules.openloop
+    lines = [f"Locus of d(s) + k n(s) = 0 with n(s) = {loop.num.as_expr()}, d(s) = {loop.den.as_expr()}"]
+    numeric = rules.kind != "symbolic"
+    if numeric:
+        poles = ", ".join(_fmt(p) for p in rules.poles) or "none"
+        zeros = ", ".join(_fmt(z) for z in rules.zeros) or "none"
+        lines.append(f"  {rules.branches} branches; poles: {poles}; zeros: {zeros}; "
+                     f"{rules.branches_to_infinity} go to infinity")
+        if rules.fixed_roots:
+            lines.append("  fixed roots (common to n and d): "
+                         + ", ".join(_fmt(r) for r in rules.fixed_roots))
+    else:
+        lines.append(f"  {rules.branches} branches, {rules.branches_to_infinity} go to infinity; "
+                     "substitute numbers for the roots")
+    if rules.escape_gain is not None:
+        lines.append(f"  a root passes through infinity at K = {_fmt(rules.escape_gain)}")
+    for sign, label in ((1, "k > 0"), (-1, "k < 0")):
+        lines.append(f"{label}:")
+        asymptotes = rules.asymptotes(sign)
+        if asymptotes.count == 0:
+            lines.append("  asymptotes: none (deg n = deg d)")
+        else:
+            lines.append("  asymptotes: " + ", ".join(str(a) for a in asymptotes.degrees)
+                         + f" deg about {_fmt(asymptotes.centroid)}")
+        if not numeric:
+            continue
+        segments = rules.real_axis_segments(sign)
+        lines.append("  real axis: " + (", ".join(_fmt_interval(i) for i in segments) or "none"))
+        points = [p for p in rules.breakaway_points if float(p.gain) * sign > 0]
+        lines.append("  breakaway points: " + (", ".join(
+            f"s = {_fmt(p.s)} at K = {_fmt(p.gain)} ({p.multiplicity} branches)" for p in points)
+            or "none"))
+        crossings = [c for c in rules.imaginary_axis_crossings if float(c.gain) * sign > 0]
+        lines.append("  imaginary-axis crossings: " + (", ".join(
+            f"omega = {_fmt(c.omega)} at K = {_fmt(c.gain)}" for c in crossings) or "none"))
+        angles = rules.departure_angles(sign)
+        lines.append("  departure angles: " + "; ".join(
+            f"{_fmt(p)}: " + ", ".join(f"{a:.4g}" for a in values) for p, values in angles.items()))
+        if rules.zeros:
+            arrivals = rules.arrival_angles(sign)
+            if arrivals:
+                lines.append("  arrival angles: " + "; ".join(
+                    f"{_fmt(z)}: " + ", ".join(f"{a:.4g}" for a in values)
+                    for z, values in arrivals.items()))
+        gains = rules.event_gains(sign)
+        lines.append("  event gains: " + (", ".join(f"{g:.4g}" for g in gains) or "none"))
+    return lines
+
+
+__all__ = [
+    "Asymptotes",
+    "AxisCrossing",
+    "BreakawayPoint",
+    "EvansRules",
+    "evans_rules",
+    "omega",
+]

@@ -1,0 +1,309 @@
+"""The Routh array of a polynomial, and the gains that keep d(s) + k n(s) Hurwitz.
+
+For p(s) = a_n s**n + a_(n-1) s**(n-1) + ... + a_0 the array has one row per power of s,
+from s**n down to s**0. The first two rows hold the coefficients of alternate powers; each
+later row follows from the two above it,
+
+    c_j = (b_0 a_(j+1) - a_0 b_(j+1)) / b_0,
+
+where a and b are the rows two and one above. The number of sign changes down the first
+column equals the number of roots in the open right half-plane, and p is Hurwitz (every root
+in the open left half-plane) exactly when the first column is free of zeros and of sign
+changes. Two cases need care, handled as textbooks do:
+
+* a zero first element in an otherwise nonzero row is replaced by a small positive symbol
+  epsilon (the "epsilon method"), and signs are read in the limit epsilon -> 0+;
+* a row of zeros means the row above is an auxiliary polynomial A(s) (even or odd) whose roots
+  are roots of p symmetric about the origin; the zero row is replaced by the coefficients of
+  A'(s).
+
+Entries are sympy expressions, so a symbolic gain k in the coefficients gives rational
+functions of k (zero tests then mean "identically zero"). :func:`stable_gain_range` uses this
+to find, exactly, the set of real k for which d(s) + k n(s) is Hurwitz.
+
+Examples
+--------
+>>> import sympy
+>>> from rootlocus import s
+>>> k = sympy.Symbol("k")
+>>> routh_array(s**3 + 3*s**2 + 2*s + k).first_column
+(1, 3, 2 - k/3, k)
+>>> routh_array(s**3 + s**2 + 2*s + 8).right_half_plane_roots
+2
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import sympy
+
+from .errors import NotPolynomialError, SymbolicCoefficientsError
+from .openloop import OpenLoop, PolynomialLike, as_polynomial
+from .symbols import s
+
+#: The small positive number of the epsilon method.
+epsilon: sympy.Symbol = sympy.Symbol("epsilon", positive=True)
+
+
+@dataclass(frozen=True)
+class RouthArray:
+    """The Routh array of one polynomial; build it with :func:`routh_array`.
+
+    Attributes
+    ----------
+    polynomial : sympy.Poly
+        The polynomial in ``s`` the array was built from.
+    rows : tuple of tuple of sympy.Expr
+        ``rows[i]`` is the row of s**(n - i); row lengths shrink as the powers do.
+    epsilon_rows : tuple of int
+        Indices of the rows whose zero first element was replaced by :data:`epsilon`.
+    auxiliary_rows : tuple of int
+        Indices of the rows that were all zero and were replaced by the derivative of the
+        auxiliary polynomial formed from the row above.
+
+    Examples
+    --------
+    >>> from rootlocus import s
+    >>> array = routh_array(s**4 + s**3 + 3*s**2 + 3*s + 2)
+    >>> array.epsilon_rows, array.sign_changes
+    ((2,), 2)
+    """
+
+    polynomial: sympy.Poly
+    rows: tuple[tuple[sympy.Expr, ...], ...]
+    epsilon_rows: tuple[int, ...]
+    auxiliary_rows: tuple[int, ...]
+
+    @property
+    def first_column(self) -> tuple[sympy.Expr, ...]:
+        """The first element of every row, from s**n down to s**0.
+
+        Examples
+        --------
+        >>> from rootlocus import s
+        >>> routh_array(s**2 + 2*s + 5).first_column
+        (1, 2, 5)
+        """
+        return tuple(row[0] for row in self.rows)
+
+    @cached_property
+    def first_column_signs(self) -> tuple[int, ...]:
+        """Signs (+1/-1, or 0 for an exactly zero entry) of the first column, epsilon -> 0+.
+
+        Raises
+        ------
+        SymbolicCoefficientsError
+            If an entry holds a symbol other than :data:`epsilon`.
+
+        Examples
+        --------
+        >>> from rootlocus import s
+        >>> routh_array(s**3 + s**2 + 2*s + 8).first_column_signs
+        (1, 1, -1, 1)
+        """
+        return tuple(_sign_as_epsilon_vanishes(entry) for entry in self.first_column)
+
+    @property
+    def sign_changes(self) -> int:
+        """The number of sign changes down the first column (numeric polynomials).
+
+        Examples
+        --------
+        >>> from rootlocus import s
+        >>> routh_array(s**2 - 1).sign_changes
+        1
+        """
+        signs = [sign for sign in self.first_column_signs if sign != 0]
+        return sum(1 for a, b in zip(signs, signs[1:]) if a != b)
+
+    @property
+    def right_half_plane_roots(self) -> int:
+        """How many roots lie in the open right half-plane (the number of sign changes).
+
+        Examples
+        --------
+        >>> from rootlocus import s
+        >>> routh_array((s - 1)*(s - 2)*(s + 3)).right_half_plane_roots
+        2
+        """
+        return self.sign_changes
+
+    @property
+    def is_hurwitz(self) -> bool:
+        """True when every root lies in the open left half-plane.
+
+        That is: a regular array (no epsilon, no auxiliary row) whose first column has one
+        strict sign throughout.
+
+        Examples
+        --------
+        >>> from rootlocus import s
+        >>> routh_array(s**2 + 2*s + 5).is_hurwitz, routh_array(s**2 + 4).is_hurwitz
+        (True, False)
+        """
+        signs = self.first_column_signs
+        if self.epsilon_rows or self.auxiliary_rows or 0 in signs:
+            return False
+        return len(set(signs)) == 1
+
+    @property
+    def auxiliary_polynomials(self) -> tuple[sympy.Poly, ...]:
+        """The auxiliary polynomials A(s), one per all-zero row; their roots are roots of p.
+
+        Examples
+        --------
+        >>> from rootlocus import s
+        >>> routh_array(s**3 + 2*s**2 + 4*s + 8).auxiliary_polynomials
+        (Poly(2*s**2 + 8, s, domain='ZZ'),)
+        """
+        degree = self.polynomial.degree()
+        polynomials = []
+        for index in self.auxiliary_rows:
+            above = self.rows[index - 1]
+            power = degree - (index - 1)
+            polynomials.append(sympy.Poly(
+                sum(c * s ** (power - 2 * j) for j, c in enumerate(above)), s))
+        return tuple(polynomials)
+
+
+def routh_array(poly: PolynomialLike) -> RouthArray:
+    """The Routh array of ``poly`` (a polynomial in ``s``, coefficients may hold symbols).
+
+    Parameters
+    ----------
+    poly
+        A sympy ``Poly`` or expression in :data:`rootlocus.s`; highest power first is the
+        order of its rows.
+
+    Returns
+    -------
+    RouthArray
+
+    Raises
+    ------
+    NotPolynomialError
+        If ``poly`` is not a polynomial in ``s``, or is identically zero.
+
+    Examples
+    --------
+    >>> from rootlocus import s
+    >>> routh_array(s**3 + 2*s**2 + 4*s + 8).rows
+    ((1, 4), (2, 8), (4,), (8,))
+    >>> routh_array(s**3 + 2*s**2 + 4*s + 8).auxiliary_rows
+    (2,)
+    """
+    polynomial = as_polynomial(poly, "poly")
+    if polynomial.is_zero:
+        raise NotPolynomialError("poly is identically zero; a Routh array needs a nonzero polynomial")
+    coefficients = [sympy.cancel(c) for c in polynomial.all_coeffs()]
+    degree = len(coefficients) - 1
+    rows: list[list[sympy.Expr]] = [coefficients[0::2], coefficients[1::2]] if degree else \
+        [coefficients]
+    epsilon_rows: list[int] = []
+    auxiliary_rows: list[int] = []
+
+    def fix(index: int) -> None:
+        row = rows[index]
+        if all(entry == 0 for entry in row):
+            above = rows[index - 1]
+            power = degree - (index - 1)
+            rows[index] = [sympy.cancel((power - 2 * j) * above[j]) for j in range(len(row))]
+            auxiliary_rows.append(index)
+        if rows[index][0] == 0:
+            rows[index][0] = epsilon
+            epsilon_rows.append(index)
+
+    if degree:
+        rows[1] = rows[1] or [sympy.Integer(0)]
+        fix(1)
+    for index in range(2, degree + 1):
+        above, last = rows[index - 2], rows[index - 1]
+        width = (degree - index) // 2 + 1
+
+        def entry(row: list[sympy.Expr], j: int) -> sympy.Expr:
+            return row[j] if j < len(row) else sympy.Integer(0)
+
+        rows.append([sympy.cancel((last[0] * entry(above, j + 1) - above[0] * entry(last, j + 1))
+                                  / last[0]) for j in range(width)])
+        fix(index)
+    return RouthArray(polynomial=polynomial, rows=tuple(tuple(row) for row in rows),
+                      epsilon_rows=tuple(epsilon_rows), auxiliary_rows=tuple(auxiliary_rows))
+
+
+def stable_gain_range(openloop: OpenLoop) -> sympy.Set:
+    """The set of real k for which every root of d(s) + k n(s) is in the open left half-plane.
+
+    Built from the Routh array of d + k n with k symbolic: the first column must keep one
+    strict sign. Exact for rational coefficients; floating-point coefficients are read as the
+    decimals they print as (2.57 as 257/100). A gain at which the degree of d + k n drops
+    (deg n = deg d) is never in the set.
+
+    Parameters
+    ----------
+    openloop
+        The loop k n(s)/d(s), with numeric coefficients.
+
+    Returns
+    -------
+    sympy.Set
+        An ``Interval``, a ``Union`` of them, or ``EmptySet``.
+
+    Raises
+    ------
+    SymbolicCoefficientsError
+        If the loop holds symbols (they would have to be numbers to decide the signs).
+
+    Examples
+    --------
+    >>> from rootlocus import OpenLoop, s
+    >>> stable_gain_range(OpenLoop(num=1, den=s*(s + 1)*(s + 2)))
+    Interval.open(0, 6)
+    >>> stable_gain_range(OpenLoop(num=s - 1, den=s**2 + 3*s + 2))
+    Interval.open(-3, 2)
+    """
+    if not openloop.is_numeric:
+        names = ", ".join(sorted(str(x) for x in openloop.symbols))
+        raise SymbolicCoefficientsError(
+            f"the stable gain range needs numeric coefficients, but the loop holds {names}; "
+            "substitute numbers first, for example stable_gain_range(loop.subs({...}))")
+    k = sympy.Symbol("k", real=True)
+    rational = {c: sympy.nsimplify(c, rational=True)
+                for c in openloop.num_coeffs + openloop.den_coeffs if c.has(sympy.Float)}
+    den = openloop.den.as_expr().xreplace(rational)
+    num = openloop.num.as_expr().xreplace(rational)
+    array = routh_array(sympy.Poly(den + k * num, s))
+    if array.epsilon_rows or array.auxiliary_rows:
+        return sympy.S.EmptySet  # a first-column entry vanishes for every k: never Hurwitz
+    column = array.first_column
+    result: sympy.Set = sympy.solveset(sympy.Ne(column[0], 0), k, sympy.S.Reals) \
+        if len(column) == 1 else sympy.S.Reals
+    for upper, lower in zip(column, column[1:]):
+        numer_a, denom_a = sympy.fraction(sympy.cancel(upper))
+        numer_b, denom_b = sympy.fraction(sympy.cancel(lower))
+        product = sympy.expand(numer_a * denom_a * numer_b * denom_b)
+        result = result.intersect(sympy.solveset(product > 0, k, sympy.S.Reals))
+    return result
+
+
+def _sign_as_epsilon_vanishes(entry: sympy.Expr) -> int:
+    """The sign of ``entry`` for small positive epsilon (0 only for an exact zero)."""
+    others = entry.free_symbols - {epsilon}
+    if others:
+        names = ", ".join(sorted(str(x) for x in others))
+        raise SymbolicCoefficientsError(
+            f"the first-column entry {entry} holds {names}, so its sign is unknown; substitute "
+            "numbers first (or use stable_gain_range for a gain k)")
+    numer, denom = sympy.fraction(sympy.cancel(entry))
+    sign = 1
+    for part in (numer, denom):
+        poly = sympy.Poly(part, epsilon)
+        if poly.is_zero:
+            return 0
+        lowest = poly.terms()[-1][1]  # coefficient of the lowest power of epsilon
+        sign *= 1 if lowest > 0 else -1
+    return sign
+
+
+__all__ = ["RouthArray", "epsilon", "routh_array", "stable_gain_range"]

@@ -1,0 +1,112 @@
+"""Routh array and stable gain range: textbook cases, numpy roots and Evans' crossings as checks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import sympy
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from rootlocus.errors import NotPolynomialError, SymbolicCoefficientsError
+from rootlocus.evans import evans_rules
+from rootlocus.openloop import OpenLoop
+from rootlocus.routh import epsilon, routh_array, stable_gain_range
+from rootlocus.symbols import s
+
+R = sympy.Rational
+
+
+def numpy_rhp(poly: sympy.Expr) -> int:
+    roots = np.roots([float(c) for c in sympy.Poly(poly, s).all_coeffs()])
+    return int(np.sum(roots.real > 1e-9))
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.lists(st.integers(-9, 9), min_size=2, max_size=7).filter(lambda c: c[0] != 0))
+def test_right_half_plane_count_matches_numpy(coefficients: list[int]) -> None:
+    poly = sum(c * s**(len(coefficients) - 1 - i) for i, c in enumerate(coefficients))
+    roots = np.roots(coefficients)
+    if np.any(np.abs(roots.real) < 1e-6):
+        return  # roots on (or numerically at) the axis: the count of strict RHP roots is fragile
+    array = routh_array(poly)
+    assert array.right_half_plane_roots == numpy_rhp(poly)
+    assert array.is_hurwitz == bool(np.all(roots.real < 0))
+
+
+def test_epsilon_method() -> None:
+    poly = s**5 + 2 * s**4 + 2 * s**3 + 4 * s**2 + 11 * s + 10  # textbook: zero in row s^3
+    array = routh_array(poly)
+    assert array.epsilon_rows == (2,)
+    assert array.rows[2][0] == epsilon
+    assert array.right_half_plane_roots == numpy_rhp(poly) == 2
+    assert not array.is_hurwitz
+
+
+def test_all_zero_row_uses_the_auxiliary_polynomial() -> None:
+    poly = (s**2 + 4) * (s + 1) * (s + 3)
+    array = routh_array(sympy.expand(poly))
+    assert len(array.auxiliary_rows) == 1
+    (auxiliary,) = array.auxiliary_polynomials
+    assert sympy.rem(sympy.expand(poly), auxiliary.as_expr(), s) == 0
+    assert array.right_half_plane_roots == 0
+    assert not array.is_hurwitz
+
+
+def test_symbolic_gain_first_column() -> None:
+    k = sympy.Symbol("k")
+    column = routh_array(s**3 + 3 * s**2 + 2 * s + k).first_column
+    assert column[0] == 1 and column[1] == 3
+    assert sympy.solve(column[2], k) == [6]
+    with pytest.raises(SymbolicCoefficientsError, match="k"):
+        routh_array(s**3 + 3 * s**2 + 2 * s + k).sign_changes
+
+
+def test_stable_gain_range_of_the_textbook_loop() -> None:
+    loop = OpenLoop(num=1, den=s * (s + 1) * (s + 2))
+    assert stable_gain_range(loop) == sympy.Interval.open(0, 6)
+
+
+def test_stable_gain_range_ends_at_crossings_of_the_lecture_quartic() -> None:
+    den = s**4 + R(257, 100) * s**3 + R(968, 100) * s**2 + R(202, 1000) * s
+    loop = OpenLoop(num=1, den=den)
+    stable = stable_gain_range(loop)
+    crossing = next(c for c in evans_rules(loop).imaginary_axis_crossings if c.gain > 0)
+    assert stable == sympy.Interval.open(0, crossing.gain)
+
+
+@pytest.mark.parametrize("num, den", [
+    (s, s**4 + R(257, 100) * s**3 + R(968, 100) * s**2 + R(145, 1000)),
+    (s - 1, s**2 + 3 * s + 2),
+    (s**2 + 1, s**2 + 3 * s + 2),
+    (s + 3, s * (s - 1)),
+    ((s + 1) * (s + 5), s**2 * (s + 2) * (s + 8)),
+])
+def test_stable_gain_range_agrees_with_evans_and_numpy(num: sympy.Expr, den: sympy.Expr) -> None:
+    loop = OpenLoop(num=num, den=den)
+    rules = evans_rules(loop)
+    stable = stable_gain_range(loop)
+    events = [0.0] + [float(c.gain) for c in rules.imaginary_axis_crossings]  # k = 0: d itself
+    if rules.escape_gain is not None:
+        events.append(float(rules.escape_gain))
+    for end in (e for e in stable.boundary if e.is_finite):
+        assert min(abs(float(end) - e) for e in events) < 1e-9
+    for gain in np.linspace(-40, 40, 321):
+        if min((abs(gain - e) for e in events), default=1.0) < 1e-6:
+            continue
+        roots = np.roots(np.polyadd(loop.den_array, gain * loop.num_array))
+        hurwitz = len(roots) == loop.order and bool(np.all(roots.real < 0))
+        assert (sympy.Float(gain) in stable) == hurwitz
+
+
+def test_float_loop_is_read_as_decimals() -> None:
+    loop = OpenLoop.from_coeffs(num=[1.0], den=[1.0, 3.0, 2.0, 0.0])
+    assert stable_gain_range(loop) == sympy.Interval.open(0, 6)
+
+
+def test_errors() -> None:
+    with pytest.raises(NotPolynomialError, match="identically zero"):
+        routh_array(sympy.Integer(0))
+    M_q = sympy.Symbol("M_q")
+    with pytest.raises(SymbolicCoefficientsError, match="M_q"):
+        stable_gain_range(OpenLoop(num=1, den=s**2 - M_q * s + 1))
