@@ -1,0 +1,605 @@
+"""Numeric root locus: the roots of d(s) + K n(s) = 0 traced over K, one branch per root.
+
+:func:`root_locus_map` chooses the gains itself so that the locus is resolved on every scale at
+once, which the lecture's systems need: the phugoid lives near |s| ~ 0.1 and the short period
+near |s| ~ 3. The gains it picks
+
+* start at K = 0 and grow in |K|, all of one sign (``sign=-1`` gives the complementary locus);
+* include every event gain of that sign exactly (breakaway and break-in gains, j-omega
+  crossings, and the gain at which a root escapes to infinity when deg n = deg d), as reported
+  by :func:`rootlocus.evans.evans_rules`;
+* are refined until, along every branch, consecutive roots differ by at most
+  :data:`STEP_BOUND` (5 %) relative displacement
+
+  .. math:: |s_{i+1} - s_i| / \\max(\\min(|s_i|, |s_{i+1}|), s_{ref}) \\le 0.05,
+
+  with :math:`s_{ref}` = :data:`S_REF_FACTOR` times the smallest nonzero pole or zero
+  magnitude, so that roots near the origin are resolved too (see :func:`relative_steps`);
+* end where the branches that leave for infinity are at least :data:`REACH_FACTOR` (10) times
+  the largest pole or zero magnitude away, and the others have closed in on their zeros.
+
+Roots are computed for all gains at once as eigenvalues of a stack of companion matrices, and
+consecutive rows are matched to branches by optimal assignment (least total squared
+displacement). Roots that have left for infinity (only possible at the escape gain of a system
+with deg n = deg d) are stored as ``inf``.
+
+Examples
+--------
+>>> from rootlocus import OpenLoop, root_locus_map, s
+>>> data = root_locus_map(OpenLoop(num=1, den=s * (s + 1) * (s + 2)))
+>>> data.roots.shape[1], float(data.gains[0]), bool(data.resolved)
+(3, 0.0, True)
+>>> bool(data.max_step <= 0.05), bool(data.reach >= 10)
+(True, True)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from .errors import DegenerateLocusError, InvalidGainsError, LocusSignError
+from .openloop import OpenLoop
+
+#: Largest relative displacement allowed between consecutive roots of a branch.
+STEP_BOUND: float = 0.05
+#: s_ref, the floor of the step metric's denominator, is this times the smallest nonzero
+#: pole or zero magnitude.
+S_REF_FACTOR: float = 1e-3
+#: Branches that leave for infinity are traced until this many times the largest pole or zero
+#: magnitude.
+REACH_FACTOR: float = 10.0
+#: Most gains :func:`root_locus_map` samples for one sign.
+MAX_GAINS: int = 2000
+
+# Branches that end on a zero are traced until they are this close to it, relative to the
+# zero's magnitude (or to the smallest nonzero pole or zero magnitude for a zero at the origin).
+_ZERO_APPROACH = 0.02
+# Refinement splits an offending interval into ceil(_OVERSHOOT * step / STEP_BOUND) pieces,
+# at most _MAX_SPLIT, and gives up after _MAX_ROUNDS rounds.
+_OVERSHOOT = 1.0
+_LATE_OVERSHOOT = 1.5
+_MAX_SPLIT = 16
+_MAX_ROUNDS = 40
+# Distance standing for "unmatchable" where a root is infinite.
+_UNMATCHABLE = 1e200
+# A leading coefficient of d + K n this small relative to |d_j| + |K n_j| is taken as zero.
+_DEGREE_DROP = 16 * np.finfo(float).eps
+# Points per decade of |K| in the initial geometric grid.
+_PER_DECADE = 8
+
+
+@dataclass(frozen=True, eq=False)
+class LocusData:
+    """A computed root locus: gains, the roots at each gain, and how well they resolve it.
+
+    Attributes
+    ----------
+    openloop : OpenLoop
+        The open loop K n(s)/d(s) the locus belongs to.
+    sign : int
+        +1 for K >= 0, -1 for the complementary locus K <= 0.
+    gains : numpy.ndarray
+        Shape (m,), float, every entry of sign ``sign`` (or zero), monotone in |K|; for a map
+        chosen by :func:`root_locus_map` it starts at 0.
+    roots : numpy.ndarray
+        Shape (m, n), complex: row i holds the n roots of d(s) + gains[i] n(s), column j is
+        branch j, continuous from row to row. A root that has left for infinity is ``inf``.
+    poles, zeros : numpy.ndarray
+        The roots of d(s) and of n(s) (complex).
+    event_gains : tuple of float
+        The event gains of this sign that were sampled exactly (a subset of ``gains``).
+    s_ref : float
+        Floor of the step metric's denominator (see :func:`relative_steps`).
+    scale : float
+        Largest pole or zero magnitude (1.0 when all of them are zero).
+    max_step : float
+        Largest relative step between consecutive roots of one branch (steps to or from
+        ``inf`` excluded).
+    reach : float
+        Largest finite root magnitude divided by ``scale``.
+    resolved : bool
+        True when ``max_step <= STEP_BOUND``; False says the bound could not be met within
+        :data:`MAX_GAINS` gains (or, for explicit gains, that the given gains are too coarse).
+
+    Examples
+    --------
+    >>> from rootlocus import OpenLoop, root_locus_map, s
+    >>> data = root_locus_map(OpenLoop(num=s + 3, den=s * (s + 1)), gains=[0, 1, 2])
+    >>> import numpy as np
+    >>> np.sort_complex(data.roots[1])
+    array([-1.-1.41421356j, -1.+1.41421356j])
+    >>> bool(data.resolved)
+    False
+    """
+
+    openloop: OpenLoop
+    sign: int
+    gains: np.ndarray
+    roots: np.ndarray
+    poles: np.ndarray
+    zeros: np.ndarray
+    event_gains: tuple[float, ...]
+    s_ref: float
+    scale: float
+    max_step: float
+    reach: float
+    resolved: bool
+
+
+def root_locus_map(openloop: OpenLoop, sign: int = +1,
+                   gains: Sequence[float] | np.ndarray | None = None) -> LocusData:
+    """Trace the root locus of d(s) + K n(s) = 0 for gains K of one sign.
+
+    Parameters
+    ----------
+    openloop
+        The open loop K n(s)/d(s); its coefficients must be numbers.
+    sign
+        +1 for the locus K >= 0, -1 for the complementary locus K <= 0.
+    gains
+        Gains to use exactly, finite, all of sign ``sign`` (zero allowed), in order of growing
+        |K|. When omitted the gains are chosen adaptively (see the module notes): every event
+        gain of this sign, refinement to :data:`STEP_BOUND` relative steps, at most
+        :data:`MAX_GAINS` gains, branches to infinity traced to :data:`REACH_FACTOR` times the
+        largest pole or zero magnitude.
+
+    Returns
+    -------
+    LocusData
+
+    Raises
+    ------
+    LocusSignError
+        If ``sign`` is not +1 or -1.
+    InvalidGainsError
+        If ``gains`` is empty, not 1-D, not finite, of the wrong sign or not ordered by |K|.
+    SymbolicCoefficientsError
+        If the open loop has symbols other than ``s`` in its coefficients.
+    DegenerateLocusError
+        If d(s) is a constant multiple of n(s) (then d + K n vanishes identically at one gain).
+
+    Examples
+    --------
+    The lecture's locus for k = a0 has one j-omega crossing, near omega = 0.28:
+
+    >>> from rootlocus import OpenLoop, root_locus_map
+    >>> loop = OpenLoop.from_coeffs(num=[1], den=[1, 2.57, 9.68, 0.202, 0])
+    >>> data = root_locus_map(loop)
+    >>> crossing = [k for k in data.event_gains if abs(k - 0.75) < 0.05]
+    >>> row = list(data.gains).index(crossing[0])
+    >>> round(float(max(abs(data.roots[row].imag[abs(data.roots[row].real) < 1e-6]))), 2)
+    0.28
+    >>> negative = root_locus_map(loop, sign=-1)
+    >>> bool((negative.gains <= 0).all()), len(negative.gains) <= 2000
+    (True, True)
+    """
+    sign = _checked_sign(sign)
+    num, den = _aligned_coefficients(openloop)
+    if gains is None:
+        events = _event_gains(openloop, sign)
+        return _trace(openloop, sign, events)
+    return _evaluate(openloop, sign, _checked_gains(gains, sign), num, den)
+
+
+def relative_steps(roots: np.ndarray, s_ref: float) -> np.ndarray:
+    """Relative displacement of every branch from each row of ``roots`` to the next.
+
+    The step from s_i to s_(i+1) is ``|s_(i+1) - s_i| / max(min(|s_i|, |s_(i+1)|), s_ref)``;
+    steps to or from ``inf`` are ``nan``.
+
+    Parameters
+    ----------
+    roots
+        Shape (m, n) complex, column j one branch (as in :attr:`LocusData.roots`).
+    s_ref
+        Positive floor of the denominator, which keeps steps near s = 0 finite.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (m - 1, n), float.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> relative_steps(np.array([[1.0 + 0j, 0.0], [1.05, 1e-4], [np.inf, 2e-4]]), s_ref=1e-3)
+    array([[0.05, 0.1 ],
+           [ nan, 0.1 ]])
+    """
+    roots = np.asarray(roots, dtype=complex)
+    return _steps(roots[:-1], roots[1:], float(s_ref))
+
+
+def _checked_sign(sign: int) -> int:
+    if isinstance(sign, bool) or sign not in (1, -1):
+        raise LocusSignError(
+            f"sign is {sign!r}; pass sign=+1 for the locus K >= 0 or sign=-1 for the "
+            "complementary locus K <= 0")
+    return int(sign)
+
+
+def _checked_gains(gains: Sequence[float] | np.ndarray, sign: int) -> np.ndarray:
+    try:
+        values = np.array(gains, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidGainsError(
+            f"gains must be a 1-D sequence of real numbers; converting {gains!r} failed ({exc})"
+        ) from None
+    if values.ndim != 1 or values.size == 0:
+        raise InvalidGainsError(
+            f"gains must be a non-empty 1-D sequence of numbers, got shape {values.shape}")
+    bad = values[~np.isfinite(values)]
+    if bad.size:
+        raise InvalidGainsError(
+            f"gains must be finite, but {bad[0]} is among them; give finite gains (a root "
+            "locus at infinite gain is its asymptotes and zeros)")
+    wrong = values[values * sign < 0]
+    if wrong.size:
+        other = "-1" if sign > 0 else "+1"
+        raise InvalidGainsError(
+            f"gain {wrong[0]} has the wrong sign for sign={sign:+d}; give gains of one sign and "
+            f"call root_locus_map again with sign={other} for the others")
+    if np.any(np.diff(np.abs(values)) < 0):
+        raise InvalidGainsError(
+            "gains must be ordered by growing |K| so that branches can be followed from one "
+            "gain to the next; sort them first (for example numpy.sort(gains) for K >= 0)")
+    return values
+
+
+def _aligned_coefficients(openloop: OpenLoop) -> tuple[np.ndarray, np.ndarray]:
+    """n(s) padded to the length of d(s), and d(s) (highest power first)."""
+    den = openloop.den_array
+    num = np.zeros_like(den)
+    num[den.size - openloop.num_array.size:] = openloop.num_array
+    if num[0] != 0 and np.allclose(den, num * (den[0] / num[0]), rtol=1e-13, atol=0):
+        raise DegenerateLocusError(
+            f"d(s) = {openloop.den.as_expr()} is a constant multiple of n(s) = "
+            f"{openloop.num.as_expr()}: the gain moves no root, and at K = {-den[0] / num[0]:g} "
+            "d + K n vanishes identically; cancel the common factor first")
+    return num, den
+
+
+def _event_gains(openloop: OpenLoop, sign: int) -> tuple[float, ...]:
+    """The event gains of this sign, from Evans' rules."""
+    from .evans import evans_rules
+
+    return tuple(float(k) for k in evans_rules(openloop).event_gains(sign))
+
+
+def _closed_loop_roots(num: np.ndarray, den: np.ndarray, gains: np.ndarray) -> np.ndarray:
+    """Roots of d(s) + K n(s) for every K, shape (m, n), in no particular order.
+
+    A batch of companion matrices goes to numpy.linalg.eigvals at once. Where leading
+    coefficients vanish (the escape gain of a system with deg n = deg d), the degree drops and
+    the missing roots are ``inf``.
+    """
+    order = den.size - 1
+    coeffs = den[None, :] + gains[:, None] * num[None, :]
+    size = np.abs(den)[None, :] + np.abs(gains)[:, None] * np.abs(num)[None, :]
+    vanishing = np.abs(coeffs) <= _DEGREE_DROP * size
+    leading = np.cumprod(vanishing, axis=1).sum(axis=1)
+    if not leading.any():
+        return np.linalg.eigvals(_companions(coeffs))
+    roots = np.full((gains.size, order), np.inf, dtype=complex)
+    for drop in np.unique(leading):
+        rows = np.flatnonzero(leading == drop)
+        degree = order - int(drop)
+        if degree < 0:
+            raise DegenerateLocusError(
+                f"d(s) + K n(s) vanishes identically at K = {gains[rows[0]]:g}; d(s) is a "
+                "multiple of n(s) there, so the locus is not defined: cancel the common factor")
+        if degree == 0:
+            continue
+        roots[rows, :degree] = np.linalg.eigvals(_companions(coeffs[rows, int(drop):]))
+    return roots
+
+
+def _companions(coeffs: np.ndarray) -> np.ndarray:
+    """Companion matrices, shape (m, r, r), of the rows of ``coeffs`` (m, r + 1)."""
+    degree = coeffs.shape[1] - 1
+    companion = np.zeros((coeffs.shape[0], degree, degree))
+    companion[:, 0, :] = -coeffs[:, 1:] / coeffs[:, :1]
+    companion[:, np.arange(1, degree), np.arange(degree - 1)] = 1.0
+    return companion
+
+
+def _pair_permutations(before: np.ndarray, after: np.ndarray) -> np.ndarray:
+    """For each row pair, the optimal assignment of the roots of ``after`` to those of ``before``.
+
+    Entry [i, j] is the index in after[i] of the root that continues root before[i, j], chosen
+    to minimise the total squared displacement (scipy.optimize.linear_sum_assignment). Where
+    every root's nearest successor is distinct, that choice attains the lower bound of the
+    total and is therefore the optimal assignment already; only the other pairs go to the
+    solver.
+    """
+    order = before.shape[1]
+    finite = bool(np.isfinite(before).all() and np.isfinite(after).all())
+    before = before[:, :, None]
+    after = after[:, None, :]
+    if finite:
+        delta = after - before
+        cost = delta.real ** 2 + delta.imag ** 2
+    else:
+        finite_before, finite_after = np.isfinite(before), np.isfinite(after)
+        both = finite_before & finite_after
+        with np.errstate(invalid="ignore"):
+            delta = np.where(both, after - before, 0)
+        squared = delta.real ** 2 + delta.imag ** 2
+        # Finite costs scaled into [0, 1] per pair, so that one finite-to-inf match (cost
+        # order + 1) outweighs any sum of them without swamping their differences.
+        squared = squared / np.maximum(squared.max(axis=(1, 2), keepdims=True),
+                                       np.finfo(float).tiny)
+        cost = np.where(both, squared, np.where(finite_before | finite_after, order + 1.0, 0.0))
+    choice = np.argmin(cost, axis=2)
+    distinct = (np.sort(choice, axis=1) == np.arange(order)).all(axis=1)
+    for i in np.flatnonzero(~distinct):
+        choice[i] = linear_sum_assignment(cost[i])[1]
+    return choice
+
+
+def _steps(before: np.ndarray, after: np.ndarray, s_ref: float) -> np.ndarray:
+    finite = np.isfinite(before) & np.isfinite(after)
+    with np.errstate(invalid="ignore"):
+        step = np.abs(after - before) / np.maximum(np.minimum(np.abs(before), np.abs(after)),
+                                                   s_ref)
+    return np.where(finite, step, np.nan)
+
+
+def _branches(roots: np.ndarray, permutations: np.ndarray) -> np.ndarray:
+    """Reorder each row so that column j follows one branch (composing the pair matchings)."""
+    first = np.lexsort((roots[0].imag, roots[0].real))
+    index = np.vstack([first[None, :], permutations])
+    span = 1
+    while span < index.shape[0]:
+        index = np.vstack([index[:span], np.take_along_axis(index[span:], index[:-span], axis=1)])
+        span *= 2
+    return np.take_along_axis(roots, index, axis=1)
+
+
+@dataclass(frozen=True)
+class _Scales:
+    poles: np.ndarray
+    zeros: np.ndarray
+    scale: float
+    s_ref: float
+    smallest: float
+
+
+def _scales(openloop: OpenLoop) -> _Scales:
+    poles = np.roots(openloop.den_array).astype(complex)
+    zeros = np.roots(openloop.num_array).astype(complex)
+    magnitudes = np.abs(np.concatenate([poles, zeros]))
+    largest = float(magnitudes.max()) if magnitudes.size else 0.0
+    nonzero = magnitudes[magnitudes > 1e-10 * largest] if largest > 0 else magnitudes[:0]
+    scale = largest if nonzero.size else 1.0
+    smallest = float(nonzero.min()) if nonzero.size else 1.0
+    return _Scales(poles=poles, zeros=zeros, scale=scale, s_ref=S_REF_FACTOR * smallest,
+                   smallest=smallest)
+
+
+def _evaluate(openloop: OpenLoop, sign: int, gains: np.ndarray, num: np.ndarray,
+              den: np.ndarray, events: tuple[float, ...] = ()) -> LocusData:
+    scales = _scales(openloop)
+    raw = _closed_loop_roots(num, den, gains)
+    return _package(openloop, sign, gains, raw, _pair_permutations(raw[:-1], raw[1:]), scales,
+                    events)
+
+
+def _package(openloop: OpenLoop, sign: int, gains: np.ndarray, raw: np.ndarray,
+             permutations: np.ndarray, scales: _Scales, events: tuple[float, ...]) -> LocusData:
+    roots = _branches(raw, permutations) if raw.shape[1] else raw
+    steps = _counted(_steps(roots[:-1], roots[1:], scales.s_ref), roots[:-1], roots[1:],
+                     REACH_FACTOR * scales.scale)
+    max_step = float(np.nanmax(steps)) if np.isfinite(steps).any() else 0.0
+    finite = np.abs(roots[np.isfinite(roots)])
+    reach = float(finite.max()) / scales.scale if finite.size else 0.0
+    for array in (gains, roots):
+        array.flags.writeable = False
+    return LocusData(openloop=openloop, sign=sign, gains=gains, roots=roots, poles=scales.poles,
+                     zeros=scales.zeros, event_gains=events, s_ref=scales.s_ref,
+                     scale=scales.scale, max_step=max_step, reach=reach,
+                     resolved=bool(max_step <= STEP_BOUND))
+
+
+def _trace(openloop: OpenLoop, sign: int, events: Sequence[float],
+           max_gains: int = MAX_GAINS) -> LocusData:
+    """The adaptive locus of one sign, sampling the given event gains exactly."""
+    num, den = _aligned_coefficients(openloop)
+    scales = _scales(openloop)
+    order, zeros_count = den.size - 1, openloop.num.degree()
+    far = REACH_FACTOR * scales.scale
+    anchors = {abs(float(k)) for k in events if np.isfinite(k) and k * sign > 0}
+    if zeros_count == order and den[0] / num[0] * sign < 0:
+        anchors.add(abs(den[0] / num[0]))
+    anchors = np.array(sorted(anchors))
+    end = _end_gain(num, den, sign, anchors, scales, order - zeros_count)
+    magnitudes = _initial_grid(np.concatenate([[0.0], anchors, [end]]),
+                               _first_gain(num, den, scales))
+    if magnitudes.size > max_gains:
+        magnitudes = _thinned(magnitudes, np.concatenate([[0.0], anchors, [end]]), max_gains)
+    raw = _closed_loop_roots(num, den, sign * magnitudes)
+    permutations, worst = _assess(raw[:-1], raw[1:], scales.s_ref, far)
+    for round_ in range(_MAX_ROUNDS):
+        offending = np.flatnonzero(worst > STEP_BOUND)
+        room = max_gains - magnitudes.size
+        if offending.size == 0 or room <= 0:
+            break
+        # The first round splits just enough; later ones, few and local, split generously
+        # so as to finish in one more round.
+        overshoot = _OVERSHOOT if round_ == 0 else _LATE_OVERSHOOT
+        pieces = np.minimum(np.ceil(overshoot * worst[offending] / STEP_BOUND), _MAX_SPLIT)
+        pieces = pieces.astype(int)
+        if (pieces - 1).sum() > room:
+            offending, pieces = _within_budget(offending, pieces, worst[offending], room)
+        new = _subdivide(magnitudes, offending, pieces)
+        count = magnitudes.size
+        ordering = np.argsort(np.concatenate([magnitudes, new]), kind="stable")
+        magnitudes = np.concatenate([magnitudes, new])[ordering]
+        raw = np.concatenate([raw, _closed_loop_roots(num, den, sign * new)])[ordering]
+        # Keep the assessment of the intervals that were not split; assess the new ones.
+        source = np.where(ordering < count, ordering, -1)
+        fresh = (source[:-1] < 0) | (source[1:] < 0)
+        kept = source[:-1][~fresh]
+        permutations = np.concatenate([permutations, np.zeros((fresh.sum(), order), int)])
+        worst = np.concatenate([worst, np.zeros(fresh.sum())])
+        index = np.empty(fresh.size, int)
+        index[~fresh] = kept
+        index[fresh] = np.arange(count - 1, count - 1 + fresh.sum())
+        rows = np.flatnonzero(fresh)
+        permutations[index[fresh]], worst[index[fresh]] = _assess(raw[rows], raw[rows + 1],
+                                                                  scales.s_ref, far)
+        permutations, worst = permutations[index], worst[index]
+    sampled = tuple(float(sign * k) for k in anchors)
+    return _package(openloop, sign, sign * magnitudes, raw, permutations, scales, sampled)
+
+
+def _assess(before: np.ndarray, after: np.ndarray, s_ref: float,
+            far: float) -> tuple[np.ndarray, np.ndarray]:
+    """Optimal matchings of ``after`` rows to ``before`` rows, and each interval's demand.
+
+    The demand is the largest relative step of the interval (steps with both ends beyond
+    ``far`` excluded), or, where a branch goes to ``inf``, how far short of ``far`` its finite
+    end is.
+    """
+    permutations = _pair_permutations(before, after)
+    matched = np.take_along_axis(after, permutations, axis=1)
+    if np.isfinite(matched).all() and np.isfinite(before).all():
+        size_before, size_after = np.abs(before), np.abs(matched)
+        steps = np.abs(matched - before) / np.maximum(np.minimum(size_before, size_after), s_ref)
+        steps[(size_before >= far) & (size_after >= far)] = 0.0
+        return permutations, steps.max(axis=1)
+    steps = _counted(_steps(before, matched, s_ref), before, matched, far)
+    demand = np.maximum(np.nan_to_num(steps, nan=0.0),
+                        _escape_demand(before, matched, far, s_ref))
+    return permutations, demand.max(axis=1)
+
+
+def _counted(steps: np.ndarray, before: np.ndarray, after: np.ndarray, far: float) -> np.ndarray:
+    """``steps`` with those beyond ``far`` at both ends set to nan (they are out of view)."""
+    with np.errstate(invalid="ignore"):
+        beyond = (np.abs(before) >= far) & (np.abs(after) >= far)
+    return np.where(beyond, np.nan, steps)
+
+
+def _escape_demand(before: np.ndarray, after: np.ndarray, far: float,
+                   s_ref: float) -> np.ndarray:
+    """Refinement demand on steps to or from ``inf``: the finite end must be at least ``far``."""
+    one_infinite = np.isfinite(before) != np.isfinite(after)
+    finite_end = np.where(np.isfinite(before), np.abs(before), np.abs(after))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        demand = STEP_BOUND * 2.0 * far / np.maximum(finite_end, s_ref)
+    return np.where(one_infinite & (finite_end < far), demand, 0.0)
+
+
+def _within_budget(offending: np.ndarray, pieces: np.ndarray, worst: np.ndarray,
+                   room: int) -> tuple[np.ndarray, np.ndarray]:
+    """Keep the worst offenders whose extra gains fit in ``room`` (at least one gain each)."""
+    keep = np.argsort(-worst, kind="stable")
+    extra = np.cumsum(pieces[keep] - 1)
+    chosen = keep[extra <= room]
+    if chosen.size == 0:
+        chosen, pieces = keep[:room], np.full(pieces.shape, 2)
+    chosen = np.sort(chosen)
+    return offending[chosen], pieces[chosen]
+
+
+def _subdivide(magnitudes: np.ndarray, intervals: np.ndarray, pieces: np.ndarray) -> np.ndarray:
+    """Interior points splitting each interval [m_i, m_(i+1)] into ``pieces`` equal parts."""
+    counts = pieces - 1
+    owner = np.repeat(np.arange(intervals.size), counts)
+    start = np.cumsum(counts) - counts
+    rank = np.arange(owner.size) - start[owner] + 1
+    low = magnitudes[intervals][owner]
+    high = magnitudes[intervals + 1][owner]
+    return low + (high - low) * rank / pieces[owner]
+
+
+def _initial_grid(anchors: np.ndarray, first: float) -> np.ndarray:
+    """|K| values: the anchors (0, events, end) with geometric filling between them.
+
+    The first interval is filled from ``first``, an estimate of the gain at which the first
+    root has moved by one allowed step, up to the first nonzero anchor.
+    """
+    low = np.concatenate([[min(first, 0.5 * anchors[1])], anchors[1:-1]])
+    high = anchors[1:]
+    decades = np.log10(high / low)
+    counts = np.maximum(3, np.ceil(_PER_DECADE * decades).astype(int))
+    owner = np.repeat(np.arange(low.size), counts)
+    rank = np.arange(owner.size) - np.repeat(np.cumsum(counts) - counts, counts)
+    inner = low[owner] * 10.0 ** (decades[owner] * rank / counts[owner])
+    return np.unique(np.concatenate([anchors, inner]))
+
+
+def _thinned(magnitudes: np.ndarray, anchors: np.ndarray, size: int) -> np.ndarray:
+    """At most ``size`` of ``magnitudes``, evenly spread, always keeping the anchors."""
+    others = np.setdiff1d(magnitudes, anchors)
+    keep = max(size - anchors.size, 0)
+    chosen = others[np.linspace(0, others.size - 1, keep).round().astype(int)] if keep else others[:0]
+    return np.union1d(anchors, chosen)
+
+
+def _first_gain(num: np.ndarray, den: np.ndarray, scales: _Scales) -> float:
+    """A gain at which some root has moved about one allowed step from its pole.
+
+    From the sensitivity ds/dK = -n(p)/d'(p) at the simple poles p; multiple poles, whose
+    roots move like K**(1/m), are left to the refinement.
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        speed = np.abs(np.polyval(num, scales.poles) / np.polyval(np.polyder(den), scales.poles))
+        gains = STEP_BOUND * np.maximum(np.abs(scales.poles), scales.s_ref) / speed
+    gains = gains[np.isfinite(gains) & (gains > 0)]
+    return float(gains.min()) if gains.size else np.inf
+
+
+def _end_gain(num: np.ndarray, den: np.ndarray, sign: int, anchors: np.ndarray,
+              scales: _Scales, infinite: int) -> float:
+    """The smallest |K| (on a fine geometric ladder) at which the locus has run its course.
+
+    Branches that leave for infinity must be at least ``REACH_FACTOR * scale`` away and the
+    others within ``_ZERO_APPROACH`` of their zeros.
+    """
+    far = REACH_FACTOR * scales.scale
+    guess = 2.0 * anchors[-1] if anchors.size else 0.0
+    if infinite > 0:
+        centroid = (scales.poles.sum().real - scales.zeros.sum().real) / infinite
+        angles = (np.arange(infinite) * 2 + (1 if sign > 0 else 0)) * np.pi / infinite
+        points = centroid + 1.2 * far * np.exp(1j * angles)
+        guess = max(guess, 0.25 * float(np.max(np.abs(np.polyval(den, points)
+                                                        / np.polyval(num, points)))))
+    else:
+        guess = max(guess, abs(den[0] / num[0]))
+    guess = max(guess, np.finfo(float).tiny ** 0.5)
+    ladder = guess * 10.0 ** (np.arange(0, 17) / 4)
+    first = _first_done(num, den, sign * ladder, scales, far, infinite)
+    if first < ladder.size:
+        return float(ladder[first])
+    ladder = ladder[-1] * 10.0 ** np.arange(1, 13)
+    return float(ladder[min(_first_done(num, den, sign * ladder, scales, far, infinite),
+                            ladder.size - 1)])
+
+
+def _first_done(num: np.ndarray, den: np.ndarray, gains: np.ndarray, scales: _Scales,
+                far: float, infinite: int) -> int:
+    """Index of the first gain at which the locus has run its course (len(gains) if none)."""
+    roots = _closed_loop_roots(num, den, gains)
+    magnitude = np.abs(roots)
+    done = (magnitude >= far).sum(axis=1) >= infinite
+    if scales.zeros.size:
+        tolerance = _ZERO_APPROACH * np.maximum(np.abs(scales.zeros), scales.smallest)
+        for i in np.flatnonzero(done):
+            distance = np.abs(scales.zeros[:, None] - roots[i][None, :])
+            distance = np.where(np.isfinite(distance), distance, _UNMATCHABLE)
+            rows, cols = linear_sum_assignment(distance)
+            if np.all(distance[rows, cols] <= tolerance[rows]):
+                return int(i)
+        return gains.size
+    hits = np.flatnonzero(done)
+    return int(hits[0]) if hits.size else gains.size
+
+
+__all__ = ["LocusData", "MAX_GAINS", "REACH_FACTOR", "STEP_BOUND", "S_REF_FACTOR",
+           "relative_steps", "root_locus_map"]

@@ -1,0 +1,449 @@
+"""Root-locus figures that show Evans' rules at work (the only module importing matplotlib).
+
+:func:`root_locus_plot` draws a computed locus (:class:`rootlocus.locus.LocusData`) or, given an
+:class:`~rootlocus.openloop.OpenLoop`, both loci k > 0 and k < 0, each in its own colour and
+line style. On top it marks what Evans' rules predict: open-loop poles (x) and zeros (o), the
+real-axis segments, the asymptotes as dashed rays from their centroid, breakaway points and
+j-omega crossings labelled with their gains. When the slow modes (the phugoid) are much
+closer to the origin than the fast ones (the short period), an inset magnifies them, so that
+both scales can be read off one figure. The function returns a frozen :class:`LocusPlot`
+holding every artist it made; it never calls ``pyplot.show``.
+
+Examples
+--------
+>>> from rootlocus import OpenLoop, root_locus_plot, s
+>>> handle = root_locus_plot(OpenLoop(num=1, den=s * (s + 1) * (s + 2)))
+>>> sorted(handle.lines), len(handle.lines[1])
+([-1, 1], 3)
+>>> handle.axes.get_xlabel()
+'Real part, sigma (1/s)'
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.text import Text
+
+from .errors import LocusSignError
+from .evans import EvansRules, evans_rules
+from .locus import LocusData, root_locus_map
+from .openloop import OpenLoop
+
+#: Colour and line style of each locus: k > 0 solid blue, k < 0 dashed orange.
+STYLES: Mapping[int, Mapping[str, str]] = MappingProxyType({
+    +1: MappingProxyType({"color": "tab:blue", "linestyle": "-", "label": "k > 0"}),
+    -1: MappingProxyType({"color": "tab:orange", "linestyle": "--", "label": "k < 0"}),
+})
+
+_X_LABEL = "Real part, sigma (1/s)"
+_Y_LABEL = "Imaginary part, omega (rad/s)"
+# An inset is drawn when the slow modes are at least this much closer to the origin.
+_SCALE_SEPARATION = 8.0
+
+
+@dataclass(frozen=True)
+class LocusPlot:
+    """Every artist :func:`root_locus_plot` made, for inspection or restyling.
+
+    Attributes
+    ----------
+    figure : matplotlib.figure.Figure
+    axes : matplotlib.axes.Axes
+        The main axes.
+    data : Mapping[int, LocusData]
+        The loci drawn, by sign.
+    lines : Mapping[int, tuple of Line2D]
+        One line per branch, by sign (``inf`` drawn as a gap).
+    poles, zeros : Line2D
+        The open-loop poles (x) and zeros (o) as marker-only lines (``zeros`` may hold no point).
+    segments : Mapping[int, tuple of Line2D]
+        The real-axis segments of each locus.
+    asymptotes : Mapping[int, tuple of Line2D]
+        One dashed ray per asymptote, from the centroid.
+    events : tuple of Line2D
+        Markers of breakaway points and j-omega crossings.
+    labels : tuple of Text
+        The gain labels of those events.
+    inset : matplotlib.axes.Axes or None
+        The axes magnifying the slow modes, if drawn.
+    inset_lines : Mapping[int, tuple of Line2D]
+        The branches drawn again in the inset.
+
+    Examples
+    --------
+    >>> from rootlocus import OpenLoop, root_locus_plot, s
+    >>> handle = root_locus_plot(OpenLoop(num=s + 3, den=s * (s + 1)), sign=+1)
+    >>> handle.zeros.get_xdata().tolist(), handle.inset is None
+    ([-3.0], True)
+    """
+
+    figure: Figure
+    axes: Axes
+    data: Mapping[int, LocusData]
+    lines: Mapping[int, tuple[Line2D, ...]]
+    poles: Line2D
+    zeros: Line2D
+    segments: Mapping[int, tuple[Line2D, ...]]
+    asymptotes: Mapping[int, tuple[Line2D, ...]]
+    events: tuple[Line2D, ...]
+    labels: tuple[Text, ...]
+    inset: Axes | None
+    inset_lines: Mapping[int, tuple[Line2D, ...]]
+
+
+def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = None, *,
+                    sign: int | None = None, slow_mode_inset: bool = True,
+                    grid: bool = False, title: str | None = None) -> LocusPlot:
+    """Draw a root locus with the features Evans' rules predict.
+
+    Parameters
+    ----------
+    data_or_openloop
+        A computed :class:`~rootlocus.locus.LocusData` (one sign), or an open loop, whose
+        loci are computed with :func:`~rootlocus.locus.root_locus_map`.
+    ax
+        Axes to draw in; by default a new :class:`matplotlib.figure.Figure` (not registered
+        with pyplot, so nothing is shown or leaked).
+    sign
+        For an open loop: +1 or -1 draws only that locus, ``None`` (default) both. For
+        LocusData it must be ``None`` or the data's own sign.
+    slow_mode_inset
+        Add an inset magnifying the poles, zeros and events near the origin when they are at
+        least 8 times closer to it than the farthest pole or zero (as the phugoid is).
+    grid
+        Draw lines of constant damping ratio (rays) and natural frequency (circles).
+    title
+        Optional axes title.
+
+    Returns
+    -------
+    LocusPlot
+
+    Raises
+    ------
+    LocusSignError
+        If ``sign`` is not None, +1 or -1, or contradicts the LocusData given.
+
+    Examples
+    --------
+    >>> from rootlocus import OpenLoop, root_locus_map, root_locus_plot
+    >>> loop = OpenLoop.from_coeffs(num=[1], den=[1, 2.57, 9.68, 0.202, 0])
+    >>> handle = root_locus_plot(root_locus_map(loop))
+    >>> sorted(handle.lines), handle.inset is not None
+    ([1], True)
+    >>> any(label.get_text().startswith("K = 0.755") for label in handle.labels)
+    True
+    """
+    loci = _loci(data_or_openloop, sign)
+    openloop = next(iter(loci.values())).openloop
+    rules = evans_rules(openloop)
+    poles = next(iter(loci.values())).poles
+    zeros = next(iter(loci.values())).zeros
+    points = _event_points(rules, tuple(loci))
+    wants_slow = slow_mode_inset and _slow_region(poles, zeros, points, 1.0) is not None
+    inset: Axes | None = None
+    if ax is None:
+        if wants_slow:
+            figure = Figure(figsize=(12.0, 6.0), layout="constrained")
+            ax, inset = figure.subplots(1, 2, width_ratios=[1.45, 1.0])
+        else:
+            figure = Figure(figsize=(8.0, 6.0), layout="constrained")
+            ax = figure.add_subplot()
+    figure = ax.figure
+    view = _view(poles, zeros, points, rules, tuple(loci), aspect=1.25)
+    if wants_slow and inset is None:
+        inset = ax.inset_axes(_inset_position(poles, zeros, view))
+    slow = None
+    if inset is not None:
+        slow = _slow_region(poles, zeros, points, 1.0 if inset in ax.child_axes else 0.85)
+
+    if grid:
+        _damping_grid(ax, view)
+    segments = {k: _real_axis_segments(ax, rules, k, view) for k in loci}
+    asymptotes = {k: _asymptotes(ax, rules, k, view) for k in loci}
+    lines = {k: _branches(ax, data) for k, data in loci.items()}
+    pole_line, zero_line = _poles_and_zeros(ax, poles, zeros)
+
+    inset_lines: dict[int, tuple[Line2D, ...]] = {}
+    if inset is not None and slow is not None:
+        if grid:
+            _damping_grid(inset, slow)
+        for k in loci:
+            _real_axis_segments(inset, rules, k, slow)
+            _asymptotes(inset, rules, k, slow)
+        inset_lines = {k: _branches(inset, data) for k, data in loci.items()}
+        _poles_and_zeros(inset, poles, zeros)
+        inset.axhline(0.0, color="0.6", linewidth=0.6, zorder=0)
+        inset.axvline(0.0, color="0.6", linewidth=0.6, zorder=0)
+        _limits(inset, slow)
+        if inset in ax.child_axes:
+            inset.tick_params(labelsize=7)
+            inset.set_title("slow modes (magnified)", fontsize=8)
+            ax.indicate_inset_zoom(inset, edgecolor="0.4")
+        else:
+            inset.set_title("slow modes (phugoid scale), magnified")
+            inset.set_xlabel(_X_LABEL)
+            _mark_zoom(ax, slow)
+    markers, labels = _events(ax, inset, slow, points)
+
+    ax.axhline(0.0, color="0.6", linewidth=0.6, zorder=0)
+    ax.axvline(0.0, color="0.6", linewidth=0.6, zorder=0)
+    _limits(ax, view)
+    ax.set_xlabel(_X_LABEL)
+    ax.set_ylabel(_Y_LABEL)
+    if title is not None:
+        ax.set_title(title)
+    ax.legend(handles=_legend_handles(loci, pole_line, zero_line, asymptotes, markers),
+              loc="lower left", fontsize=8, framealpha=0.9)
+    return LocusPlot(
+        figure=figure, axes=ax, data=MappingProxyType(dict(loci)),
+        lines=MappingProxyType(lines), poles=pole_line, zeros=zero_line,
+        segments=MappingProxyType(segments), asymptotes=MappingProxyType(asymptotes),
+        events=tuple(markers), labels=tuple(labels), inset=inset,
+        inset_lines=MappingProxyType(inset_lines))
+
+
+def _loci(data_or_openloop: LocusData | OpenLoop, sign: int | None) -> dict[int, LocusData]:
+    if sign is not None and (isinstance(sign, bool) or sign not in (1, -1)):
+        raise LocusSignError(f"sign is {sign!r}; pass +1, -1 or None (both loci)")
+    if isinstance(data_or_openloop, LocusData):
+        if sign is not None and sign != data_or_openloop.sign:
+            raise LocusSignError(
+                f"sign={sign:+d} contradicts the LocusData, which holds the locus of sign "
+                f"{data_or_openloop.sign:+d}; leave sign out, or pass the open loop instead")
+        return {data_or_openloop.sign: data_or_openloop}
+    if not isinstance(data_or_openloop, OpenLoop):
+        raise TypeError(
+            f"root_locus_plot takes LocusData or an OpenLoop, not {type(data_or_openloop).__name__}")
+    signs = (+1, -1) if sign is None else (int(sign),)
+    return {k: root_locus_map(data_or_openloop, k) for k in signs}
+
+
+@dataclass(frozen=True)
+class _EventPoint:
+    kind: str          # "breakaway" or "crossing"
+    s: complex
+    gain: float
+    omega: float
+
+
+def _event_points(rules: EvansRules, signs: tuple[int, ...]) -> tuple[_EventPoint, ...]:
+    points: list[_EventPoint] = []
+    for point in rules.breakaway_points:
+        gain = float(point.gain)
+        if np.isfinite(gain) and np.sign(gain) in signs:
+            points.append(_EventPoint("breakaway", complex(point.s), gain, np.nan))
+    for crossing in rules.imaginary_axis_crossings:
+        gain, omega = float(crossing.gain), float(crossing.omega)
+        if np.isfinite(gain) and gain != 0 and np.sign(gain) in signs:
+            points.append(_EventPoint("crossing", complex(0.0, omega), gain, omega))
+    return tuple(points)
+
+
+@dataclass(frozen=True)
+class _Box:
+    left: float
+    right: float
+    bottom: float
+    top: float
+
+    @property
+    def span(self) -> float:
+        return max(self.right - self.left, self.top - self.bottom)
+
+
+def _box_around(points: np.ndarray, margin: float, minimum: float, aspect: float) -> _Box:
+    """A box holding ``points`` and their mirror images, padded, of width/height ``aspect``."""
+    real, imag = points.real, np.abs(points.imag)
+    left, right, top = float(real.min()), float(real.max()), float(imag.max())
+    pad = margin * max(right - left, 2 * top, minimum)
+    left, right, top = left - pad, right + pad, top + pad
+    width, height = right - left, 2 * top
+    if width < aspect * height:
+        grow = 0.5 * (aspect * height - width)
+        left, right = left - grow, right + grow
+    else:
+        top = 0.5 * width / aspect
+    return _Box(left, right, -top, top)
+
+
+def _view(poles: np.ndarray, zeros: np.ndarray, points: tuple[_EventPoint, ...],
+          rules: EvansRules, signs: tuple[int, ...], aspect: float) -> _Box:
+    """Limits that show poles, zeros, events, centroid and the origin (not the far branches)."""
+    important = [poles, zeros, np.array([0.0 + 0j]), np.array([p.s for p in points])]
+    for k in signs:
+        centroid = rules.asymptotes(k).centroid
+        if centroid is not None:
+            important.append(np.array([complex(float(centroid))]))
+    everything = np.concatenate([np.asarray(a, dtype=complex).ravel() for a in important])
+    everything = everything[np.isfinite(everything)]
+    scale = float(np.abs(everything).max()) or 1.0
+    return _box_around(everything, margin=0.15, minimum=scale, aspect=aspect)
+
+
+def _slow_region(poles: np.ndarray, zeros: np.ndarray, points: tuple[_EventPoint, ...],
+                 aspect: float) -> _Box | None:
+    singular = np.concatenate([poles, zeros])
+    magnitudes = np.abs(singular)
+    largest = float(magnitudes.max()) if magnitudes.size else 0.0
+    if largest == 0.0:
+        return None
+    slow = singular[magnitudes * _SCALE_SEPARATION <= largest]
+    nonzero = slow[np.abs(slow) > 0]
+    if nonzero.size == 0:
+        return None
+    extra = np.array([p.s for p in points if abs(p.s) * _SCALE_SEPARATION <= largest],
+                     dtype=complex)
+    region = np.concatenate([slow, extra, [0j]])
+    radius = float(np.abs(region).max())
+    return _box_around(region, margin=0.2, minimum=2.0 * radius, aspect=aspect)
+
+
+def _inset_position(poles: np.ndarray, zeros: np.ndarray, view: _Box) -> list[float]:
+    """Upper-left or upper-right corner, whichever holds fewer poles and zeros."""
+    singular = np.concatenate([poles, zeros])
+    x = (singular.real - view.left) / (view.right - view.left)
+    y = (singular.imag - view.bottom) / (view.top - view.bottom)
+    left_count = np.sum((x < 0.45) & (y > 0.55))
+    right_count = np.sum((x > 0.55) & (y > 0.55))
+    return [0.02, 0.56, 0.42, 0.42] if left_count <= right_count else [0.56, 0.56, 0.42, 0.42]
+
+
+def _mark_zoom(ax: Axes, box: _Box) -> None:
+    """Outline on ``ax`` the region shown magnified in the second panel."""
+    ax.plot([box.left, box.right, box.right, box.left, box.left],
+            [box.bottom, box.bottom, box.top, box.top, box.bottom], color="0.4",
+            linewidth=0.8, zorder=4)
+
+
+def _limits(ax: Axes, box: _Box) -> None:
+    ax.set_xlim(box.left, box.right)
+    ax.set_ylim(box.bottom, box.top)
+    ax.set_aspect("equal", adjustable="box")
+
+
+def _branches(ax: Axes, data: LocusData) -> tuple[Line2D, ...]:
+    style = STYLES[data.sign]
+    roots = np.where(np.isfinite(data.roots), data.roots, np.nan)
+    lines = []
+    for j in range(roots.shape[1]):
+        (line,) = ax.plot(roots[:, j].real, roots[:, j].imag, color=style["color"],
+                          linestyle=style["linestyle"], linewidth=1.6, zorder=3)
+        lines.append(line)
+    return tuple(lines)
+
+
+def _poles_and_zeros(ax: Axes, poles: np.ndarray, zeros: np.ndarray) -> tuple[Line2D, Line2D]:
+    (pole_line,) = ax.plot(poles.real, poles.imag, linestyle="none", marker="x", markersize=9,
+                           markeredgewidth=2.0, color="black", zorder=5, label="poles of n/d")
+    (zero_line,) = ax.plot(zeros.real, zeros.imag, linestyle="none", marker="o", markersize=8,
+                           markeredgewidth=1.8, markerfacecolor="white", color="black",
+                           zorder=5, label="zeros of n/d")
+    return pole_line, zero_line
+
+
+def _real_axis_segments(ax: Axes, rules: EvansRules, sign: int, box: _Box) -> tuple[Line2D, ...]:
+    style = STYLES[sign]
+    width = 2.0 * (box.right - box.left)
+    lines = []
+    for interval in rules.real_axis_segments(sign):
+        start = float(interval.start) if interval.start.is_finite else box.left - width
+        end = float(interval.end) if interval.end.is_finite else box.right + width
+        (line,) = ax.plot([start, end], [0.0, 0.0], color=style["color"], linewidth=7,
+                          alpha=0.22, solid_capstyle="butt", zorder=2)
+        lines.append(line)
+    return tuple(lines)
+
+
+def _asymptotes(ax: Axes, rules: EvansRules, sign: int, box: _Box) -> tuple[Line2D, ...]:
+    asymptotes = rules.asymptotes(sign)
+    if asymptotes.centroid is None:
+        return ()
+    centroid = float(asymptotes.centroid)
+    length = 3.0 * box.span
+    lines = []
+    for angle in asymptotes.angles:
+        theta = float(angle)
+        (line,) = ax.plot([centroid, centroid + length * np.cos(theta)],
+                          [0.0, length * np.sin(theta)], color=STYLES[sign]["color"],
+                          linestyle=(0, (2, 3)), linewidth=0.9, alpha=0.8, zorder=1)
+        lines.append(line)
+    return tuple(lines)
+
+
+def _inside(box: _Box | None, point: complex) -> bool:
+    return box is not None and box.left <= point.real <= box.right \
+        and box.bottom <= point.imag <= box.top
+
+
+def _events(ax: Axes, inset: Axes | None, slow: _Box | None,
+            points: tuple[_EventPoint, ...]) -> tuple[list[Line2D], list[Text]]:
+    markers: list[Line2D] = []
+    labels: list[Text] = []
+    for number, point in enumerate(points):
+        color = STYLES[int(np.sign(point.gain))]["color"]
+        where = [point.s] if point.kind == "breakaway" else [point.s, point.s.conjugate()]
+        style = {"marker": "D", "markersize": 6} if point.kind == "breakaway" \
+            else {"marker": "s", "markersize": 6}
+        target = inset if inset is not None and _inside(slow, point.s) else ax
+        for axes in {ax, target}:
+            (marker,) = axes.plot([w.real for w in where], [w.imag for w in where],
+                                  linestyle="none", markerfacecolor=color,
+                                  markeredgecolor="black", zorder=6, **style)
+            markers.append(marker)
+        text = f"K = {point.gain:.3g}"
+        if point.kind == "crossing":
+            text += f"\nomega = {point.omega:.3g}"
+        offset = (8, 10 + 14 * (number % 2)) if point.kind == "crossing" else (6, -18 - 12 * (number % 2))
+        label = target.annotate(text, (point.s.real, point.s.imag), xytext=offset,
+                                textcoords="offset points", fontsize=8, color="black",
+                                bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": color,
+                                      "alpha": 0.85}, zorder=7)
+        labels.append(label)
+    return markers, labels
+
+
+def _damping_grid(ax: Axes, box: _Box) -> None:
+    radius = np.hypot(max(abs(box.left), abs(box.right)), max(abs(box.bottom), abs(box.top)))
+    for zeta in (0.1, 0.3, 0.5, 0.7, 0.9):
+        theta = np.arccos(zeta)
+        for side in (1, -1):
+            ax.plot([0, -radius * zeta], [0, side * radius * np.sin(theta)], color="0.8",
+                    linewidth=0.6, zorder=0)
+        ax.annotate(f"zeta={zeta:g}", (-0.92 * box.span * 0.5 * zeta,
+                                       0.92 * box.span * 0.5 * np.sin(theta)),
+                    fontsize=6, color="0.5")
+    for omega in np.linspace(0, radius, 6)[1:]:
+        circle = np.exp(1j * np.linspace(np.pi / 2, 3 * np.pi / 2, 100)) * omega
+        ax.plot(circle.real, circle.imag, color="0.85", linewidth=0.6, zorder=0)
+
+
+def _legend_handles(loci: Mapping[int, LocusData], poles: Line2D, zeros: Line2D,
+                    asymptotes: Mapping[int, tuple[Line2D, ...]],
+                    markers: list[Line2D]) -> list[Line2D]:
+    handles = [Line2D([], [], color=STYLES[k]["color"], linestyle=STYLES[k]["linestyle"],
+                      label=STYLES[k]["label"]) for k in loci]
+    handles.append(poles)
+    if zeros.get_xdata().size:
+        handles.append(zeros)
+    if any(asymptotes.values()):
+        handles.append(Line2D([], [], color="0.3", linestyle=(0, (2, 3)), label="asymptotes"))
+    handles.append(Line2D([], [], color="0.3", linewidth=7, alpha=0.3,
+                          label="real-axis segments"))
+    if any(m.get_marker() == "D" for m in markers):
+        handles.append(Line2D([], [], linestyle="none", marker="D", color="0.5",
+                              markeredgecolor="black", label="breakaway / break-in"))
+    if any(m.get_marker() == "s" for m in markers):
+        handles.append(Line2D([], [], linestyle="none", marker="s", color="0.5",
+                              markeredgecolor="black", label="j-omega crossing"))
+    return handles
+
+
+__all__ = ["LocusPlot", "STYLES", "root_locus_plot"]
