@@ -1146,8 +1146,10 @@ def _render_summary(rules: EvansRules) -> str:
 
 def _fmt(value: Any) -> str:
     if isinstance(value, sympy.Expr):
-        if value.free_symbols or value.is_Rational:
+        if value.free_symbols or value.is_Integer:
             return str(value)
+        if value.is_Rational:
+            return f"{value} (= {float(value):.4g})" if value.q < 1000 else f"{float(value):.4g}"
         value = _approx(value)
     if isinstance(value, complex):
         if value.imag == 0:
