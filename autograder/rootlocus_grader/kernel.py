@@ -1,0 +1,361 @@
+"""The grader's side inside a student's kernel: publish answers, and the student's self-check.
+
+This module runs in the untrusted kernel, so it imports only the standard library (and the
+stdlib-only :mod:`rootlocus_grader.codec`); numpy, sympy and matplotlib are looked at only if
+the notebook already imported them. It never sees a reference value or a check:
+
+* :func:`snapshot` is called by the cell the grader appends after each answer cell. It reads
+  the named variables from the user namespace, encodes them with
+  :func:`rootlocus_grader.codec.encode` and publishes one ``display_data`` message whose only
+  key is :data:`MIME`. The grader reads nothing else out of the kernel.
+* :func:`register_forms` (called by the released notebook's locked setup cell) and
+  :func:`check` (called by the student) give feedback on the FORM of an answer only: its
+  type, count, shape, real or complex, conjugate pairs. Whether the value is right is told
+  by the grader, later.
+
+Examples
+--------
+>>> register_forms({"q1": {"omega_ph": {"kind": "number"}},
+...                 "q2": {"poles": {"kind": "roots", "count": 2, "complex": True}}})
+>>> check("q1", 0.124)
+q1: the form looks right (a single real number). Whether the value is right is for the grader to say.
+>>> check("q2", [-0.0084 + 0.124j, -0.0084 + 0.124j])
+q2: not yet: the complex roots do not come in conjugate pairs (a + bj together with a - bj)
+>>> check("q9", 1)
+q9: there is no question 'q9' in this notebook; the questions are q1, q2
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from .codec import encode
+from .errors import NotInKernelError
+
+MIME = "application/x-rootlocus-answers+json"
+"""The mime type of the one display_data message :func:`snapshot` publishes."""
+
+_FORMS: dict[str, dict[str, dict[str, Any]]] = {}
+"""The form hints of this notebook (the self-check's only state, set by :func:`register_forms`)."""
+
+
+def payload(question_id: str, names: Sequence[str], nonce: str,
+            namespace: Mapping[str, Any]) -> dict[str, Any]:
+    """The data :func:`snapshot` publishes: the named variables of ``namespace``, encoded.
+
+    A variable that is absent or still ``...`` encodes as ``{"$missing": true}``.
+
+    Examples
+    --------
+    >>> payload("q1", ["omega_ph", "zeta_ph"], "n0nce", {"omega_ph": 0.124, "zeta_ph": ...})
+    {'nonce': 'n0nce', 'question': 'q1', 'answers': {'omega_ph': 0.124, 'zeta_ph': {'$missing': True}}}
+    """
+    answers = {}
+    for name in names:
+        answers[str(name)] = encode(namespace.get(name, Ellipsis))
+    return {"nonce": str(nonce), "question": str(question_id), "answers": answers}
+
+
+def snapshot(question_id: str, names: Sequence[str], nonce: str) -> None:
+    """Publish the answers to ``question_id`` as one ``display_data`` message of type :data:`MIME`.
+
+    Parameters
+    ----------
+    question_id
+        The question (``grade_id``) whose answers these are.
+    names
+        The answer variables, read from the IPython user namespace.
+    nonce
+        The grader's nonce for this run, echoed back so the grader can tell its own
+        messages from forged ones.
+
+    Raises
+    ------
+    NotInKernelError
+        When there is no running IPython shell to publish to.
+    """
+    ipython = sys.modules.get("IPython")
+    shell = ipython.get_ipython() if ipython is not None else None
+    if shell is None:
+        raise NotInKernelError("snapshot() publishes answers to the notebook's front end; call "
+                               "it inside a Jupyter (IPython) kernel")
+    data = payload(question_id, list(names), nonce, shell.user_ns)
+    shell.display_pub.publish(data={MIME: data}, metadata={})
+
+
+def register_forms(forms: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> None:
+    """Set the form hints :func:`check` compares with (question id -> answer -> form).
+
+    The release writes the call into a locked setup cell; the forms come from
+    ``rootlocus_grader.spec.forms`` and hold kinds, counts and shapes, never values.
+    A new call replaces all earlier forms.
+
+    Examples
+    --------
+    >>> register_forms({"q3": {"asymptotes": {"kind": "angles", "count": 3}}})
+    >>> check("q3", [60, 180])
+    q3: not yet: 2 angles given; the answer has 3
+    """
+    _FORMS.clear()
+    for question_id, answers in dict(forms).items():
+        _FORMS[str(question_id)] = {str(name): dict(form) for name, form in dict(answers).items()}
+
+
+def check(question_id: str, value: Any) -> None:
+    """Print whether ``value`` has the right FORM for question ``question_id`` (never its value).
+
+    For a question with several answers the value is compared with each answer's form.
+    Works in a kernel and in plain Python; it only prints.
+
+    Examples
+    --------
+    >>> register_forms({"q4": {"den": {"kind": "polynomial", "degree": 4}}})
+    >>> check("q4", [1, 2.57, 9.68, 0.202])
+    q4: not yet: a polynomial of degree 3 was given; the answer has degree 4
+    >>> check("q4", ...)
+    q4: not yet: no answer yet (the variable is still ...)
+    """
+    question_id = str(question_id)
+    if question_id not in _FORMS:
+        if not _FORMS:
+            print(f"{question_id}: no self-check forms are registered; run the notebook's setup "
+                  "cell at the top first")
+        else:
+            print(f"{question_id}: there is no question {question_id!r} in this notebook; the "
+                  f"questions are {', '.join(_FORMS)}")
+        return
+    encoded = encode(value)
+    answers = _FORMS[question_id]
+    reports = {name: form_report(form, encoded) for name, form in answers.items()}
+    distinct = {report for report in reports.values()}
+    if len(distinct) == 1:
+        ((good, text),) = distinct
+        lines = [_line(question_id, good, text)]
+    elif any(good for good, _ in reports.values()):
+        lines = [_line(f"{question_id} (as {name})", good, text)
+                 for name, (good, text) in reports.items() if good]
+    else:
+        lines = [_line(f"{question_id} (as {name})", good, text)
+                 for name, (good, text) in reports.items()]
+    print("\n".join(lines))
+
+
+def _line(label: str, good: bool, text: str) -> str:
+    if good:
+        return (f"{label}: the form looks right ({text}). Whether the value is right is for "
+                "the grader to say.")
+    return f"{label}: not yet: {text}"
+
+
+# ----------------------------------------------------------------------------------------
+# reading the form of an encoded value (pure, stdlib only)
+# ----------------------------------------------------------------------------------------
+
+def _marker(encoded: Any) -> str | None:
+    if isinstance(encoded, dict) and len(encoded) == 1:
+        key = next(iter(encoded))
+        if key == "$missing":
+            return "no answer yet (the variable is still ...)"
+        if key == "$unsupported":
+            return f"the grader cannot read a value of type {encoded[key]}"
+        if key == "$too_large":
+            return f"the value is too large to hand in ({encoded[key]})"
+    return None
+
+
+def _subtrees(tree: Any) -> list[Any]:
+    """The trees below a node ``[name, [args...]]``, or the trees of an argument list."""
+    if not isinstance(tree, list) or not tree:
+        return []
+    if isinstance(tree[0], str):
+        return [arg for part in tree[1:] if isinstance(part, list) for arg in part]
+    return list(tree)
+
+
+def _tree_has(tree: Any, node: str) -> bool:
+    if isinstance(tree, list) and tree and tree[0] == node:
+        return True
+    return any(_tree_has(sub, node) for sub in _subtrees(tree))
+
+
+def _tree_symbols(tree: Any) -> set[str]:
+    if isinstance(tree, list) and len(tree) == 2 and tree[0] == "Symbol":
+        return {str(tree[1])}
+    return set().union(*(_tree_symbols(sub) for sub in _subtrees(tree)))
+
+
+def _number(encoded: Any) -> tuple[str, complex | None] | None:
+    """("real" | "complex", value or None when symbolic) for a number, else None."""
+    if isinstance(encoded, bool):
+        return None
+    if isinstance(encoded, (int, float)):
+        return "real", complex(encoded)
+    if not isinstance(encoded, dict) or len(encoded) != 1:
+        return None
+    key, body = next(iter(encoded.items()))
+    if key == "$float":
+        return "real", None
+    if key == "$complex" and isinstance(body, list) and len(body) == 2:
+        parts = [b if isinstance(b, (int, float)) else math.nan for b in body]
+        return ("real" if parts[1] == 0 else "complex"), complex(parts[0], parts[1])
+    if key == "$array" and isinstance(body, dict) and body.get("shape") == []:
+        return ("complex" if body.get("dtype") == "complex" else "real"), None
+    if key == "$sympy":
+        if _tree_symbols(body):
+            return None
+        return ("complex" if _tree_has(body, "I") else "real"), None
+    return None
+
+
+def _items(encoded: Any) -> list[Any] | None:
+    """The elements of a list or 1-d array (encoded like scalars), else None."""
+    if isinstance(encoded, list):
+        return encoded
+    if isinstance(encoded, dict) and set(encoded) == {"$array"}:
+        body = encoded["$array"]
+        if isinstance(body, dict) and isinstance(body.get("shape"), list) and \
+                len(body["shape"]) == 1:
+            data = body.get("data", [])
+            if body.get("dtype") == "complex":
+                return [{"$complex": pair} for pair in data]
+            return list(data)
+    return None
+
+
+def _describe(encoded: Any) -> str:
+    if isinstance(encoded, bool):
+        return "a True/False value"
+    if isinstance(encoded, str):
+        return "a string"
+    if isinstance(encoded, list):
+        return f"a list of {len(encoded)} items"
+    if isinstance(encoded, dict) and len(encoded) == 1:
+        key, body = next(iter(encoded.items()))
+        if key == "$array" and isinstance(body, dict):
+            return f"an array of shape {tuple(body.get('shape', ()))}"
+        return {"$dict": "a dict", "$sympy": "a sympy expression", "$poly": "a sympy Poly",
+                "$figure": "a figure", "$complex": "a complex number"}.get(key, "a value")
+    return "a number"
+
+
+def _conjugate_pairs(values: list[complex]) -> bool:
+    scale = max((abs(v) for v in values), default=1.0) or 1.0
+    pending = [v for v in values if abs(v.imag) > 1e-9 * scale]
+    while pending:
+        v = pending.pop()
+        partner = min(range(len(pending)), key=lambda i: abs(pending[i] - v.conjugate()),
+                      default=None)
+        if partner is None or abs(pending[partner] - v.conjugate()) > 1e-6 * scale:
+            return False
+        pending.pop(partner)
+    return True
+
+
+def form_report(form: Mapping[str, Any], encoded: Any) -> tuple[bool, str]:
+    """Compare an encoded answer with a form hint: (looks right?, words for the student).
+
+    Examples
+    --------
+    >>> form_report({"kind": "number"}, {"$complex": [1.0, 2.0]})
+    (False, 'a complex number was given; this question wants a real number')
+    >>> form_report({"kind": "locus_roots", "columns": 4},
+    ...             {"$array": {"dtype": "complex", "shape": [50, 4], "data": []}})
+    (True, '50 rows of 4 roots')
+    """
+    problem = _marker(encoded)
+    if problem:
+        return False, problem
+    kind = form.get("kind")
+    if kind in ("number", "complex"):
+        number = _number(encoded)
+        if number is None:
+            return False, f"{_describe(encoded)} was given; this question wants a single number"
+        if kind == "number" and number[0] == "complex":
+            return False, "a complex number was given; this question wants a real number"
+        return True, "a single real number" if number[0] == "real" else "a single number"
+    if kind in ("roots", "angles", "gains"):
+        items = _items(encoded)
+        if items is None and kind == "angles" and _number(encoded) is not None:
+            items = [encoded]
+        if items is None:
+            return False, f"{_describe(encoded)} was given; give a list (or 1-d array) of numbers"
+        numbers = [_number(item) for item in items]
+        if any(n is None for n in numbers):
+            return False, "some items are not numbers"
+        count = form.get("count")
+        noun = {"roots": "roots", "angles": "angles", "gains": "gains"}[kind]
+        if count is not None and len(items) != count:
+            return False, f"{len(items)} {noun} given; the answer has {count}"
+        if kind in ("angles", "gains") and any(n[0] == "complex" for n in numbers if n):
+            return False, f"the {noun} must be real numbers"
+        if kind == "roots":
+            values = [n[1] for n in numbers if n and n[1] is not None]
+            if len(values) == len(items) and not _conjugate_pairs(values):
+                return False, ("the complex roots do not come in conjugate pairs (a + bj "
+                               "together with a - bj)")
+            return True, f"{len(items)} roots" + (", in conjugate pairs" if any(
+                n[0] == "complex" for n in numbers if n) else "")
+        return True, f"{len(items)} {noun}"
+    if kind == "polynomial":
+        if isinstance(encoded, dict) and set(encoded) == {"$poly"}:
+            degree = len(encoded["$poly"].get("coeffs", [])) - 1
+        elif isinstance(encoded, dict) and set(encoded) == {"$sympy"}:
+            return True, "a sympy expression (it will be read as a polynomial)"
+        else:
+            items = _items(encoded)
+            if items is None:
+                return False, (f"{_describe(encoded)} was given; give coefficients (highest "
+                               "power first), a sympy Poly or an expression in s")
+            while items and items[0] == 0:
+                items = items[1:]
+            degree = len(items) - 1
+        if form.get("degree") is not None and degree != form["degree"]:
+            return False, (f"a polynomial of degree {degree} was given; the answer has degree "
+                           f"{form['degree']}")
+        return True, f"a polynomial of degree {degree}"
+    if kind == "expression":
+        if not (isinstance(encoded, dict) and set(encoded) & {"$sympy", "$poly"}):
+            return False, f"{_describe(encoded)} was given; this question wants a sympy expression"
+        names = _tree_symbols(encoded.get("$sympy", []))
+        allowed = form.get("symbols")
+        if allowed is not None and not names <= set(allowed):
+            return False, (f"the expression uses {', '.join(sorted(names - set(allowed)))}; "
+                           f"the symbols to use are {', '.join(allowed)}")
+        return True, "a sympy expression"
+    if kind == "intervals":
+        items = _items(encoded)
+        if items is not None and len(items) == 2 and all(_number(i) for i in items):
+            items = [items]
+        if items is None or not all(isinstance(p, list) and len(p) == 2 for p in items):
+            return False, "give the segments as a list of [lo, hi] pairs"
+        count = form.get("count")
+        if count is not None and len(items) != count:
+            return False, f"{len(items)} segments given; the answer has {count}"
+        return True, f"{len(items)} segments"
+    if kind == "locus_roots":
+        columns = form.get("columns")
+        body = encoded.get("$array") if isinstance(encoded, dict) else None
+        if isinstance(body, dict) and isinstance(body.get("shape"), list):
+            shape = body["shape"]
+        elif isinstance(encoded, list) and all(isinstance(row, list) for row in encoded):
+            shape = [len(encoded), len(encoded[0]) if encoded else 0]
+        else:
+            return False, f"{_describe(encoded)} was given; give a 2-d array, one row per gain"
+        if len(shape) != 2 or columns not in (None, shape[1]):
+            return False, (f"an array of shape {tuple(shape)} was given; give one row of "
+                           f"{columns} roots per gain")
+        return True, f"{shape[0]} rows of {shape[1]} roots"
+    if kind == "figure":
+        if not (isinstance(encoded, dict) and set(encoded) == {"$figure"}):
+            return False, f"{_describe(encoded)} was given; give the matplotlib Figure"
+        lines = [line for ax in encoded["$figure"].get("axes", []) for line in ax.get("lines", [])]
+        if not any(line.get("x") for line in lines):
+            return False, "the figure has no plotted lines or points"
+        return True, f"a figure with {len(lines)} plotted line(s)"
+    return False, f"this question's form ({kind!r}) is unknown to this version of the self-check"
+
+
+__all__ = ["MIME", "check", "form_report", "payload", "register_forms", "snapshot"]

@@ -1,0 +1,449 @@
+"""The comparators: pass, fail, partial, wrong types, markers, repr, forged values."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import control
+import numpy as np
+import pytest
+import sympy
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from rootlocus_grader import checks
+from rootlocus_grader.checks import CheckResult, build
+from rootlocus_grader.codec import MISSING, AxesData, FigureData, LineData, TooLarge, Unsupported, decode
+from rootlocus_grader.errors import ReferenceValueError, SpecError
+
+s, M_q, M_alpha, L_alpha, V_N = sympy.symbols("s M_q M_alpha L_alpha V_N")
+
+# The lecture's longitudinal example: Delta_Lon(s) = s^4 + 2.57 s^3 + 9.68 s^2 + 0.202 s + 0.145
+DELTA_LON = [1.0, 2.57, 9.68, 0.202, 0.145]
+LECTURE_ROOTS = np.roots(DELTA_LON)
+
+MARKERS = [MISSING, Unsupported("builtins.set"), TooLarge("an array of 10**9 elements")]
+KINDS_AND_REFERENCES = {
+    "number": 0.124,
+    "complex": -1.27 + 2.82j,
+    "roots": list(LECTURE_ROOTS),
+    "polynomial": DELTA_LON,
+    "expression": s**2 + (L_alpha / V_N - M_q) * s,
+    "angles": [60.0, 180.0, 300.0],
+    "intervals": [[-math.inf, -2.55], [-0.21, 0.0]],
+    "locus": {"num": [1.0], "den": [1.0, 2.57, 9.68, 0.202, 0.0], "sign": 1},
+}
+
+
+# -- results and the registry -----------------------------------------------------------------
+
+def test_check_result_status_must_fit_fraction():
+    assert CheckResult.scored(0.5, "half").status == "partial"
+    assert CheckResult.scored(1.0, "all").status == "passed"
+    assert CheckResult.scored(0.0, "none").status == "failed"
+    with pytest.raises(ValueError):
+        CheckResult(0.5, "passed", "x")
+    with pytest.raises(ValueError):
+        CheckResult(1.5, "passed", "x")
+
+
+def test_registry_covers_the_contract_kinds():
+    assert set(checks.REGISTRY) == set(KINDS_AND_REFERENCES)
+
+
+@pytest.mark.parametrize("kind, params, text", [
+    ("number", {}, "close_to(rtol=0.001, atol=0)"),
+    ("complex", {"atol": 1e-6}, "complex_close_to(rtol=0.001, atol=1e-06)"),
+    ("roots", {"rtol": 0.01}, "same_roots(rtol=0.01, atol=0)"),
+    ("polynomial", {}, "same_polynomial(rtol=0.001)"),
+    ("expression", {}, "equivalent_expression(symbols=None, rtol=1e-06, timeout=5.0)"),
+    ("angles", {"tol_deg": 2}, "same_angles(tol_deg=2)"),
+    ("intervals", {}, "same_intervals(rtol=0.001, atol=0)"),
+    ("locus", {"tolerance": 0.05}, "on_locus(tolerance=0.05)"),
+])
+def test_built_checks_have_readable_reprs(kind, params, text):
+    check = build(kind, params)
+    assert repr(check) == text
+    assert check.kind == kind
+    with pytest.raises(Exception):
+        check.rtol = 5  # frozen
+
+
+@pytest.mark.parametrize("kind, params, words", [
+    ("nombre", {}, "unknown check kind 'nombre'"),
+    ("number", {"tol": 1}, "no parameter 'tol'"),
+    ("number", {"rtol": -1}, "'rtol' must be non-negative"),
+    ("number", {"rtol": True}, "'rtol' must be a finite number"),
+    ("number", {"atol": "0.1"}, "'atol' must be a finite number"),
+    ("angles", {"tol_deg": math.nan}, "'tol_deg' must be a finite number"),
+    ("expression", {"timeout": 0}, "'timeout' must be positive"),
+    ("expression", {"symbols": "s"}, "'symbols' must be a list"),
+    ("expression", {"symbols": ["s", "__import__"]}, "not a symbol name"),
+    ("locus", {"tolerance": 0}, "'tolerance' must be positive"),
+])
+def test_build_rejects_bad_kinds_and_parameters(kind, params, words):
+    with pytest.raises(SpecError, match=words.replace("(", r"\(")):
+        build(kind, params)
+
+
+@pytest.mark.parametrize("kind", KINDS_AND_REFERENCES)
+@pytest.mark.parametrize("marker", MARKERS, ids=repr)
+def test_markers_fail_with_a_message_never_raise(kind, marker):
+    result = build(kind, {})(marker, KINDS_AND_REFERENCES[kind])
+    assert result.status == "failed" and result.fraction == 0
+    assert any(word in result.message for word in ("no answer", "cannot read", "too large"))
+
+
+FORGED_VALUES = [
+    decode({"$dict": {"$float": "nan"}}),              # a dict pretending to be a number
+    decode({"$dict": {"real": 0.124, "imag": 0}}),
+    decode("0.124"),                                      # a string
+    decode(True),
+    decode({"$figure": {"axes": []}}),
+    decode([[0.124]]),
+]
+
+
+@pytest.mark.parametrize("kind", KINDS_AND_REFERENCES)
+@pytest.mark.parametrize("value", FORGED_VALUES, ids=lambda v: type(v).__name__)
+def test_forged_values_fail_without_raising(kind, value):
+    result = build(kind, {})(value, KINDS_AND_REFERENCES[kind])
+    assert result.fraction < 1.0
+    assert result.message
+
+
+@pytest.mark.parametrize("kind", KINDS_AND_REFERENCES)
+def test_the_reference_passes_its_own_check(kind):
+    reference = KINDS_AND_REFERENCES[kind]
+    if kind == "locus":
+        gains = np.concatenate([[0.0], np.logspace(-4, 5, 600)])
+        answer = {"gains": gains, "roots": np.array(
+            [np.roots(np.polyadd(reference["den"], [k])) for k in gains])}
+    else:
+        answer = reference
+    assert build(kind, {})(answer, reference).status == "passed"
+
+
+# -- number and complex -----------------------------------------------------------------------
+
+def test_number_tolerances():
+    check = build("number", {"rtol": 1e-2})
+    assert check(0.1245, 0.124).status == "passed"
+    assert check(0.13, 0.124).status == "failed"
+    assert build("number", {"atol": 1e-9})(1e-12, 0.0).status == "passed"
+    assert build("number", {})(1e-12, 0.0).status == "failed"
+
+
+def test_number_hides_the_reference_unless_revealed():
+    hidden = build("number", {})(0.2, 0.124)
+    shown = build("number", {})(0.2, 0.124, reveal=True)
+    assert "0.124" not in hidden.message and "0.2" in hidden.message
+    assert "0.124" in shown.message
+
+
+def test_number_type_strictness():
+    check = build("number", {})
+    assert "list of 1 item" in check([0.124], 0.124).message
+    assert "array of shape (1,)" in check(np.array([0.124]), 0.124).message
+    assert check(np.array(0.124), 0.124).status == "passed"
+    assert "boolean" in check(True, 1.0).message
+    assert "complex" in check(0.124 + 0.5j, 0.124).message
+    assert check(0.124 + 1e-20j, 0.124).status == "passed"
+    assert "not a finite" in check(math.inf, 0.124).message
+
+
+def test_number_accepts_symbolic_numbers_only():
+    omega = sympy.sqrt(sympy.Rational(961, 100))  # 3.1
+    result = build("number", {})(omega, 3.1)
+    assert result.status == "passed" and "evaluated" in result.message
+    assert "M_q" in build("number", {})(M_q + 1, 3.1).message
+    pi_answer = decode({"$sympy": ["Mul", [["Integer", "2"], ["pi"]]]})
+    assert build("number", {})(pi_answer, 2 * math.pi).status == "passed"
+
+
+def test_complex_check():
+    check = build("complex", {})
+    z = complex(LECTURE_ROOTS[0])
+    assert check(z * (1 + 1e-5), z).status == "passed"
+    assert "imaginary part" in check(z.conjugate(), z).message
+    assert check(2.0, 2.0 + 0j).status == "passed"
+    assert check(sympy.I * 2 - 1, -1 + 2j).status == "passed"
+
+
+# -- roots ------------------------------------------------------------------------------------
+
+def test_roots_are_order_free_and_multiset():
+    check = build("roots", {})
+    shuffled = LECTURE_ROOTS[[2, 0, 3, 1]]
+    assert check(shuffled, list(LECTURE_ROOTS)).status == "passed"
+    assert check([-1, -1, -2], [-2, -1, -1]).status == "passed"
+    result = check([-1, -2, -2], [-2, -1, -1])
+    assert result.status == "partial" and result.fraction == pytest.approx(2 / 3)
+
+
+def test_roots_partial_credit_and_missing_and_extra():
+    check = build("roots", {})
+    result = check(list(LECTURE_ROOTS[:3]) + [5.0], list(LECTURE_ROOTS))
+    assert result.fraction == pytest.approx(0.75)
+    assert "3 of 4 roots match" in result.message
+    assert "missing: a complex root in the left half-plane" in result.message
+    assert "your 5" in result.message
+    for root in LECTURE_ROOTS:
+        assert f"{root.real:.4g}" not in result.message.split("your")[0]
+    assert "missing: -" in check(list(LECTURE_ROOTS[:3]), list(LECTURE_ROOTS), reveal=True).message
+
+
+def test_extra_roots_cost_credit():
+    result = build("roots", {})(list(LECTURE_ROOTS) + [-7.0, -8.0], list(LECTURE_ROOTS))
+    assert result.fraction == pytest.approx(4 / 6)
+    assert "you gave 6 roots" in result.message
+
+
+def test_a_root_at_the_origin_computed_in_floating_point_matches():
+    reference = [0.0, -0.21, -1.275 + 2.8j, -1.275 - 2.8j]
+    computed = np.roots(np.poly(reference))
+    assert build("roots", {})(computed, reference).status == "passed"
+
+
+def test_roots_type_strictness():
+    check = build("roots", {})
+    assert "single number" in check(-1.0, [-1.0]).message
+    assert "empty" in check([], [-1.0]).message
+    assert "item 1" in check([-1.0, "x"], [-1.0, -2.0]).message
+    assert "not finite" in check([math.nan], [-1.0]).message
+    assert check([sympy.Integer(-1), -sympy.sqrt(2)], [-1.0, -math.sqrt(2)]).status == "passed"
+
+
+@settings(deadline=None, max_examples=40)
+@given(st.lists(st.complex_numbers(max_magnitude=100, allow_nan=False, allow_infinity=False),
+                min_size=1, max_size=6), st.randoms())
+def test_roots_pass_under_any_permutation(reference, generator):
+    answer = list(reference)
+    generator.shuffle(answer)
+    assert build("roots", {})(answer, reference).status == "passed"
+
+
+# -- polynomial -------------------------------------------------------------------------------
+
+def test_polynomial_forms_and_scale():
+    check = build("polynomial", {})
+    poly = sympy.Poly(sum(c * s**(4 - i) for i, c in enumerate(DELTA_LON)), s)
+    assert check(poly, DELTA_LON).status == "passed"
+    assert check(-3 * poly.as_expr(), DELTA_LON).status == "passed"
+    assert check(np.array(DELTA_LON) * 0.5, poly).status == "passed"
+    assert check([0.0] + DELTA_LON, DELTA_LON).status == "passed"
+
+
+def test_polynomial_failures_say_what():
+    check = build("polynomial", {})
+    assert "degree 3" in check(DELTA_LON[1:], DELTA_LON).message
+    assert "polynomial in x" in check(sympy.Symbol("x")**2 + 1, s**2 + 1).message
+    assert "symbols" in check(s**2 + M_q * s, DELTA_LON).message
+    assert "not a polynomial" in check(1 / s + 1, DELTA_LON).message
+    assert "zero polynomial" in check([0, 0], DELTA_LON).message
+    assert "coefficients of 1 differ" in check(DELTA_LON[:4] + [0.2], DELTA_LON).message
+
+
+def test_polynomial_compares_small_coefficients_relatively():
+    # the phugoid's s term (0.00041) is tiny next to 9.67 but must still be right
+    reference = list(np.polymul([1, -0.00041, 0.015], [1, 2.57, 9.67]))
+    wrong = list(np.polymul([1, +0.00041, 0.015], [1, 2.57, 9.67]))
+    assert build("polynomial", {})(wrong, reference).status == "failed"
+
+
+def test_polynomial_matches_python_control():
+    system = control.tf([1], DELTA_LON)
+    assert build("polynomial", {})(list(system.den[0][0]), DELTA_LON).status == "passed"
+
+
+# -- expression -------------------------------------------------------------------------------
+
+def test_expression_equivalence():
+    check = build("expression", {})
+    reference = (s + L_alpha / V_N) * (s - M_q) - M_alpha
+    expanded = s**2 + (L_alpha / V_N - M_q) * s - (M_alpha + M_q * L_alpha / V_N)
+    assert check(expanded, reference).status == "passed"
+    assert check(expanded + 1e-3 * M_q, reference).status == "failed"
+    trig = sympy.sin(M_q)**2 + sympy.cos(M_q)**2
+    assert "uses M_q" in check(trig, sympy.Integer(1)).message
+    assert build("expression", {"symbols": ["M_q"]})(trig, sympy.Integer(1)).status == "passed"
+
+
+def test_expression_symbols_are_matched_by_name():
+    check = build("expression", {})
+    positive_m = sympy.Symbol("M_q", negative=True)
+    assert check(2 * positive_m, 2 * M_q).status == "passed"
+    assert "uses Mq" in check(sympy.Symbol("Mq"), M_q).message
+    allowed = build("expression", {"symbols": ["M_q", "k"]})
+    assert allowed(M_q, M_q).status == "passed"
+
+
+def test_expression_type_strictness():
+    check = build("expression", {})
+    assert "string" in check("s**2", s**2).message
+    assert "list" in check([s], s).message
+    assert check(2, sympy.Integer(2)).status == "passed"
+
+
+def test_expression_timeout_is_a_failed_result():
+    check = build("expression", {"timeout": 0.5})
+    slow = sympy.expand((s + M_q + 1)**40) - 1
+    reference = ((s + M_q + 1)**40 - 1) * (1 + 0 * s)
+    start = time.perf_counter()
+    result = check((s + M_q + L_alpha + V_N + M_alpha)**60 + slow,
+                   (s + M_q + L_alpha + V_N + M_alpha)**60 + reference + 1)
+    assert time.perf_counter() - start < 3
+    assert result.status == "failed"
+    assert "could not decide within 0.5 s" in result.message
+
+
+def test_expression_from_a_forged_payload_cannot_explode():
+    # exponent tower under the decoder's limits stays unevaluated and is judged in time
+    tower = decode({"$sympy": ["Pow", [["Pow", [["Symbol", "s"], ["Integer", "30"]]],
+                                       ["Integer", "30"]]]})
+    assert build("expression", {})(tower, s**900).status == "passed"
+
+
+# -- angles -----------------------------------------------------------------------------------
+
+def test_angles_modulo_360():
+    check = build("angles", {})
+    assert check([-300, 180, -60], [60, 180, 300]).status == "passed"
+    assert check(420, [60]).status == "passed"
+    result = check([60, 180], [60, 180, 300])
+    assert result.fraction == pytest.approx(2 / 3) and "you gave 2 angles" in result.message
+    assert "300" not in result.message
+    assert "missing: 300" in check([60, 180], [60, 180, 300], reveal=True).message
+
+
+def test_angles_from_the_asymptote_rule():
+    # n - q = 4 for k n/d with n = 1 and d the lecture's quartic: asymptotes at 45 + 90 i degrees
+    reference = [45.0, 135.0, 225.0, 315.0]
+    computed = [float(np.degrees((2 * i + 1) * np.pi / 4)) for i in range(4)]
+    assert build("angles", {})(computed, reference).status == "passed"
+    assert "radians" in build("angles", {})(list(np.radians(reference)), reference).message
+
+
+def test_angles_type_strictness():
+    check = build("angles", {})
+    assert "complex" in check([1 + 1j], [45.0]).message
+    assert "not finite" in check([math.inf], [45.0]).message
+
+
+# -- intervals --------------------------------------------------------------------------------
+
+def test_intervals_are_merged_and_order_free():
+    reference = [[-math.inf, -2.55], [-0.21, 0.0]]
+    check = build("intervals", {})
+    assert check([[-0.21, -0.1], [-0.1, 0.0], [-2.55, -math.inf]], reference).status == "passed"
+    assert check(np.array([[-0.21, 0.0], [-math.inf, -2.55]]), reference).status == "passed"
+    assert build("intervals", {})([-1.0, 0.0], [[-1.0, 0.0]]).status == "passed"
+    result = check([[-math.inf, -2.55]], reference)
+    assert result.fraction == 0.5
+    assert check([], []).status == "passed"
+
+
+def test_intervals_type_strictness():
+    check = build("intervals", {})
+    assert "pair" in check([[-1.0, 0.0, 1.0]], [[-1.0, 0.0]]).message
+    assert "nan" in check([[math.nan, 0.0]], [[-1.0, 0.0]]).message
+    assert "wants real-axis segments" in check(3.0, [[-1.0, 0.0]]).message
+
+
+# -- locus ------------------------------------------------------------------------------------
+
+LOCUS = KINDS_AND_REFERENCES["locus"]
+
+
+def _control_locus(num, den, sign):
+    data = control.root_locus_map(control.tf(num, den) * sign)
+    return {"gains": data.gains * sign, "roots": data.loci}
+
+
+def _figure(branches):
+    lines = tuple(LineData(x=np.real(b), y=np.imag(b), label="") for b in branches)
+    return FigureData(axes=(AxesData(lines=lines, xlabel="Re", ylabel="Im"),))
+
+
+@pytest.mark.parametrize("num, den", [
+    ([1.0], [1.0, 2.57, 9.68, 0.202, 0.0]),          # lecture: k enters as the constant term
+    ([1.0, 0.0], [1.0, 2.57, 9.68, 0.0, 0.145]),     # lecture: k multiplies s
+    ([1.0, 1.5], [1.0, 2.0, 5.0]),
+    ([1.0, 2.0, 5.0], [1.0, 3.0, 4.0, 0.0, 0.0]),
+])
+@pytest.mark.parametrize("sign", [1, -1])
+def test_python_control_loci_pass(num, den, sign):
+    reference = {"num": num, "den": den, "sign": sign}
+    answer = _control_locus(num, den, sign)
+    assert build("locus", {})(answer, reference).status == "passed"
+    figure = _figure([answer["roots"][:, j] for j in range(answer["roots"].shape[1])])
+    assert build("locus", {})(figure, reference).status == "passed"
+
+
+@pytest.mark.parametrize("wrong_den", [[1.0, 2.57, 5.0, 0.202, 0.0], [1.0, 2.0, 9.68, 0.202, 0.0]])
+def test_locus_of_the_wrong_system_fails(wrong_den):
+    result = build("locus", {})(_control_locus([1.0], wrong_den, 1), LOCUS)
+    assert result.status == "failed"
+    assert "need 95% of the points on the locus" in result.message
+
+
+def test_locus_wrong_only_near_the_origin_is_not_full_credit():
+    # a1 = 0.5 instead of 0.202 moves only the roots near the origin
+    result = build("locus", {})(_control_locus([1.0], [1.0, 2.57, 9.68, 0.5, 0.0], 1), LOCUS)
+    assert result.fraction < 1.0
+
+
+def test_locus_of_the_wrong_sign_fails():
+    result = build("locus", {})(_control_locus(LOCUS["num"], LOCUS["den"], -1), LOCUS)
+    assert result.status == "failed"
+
+
+def test_locus_partial_when_only_part_is_covered():
+    answer = _control_locus(LOCUS["num"], LOCUS["den"], 1)
+    keep = answer["gains"] <= 0.05
+    result = build("locus", {})({"gains": answer["gains"][keep], "roots": answer["roots"][keep]},
+                                LOCUS)
+    assert result.status == "partial" and result.fraction == 0.5
+    assert "missing" in result.message
+
+
+def test_locus_every_point_is_judged_at_its_own_gain():
+    answer = _control_locus(LOCUS["num"], LOCUS["den"], 1)
+    shifted = np.roll(answer["gains"], 5)  # right points, wrong gains
+    result = build("locus", {})({"gains": shifted, "roots": answer["roots"]}, LOCUS)
+    assert result.fraction < 1.0
+
+
+def test_locus_accepts_transposed_roots_and_says_so():
+    answer = _control_locus(LOCUS["num"], LOCUS["den"], 1)
+    result = build("locus", {})({"gains": answer["gains"], "roots": answer["roots"].T}, LOCUS)
+    assert result.status == "passed" and "transposed" in result.message
+
+
+def test_locus_type_strictness():
+    check = build("locus", {})
+    assert "shape" in check({"gains": [0.0, 1.0], "roots": np.zeros((2, 3))}, LOCUS).message
+    assert "wants a root locus" in check([1, 2, 3], LOCUS).message
+    assert "no plotted points" in check(_figure([]), LOCUS).message
+    assert "unusable" in check(_figure([]), {"num": [1.0], "den": [2.0], "sign": 1}).message
+    assert "no answer" in check({"gains": MISSING, "roots": MISSING}, LOCUS).message
+
+
+# -- forms ------------------------------------------------------------------------------------
+
+def test_forms_reveal_kinds_and_counts_not_values():
+    roots_form = build("roots", {}).form(list(LECTURE_ROOTS))
+    assert roots_form == {"kind": "roots", "count": 4, "complex": True}
+    assert build("polynomial", {}).form(DELTA_LON) == {"kind": "polynomial", "degree": 4}
+    assert build("angles", {}).form([45.0, 135.0]) == {"kind": "angles", "count": 2}
+    assert build("locus", {}).form(LOCUS) == {"kind": "locus", "order": 4}
+    for kind, reference in KINDS_AND_REFERENCES.items():
+        form = build(kind, {}).form(reference)
+        for value in form.values():
+            assert not isinstance(value, float)
+
+
+def test_form_of_an_unfit_reference_raises():
+    with pytest.raises(ReferenceValueError, match="same_roots"):
+        build("roots", {}).form("not roots")
