@@ -1,0 +1,68 @@
+"""Exception types of ``rootlocus_grader``, all narrow subclasses of ValueError or RuntimeError.
+
+Each message names what was wrong and what to do instead. Modules of the grader add their
+own types here (append below the last class), so every error of the grader is in one place.
+
+Examples
+--------
+>>> issubclass(PayloadError, GraderError) and issubclass(GraderError, ValueError)
+True
+"""
+
+from __future__ import annotations
+
+
+class GraderError(ValueError):
+    """Base class of the grader's input errors (bad payloads, bad check specs, bad notebooks)."""
+
+
+class PayloadError(GraderError):
+    """A payload that came out of a student kernel is off the codec's whitelist or over a limit.
+
+    Decoding never runs code, so this only ever means "this answer cannot be read"; the grader
+    records it on the question's result and goes on.
+    """
+
+
+class SpecError(GraderError):
+    """A lesson's check spec (``NAME.checks.toml``) is invalid; the message names file, question and key."""
+
+
+class NotInKernelError(RuntimeError):
+    """A function meant to run inside an IPython kernel (``kernel.snapshot``) was called outside one."""
+
+
+# Further error types of the grader are appended below this line.
+
+
+class ReferenceValueError(GraderError):
+    """A reference value (from the solution notebook) does not fit its question's check."""
+
+
+class LessonError(GraderError):
+    """A lesson notebook is unusable for release or grading (missing file, bad solution regions,
+    answer cells that do not match the check spec); the message names the cell and the fix."""
+
+
+class ReleaseError(GraderError):
+    """The solution notebook does not score full marks through the grading path, so no student
+    version was written; the message lists the questions that fell short and why."""
+
+
+class MalformedSubmissionError(GraderError):
+    """A submission is not a readable Jupyter notebook for a Python kernel (the message is meant
+    for the student: what is wrong with the file and how to hand in a good one)."""
+
+
+class SubmissionPathError(GraderError):
+    """A submission path given on the command line does not exist or holds no notebook."""
+
+
+class SandboxUnavailableError(RuntimeError):
+    """Bubblewrap is missing, so student code cannot be run sandboxed; the message says how to
+    install it or how to opt out explicitly with ``--sandbox none``."""
+
+
+class KernelStartError(RuntimeError):
+    """The grader could not start a kernel at all (for the reference run of a solution notebook,
+    where no submission is to blame); the message carries the kernel's own last words."""
