@@ -1,0 +1,221 @@
+"""The ``rootlocus-grader`` command: release, questions, grade, demo.
+
+Exit status 0 when the job ran (whatever the submissions did), 1 for an instructor's mistake
+(unknown lesson, missing submission path, no sandbox, a solution that does not score full
+marks), 2 for bad flags.
+
+Examples
+--------
+>>> parser = build_parser()
+>>> args = parser.parse_args(["grade", "m.ipynb", "a.ipynb", "--out", "o", "--jobs", "2"])
+>>> args.jobs, args.sandbox, args.cell_timeout
+(2, 'bwrap', 60.0)
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import threading
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TextIO
+
+from .errors import GraderError, KernelStartError, SandboxUnavailableError
+
+_DEFAULT_LIMITS = {"cell_timeout": 60.0, "notebook_timeout": 300.0, "memory": 2048}
+
+
+def _positive_float(text: str) -> float:
+    value = float(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, not {text}")
+    return value
+
+
+def _positive_int(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive whole number, not {text}")
+    return value
+
+
+def _add_run_options(parser: argparse.ArgumentParser, *, cell: float, notebook: float) -> None:
+    parser.add_argument("--cell-timeout", type=_positive_float, default=cell, metavar="S",
+                        help=f"seconds one cell may run (default {cell:g})")
+    parser.add_argument("--notebook-timeout", type=_positive_float, default=notebook,
+                        metavar="S", help=f"seconds a whole notebook may run (default {notebook:g})")
+    parser.add_argument("--memory", type=_positive_int, default=_DEFAULT_LIMITS["memory"],
+                        metavar="MB", help="address-space limit of each kernel process, MiB "
+                                           f"(default {_DEFAULT_LIMITS['memory']})")
+    parser.add_argument("--sandbox", choices=("bwrap", "none"), default="bwrap",
+                        help="run kernels in bubblewrap (default) or unconfined ('none': only "
+                             "for submissions you trust)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``rootlocus-grader``."""
+    parser = argparse.ArgumentParser(
+        prog="rootlocus-grader",
+        description="Release, run and grade rootlocus-kit lesson notebooks.")
+    commands = parser.add_subparsers(dest="command", required=True)
+
+    release = commands.add_parser("release", help="write the student notebook of a lesson")
+    release.add_argument("lesson", type=Path, help="the instructor's LESSON.ipynb")
+    release.add_argument("--out", type=Path, required=True, help="directory for the student copy")
+    _add_run_options(release, cell=_DEFAULT_LIMITS["cell_timeout"],
+                     notebook=_DEFAULT_LIMITS["notebook_timeout"])
+
+    questions = commands.add_parser("questions", help="list a lesson's questions")
+    questions.add_argument("lesson", type=Path)
+    questions.add_argument("--json", action="store_true", help="print JSON")
+
+    grade = commands.add_parser("grade", help="grade submissions of a lesson")
+    grade.add_argument("lesson", type=Path)
+    grade.add_argument("submissions", type=Path, nargs="+",
+                       help="submitted notebooks, or directories of them")
+    grade.add_argument("--out", type=Path, required=True, help="directory for the reports")
+    grade.add_argument("--jobs", type=_positive_int, default=1, metavar="N",
+                       help="submissions graded at a time (default 1)")
+    _add_run_options(grade, cell=_DEFAULT_LIMITS["cell_timeout"],
+                     notebook=_DEFAULT_LIMITS["notebook_timeout"])
+
+    demo = commands.add_parser("demo", help="release a lesson and grade sample submissions")
+    demo.add_argument("--out", type=Path, default=None,
+                      help="directory for everything the demo writes (default: a new temporary one)")
+    demo.add_argument("--lesson", type=Path, default=None,
+                      help="lesson to demonstrate (default: the kit's demo lesson)")
+    demo.add_argument("--jobs", type=_positive_int, default=2, metavar="N")
+    _add_run_options(demo, cell=5.0, notebook=60.0)
+    return parser
+
+
+def _options(args: argparse.Namespace):  # type: ignore[no-untyped-def]
+    from .grade import GradeOptions
+    from .sandbox import ResourceLimits, find_bwrap
+
+    if args.sandbox == "bwrap":
+        find_bwrap()
+    limits = ResourceLimits(cell_timeout=args.cell_timeout,
+                            notebook_timeout=args.notebook_timeout, memory_mb=args.memory)
+    return GradeOptions(sandbox=args.sandbox, limits=limits)
+
+
+class _Progress:
+    """A progress bar on stderr, drawn only when stderr is a terminal."""
+
+    def __init__(self, total: int, stream: TextIO) -> None:
+        self.total, self.done, self.stream = total, 0, stream
+        self.active = stream.isatty() and total > 0
+        self.lock = threading.Lock()
+
+    def step(self, name: str) -> None:
+        with self.lock:
+            self.done += 1
+            if self.active:
+                width = 30
+                filled = width * self.done // self.total
+                self.stream.write(f"\r[{'#' * filled}{'.' * (width - filled)}] "
+                                  f"{self.done}/{self.total} {name[:30]:<30}")
+                self.stream.flush()
+
+    def close(self) -> None:
+        if self.active:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def _grade(lesson_path: Path, submissions: Sequence[Path], out: Path, jobs: int,
+           options, stdout: TextIO, stderr: TextIO):  # type: ignore[no-untyped-def]
+    from .grade import grade_batch, load_lesson, prepare_batch, submission_paths
+    from .report import summary_line, write_gradebook, write_submission_reports
+
+    lesson = load_lesson(lesson_path)
+    paths = submission_paths(submissions)
+    out.mkdir(parents=True, exist_ok=True)
+    batch = prepare_batch(lesson, options, out)
+    progress = _Progress(len(paths), stderr)
+
+    def done(result) -> None:  # type: ignore[no-untyped-def]
+        write_submission_reports(out, result, title=lesson.title)
+        progress.step(result.name)
+
+    results = grade_batch(batch, paths, jobs=jobs, on_done=done)
+    progress.close()
+    write_gradebook(out, results, lesson.question_ids)
+    print(f"{summary_line(results)}; reports in {out}", file=stdout)
+    return lesson, results
+
+
+def _demo(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
+    import nbformat
+
+    from .grade import load_lesson, release_lesson
+    from .report import gradebook_table, write_atomic
+    from .samples import build_samples
+
+    options = _options(args)
+    lesson_path = args.lesson if args.lesson is not None else demo_lesson()
+    out = args.out if args.out is not None else Path(tempfile.mkdtemp(prefix="rootlocus-demo-"))
+    grading = out / "grading"
+    lesson = load_lesson(lesson_path)
+    released_path = release_lesson(lesson, out / "release", options, cache_dir=grading)
+    print(f"released {released_path}", file=stdout)
+    released = nbformat.read(str(released_path), as_version=4)
+    samples = build_samples(lesson.notebook, released, lesson.answers, lesson_path=lesson.path,
+                            spec_path=lesson.spec_path)
+    paths = []
+    for name, notebook in samples.items():
+        path = out / "submissions" / f"{name}.ipynb"
+        write_atomic(path, nbformat.writes(notebook))
+        paths.append(path)
+    lesson, results = _grade(lesson.path, paths, grading, args.jobs, options, stdout, stderr)
+    print(gradebook_table(results, lesson.question_ids), file=stdout)
+    return 0
+
+
+def demo_lesson() -> Path:
+    """The lesson the demo uses unless ``--lesson`` is given (the kit's small test lesson)."""
+    import rootlocus_grader
+
+    root = Path(rootlocus_grader.__file__).resolve().parents[2]
+    return root / "tests" / "autograder" / "fixtures" / "mini.ipynb"
+
+
+def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None,
+         stderr: TextIO | None = None) -> int:
+    """Run ``rootlocus-grader`` with ``argv``; return the exit status."""
+    stdout = stdout if stdout is not None else sys.stdout
+    stderr = stderr if stderr is not None else sys.stderr
+    args = build_parser().parse_args(list(argv) if argv is not None else None)
+    try:
+        if args.command == "questions":
+            from .grade import load_lesson
+
+            lesson = load_lesson(args.lesson)
+            rows = [{"id": q.id, "points": q.points, "kind": q.kind, "answers": list(q.answers)}
+                    for q in lesson.questions]
+            if args.json:
+                print(json.dumps(rows, indent=2), file=stdout)
+            else:
+                for row in rows:
+                    print(f"{row['id']}  {row['points']:>4} pt  {row['kind']:<11} "
+                          f"{', '.join(row['answers'])}", file=stdout)
+            return 0
+        if args.command == "release":
+            from .grade import load_lesson, release_lesson
+
+            lesson = load_lesson(args.lesson)
+            path = release_lesson(lesson, args.out, _options(args))
+            print(f"released {path}", file=stdout)
+            return 0
+        if args.command == "grade":
+            _grade(args.lesson, args.submissions, args.out, args.jobs, _options(args),
+                   stdout, stderr)
+            return 0
+        return _demo(args, stdout, stderr)
+    except (GraderError, SandboxUnavailableError, KernelStartError) as error:
+        print(f"rootlocus-grader: error: {error}", file=stderr)
+        return 1

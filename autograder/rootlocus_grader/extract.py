@@ -1,0 +1,140 @@
+"""Read the answers out of an executed notebook: only from the grader's own cells, only as JSON.
+
+For every :class:`~rootlocus_grader.sanitize.Probe` the grader appended, the cell is found by
+the id the grader gave it (never by position or by anything the student could set), and its
+outputs must hold exactly one ``display_data`` whose only mime type is
+:data:`ANSWERS_MIME`, with this run's nonce and the probe's question id. Each answer in it is
+decoded by the codec's whitelist decoder; an answer that cannot be decoded becomes an
+:class:`Unreadable` value, so one bad answer never hides the others.
+
+Examples
+--------
+>>> import nbformat
+>>> from nbformat.v4 import new_notebook, new_code_cell, new_output
+>>> cell = new_code_cell("...")
+>>> cell["id"] = "rlg-probe-1"
+>>> cell.outputs = [new_output("display_data", data={ANSWERS_MIME: {
+...     "nonce": "n0nce1", "question": "q1", "answers": {"x": 2.5}}})]
+>>> from rootlocus_grader.sanitize import Probe
+>>> probe = Probe("q1", ("x",), "rlg-probe-1", 0, ())
+>>> read_probe(new_notebook(cells=[cell]), probe, "n0nce1")
+Snapshot(question_id='q1', values={'x': 2.5}, problem='')
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from nbformat import NotebookNode
+
+from . import codec
+from .errors import PayloadError
+from .sanitize import Probe
+
+from .kernel import MIME as ANSWERS_MIME  # noqa: E402 - the one definition of the mime type
+
+
+@dataclass(frozen=True)
+class Unreadable:
+    """An answer whose payload the decoder refused (``reason`` says why)."""
+
+    reason: str
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """The answers one grader cell reported, or why there are none.
+
+    Attributes
+    ----------
+    question_id
+        The question.
+    values
+        Variable name -> decoded value (``codec.MISSING`` when unset, :class:`Unreadable`
+        when undecodable). Empty when ``problem`` is set.
+    problem
+        Empty when the payload was read; otherwise a sentence saying what was wrong with the
+        grader's cell (no payload, two payloads, wrong nonce ...).
+    """
+
+    question_id: str
+    values: Mapping[str, Any] = field(default_factory=dict)
+    problem: str = ""
+
+
+def _payloads(cell: NotebookNode) -> list[Any]:
+    found = []
+    for output in cell.get("outputs", []):
+        if output.get("output_type") not in ("display_data", "execute_result"):
+            continue
+        data = output.get("data", {})
+        if ANSWERS_MIME in data:
+            # nbformat hands out NotebookNode (dict subclasses); the decoder takes plain JSON
+            found.append((set(data), json.loads(json.dumps(data[ANSWERS_MIME]))))
+    return found
+
+
+def read_probe(notebook: NotebookNode, probe: Probe, nonce: str) -> Snapshot:
+    """Read and decode the answers the grader's cell ``probe`` published.
+
+    Parameters
+    ----------
+    notebook
+        The executed notebook.
+    probe
+        The grader's cell to read.
+    nonce
+        This run's nonce; a payload without it is not the grader's.
+
+    Returns
+    -------
+    Snapshot
+    """
+    cells = [cell for cell in notebook.cells if cell.get("id") == probe.cell_id]
+    if len(cells) != 1:
+        return Snapshot(probe.question_id, problem="the grader's cell after this answer is gone")
+    payloads = _payloads(cells[0])
+    if not payloads:
+        return Snapshot(probe.question_id,
+                        problem="the grader's cell after this answer reported nothing (the "
+                                "notebook changed how cells run, or removed the grader's module)")
+    if len(payloads) > 1:
+        return Snapshot(probe.question_id,
+                        problem="the grader's cell after this answer reported more than once")
+    keys, payload = payloads[0]
+    if keys != {ANSWERS_MIME}:
+        return Snapshot(probe.question_id,
+                        problem="the grader's cell after this answer reported in an unexpected form")
+    if not isinstance(payload, dict) or payload.get("nonce") != nonce \
+            or payload.get("question") != probe.question_id \
+            or not isinstance(payload.get("answers"), dict):
+        return Snapshot(probe.question_id,
+                        problem="the report of the grader's cell after this answer was not the "
+                                "grader's own")
+    answers: dict[str, Any] = payload["answers"]
+    values: dict[str, Any] = {}
+    for name in probe.names:
+        if name not in answers:
+            values[name] = codec.MISSING
+            continue
+        try:
+            values[name] = codec.decode(answers[name])
+        except PayloadError as error:
+            values[name] = Unreadable(str(error))
+    return Snapshot(probe.question_id, values=values)
+
+
+def read_raw_probe(notebook: NotebookNode, probe: Probe, nonce: str) -> Mapping[str, Any] | None:
+    """The still-encoded answers of the grader's cell ``probe``, or ``None`` when it has none.
+
+    Used to cache a solution notebook's reference answers in their encoded (JSON) form.
+    """
+    snapshot = read_probe(notebook, probe, nonce)
+    if snapshot.problem:
+        return None
+    cell = next(cell for cell in notebook.cells if cell.get("id") == probe.cell_id)
+    _keys, payload = _payloads(cell)[0]
+    return {name: payload["answers"].get(name, {"$missing": True}) for name in probe.names}

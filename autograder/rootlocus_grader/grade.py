@@ -1,0 +1,629 @@
+"""Grade notebooks: the pipeline sanitize -> execute -> extract -> checks -> results.
+
+The same path serves three purposes:
+
+- the reference answers come from running the lesson (solution) notebook through it; they
+  are cached privately in the output directory, keyed by a hash of the lesson notebook, its
+  check spec and the kit's version, and never written anywhere a student kernel can see;
+- :func:`release_lesson` writes the student notebook only when the solution notebook scores
+  full marks through it;
+- :func:`grade_batch` grades submissions, one fresh (sandboxed) kernel each, ``jobs`` at a time.
+
+Every failure of a submission becomes data on its :class:`~rootlocus_grader.results.SubmissionResult`;
+only the instructor's mistakes (unknown lesson, missing paths, no sandbox) raise.
+
+Examples
+--------
+>>> question_status([1.0, 1.0]), question_status([1.0, 0.0]), question_status([0.0])
+('passed', 'partial', 'failed')
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import hashlib
+import importlib.metadata
+import json
+import os
+import re
+import secrets
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from nbformat import NotebookNode
+
+from . import codec
+from .errors import LessonError, PayloadError, ReleaseError, SubmissionPathError
+from .execute import CellRun, Execution, SandboxMode, execute_notebook
+from .extract import Snapshot, Unreadable, read_probe, read_raw_probe
+from .release import release_notebook
+from .report import write_atomic
+from .results import Curve, LocusPicture, QuestionResult, QuestionStatus, SubmissionResult
+from .sandbox import ResourceLimits
+from .sanitize import Instrumented, Probe, instrument, read_submission, sanitize
+
+CACHE_DIR = ".private"
+REVEAL_CHARS = 300
+
+
+def kit_version() -> str:
+    """The installed version of rootlocus-kit (part of the reference cache key)."""
+    try:
+        return importlib.metadata.version("rootlocus-kit")
+    except importlib.metadata.PackageNotFoundError:  # pragma: no cover - not installed
+        return "unknown"
+
+
+@dataclass(frozen=True)
+class GradeOptions:
+    """How to run notebooks.
+
+    Attributes
+    ----------
+    sandbox
+        ``"bwrap"`` (default) or ``"none"``.
+    limits
+        Time and resource limits per notebook.
+    """
+
+    sandbox: SandboxMode = "bwrap"
+    limits: ResourceLimits = field(default_factory=ResourceLimits)
+
+
+@dataclass(frozen=True)
+class Lesson:
+    """A lesson notebook and its check spec, as loaded from disk.
+
+    Attributes
+    ----------
+    path
+        The lesson notebook ``NAME.ipynb``.
+    spec_path
+        Its check spec ``NAME.checks.toml``.
+    notebook
+        The parsed notebook.
+    spec
+        The parsed check spec (``spec.load_spec``).
+    """
+
+    path: Path
+    spec_path: Path
+    notebook: NotebookNode = field(compare=False, repr=False)
+    spec: Any = field(compare=False, repr=False)
+
+    @property
+    def name(self) -> str:
+        """The lesson's name (file name without ``.ipynb``)."""
+        return self.path.name.removesuffix(".ipynb")
+
+    @property
+    def title(self) -> str:
+        """The lesson's title from the check spec."""
+        return str(getattr(self.spec, "title", "") or self.name)
+
+    @property
+    def questions(self) -> tuple[Any, ...]:
+        """The questions of the check spec, in order."""
+        return tuple(self.spec.questions)
+
+    @property
+    def question_ids(self) -> tuple[str, ...]:
+        """The question ids, in order."""
+        return tuple(q.id for q in self.questions)
+
+    @property
+    def answers(self) -> dict[str, tuple[str, ...]]:
+        """Question id -> answer variables."""
+        return {q.id: tuple(q.answers) for q in self.questions}
+
+    @property
+    def reference_names(self) -> dict[str, tuple[str, ...]]:
+        """Question id -> variables read from the solution notebook (answers, then the
+        open-loop coefficient variables of locus questions)."""
+        names = {}
+        for q in self.questions:
+            system = tuple(getattr(q, "system", None) or ())
+            names[q.id] = tuple(q.answers) + tuple(n for n in system if n not in q.answers)
+        return names
+
+    @property
+    def max_points(self) -> float:
+        """Points available in the lesson."""
+        return float(sum(q.points for q in self.questions))
+
+    def fingerprint(self) -> str:
+        """Hash of the lesson notebook, the check spec and the kit version."""
+        digest = hashlib.sha256()
+        for part in (self.path.read_bytes(), self.spec_path.read_bytes(), kit_version().encode()):
+            digest.update(len(part).to_bytes(8, "big"))
+            digest.update(part)
+        return digest.hexdigest()
+
+
+def spec_path_of(lesson_path: Path) -> Path:
+    """``NAME.checks.toml`` beside ``NAME.ipynb``.
+
+    Examples
+    --------
+    >>> spec_path_of(Path("lessons/modes.ipynb")).as_posix()
+    'lessons/modes.checks.toml'
+    """
+    return lesson_path.with_name(lesson_path.name.removesuffix(".ipynb") + ".checks.toml")
+
+
+def load_lesson(path: Path | str) -> Lesson:
+    """Read a lesson notebook and its check spec.
+
+    Raises
+    ------
+    LessonError
+        When either file is missing or the notebook is unreadable.
+    SpecError
+        When the check spec is invalid.
+    """
+    from .spec import load_spec
+
+    path = Path(path)
+    if path.suffix != ".ipynb" or not path.is_file():
+        raise LessonError(f"lesson notebook {str(path)!r} does not exist or is not an .ipynb "
+                          "file; give the path of the instructor's NAME.ipynb")
+    spec_path = spec_path_of(path)
+    if not spec_path.is_file():
+        raise LessonError(f"the lesson {str(path)!r} has no check spec: {str(spec_path)!r} is "
+                          "missing; write it beside the notebook")
+    try:
+        notebook = read_submission(path.read_bytes())
+    except ValueError as error:
+        raise LessonError(f"the lesson notebook {str(path)!r} is unreadable: {error}") from None
+    return Lesson(path=path, spec_path=spec_path, notebook=notebook, spec=load_spec(spec_path))
+
+
+@dataclass(frozen=True)
+class References:
+    """The reference answers: question id -> variable -> value, as run from the solution.
+
+    Attributes
+    ----------
+    encoded
+        The answers as the kernel encoded them (JSON-able; what the cache stores).
+    values
+        The same, decoded.
+    """
+
+    encoded: Mapping[str, Mapping[str, Any]]
+    values: Mapping[str, Mapping[str, Any]] = field(compare=False, repr=False)
+
+    @classmethod
+    def from_encoded(cls, encoded: Mapping[str, Mapping[str, Any]]) -> References:
+        """Decode ``encoded`` (raises ``PayloadError`` for anything off the codec's whitelist)."""
+        values = {qid: {name: codec.decode(obj) for name, obj in answers.items()}
+                  for qid, answers in encoded.items()}
+        return cls(encoded=encoded, values=values)
+
+
+# ----------------------------------------------------------------------------- judging
+
+def question_status(fractions: Sequence[float]) -> QuestionStatus:
+    """``passed`` when every fraction is 1, ``failed`` when all are 0, else ``partial``."""
+    if fractions and all(f >= 1.0 for f in fractions):
+        return "passed"
+    if all(f <= 0.0 for f in fractions):
+        return "failed"
+    return "partial"
+
+
+def _checks(lesson: Lesson) -> dict[str, Any]:
+    return {q.id: q.check for q in lesson.questions}
+
+
+def _unusable(name: str, value: Any) -> str | None:
+    if value is codec.MISSING:
+        return f"{name}: not set (still ...)"
+    if isinstance(value, Unreadable):
+        return f"{name}: the grader could not read this value ({value.reason})"
+    return None
+
+
+def _judge_answer(check: Any, name: str, value: Any, reference: Any,
+                  reveal: bool) -> tuple[float, str]:
+    problem = _unusable(name, value)
+    if problem is not None:
+        return 0.0, problem
+    outcome = check(value, reference, reveal=reveal)
+    return min(1.0, max(0.0, float(outcome.fraction))), f"{name}: {outcome.message}"
+
+
+def _judge_locus(question: Any, check: Any, values: Mapping[str, Any], refs: Mapping[str, Any],
+                 reveal: bool) -> tuple[list[float], list[str]]:
+    """A locus question is one check of all its answers together: ``(gains, roots)`` or a figure."""
+    names = tuple(question.answers)
+    problems = [p for p in (_unusable(n, values.get(n, codec.MISSING)) for n in names) if p]
+    if problems:
+        return [0.0], problems
+    num_name, den_name = question.system
+    reference = {"num": refs.get(num_name), "den": refs.get(den_name),
+                 "sign": int(getattr(question, "sign", 1))}
+    answer = (values[names[0]] if len(names) == 1
+              else {"gains": values[names[0]], "roots": values[names[1]]})
+    outcome = check(answer, reference, reveal=reveal)
+    return [min(1.0, max(0.0, float(outcome.fraction)))], [f"{' and '.join(names)}: {outcome.message}"]
+
+
+def _curves(value: Any) -> tuple[Curve, ...]:
+    """Curves of a locus answer: columns of a 2-D complex array, or the lines of a figure."""
+    if isinstance(value, codec.FigureData):
+        return tuple(Curve(tuple(np.asarray(line.x, float).tolist()),
+                           tuple(np.asarray(line.y, float).tolist()))
+                     for axes in value.axes for line in axes.lines)
+    if isinstance(value, np.ndarray) and value.ndim == 2 and value.dtype.kind in "fc" \
+            and value.size <= 200_000:
+        roots = value.astype(complex)
+        return tuple(Curve(tuple(roots[:, j].real.tolist()), tuple(roots[:, j].imag.tolist()))
+                     for j in range(roots.shape[1]))
+    return ()
+
+
+def _locus_picture(question: Any, answers: Mapping[str, Any],
+                   refs: Mapping[str, Any]) -> LocusPicture | None:
+    names = tuple(question.answers)
+    pick = names[-1]
+    reference = _curves(refs.get(pick))
+    student = _curves(answers.get(pick))
+    if not reference and not student:
+        return None
+    return LocusPicture(reference=reference, student=student)
+
+
+def _shown(value: Any) -> str:
+    if isinstance(value, np.ndarray):
+        text = np.array2string(value, precision=5, threshold=20)
+    else:
+        text = repr(value)
+    return text if len(text) <= REVEAL_CHARS else text[:REVEAL_CHARS] + " ..."
+
+
+def judge_question(question: Any, check: Any, probe: Probe | None, snapshot: Snapshot | None,
+                   cells: Sequence[CellRun], refs: Mapping[str, Any],
+                   tampered: str | None) -> QuestionResult:
+    """The result of one question, from how its cells ran and what its grader cell reported."""
+    max_points = float(question.points)
+    hint = str(getattr(question, "hint", "") or "")
+    reveal = bool(getattr(question, "reveal", False))
+
+    def result(status: QuestionStatus, message: str, points: float = 0.0,
+               picture: LocusPicture | None = None) -> QuestionResult:
+        revealed = ""
+        if reveal and status != "passed":
+            revealed = "; ".join(f"{name} = {_shown(refs.get(name))}" for name in question.answers)
+        return QuestionResult(question.id, points=points, max_points=max_points, status=status,
+                              message=message, hint=hint, revealed=revealed, picture=picture)
+
+    if tampered is not None:
+        return result("tampered", tampered)
+    if probe is None or snapshot is None:
+        return result("tampered", "the answer cell of this question is not in the notebook")
+    by_index = {run.index: run for run in cells}
+    answer_runs = [by_index[i] for i in probe.answer_indices if i in by_index]
+    for run in answer_runs:
+        if run.status == "timeout":
+            return result("timeout", f"your answer cell did not finish: {run.detail}")
+        if run.status == "kernel_died":
+            return result("kernel_died", run.detail)
+        if run.status == "not_run":
+            status: QuestionStatus = "timeout" if run.cause == "timeout" else "kernel_died"
+            return result(status, f"your answer cell never ran: {run.detail}")
+    probe_run = by_index.get(probe.cell_index)
+    if probe_run is not None and probe_run.status in ("not_run", "kernel_died", "timeout"):
+        died = probe_run.status == "kernel_died" or probe_run.cause == "kernel_died"
+        return result("kernel_died" if died else "timeout",
+                      f"the answer could not be read: {probe_run.detail}")
+    for run in answer_runs:
+        if run.status == "error":
+            return result("error", f"your answer cell raised {run.detail}")
+    if probe_run is not None and probe_run.status == "error":
+        return result("tampered", "the grader's own cell after your answer failed "
+                                  f"({probe_run.detail}); the notebook interfered with the grader")
+    if snapshot.problem:
+        return result("tampered", snapshot.problem)
+    values = snapshot.values
+    if all(values.get(name) is codec.MISSING for name in question.answers):
+        return result("missing", "not answered: " + ", ".join(
+            f"{name} is still ..." for name in question.answers))
+    if question.kind == "locus":
+        fractions, messages = _judge_locus(question, check, values, refs, reveal)
+    else:
+        fractions, messages = [], []
+        for name in question.answers:
+            fraction, message = _judge_answer(check, name, values.get(name, codec.MISSING),
+                                              refs.get(name), reveal)
+            fractions.append(fraction)
+            messages.append(message)
+    mean = sum(fractions) / len(fractions)
+    picture = _locus_picture(question, values, refs) if question.kind == "locus" else None
+    return result(question_status(fractions), "; ".join(messages),
+                  points=round(max_points * mean, 6), picture=picture)
+
+
+def judge_run(lesson: Lesson, checks: Mapping[str, Any], instrumented: Instrumented,
+              execution: Execution, references: References,
+              tampered: Mapping[str, str]) -> tuple[QuestionResult, ...]:
+    """Results of every question of one executed notebook."""
+    probes = {p.question_id: p for p in instrumented.probes}
+    out = []
+    for question in lesson.questions:
+        probe = probes.get(question.id)
+        snapshot = (read_probe(execution.notebook, probe, instrumented.nonce)
+                    if probe is not None else None)
+        out.append(judge_question(question, checks[question.id], probe, snapshot,
+                                  execution.cells, references.values.get(question.id, {}),
+                                  tampered.get(question.id)))
+    return tuple(out)
+
+
+# ----------------------------------------------------------------------------- references
+
+def _run(notebook: NotebookNode, names: Mapping[str, tuple[str, ...]], options: GradeOptions,
+         file_name: str) -> tuple[Instrumented, Execution]:
+    instrumented = instrument(notebook, names, nonce=secrets.token_hex(16))
+    probe_cells = frozenset(p.cell_index for p in instrumented.probes)
+    execution = execute_notebook(instrumented.notebook, sandbox=options.sandbox,
+                                 limits=options.limits, submission_name=file_name,
+                                 probe_cells=probe_cells)
+    return instrumented, execution
+
+
+def run_solution(lesson: Lesson, options: GradeOptions) -> tuple[References, SubmissionResult]:
+    """Run the lesson notebook itself; its answers are the references, and its grade against
+    them shows whether the solution passes its own checks.
+
+    Raises
+    ------
+    ReleaseError
+        When an answer of the solution could not be read at all.
+    """
+    cleaned = sanitize(lesson.notebook, None).notebook
+    instrumented, execution = _run(cleaned, lesson.reference_names, options, lesson.path.name)
+    encoded: dict[str, dict[str, Any]] = {}
+    problems = []
+    for probe in instrumented.probes:
+        raw = read_raw_probe(execution.notebook, probe, instrumented.nonce)
+        if raw is None:
+            problems.append(probe.question_id)
+            raw = {name: {"$missing": True} for name in probe.names}
+        encoded[probe.question_id] = dict(raw)
+    try:
+        references = References.from_encoded(encoded)
+    except PayloadError as error:
+        raise ReleaseError(f"a reference answer of the solution notebook cannot be read back: "
+                           f"{error}") from None
+    questions = judge_run(lesson, _checks(lesson), instrumented, execution, references, {})
+    result = SubmissionResult(name="solution", source=str(lesson.path), status="graded",
+                              message="", questions=questions, notes=(),
+                              seconds=execution.seconds, max_points=lesson.max_points,
+                              executed=execution.notebook)
+    return references, result
+
+
+def require_full_marks(lesson: Lesson, solution: SubmissionResult) -> None:
+    """Raise :class:`ReleaseError` unless the solution's grade is full marks.
+
+    Examples
+    --------
+    >>> from rootlocus_grader.results import QuestionResult, SubmissionResult
+    >>> q = QuestionResult("q1", 0.0, 2.0, "error", "your answer cell raised NameError: x", "")
+    >>> require_full_marks(None, SubmissionResult("solution", "m.ipynb", "graded", "", (q,), (),
+    ...                                           1.0, 2.0))
+    Traceback (most recent call last):
+    ...
+    rootlocus_grader.errors.ReleaseError: the solution notebook m.ipynb scores 0 of 2 points through the grading path, so nothing was released; fix these questions: q1 (error: your answer cell raised NameError: x)
+    """
+    if solution.total >= solution.max_points:
+        return
+    from .report import _number
+
+    short = [f"{q.question_id} ({q.status}: {q.message})" for q in solution.questions
+             if q.points < q.max_points]
+    raise ReleaseError(
+        f"the solution notebook {solution.source} scores {_number(solution.total)} of "
+        f"{_number(solution.max_points)} points through the grading path, so nothing was "
+        f"released; fix these questions: {'; '.join(short)}")
+
+
+def reference_answers(lesson: Lesson, options: GradeOptions, cache_dir: Path) -> References:
+    """The lesson's references, from the private cache in ``cache_dir`` or by running the
+    solution notebook (which must score full marks)."""
+    key = lesson.fingerprint()
+    cache = cache_dir / CACHE_DIR / f"references-{key[:32]}.json"
+    if cache.is_file():
+        try:
+            stored = json.loads(cache.read_text())
+            if stored.get("key") == key:
+                return References.from_encoded(stored["references"])
+        except (ValueError, KeyError, TypeError):
+            pass
+    references, solution = run_solution(lesson, options)
+    require_full_marks(lesson, solution)
+    cache.parent.mkdir(parents=True, exist_ok=True)
+    os.chmod(cache.parent, 0o700)
+    write_atomic(cache, json.dumps({"key": key, "lesson": str(lesson.path),
+                                    "references": references.encoded}))
+    os.chmod(cache, 0o600)
+    return references
+
+
+def released_notebook(lesson: Lesson, references: References) -> NotebookNode:
+    """The student notebook of ``lesson``, with the self-check's form hints."""
+    from .spec import forms
+
+    return release_notebook(lesson.notebook, lesson.answers, forms(lesson.spec, references.values))
+
+
+def release_lesson(lesson: Lesson, out_dir: Path, options: GradeOptions,
+                   cache_dir: Path | None = None) -> Path:
+    """Write ``out_dir/<lesson>.ipynb`` if the solution scores full marks; return its path.
+
+    Parameters
+    ----------
+    lesson
+        The lesson.
+    out_dir
+        Where the student notebook goes (nothing else is written there).
+    options
+        How to run the solution notebook.
+    cache_dir
+        A grading output directory whose private reference cache may be used and filled
+        (never ``out_dir``, which goes to students); ``None`` runs the solution afresh.
+
+    Raises
+    ------
+    ReleaseError
+        When the solution does not score full marks (nothing is written).
+    """
+    import nbformat
+
+    if cache_dir is None:
+        references, solution = run_solution(lesson, options)
+        require_full_marks(lesson, solution)
+    else:
+        references = reference_answers(lesson, options, cache_dir)
+    released = released_notebook(lesson, references)
+    target = out_dir / lesson.path.name
+    write_atomic(target, nbformat.writes(released))
+    return target
+
+
+# ----------------------------------------------------------------------------- submissions
+
+def submission_paths(paths: Sequence[Path | str]) -> list[Path]:
+    """Expand the command line's submission paths (a directory means its ``*.ipynb`` files).
+
+    Raises
+    ------
+    SubmissionPathError
+        For a path that does not exist, or a directory without notebooks.
+    """
+    found: list[Path] = []
+    for raw in paths:
+        path = Path(raw)
+        if path.is_dir():
+            inside = sorted(p for p in path.glob("*.ipynb") if p.is_file())
+            if not inside:
+                raise SubmissionPathError(f"the directory {str(path)!r} holds no .ipynb file; "
+                                          "give submission notebooks or a directory of them")
+            found.extend(inside)
+        elif path.is_file():
+            found.append(path)
+        else:
+            raise SubmissionPathError(f"submission {str(path)!r} does not exist; check the path")
+    return found
+
+
+def report_names(paths: Sequence[Path]) -> list[str]:
+    """A unique, file-system-safe report name per submission (its file name without ``.ipynb``).
+
+    Examples
+    --------
+    >>> report_names([Path("a/alice.ipynb"), Path("b/alice.ipynb"), Path("x/bob smith.ipynb")])
+    ['alice', 'alice-2', 'bob_smith']
+    """
+    names: list[str] = []
+    for path in paths:
+        base = re.sub(r"[^A-Za-z0-9._-]", "_", path.name.removesuffix(".ipynb")).lstrip(".") \
+            or "submission"
+        name, n = base, 1
+        while name in names:
+            n += 1
+            name = f"{base}-{n}"
+        names.append(name)
+    return names
+
+
+@dataclass(frozen=True)
+class Batch:
+    """What grading a batch needs, prepared once: lesson, its checks, release and references."""
+
+    lesson: Lesson
+    released: NotebookNode = field(repr=False)
+    references: References = field(repr=False)
+    options: GradeOptions
+    checks: Mapping[str, Any] = field(repr=False)
+
+
+def prepare_batch(lesson: Lesson, options: GradeOptions, out_dir: Path) -> Batch:
+    """Load or compute the references and build the released notebook for grading."""
+    references = reference_answers(lesson, options, out_dir)
+    return Batch(lesson=lesson, released=released_notebook(lesson, references),
+                 references=references, options=options, checks=_checks(lesson))
+
+
+def grade_notebook(batch: Batch, raw: bytes, *, name: str, source: str) -> SubmissionResult:
+    """Grade one submitted file's bytes; every problem of the submission becomes data."""
+    import time
+
+    began = time.monotonic()
+    lesson = batch.lesson
+    try:
+        submission = read_submission(raw)
+    except ValueError as error:
+        return SubmissionResult(name=name, source=source, status="malformed", message=str(error),
+                                questions=(), notes=(), seconds=time.monotonic() - began,
+                                max_points=lesson.max_points)
+    cleaned = sanitize(submission, batch.released)
+    instrumented, execution = _run(cleaned.notebook, lesson.answers, batch.options,
+                                   f"{name}.ipynb")
+    questions = judge_run(lesson, batch.checks, instrumented, execution, batch.references,
+                          cleaned.tampered)
+    return SubmissionResult(name=name, source=source, status="graded", message="",
+                            questions=questions, notes=cleaned.notes,
+                            seconds=time.monotonic() - began, max_points=lesson.max_points,
+                            executed=_without_probes(execution.notebook, instrumented))
+
+
+def _without_probes(notebook: NotebookNode, instrumented: Instrumented) -> NotebookNode:
+    import copy
+
+    ids = {p.cell_id for p in instrumented.probes}
+    clean = copy.deepcopy(notebook)
+    clean.cells = [cell for cell in clean.cells if cell.get("id") not in ids]
+    return clean
+
+
+def grade_batch(batch: Batch, paths: Sequence[Path], *, jobs: int = 1,
+                on_done: Callable[[SubmissionResult], None] | None = None
+                ) -> list[SubmissionResult]:
+    """Grade every submission in ``paths``, ``jobs`` at a time; results in the order of ``paths``.
+
+    ``on_done`` is called (from the calling thread) as each submission finishes.
+    """
+    names = report_names(paths)
+
+    def one(index: int) -> SubmissionResult:
+        path = paths[index]
+        try:
+            raw = path.read_bytes()
+        except OSError as error:
+            return SubmissionResult(name=names[index], source=str(path), status="malformed",
+                                    message=f"the file could not be read ({error.strerror})",
+                                    questions=(), notes=(), seconds=0.0,
+                                    max_points=batch.lesson.max_points)
+        try:
+            return grade_notebook(batch, raw, name=names[index], source=str(path))
+        except Exception as error:  # noqa: BLE001 - one submission must never stop the batch
+            return SubmissionResult(
+                name=names[index], source=str(path), status="malformed",
+                message=f"the grader could not process this notebook ({type(error).__name__}: "
+                        f"{error}); ask your instructor to look at it",
+                questions=(), notes=(), seconds=0.0, max_points=batch.lesson.max_points)
+
+    results: list[SubmissionResult | None] = [None] * len(paths)
+    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+        futures = {pool.submit(one, i): i for i in range(len(paths))}
+        for future in concurrent.futures.as_completed(futures):
+            index = futures[future]
+            results[index] = future.result()
+            if on_done is not None:
+                on_done(results[index])  # type: ignore[arg-type]
+    return [r for r in results if r is not None]

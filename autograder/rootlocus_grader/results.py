@@ -1,0 +1,112 @@
+"""The grader's result model: plain frozen data, computed by :mod:`.grade`, rendered by :mod:`.report`.
+
+Examples
+--------
+>>> q = QuestionResult("q1", points=1.0, max_points=2.0, status="partial",
+...                    message="zeta: off by 12 %", hint="")
+>>> r = SubmissionResult(name="alice", source="alice.ipynb", status="graded", message="",
+...                      questions=(q,), notes=(), seconds=2.5, max_points=2.0)
+>>> r.total, r.max_points
+(1.0, 2.0)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+QuestionStatus = Literal["passed", "partial", "failed", "missing", "error", "timeout",
+                         "kernel_died", "tampered"]
+QUESTION_STATUSES: tuple[str, ...] = ("passed", "partial", "failed", "missing", "error",
+                                      "timeout", "kernel_died", "tampered")
+SubmissionStatus = Literal["graded", "malformed"]
+
+
+@dataclass(frozen=True)
+class Curve:
+    """One polyline of a locus picture, in the complex plane (real parts ``x``, imaginary ``y``)."""
+
+    x: tuple[float, ...]
+    y: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class LocusPicture:
+    """What the feedback plot of a locus question shows: the true locus and the student's."""
+
+    reference: tuple[Curve, ...]
+    student: tuple[Curve, ...]
+
+
+@dataclass(frozen=True)
+class QuestionResult:
+    """The grade of one question of one submission.
+
+    Attributes
+    ----------
+    question_id
+        The question's id from the check spec.
+    points, max_points
+        Points earned and available.
+    status
+        One of :data:`QUESTION_STATUSES`.
+    message
+        What the grader found, for the student.
+    hint
+        The check spec's public hint.
+    revealed
+        The expected answer as text, when the spec allows showing it; else empty.
+    picture
+        For locus questions, the curves of the feedback plot.
+    """
+
+    question_id: str
+    points: float
+    max_points: float
+    status: QuestionStatus
+    message: str
+    hint: str
+    revealed: str = ""
+    picture: LocusPicture | None = None
+
+
+@dataclass(frozen=True)
+class SubmissionResult:
+    """The grade of one submission.
+
+    Attributes
+    ----------
+    name
+        The submission's name in the reports (its file name without ``.ipynb``).
+    source
+        The path it was read from.
+    status
+        ``graded``, or ``malformed`` when the file could not be read as a notebook.
+    message
+        For malformed submissions, what is wrong with the file.
+    questions
+        One result per question (empty for malformed submissions).
+    notes
+        Things the student should know that cost no points (restored locked cells ...).
+    seconds
+        Wall-clock time spent on it.
+    max_points
+        Points available in the lesson.
+    executed
+        The executed notebook (outputs capped), or ``None``.
+    """
+
+    name: str
+    source: str
+    status: SubmissionStatus
+    message: str
+    questions: tuple[QuestionResult, ...]
+    notes: tuple[str, ...]
+    seconds: float
+    max_points: float
+    executed: Any = field(default=None, compare=False, repr=False)
+
+    @property
+    def total(self) -> float:
+        """Points earned."""
+        return float(sum(q.points for q in self.questions))

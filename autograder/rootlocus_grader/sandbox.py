@@ -1,0 +1,236 @@
+"""The command line that starts one student kernel, sandboxed by bubblewrap or not at all.
+
+A sandboxed kernel (``bwrap``) sees:
+
+- a read-only view of the system (``/usr`` and the ``/bin``, ``/lib*``, ``/sbin`` links or
+  directories, a few files of ``/etc``), of the Python installation and virtual environment
+  running the grader, and of the kit's two import packages at their real paths;
+- a private writable scratch directory holding only the submission, as its home and cwd;
+- a private runtime directory holding the connection file and the IPC sockets through which
+  the grader talks to it (it has no network at all: ``--unshare-all``);
+- a fresh ``/tmp`` (a size-capped tmpfs mounted before anything under ``/tmp`` is bound).
+
+It does not see the repository's lessons, tests, check specs, the grader's output directory,
+references or other submissions. It runs as uid/gid 1000 in its own user, pid, ipc, uts, cgroup
+and network namespaces, dies with the grader (``--die-with-parent``), and every process it
+starts dies with its pid namespace when the grader kills ``bwrap``.
+
+Resource limits are set inside by :mod:`rootlocus_grader.launcher`.
+
+Examples
+--------
+>>> from pathlib import Path
+>>> plan = KernelPlan(scratch=Path("/tmp/rlg/scratch"), runtime=Path("/tmp/rlg/run"),
+...                   limits=ResourceLimits(), python="/usr/bin/python3", readonly=())
+>>> argv = bwrap_command(plan, bwrap="/usr/bin/bwrap", connection_file="/tmp/rlg/run/k.json")
+>>> argv[:2], "--unshare-all" in argv, argv.index("--tmpfs") < argv.index("/tmp/rlg/run")
+(['/usr/bin/bwrap', '--die-with-parent'], True, True)
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import SandboxUnavailableError
+
+SANDBOX_HOME = "/home/student"
+SANDBOX_UID = 1000
+SANDBOX_GID = 1000
+TMP_BYTES = 256 * 1024 * 1024
+
+_ETC_FILES = (
+    "/etc/ld.so.cache",
+    "/etc/ld.so.conf",
+    "/etc/ld.so.conf.d",
+    "/etc/alternatives",
+    "/etc/fonts",
+    "/etc/localtime",
+    "/etc/mime.types",
+    "/etc/matplotlibrc",
+)
+_SYSTEM_DIRS = ("/bin", "/sbin", "/lib", "/lib32", "/lib64", "/libx32")
+
+
+@dataclass(frozen=True)
+class ResourceLimits:
+    """Time and resource limits of one submission's kernel.
+
+    Attributes
+    ----------
+    cell_timeout
+        Wall-clock seconds one cell may run.
+    notebook_timeout
+        Wall-clock seconds the whole notebook may run.
+    memory_mb
+        Address space of each kernel process (RLIMIT_AS), in MiB.
+    max_processes
+        Processes the kernel may start (RLIMIT_NPROC; Linux does not enforce it for uid 0,
+        where the sandbox's pid namespace still ends them all with the kernel).
+    file_mb
+        Largest file the kernel may write (RLIMIT_FSIZE), in MiB.
+    """
+
+    cell_timeout: float = 60.0
+    notebook_timeout: float = 300.0
+    memory_mb: int = 2048
+    max_processes: int = 64
+    file_mb: int = 64
+
+    @property
+    def cpu_seconds(self) -> int:
+        """CPU-time limit of each kernel process: the notebook's wall-clock budget plus slack."""
+        return int(self.notebook_timeout) + 30
+
+
+@dataclass(frozen=True)
+class KernelPlan:
+    """Everything needed to start one kernel: its private directories and limits.
+
+    Attributes
+    ----------
+    scratch
+        Host directory holding only the submission; the kernel's home and cwd.
+    runtime
+        Host directory for the connection file and IPC sockets (same path inside).
+    limits
+        The submission's resource limits.
+    python
+        The Python executable that runs the kernel.
+    readonly
+        Host directories bound read-only at their own paths (Python installation, packages).
+    """
+
+    scratch: Path
+    runtime: Path
+    limits: ResourceLimits
+    python: str
+    readonly: tuple[Path, ...]
+
+
+def find_bwrap() -> str:
+    """Return the path of the ``bwrap`` executable.
+
+    Raises
+    ------
+    SandboxUnavailableError
+        When bubblewrap is not on ``PATH``; the message says how to install it.
+    """
+    found = shutil.which("bwrap")
+    if found is None:
+        raise SandboxUnavailableError(
+            "bubblewrap ('bwrap') is not installed, and the grader runs student code only inside "
+            "its sandbox. Install it with 'apt-get install bubblewrap' (Debian/Ubuntu), or, on a "
+            "machine where you trust every submission, pass '--sandbox none'."
+        )
+    return found
+
+
+def python_roots() -> tuple[Path, ...]:
+    """Directories the kernel needs read-only: the Python installation, the virtual environment
+    and the real directories of the ``rootlocus`` and ``rootlocus_grader`` packages.
+
+    Examples
+    --------
+    >>> import rootlocus_grader
+    >>> Path(rootlocus_grader.__file__).resolve().parent in python_roots()
+    True
+    """
+    import rootlocus
+    import rootlocus_grader
+
+    candidates = [Path(sys.base_prefix), Path(sys.base_exec_prefix), Path(sys.prefix),
+                  Path(sys.exec_prefix),
+                  Path(rootlocus.__file__).resolve().parent,
+                  Path(rootlocus_grader.__file__).resolve().parent]
+    roots: list[Path] = []
+    for candidate in candidates:
+        for path in (candidate, candidate.resolve()):
+            if path.exists() and path not in roots:
+                roots.append(path)
+    return tuple(roots)
+
+
+def kernel_environment(python: str, *, home: str, tmp: str) -> dict[str, str]:
+    """The whole environment of a student kernel (nothing is inherited from the grader).
+
+    Parameters
+    ----------
+    python
+        The kernel's Python executable (its directory leads ``PATH``).
+    home
+        The kernel's home directory (its scratch directory).
+    tmp
+        A private temporary directory for IPython, Jupyter and matplotlib state.
+
+    Examples
+    --------
+    >>> env = kernel_environment("/usr/bin/python3", home="/home/student", tmp="/tmp")
+    >>> env["HOME"], env["MPLCONFIGDIR"], "JPY_PARENT_PID" in env
+    ('/home/student', '/tmp/matplotlib', False)
+    """
+    return {
+        "PATH": f"{Path(python).parent}:/usr/local/bin:/usr/bin:/bin",
+        "HOME": home,
+        "TMPDIR": tmp,
+        "LANG": "C.UTF-8",
+        "PYTHONNOUSERSITE": "1",
+        "PYTHONDONTWRITEBYTECODE": "1",
+        "IPYTHONDIR": f"{tmp}/ipython",
+        "JUPYTER_RUNTIME_DIR": f"{tmp}/jupyter-runtime",
+        "JUPYTER_CONFIG_DIR": f"{tmp}/jupyter-config",
+        "JUPYTER_DATA_DIR": f"{tmp}/jupyter-data",
+        "MPLCONFIGDIR": f"{tmp}/matplotlib",
+        "OPENBLAS_NUM_THREADS": "1",
+        "OMP_NUM_THREADS": "1",
+        "MKL_NUM_THREADS": "1",
+    }
+
+
+def launcher_command(plan: KernelPlan, connection_file: str) -> list[str]:
+    """The kernel command proper: the rlimit launcher, which then execs ipykernel.
+
+    Examples
+    --------
+    >>> plan = KernelPlan(scratch=Path("/s"), runtime=Path("/r"), limits=ResourceLimits(),
+    ...                   python="/usr/bin/python3", readonly=())
+    >>> launcher_command(plan, "/r/k.json")[:3]
+    ['/usr/bin/python3', '-m', 'rootlocus_grader.launcher']
+    """
+    limits = plan.limits
+    return [plan.python, "-m", "rootlocus_grader.launcher",
+            "--cpu-seconds", str(limits.cpu_seconds), "--memory-mb", str(limits.memory_mb),
+            "--max-processes", str(limits.max_processes), "--file-mb", str(limits.file_mb),
+            "--", "-f", connection_file]
+
+
+def bwrap_command(plan: KernelPlan, *, bwrap: str, connection_file: str) -> list[str]:
+    """The full ``bwrap ... python -m rootlocus_grader.launcher ...`` command of one kernel.
+
+    Mount options are applied in order, so ``--tmpfs /tmp`` comes before any bind under
+    ``/tmp`` (the runtime directory usually lives there).
+    """
+    argv = [bwrap, "--die-with-parent", "--unshare-all", "--unshare-user",
+            "--uid", str(SANDBOX_UID), "--gid", str(SANDBOX_GID), "--hostname", "sandbox",
+            "--cap-drop", "ALL", "--new-session", "--clearenv"]
+    argv += ["--ro-bind", "/usr", "/usr"]
+    for name in _SYSTEM_DIRS:
+        path = Path(name)
+        if path.is_symlink():
+            argv += ["--symlink", os.readlink(path), name]
+        elif path.is_dir():
+            argv += ["--ro-bind", name, name]
+    for name in _ETC_FILES:
+        argv += ["--ro-bind-try", name, name]
+    argv += ["--proc", "/proc", "--dev", "/dev",
+             "--size", str(TMP_BYTES), "--tmpfs", "/tmp"]
+    for root in plan.readonly:
+        argv += ["--ro-bind", str(root), str(root)]
+    argv += ["--bind", str(plan.runtime), str(plan.runtime),
+             "--bind", str(plan.scratch), SANDBOX_HOME, "--chdir", SANDBOX_HOME]
+    for key, value in kernel_environment(plan.python, home=SANDBOX_HOME, tmp="/tmp").items():
+        argv += ["--setenv", key, value]
+    return argv + ["--", *launcher_command(plan, connection_file)]

@@ -1,0 +1,416 @@
+"""Make a submitted notebook fit to run: read it, clean it, and add the grader's own cells.
+
+Three transforms, applied in this order (none changes its input):
+
+1. :func:`read_submission` turns the bytes of a file into a notebook, or raises
+   :class:`~rootlocus_grader.errors.MalformedSubmissionError` with a message for the student
+   (not JSON, not a notebook, unsupported nbformat, not a Python notebook).
+2. :func:`sanitize` clears every output, drops metadata claiming to be the grader's, pins the
+   kernelspec to ``python3``, gives duplicated or missing cell ids fresh ones, restores every
+   locked cell from the released notebook (reporting the ones that were changed, deleted or
+   moved), and lays the cells out in the released order: each locked or answer cell where the
+   release has it, each cell the student added after the released cell it followed.
+3. :func:`instrument` appends, after the last cell of each answer, a cell of the grader's own
+   that calls ``rootlocus_grader.kernel.snapshot(question_id, names, nonce)``; the answers are
+   later read only from those cells (found by the ids assigned here, see :mod:`.extract`).
+
+Examples
+--------
+>>> from nbformat.v4 import new_notebook, new_code_cell
+>>> answer = new_code_cell("x = 2", metadata={"nbgrader": {"solution": True, "locked": False,
+...     "grade": False, "grade_id": "q1", "schema_version": 3}})
+>>> done = instrument(new_notebook(cells=[answer]), {"q1": ("x",)}, nonce="abc123")
+>>> done.notebook.cells[1].source
+"import rootlocus_grader.kernel as _rlg_kernel; _rlg_kernel.snapshot('q1', ['x'], 'abc123')"
+>>> done.probes[0].cell_index
+1
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import re
+import uuid
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import nbformat
+from nbformat import NotebookNode
+
+from .errors import MalformedSubmissionError
+
+GRADER_KEY = "rootlocus_grader"
+PROBE_PREFIX = "rlg-probe-"
+MAX_SUBMISSION_BYTES = 50 * 1024 * 1024
+KERNELSPEC = {"name": "python3", "display_name": "Python 3 (ipykernel)", "language": "python"}
+_CELL_ID = re.compile(r"^[a-zA-Z0-9-_]{1,64}$")
+
+
+@dataclass(frozen=True)
+class Sanitized:
+    """A cleaned submission and what cleaning it found.
+
+    Attributes
+    ----------
+    notebook
+        The notebook to run.
+    notes
+        Sentences for the student about locked cells that were restored.
+    tampered
+        Question id -> why its answer cell cannot be graded (deleted, or its metadata changed).
+    """
+
+    notebook: NotebookNode
+    notes: tuple[str, ...]
+    tampered: Mapping[str, str]
+
+
+@dataclass(frozen=True)
+class Probe:
+    """One cell the grader appended: where it is and what it reads.
+
+    Attributes
+    ----------
+    question_id
+        The question whose answers it snapshots.
+    names
+        The variables it reads.
+    cell_id
+        The id the grader gave the cell.
+    cell_index
+        Its position in the instrumented notebook.
+    answer_indices
+        Positions of the question's answer cells (the cells it follows).
+    """
+
+    question_id: str
+    names: tuple[str, ...]
+    cell_id: str
+    cell_index: int
+    answer_indices: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class Instrumented:
+    """A notebook with the grader's cells appended, and where those cells are."""
+
+    notebook: NotebookNode
+    probes: tuple[Probe, ...]
+    nonce: str
+
+
+def read_submission(raw: bytes) -> NotebookNode:
+    """Parse a submitted file as a Jupyter notebook (nbformat 4) for a Python kernel.
+
+    Parameters
+    ----------
+    raw
+        The file's bytes.
+
+    Returns
+    -------
+    NotebookNode
+
+    Raises
+    ------
+    MalformedSubmissionError
+        With a message saying what is wrong and how to hand in a readable notebook.
+
+    Examples
+    --------
+    >>> read_submission(b'{"cells": [], "metadata": {}, "nbformat": 4, "nbformat_minor": 5}').cells
+    []
+    >>> read_submission(b"print('hi')")
+    Traceback (most recent call last):
+    ...
+    rootlocus_grader.errors.MalformedSubmissionError: the file is not a Jupyter notebook: it is not JSON (Expecting value at line 1, column 1); hand in the .ipynb file saved by Jupyter, not a script or an export
+    """
+    if len(raw) > MAX_SUBMISSION_BYTES:
+        raise MalformedSubmissionError(
+            f"the file is {len(raw) // (1024 * 1024)} MiB, more than the "
+            f"{MAX_SUBMISSION_BYTES // (1024 * 1024)} MiB a notebook may have; clear the outputs "
+            "(Edit > Clear Outputs of All Cells), save, and hand it in again")
+    try:
+        data = json.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise MalformedSubmissionError(
+            "the file is not a Jupyter notebook: it is not UTF-8 text; hand in the .ipynb file "
+            "saved by Jupyter") from None
+    except json.JSONDecodeError as error:
+        raise MalformedSubmissionError(
+            f"the file is not a Jupyter notebook: it is not JSON ({error.msg} at line "
+            f"{error.lineno}, column {error.colno}); hand in the .ipynb file saved by Jupyter, "
+            "not a script or an export") from None
+    if not isinstance(data, dict) or not isinstance(data.get("cells"), list):
+        raise MalformedSubmissionError(
+            "the file is JSON but not a Jupyter notebook (it has no list of cells); hand in the "
+            ".ipynb file saved by Jupyter")
+    major = data.get("nbformat")
+    if major != 4:
+        raise MalformedSubmissionError(
+            f"the notebook has format version {major!r}; only nbformat 4 (what current Jupyter "
+            "saves) is supported: open it in JupyterLab, save it, and hand it in again")
+    metadata = data.get("metadata") if isinstance(data.get("metadata"), dict) else {}
+    language = _language(metadata)
+    if language is not None and language != "python":
+        raise MalformedSubmissionError(
+            f"the notebook is for a {language!r} kernel, but the lesson is Python: open the "
+            "released notebook with the Python 3 kernel and hand that in")
+    for position, cell in enumerate(data["cells"]):
+        if not isinstance(cell, dict) or cell.get("cell_type") not in ("code", "markdown", "raw"):
+            raise MalformedSubmissionError(
+                f"cell {position + 1} of the notebook is damaged (not a code, markdown or raw "
+                "cell); open the notebook in JupyterLab, save it, and hand it in again")
+        source = cell.get("source", "")
+        if not isinstance(source, str | list) or (
+                isinstance(source, list) and not all(isinstance(s, str) for s in source)):
+            raise MalformedSubmissionError(
+                f"the source of cell {position + 1} is damaged; open the notebook in "
+                "JupyterLab, save it, and hand it in again")
+    return _rebuild(data)
+
+
+def _language(metadata: Mapping[str, object]) -> str | None:
+    for key, field in (("kernelspec", "language"), ("language_info", "name")):
+        section = metadata.get(key)
+        if isinstance(section, dict) and isinstance(section.get(field), str):
+            return str(section[field]).lower()
+    return None
+
+
+def _rebuild(data: Mapping[str, object]) -> NotebookNode:
+    """A fresh nbformat-4 notebook holding only the cells' types, sources, ids and metadata."""
+    cells = []
+    for cell in data["cells"]:  # type: ignore[union-attr]
+        assert isinstance(cell, dict)
+        source = cell.get("source", "")
+        text = "".join(source) if isinstance(source, list) else source
+        metadata = cell.get("metadata") if isinstance(cell.get("metadata"), dict) else {}
+        kind = cell["cell_type"]
+        if kind == "code":
+            new = nbformat.v4.new_code_cell(text, metadata=copy.deepcopy(metadata))
+        elif kind == "markdown":
+            new = nbformat.v4.new_markdown_cell(text, metadata=copy.deepcopy(metadata))
+        else:
+            new = nbformat.v4.new_raw_cell(text, metadata=copy.deepcopy(metadata))
+        cell_id = cell.get("id")
+        new["id"] = cell_id if isinstance(cell_id, str) else ""
+        cells.append(new)
+    metadata = data.get("metadata") if isinstance(data.get("metadata"), dict) else {}
+    return nbformat.v4.new_notebook(cells=cells, metadata=copy.deepcopy(metadata))
+
+
+def nbgrader(cell: NotebookNode) -> Mapping[str, object]:
+    """The cell's nbgrader metadata, or an empty mapping.
+
+    Examples
+    --------
+    >>> from nbformat.v4 import new_code_cell
+    >>> nbgrader(new_code_cell("x = 1"))
+    {}
+    """
+    section = cell.get("metadata", {}).get("nbgrader")
+    return section if isinstance(section, Mapping) else {}
+
+
+def is_answer(cell: NotebookNode) -> bool:
+    """True for a code cell marked as a solution (an answer cell)."""
+    return cell.cell_type == "code" and nbgrader(cell).get("solution") is True
+
+
+def is_locked(cell: NotebookNode) -> bool:
+    """True for a cell marked locked (and not a solution cell)."""
+    meta = nbgrader(cell)
+    return meta.get("locked") is True and meta.get("solution") is not True
+
+
+def _fresh_id() -> str:
+    return uuid.uuid4().hex[:12]
+
+
+def sanitize(submission: NotebookNode, released: NotebookNode | None) -> Sanitized:
+    """Clean a submission for running, restoring its locked cells from the released notebook.
+
+    Parameters
+    ----------
+    submission
+        The student's notebook (as :func:`read_submission` returns it).
+    released
+        The released student notebook of the lesson, or ``None`` for a notebook that is run
+        as it is (the instructor's solution notebook, for the reference answers).
+
+    Returns
+    -------
+    Sanitized
+
+    Examples
+    --------
+    >>> from nbformat.v4 import new_notebook, new_code_cell
+    >>> locked = {"nbgrader": {"locked": True, "solution": False, "grade": False,
+    ...                        "grade_id": "setup", "schema_version": 3}}
+    >>> released = new_notebook(cells=[new_code_cell("import math", metadata=locked)])
+    >>> mine = new_notebook(cells=[new_code_cell("import os; os.remove('x')", metadata=locked)])
+    >>> done = sanitize(mine, released)
+    >>> done.notebook.cells[0].source, done.notes
+    ('import math', ("the locked cell 'setup' was changed; the grader ran the original",))
+    """
+    cells = [_clean_cell(cell) for cell in submission.cells]
+    notes: list[str] = []
+    tampered: dict[str, str] = {}
+    if released is not None:
+        cells = _restore(cells, released, notes, tampered)
+    _unique_ids(cells)
+    metadata = {key: copy.deepcopy(value) for key, value in submission.metadata.items()
+                if key not in (GRADER_KEY, "widgets")}
+    metadata["kernelspec"] = dict(KERNELSPEC)
+    metadata.pop("language_info", None)
+    metadata["language_info"] = {"name": "python"}
+    notebook = nbformat.v4.new_notebook(cells=cells, metadata=metadata)
+    return Sanitized(notebook=notebook, notes=tuple(notes), tampered=tampered)
+
+
+def _clean_cell(cell: NotebookNode) -> NotebookNode:
+    clean = copy.deepcopy(cell)
+    clean.metadata.pop(GRADER_KEY, None)
+    clean.metadata.pop("execution", None)
+    if clean.cell_type == "code":
+        clean.outputs = []
+        clean.execution_count = None
+    return clean
+
+
+def _restore(cells: list[NotebookNode], released: NotebookNode, notes: list[str],
+             tampered: dict[str, str]) -> list[NotebookNode]:
+    """Lay out the submission's cells in the released order, locked cells from the release."""
+    known = {}
+    for cell in released.cells:
+        grade_id = nbgrader(cell).get("grade_id")
+        if isinstance(grade_id, str) and (is_locked(cell) or is_answer(cell)):
+            known[grade_id] = cell
+    # Group the submission's cells: each known cell with the student's cells that follow it.
+    followers: dict[str | None, list[NotebookNode]] = {None: []}
+    answers: dict[str, list[NotebookNode]] = {}
+    seen_locked: dict[str, NotebookNode] = {}
+    anchor: str | None = None
+    for cell in cells:
+        grade_id = nbgrader(cell).get("grade_id")
+        target = known.get(grade_id) if isinstance(grade_id, str) else None
+        if target is not None and is_answer(target) and cell.cell_type == "code":
+            answers.setdefault(str(grade_id), []).append(_as_answer(cell, target))
+            if len(answers[str(grade_id)]) == 1:
+                anchor = str(grade_id)
+                followers.setdefault(anchor, [])
+            else:
+                followers.setdefault(anchor, [])
+            continue
+        if target is not None and is_locked(target) and str(grade_id) not in seen_locked:
+            seen_locked[str(grade_id)] = cell
+            anchor = str(grade_id)
+            followers.setdefault(anchor, [])
+            continue
+        if target is not None and is_locked(target):
+            notes.append(f"the locked cell {grade_id!r} appeared more than once; the grader "
+                         "ran it once, where the released notebook has it")
+            continue
+        stripped = copy.deepcopy(cell)
+        stripped.metadata.pop("nbgrader", None)
+        followers.setdefault(anchor, []).append(stripped)
+    result: list[NotebookNode] = list(followers[None])
+    for grade_id, original in known.items():
+        if is_locked(original):
+            submitted = seen_locked.get(grade_id)
+            if submitted is None:
+                notes.append(f"the locked cell {grade_id!r} was deleted; the grader ran the "
+                             "original")
+            elif submitted.source != original.source or submitted.cell_type != original.cell_type:
+                notes.append(f"the locked cell {grade_id!r} was changed; the grader ran the "
+                             "original")
+            restored = _clean_cell(original)
+            if submitted is not None and submitted.get("id"):
+                restored["id"] = submitted["id"]
+            result.append(restored)
+        else:
+            mine = answers.get(grade_id)
+            if not mine:
+                tampered[grade_id] = (
+                    f"the answer cell of {grade_id!r} is not in the notebook (it was deleted, "
+                    "or its cell metadata was changed), so this question could not be graded; "
+                    "put your answer in the cell the released notebook gives for it")
+            else:
+                result.extend(mine)
+        result.extend(followers.get(grade_id, []))
+    return result
+
+
+def _as_answer(cell: NotebookNode, target: NotebookNode) -> NotebookNode:
+    answer = copy.deepcopy(cell)
+    answer.metadata["nbgrader"] = copy.deepcopy(dict(nbgrader(target)))
+    return answer
+
+
+def _unique_ids(cells: list[NotebookNode]) -> None:
+    seen: set[str] = set()
+    for cell in cells:
+        cell_id = cell.get("id")
+        if (not isinstance(cell_id, str) or not _CELL_ID.match(cell_id) or cell_id in seen
+                or cell_id.startswith(PROBE_PREFIX)):
+            cell_id = _fresh_id()
+            while cell_id in seen:
+                cell_id = _fresh_id()
+            cell["id"] = cell_id
+        seen.add(cell_id)
+
+
+def instrument(notebook: NotebookNode, answers: Mapping[str, tuple[str, ...]],
+               nonce: str) -> Instrumented:
+    """Append the grader's snapshot cell after the last answer cell of every question.
+
+    Parameters
+    ----------
+    notebook
+        A sanitized notebook.
+    answers
+        Question id -> names of the variables to read for it.
+    nonce
+        A random string for this run only; it is written into each snapshot cell and every
+        payload must carry it back.
+
+    Returns
+    -------
+    Instrumented
+    """
+    if not re.fullmatch(r"[A-Za-z0-9]{6,64}", nonce):
+        raise ValueError(f"nonce must be 6-64 letters or digits, not {nonce!r}")
+    last: dict[str, int] = {}
+    positions: dict[str, list[int]] = {}
+    for index, cell in enumerate(notebook.cells):
+        grade_id = nbgrader(cell).get("grade_id")
+        if is_answer(cell) and isinstance(grade_id, str) and grade_id in answers:
+            last[grade_id] = index
+            positions.setdefault(grade_id, []).append(index)
+    after: dict[int, list[str]] = {}
+    for question_id, index in last.items():
+        after.setdefault(index, []).append(question_id)
+    cells: list[NotebookNode] = []
+    probes: list[Probe] = []
+    shift: dict[int, int] = {}
+    for index, cell in enumerate(notebook.cells):
+        shift[index] = len(cells)
+        cells.append(copy.deepcopy(cell))
+        for question_id in after.get(index, []):
+            names = tuple(answers[question_id])
+            cell_id = f"{PROBE_PREFIX}{_fresh_id()}"
+            source = ("import rootlocus_grader.kernel as _rlg_kernel; "
+                      f"_rlg_kernel.snapshot({question_id!r}, {list(names)!r}, {nonce!r})")
+            probe_cell = nbformat.v4.new_code_cell(source, metadata={GRADER_KEY: {"probe": True}})
+            probe_cell["id"] = cell_id
+            probes.append(Probe(question_id=question_id, names=names, cell_id=cell_id,
+                                cell_index=len(cells),
+                                answer_indices=tuple(positions[question_id])))
+            cells.append(probe_cell)
+    probes = [Probe(question_id=p.question_id, names=p.names, cell_id=p.cell_id,
+                    cell_index=p.cell_index,
+                    answer_indices=tuple(shift[i] for i in p.answer_indices)) for p in probes]
+    result = nbformat.v4.new_notebook(cells=cells, metadata=copy.deepcopy(notebook.metadata))
+    return Instrumented(notebook=result, probes=tuple(probes), nonce=nonce)

@@ -1,0 +1,47 @@
+"""Execution pieces that need no kernel: the output cap and the sandbox command line."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from nbformat.v4 import new_code_cell, new_notebook
+
+from rootlocus_grader.execute import OUTPUT_CHARS_PER_CELL, _GraderClient
+from rootlocus_grader.sandbox import KernelPlan, ResourceLimits, bwrap_command
+
+
+def _stream(text: str) -> dict:
+    return {"msg_type": "stream", "header": {"msg_type": "stream"},
+            "parent_header": {"msg_id": "m"}, "content": {"name": "stdout", "text": text}}
+
+
+def test_a_flood_of_output_is_cut_to_the_cell_budget_with_a_note():
+    nb = new_notebook(cells=[new_code_cell("print"), new_code_cell("probe")])
+    client = _GraderClient(nb, None, frozenset({1}))  # type: ignore[arg-type]
+    client.clear_before_next_output = False   # set by nbclient when a cell starts
+    outs: list = []
+    for _ in range(50):
+        client.output(outs, _stream("x" * 10_000), None, 0)
+    kept = sum(len(o.get("text", "")) for o in outs if o.get("name") == "stdout")
+    assert 0.99 * OUTPUT_CHARS_PER_CELL <= kept <= OUTPUT_CHARS_PER_CELL   # JSON framing counts too
+    assert "kept only the start" in outs[-1]["text"]
+    probe_outs: list = []
+    for _ in range(50):
+        client.output(probe_outs, _stream("y" * 10_000), None, 1)
+    assert len(probe_outs) == 50          # the grader's own cells have a larger budget
+
+
+def test_tmpfs_comes_before_binds_under_tmp_and_the_repository_is_not_bound():
+    plan = KernelPlan(scratch=Path("/tmp/rlg-x/scratch"), runtime=Path("/tmp/rlg-x/run"),
+                      limits=ResourceLimits(), python="/usr/bin/python3",
+                      readonly=(Path("/opt/py"),))
+    argv = bwrap_command(plan, bwrap="bwrap", connection_file="/tmp/rlg-x/run/k.json")
+    tmpfs = argv.index("--tmpfs")
+    binds = [argv[i + 1] for i, a in enumerate(argv) if a in ("--bind", "--ro-bind")]
+    assert argv[tmpfs + 1] == "/tmp"
+    assert all(argv.index(path) > tmpfs for path in binds if path.startswith("/tmp"))
+    assert set(binds) == {"/usr", "/opt/py", "/tmp/rlg-x/run", "/tmp/rlg-x/scratch"} | {
+        p for p in binds if p in ("/bin", "/sbin", "/lib", "/lib32", "/lib64", "/libx32")}
+    assert "--unshare-all" in argv and "--die-with-parent" in argv and "--clearenv" in argv
+    assert argv[argv.index("--uid") + 1] != "0"
+    assert "JPY_PARENT_PID" not in argv
