@@ -3,7 +3,7 @@
 
 Usage (needs nothing but ``python3`` >= 3.11)::
 
-    python3 kit.py demo     # set up .venv, then run the kit's main job
+    python3 kit.py demo     # set up .venv, then run the kit's main job (writes out/)
     python3 kit.py test     # set up .venv with the test extra, then run the whole test suite
     python3 kit.py lab      # set up .venv with JupyterLab, then open the lessons
     python3 kit.py bench    # set up .venv, then run the benchmarks in bench/
@@ -67,9 +67,16 @@ def _job_env() -> dict[str, str]:
     return env
 
 
-def demo(args: list[str]) -> int:
+def demo(args: list[str]) -> int:  # noqa: ARG001 - the demo takes no arguments
+    """The main job: the library's demo (figures in out/), then the grader's demo class (out/grading)."""
     ensure_environment(())
-    return _run([str(PYTHON), "-m", "rootlocus.demo", *args], env=_job_env())
+    out = ROOT / "out"
+    code = _run([str(PYTHON), "-m", "rootlocus.demo", "--out", str(out)], env=_job_env())
+    if code != 0:
+        return code
+    print(flush=True)
+    return _run([str(VENV / "bin" / "rootlocus-grader"), "demo", "--out", str(out / "grading")],
+                env=_job_env())
 
 
 def test(args: list[str]) -> int:
