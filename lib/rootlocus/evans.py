@@ -712,7 +712,7 @@ class EvansRules:
         >>> from rootlocus import OpenLoop, s
         >>> print(evans_rules(OpenLoop(num=1, den=s*(s + 2))).summary())
         Locus of d(s) + k n(s) = 0 with n(s) = 1, d(s) = s**2 + 2*s
-          2 branches; poles: -2, 0; zeros: none; 2 go to infinity
+          2 branches; poles: -2, 0; zeros: none; 2 to infinity
         k > 0:
           asymptotes: 90, 270 deg about -1
           real axis: [-2, 0]
@@ -1175,12 +1175,12 @@ def _summary_lines(rules: EvansRules) -> list[str]:
         poles = ", ".join(_fmt(p) for p in rules.poles) or "none"
         zeros = ", ".join(_fmt(z) for z in rules.zeros) or "none"
         lines.append(f"  {rules.branches} branches; poles: {poles}; zeros: {zeros}; "
-                     f"{rules.branches_to_infinity} go to infinity")
+                     f"{rules.branches_to_infinity} to infinity")
         if rules.fixed_roots:
             lines.append("  fixed roots (common to n and d): "
                          + ", ".join(_fmt(r) for r in rules.fixed_roots))
     else:
-        lines.append(f"  {rules.branches} branches, {rules.branches_to_infinity} go to infinity; "
+        lines.append(f"  {rules.branches} branches, {rules.branches_to_infinity} to infinity; "
                      "substitute numbers for the roots")
     if rules.escape_gain is not None:
         lines.append(f"  a root passes through infinity at K = {_fmt(rules.escape_gain)}")
