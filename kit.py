@@ -62,7 +62,6 @@ def _run(command: list[str], env: dict[str, str] | None = None) -> int:
 
 def _job_env() -> dict[str, str]:
     env = dict(os.environ)
-    env.setdefault("MPLBACKEND", "Agg")
     env["PATH"] = f"{VENV / 'bin'}{os.pathsep}{env.get('PATH', '')}"
     return env
 
