@@ -21,6 +21,7 @@ Examples
 
 from __future__ import annotations
 
+import io
 from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -96,6 +97,12 @@ class LocusPlot:
     labels: tuple[Text, ...]
     inset: Axes | None
     inset_lines: Mapping[int, tuple[Line2D, ...]]
+
+    def _repr_png_(self) -> bytes:
+        """The figure as PNG, so a handle left as a notebook cell's value shows as the picture."""
+        buffer = io.BytesIO()
+        self.figure.savefig(buffer, format="png", dpi=100)
+        return buffer.getvalue()
 
 
 def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = None, *,

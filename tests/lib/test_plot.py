@@ -163,3 +163,12 @@ def test_grid_and_no_inset_options() -> None:
     assert len(gridded.axes.lines) > len(plain.axes.lines)
     with pytest.raises(LocusSignError):
         root_locus_plot(LECTURE_A0, sign=2)
+
+
+def test_handle_renders_as_png_for_notebooks():
+    handle = root_locus_plot(OpenLoop(num=1, den=s * (s + 1) * (s + 2)), sign=+1)
+    png = handle._repr_png_()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    width, height = int.from_bytes(png[16:20], "big"), int.from_bytes(png[20:24], "big")
+    figure_width, figure_height = handle.figure.get_size_inches() * 100
+    assert (width, height) == (round(figure_width), round(figure_height))
