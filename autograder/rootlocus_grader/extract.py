@@ -65,15 +65,24 @@ class Snapshot:
     problem: str = ""
 
 
-def _payloads(cell: NotebookNode) -> list[Any]:
+def _payloads(cell: NotebookNode, nonce: str | None) -> list[Any]:
+    """The answer payloads in ``cell`` that carry this run's nonce (``None``: any payload).
+
+    Anything else of the answers' mime type is ignored: without the nonce it cannot be the
+    grader's, and a notebook that publishes it from a background thread must not be able to
+    spoil (or, by chance, race with) the grader's own report.
+    """
     found = []
     for output in cell.get("outputs", []):
         if output.get("output_type") not in ("display_data", "execute_result"):
             continue
         data = output.get("data", {})
-        if ANSWERS_MIME in data:
+        if not isinstance(data, dict) or ANSWERS_MIME not in data:
+            continue
+        body = data[ANSWERS_MIME]
+        if nonce is None or (isinstance(body, dict) and body.get("nonce") == nonce):
             # nbformat hands out NotebookNode (dict subclasses); the decoder takes plain JSON
-            found.append((set(data), json.loads(json.dumps(data[ANSWERS_MIME]))))
+            found.append((set(data), json.loads(json.dumps(body))))
     return found
 
 
@@ -96,7 +105,11 @@ def read_probe(notebook: NotebookNode, probe: Probe, nonce: str) -> Snapshot:
     cells = [cell for cell in notebook.cells if cell.get("id") == probe.cell_id]
     if len(cells) != 1:
         return Snapshot(probe.question_id, problem="the grader's cell after this answer is gone")
-    payloads = _payloads(cells[0])
+    payloads = _payloads(cells[0], nonce)
+    if not payloads and _payloads(cells[0], None):
+        return Snapshot(probe.question_id,
+                        problem="the grader's cell after this answer reported nothing; what "
+                                "appeared in it was not the grader's own report and was ignored")
     if not payloads:
         return Snapshot(probe.question_id,
                         problem="the grader's cell after this answer reported nothing (the "
@@ -108,8 +121,7 @@ def read_probe(notebook: NotebookNode, probe: Probe, nonce: str) -> Snapshot:
     if keys != {ANSWERS_MIME}:
         return Snapshot(probe.question_id,
                         problem="the grader's cell after this answer reported in an unexpected form")
-    if not isinstance(payload, dict) or payload.get("nonce") != nonce \
-            or payload.get("question") != probe.question_id \
+    if payload.get("question") != probe.question_id \
             or not isinstance(payload.get("answers"), dict):
         return Snapshot(probe.question_id,
                         problem="the report of the grader's cell after this answer was not the "
@@ -136,5 +148,5 @@ def read_raw_probe(notebook: NotebookNode, probe: Probe, nonce: str) -> Mapping[
     if snapshot.problem:
         return None
     cell = next(cell for cell in notebook.cells if cell.get("id") == probe.cell_id)
-    _keys, payload = _payloads(cell)[0]
+    _keys, payload = _payloads(cell, nonce)[0]
     return {name: payload["answers"].get(name, {"$missing": True}) for name in probe.names}

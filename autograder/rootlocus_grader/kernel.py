@@ -32,11 +32,15 @@ import sys
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from .codec import encode
+from .codec import Limits, encode
 from .errors import NotInKernelError
 
 MIME = "application/x-rootlocus-answers+json"
 """The mime type of the one display_data message :func:`snapshot` publishes."""
+
+PAYLOAD_BYTES = 6_000_000
+"""JSON bytes one snapshot may publish, shared equally by its answers; a larger answer is sent
+as ``{"$too_large": ...}`` (the grader keeps at most 8 000 000 characters of its own cell)."""
 
 _FORMS: dict[str, dict[str, dict[str, Any]]] = {}
 """The form hints of this notebook (the self-check's only state, set by :func:`register_forms`)."""
@@ -54,8 +58,9 @@ def payload(question_id: str, names: Sequence[str], nonce: str,
     {'nonce': 'n0nce', 'question': 'q1', 'answers': {'omega_ph': 0.124, 'zeta_ph': {'$missing': True}}}
     """
     answers = {}
+    share = Limits(max_json_bytes=PAYLOAD_BYTES // max(1, len(names)))
     for name in names:
-        answers[str(name)] = encode(namespace.get(name, Ellipsis))
+        answers[str(name)] = encode(namespace.get(name, Ellipsis), limits=share)
     return {"nonce": str(nonce), "question": str(question_id), "answers": answers}
 
 

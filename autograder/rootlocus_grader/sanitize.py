@@ -43,6 +43,7 @@ from .errors import MalformedSubmissionError
 GRADER_KEY = "rootlocus_grader"
 PROBE_PREFIX = "rlg-probe-"
 MAX_SUBMISSION_BYTES = 50 * 1024 * 1024
+MAX_CELLS = 5_000
 KERNELSPEC = {"name": "python3", "display_name": "Python 3 (ipykernel)", "language": "python"}
 _CELL_ID = re.compile(r"^[a-zA-Z0-9-_]{1,64}$")
 
@@ -131,8 +132,16 @@ def read_submission(raw: bytes) -> NotebookNode:
             f"the file is {len(raw) // (1024 * 1024)} MiB, more than the "
             f"{MAX_SUBMISSION_BYTES // (1024 * 1024)} MiB a notebook may have; clear the outputs "
             "(Edit > Clear Outputs of All Cells), save, and hand it in again")
+    if not raw.strip():
+        raise MalformedSubmissionError(
+            "the file is empty; hand in the .ipynb file saved by Jupyter (File > Save Notebook "
+            "first, then upload it again)")
     try:
         data = json.loads(raw.decode("utf-8"))
+    except RecursionError:
+        raise MalformedSubmissionError(
+            "the file is not a Jupyter notebook: its JSON is nested far too deeply; hand in the "
+            ".ipynb file saved by Jupyter") from None
     except UnicodeDecodeError:
         raise MalformedSubmissionError(
             "the file is not a Jupyter notebook: it is not UTF-8 text; hand in the .ipynb file "
@@ -142,11 +151,15 @@ def read_submission(raw: bytes) -> NotebookNode:
             f"the file is not a Jupyter notebook: it is not JSON ({error.msg} at line "
             f"{error.lineno}, column {error.colno}); hand in the .ipynb file saved by Jupyter, "
             "not a script or an export") from None
+    major = data.get("nbformat") if isinstance(data, dict) else None
+    if isinstance(major, int) and not isinstance(major, bool) and major != 4:
+        raise MalformedSubmissionError(
+            f"the notebook has format version {major!r}; only nbformat 4 (what current Jupyter "
+            "saves) is supported: open it in JupyterLab, save it, and hand it in again")
     if not isinstance(data, dict) or not isinstance(data.get("cells"), list):
         raise MalformedSubmissionError(
             "the file is JSON but not a Jupyter notebook (it has no list of cells); hand in the "
             ".ipynb file saved by Jupyter")
-    major = data.get("nbformat")
     if major != 4:
         raise MalformedSubmissionError(
             f"the notebook has format version {major!r}; only nbformat 4 (what current Jupyter "
@@ -157,6 +170,10 @@ def read_submission(raw: bytes) -> NotebookNode:
         raise MalformedSubmissionError(
             f"the notebook is for a {language!r} kernel, but the lesson is Python: open the "
             "released notebook with the Python 3 kernel and hand that in")
+    if len(data["cells"]) > MAX_CELLS:
+        raise MalformedSubmissionError(
+            f"the notebook has {len(data['cells'])} cells, more than the {MAX_CELLS} a submission "
+            "may have; hand in the released notebook with your answers, without the extra cells")
     for position, cell in enumerate(data["cells"]):
         if not isinstance(cell, dict) or cell.get("cell_type") not in ("code", "markdown", "raw"):
             raise MalformedSubmissionError(
@@ -292,6 +309,7 @@ def _restore(cells: list[NotebookNode], released: NotebookNode, notes: list[str]
     followers: dict[str | None, list[NotebookNode]] = {None: []}
     answers: dict[str, list[NotebookNode]] = {}
     seen_locked: dict[str, NotebookNode] = {}
+    retyped: dict[str, str] = {}
     anchor: str | None = None
     for cell in cells:
         grade_id = nbgrader(cell).get("grade_id")
@@ -313,6 +331,8 @@ def _restore(cells: list[NotebookNode], released: NotebookNode, notes: list[str]
             notes.append(f"the locked cell {grade_id!r} appeared more than once; the grader "
                          "ran it once, where the released notebook has it")
             continue
+        if target is not None and is_answer(target):
+            retyped.setdefault(str(grade_id), cell.cell_type)
         stripped = copy.deepcopy(cell)
         stripped.metadata.pop("nbgrader", None)
         followers.setdefault(anchor, []).append(stripped)
@@ -332,12 +352,21 @@ def _restore(cells: list[NotebookNode], released: NotebookNode, notes: list[str]
             result.append(restored)
         else:
             mine = answers.get(grade_id)
-            if not mine:
+            if not mine and grade_id in retyped:
+                tampered[grade_id] = (
+                    f"the answer cell of {grade_id!r} was turned into a {retyped[grade_id]} "
+                    "cell, so this question could not be graded; keep it a code cell and put "
+                    "your answer in it")
+            elif not mine:
                 tampered[grade_id] = (
                     f"the answer cell of {grade_id!r} is not in the notebook (it was deleted, "
                     "or its cell metadata was changed), so this question could not be graded; "
                     "put your answer in the cell the released notebook gives for it")
             else:
+                if len(mine) > 1:
+                    notes.append(f"the answer cell of {grade_id!r} appears {len(mine)} times; "
+                                 "the grader ran every copy in order and graded the values "
+                                 "left after the last one")
                 result.extend(mine)
         result.extend(followers.get(grade_id, []))
     return result

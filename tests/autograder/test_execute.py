@@ -6,7 +6,7 @@ from pathlib import Path
 
 from nbformat.v4 import new_code_cell, new_notebook
 
-from rootlocus_grader.execute import OUTPUT_CHARS_PER_CELL, _GraderClient
+from rootlocus_grader.execute import ANSWERS_MIME, OUTPUT_CHARS_PER_CELL, _GraderClient
 from rootlocus_grader.sandbox import KernelPlan, ResourceLimits, bwrap_command
 
 
@@ -26,9 +26,14 @@ def test_a_flood_of_output_is_cut_to_the_cell_budget_with_a_note():
     assert 0.99 * OUTPUT_CHARS_PER_CELL <= kept <= OUTPUT_CHARS_PER_CELL   # JSON framing counts too
     assert "kept only the start" in outs[-1]["text"]
     probe_outs: list = []
+    payload = {"msg_type": "display_data", "header": {"msg_type": "display_data"},
+               "parent_header": {"msg_id": "m"},
+               "content": {"data": {ANSWERS_MIME: {"pad": "y" * 10_000}}, "metadata": {}}}
     for _ in range(50):
-        client.output(probe_outs, _stream("y" * 10_000), None, 1)
+        client.output(probe_outs, payload, None, 1)
     assert len(probe_outs) == 50          # the grader's own cells have a larger budget
+    client.output(probe_outs, _stream("z"), None, 1)
+    assert len(probe_outs) == 50          # ... and keep nothing but answer payloads
 
 
 def test_tmpfs_comes_before_binds_under_tmp_and_the_repository_is_not_bound():

@@ -1,0 +1,110 @@
+"""Per-submission cgroups (rootlocus_grader.limits) on their own, with plain processes."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+import pytest
+
+from rootlocus_grader.errors import CgroupUnavailableError
+from rootlocus_grader.limits import CgroupLimits, cgroup_support, submission_cgroup
+
+IN_CI = os.environ.get("CI", "").lower() == "true"
+
+FORK_UNTIL_REFUSED = """
+import os, time
+children = 0
+while True:
+    try:
+        pid = os.fork()
+    except OSError:
+        break
+    if pid == 0:
+        os.closerange(0, 3)        # let the parent's pipes reach end-of-file
+        time.sleep(1000)
+        os._exit(0)
+    children += 1
+print(children, flush=True)
+"""
+
+
+@pytest.fixture
+def usable() -> None:
+    why = cgroup_support()
+    if why:
+        if IN_CI:
+            pytest.fail(f"CI needs per-submission cgroups: {why}")
+        pytest.skip(why)
+
+
+def test_a_fork_bomb_stops_at_the_cap_and_nothing_survives_the_cgroup(usable):
+    with submission_cgroup(CgroupLimits(max_processes=12, memory_bytes=256 * 2**20)) as cgroup:
+        assert cgroup is not None
+        done = subprocess.run(cgroup.wrap([sys.executable, "-c", FORK_UNTIL_REFUSED]),
+                              capture_output=True, text=True, timeout=60)
+        assert int(done.stdout) == 11                 # 12 tasks: the parent and 11 children
+        assert len(cgroup.processes()) == 11          # the children are still there, asleep
+        assert "more processes than allowed" in cgroup.pressure()
+    assert cgroup.processes() == ()
+    assert not any(directory.exists() for directory in cgroup.directories)
+
+
+def test_memory_over_the_cap_is_ended_by_the_oom_killer(usable):
+    hog = "data = b'x' * (300 * 2**20)\nprint('survived')"
+    with submission_cgroup(CgroupLimits(max_processes=8, memory_bytes=128 * 2**20)) as cgroup:
+        assert cgroup is not None
+        done = subprocess.run(cgroup.wrap([sys.executable, "-c", hog]), capture_output=True,
+                              text=True, timeout=60)
+        assert done.returncode == -9 and "survived" not in done.stdout
+        assert "more memory than allowed" in cgroup.pressure()
+
+
+def test_the_wrapper_joins_before_running_the_command(usable):
+    with submission_cgroup(CgroupLimits(max_processes=8, memory_bytes=2**28)) as cgroup:
+        assert cgroup is not None
+        shown = subprocess.run(cgroup.wrap(["cat", "/proc/self/cgroup"]), capture_output=True,
+                               text=True, timeout=30).stdout
+    assert shown.count(cgroup.name) == 2            # pids and memory
+
+
+def test_without_cgroups_a_warning_outside_ci_and_an_error_in_ci(monkeypatch, tmp_path):
+    missing = tmp_path / "no-cgroups"
+    monkeypatch.setenv("CI", "true")
+    with pytest.raises(CgroupUnavailableError, match="pids"):
+        with submission_cgroup(CgroupLimits(8, 2**26), root=missing):
+            pass
+    monkeypatch.delenv("CI")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        with submission_cgroup(CgroupLimits(8, 2**26), root=missing) as cgroup:
+            assert cgroup is None
+    assert any("rlimits only" in str(w.message) for w in caught)   # the reason names tmp_path
+
+
+def test_limits_must_be_positive():
+    with pytest.raises(ValueError, match="positive"):
+        CgroupLimits(max_processes=0, memory_bytes=1)
+
+
+def test_cgroups_of_a_grader_that_is_gone_are_found_and_removed(usable):
+    from rootlocus_grader.limits import PREFIX, _parents, stale_cgroups
+
+    parents = _parents(Path("/sys/fs/cgroup"))
+    name = f"{PREFIX}-999999999-{os.getpid()}"          # no process can have that pid
+    for parent in parents.values():
+        (parent / name).mkdir()
+    try:
+        found = [cgroup for cgroup in stale_cgroups() if cgroup.name == name]
+        assert len(found) == 1 and found[0].processes() == ()
+        found[0].remove()
+        assert not any((parent / name).exists() for parent in parents.values())
+    finally:
+        for parent in parents.values():
+            if (parent / name).exists():
+                (parent / name).rmdir()
+    with submission_cgroup(CgroupLimits(8, 2**26)) as mine:   # a live grader's: not stale
+        assert mine is not None and mine.name not in [c.name for c in stale_cgroups()]
