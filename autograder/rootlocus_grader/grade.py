@@ -7,10 +7,14 @@ The same path serves three purposes:
   check spec and the kit's version, and never written anywhere a student kernel can see;
 - :func:`release_lesson` writes the student notebook only when the solution notebook scores
   full marks through it;
-- :func:`grade_batch` grades submissions, one fresh (sandboxed) kernel each, ``jobs`` at a time.
+- :func:`grade_notebook` grades one submission in a fresh (sandboxed) kernel, in two halves
+  that may run in different processes: :func:`execute_submission` (no reference value
+  needed) and :func:`judge_submission` (on the instructor's side); batches are run by
+  :mod:`rootlocus_grader.batch`.
 
 Every failure of a submission becomes data on its :class:`~rootlocus_grader.results.SubmissionResult`;
-only the instructor's mistakes (unknown lesson, missing paths, no sandbox) raise.
+only the instructor's mistakes (unknown lesson, missing paths, no sandbox) and faults of the
+machine (a kernel that cannot be started at all) raise.
 
 Examples
 --------
@@ -20,14 +24,13 @@ Examples
 
 from __future__ import annotations
 
-import concurrent.futures
 import hashlib
 import importlib.metadata
 import json
 import os
 import re
 import secrets
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -36,14 +39,20 @@ import numpy as np
 from nbformat import NotebookNode
 
 from . import codec
-from .errors import LessonError, PayloadError, ReleaseError, SubmissionPathError
-from .execute import CellRun, Execution, SandboxMode, execute_notebook
+from .errors import (
+    KernelStartError,
+    LessonError,
+    PayloadError,
+    ReleaseError,
+    SubmissionPathError,
+)
+from .execute import Backend, CellRun, Execution, SandboxMode, execute_notebook
 from .extract import Snapshot, Unreadable, read_probe, read_raw_probe
 from .release import release_notebook
 from .report import write_atomic
 from .results import Curve, LocusPicture, QuestionResult, QuestionStatus, SubmissionResult
 from .sandbox import ResourceLimits
-from .sanitize import Instrumented, Probe, instrument, read_submission, sanitize
+from .sanitize import Instrumented, Probe, Sanitized, instrument, read_submission, sanitize
 
 CACHE_DIR = ".private"
 REVEAL_CHARS = 300
@@ -64,13 +73,17 @@ class GradeOptions:
     Attributes
     ----------
     sandbox
-        ``"bwrap"`` (default) or ``"none"``.
+        ``"bwrap"`` (default: sandboxed) or ``"none"``.
     limits
         Time and resource limits per notebook.
+    backend
+        ``"fork"`` (default: kernels forked by the fork server, course stack preloaded) or
+        ``"fresh"`` (a new kernel process each, sandboxed by bubblewrap).
     """
 
     sandbox: SandboxMode = "bwrap"
     limits: ResourceLimits = field(default_factory=ResourceLimits)
+    backend: Backend = "fork"
 
 
 @dataclass(frozen=True)
@@ -370,6 +383,7 @@ def _run(notebook: NotebookNode, names: Mapping[str, tuple[str, ...]], options: 
     instrumented = instrument(notebook, names, nonce=secrets.token_hex(16))
     probe_cells = frozenset(p.cell_index for p in instrumented.probes)
     execution = execute_notebook(instrumented.notebook, sandbox=options.sandbox,
+                                 backend=options.backend,
                                  limits=options.limits, submission_name=file_name,
                                  probe_cells=probe_cells)
     return instrumented, execution
@@ -542,6 +556,27 @@ def report_names(paths: Sequence[Path]) -> list[str]:
 
 
 @dataclass(frozen=True)
+class RunPlan:
+    """What running a submission needs, and nothing private: the released notebook, the answer
+    variables of each question, and the options. It is all a worker (local thread or Dask
+    worker) gets; reference values never leave the instructor's process.
+
+    Attributes
+    ----------
+    released
+        The student notebook as handed out (restores locked cells).
+    answers
+        Question id -> answer variables.
+    options
+        How to run notebooks.
+    """
+
+    released: NotebookNode = field(repr=False)
+    answers: Mapping[str, tuple[str, ...]]
+    options: GradeOptions
+
+
+@dataclass(frozen=True)
 class Batch:
     """What grading a batch needs, prepared once: lesson, its checks, release and references."""
 
@@ -551,6 +586,11 @@ class Batch:
     options: GradeOptions
     checks: Mapping[str, Any] = field(repr=False)
 
+    @property
+    def plan(self) -> RunPlan:
+        """The part of the batch that runs submissions (no reference value in it)."""
+        return RunPlan(released=self.released, answers=self.lesson.answers, options=self.options)
+
 
 def prepare_batch(lesson: Lesson, options: GradeOptions, out_dir: Path) -> Batch:
     """Load or compute the references and build the released notebook for grading."""
@@ -559,27 +599,144 @@ def prepare_batch(lesson: Lesson, options: GradeOptions, out_dir: Path) -> Batch
                  references=references, options=options, checks=_checks(lesson))
 
 
-def grade_notebook(batch: Batch, raw: bytes, *, name: str, source: str) -> SubmissionResult:
-    """Grade one submitted file's bytes; every problem of the submission becomes data."""
+@dataclass(frozen=True)
+class Executed:
+    """One submission read, sanitized and run, not yet judged (plain data that may cross
+    processes).
+
+    Attributes
+    ----------
+    name
+        The submission's report name.
+    malformed
+        Why the file is not a readable notebook, or ``""``.
+    sanitized
+        The cleaned submission (``None`` when malformed).
+    instrumented
+        The notebook with the grader's cells, as it was run (``None`` when malformed).
+    execution
+        How the run went (``None`` when malformed).
+    attempts
+        Kernels used: 2 when the first one died and the notebook was run once more.
+    seconds
+        Wall-clock time spent.
+    """
+
+    name: str
+    malformed: str
+    sanitized: Sanitized | None = field(repr=False)
+    instrumented: Instrumented | None = field(repr=False)
+    execution: Execution | None = field(repr=False)
+    attempts: int
+    seconds: float
+
+
+def kernel_died(execution: Execution) -> bool:
+    """True when the kernel died during the run (or never started).
+
+    Examples
+    --------
+    >>> from nbformat.v4 import new_notebook
+    >>> died = (CellRun(0, "ok"), CellRun(1, "not_run", "x", "kernel_died"))
+    >>> kernel_died(Execution(new_notebook(), died, 1.0))
+    True
+    >>> kernel_died(Execution(new_notebook(), (CellRun(0, "ok"),), 1.0))
+    False
+    """
+    return any(run.status == "kernel_died"
+               or (run.status == "not_run" and run.cause == "kernel_died")
+               for run in execution.cells)
+
+
+def kernel_started(execution: Execution) -> bool:
+    """False when no cell ran because the kernel could not be started at all (which no
+    submission can cause: its code runs only once the kernel answers).
+
+    Examples
+    --------
+    >>> from nbformat.v4 import new_notebook
+    >>> never = (CellRun(0, "not_run", "the kernel did not start", "kernel_died"),)
+    >>> kernel_started(Execution(new_notebook(), never, 1.0))
+    False
+    """
+    ran = any(run.status in ("ok", "error", "timeout", "kernel_died") for run in execution.cells)
+    return ran or not kernel_died(execution)
+
+
+def execute_submission(plan: RunPlan, raw: bytes, *, name: str) -> Executed:
+    """Read, sanitize and run one submitted file's bytes; a kernel that dies is replaced by a
+    fresh one and the notebook is run once more.
+
+    Raises
+    ------
+    KernelStartError
+        When no kernel could be started for it, twice (a fault of the grader's machine, not
+        of the submission; the batch stops and can be resumed).
+    """
+    import time
+
+    began = time.monotonic()
+    try:
+        submission = read_submission(raw)
+    except ValueError as error:
+        return Executed(name=name, malformed=str(error), sanitized=None, instrumented=None,
+                        execution=None, attempts=0, seconds=time.monotonic() - began)
+    cleaned = sanitize(submission, plan.released)
+    instrumented, execution = _run(cleaned.notebook, plan.answers, plan.options, f"{name}.ipynb")
+    attempts = 1
+    if kernel_died(execution):
+        instrumented, execution = _run(cleaned.notebook, plan.answers, plan.options,
+                                       f"{name}.ipynb")
+        attempts = 2
+    if not kernel_started(execution):
+        detail = next((run.detail for run in execution.cells if run.status == "not_run"), "")
+        raise KernelStartError(
+            f"no kernel could be started for the submission {name!r}, twice ({detail}). No "
+            "submission can cause that, so the batch stops here: check the machine (bwrap, free "
+            "space in the temporary directory, memory), then run the same command again; "
+            "finished submissions are kept and not graded again")
+    return Executed(name=name, malformed="", sanitized=cleaned, instrumented=instrumented,
+                    execution=execution, attempts=attempts, seconds=time.monotonic() - began)
+
+
+def _retry_note(execution: Execution) -> str:
+    if kernel_died(execution):
+        return ("The kernel running your notebook died, so the grader ran it once more on a "
+                "fresh kernel; that one died too, so what it did not reach is marked "
+                "kernel_died.")
+    return ("The kernel running your notebook died on the first run; this grade comes from a "
+            "second run on a fresh kernel.")
+
+
+def judge_submission(batch: Batch, executed: Executed, *, source: str) -> SubmissionResult:
+    """The result of a run submission, judged against the references (instructor side)."""
     import time
 
     began = time.monotonic()
     lesson = batch.lesson
-    try:
-        submission = read_submission(raw)
-    except ValueError as error:
-        return SubmissionResult(name=name, source=source, status="malformed", message=str(error),
-                                questions=(), notes=(), seconds=time.monotonic() - began,
-                                max_points=lesson.max_points)
-    cleaned = sanitize(submission, batch.released)
-    instrumented, execution = _run(cleaned.notebook, lesson.answers, batch.options,
-                                   f"{name}.ipynb")
-    questions = judge_run(lesson, batch.checks, instrumented, execution, batch.references,
-                          cleaned.tampered)
-    return SubmissionResult(name=name, source=source, status="graded", message="",
-                            questions=questions, notes=cleaned.notes,
-                            seconds=time.monotonic() - began, max_points=lesson.max_points,
-                            executed=_without_probes(execution.notebook, instrumented))
+    if executed.malformed or executed.sanitized is None or executed.instrumented is None \
+            or executed.execution is None:
+        return SubmissionResult(name=executed.name, source=source, status="malformed",
+                                message=executed.malformed, questions=(), notes=(),
+                                seconds=executed.seconds, max_points=lesson.max_points,
+                                attempts=executed.attempts)
+    questions = judge_run(lesson, batch.checks, executed.instrumented, executed.execution,
+                          batch.references, executed.sanitized.tampered)
+    notes = tuple(executed.sanitized.notes)
+    if executed.attempts > 1:
+        notes += (_retry_note(executed.execution),)
+    return SubmissionResult(name=executed.name, source=source, status="graded", message="",
+                            questions=questions, notes=notes,
+                            seconds=executed.seconds + time.monotonic() - began,
+                            max_points=lesson.max_points,
+                            executed=_without_probes(executed.execution.notebook,
+                                                     executed.instrumented),
+                            attempts=executed.attempts)
+
+
+def grade_notebook(batch: Batch, raw: bytes, *, name: str, source: str) -> SubmissionResult:
+    """Grade one submitted file's bytes; every problem of the submission becomes data."""
+    return judge_submission(batch, execute_submission(batch.plan, raw, name=name), source=source)
 
 
 def _without_probes(notebook: NotebookNode, instrumented: Instrumented) -> NotebookNode:
@@ -589,41 +746,3 @@ def _without_probes(notebook: NotebookNode, instrumented: Instrumented) -> Noteb
     clean = copy.deepcopy(notebook)
     clean.cells = [cell for cell in clean.cells if cell.get("id") not in ids]
     return clean
-
-
-def grade_batch(batch: Batch, paths: Sequence[Path], *, jobs: int = 1,
-                on_done: Callable[[SubmissionResult], None] | None = None
-                ) -> list[SubmissionResult]:
-    """Grade every submission in ``paths``, ``jobs`` at a time; results in the order of ``paths``.
-
-    ``on_done`` is called (from the calling thread) as each submission finishes.
-    """
-    names = report_names(paths)
-
-    def one(index: int) -> SubmissionResult:
-        path = paths[index]
-        try:
-            raw = path.read_bytes()
-        except OSError as error:
-            return SubmissionResult(name=names[index], source=str(path), status="malformed",
-                                    message=f"the file could not be read ({error.strerror})",
-                                    questions=(), notes=(), seconds=0.0,
-                                    max_points=batch.lesson.max_points)
-        try:
-            return grade_notebook(batch, raw, name=names[index], source=str(path))
-        except Exception as error:  # noqa: BLE001 - one submission must never stop the batch
-            return SubmissionResult(
-                name=names[index], source=str(path), status="malformed",
-                message=f"the grader could not process this notebook ({type(error).__name__}: "
-                        f"{error}); ask your instructor to look at it",
-                questions=(), notes=(), seconds=0.0, max_points=batch.lesson.max_points)
-
-    results: list[SubmissionResult | None] = [None] * len(paths)
-    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
-        futures = {pool.submit(one, i): i for i in range(len(paths))}
-        for future in concurrent.futures.as_completed(futures):
-            index = futures[future]
-            results[index] = future.result()
-            if on_done is not None:
-                on_done(results[index])  # type: ignore[arg-type]
-    return [r for r in results if r is not None]

@@ -57,8 +57,16 @@ def _number(value: float) -> str:
     return str(int(rounded)) if rounded == int(rounded) else f"{rounded:g}"
 
 
-def results_json(result: SubmissionResult) -> dict[str, Any]:
+def results_json(result: SubmissionResult, *, key: str = "") -> dict[str, Any]:
     """The per-submission result as JSON-able data (``results/<name>.json``).
+
+    Parameters
+    ----------
+    result
+        The submission's result.
+    key
+        The grading key it was graded under (see :mod:`rootlocus_grader.batch`), by which a
+        later run of the same batch knows it need not grade it again; ``""`` for none.
 
     Examples
     --------
@@ -74,6 +82,8 @@ def results_json(result: SubmissionResult) -> dict[str, Any]:
         "total": result.total,
         "max": result.max_points,
         "seconds": round(result.seconds, 3),
+        "attempts": result.attempts,
+        "key": key,
         "notes": list(result.notes),
         "questions": {
             q.question_id: {"points": q.points, "max": q.max_points, "status": q.status,
@@ -81,6 +91,47 @@ def results_json(result: SubmissionResult) -> dict[str, Any]:
             for q in result.questions
         },
     }
+
+
+def result_from_json(data: Any) -> SubmissionResult:
+    """Read back what :func:`results_json` wrote: everything the gradebook and the summary use
+    (hints, revealed values, locus pictures and the executed notebook are not in that file).
+
+    Raises
+    ------
+    ValueError
+        When ``data`` is not such a record.
+
+    Examples
+    --------
+    >>> from rootlocus_grader.results import QuestionResult, SubmissionResult
+    >>> r = SubmissionResult("al", "al.ipynb", "graded", "", (QuestionResult("q1", 1.0, 2.0,
+    ...                      "partial", "half", ""),), ("a note",), 1.5, 2.0, attempts=2)
+    >>> back = result_from_json(json.loads(json.dumps(results_json(r, key="k"))))
+    >>> back == r, back.attempts
+    (True, 2)
+    """
+    from .results import QUESTION_STATUSES
+
+    try:
+        if data["status"] not in ("graded", "malformed"):
+            raise ValueError(f"unknown submission status {data['status']!r}")
+        questions = []
+        for question_id, entry in dict(data["questions"]).items():
+            if entry["status"] not in QUESTION_STATUSES:
+                raise ValueError(f"unknown question status {entry['status']!r}")
+            questions.append(QuestionResult(str(question_id), float(entry["points"]),
+                                            float(entry["max"]), entry["status"],
+                                            str(entry["message"]), ""))
+        return SubmissionResult(name=str(data["name"]), source=str(data["source"]),
+                                status=data["status"], message=str(data["message"]),
+                                questions=tuple(questions),
+                                notes=tuple(str(note) for note in data["notes"]),
+                                seconds=float(data["seconds"]), max_points=float(data["max"]),
+                                attempts=int(data.get("attempts", 1)))
+    except (KeyError, TypeError, AttributeError) as error:
+        raise ValueError(f"not a result record of the grader ({type(error).__name__}: "
+                         f"{error})") from None
 
 
 def gradebook_csv(results: Sequence[SubmissionResult], question_ids: Sequence[str]) -> str:
@@ -257,13 +308,18 @@ def gradebook_table(results: Sequence[SubmissionResult], question_ids: Sequence[
     return "\n".join(lines)
 
 
-def summary_line(results: Sequence[SubmissionResult]) -> str:
-    """One line: how many submissions, how many graded or malformed, the mean score.
+def summary_line(results: Sequence[SubmissionResult], *, reused: int = 0) -> str:
+    """One line: how many submissions, how many graded or malformed, the mean score, and how
+    many of them were taken over unchanged from an earlier run of the batch.
 
     Examples
     --------
+    >>> from rootlocus_grader.results import SubmissionResult
     >>> summary_line([])
     'graded 0 submissions'
+    >>> summary_line([SubmissionResult("x", "x.ipynb", "malformed", "not JSON", (), (), 0.1, 2.0)],
+    ...              reused=1)
+    'graded 1 submission: mean 0/2, 0 with full marks, 1 malformed; 1 reused from an earlier run'
     """
     if not results:
         return "graded 0 submissions"
@@ -276,6 +332,8 @@ def summary_line(results: Sequence[SubmissionResult]) -> str:
             f"mean {_number(mean)}/{_number(possible)}, {full} with full marks")
     if malformed:
         line += f", {malformed} malformed"
+    if reused:
+        line += f"; {reused} reused from an earlier run"
     return line
 
 
@@ -288,20 +346,31 @@ def write_atomic(path: Path, data: str | bytes) -> None:
         with os.fdopen(handle, "wb") as stream:
             stream.write(payload)
         os.replace(temporary, path)
+    except OSError as error:
+        Path(temporary).unlink(missing_ok=True)
+        if error.filename is None:      # a failed write names no file: name the target
+            raise OSError(error.errno, error.strerror, str(path)) from error
+        raise
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise
 
 
-def write_submission_reports(out_dir: Path, result: SubmissionResult, *, title: str) -> None:
-    """Write ``results/``, ``feedback/``, ``gradescope/`` and ``executed/`` files of one submission."""
-    write_atomic(out_dir / "results" / f"{result.name}.json",
-                 json.dumps(results_json(result), indent=2) + "\n")
-    write_atomic(out_dir / "gradescope" / f"{result.name}.json",
-                 json.dumps(gradescope_json(result), indent=2) + "\n")
-    write_atomic(out_dir / "feedback" / f"{result.name}.html", feedback_html(result, title=title))
+REPORT_DIRS = ("results", "feedback", "gradescope", "executed")
+
+
+def write_submission_reports(out_dir: Path, result: SubmissionResult, *, title: str,
+                             key: str = "") -> None:
+    """Write the ``executed/``, ``feedback/``, ``gradescope/`` and ``results/`` files of one
+    submission, each atomically and ``results/<name>.json`` last, so that its presence means
+    the whole set was written (``key`` goes into it, see :func:`results_json`)."""
     if result.executed is not None:
         write_atomic(out_dir / "executed" / f"{result.name}.ipynb", nbformat.writes(result.executed))
+    write_atomic(out_dir / "feedback" / f"{result.name}.html", feedback_html(result, title=title))
+    write_atomic(out_dir / "gradescope" / f"{result.name}.json",
+                 json.dumps(gradescope_json(result), indent=2) + "\n")
+    write_atomic(out_dir / "results" / f"{result.name}.json",
+                 json.dumps(results_json(result, key=key), indent=2) + "\n")
 
 
 def write_gradebook(out_dir: Path, results: Sequence[SubmissionResult],

@@ -94,6 +94,8 @@ class SubmissionResult:
         Points available in the lesson.
     executed
         The executed notebook (outputs capped), or ``None``.
+    attempts
+        How many kernels ran it: 2 when the first kernel died and it was run once more.
     """
 
     name: str
@@ -105,6 +107,7 @@ class SubmissionResult:
     seconds: float
     max_points: float
     executed: Any = field(default=None, compare=False, repr=False)
+    attempts: int = 1
 
     @property
     def total(self) -> float:
