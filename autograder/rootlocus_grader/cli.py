@@ -2,14 +2,16 @@
 
 Exit status 0 when the job ran (whatever the submissions did), 1 for an instructor's mistake
 (unknown lesson, missing submission path, no sandbox, a solution that does not score full
-marks), 2 for bad flags.
+marks) or a fault of the machine (an output directory that cannot be written or is full, a
+kernel that cannot be started, an unreachable Dask cluster: finished results are kept and the
+same command resumes), 2 for bad flags.
 
 Examples
 --------
 >>> parser = build_parser()
 >>> args = parser.parse_args(["grade", "m.ipynb", "a.ipynb", "--out", "o", "--jobs", "2"])
->>> args.jobs, args.sandbox, args.cell_timeout
-(2, 'bwrap', 60.0)
+>>> args.jobs, args.sandbox, args.cell_timeout, args.dask
+(2, 'bwrap', 60.0, None)
 """
 
 from __future__ import annotations
@@ -23,7 +25,13 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TextIO
 
-from .errors import GraderError, KernelStartError, SandboxUnavailableError
+from .errors import (
+    ClusterError,
+    GraderError,
+    KernelStartError,
+    OutputDirectoryError,
+    SandboxUnavailableError,
+)
 
 _DEFAULT_LIMITS = {"cell_timeout": 60.0, "notebook_timeout": 300.0, "memory": 2048}
 
@@ -51,8 +59,12 @@ def _add_run_options(parser: argparse.ArgumentParser, *, cell: float, notebook: 
                         metavar="MB", help="address-space limit of each kernel process, MiB "
                                            f"(default {_DEFAULT_LIMITS['memory']})")
     parser.add_argument("--sandbox", choices=("bwrap", "none"), default="bwrap",
-                        help="run kernels in bubblewrap (default) or unconfined ('none': only "
+                        help="run kernels sandboxed (default) or unconfined ('none': only "
                              "for submissions you trust)")
+    parser.add_argument("--backend", choices=("fork", "fresh"), default="fork",
+                        help="'fork' (default): kernels forked from a process that has imported "
+                             "the course stack, each in a sandbox of its own; 'fresh': a new "
+                             "kernel process each, sandboxed by bubblewrap")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -76,9 +88,15 @@ def build_parser() -> argparse.ArgumentParser:
     grade.add_argument("lesson", type=Path)
     grade.add_argument("submissions", type=Path, nargs="+",
                        help="submitted notebooks, or directories of them")
-    grade.add_argument("--out", type=Path, required=True, help="directory for the reports")
-    grade.add_argument("--jobs", type=_positive_int, default=1, metavar="N",
-                       help="submissions graded at a time (default 1)")
+    grade.add_argument("--out", type=Path, required=True,
+                       help="directory for the reports; running the same command again resumes "
+                            "an interrupted batch there, grading only new or changed submissions")
+    where = grade.add_mutually_exclusive_group()
+    where.add_argument("--jobs", type=_positive_int, default=1, metavar="N",
+                       help="submissions graded at a time on this machine (default 1)")
+    where.add_argument("--dask", default=None, metavar="SCHEDULER_ADDRESS",
+                       help="run the submissions on the Dask cluster of this scheduler "
+                            "(needs the 'dask' extra); reports are written here")
     _add_run_options(grade, cell=_DEFAULT_LIMITS["cell_timeout"],
                      notebook=_DEFAULT_LIMITS["notebook_timeout"])
 
@@ -96,20 +114,25 @@ def _options(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     from .grade import GradeOptions
     from .sandbox import ResourceLimits, find_bwrap
 
-    if args.sandbox == "bwrap":
+    if args.sandbox == "bwrap" and args.backend == "fresh":
         find_bwrap()
     limits = ResourceLimits(cell_timeout=args.cell_timeout,
                             notebook_timeout=args.notebook_timeout, memory_mb=args.memory)
-    return GradeOptions(sandbox=args.sandbox, limits=limits)
+    return GradeOptions(sandbox=args.sandbox, limits=limits, backend=args.backend)
 
 
 class _Progress:
     """A progress bar on stderr, drawn only when stderr is a terminal."""
 
-    def __init__(self, total: int, stream: TextIO) -> None:
-        self.total, self.done, self.stream = total, 0, stream
-        self.active = stream.isatty() and total > 0
+    def __init__(self, stream: TextIO) -> None:
+        self.total, self.done, self.stream = 0, 0, stream
+        self.active = False
         self.lock = threading.Lock()
+
+    def start(self, total: int) -> None:
+        with self.lock:
+            self.total, self.done = total, 0
+            self.active = self.stream.isatty() and total > 0
 
     def step(self, name: str) -> None:
         with self.lock:
@@ -127,26 +150,30 @@ class _Progress:
             self.stream.flush()
 
 
-def _grade(lesson_path: Path, submissions: Sequence[Path], out: Path, jobs: int,
-           options, stdout: TextIO, stderr: TextIO):  # type: ignore[no-untyped-def]
-    from .grade import grade_batch, load_lesson, prepare_batch, submission_paths
-    from .report import summary_line, write_gradebook, write_submission_reports
+def _grade(lesson_path: Path, submissions: Sequence[Path], out: Path,  # type: ignore[no-untyped-def]
+           options, stdout: TextIO, stderr: TextIO, *, jobs: int = 1, dask: str | None = None):
+    from .batch import local_runner, run_batch
+    from .grade import load_lesson, submission_paths
+    from .report import summary_line
 
     lesson = load_lesson(lesson_path)
     paths = submission_paths(submissions)
-    out.mkdir(parents=True, exist_ok=True)
-    batch = prepare_batch(lesson, options, out)
-    progress = _Progress(len(paths), stderr)
+    if dask is not None:
+        from .cluster import dask_runner
 
-    def done(result) -> None:  # type: ignore[no-untyped-def]
-        write_submission_reports(out, result, title=lesson.title)
-        progress.step(result.name)
-
-    results = grade_batch(batch, paths, jobs=jobs, on_done=done)
-    progress.close()
-    write_gradebook(out, results, lesson.question_ids)
-    print(f"{summary_line(results)}; reports in {out}", file=stdout)
-    return lesson, results
+        runner = dask_runner(dask)
+    else:
+        runner = local_runner(jobs)
+    progress = _Progress(stderr)
+    try:
+        outcome = run_batch(lesson, paths, out, options, runner=runner,
+                            on_done=lambda result: progress.step(result.name),
+                            on_plan=lambda pending, _reused: progress.start(pending))
+    finally:
+        progress.close()
+    print(f"{summary_line(outcome.results, reused=outcome.reused)}; reports in {out}",
+          file=stdout)
+    return lesson, list(outcome.results)
 
 
 def _demo(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
@@ -171,7 +198,8 @@ def _demo(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
         path = out / "submissions" / f"{name}.ipynb"
         write_atomic(path, nbformat.writes(notebook))
         paths.append(path)
-    lesson, results = _grade(lesson.path, paths, grading, args.jobs, options, stdout, stderr)
+    lesson, results = _grade(lesson.path, paths, grading, options, stdout, stderr,
+                             jobs=args.jobs)
     print(gradebook_table(results, lesson.question_ids), file=stdout)
     return 0
 
@@ -212,10 +240,15 @@ def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None,
             print(f"released {path}", file=stdout)
             return 0
         if args.command == "grade":
-            _grade(args.lesson, args.submissions, args.out, args.jobs, _options(args),
-                   stdout, stderr)
+            _grade(args.lesson, args.submissions, args.out, _options(args), stdout, stderr,
+                   jobs=args.jobs, dask=args.dask)
             return 0
         return _demo(args, stdout, stderr)
-    except (GraderError, SandboxUnavailableError, KernelStartError) as error:
+    except (GraderError, SandboxUnavailableError, KernelStartError, OutputDirectoryError,
+            ClusterError) as error:
         print(f"rootlocus-grader: error: {error}", file=stderr)
         return 1
+    except KeyboardInterrupt:
+        print("rootlocus-grader: interrupted; the finished submissions are kept, and running "
+              "the same command again grades the rest", file=stderr)
+        return 130

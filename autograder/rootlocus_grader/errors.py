@@ -66,3 +66,26 @@ class SandboxUnavailableError(RuntimeError):
 class KernelStartError(RuntimeError):
     """The grader could not start a kernel at all (for the reference run of a solution notebook,
     where no submission is to blame); the message carries the kernel's own last words."""
+
+
+class OutputDirectoryError(RuntimeError):
+    """The grading output directory cannot take the batch's reports (it cannot be created, is
+    not writable, is full, or another grading run is writing to it); the message names the
+    directory and says what to do. Finished results are kept and the same command resumes."""
+
+
+class ClusterError(RuntimeError):
+    """The Dask cluster given with ``--dask`` cannot be used (``distributed`` is not installed,
+    the scheduler does not answer, or its workers failed); the message says what to do."""
+
+
+class CgroupUnavailableError(RuntimeError):
+    """Per-submission cgroups (v1 ``pids`` and ``memory`` controllers) cannot be used, so the
+    grader cannot cap a submission's processes and memory; raised where that is required (in
+    CI), elsewhere a warning is given. The message says what is missing and how to provide it."""
+
+
+class SandboxSetupError(SandboxUnavailableError):
+    """The fork server could not build a submission's sandbox (a namespace, mount or privilege
+    call failed, or its zygote process is gone); the message names the call and the reason and
+    says how to fall back to the fresh-kernel backend (``--backend fresh``)."""

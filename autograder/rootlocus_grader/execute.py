@@ -1,8 +1,14 @@
-"""Run one notebook in a fresh kernel, cell by cell, and record how every cell ended.
+"""Run one notebook in a kernel of its own, cell by cell, and record how every cell ended.
 
-The kernel is started by nbclient through a kernel manager whose command is the sandbox's
+Two backends start the kernel, with the same sandbox view and limits. ``fork`` (the default)
+asks the fork server (:mod:`rootlocus_grader.forkserver`) for a kernel forked from a process
+that has imported the course stack; it builds its sandbox itself (new namespaces, the view of
+:func:`rootlocus_grader.sandbox.sandbox_mounts`, no capabilities). ``fresh`` starts a new
+kernel process through a kernel manager whose command is the sandbox's
 (:func:`rootlocus_grader.sandbox.bwrap_command`) or, with ``sandbox="none"``, the bare rlimit
-launcher. Kernel and grader talk over IPC sockets in a private runtime directory. Cells run in
+launcher. Either way the client sees the kernel ready as soon as it has answered
+``kernel_info`` on shell and IOPub. Kernel and grader talk over IPC sockets in a private
+runtime directory. Cells run in
 order with errors allowed; a cell that runs past its timeout is interrupted (over the control
 channel) and, if the kernel answers again within a few seconds, the remaining cells still run;
 otherwise the kernel is killed and the rest of the notebook is recorded as not run. The whole
@@ -24,21 +30,29 @@ import asyncio
 import copy
 import json
 import os
+import queue
 import shutil
 import sys
 import tempfile
 import time
+import uuid
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
 import nbformat
+import zmq
+from jupyter_client.asynchronous.client import AsyncKernelClient
 from jupyter_client.manager import AsyncKernelManager
+from jupyter_client.session import Session
 from nbclient import NotebookClient
-from nbclient.exceptions import CellTimeoutError, DeadKernelError
+from nbclient.exceptions import CellExecutionComplete, CellTimeoutError, DeadKernelError
 from nbformat import NotebookNode
 
+from .kernel import MIME as ANSWERS_MIME
+from .forkserver import ForkedKernel, ForkProvisioner, ForkServer, shared_server, spawn_request
+from .limits import Cgroup, CgroupLimits, submission_cgroup
 from .sandbox import (
     KernelPlan,
     ResourceLimits,
@@ -50,12 +64,15 @@ from .sandbox import (
 )
 
 SandboxMode = Literal["bwrap", "none"]
+Backend = Literal["fork", "fresh"]
 CellStatus = Literal["ok", "error", "timeout", "kernel_died", "not_run", "skipped"]
 
 OUTPUT_CHARS_PER_CELL = 200_000
 OUTPUT_CHARS_PER_NOTEBOOK = 4_000_000
 PROBE_CHARS = 8_000_000
 RECOVERY_SECONDS = 5
+RECONNECT_MS = 10
+IOPUB_READY_SECONDS = 0.5
 STARTUP_SECONDS = 60
 KERNEL_LOG_TAIL = 2_000
 
@@ -108,12 +125,114 @@ class Execution:
     seconds: float
 
 
-class _PlannedKernelManager(AsyncKernelManager):
-    """A kernel manager whose kernel command is given by the grader, interrupted by message."""
+class _TolerantSession(Session):
+    """A session that drops what the student's code forged or broke on the kernel's sockets
+    (no delimiter, bad signature, not JSON, wrong shape) instead of raising in the grader: such
+    a message is replaced by one that answers no request, so nothing reads it. Clones (one per
+    client) keep the class."""
 
-    def __init__(self, command: Callable[[str, list[str]], list[str]], **kwargs: Any) -> None:
+    def feed_identities(self, msg_list: Any, copy: bool = True) -> tuple[list[Any], list[Any]]:
+        try:
+            return super().feed_identities(msg_list, copy=copy)
+        except Exception:  # noqa: BLE001 - whatever the frames were, they are dropped
+            return [], []
+
+    def deserialize(self, msg_list: Any, content: bool = True,
+                    copy: bool = True) -> dict[str, Any]:
+        try:
+            msg = super().deserialize(msg_list, content=content, copy=copy)
+            if all(isinstance(msg.get(key), dict)
+                   for key in ("header", "parent_header", "content", "metadata")) \
+                    and isinstance(msg.get("msg_type"), str):
+                return msg
+        except Exception:  # noqa: BLE001 - see the class docstring
+            pass
+        return {"header": {"msg_type": "garbled", "msg_id": ""}, "msg_id": "",
+                "msg_type": "garbled", "parent_header": {}, "content": {}, "metadata": {},
+                "buffers": []}
+
+
+class _ReadyKernelClient(AsyncKernelClient):
+    """A kernel client that knows the kernel is ready as soon as it has answered
+    ``kernel_info`` on the shell channel and reported idle for it on IOPub (jupyter_client's
+    own client waits for 0.2 s of silence on IOPub after that)."""
+
+    async def wait_for_ready(self, timeout: float | None = None) -> None:
+        """Return once the kernel answers on shell and IOPub; raise RuntimeError if it died
+        or did not answer within ``timeout`` seconds."""
+        deadline = time.monotonic() + (float("inf") if timeout is None else timeout)
+        while True:
+            msg_id = self.kernel_info()
+            reply = await self._reply_to(msg_id, deadline)
+            if reply is not None and await self._idle_after(msg_id, IOPUB_READY_SECONDS):
+                self._handle_kernel_info_reply(reply)
+                return
+            if not await self._async_is_alive():
+                raise RuntimeError("Kernel died before replying to kernel_info")
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"Kernel didn't respond in {timeout:g} seconds")
+
+    async def _reply_to(self, msg_id: str, deadline: float) -> dict[str, Any] | None:
+        """The shell reply to ``msg_id``, or None after a second (or at the deadline)."""
+        until = min(deadline, time.monotonic() + 1.0)
+        while (left := until - time.monotonic()) > 0:
+            try:
+                msg = await self.shell_channel.get_msg(timeout=left)
+            except queue.Empty:
+                return None
+            if msg.get("parent_header", {}).get("msg_id") == msg_id:
+                return msg
+        return None
+
+    async def _idle_after(self, msg_id: str, seconds: float) -> bool:
+        """True once IOPub reports idle for ``msg_id`` within ``seconds`` (IOPub is connected)."""
+        until = time.monotonic() + seconds
+        while (left := until - time.monotonic()) > 0:
+            try:
+                msg = await self.iopub_channel.get_msg(timeout=left)
+            except queue.Empty:
+                return False
+            if msg.get("parent_header", {}).get("msg_id") == msg_id \
+                    and msg.get("content", {}).get("execution_state") == "idle":
+                return True
+        return False
+
+
+class _PlannedKernelManager(AsyncKernelManager):
+    """A kernel manager whose kernel command is given by the grader, interrupted by message.
+
+    With ``launch``, the kernel comes from the fork server instead of a command:
+    ``launch(log_fd)`` returns the :class:`~rootlocus_grader.forkserver.ForkedKernel`.
+    """
+
+    def __init__(self, command: Callable[[str, list[str]], list[str]],
+                 launch: Callable[[int], ForkedKernel] | None = None, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self._command = command
+        self._launch = launch
+        self.session = _TolerantSession(parent=self)
+        self.client_factory = _ReadyKernelClient
+
+    async def _async_pre_start_kernel(self, **kw: Any) -> tuple[list[str], dict[str, Any]]:
+        if self._launch is not None and self.provisioner is None:
+            self.kernel_id = self.kernel_id or str(uuid.uuid4())
+            provisioner = ForkProvisioner(kernel_id=self.kernel_id, kernel_spec=self.kernel_spec,
+                                          parent=self)
+            provisioner.launch = self._launch
+            self.provisioner = provisioner
+        return await super()._async_pre_start_kernel(**kw)
+
+    def client(self, **kwargs: Any) -> Any:
+        """The kernel's client; it connects before the kernel listens, so its sockets retry
+        every few milliseconds instead of zmq's default 100 ms."""
+        kc = super().client(**kwargs)
+        kc.context.setsockopt(zmq.RECONNECT_IVL, RECONNECT_MS)
+        return kc
+
+    async def _async_wait(self, pollinterval: float = 0.1) -> None:
+        """Wait for the kernel's end (a forked kernel says so at once through its pidfd)."""
+        if self.provisioner is not None and self.has_kernel:
+            await self.provisioner.wait()
 
     def format_kernel_cmd(self, extra_arguments: list[str] | None = None) -> list[str]:
         return self._command(os.path.realpath(self.connection_file), list(extra_arguments or []))
@@ -145,6 +264,8 @@ class _GraderClient(NotebookClient):
     def output(self, outs: list[NotebookNode], msg: dict[str, Any], display_id: str | None,
                cell_index: int) -> NotebookNode | None:
         probe = cell_index in self._probe_cells
+        if probe and not _answers_output(msg):
+            return None  # a grader's cell keeps only answer payloads (threads may print into it)
         budget = PROBE_CHARS if probe else OUTPUT_CHARS_PER_CELL
         size = len(json.dumps(msg.get("content", {}), default=str))
         used = self._chars.get(cell_index, 0) + size
@@ -173,6 +294,30 @@ class _GraderClient(NotebookClient):
                         cell_index: int) -> None:
         return None
 
+    def clear_output(self, outs: list[NotebookNode], msg: dict[str, Any],
+                     cell_index: int) -> None:
+        if cell_index in self._probe_cells:
+            return None  # nothing may wipe the grader's cell (a thread's clear_output, say)
+        return super().clear_output(outs, msg, cell_index)
+
+    def process_message(self, msg: dict[str, Any], cell: NotebookNode,
+                        cell_index: int) -> NotebookNode | None:
+        """nbclient's handling, except that a well-signed message with content nbclient cannot
+        use (forged from inside the kernel) is dropped instead of stopping the grader."""
+        try:
+            return super().process_message(msg, cell, cell_index)
+        except CellExecutionComplete:
+            raise
+        except Exception:  # noqa: BLE001 - the message came from the student's kernel
+            return None
+
+
+def _answers_output(msg: dict[str, Any]) -> bool:
+    """True for a display_data / execute_result message that carries an answers payload."""
+    data = msg.get("content", {}).get("data")
+    return msg.get("msg_type") in ("display_data", "execute_result") \
+        and isinstance(data, dict) and ANSWERS_MIME in data
+
 
 def _ended(index: int, reply: dict[str, Any] | None) -> CellRun:
     if reply is not None and reply.get("status") == "error":
@@ -189,7 +334,9 @@ async def _recovered(client: _GraderClient, km: _PlannedKernelManager) -> bool:
         assert client.kc is not None
         msg_id = client.kc.execute("pass", store_history=False, stop_on_error=False)
         client.timeout = RECOVERY_SECONDS
-        return await client.async_wait_for_reply(msg_id) is not None
+        # with a cell, nbclient raises CellTimeoutError on timeout (without one, it asserts)
+        probe = nbformat.v4.new_code_cell("pass")
+        return await client.async_wait_for_reply(msg_id, probe) is not None
     except (CellTimeoutError, DeadKernelError, RuntimeError, OSError):
         return False
 
@@ -286,21 +433,26 @@ def _tail(path: Path) -> str:
 
 def execute_notebook(nb: NotebookNode, *, sandbox: SandboxMode, limits: ResourceLimits,
                      submission_name: str = "submission.ipynb",
-                     probe_cells: frozenset[int] = frozenset()) -> Execution:
-    """Run ``nb`` in a fresh kernel and record how every cell ended.
+                     probe_cells: frozenset[int] = frozenset(),
+                     backend: Backend = "fork") -> Execution:
+    """Run ``nb`` in a kernel of its own and record how every cell ended.
 
     Parameters
     ----------
     nb
         The notebook to run (already sanitized); it is copied, never changed.
     sandbox
-        ``"bwrap"`` to run the kernel in bubblewrap, ``"none"`` to run it unconfined.
+        ``"bwrap"`` to run the kernel sandboxed, ``"none"`` to run it unconfined.
     limits
         Time and resource limits.
     submission_name
         File name under which ``nb`` (without outputs) is put in the scratch directory.
     probe_cells
         Indices of the grader's own cells, whose outputs get a larger size budget.
+    backend
+        ``"fork"``: a kernel forked by the fork server (course stack already imported), in a
+        sandbox it builds itself (:mod:`rootlocus_grader.jail`); ``"fresh"``: a new kernel
+        process, sandboxed by bubblewrap. Both give the kernel the same view and limits.
 
     Returns
     -------
@@ -309,19 +461,39 @@ def execute_notebook(nb: NotebookNode, *, sandbox: SandboxMode, limits: Resource
     Raises
     ------
     SandboxUnavailableError
-        When ``sandbox="bwrap"`` and bubblewrap is missing.
+        When ``sandbox="bwrap"``, ``backend="fresh"`` and bubblewrap is missing.
+    SandboxSetupError
+        When ``backend="fork"`` and the fork server's zygote cannot be started.
     """
-    bwrap = find_bwrap() if sandbox == "bwrap" else None
+    bwrap = find_bwrap() if sandbox == "bwrap" and backend == "fresh" else None
+    server = shared_server() if backend == "fork" else None
     work = Path(tempfile.mkdtemp(prefix="rlg-"))
     began = time.monotonic()
     try:
-        return _execute_in(work, nb, bwrap, limits, submission_name, probe_cells, began)
+        caps = CgroupLimits(max_processes=limits.max_processes,
+                            memory_bytes=limits.memory_mb * 1024 * 1024)
+        with submission_cgroup(caps) as cgroup:  # every process of the kernel is born inside
+            execution = _execute_in(work, nb, bwrap, limits, submission_name, probe_cells,
+                                    began, cgroup, server, isolate=sandbox == "bwrap")
+            return _explained(execution, cgroup.pressure() if cgroup is not None else "")
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
 
+def _explained(execution: Execution, pressure: str) -> Execution:
+    """Say in the cells where the kernel died which of the sandbox's caps it hit."""
+    if not pressure:
+        return execution
+    cells = tuple(CellRun(index=run.index, status=run.status,
+                          detail=f"{run.detail} ({pressure})", cause=run.cause)
+                  if run.status == "kernel_died" else run for run in execution.cells)
+    return Execution(notebook=execution.notebook, cells=cells, seconds=execution.seconds)
+
+
 def _execute_in(work: Path, nb: NotebookNode, bwrap: str | None, limits: ResourceLimits,
-                submission_name: str, probe_cells: frozenset[int], began: float) -> Execution:
+                submission_name: str, probe_cells: frozenset[int], began: float,
+                cgroup: Cgroup | None = None, server: ForkServer | None = None,
+                isolate: bool = True) -> Execution:
     scratch, runtime = work / "scratch", work / "run"
     scratch.mkdir()
     runtime.mkdir()
@@ -334,10 +506,24 @@ def _execute_in(work: Path, nb: NotebookNode, bwrap: str | None, limits: Resourc
 
     def command(connection_file: str, extra: list[str]) -> list[str]:
         if bwrap is None:
-            return launcher_command(plan, connection_file) + extra
-        return bwrap_command(plan, bwrap=bwrap, connection_file=connection_file) + extra
+            argv = launcher_command(plan, connection_file) + extra
+        else:
+            argv = bwrap_command(plan, bwrap=bwrap, connection_file=connection_file) + extra
+        return argv if cgroup is None else cgroup.wrap(argv)
 
-    km = _PlannedKernelManager(command, kernel_name="python3", transport="ipc",
+    launch = None
+    if server is not None:
+        root = work / "root"
+        root.mkdir()
+        request = spawn_request(plan, root=root, connection_file=str(runtime / "kernel.json"),
+                                isolate=isolate,
+                                cgroup_procs=() if cgroup is None else tuple(
+                                    str(d / "cgroup.procs") for d in cgroup.directories))
+
+        def launch(log_fd: int) -> ForkedKernel:
+            return server.spawn(request, log_fd)
+
+    km = _PlannedKernelManager(command, launch, kernel_name="python3", transport="ipc",
                                ip=str(runtime / "k"), connection_file=str(runtime / "kernel.json"))
     client = _GraderClient(nb, km, probe_cells, allow_errors=True, interrupt_on_timeout=False,
                            shutdown_kernel="immediate", startup_timeout=STARTUP_SECONDS,
@@ -346,12 +532,15 @@ def _execute_in(work: Path, nb: NotebookNode, bwrap: str | None, limits: Resourc
     runs: list[CellRun] = []
     with log_path.open("wb") as log:
         start: dict[str, Any] = {"stdout": log, "stderr": log, "stdin": None}
-        if bwrap is None:
+        if server is not None:
+            pass  # the forked kernel builds its own environment and cwd
+        elif bwrap is None:
             start["cwd"] = str(scratch)
             start["env"] = kernel_environment(sys.executable, home=str(scratch),
                                               tmp=str(runtime / "tmp"))
-        else:
-            start["env"] = {"PATH": os.environ.get("PATH", "/usr/bin:/bin")}
+        else:  # bwrap's own process shows its environment and cwd to the sandbox (/proc/1)
+            start["cwd"] = str(runtime)
+            start["env"] = {"PATH": "/usr/bin:/bin"}
         try:
             asyncio.run(_run_cells(client, km, nb, limits, runs, start))
         except (DeadKernelError, RuntimeError, OSError, TimeoutError) as error:

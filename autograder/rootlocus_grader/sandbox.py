@@ -1,6 +1,8 @@
-"""The command line that starts one student kernel, sandboxed by bubblewrap or not at all.
+"""The sandbox of one student kernel: what it sees, its limits, and the bubblewrap command.
 
-A sandboxed kernel (``bwrap``) sees:
+:func:`sandbox_mounts` describes the sandbox's file system view step by step; the fresh-kernel
+backend renders it as a ``bwrap`` command line (:func:`bwrap_command`), the fork server's
+children build it themselves (:mod:`rootlocus_grader.jail`). A sandboxed kernel sees:
 
 - a read-only view of the system (``/usr`` and the ``/bin``, ``/lib*``, ``/sbin`` links or
   directories, a few files of ``/etc``), of the Python installation and virtual environment
@@ -34,12 +36,14 @@ import shutil
 import sys
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 from .errors import SandboxUnavailableError
 
 SANDBOX_HOME = "/home/student"
 SANDBOX_UID = 1000
 SANDBOX_GID = 1000
+SANDBOX_HOSTNAME = "sandbox"
 TMP_BYTES = 256 * 1024 * 1024
 
 _ETC_FILES = (
@@ -123,8 +127,9 @@ def find_bwrap() -> str:
     if found is None:
         raise SandboxUnavailableError(
             "bubblewrap ('bwrap') is not installed, and the grader runs student code only inside "
-            "its sandbox. Install it with 'apt-get install bubblewrap' (Debian/Ubuntu), or, on a "
-            "machine where you trust every submission, pass '--sandbox none'."
+            "its sandbox. Install it with 'apt-get install bubblewrap' (Debian/Ubuntu), or use "
+            "the fork-server backend ('--backend fork', which builds its sandbox itself), or, on "
+            "a machine where you trust every submission, pass '--sandbox none'."
         )
     return found
 
@@ -207,30 +212,79 @@ def launcher_command(plan: KernelPlan, connection_file: str) -> list[str]:
             "--", "-f", connection_file]
 
 
-def bwrap_command(plan: KernelPlan, *, bwrap: str, connection_file: str) -> list[str]:
-    """The full ``bwrap ... python -m rootlocus_grader.launcher ...`` command of one kernel.
+MountKind = Literal["ro-bind", "ro-bind-try", "bind", "symlink", "proc", "dev", "tmpfs"]
 
-    Mount options are applied in order, so ``--tmpfs /tmp`` comes before any bind under
-    ``/tmp`` (the runtime directory usually lives there).
+
+@dataclass(frozen=True)
+class Mount:
+    """One step of building the sandbox's file system view, in the order they are applied.
+
+    Attributes
+    ----------
+    kind
+        ``ro-bind`` / ``bind`` (a host path, read-only or writable; ``ro-bind-try`` skips a
+        missing source), ``symlink`` (``source`` is the link's text), ``proc`` (a fresh
+        ``/proc`` of the sandbox's pid namespace), ``dev`` (a minimal ``/dev``), ``tmpfs``.
+    source
+        Host path, or the text of a symlink; empty for ``proc``, ``dev`` and ``tmpfs``.
+    target
+        Path inside the sandbox.
+    size
+        Size cap of a ``tmpfs``, in bytes (0: none).
     """
-    argv = [bwrap, "--die-with-parent", "--unshare-all", "--unshare-user",
-            "--uid", str(SANDBOX_UID), "--gid", str(SANDBOX_GID), "--hostname", "sandbox",
-            "--cap-drop", "ALL", "--new-session", "--clearenv"]
-    argv += ["--ro-bind", "/usr", "/usr"]
+
+    kind: MountKind
+    source: str
+    target: str
+    size: int = 0
+
+
+def sandbox_mounts(plan: KernelPlan) -> tuple[Mount, ...]:
+    """The sandbox's file system view of one kernel, step by step (both backends build it).
+
+    Mounts are applied in order, so the ``/tmp`` tmpfs comes before any bind under ``/tmp``
+    (the runtime directory usually lives there).
+
+    Examples
+    --------
+    >>> plan = KernelPlan(scratch=Path("/tmp/rlg/scratch"), runtime=Path("/tmp/rlg/run"),
+    ...                   limits=ResourceLimits(), python="/usr/bin/python3", readonly=())
+    >>> [(m.kind, m.target) for m in sandbox_mounts(plan)][-3:]
+    [('tmpfs', '/tmp'), ('bind', '/tmp/rlg/run'), ('bind', '/home/student')]
+    """
+    mounts = [Mount("ro-bind", "/usr", "/usr")]
     for name in _SYSTEM_DIRS:
         path = Path(name)
         if path.is_symlink():
-            argv += ["--symlink", os.readlink(path), name]
+            mounts.append(Mount("symlink", os.readlink(path), name))
         elif path.is_dir():
-            argv += ["--ro-bind", name, name]
-    for name in _ETC_FILES:
-        argv += ["--ro-bind-try", name, name]
-    argv += ["--proc", "/proc", "--dev", "/dev",
-             "--size", str(TMP_BYTES), "--tmpfs", "/tmp"]
-    for root in plan.readonly:
-        argv += ["--ro-bind", str(root), str(root)]
-    argv += ["--bind", str(plan.runtime), str(plan.runtime),
-             "--bind", str(plan.scratch), SANDBOX_HOME, "--chdir", SANDBOX_HOME]
+            mounts.append(Mount("ro-bind", name, name))
+    mounts += [Mount("ro-bind-try", name, name) for name in _ETC_FILES]
+    mounts += [Mount("proc", "", "/proc"), Mount("dev", "", "/dev"),
+               Mount("tmpfs", "", "/tmp", size=TMP_BYTES)]
+    mounts += [Mount("ro-bind", str(root), str(root)) for root in plan.readonly]
+    mounts += [Mount("bind", str(plan.runtime), str(plan.runtime)),
+               Mount("bind", str(plan.scratch), SANDBOX_HOME)]
+    return tuple(mounts)
+
+
+def _bwrap_arguments(mount: Mount) -> list[str]:
+    if mount.kind in ("proc", "dev"):
+        return [f"--{mount.kind}", mount.target]
+    if mount.kind == "tmpfs":
+        return (["--size", str(mount.size)] if mount.size else []) + ["--tmpfs", mount.target]
+    return [f"--{mount.kind}", mount.source, mount.target]
+
+
+def bwrap_command(plan: KernelPlan, *, bwrap: str, connection_file: str) -> list[str]:
+    """The full ``bwrap ... python -m rootlocus_grader.launcher ...`` command of one kernel,
+    with the view of :func:`sandbox_mounts`."""
+    argv = [bwrap, "--die-with-parent", "--unshare-all", "--unshare-user",
+            "--uid", str(SANDBOX_UID), "--gid", str(SANDBOX_GID), "--hostname", SANDBOX_HOSTNAME,
+            "--cap-drop", "ALL", "--new-session", "--clearenv"]
+    for mount in sandbox_mounts(plan):
+        argv += _bwrap_arguments(mount)
+    argv += ["--chdir", SANDBOX_HOME]
     for key, value in kernel_environment(plan.python, home=SANDBOX_HOME, tmp="/tmp").items():
         argv += ["--setenv", key, value]
     return argv + ["--", *launcher_command(plan, connection_file)]

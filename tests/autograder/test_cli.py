@@ -54,10 +54,11 @@ def test_bad_flags_exit_with_2(tmp_path, flags):
 
 def test_missing_bubblewrap_is_refused_with_the_install_command(tmp_path, monkeypatch):
     monkeypatch.setenv("PATH", str(tmp_path))          # a PATH without bwrap
-    code, _, err = _run(["grade", str(MINI), str(MINI), "--out", str(tmp_path / "o")])
+    fresh = ["--backend", "fresh"]                      # the fork backend needs no bwrap
+    code, _, err = _run(["grade", str(MINI), str(MINI), "--out", str(tmp_path / "o"), *fresh])
     assert code == 1 and "apt-get install bubblewrap" in err and "--sandbox none" in err
     assert not (tmp_path / "o").exists()
-    code, _, err = _run(["release", str(MINI), "--out", str(tmp_path / "r")])
+    code, _, err = _run(["release", str(MINI), "--out", str(tmp_path / "r"), *fresh])
     assert code == 1 and "apt-get install bubblewrap" in err
     assert not (tmp_path / "r").exists()
 

@@ -23,6 +23,7 @@ from lesson_fixture import MINI, MINI_SPEC
 from rootlocus_grader import codec
 from rootlocus_grader.cli import main
 from rootlocus_grader.execute import execute_notebook
+from rootlocus_grader.forkserver import shared_zygote_pids
 from rootlocus_grader.grade import load_lesson
 from rootlocus_grader.sandbox import ResourceLimits
 from rootlocus_grader.samples import build_samples
@@ -175,7 +176,7 @@ print(json.dumps(found))
 """
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(probe)])
     run = execute_notebook(nb, sandbox="bwrap", limits=ResourceLimits(cell_timeout=30),
-                           submission_name="student.ipynb")
+                           submission_name="student.ipynb", backend="fresh")
     assert run.cells[0].status == "ok", run.cells[0]
     found = json.loads(run.notebook.cells[0].outputs[0]["text"])
     assert found["network"] is False
@@ -190,7 +191,9 @@ print(json.dumps(found))
     assert left.strip() == ""                                 # gone with the sandbox
     children = subprocess.run(["ps", "-o", "pid=,comm=", "--ppid", str(os.getpid())],
                               capture_output=True, text=True).stdout.split("\n")
-    assert not any("bwrap" in line or "python" in line for line in children)
+    zygotes = {str(pid) for pid in shared_zygote_pids()}   # the fork server's, not a kernel
+    assert not any(("bwrap" in line or "python" in line) and line.split()[0] not in zygotes
+                   for line in children)
 
 
 @pytest.mark.skipif(shutil.which("bwrap") is None, reason="needs bwrap to show the contrast")

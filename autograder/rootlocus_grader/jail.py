@@ -1,0 +1,183 @@
+"""Build one submission's sandbox from inside a forked process: namespaces, view, privileges.
+
+The fork server's children cannot be started by bubblewrap (they are forks, not new
+programs), so they build the same sandbox themselves, in three steps run by three processes
+(see :mod:`rootlocus_grader.zygote`):
+
+1. :func:`enter_namespaces` (the *keeper*, forked from the zygote): new user, mount, pid,
+   network, IPC, UTS and cgroup namespaces; the sandbox's uid/gid 1000 map to the grader's
+   own, and nothing else is mapped, so no process inside can become root or gain a
+   capability on the host;
+2. :func:`build_view` (the sandbox's *init*, pid 1 of the new pid namespace): a tmpfs as the
+   new root holding exactly the mounts of :func:`rootlocus_grader.sandbox.sandbox_mounts`
+   (the view the bubblewrap backend builds), a fresh ``/proc`` that shows only this
+   sandbox's processes, ``pivot_root`` into it, the old root detached, the root itself
+   read-only, the host name ``sandbox``;
+3. :func:`drop_privileges` (the *kernel*): no capability left in any set, ``no_new_privs``.
+
+A fresh ``/proc`` cannot be mounted inside a bubblewrap sandbox (bubblewrap covers parts of
+its ``/proc`` with read-only mounts, and the kernel refuses a new proc mount in a namespace
+where an existing one is partly hidden), so the zygote runs on the grader's side and every
+child builds its whole sandbox on its own.
+
+Examples
+--------
+>>> from rootlocus_grader.sandbox import Mount
+>>> inside("/tmp/rlg-1/root", Mount("bind", "/tmp/rlg-1/scratch", "/home/student"))
+'/tmp/rlg-1/root/home/student'
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+from collections.abc import Sequence
+from pathlib import Path
+
+from . import linux
+from .errors import SandboxSetupError
+from .sandbox import SANDBOX_GID, SANDBOX_HOSTNAME, SANDBOX_UID, Mount
+
+OLD_ROOT = ".old-root"
+DEVICES = ("null", "zero", "full", "random", "urandom", "tty")
+DEV_LINKS = {"fd": "/proc/self/fd", "stdin": "/proc/self/fd/0", "stdout": "/proc/self/fd/1",
+             "stderr": "/proc/self/fd/2", "ptmx": "pts/ptmx"}
+PROC_COVERED = ("sys", "sysrq-trigger", "irq", "bus")
+"""Parts of ``/proc`` made read-only in the sandbox (as bubblewrap does)."""
+
+_BIND_FLAGS = linux.MS_BIND | linux.MS_REC | linux.MS_NOSUID | linux.MS_NODEV
+
+
+def inside(root: str, mount: Mount) -> str:
+    """Where ``mount``'s target is while the new root is being built at ``root``."""
+    return os.path.join(root, mount.target.lstrip("/"))
+
+
+def enter_namespaces(outer_uid: int, outer_gid: int) -> None:
+    """Move this process into new namespaces where it is uid/gid 1000 (mapped to the grader's
+    ``outer_uid``/``outer_gid``, the only ids mapped); its next child is pid 1 of the new pid
+    namespace."""
+    linux.unshare(linux.NAMESPACES)
+    for name, text in (("setgroups", "deny"), ("uid_map", f"{SANDBOX_UID} {outer_uid} 1\n"),
+                       ("gid_map", f"{SANDBOX_GID} {outer_gid} 1\n")):
+        try:
+            Path(f"/proc/self/{name}").write_text(text)
+        except OSError as error:
+            raise SandboxSetupError(f"writing /proc/self/{name} failed ({error.strerror}); "
+                                    "use --backend fresh on this machine") from None
+
+
+def _remount_readonly(path: str) -> None:
+    """Make the bind mount at ``path``, and every mount below it, read-only."""
+    below = [point for point in _mount_points() if point == path or point.startswith(path + "/")]
+    for point in below:
+        flags = linux.mount_flags_of(os.statvfs(point))
+        linux.mount(None, point, None, linux.MS_REMOUNT | linux.MS_BIND | linux.MS_RDONLY
+                    | linux.MS_NOSUID | linux.MS_NODEV | flags)
+
+
+def _mount_points() -> list[str]:
+    points = []
+    with open("/proc/self/mountinfo", encoding="utf-8") as handle:
+        for line in handle:
+            field = line.split()[4]
+            points.append(field.encode().decode("unicode_escape"))
+    return points
+
+
+def _make_target(target: str, source: str) -> None:
+    if os.path.isdir(source):
+        os.makedirs(target, exist_ok=True)
+    else:
+        os.makedirs(os.path.dirname(target), exist_ok=True)
+        with open(target, "a", encoding="utf-8"):
+            pass
+
+
+def _bind(mount: Mount, target: str) -> None:
+    if not os.path.exists(mount.source):
+        if mount.kind == "ro-bind-try":
+            return
+        raise SandboxSetupError(f"the sandbox needs {mount.source!r}, which does not exist")
+    _make_target(target, mount.source)
+    linux.mount(mount.source, target, None, _BIND_FLAGS)
+    if mount.kind != "bind":
+        _remount_readonly(target)
+
+
+def _proc(target: str) -> None:
+    os.makedirs(target, exist_ok=True)
+    linux.mount("proc", target, "proc", linux.MS_NOSUID | linux.MS_NODEV | linux.MS_NOEXEC)
+    for name in PROC_COVERED:
+        path = os.path.join(target, name)
+        if os.path.exists(path):
+            linux.mount(path, path, None, _BIND_FLAGS)
+            _remount_readonly(path)
+
+
+def _dev(target: str) -> None:
+    os.makedirs(target, exist_ok=True)
+    linux.mount("tmpfs", target, "tmpfs", linux.MS_NOSUID | linux.MS_NODEV, "mode=0755")
+    for name in DEVICES:
+        node = os.path.join(target, name)
+        with open(node, "a", encoding="utf-8"):
+            pass
+        linux.mount(f"/dev/{name}", node, None, linux.MS_BIND | linux.MS_NOSUID)
+    os.mkdir(os.path.join(target, "shm"), 0o1777)
+    os.chmod(os.path.join(target, "shm"), 0o1777)
+    os.mkdir(os.path.join(target, "pts"))
+    linux.mount("devpts", os.path.join(target, "pts"), "devpts",
+                linux.MS_NOSUID | linux.MS_NOEXEC, "newinstance,ptmxmode=0666,mode=620")
+    for name, text in DEV_LINKS.items():
+        os.symlink(text, os.path.join(target, name))
+
+
+def _apply(mount: Mount, root: str) -> None:
+    target = inside(root, mount)
+    if mount.kind in ("bind", "ro-bind", "ro-bind-try"):
+        _bind(mount, target)
+    elif mount.kind == "symlink":
+        os.makedirs(os.path.dirname(target), exist_ok=True)
+        os.symlink(mount.source, target)
+    elif mount.kind == "proc":
+        _proc(target)
+    elif mount.kind == "dev":
+        _dev(target)
+    elif mount.kind == "tmpfs":
+        os.makedirs(target, exist_ok=True)
+        options = "mode=0755" + (f",size={mount.size}" if mount.size else "")
+        linux.mount("tmpfs", target, "tmpfs", linux.MS_NOSUID | linux.MS_NODEV, options)
+    else:
+        raise SandboxSetupError(f"unknown kind of sandbox mount {mount.kind!r}")
+
+
+def build_view(mounts: Sequence[Mount], root: str) -> None:
+    """Make ``mounts`` this process's whole file system view, on a tmpfs mounted at ``root``
+    (an empty host directory), then ``pivot_root`` into it and detach the host's root.
+
+    Must run as pid 1 of the new pid namespace (the fresh ``/proc`` belongs to the pid
+    namespace of the process that mounts it).
+    """
+    linux.mount(None, "/", None, linux.MS_SLAVE | linux.MS_REC)
+    linux.mount("tmpfs", root, "tmpfs", linux.MS_NOSUID | linux.MS_NODEV, "mode=0755")
+    for mount in mounts:
+        _apply(mount, root)
+    os.mkdir(os.path.join(root, OLD_ROOT))
+    linux.pivot_root(root, os.path.join(root, OLD_ROOT))
+    os.chdir("/")
+    linux.umount2("/" + OLD_ROOT, linux.MNT_DETACH)
+    os.rmdir("/" + OLD_ROOT)
+    linux.mount(None, "/", None, linux.MS_REMOUNT | linux.MS_BIND | linux.MS_RDONLY
+                | linux.MS_NOSUID | linux.MS_NODEV)
+    linux.sethostname(SANDBOX_HOSTNAME)
+
+
+def die_with_parent() -> None:
+    """Have this process killed when the process that forked it ends."""
+    linux.prctl(linux.PR_SET_PDEATHSIG, signal.SIGKILL)
+
+
+def drop_privileges() -> None:
+    """Give up every capability this process holds in its user namespace, for good."""
+    last = int(Path("/proc/sys/kernel/cap_last_cap").read_text())
+    linux.drop_capabilities(last)

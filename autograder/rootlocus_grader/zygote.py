@@ -1,0 +1,407 @@
+"""The fork server's zygote: a process that imports the course stack once and forks kernels.
+
+Started by :class:`rootlocus_grader.forkserver.ForkServer` as
+``python -m rootlocus_grader.zygote --socket FD`` with the student kernels' environment, it
+imports :data:`PRELOAD` (numpy, scipy, sympy, control, matplotlib, IPython, ipykernel, the
+course library), starts no thread, and then serves requests on its socket, one
+:class:`SpawnRequest` at a time. It never reads a lesson, a connection file or a submission.
+For each request it forks three processes, so that every kernel gets a sandbox of its own:
+
+- the *keeper* joins the submission's cgroups, enters new namespaces
+  (:func:`rootlocus_grader.jail.enter_namespaces`), forks the init, hands the grader a pidfd
+  of it over the request's own channel, waits for it and reports its exit status;
+- the *init*, pid 1 of the new pid namespace, builds the sandbox's view
+  (:func:`rootlocus_grader.jail.build_view`), says ``ready``, forks the kernel, forwards
+  signals to it and reaps orphans; when it ends (the kernel exited, or the grader killed it)
+  the Linux kernel kills every process of the namespace;
+- the *kernel* starts a new session, takes its resource limits, drops every capability,
+  gives the read-only files the libraries keep open (matplotlib's fonts) descriptions of its
+  own, replaces its whole environment by the kernel environment, reseeds the random
+  generators it inherited (``random`` reseeds itself at fork; numpy's and sympy's global
+  generators are reseeded here), points matplotlib at its own config directory and starts
+  ``IPKernelApp`` on the connection file.
+
+The zygote holds no file descriptor but its socket and the read-only files its libraries
+opened, maps no memory shared and writable (so every page a kernel writes is its own copy),
+and its only thread is its main thread, as a fork copies one thread only (all three are
+checked when it starts). It pays the stack's first-use costs once (:func:`warm_up`). Python's string hashing seed is the zygote's, so every kernel shares
+it (it orders sets of strings; it reveals nothing about another submission).
+
+Each of them dies with its parent (``PR_SET_PDEATHSIG``), and the zygote exits when the
+grader closes its end of the socket, so nothing outlives the grader. Killing the init is
+killing the whole sandbox.
+
+Examples
+--------
+>>> request = SpawnRequest(mounts=(), root="/tmp/r", connection_file="/tmp/k.json",
+...                        home="/home/student", tmp="/tmp", isolate=True,
+...                        limits=(330, 2**31, 64, 2**26), cgroup_procs=())
+>>> SpawnRequest.from_json(request.to_json()) == request
+True
+"""
+
+from __future__ import annotations
+
+import argparse
+import fcntl
+import importlib
+import json
+import os
+import signal
+import socket
+import sys
+import threading
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any, NoReturn
+
+PRELOAD = (
+    "numpy", "numpy.linalg", "scipy", "scipy.linalg", "scipy.signal", "sympy", "control",
+    "matplotlib", "matplotlib.pyplot", "matplotlib.figure", "IPython", "IPython.display",
+    "IPython.core.interactiveshell", "IPython.core.completer", "ipykernel.kernelapp",
+    "ipykernel.ipkernel", "ipykernel.zmqshell", "ipykernel.debugger", "sqlite3", "pdb",
+    "tornado.queues", "tornado.locks", "rootlocus", "rootlocus_grader.kernel",
+)
+"""Modules the zygote imports before it forks any kernel (and every submodule of
+``rootlocus``, the course library)."""
+
+INLINE_BACKEND = "module://matplotlib_inline.backend_inline"
+"""The matplotlib backend an IPython kernel selects; set before matplotlib is imported."""
+
+MESSAGE_BYTES = 65536
+
+
+@dataclass(frozen=True)
+class SpawnRequest:
+    """What the zygote needs to start one kernel (plain data, sent as JSON).
+
+    Attributes
+    ----------
+    mounts
+        The sandbox's view, as ``(kind, source, target, size)`` rows of
+        :func:`rootlocus_grader.sandbox.sandbox_mounts`.
+    root
+        An empty host directory on which the sandbox's root tmpfs is mounted.
+    connection_file
+        The kernel's connection file (same path inside the sandbox).
+    home
+        The kernel's home and working directory (as the kernel sees it).
+    tmp
+        The kernel's temporary directory (as the kernel sees it).
+    isolate
+        False only with ``--sandbox none``: no namespaces, no view, no privilege drop.
+    limits
+        ``(cpu_seconds, memory_bytes, max_processes, file_bytes)`` rlimits of the kernel.
+    cgroup_procs
+        ``cgroup.procs`` files the sandbox joins before anything else (may be empty).
+    """
+
+    mounts: tuple[tuple[str, str, str, int], ...]
+    root: str
+    connection_file: str
+    home: str
+    tmp: str
+    isolate: bool
+    limits: tuple[int, int, int, int]
+    cgroup_procs: tuple[str, ...]
+
+    def to_json(self) -> bytes:
+        """The request as one JSON message."""
+        return json.dumps(asdict(self)).encode()
+
+    @classmethod
+    def from_json(cls, raw: bytes) -> SpawnRequest:
+        """Read a request written by :meth:`to_json`."""
+        data = json.loads(raw)
+        return cls(mounts=tuple(tuple(row) for row in data["mounts"]),  # type: ignore[misc]
+                   root=str(data["root"]), connection_file=str(data["connection_file"]),
+                   home=str(data["home"]), tmp=str(data["tmp"]), isolate=bool(data["isolate"]),
+                   limits=tuple(int(x) for x in data["limits"]),  # type: ignore[arg-type]
+                   cgroup_procs=tuple(str(p) for p in data["cgroup_procs"]))
+
+
+def _send(channel: socket.socket, message: dict[str, Any], fds: Sequence[int] = ()) -> None:
+    try:
+        socket.send_fds(channel, [json.dumps(message).encode()], list(fds))
+    except OSError:
+        pass  # the grader gave up on this kernel; nothing is waiting for the message
+
+
+def preload(modules: Sequence[str] = PRELOAD) -> None:
+    """Import ``modules`` and every submodule of ``rootlocus``; build matplotlib's font list."""
+    os.environ.setdefault("MPLBACKEND", INLINE_BACKEND)
+    for name in modules:
+        importlib.import_module(name)
+    import pkgutil
+
+    import rootlocus
+
+    for info in pkgutil.iter_modules(rootlocus.__path__, "rootlocus."):
+        if not info.name.endswith(".demo"):
+            importlib.import_module(info.name)
+    warm_up()
+
+
+def warm_up() -> None:
+    """Pay once the first-use costs of the stack's caches (fonts, mathtext's parser, sympy's
+    LaTeX printer), with no lasting state but those caches: no pyplot figure, no rcParams."""
+    import io
+
+    import sympy
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(2, 2), dpi=50)
+    axes = figure.add_subplot()
+    axes.plot([0, 1], [0, 1], label=r"$\mu = -\zeta\,\omega_n$")
+    axes.set_xlabel(r"$\sigma$ (1/s)")
+    axes.set_title("warm-up")
+    axes.legend()
+    figure.tight_layout()
+    FigureCanvasAgg(figure).print_png(io.BytesIO())
+    symbol = sympy.Symbol("s")
+    sympy.latex(sympy.Matrix([[symbol / 3, sympy.sqrt(2)], [1, symbol**2]]))
+
+
+def inherited_descriptors(own: Sequence[int]) -> dict[int, str]:
+    """File descriptors every kernel inherits besides stdio and ``own``: what the libraries
+    opened while preloading (matplotlib keeps its font files open), by number -> path.
+
+    Raises
+    ------
+    RuntimeError
+        When one of them is not a read-only file: kernels must inherit nothing they could
+        write through or talk over. (They are not closed in the kernel: the library objects
+        that own them would later close a reused descriptor.)
+    """
+    found = {}
+    for name in os.listdir("/proc/self/fd"):
+        fd = int(name)
+        if fd <= 2 or fd in own:
+            continue
+        try:
+            flags = fcntl.fcntl(fd, fcntl.F_GETFL)
+            target = os.readlink(f"/proc/self/fd/{fd}")
+        except OSError:
+            continue            # the descriptor of the directory listing itself
+        if flags & os.O_ACCMODE != os.O_RDONLY or not target.startswith("/"):
+            raise RuntimeError(f"the zygote holds descriptor {fd} ({target}, flags {flags:#o}) "
+                               "after preloading; kernels would inherit it")
+        found[fd] = target
+    return found
+
+
+_INHERITED: dict[int, str] = {}
+"""The zygote's :func:`inherited_descriptors`, found once after preloading."""
+
+
+def reopen_privately(descriptors: dict[int, str]) -> None:
+    """Give each inherited descriptor an open file of this process's own, at the same number
+    and offset: shared with the zygote, their file offsets would be shared by every kernel,
+    and two kernels reading a font at once would read each other's bytes. A file the sandbox
+    cannot open is replaced by ``/dev/null``."""
+    for fd, path in descriptors.items():
+        try:
+            offset = os.lseek(fd, 0, os.SEEK_CUR)
+            fresh = os.open(path, os.O_RDONLY | os.O_CLOEXEC)
+            os.lseek(fresh, offset, os.SEEK_SET)
+        except OSError:
+            fresh = os.open(os.devnull, os.O_RDONLY | os.O_CLOEXEC)
+        os.dup2(fresh, fd, inheritable=False)
+        os.close(fresh)
+
+
+def shared_writable_mappings() -> list[str]:
+    """Memory the zygote maps shared and writable (its kernels would share it: there must be
+    none; every other page is copied on write, so no kernel sees another's memory)."""
+    with open("/proc/self/maps", encoding="utf-8") as maps:
+        return [line.strip() for line in maps if line.split()[1][1] == "w"
+                and line.split()[1][3] == "s"]
+
+
+def threads() -> int:
+    """How many threads this process has (the zygote must have one: it forks)."""
+    return len(os.listdir("/proc/self/task"))
+
+
+def serve(control: socket.socket) -> None:
+    """Fork a kernel for every request on ``control`` until the grader closes it."""
+    signal.signal(signal.SIGCHLD, signal.SIG_IGN)   # keepers are reaped by the kernel
+    while True:
+        try:
+            raw, fds, _flags, _address = socket.recv_fds(control, MESSAGE_BYTES, 2)
+        except (ConnectionResetError, InterruptedError):
+            return
+        if not raw:
+            return
+        if len(fds) != 2:
+            for fd in fds:
+                os.close(fd)
+            continue
+        channel_fd, log_fd = fds
+        zygote = os.getpid()
+        if os.fork() == 0:
+            _keeper(control, zygote, raw, channel_fd, log_fd)
+        os.close(channel_fd)
+        os.close(log_fd)
+
+
+def _fail(channel: socket.socket, where: str, error: BaseException) -> NoReturn:
+    _send(channel, {"error": f"{where}: {type(error).__name__}: {error}"})
+    os._exit(1)
+
+
+def _keeper(control: socket.socket, zygote: int, raw: bytes, channel_fd: int,
+            log_fd: int) -> NoReturn:
+    channel = socket.socket(fileno=channel_fd)
+    try:
+        control.close()
+        signal.signal(signal.SIGCHLD, signal.SIG_DFL)
+        from .jail import die_with_parent, enter_namespaces
+
+        die_with_parent()
+        if os.getppid() != zygote:
+            raise RuntimeError("the zygote ended while it forked this kernel")
+        request = SpawnRequest.from_json(raw)
+        for procs in request.cgroup_procs:
+            Path(procs).write_text(f"{os.getpid()}\n")
+        if request.isolate:
+            enter_namespaces(os.getuid(), os.getgid())
+        init = os.fork()
+        if init == 0:
+            _init(request, channel, log_fd)
+        os.close(log_fd)
+        pidfd = os.pidfd_open(init)
+        _send(channel, {"pid": init}, [pidfd])
+        os.close(pidfd)
+        _pid, status = os.waitpid(init, 0)
+        _send(channel, {"exit": os.waitstatus_to_exitcode(status)})
+        os._exit(0)
+    except BaseException as error:  # noqa: BLE001 - reported to the grader, then exit
+        _fail(channel, "starting the sandbox", error)
+
+
+def _init(request: SpawnRequest, channel: socket.socket, log_fd: int) -> NoReturn:
+    try:
+        from .jail import build_view, die_with_parent
+        from .sandbox import Mount
+
+        die_with_parent()
+        if request.isolate:
+            mounts = [Mount(kind, source, target, size)  # type: ignore[arg-type]
+                      for kind, source, target, size in request.mounts]
+            build_view(mounts, request.root)
+        kernel = os.fork()
+        if kernel == 0:
+            _kernel(request, channel, log_fd)
+        os.close(log_fd)
+    except BaseException as error:  # noqa: BLE001 - reported to the grader, then exit
+        _fail(channel, "building the sandbox", error)
+    _send(channel, {"ready": True})
+    channel.close()
+
+    def forward(signum: int, _frame: object) -> None:
+        try:
+            os.kill(kernel, signum)
+        except ProcessLookupError:
+            pass
+
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT,
+                   signal.SIGUSR1, signal.SIGUSR2):
+        signal.signal(signum, forward)
+    while True:                      # reap orphans until the kernel itself has ended
+        try:
+            pid, status = os.waitpid(-1, 0)
+        except ChildProcessError:
+            os._exit(0)
+        if pid == kernel:
+            os._exit(max(0, os.waitstatus_to_exitcode(status)) & 0xFF)
+
+
+def _fresh_process_state(request: SpawnRequest) -> None:
+    """Give the forked kernel the state a freshly started kernel would have."""
+    import tempfile
+
+    from .sandbox import kernel_environment
+
+    os.environ.clear()
+    os.environ.update(kernel_environment(sys.executable, home=request.home, tmp=request.tmp))
+    os.environ["PWD"] = request.home
+    tempfile.tempdir = None
+    os.chdir(request.home)
+    if "numpy" in sys.modules:
+        sys.modules["numpy"].random.seed()
+    if "sympy.core.random" in sys.modules:
+        sys.modules["sympy.core.random"].seed()
+    if "matplotlib" in sys.modules:        # its config and cache directories follow the new env
+        for function in (sys.modules["matplotlib"].get_configdir,
+                         sys.modules["matplotlib"].get_cachedir):
+            cells = dict(zip(function.__code__.co_freevars, function.__closure__ or ()))
+            if "called" in cells:
+                cells["called"].cell_contents = False
+    import ipykernel
+
+    launcher = Path(ipykernel.__file__).resolve().parent.parent / "ipykernel_launcher.py"
+    sys.argv = [str(launcher), "-f", request.connection_file]
+
+
+def _kernel(request: SpawnRequest, channel: socket.socket, log_fd: int) -> NoReturn:
+    try:
+        from .jail import die_with_parent, drop_privileges
+        from .launcher import KernelLimits, apply_limits
+
+        channel.close()
+        die_with_parent()
+        os.setsid()
+        null = os.open("/dev/null", os.O_RDONLY)
+        os.dup2(null, 0)
+        os.dup2(log_fd, 1)
+        os.dup2(log_fd, 2)
+        os.close(log_fd)
+        os.close(null)
+        cpu, memory, processes, file_bytes = request.limits
+        apply_limits(KernelLimits(cpu_seconds=cpu, memory_bytes=memory, max_processes=processes,
+                                  file_bytes=file_bytes, kernel_arguments=()))
+        if request.isolate:
+            drop_privileges()
+        reopen_privately(_INHERITED)
+        _fresh_process_state(request)
+        from ipykernel.kernelapp import IPKernelApp
+
+        app = IPKernelApp.instance()
+        app.initialize(["-f", request.connection_file])
+        app.start()
+    except BaseException as error:  # noqa: BLE001 - its log is the grader's only news of it
+        print(f"the forked kernel failed to start: {type(error).__name__}: {error}",
+              file=sys.stderr, flush=True)
+        os._exit(1)
+    os._exit(0)
+
+
+def main(argv: Sequence[str] | None = None) -> None:  # pragma: no cover - a process of its own
+    """Preload, say ``ready`` (or why not) on the socket, then serve requests."""
+    parser = argparse.ArgumentParser(prog="python -m rootlocus_grader.zygote")
+    parser.add_argument("--socket", type=int, required=True, help="inherited socket descriptor")
+    args = parser.parse_args(argv)
+    control = socket.socket(fileno=args.socket)
+    if sys.path and sys.path[0] in ("", os.getcwd()):
+        del sys.path[0]              # as ipykernel_launcher does: the cwd is not importable
+    try:
+        preload()
+        _INHERITED.update(inherited_descriptors([args.socket]))
+        if shared_writable_mappings():
+            raise RuntimeError("the zygote maps memory shared and writable after preloading: "
+                               f"{shared_writable_mappings()[:3]}")
+        if threads() != 1 or threading.active_count() != 1:
+            raise RuntimeError(f"the zygote has {threads()} threads after importing the course "
+                               "stack and cannot fork safely")
+    except BaseException as error:  # noqa: BLE001 - reported to the grader
+        _send(control, {"error": f"preloading failed: {type(error).__name__}: {error}"})
+        sys.exit(1)
+    _send(control, {"ready": True, "pid": os.getpid()})
+    serve(control)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()
