@@ -205,11 +205,11 @@ def _demo(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
 
 
 def demo_lesson() -> Path:
-    """The lesson the demo uses unless ``--lesson`` is given (the kit's small test lesson)."""
+    """The lesson the demo uses unless ``--lesson`` is given: the kit's lesson on Evans' rules."""
     import rootlocus_grader
 
     root = Path(rootlocus_grader.__file__).resolve().parents[2]
-    return root / "tests" / "autograder" / "fixtures" / "mini.ipynb"
+    return root / "lessons" / "02_evans_rules.ipynb"
 
 
 def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None,

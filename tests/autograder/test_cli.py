@@ -9,7 +9,7 @@ import tomllib
 import pytest
 
 from lesson_fixture import MINI, MINI_SPEC
-from rootlocus_grader.cli import main
+from rootlocus_grader.cli import demo_lesson, main
 
 
 def _run(argv):
@@ -90,7 +90,8 @@ def test_demo_prints_the_gradebook(tmp_path):
     table = lines[lines.index(next(l for l in lines if l.startswith("name"))):]
     assert [row.split()[0] for row in table[2:]] == ["correct", "partly_wrong", "blank",
                                                      "crashing", "looping", "cheating"]
-    possible = sum(q["points"] for q in tomllib.loads(MINI_SPEC.read_text())["questions"])
+    demo_spec = demo_lesson().with_name(demo_lesson().stem + ".checks.toml")
+    possible = sum(q["points"] for q in tomllib.loads(demo_spec.read_text())["questions"])
     assert table[2].split()[1] == f"{possible}/{possible}"
     assert table[-1].split()[1] == f"0/{possible}"
     assert (tmp_path / "grading" / "grades.csv").is_file()
