@@ -70,6 +70,7 @@ from .grade import (
     prepare_batch,
     report_names,
 )
+from .limits import sweep_stale_cgroups
 from .report import REPORT_DIRS, result_from_json, write_gradebook, write_submission_reports
 from .results import SubmissionResult
 
@@ -472,6 +473,7 @@ def run_batch(lesson: Lesson, paths: Sequence[Path], out_dir: Path, options: Gra
     jobs = plan_jobs(paths)
     with output_directory(out_dir):
         remove_stale_temporaries(out_dir)
+        sweep_stale_cgroups()
         keys = {job.index: _read_key(job.path, fingerprint) for job in jobs}
         reused = {job.index: finished_result(out_dir, job.name, keys[job.index]) for job in jobs}
         pending = [job for job in jobs if reused[job.index] is None]

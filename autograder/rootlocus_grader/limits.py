@@ -324,6 +324,24 @@ def stale_cgroups(root: Path = CGROUP_ROOT) -> tuple[Cgroup, ...]:
                  for name, dirs in sorted(found.items()) if len(dirs) == len(CONTROLLERS))
 
 
+def sweep_stale_cgroups(root: Path = CGROUP_ROOT) -> int:
+    """Kill what dead graders left running and remove their cgroups; returns how many were swept.
+
+    ``bwrap --die-with-parent`` does not end a sandbox whose grader was SIGKILLed (bwrap changes
+    its credentials, which clears the parent-death signal), so each batch starts by ending the
+    sandboxes of graders that are gone.
+
+    Examples
+    --------
+    >>> sweep_stale_cgroups(Path("/nonexistent"))
+    0
+    """
+    stale = stale_cgroups(root)
+    for cgroup in stale:
+        cgroup.remove()
+    return len(stale)
+
+
 _warned: set[str] = set()
 
 
@@ -370,4 +388,4 @@ def submission_cgroup(limits: CgroupLimits, *,
 
 
 __all__ = ["CGROUP_ROOT", "CONTROLLERS", "Cgroup", "CgroupLimits", "cgroup_support",
-           "create_cgroup", "own_cgroup", "stale_cgroups", "submission_cgroup"]
+           "create_cgroup", "own_cgroup", "stale_cgroups", "sweep_stale_cgroups", "submission_cgroup"]

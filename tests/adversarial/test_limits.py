@@ -108,3 +108,28 @@ def test_cgroups_of_a_grader_that_is_gone_are_found_and_removed(usable):
                 (parent / name).rmdir()
     with submission_cgroup(CgroupLimits(8, 2**26)) as mine:   # a live grader's: not stale
         assert mine is not None and mine.name not in [c.name for c in stale_cgroups()]
+
+
+def test_sandboxes_left_by_a_dead_grader_are_killed_by_the_next_sweep(usable):
+    """A process in the cgroup of a grader that is gone is ended, and the cgroup removed."""
+    import subprocess
+
+    from rootlocus_grader.limits import PREFIX, Cgroup, _parents, sweep_stale_cgroups
+
+    parents = _parents(Path("/sys/fs/cgroup"))
+    name = f"{PREFIX}-999999998-{os.getpid()}"
+    directories = tuple(parent / name for parent in parents.values())
+    for directory in directories:
+        directory.mkdir()
+    leftover = subprocess.Popen(["sleep", "600"])
+    try:
+        Cgroup(name=name, controllers=tuple(parents), directories=directories).add(leftover.pid)
+        assert sweep_stale_cgroups() >= 1
+        assert leftover.wait(timeout=5) == -9
+        assert not any(directory.exists() for directory in directories)
+    finally:
+        leftover.kill()
+        leftover.wait()
+        for directory in directories:
+            if directory.exists():
+                directory.rmdir()
