@@ -41,6 +41,7 @@ CheckResult(fraction=1.0, status='passed', message='correct')
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -497,7 +498,9 @@ def close_to(rtol: float = 1e-3, atol: float = 0) -> Check:
     """A real number within ``atol + rtol * |reference|`` of the reference.
 
     A complex answer passes only if its imaginary part is within the same tolerance of 0;
-    a sympy answer only if it is a number (it is evaluated, under a time limit).
+    a sympy answer only if it is a number (it is evaluated, under a time limit). A single
+    number has no scale to borrow: for a reference of exactly 0 only ``atol`` gives room, so
+    set ``atol`` in the spec wherever the reference may be 0.
 
     Examples
     --------
@@ -530,7 +533,8 @@ def complex_close_to(rtol: float = 1e-3, atol: float = 0) -> Check:
 
 ROOT_SCALE_FLOOR = 1e-3
 """A reference root r is matched within ``atol + rtol * max(|r|, ROOT_SCALE_FLOOR * max|roots|)``,
-so that a root at the origin, computed in floating point, still matches."""
+so that a root at the origin, computed in floating point, still matches (when every reference
+root is 0, ``max|roots|`` is taken as 1)."""
 
 
 @dataclass(frozen=True, repr=False)
@@ -560,7 +564,8 @@ class _SameRoots(Check):
             return CheckResult.failed("some of the roots given are not finite (nan or inf)")
         if len(got) == 0:
             return CheckResult.failed("the answer is an empty list; give the roots")
-        scale = float(np.max(np.abs(want))) if len(want) else 1.0
+        scale = float(np.max(np.abs(want))) if len(want) else 0.0
+        scale = scale if scale > 0 else 1.0
         tolerance = self.atol + self.rtol * np.maximum(np.abs(want), ROOT_SCALE_FLOOR * scale)
         distance = np.abs(got[:, None] - want[None, :])
         extra, missing, matched = _match(got, want, distance, tolerance)
@@ -937,6 +942,12 @@ def same_angles(tol_deg: float = 0.5) -> Check:
 # intervals
 # ----------------------------------------------------------------------------------------
 
+INTERVAL_SCALE_FLOOR = 1e-3
+"""A finite segment end e of the reference is matched within
+``atol + rtol * max(|e|, INTERVAL_SCALE_FLOOR * max|finite ends|)``, so that an end at 0 (a pole
+or zero at the origin), computed in floating point, still matches (when every finite end of
+the reference is 0, ``max|finite ends|`` is taken as 1)."""
+
 def _intervals(value: Any) -> np.ndarray:
     """Segments as an (k, 2) float array, sorted and merged."""
     wanted = "real-axis segments as a list of [lo, hi] pairs"
@@ -996,12 +1007,15 @@ class _SameIntervals(Check):
             return CheckResult.failed(str(problem))
         if len(want) == 0 and len(got) == 0:
             return CheckResult.scored(1.0, "correct (no segments)")
+        finite = np.abs(want[np.isfinite(want)])
+        size = float(np.max(finite)) if len(finite) and np.max(finite) > 0 else 1.0
 
         def end_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
             same_inf = np.isinf(a[:, None]) & (a[:, None] == b[None, :])
             with np.errstate(invalid="ignore"):
                 gap = np.abs(a[:, None] - b[None, :])
-            scale = self.atol + self.rtol * np.where(np.isinf(b), 0.0, np.abs(b))[None, :]
+            scale = self.atol + self.rtol * np.where(np.isinf(b), 0.0, np.maximum(
+                np.abs(b), INTERVAL_SCALE_FLOOR * size))[None, :]
             return np.where(same_inf, 0.0, np.where(np.isfinite(gap), gap / np.maximum(
                 scale, 1e-300), np.inf))
 
@@ -1029,7 +1043,11 @@ def same_intervals(rtol: float = 1e-3, atol: float = 0) -> Check:
     """The same real-axis segments, in any order, after merging overlapping ones.
 
     Each segment is ``[lo, hi]`` (either order; ``-inf``/``inf`` allowed); a single pair may be
-    given bare. Each end must be within ``atol + rtol * |end|``; partial credit per segment.
+    given bare. Each finite end e of the reference must be met within
+    ``atol + rtol * max(|e|, INTERVAL_SCALE_FLOOR * max|finite ends|)`` (see
+    :data:`INTERVAL_SCALE_FLOOR`: an end at 0 gets a tolerance relative to the other ends, so
+    ``1e-17`` for 0 passes without ``atol``); an infinite end only by the same infinity.
+    Partial credit per segment.
 
     Examples
     --------
@@ -1038,6 +1056,8 @@ def same_intervals(rtol: float = 1e-3, atol: float = 0) -> Check:
     'passed'
     >>> same_intervals()([[-0.21, 0], [-1, -0.5], [-0.6, -0.3]], reference).message
     '1 of 2 segments match (after merging overlapping ones); not matching: your [-1, -0.3]'
+    >>> same_intervals()([[-math.inf, -2.55], [-0.21, 1e-17]], reference).status
+    'passed'
     """
     return _SameIntervals(rtol=rtol, atol=atol)
 
@@ -1057,6 +1077,19 @@ LOCUS_SCALE_FLOOR = 0.1
 LOCUS_ROOT_FLOOR = 1e-3
 """Roots given with their gains are judged against ``tolerance * max(|t|, LOCUS_ROOT_FLOOR * R)``,
 t the true root at that gain (computed exactly, so the floor is only for roots near 0)."""
+
+LOCUS_GAP = 3.0
+"""For coverage, consecutive points of a student's line or branch are joined by the segment
+between them unless it is longer than ``LOCUS_GAP`` times the spacing of the points at both
+its ends (the distance from a point to the nearest other point of the same line): such a step
+is a gap, so a scatter whose consecutive points hop between branches covers only its points."""
+
+LOCUS_COVER_SAMPLES = 2000
+"""Points, evenly spaced by arc length along the true locus within the reach, at which coverage
+is measured: the share of them near the student's locus is the share of the locus length covered."""
+
+LOCUS_MAX_GAINS = 40_000
+"""Refining the reference locus stops once it has this many gains."""
 
 
 def _system(reference: Any) -> tuple[np.ndarray, np.ndarray, int]:
@@ -1110,43 +1143,174 @@ def _threshold(points: np.ndarray, tolerance: float, reach: float,
     return tolerance * np.maximum(np.abs(points), floor * reach)
 
 
-def _reference_locus(num: np.ndarray, den: np.ndarray, sign: int, tolerance: float,
-                     reach: float) -> np.ndarray:
-    """Dense points of the true locus for gains of ``sign`` (refined until neighbours are close)."""
+@dataclass(frozen=True, eq=False)
+class _TrueLocus:
+    """The true locus sampled for judging: read-only arrays, shared between calls.
+
+    ``points`` are the vertices of every branch (any ``|s|``), spaced at most about a third
+    of the local distance scale, and the zeros: the on-locus test of plotted points measures
+    distances to them. ``cover`` holds :data:`LOCUS_COVER_SAMPLES` points evenly spaced by arc
+    length along the locus within the reach: the share of them near the student's curve is
+    the share of the locus length it covers.
+    """
+
+    points: np.ndarray
+    cover: np.ndarray
+
+
+def _refined_roots(num: np.ndarray, den: np.ndarray, sign: int, tolerance: float,
+                   reach: float) -> np.ndarray:
+    """Closed-loop roots, one row per gain (in order of |k|), refined root by root.
+
+    An interval of gains is halved while some root moves farther across it than a third of
+    the distance scale at that root (a root far out is judged at its own, larger scale; a
+    root sitting still near a zero never asks for more rows).
+    """
     k_char = float(np.max(np.abs(den)) / np.max(np.abs(num)))
     gains = np.concatenate([[0.0], sign * k_char * np.logspace(-8, 8, 801)])
     roots = _closed_loop_roots(num, den, gains)
-    for _ in range(12):
+    for _ in range(16):
         a, b = roots[:-1], roots[1:]
-        step = np.nanmax(np.nanmin(np.abs(a[:, :, None] - b[:, None, :]), axis=2), axis=1)
-        near = np.nanmin(np.abs(a), axis=1) <= 2 * reach
-        local = _threshold(np.nanmin(np.abs(a), axis=1), tolerance, reach)
-        coarse = np.flatnonzero(near & (step > local / 3))
-        if len(coarse) == 0 or len(gains) > 60_000:
+        gap = np.abs(a[:, :, None] - b[:, None, :])
+        gap = np.where(np.isnan(gap), np.inf, gap)
+        forward = np.min(gap, axis=2)               # each root of a row to the next row
+        backward = np.min(gap, axis=1)              # each root of the next row to this one
+        with np.errstate(invalid="ignore"):
+            coarse_a = forward > _threshold(np.abs(a), tolerance, reach) / 3
+            coarse_b = backward > _threshold(np.abs(b), tolerance, reach) / 3
+        usable = np.all(np.isfinite(a), axis=1) & np.all(np.isfinite(b), axis=1)
+        coarse = np.flatnonzero(usable & (np.any(coarse_a, axis=1) | np.any(coarse_b, axis=1)))
+        if len(coarse) == 0 or len(gains) > LOCUS_MAX_GAINS:
             break
         middle = (gains[coarse] + gains[coarse + 1]) / 2
-        gains = np.sort(np.concatenate([gains, middle]))
-        if sign < 0:
-            gains = gains[::-1]
+        gains = np.concatenate([gains, middle])
+        gains = gains[np.argsort(np.abs(gains), kind="stable")]
         roots = _closed_loop_roots(num, den, gains)
-    points = roots[np.isfinite(roots)]
-    zeros = np.roots(num) if len(num) > 1 else np.array([], dtype=complex)
-    return np.concatenate([points, zeros.astype(complex)])
+    return roots
+
+
+def _tracked(roots: np.ndarray) -> np.ndarray:
+    """Reorder each row of roots so that column j follows one branch from row to row."""
+    tracked = roots.copy()
+    order = tracked.shape[1]
+    previous = None
+    for i in range(len(tracked)):
+        row = tracked[i]
+        if not np.all(np.isfinite(row)):
+            previous = None
+            continue
+        if previous is not None and order > 1:
+            distance = np.abs(previous[:, None] - row[None, :])
+            nearest = np.argmin(distance, axis=1)
+            if len(np.unique(nearest)) < order:
+                _, nearest = _assign(distance)
+            tracked[i] = row = row[nearest]
+        previous = row
+    return tracked
+
+
+def _thinned(branch: np.ndarray, tolerance: float, reach: float) -> np.ndarray:
+    """The vertices of one branch, keeping one about every third of the local distance scale."""
+    branch = branch[np.isfinite(branch)]
+    if len(branch) < 3:
+        return branch
+    steps = np.abs(np.diff(branch)) / (_threshold(np.abs(branch[:-1]), tolerance, reach) / 3)
+    units = np.floor(np.concatenate([[0.0], np.cumsum(steps)]))
+    keep = np.concatenate([[True], units[1:] != units[:-1]])
+    keep[-1] = True
+    return branch[keep]
+
+
+def _even_samples(branches: list[np.ndarray], tolerance: float, reach: float,
+                  count: int) -> np.ndarray:
+    """``count`` points evenly spaced by arc length along the branches, within |s| <= reach.
+
+    A step between consecutive vertices longer than the distance scale is not a piece of the
+    locus (a row of roots missing between them) and is left out.
+    """
+    starts, steps = [], []
+    for branch in branches:
+        a, b = branch[:-1], branch[1:]
+        good = np.isfinite(a) & np.isfinite(b)
+        a, b = a[good], b[good]
+        middle = (a + b) / 2
+        keep = (np.abs(middle) <= reach) & (np.abs(b - a) <= _threshold(np.abs(middle),
+                                                                        tolerance, reach))
+        starts.append(a[keep])
+        steps.append(b[keep] - a[keep])
+    start, step = np.concatenate(starts), np.concatenate(steps)
+    length = np.abs(step)
+    total = float(np.sum(length))
+    if total == 0:
+        return np.array([], dtype=complex)
+    ends = np.cumsum(length)
+    positions = (np.arange(count) + 0.5) * (total / count)
+    index = np.minimum(np.searchsorted(ends, positions, side="right"), len(ends) - 1)
+    into = (positions - (ends[index] - length[index])) / np.maximum(length[index], 1e-300)
+    return start[index] + np.clip(into, 0.0, 1.0) * step[index]
+
+
+@functools.lru_cache(maxsize=64)
+def _reference_locus(num: tuple[float, ...], den: tuple[float, ...], sign: int,
+                     tolerance: float, reach: float) -> _TrueLocus:
+    """The true locus of d + k n for gains of ``sign``, computed once per grader process."""
+    num_array, den_array = np.array(num), np.array(den)
+    tracked = _tracked(_refined_roots(num_array, den_array, sign, tolerance, reach))
+    branches = [tracked[:, j] for j in range(tracked.shape[1])]
+    zeros = np.roots(num_array) if len(num) > 1 else np.array([], dtype=complex)
+    points = np.concatenate([_thinned(b, tolerance, reach) for b in branches]
+                            + [zeros.astype(complex)])
+    cover = _even_samples(branches, tolerance, reach, LOCUS_COVER_SAMPLES)
+    points.setflags(write=False)
+    cover.setflags(write=False)
+    return _TrueLocus(points=points, cover=cover)
+
+
+def _true_locus(num: np.ndarray, den: np.ndarray, sign: int, tolerance: float,
+                reach: float) -> _TrueLocus:
+    """:func:`_reference_locus` for coefficient arrays (made hashable for its cache)."""
+    return _reference_locus(tuple(float(c) for c in num), tuple(float(c) for c in den),
+                            int(sign), float(tolerance), float(reach))
+
+
+def _spacing(points: np.ndarray) -> np.ndarray:
+    """For each point, the distance to the nearest other (distinct) point of the same set."""
+    from scipy.spatial import cKDTree
+
+    if len(points) < 2:
+        return np.full(len(points), np.inf)
+    plane = np.column_stack([points.real, points.imag])
+    count = min(len(points), 4)
+    distance, _ = cKDTree(plane).query(plane, k=count)
+    distance = np.where(distance[:, 1:] > 0, distance[:, 1:], np.inf)
+    return np.min(distance, axis=1)
 
 
 def _densify(branches: list[np.ndarray], tolerance: float, reach: float) -> np.ndarray:
-    """Points along the polylines through each branch's consecutive points (for coverage)."""
+    """The student's locus as points: each branch or line, its steps filled in but for gaps.
+
+    A step between consecutive points is filled with points at most half the distance scale
+    apart unless it is a gap (see :data:`LOCUS_GAP`).
+    """
     pieces = []
     for branch in branches:
         branch = branch[np.isfinite(branch)]
+        pieces.append(branch)
         if len(branch) < 2:
-            pieces.append(branch)
             continue
+        spacing = _spacing(branch)
         a, b = branch[:-1], branch[1:]
-        steps = np.clip(np.ceil(np.abs(b - a) / _threshold(a, tolerance, reach)), 1, 32).astype(int)
-        t = [np.arange(n) / n for n in steps]
-        pieces.append(np.concatenate([a[i] + (b[i] - a[i]) * t[i] for i in range(len(a))]
-                                     + [branch[-1:]]))
+        scale = _threshold(np.minimum(np.abs(a), np.abs(b)), tolerance, reach)
+        length = np.abs(b - a)
+        joined = length <= LOCUS_GAP * np.maximum(spacing[:-1], spacing[1:])
+        a, b, scale = a[joined], b[joined], scale[joined]
+        steps = np.ceil(2 * np.abs(b - a) / scale).astype(int)
+        if len(steps) == 0:
+            continue
+        segment = np.repeat(np.arange(len(steps)), steps)
+        first = np.concatenate([[0], np.cumsum(steps)[:-1]])
+        t = (np.arange(int(steps.sum())) - first[segment]) / steps[segment]
+        pieces.append(a[segment] + (b[segment] - a[segment]) * t)
     return np.concatenate(pieces) if pieces else np.array([], dtype=complex)
 
 
@@ -1248,11 +1412,11 @@ class _OnLocus(Check):
                 raise _wrong_type(answer, "a root locus: gains with their roots, or a figure")
         except _Problem as problem:
             return CheckResult.failed(str(problem))
-        true = _reference_locus(num, den, sign, self.tolerance, reach)
+        true = _true_locus(num, den, sign, self.tolerance, reach)
         if on is None:  # figure: distance of each plotted point to the true locus
-            on = _nearest(points, true) <= _threshold(points, self.tolerance, reach)
+            on = _nearest(points, true.points) <= _threshold(points, self.tolerance, reach)
         share_on = float(np.mean(on)) if len(on) else 0.0
-        inside = true[np.abs(true) <= reach]
+        inside = true.cover
         covering = _densify(branches, self.tolerance, reach)
         if len(covering) == 0 or len(inside) == 0:
             share_cover = 0.0 if len(inside) else 1.0
@@ -1262,7 +1426,7 @@ class _OnLocus(Check):
         good_on, good_cover = share_on >= LOCUS_SHARE, share_cover >= LOCUS_SHARE
         text = (f"{share_on:.0%} of your {on.size} points lie on the root locus"
                 f"{' at their gains' if not isinstance(answer, FigureData) else ''}; they cover "
-                f"{share_cover:.0%} of the locus within |s| <= {reach:.3g}")
+                f"{share_cover:.0%} of the length of the locus within |s| <= {reach:.3g}")
         if good_on and good_cover:
             return CheckResult.scored(1.0, "correct: " + text + note)
         wrong = [] if good_on else [f"need {LOCUS_SHARE:.0%} of the points on the locus"]
@@ -1295,8 +1459,14 @@ def on_locus(tolerance: float = 0.02) -> Check:
        student's own gain, within ``tolerance * max(|t|, 0.001 R)`` of the true root t (a
        gain of the wrong sign puts its row off the locus); for a figure each point's
        distance to a dense sampling of the true locus is used.
-    b. coverage: at least 95 % of a dense sampling of the true locus within |s| <= R lies
-       near the student's locus (its points joined branch by branch, or the plotted lines).
+    b. coverage: at least 95 % of the length of the true locus within |s| <= R lies near the
+       student's locus: the locus is sampled at :data:`LOCUS_COVER_SAMPLES` points evenly
+       spaced by arc length, branch by branch, and each counts when it is near the student's
+       points joined branch by branch (or the plotted lines); a step much longer than the
+       spacing of the student's points there is a gap, not joined (see :data:`LOCUS_GAP`).
+
+    The sampled true locus is cached per system, sign, tolerance and reach (one grader
+    process computes it once for a whole batch).
 
     Both give full credit, one of them half, none zero.
 
@@ -1372,8 +1542,9 @@ def build(kind: str, params: Mapping[str, Any]) -> Check:
 
 
 __all__ = [
-    "EXPRESSION_SAMPLES", "LOCUS_ROOT_FLOOR", "LOCUS_SCALE_FLOOR", "LOCUS_SHARE", "POLY_SCALE_FLOOR", "REGISTRY",
-    "ROOT_SCALE_FLOOR", "SYMPY_TIMEOUT", "Check", "CheckResult", "build", "close_to",
+    "EXPRESSION_SAMPLES", "INTERVAL_SCALE_FLOOR", "LOCUS_COVER_SAMPLES", "LOCUS_GAP",
+    "LOCUS_MAX_GAINS", "LOCUS_ROOT_FLOOR", "LOCUS_SCALE_FLOOR", "LOCUS_SHARE", "POLY_SCALE_FLOOR",
+    "REGISTRY", "ROOT_SCALE_FLOOR", "SYMPY_TIMEOUT", "Check", "CheckResult", "build", "close_to",
     "complex_close_to", "equivalent_expression", "on_locus", "same_angles", "same_intervals",
     "same_polynomial", "same_roots",
 ]

@@ -388,10 +388,14 @@ def test_locus_of_the_wrong_system_fails(wrong_den):
     assert "need 95% of the points on the locus" in result.message
 
 
-def test_locus_wrong_only_near_the_origin_is_not_full_credit():
-    # a1 = 0.5 instead of 0.202 moves only the roots near the origin
-    result = build("locus", {})(_control_locus([1.0], [1.0, 2.57, 9.68, 0.5, 0.0], 1), LOCUS)
-    assert result.fraction < 1.0
+@pytest.mark.parametrize("count", [100, 400])
+def test_locus_wrong_only_near_the_origin_is_not_full_credit(count):
+    # a1 = 0.5 instead of 0.202 moves only the roots near the origin; sampled as a student
+    # would (logarithmic gains), as gains and roots and as a figure
+    gains = np.concatenate([[0.0], np.logspace(-4, 4, count)])
+    roots = np.array([np.roots(np.polyadd([1.0, 2.57, 9.68, 0.5, 0.0], [k])) for k in gains])
+    assert build("locus", {})({"gains": gains, "roots": roots}, LOCUS).fraction < 1.0
+    assert build("locus", {})(_figure(list(roots.T)), LOCUS).fraction < 1.0
 
 
 def test_locus_of_the_wrong_sign_fails():
@@ -447,3 +451,159 @@ def test_forms_reveal_kinds_and_counts_not_values():
 def test_form_of_an_unfit_reference_raises():
     with pytest.raises(ReferenceValueError, match="same_roots"):
         build("roots", {}).form("not roots")
+
+
+# -- locus: coverage by length, scatters, the cached reference --------------------------------
+
+# Lesson 4's pitch-damping locus d(s) + M_q n(s), M_q <= 0. For k = -M_q >= 0 it is
+# s^2 + (1.25 + k) s + 7.988 + 1.25 k: a circle about the zero -1.25 of radius sqrt(d(-1.25))
+# through the poles, a break-in on the real axis, one root to the zero and one to -infinity.
+MQ_LOCUS = {"num": [-1.0, -1.25], "den": [1.0, 1.25, 7.988], "sign": -1}
+
+
+def _mq_geometry() -> dict[str, float]:
+    zero, radius = -1.25, math.sqrt(np.polyval(MQ_LOCUS["den"], -1.25))
+    pole = np.roots(MQ_LOCUS["den"])[0]
+    reach = checks._reach(np.array(MQ_LOCUS["num"]), np.array(MQ_LOCUS["den"]))
+    arcs = 2 * radius * (math.pi - abs(np.angle(pole - zero)))
+    real = radius + (reach - (radius - zero))          # [break-in, zero] and [-R, break-in]
+    return {"zero": zero, "radius": radius, "reach": reach, "length": arcs + real, "real": real}
+
+
+def _coverage_share(result: CheckResult) -> float:
+    import re
+
+    match = re.search(r"they cover (\d+)% of the length of the locus", result.message)
+    assert match, result.message
+    return int(match.group(1)) / 100
+
+
+def _branches_of(num, den, gains):
+    roots = np.array([np.sort_complex(np.roots(np.polyadd(den, k * np.asarray(num))))
+                      for k in gains])
+    return [roots[:, j] for j in range(roots.shape[1])]
+
+
+def test_reference_samples_are_even_by_arc_length_not_crowded_at_a_zero():
+    num, den = np.array(MQ_LOCUS["num"]), np.array(MQ_LOCUS["den"])
+    shape = _mq_geometry()
+    true = checks._true_locus(num, den, -1, 0.02, shape["reach"])
+    assert len(true.cover) == checks.LOCUS_COVER_SAMPLES
+    assert len(true.points) < 20_000
+    assert np.all(np.abs(true.cover) <= shape["reach"] * (1 + 1e-9))
+    # every sample lies on the circle or on the real axis (within a fraction of the tolerance:
+    # across the break-in the sampled locus is a chord)
+    to_circle = np.abs(np.abs(true.cover - shape["zero"]) - shape["radius"])
+    to_axis = np.abs(true.cover.imag)
+    assert np.all(np.minimum(to_circle, to_axis) <= 0.02 * np.abs(true.cover) / 2)
+    on_circle, on_axis = to_circle < 1e-9, to_axis < 1e-9
+    # shares of samples are shares of length: the real axis, and the 0.05 next to the zero
+    assert np.mean(on_axis & ~on_circle) == pytest.approx(shape["real"] / shape["length"],
+                                                          abs=0.01)
+    assert np.mean(np.abs(true.cover - shape["zero"]) <= 0.05) == pytest.approx(
+        0.05 / shape["length"], abs=0.002)
+
+
+def test_locus_plotted_to_a_moderate_gain_covers_the_locus_near_a_zero():
+    # plotted down to M_q = -100 (the branch stops 0.076 short of the zero), with the
+    # break-in gain k = -d(s)/n(s) at the real root of n d' - n' d left of the zero
+    num, den = MQ_LOCUS["num"], MQ_LOCUS["den"]
+    meeting = np.roots(np.polysub(np.polymul(num, np.polyder(den)),
+                                  np.polymul(np.polyder(num), den)))
+    s_in = float(np.min(meeting.real))
+    k_in = -np.polyval(den, s_in) / np.polyval(num, s_in)
+    gains = -np.sort(np.concatenate([[0.0, abs(k_in)], np.logspace(-3, 2, 500)]))
+    figure = _figure(_branches_of(num, den, gains))
+    result = build("locus", {})(figure, MQ_LOCUS)
+    assert result.status == "passed", result.message
+    assert _coverage_share(result) >= 0.97
+
+
+def test_locus_coverage_is_the_share_of_the_locus_length():
+    # k / (s (s + 3)), k >= 0: the real segment [-3, 0], then the line Re s = -1.5 (R = 6)
+    reference = {"num": [1.0], "den": [1.0, 3.0, 0.0], "sign": 1}
+    reach = checks._reach(np.array([1.0]), np.array([1.0, 3.0, 0.0]))
+    total = 3.0 + 2 * math.sqrt(reach**2 - 1.5**2)
+    for top in (1.0, 2.5, 4.0):
+        k_top = 2.25 + top**2                         # roots -1.5 +- j top
+        gains = np.concatenate([[0.0], np.linspace(1e-4, k_top, 4000)])
+        answer = {"gains": gains, "roots": np.array([np.roots([1.0, 3.0, k]) for k in gains])}
+        result = build("locus", {})(answer, reference)
+        assert _coverage_share(result) == pytest.approx((3.0 + 2 * top) / total, abs=0.02)
+
+
+def _scatter(branches):
+    rows = np.column_stack(branches).ravel()          # all roots of one gain, then the next
+    return FigureData(axes=(AxesData(lines=(LineData(x=rows.real, y=rows.imag, label=""),),
+                                     xlabel="", ylabel=""),))
+
+
+LESSON2_NUM, LESSON2_DEN = [1.0, 0.0], [1.0, 2.57, 9.68, 0.0, 0.145]   # k multiplies s
+
+
+def test_a_scatter_hopping_between_branches_covers_only_its_points():
+    gains = np.concatenate([[0.0], np.logspace(-4, 4, 1000)])
+    scatter = _scatter(_branches_of(LESSON2_NUM, LESSON2_DEN, gains))
+    wrong_sign = build("locus", {})(scatter, {"num": LESSON2_NUM, "den": LESSON2_DEN, "sign": -1})
+    assert wrong_sign.status == "failed", wrong_sign.message
+    assert _coverage_share(wrong_sign) < 0.2
+    right_sign = build("locus", {})(scatter, {"num": LESSON2_NUM, "den": LESSON2_DEN, "sign": 1})
+    assert right_sign.status == "passed", right_sign.message
+
+
+def test_a_line_does_not_cover_a_gap_much_wider_than_its_spacing():
+    # k / (s (s + 3)): one line, densely along [-3, -2.5] and [-0.5, 0] of the real-axis
+    # segment, with a single step between the two runs: that step is a gap, not covered
+    reference = {"num": [1.0], "den": [1.0, 3.0, 0.0], "sign": 1}
+    runs = [np.linspace(-3.0, -2.5, 60), np.linspace(-0.5, 0.0, 60)]
+    reach = checks._reach(np.array([1.0]), np.array([1.0, 3.0, 0.0]))
+    total = 3.0 + 2 * math.sqrt(reach**2 - 1.5**2)
+    gap = _coverage_share(build("locus", {})(_figure([np.concatenate(runs) + 0j]), reference))
+    assert gap == pytest.approx(1.0 / total, abs=0.02)
+    steady = np.linspace(-3.0, 0.0, 20) + 0j            # the same segment, evenly spaced
+    assert _coverage_share(build("locus", {})(_figure([steady]), reference)) == pytest.approx(
+        3.0 / total, abs=0.02)
+
+
+def test_the_reference_locus_is_computed_once_per_system():
+    checks._reference_locus.cache_clear()
+    answer = _control_locus(LOCUS["num"], LOCUS["den"], 1)
+    check = build("locus", {})
+    first = check(answer, LOCUS)
+    after_first = checks._reference_locus.cache_info()
+    second = check(answer, {"num": list(LOCUS["num"]), "den": list(LOCUS["den"]), "sign": 1})
+    after_second = checks._reference_locus.cache_info()
+    assert first == second
+    assert after_second.hits == after_first.hits + 1 and after_second.misses == after_first.misses
+    build("locus", {"tolerance": 0.05})(answer, LOCUS)
+    assert checks._reference_locus.cache_info().misses == after_first.misses + 1
+    num, den = np.array(LOCUS["num"]), np.array(LOCUS["den"])
+    cached = checks._true_locus(num, den, 1, 0.02, checks._reach(num, den))
+    with pytest.raises(ValueError):
+        cached.cover[0] = 0.0                          # shared between calls: read-only
+
+
+# -- tolerance floors at 0 --------------------------------------------------------------------
+
+def test_an_interval_end_at_zero_computed_in_floating_point_matches():
+    reference = [[-math.inf, -2.55], [-0.21, 0.0]]
+    check = build("intervals", {"rtol": 1e-4})
+    assert check([[-math.inf, -2.55], [-0.21, 1e-17]], reference).status == "passed"
+    assert check([[-math.inf, -2.55], [-0.21, -3e-17]], reference).status == "passed"
+    assert check([[-math.inf, -2.55], [-0.21, 0.01]], reference).fraction == 0.5
+    # the floor: INTERVAL_SCALE_FLOOR of the largest finite |end|, times rtol
+    floor = 2.55 * checks.INTERVAL_SCALE_FLOOR * 1e-4
+    assert check([[-math.inf, -2.55], [-0.21, 0.9 * floor]], reference).status == "passed"
+    assert check([[-math.inf, -2.55], [-0.21, 1.1 * floor]], reference).fraction == 0.5
+
+
+def test_interval_ends_at_zero_with_no_other_finite_end():
+    check = build("intervals", {})
+    assert check([[-math.inf, 1e-17]], [[-math.inf, 0.0]]).status == "passed"
+    assert check([[-math.inf, 0.1]], [[-math.inf, 0.0]]).status == "failed"
+
+
+def test_roots_all_at_the_origin_computed_in_floating_point_match():
+    check = build("roots", {})
+    assert check([1e-17, -2e-17], [0.0, 0.0]).status == "passed"
+    assert check([0.01, 0.0], [0.0, 0.0]).fraction == 0.5
