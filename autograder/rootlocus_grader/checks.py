@@ -1069,14 +1069,15 @@ def same_intervals(rtol: float = 1e-3, atol: float = 0) -> Check:
 LOCUS_SHARE = 0.95
 """Share of points that must pass each of the locus tests (on the locus; covering it)."""
 
-LOCUS_SCALE_FLOOR = 0.1
-"""Distances to a sampled locus (figure points, coverage) are judged against
-``tolerance * max(|s|, LOCUS_SCALE_FLOOR * R)``, where R is the reach of the locus (see
-:func:`on_locus`)."""
-
-LOCUS_ROOT_FLOOR = 1e-3
-"""Roots given with their gains are judged against ``tolerance * max(|t|, LOCUS_ROOT_FLOOR * R)``,
-t the true root at that gain (computed exactly, so the floor is only for roots near 0)."""
+LOCUS_S_FLOOR = 0.1
+"""Every distance of the locus check is relative: the distance from a point p to the other set
+divided by ``max(|p|, s_floor)``, with ``s_floor`` this factor times the smallest nonzero pole
+or zero magnitude of the open loop (times the reach R when every pole and zero is at the
+origin); below it, next to the origin, distances are absolute. It plays the part of ``s_ref``
+in the step metric of :func:`rootlocus.root_locus_map`, but larger: measured relative to |s|, a
+branch that leaves or ends at the origin (or passes through it) has a length growing like
+``log(1 / LOCUS_S_FLOOR)`` there, and that approach, below a tenth of the slowest pole or
+zero, must not outweigh the slow mode itself."""
 
 LOCUS_GAP = 3.0
 """For coverage, consecutive points of a student's line or branch are joined by the segment
@@ -1085,11 +1086,25 @@ its ends (the distance from a point to the nearest other point of the same line)
 is a gap, so a scatter whose consecutive points hop between branches covers only its points."""
 
 LOCUS_COVER_SAMPLES = 2000
-"""Points, evenly spaced by arc length along the true locus within the reach, at which coverage
-is measured: the share of them near the student's locus is the share of the locus length covered."""
+"""Points along the true locus within the reach at which coverage is measured, evenly spaced by
+relative arc length (``|ds| / max(|s|, s_floor)``, a length in the log-polar plane): the share
+of them near the student's locus is the share of the locus covered, and a stretch of the slow
+roots near the origin weighs as much as a stretch of the fast ones that is as many times
+longer as it lies farther out."""
+
+LOCUS_COVER_FACTOR = 2.0
+"""A point of the true locus is covered when the student's locus passes within
+``LOCUS_COVER_FACTOR * tolerance`` of it, relative to its ``max(|s|, s_floor)``: coverage asks
+whether every part of the locus is drawn (a scatter whose points are up to four tolerances
+apart, relative to |s|, still draws it); whether it is drawn in the right place is the on-locus
+test, at ``tolerance`` itself."""
 
 LOCUS_MAX_GAINS = 40_000
 """Refining the reference locus stops once it has this many gains."""
+
+LOCUS_MAX_FILL = 2_000_000
+"""Filling in a student's lines for the coverage test stops once they hold this many points
+(the steps still too long then count only by their ends)."""
 
 
 def _system(reference: Any) -> tuple[np.ndarray, np.ndarray, int]:
@@ -1128,8 +1143,12 @@ def _closed_loop_roots(num: np.ndarray, den: np.ndarray, gains: np.ndarray) -> n
     return roots
 
 
+def _poles_and_zeros(num: np.ndarray, den: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return np.roots(den), np.roots(num) if len(num) > 1 else np.array([], dtype=complex)
+
+
 def _reach(num: np.ndarray, den: np.ndarray) -> float:
-    poles, zeros = np.roots(den), np.roots(num) if len(num) > 1 else np.array([])
+    poles, zeros = _poles_and_zeros(num, den)
     sizes = [np.max(np.abs(poles)) if len(poles) else 0.0,
              np.max(np.abs(zeros)) if len(zeros) else 0.0]
     if len(poles) > len(zeros):
@@ -1138,9 +1157,24 @@ def _reach(num: np.ndarray, den: np.ndarray) -> float:
     return reach if reach > 0 else 1.0
 
 
-def _threshold(points: np.ndarray, tolerance: float, reach: float,
-               floor: float = LOCUS_SCALE_FLOOR) -> np.ndarray:
-    return tolerance * np.maximum(np.abs(points), floor * reach)
+def _s_floor(num: np.ndarray, den: np.ndarray, reach: float) -> float:
+    """``LOCUS_S_FLOOR`` times the smallest nonzero pole or zero magnitude (see there).
+
+    Examples
+    --------
+    >>> num, den = np.array([1.0, 0.0]), np.array([1.0, 2.57, 9.68, 0.0, 0.145])
+    >>> round(_s_floor(num, den, _reach(num, den)), 6)    # the phugoid poles: |s| = 0.12242
+    0.012242
+    """
+    poles, zeros = _poles_and_zeros(num, den)
+    sizes = np.abs(np.concatenate([poles, zeros]))
+    nonzero = sizes[sizes > 1e-12 * max(float(np.max(sizes, initial=0.0)), 1e-300)]
+    return LOCUS_S_FLOOR * (float(np.min(nonzero)) if len(nonzero) else reach)
+
+
+def _threshold(points: np.ndarray, tolerance: float, s_floor: float) -> np.ndarray:
+    """The distance allowed at each point: ``tolerance * max(|p|, s_floor)``."""
+    return tolerance * np.maximum(np.abs(points), s_floor)
 
 
 @dataclass(frozen=True, eq=False)
@@ -1148,23 +1182,26 @@ class _TrueLocus:
     """The true locus sampled for judging: read-only arrays, shared between calls.
 
     ``points`` are the vertices of every branch (any ``|s|``), spaced at most about a third
-    of the local distance scale, and the zeros: the on-locus test of plotted points measures
-    distances to them. ``cover`` holds :data:`LOCUS_COVER_SAMPLES` points evenly spaced by arc
-    length along the locus within the reach: the share of them near the student's curve is
-    the share of the locus length it covers.
+    of the allowed distance at them, and the zeros: the on-locus test of plotted points measures
+    distances to them. ``cover`` holds :data:`LOCUS_COVER_SAMPLES` points evenly spaced by
+    relative arc length along the locus within the reach: the share of them near the student's
+    curve is the share of the locus it covers. ``s_floor`` is the floor of every relative
+    distance (see :data:`LOCUS_S_FLOOR`).
     """
 
     points: np.ndarray
     cover: np.ndarray
+    s_floor: float
 
 
 def _refined_roots(num: np.ndarray, den: np.ndarray, sign: int, tolerance: float,
-                   reach: float) -> np.ndarray:
+                   s_floor: float) -> np.ndarray:
     """Closed-loop roots, one row per gain (in order of |k|), refined root by root.
 
     An interval of gains is halved while some root moves farther across it than a third of
-    the distance scale at that root (a root far out is judged at its own, larger scale; a
-    root sitting still near a zero never asks for more rows).
+    the distance allowed at that root (a relative step: a root far out moves on its own,
+    larger scale, a slow root near the origin on its small one; a root sitting still near a
+    zero never asks for more rows).
     """
     k_char = float(np.max(np.abs(den)) / np.max(np.abs(num)))
     gains = np.concatenate([[0.0], sign * k_char * np.logspace(-8, 8, 801)])
@@ -1176,8 +1213,8 @@ def _refined_roots(num: np.ndarray, den: np.ndarray, sign: int, tolerance: float
         forward = np.min(gap, axis=2)               # each root of a row to the next row
         backward = np.min(gap, axis=1)              # each root of the next row to this one
         with np.errstate(invalid="ignore"):
-            coarse_a = forward > _threshold(np.abs(a), tolerance, reach) / 3
-            coarse_b = backward > _threshold(np.abs(b), tolerance, reach) / 3
+            coarse_a = forward > _threshold(a, tolerance, s_floor) / 3
+            coarse_b = backward > _threshold(b, tolerance, s_floor) / 3
         usable = np.all(np.isfinite(a), axis=1) & np.all(np.isfinite(b), axis=1)
         coarse = np.flatnonzero(usable & (np.any(coarse_a, axis=1) | np.any(coarse_b, axis=1)))
         if len(coarse) == 0 or len(gains) > LOCUS_MAX_GAINS:
@@ -1209,37 +1246,39 @@ def _tracked(roots: np.ndarray) -> np.ndarray:
     return tracked
 
 
-def _thinned(branch: np.ndarray, tolerance: float, reach: float) -> np.ndarray:
-    """The vertices of one branch, keeping one about every third of the local distance scale."""
+def _thinned(branch: np.ndarray, tolerance: float, s_floor: float) -> np.ndarray:
+    """The vertices of one branch, keeping one about every third of the allowed distance."""
     branch = branch[np.isfinite(branch)]
     if len(branch) < 3:
         return branch
-    steps = np.abs(np.diff(branch)) / (_threshold(np.abs(branch[:-1]), tolerance, reach) / 3)
+    steps = np.abs(np.diff(branch)) / (_threshold(branch[:-1], tolerance, s_floor) / 3)
     units = np.floor(np.concatenate([[0.0], np.cumsum(steps)]))
     keep = np.concatenate([[True], units[1:] != units[:-1]])
     keep[-1] = True
     return branch[keep]
 
 
-def _even_samples(branches: list[np.ndarray], tolerance: float, reach: float,
+def _even_samples(branches: list[np.ndarray], tolerance: float, s_floor: float, reach: float,
                   count: int) -> np.ndarray:
-    """``count`` points evenly spaced by arc length along the branches, within |s| <= reach.
+    """``count`` points evenly spaced by relative arc length along the branches, |s| <= reach.
 
-    A step between consecutive vertices longer than the distance scale is not a piece of the
-    locus (a row of roots missing between them) and is left out.
+    The relative length of a step from a to b is ``|b - a| / max(|m|, s_floor)``, m its
+    middle (the steps are a small fraction of ``|m|``). A step longer than the allowed distance
+    is not a piece of the locus (a row of roots missing between them) and is left out.
     """
-    starts, steps = [], []
+    starts, steps, weights = [], [], []
     for branch in branches:
         a, b = branch[:-1], branch[1:]
         good = np.isfinite(a) & np.isfinite(b)
         a, b = a[good], b[good]
         middle = (a + b) / 2
-        keep = (np.abs(middle) <= reach) & (np.abs(b - a) <= _threshold(np.abs(middle),
-                                                                        tolerance, reach))
+        keep = (np.abs(middle) <= reach) & (np.abs(b - a) <= _threshold(middle, tolerance,
+                                                                        s_floor))
         starts.append(a[keep])
         steps.append(b[keep] - a[keep])
+        weights.append(np.maximum(np.abs(middle[keep]), s_floor))
     start, step = np.concatenate(starts), np.concatenate(steps)
-    length = np.abs(step)
+    length = np.abs(step) / np.concatenate(weights)
     total = float(np.sum(length))
     if total == 0:
         return np.array([], dtype=complex)
@@ -1255,15 +1294,16 @@ def _reference_locus(num: tuple[float, ...], den: tuple[float, ...], sign: int,
                      tolerance: float, reach: float) -> _TrueLocus:
     """The true locus of d + k n for gains of ``sign``, computed once per grader process."""
     num_array, den_array = np.array(num), np.array(den)
-    tracked = _tracked(_refined_roots(num_array, den_array, sign, tolerance, reach))
+    s_floor = _s_floor(num_array, den_array, reach)
+    tracked = _tracked(_refined_roots(num_array, den_array, sign, tolerance, s_floor))
     branches = [tracked[:, j] for j in range(tracked.shape[1])]
-    zeros = np.roots(num_array) if len(num) > 1 else np.array([], dtype=complex)
-    points = np.concatenate([_thinned(b, tolerance, reach) for b in branches]
+    _, zeros = _poles_and_zeros(num_array, den_array)
+    points = np.concatenate([_thinned(b, tolerance, s_floor) for b in branches]
                             + [zeros.astype(complex)])
-    cover = _even_samples(branches, tolerance, reach, LOCUS_COVER_SAMPLES)
+    cover = _even_samples(branches, tolerance, s_floor, reach, LOCUS_COVER_SAMPLES)
     points.setflags(write=False)
     cover.setflags(write=False)
-    return _TrueLocus(points=points, cover=cover)
+    return _TrueLocus(points=points, cover=cover, s_floor=s_floor)
 
 
 def _true_locus(num: np.ndarray, den: np.ndarray, sign: int, tolerance: float,
@@ -1286,13 +1326,24 @@ def _spacing(points: np.ndarray) -> np.ndarray:
     return np.min(distance, axis=1)
 
 
-def _densify(branches: list[np.ndarray], tolerance: float, reach: float) -> np.ndarray:
+def _closest_to_origin(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The smallest ``|s|`` on each segment from ``a`` to ``b``."""
+    step = b - a
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.clip(-np.real(np.conj(a) * step) / np.abs(step) ** 2, 0.0, 1.0)
+    return np.abs(a + np.nan_to_num(t) * step)
+
+
+def _densify(branches: list[np.ndarray], tolerance: float, s_floor: float,
+             reach: float) -> np.ndarray:
     """The student's locus as points: each branch or line, its steps filled in but for gaps.
 
-    A step between consecutive points is filled with points at most half the distance scale
-    apart unless it is a gap (see :data:`LOCUS_GAP`).
+    A step between consecutive points is a gap (see :data:`LOCUS_GAP`) or is halved until
+    its pieces are at most half the allowed distance ``tolerance * max(|s|, s_floor)`` long
+    at their point nearest the origin; steps wholly beyond the reach (where no coverage is
+    measured) are not filled in, and filling stops at :data:`LOCUS_MAX_FILL` points.
     """
-    pieces = []
+    pieces, starts, ends = [], [], []
     for branch in branches:
         branch = branch[np.isfinite(branch)]
         pieces.append(branch)
@@ -1300,17 +1351,23 @@ def _densify(branches: list[np.ndarray], tolerance: float, reach: float) -> np.n
             continue
         spacing = _spacing(branch)
         a, b = branch[:-1], branch[1:]
-        scale = _threshold(np.minimum(np.abs(a), np.abs(b)), tolerance, reach)
-        length = np.abs(b - a)
-        joined = length <= LOCUS_GAP * np.maximum(spacing[:-1], spacing[1:])
-        a, b, scale = a[joined], b[joined], scale[joined]
-        steps = np.ceil(2 * np.abs(b - a) / scale).astype(int)
-        if len(steps) == 0:
-            continue
-        segment = np.repeat(np.arange(len(steps)), steps)
-        first = np.concatenate([[0], np.cumsum(steps)[:-1]])
-        t = (np.arange(int(steps.sum())) - first[segment]) / steps[segment]
-        pieces.append(a[segment] + (b[segment] - a[segment]) * t)
+        joined = np.abs(b - a) <= LOCUS_GAP * np.maximum(spacing[:-1], spacing[1:])
+        joined &= _closest_to_origin(a, b) <= reach * (1 + tolerance)
+        starts.append(a[joined])
+        ends.append(b[joined])
+    count = sum(len(p) for p in pieces)
+    a = np.concatenate(starts) if starts else np.array([], dtype=complex)
+    b = np.concatenate(ends) if ends else np.array([], dtype=complex)
+    for _ in range(64):
+        allowed = _threshold(_closest_to_origin(a, b), tolerance, s_floor) / 2
+        long = np.abs(b - a) > allowed
+        if not np.any(long) or count + int(np.sum(long)) > LOCUS_MAX_FILL:
+            break
+        middle = (a[long] + b[long]) / 2
+        pieces.append(middle)
+        count += len(middle)
+        a = np.concatenate([a[long], middle])
+        b = np.concatenate([middle, b[long]])
     return np.concatenate(pieces) if pieces else np.array([], dtype=complex)
 
 
@@ -1320,6 +1377,11 @@ def _nearest(points: np.ndarray, targets: np.ndarray) -> np.ndarray:
     tree = cKDTree(np.column_stack([targets.real, targets.imag]))
     distance, _ = tree.query(np.column_stack([points.real, points.imag]))
     return distance
+
+
+def _percent(share: float) -> str:
+    """A share in whole percent, rounded down (so 94.9 % reads 94 %, short of a 95 % bar)."""
+    return f"{math.floor(share * 100 + 1e-9)}%"
 
 
 @dataclass(frozen=True, repr=False)
@@ -1332,7 +1394,7 @@ class _OnLocus(Check):
         _tolerance("tolerance", self.tolerance, positive=True)
 
     def _gains_and_roots(self, answer: Mapping[str, Any], num: np.ndarray, den: np.ndarray,
-                         sign: int, reach: float) -> tuple[np.ndarray, list[np.ndarray], str]:
+                         sign: int, s_floor: float) -> tuple[np.ndarray, list[np.ndarray], str]:
         """Share-on-locus inputs for gains + roots: (on flags, branches, note)."""
         gains = _real_vector(answer["gains"], "a list or 1-d array of gains", SYMPY_TIMEOUT)
         if len(gains) == 0 or not np.all(np.isfinite(gains)):
@@ -1365,10 +1427,12 @@ class _OnLocus(Check):
             if not np.all(np.isfinite(true[i])):
                 on[i] = np.isfinite(roots[i])  # a root at infinity: nothing to judge
                 continue
-            distance = np.abs(roots[i][:, None] - true[i][None, :])
-            rows, cols = _assign(np.nan_to_num(distance, nan=1e300, posinf=1e300))
-            limit = _threshold(true[i][cols], self.tolerance, reach, LOCUS_ROOT_FLOOR)
-            on[i, rows] = (distance[rows, cols] <= limit) & (sign * gains[i] >= 0)
+            with np.errstate(invalid="ignore"):
+                relative = (np.abs(roots[i][:, None] - true[i][None, :])
+                            / np.maximum(np.abs(roots[i]), s_floor)[:, None])
+            relative = np.nan_to_num(relative, nan=1e300, posinf=1e300)
+            rows, cols = _assign(relative)
+            on[i, rows] = (relative[rows, cols] <= self.tolerance) & (sign * gains[i] >= 0)
         order_by_gain = np.argsort(gains, kind="stable")
         sorted_roots = roots[order_by_gain]
         branches = self._branches(sorted_roots)
@@ -1392,6 +1456,8 @@ class _OnLocus(Check):
         except _Problem as problem:
             return CheckResult.failed(f"the reference system is unusable: {problem}")
         reach = _reach(num, den)
+        true = _true_locus(num, den, sign, self.tolerance, reach)
+        s_floor = true.s_floor
         try:
             if isinstance(answer, FigureData):
                 lines = [line.x + 1j * line.y for ax in answer.axes for line in ax.lines]
@@ -1405,34 +1471,45 @@ class _OnLocus(Check):
                 problem = _marker_problem(answer["gains"]) or _marker_problem(answer["roots"])
                 if problem:
                     raise _Problem(problem)
-                on, branches, note = self._gains_and_roots(answer, num, den, sign, reach)
+                on, branches, note = self._gains_and_roots(answer, num, den, sign, s_floor)
                 points = np.concatenate([b for b in branches])
                 points = points[np.isfinite(points)]
             else:
                 raise _wrong_type(answer, "a root locus: gains with their roots, or a figure")
         except _Problem as problem:
             return CheckResult.failed(str(problem))
-        true = _true_locus(num, den, sign, self.tolerance, reach)
-        if on is None:  # figure: distance of each plotted point to the true locus
-            on = _nearest(points, true.points) <= _threshold(points, self.tolerance, reach)
+        if on is None:  # figure: relative distance of each plotted point to the true locus
+            on = _nearest(points, true.points) <= _threshold(points, self.tolerance, s_floor)
         share_on = float(np.mean(on)) if len(on) else 0.0
         inside = true.cover
-        covering = _densify(branches, self.tolerance, reach)
-        if len(covering) == 0 or len(inside) == 0:
-            share_cover = 0.0 if len(inside) else 1.0
+        covering = _densify(branches, self.tolerance, s_floor, reach)
+        poles, _ = _poles_and_zeros(num, den)
+        near = LOCUS_COVER_FACTOR * self.tolerance
+        if len(covering) == 0:
+            share_cover, started = (0.0 if len(inside) else 1.0), 0
         else:
-            share_cover = float(np.mean(_nearest(inside, covering)
-                                        <= _threshold(inside, self.tolerance, reach)))
-        good_on, good_cover = share_on >= LOCUS_SHARE, share_cover >= LOCUS_SHARE
-        text = (f"{share_on:.0%} of your {on.size} points lie on the root locus"
+            share_cover = (float(np.mean(_nearest(inside, covering)
+                                         <= _threshold(inside, near, s_floor)))
+                           if len(inside) else 1.0)
+            started = int(np.sum(_nearest(poles, covering) <= _threshold(poles, near, s_floor)))
+        good_on = share_on >= LOCUS_SHARE
+        good_cover = share_cover >= LOCUS_SHARE and started == len(poles)
+        text = (f"{_percent(share_on)} of your {on.size} points lie on the root locus"
                 f"{' at their gains' if not isinstance(answer, FigureData) else ''}; they cover "
-                f"{share_cover:.0%} of the length of the locus within |s| <= {reach:.3g}")
+                f"{_percent(share_cover)} of the locus within |s| <= {reach:.3g}, its length "
+                f"measured relative to |s| (so the slow roots near the origin count as much as "
+                f"the fast ones), and {started} of the {len(poles)} open-loop poles where it "
+                f"starts")
         if good_on and good_cover:
             return CheckResult.scored(1.0, "correct: " + text + note)
         wrong = [] if good_on else [f"need {LOCUS_SHARE:.0%} of the points on the locus"]
-        if not good_cover:
+        if share_cover < LOCUS_SHARE:
             wrong.append("part of the locus is missing or too sparsely sampled (use more gains, "
-                         "spaced logarithmically)")
+                         "spaced logarithmically, so that the roots near the origin are resolved "
+                         "as well as the far ones)")
+        if started < len(poles):
+            wrong.append("the locus must start at every open-loop pole (include the gain 0, "
+                         "and check the open loop d(s) you used)")
         return CheckResult.scored(0.5 if (good_on or good_cover) else 0.0,
                                   text + "; " + "; ".join(wrong) + note)
 
@@ -1442,7 +1519,7 @@ class _OnLocus(Check):
 
 
 def on_locus(tolerance: float = 0.02) -> Check:
-    """A sampled root locus that lies on the true locus and covers it.
+    """A sampled root locus that lies on the true locus and covers it, on every scale.
 
     The answer is ``{"gains": k, "roots": r}`` (``r[i]`` the roots at gain ``k[i]``, shape
     ``(len(k), n)``; a transposed array is accepted) or a :class:`~rootlocus_grader.codec.FigureData`
@@ -1451,19 +1528,28 @@ def on_locus(tolerance: float = 0.02) -> Check:
     d(s) + k n(s) = 0, for k >= 0 (sign +1) or k <= 0 (sign -1; positive student gains are
     then read as magnitudes).
 
-    The rule, with R = 2 max(|poles|, |zeros|, |centroid of the asymptotes|) the reach of the
-    locus and distances at a point s judged against ``tolerance * max(|s|, 0.1 R)``:
+    Every distance is relative, as in the step metric of :func:`rootlocus.root_locus_map`: the
+    distance from a point p to the other set divided by ``max(|p|, s_floor)``, with s_floor =
+    :data:`LOCUS_S_FLOOR` times the smallest nonzero pole or zero magnitude; ``tolerance`` is
+    the largest relative distance allowed. So the slow roots near the origin (the phugoid,
+    |s| ~ 0.1) are judged as strictly as the fast ones (the short period, |s| ~ 3). With
+    R = 2 max(|poles|, |zeros|, |centroid of the asymptotes|) the reach of the locus:
 
-    a. on the locus: at least 95 % of the student's points lie on the true locus. For gains
-       and roots each row is matched (optimal assignment) to the roots of d + k n at the
-       student's own gain, within ``tolerance * max(|t|, 0.001 R)`` of the true root t (a
-       gain of the wrong sign puts its row off the locus); for a figure each point's
-       distance to a dense sampling of the true locus is used.
-    b. coverage: at least 95 % of the length of the true locus within |s| <= R lies near the
-       student's locus: the locus is sampled at :data:`LOCUS_COVER_SAMPLES` points evenly
-       spaced by arc length, branch by branch, and each counts when it is near the student's
-       points joined branch by branch (or the plotted lines); a step much longer than the
-       spacing of the student's points there is a gap, not joined (see :data:`LOCUS_GAP`).
+    a. on the locus: at least 95 % of the student's points lie on the true locus, within
+       ``tolerance``. For gains and roots each row is matched (optimal assignment, by relative
+       distance) to the roots of d + k n at the student's own gain (a gain of the wrong sign
+       puts its row off the locus); for a figure each point's distance to a dense sampling of
+       the true locus is used.
+    b. coverage: the student's locus passes within ``LOCUS_COVER_FACTOR * tolerance`` (see
+       :data:`LOCUS_COVER_FACTOR`) of every open-loop pole, where the locus starts at k = 0,
+       and of at least 95 % of the true locus within |s| <= R, its length measured relative to
+       |s| (``|ds| / max(|s|, s_floor)``, the length in the log-polar plane, so that the small
+       loop of the slow roots weighs as much as the large one of the fast roots). The locus is
+       sampled at :data:`LOCUS_COVER_SAMPLES` points evenly spaced by that length, branch by
+       branch, and each counts when it is near the student's points joined branch by branch
+       (or the plotted lines); a step much longer than the spacing of the student's points
+       there is a gap, not joined (see :data:`LOCUS_GAP`). A locus that steps over the slow
+       loop, or one of another open loop that shares its fast part, fails this test.
 
     The sampled true locus is cached per system, sign, tolerance and reach (one grader
     process computes it once for a whole batch).
@@ -1543,7 +1629,7 @@ def build(kind: str, params: Mapping[str, Any]) -> Check:
 
 __all__ = [
     "EXPRESSION_SAMPLES", "INTERVAL_SCALE_FLOOR", "LOCUS_COVER_SAMPLES", "LOCUS_GAP",
-    "LOCUS_MAX_GAINS", "LOCUS_ROOT_FLOOR", "LOCUS_SCALE_FLOOR", "LOCUS_SHARE", "POLY_SCALE_FLOOR",
+    "LOCUS_COVER_FACTOR", "LOCUS_MAX_FILL", "LOCUS_MAX_GAINS", "LOCUS_SHARE", "LOCUS_S_FLOOR", "POLY_SCALE_FLOOR",
     "REGISTRY", "ROOT_SCALE_FLOOR", "SYMPY_TIMEOUT", "Check", "CheckResult", "build", "close_to",
     "complex_close_to", "equivalent_expression", "on_locus", "same_angles", "same_intervals",
     "same_polynomial", "same_roots",

@@ -356,9 +356,17 @@ def test_intervals_type_strictness():
 LOCUS = KINDS_AND_REFERENCES["locus"]
 
 
-def _control_locus(num, den, sign):
-    data = control.root_locus_map(control.tf(num, den) * sign)
+def _control_locus(num, den, sign, gains=None):
+    """python-control's map of d + k n for k of ``sign``: its default gains unless given (>= 0)."""
+    data = control.root_locus_map(control.tf(num, den) * sign, gains=gains)
     return {"gains": data.gains * sign, "roots": data.loci}
+
+
+def _library_locus(num, den, sign):
+    from rootlocus import OpenLoop, root_locus_map
+
+    data = root_locus_map(OpenLoop.from_coeffs(num=num, den=den), sign=sign)
+    return {"gains": data.gains, "roots": data.roots}
 
 
 def _figure(branches):
@@ -366,19 +374,80 @@ def _figure(branches):
     return FigureData(axes=(AxesData(lines=lines, xlabel="Re", ylabel="Im"),))
 
 
-@pytest.mark.parametrize("num, den", [
-    ([1.0], [1.0, 2.57, 9.68, 0.202, 0.0]),          # lecture: k enters as the constant term
-    ([1.0, 0.0], [1.0, 2.57, 9.68, 0.0, 0.145]),     # lecture: k multiplies s
-    ([1.0, 1.5], [1.0, 2.0, 5.0]),
-    ([1.0, 2.0, 5.0], [1.0, 3.0, 4.0, 0.0, 0.0]),
+def _both_forms(answer):
+    """The gains + roots answer, and the figure of its branches (rows with roots at infinity
+    left out)."""
+    roots = answer["roots"]
+    finite = roots[np.all(np.isfinite(roots), axis=1)]
+    return [answer, _figure([finite[:, j] for j in range(finite.shape[1])])]
+
+
+# The lecture's loop with k = a1 (n = s), as lesson 2 grades it: the phugoid poles at
+# |s| = 0.12, the short period at |s| = 3.1.
+A1_LOCUS = {"num": [1.0, 0.0], "den": [1.0, 2.57, 9.68, 0.0, 0.145], "sign": 1}
+LECTURE_LOOPS = [(LOCUS["num"], LOCUS["den"]), (A1_LOCUS["num"], A1_LOCUS["den"])]
+
+
+@pytest.mark.parametrize("num, den, sign", [
+    ([1.0], [1.0, 3.0, 2.0, 0.0], 1),                # 1 / (s (s + 1) (s + 2))
+    ([1.0], [1.0, 3.0, 2.0, 0.0], -1),
+    ([1.0], [1.0, 2.57, 9.68, 0.202, 0.0], -1),      # lecture, k = a0 < 0: no slow loop
+    ([1.0, 1.5], [1.0, 2.0, 5.0], 1),
+    ([1.0, 1.5], [1.0, 2.0, 5.0], -1),
+    ([1.0, 2.0, 5.0], [1.0, 3.0, 4.0, 0.0, 0.0], 1),
+    ([1.0, 2.0, 5.0], [1.0, 3.0, 4.0, 0.0, 0.0], -1),
 ])
-@pytest.mark.parametrize("sign", [1, -1])
-def test_python_control_loci_pass(num, den, sign):
+def test_python_control_default_loci_pass_where_they_resolve_the_locus(num, den, sign):
+    """python-control's default gains resolve these loci, all on one scale: full credit."""
     reference = {"num": num, "den": den, "sign": sign}
-    answer = _control_locus(num, den, sign)
-    assert build("locus", {})(answer, reference).status == "passed"
-    figure = _figure([answer["roots"][:, j] for j in range(answer["roots"].shape[1])])
-    assert build("locus", {})(figure, reference).status == "passed"
+    for answer in _both_forms(_control_locus(num, den, sign)):
+        result = build("locus", {})(answer, reference)
+        assert result.status == "passed", result.message
+
+
+@pytest.mark.parametrize("num, den", LECTURE_LOOPS)
+@pytest.mark.parametrize("sign", [1, -1])
+def test_true_loci_of_the_lecture_pass(num, den, sign):
+    """The library's map, and python-control's at 200 gains per decade, both forms."""
+    reference = {"num": num, "den": den, "sign": sign}
+    dense = np.concatenate([[0.0], np.logspace(-4, 4, 1601)])
+    for answer in (_library_locus(num, den, sign), _control_locus(num, den, sign, dense)):
+        for form in _both_forms(answer):
+            result = build("locus", {})(form, reference)
+            assert result.status == "passed", result.message
+
+
+@pytest.mark.parametrize("reference", [LOCUS, A1_LOCUS])
+def test_python_control_default_map_steps_over_the_phugoid(reference):
+    """python-control's default gains for a lecture loop jump from 0 (or 1e-3) to k ~ 2, over the
+    whole phugoid loop at |s| ~ 0.1, which is drawn as one straight step: that map does not
+    resolve the slow mode, and resolving the phugoid and the short period in one picture is
+    the point of the course. Its points are on the locus (half credit); its coverage is not.
+    """
+    answer = _control_locus(reference["num"], reference["den"], 1)
+    assert np.sum(answer["gains"] < 1.0) <= 2                    # the jump this is about
+    for form in _both_forms(answer):
+        result = build("locus", {})(form, reference)
+        assert result.status == "partial", result.message
+        assert "part of the locus is missing" in result.message
+        assert _coverage_share(result) < 0.9
+
+
+@pytest.mark.parametrize("a1", [0.202, 0.5])
+def test_locus_of_a_loop_wrong_only_at_the_phugoid_is_not_full_credit(a1):
+    """d(s) with a1 left in: the locus of d + k s is the true one from k = a1 on, so its short
+    period is right, and its phugoid too but for the start: it misses the open-loop phugoid
+    poles, 0.2 (a1 = 0.5) and 0.09 (a1 = 0.202) of their |s| away."""
+    wrong = [1.0, 2.57, 9.68, a1, 0.145]
+    poles = np.roots(A1_LOCUS["den"])
+    slow = poles[np.abs(poles) < 1]
+    assert np.min(np.abs(np.roots(wrong)[:, None] - slow[None, :]), axis=0).max() < 0.25 * 0.13
+    results = [build("locus", {})(form, A1_LOCUS)
+               for form in _both_forms(_library_locus(A1_LOCUS["num"], wrong, 1))]
+    assert [r.fraction <= 0.5 for r in results] == [True, True], results   # gains+roots, figure
+    for result in results:
+        assert "start at every open-loop pole" in result.message
+        assert "0.1224" not in result.message and "0.202" not in result.message
 
 
 @pytest.mark.parametrize("wrong_den", [[1.0, 2.57, 5.0, 0.202, 0.0], [1.0, 2.0, 9.68, 0.202, 0.0]])
@@ -404,7 +473,7 @@ def test_locus_of_the_wrong_sign_fails():
 
 
 def test_locus_partial_when_only_part_is_covered():
-    answer = _control_locus(LOCUS["num"], LOCUS["den"], 1)
+    answer = _library_locus(LOCUS["num"], LOCUS["den"], 1)
     keep = answer["gains"] <= 0.05
     result = build("locus", {})({"gains": answer["gains"][keep], "roots": answer["roots"][keep]},
                                 LOCUS)
@@ -413,14 +482,14 @@ def test_locus_partial_when_only_part_is_covered():
 
 
 def test_locus_every_point_is_judged_at_its_own_gain():
-    answer = _control_locus(LOCUS["num"], LOCUS["den"], 1)
+    answer = _library_locus(LOCUS["num"], LOCUS["den"], 1)
     shifted = np.roll(answer["gains"], 5)  # right points, wrong gains
     result = build("locus", {})({"gains": shifted, "roots": answer["roots"]}, LOCUS)
     assert result.fraction < 1.0
 
 
 def test_locus_accepts_transposed_roots_and_says_so():
-    answer = _control_locus(LOCUS["num"], LOCUS["den"], 1)
+    answer = _library_locus(LOCUS["num"], LOCUS["den"], 1)
     result = build("locus", {})({"gains": answer["gains"], "roots": answer["roots"].T}, LOCUS)
     assert result.status == "passed" and "transposed" in result.message
 
@@ -462,18 +531,25 @@ MQ_LOCUS = {"num": [-1.0, -1.25], "den": [1.0, 1.25, 7.988], "sign": -1}
 
 
 def _mq_geometry() -> dict[str, float]:
+    """The circle, the reach, and lengths relative to |s| (all of this locus has |s| >= 1.25,
+    above s_floor, so the relative length of a piece is the integral of |ds| / |s|)."""
+    from scipy.integrate import quad
+
     zero, radius = -1.25, math.sqrt(np.polyval(MQ_LOCUS["den"], -1.25))
     pole = np.roots(MQ_LOCUS["den"])[0]
     reach = checks._reach(np.array(MQ_LOCUS["num"]), np.array(MQ_LOCUS["den"]))
-    arcs = 2 * radius * (math.pi - abs(np.angle(pole - zero)))
-    real = radius + (reach - (radius - zero))          # [break-in, zero] and [-R, break-in]
-    return {"zero": zero, "radius": radius, "reach": reach, "length": arcs + real, "real": real}
+    start = abs(np.angle(pole - zero))
+    arc, _ = quad(lambda theta: radius / abs(zero + radius * np.exp(1j * theta)), start, math.pi)
+    break_in = zero - radius
+    real = math.log(break_in / zero) + math.log(reach / -break_in)  # [b, zero], [-R, b]
+    return {"zero": zero, "radius": radius, "reach": reach, "length": 2 * arc + real,
+            "real": real}
 
 
 def _coverage_share(result: CheckResult) -> float:
     import re
 
-    match = re.search(r"they cover (\d+)% of the length of the locus", result.message)
+    match = re.search(r"they cover (\d+)% of the locus", result.message)
     assert match, result.message
     return int(match.group(1)) / 100
 
@@ -497,11 +573,13 @@ def test_reference_samples_are_even_by_arc_length_not_crowded_at_a_zero():
     to_axis = np.abs(true.cover.imag)
     assert np.all(np.minimum(to_circle, to_axis) <= 0.02 * np.abs(true.cover) / 2)
     on_circle, on_axis = to_circle < 1e-9, to_axis < 1e-9
-    # shares of samples are shares of length: the real axis, and the 0.05 next to the zero
+    # shares of samples are shares of length relative to |s|: the real axis, and the 0.05 next
+    # to the zero (on the real axis, left of it)
     assert np.mean(on_axis & ~on_circle) == pytest.approx(shape["real"] / shape["length"],
                                                           abs=0.01)
+    near_zero = math.log((0.05 - shape["zero"]) / -shape["zero"])
     assert np.mean(np.abs(true.cover - shape["zero"]) <= 0.05) == pytest.approx(
-        0.05 / shape["length"], abs=0.002)
+        near_zero / shape["length"], abs=0.002)
 
 
 def test_locus_plotted_to_a_moderate_gain_covers_the_locus_near_a_zero():
@@ -519,17 +597,50 @@ def test_locus_plotted_to_a_moderate_gain_covers_the_locus_near_a_zero():
     assert _coverage_share(result) >= 0.97
 
 
-def test_locus_coverage_is_the_share_of_the_locus_length():
-    # k / (s (s + 3)), k >= 0: the real segment [-3, 0], then the line Re s = -1.5 (R = 6)
-    reference = {"num": [1.0], "den": [1.0, 3.0, 0.0], "sign": 1}
+def _s_s3_lengths(top: float) -> tuple[float, float]:
+    """k / (s (s + 3)), k >= 0: the real segment [-3, 0] (branches 0 -> -1.5 <- -3), then the
+    line Re s = -1.5 up to +-j top. Lengths relative to |s| (s_floor = 0.3, a tenth of the
+    pole -3): of that much of the locus, and of all of it within the reach R = 6."""
+    s_floor = checks.LOCUS_S_FLOOR * 3.0
+    real = 1.0 + math.log(1.5 / s_floor) + math.log(2.0)
     reach = checks._reach(np.array([1.0]), np.array([1.0, 3.0, 0.0]))
-    total = 3.0 + 2 * math.sqrt(reach**2 - 1.5**2)
+    line = lambda y: 2 * math.asinh(y / 1.5)                      # noqa: E731
+    return real + line(top), real + line(math.sqrt(reach**2 - 1.5**2))
+
+
+def test_locus_coverage_is_the_share_of_the_locus_length():
+    # the share of the locus length, measured relative to |s|, that a locus drawn up to
+    # -1.5 +- j top covers
+    reference = {"num": [1.0], "den": [1.0, 3.0, 0.0], "sign": 1}
     for top in (1.0, 2.5, 4.0):
         k_top = 2.25 + top**2                         # roots -1.5 +- j top
         gains = np.concatenate([[0.0], np.linspace(1e-4, k_top, 4000)])
         answer = {"gains": gains, "roots": np.array([np.roots([1.0, 3.0, k]) for k in gains])}
         result = build("locus", {})(answer, reference)
-        assert _coverage_share(result) == pytest.approx((3.0 + 2 * top) / total, abs=0.02)
+        covered, total = _s_s3_lengths(top)
+        assert _coverage_share(result) == pytest.approx(covered / total, abs=0.02)
+
+
+def test_coverage_weighs_the_slow_roots_by_their_own_scale():
+    # k / (s (s + 0.1) (s + 3)): the loop of the slow roots is 30 times smaller than the fast
+    # part; drawn only where |s| > 0.5 the locus leaves out most of the slow loop's length
+    # relative to |s|, although that part is short in absolute terms
+    num, den = [1.0], [1.0, 3.1, 0.3, 0.0]
+    reference = {"num": num, "den": den, "sign": 1}
+    gains = np.concatenate([[0.0], np.logspace(-5, 4, 2000)])
+    branches = _branches_of(num, den, gains)
+    full = build("locus", {})(_figure(branches), reference)
+    assert full.status == "passed", full.message
+    fast_only = [b[np.abs(b) > 0.5] for b in branches]
+    result = build("locus", {})(_figure(fast_only), reference)
+    assert result.fraction == 0.5 and _coverage_share(result) < 0.8, result.message
+    true = checks._true_locus(np.array(num), np.array(den), 1, 0.02,
+                              checks._reach(np.array(num), np.array(den)))
+    # each sample stands for the same length relative to |s|, so for an absolute length
+    # proportional to max(|s|, s_floor): the slow part is short, yet a large share of the samples
+    absolute = np.maximum(np.abs(true.cover), true.s_floor)
+    slow = np.abs(true.cover) <= 0.5
+    assert np.sum(absolute[slow]) / np.sum(absolute) < 0.1 and np.mean(slow) > 0.3
 
 
 def _scatter(branches):
@@ -556,18 +667,19 @@ def test_a_line_does_not_cover_a_gap_much_wider_than_its_spacing():
     # segment, with a single step between the two runs: that step is a gap, not covered
     reference = {"num": [1.0], "den": [1.0, 3.0, 0.0], "sign": 1}
     runs = [np.linspace(-3.0, -2.5, 60), np.linspace(-0.5, 0.0, 60)]
-    reach = checks._reach(np.array([1.0]), np.array([1.0, 3.0, 0.0]))
-    total = 3.0 + 2 * math.sqrt(reach**2 - 1.5**2)
+    s_floor = checks.LOCUS_S_FLOOR * 3.0
+    _, total = _s_s3_lengths(0.0)
     gap = _coverage_share(build("locus", {})(_figure([np.concatenate(runs) + 0j]), reference))
-    assert gap == pytest.approx(1.0 / total, abs=0.02)
+    assert gap == pytest.approx((math.log(3.0 / 2.5) + 1.0 + math.log(0.5 / s_floor)) / total,
+                                abs=0.02)
     steady = np.linspace(-3.0, 0.0, 20) + 0j            # the same segment, evenly spaced
     assert _coverage_share(build("locus", {})(_figure([steady]), reference)) == pytest.approx(
-        3.0 / total, abs=0.02)
+        _s_s3_lengths(0.0)[0] / total, abs=0.02)
 
 
 def test_the_reference_locus_is_computed_once_per_system():
     checks._reference_locus.cache_clear()
-    answer = _control_locus(LOCUS["num"], LOCUS["den"], 1)
+    answer = _library_locus(LOCUS["num"], LOCUS["den"], 1)
     check = build("locus", {})
     first = check(answer, LOCUS)
     after_first = checks._reference_locus.cache_info()
