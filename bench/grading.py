@@ -5,8 +5,9 @@ submissions of one lesson (built from its student release: correct, partly wrong
 answers, in the ratio 2 : 1 : 1) are graded or run, side by side in one run, four ways:
 
 - ``rootlocus-grader grade --jobs 2`` with the sandbox on, with the fork server (the default
-  backend) and with fresh kernels (``--backend fresh``); the lesson's references are computed
-  once beforehand and copied into each output directory, so only the submissions are timed;
+  backend), with fresh kernels (``--backend fresh``), and with the fork server drawing figures
+  (``--figures``); the lesson's references are computed once beforehand and copied into each
+  output directory, so only the submissions are timed;
 - ``nbgrader autograde`` (serial by design) on the same lesson authored for nbgrader: the
   lesson's answer cells are nbgrader solution cells already, and one hidden-test cell per
   question compares the answers with the reference values. nbgrader lives in the benchmark's
@@ -17,7 +18,10 @@ answers, in the ratio 2 : 1 : 1) are graded or run, side by side in one run, fou
 
 Every command is timed from the outside, whole (start-up of the command included), and the
 result is the wall-clock time divided by N. Every kernel runs with one BLAS thread and
-matplotlib's inline backend, as the grader's kernels do. It prints seconds per notebook and
+matplotlib's inline backend, as the grader's kernels do. nbgrader's and the floor's kernels
+draw every figure as a PNG, as any Jupyter kernel does; the grader's kernels draw none unless
+``--figures`` is given (nothing is graded from a picture), which is what the ``--figures`` row
+measures. It prints seconds per notebook and
 the ratios the grader is held to: nbgrader's seconds over the grader's (throughput, target
 >= 5) and the grader's seconds over the floor's (target <= 0.4).
 """
@@ -124,12 +128,14 @@ def submissions(lesson_path: Path, references_dir: Path, out: Path, n: int) -> l
     return paths
 
 
-def time_grader(lesson_path: Path, subs: Path, references: Path, out: Path, backend: str) -> float:
-    """Seconds for ``rootlocus-grader grade --jobs 2`` over the whole directory."""
+def time_grader(lesson_path: Path, subs: Path, references: Path, out: Path, backend: str,
+                extra: Sequence[str] = ()) -> float:
+    """Seconds for ``rootlocus-grader grade --jobs 2`` (and ``extra`` options) over the whole
+    directory."""
     shutil.copytree(references, out / CACHE_DIR)
     seconds = _run([str(GRADER), "grade", str(lesson_path), str(subs), "--out", str(out),
                     "--jobs", str(JOBS), "--backend", backend,
-                    "--cell-timeout", str(CELL_TIMEOUT)])
+                    "--cell-timeout", str(CELL_TIMEOUT), *extra])
     results = list((out / "results").glob("*.json"))
     if len(results) != len(list(subs.glob("*.ipynb"))):
         raise SystemExit(f"bench: the {backend} run wrote {len(results)} results")
@@ -247,7 +253,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--n", type=int, default=40, help="submissions (default 40)")
     parser.add_argument("--lesson", type=Path, default=LESSON, help="lesson notebook")
-    parser.add_argument("--skip", nargs="*", default=[], choices=("nbgrader", "fresh"),
+    parser.add_argument("--skip", nargs="*", default=[], choices=("nbgrader", "fresh", "figures"),
                         help="leave out these peers")
     args = parser.parse_args(argv)
     load = os.getloadavg()
@@ -262,6 +268,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         if "fresh" not in args.skip:
             rows["rootlocus-grader --jobs 2 --backend fresh"] = time_grader(
                 args.lesson, subs, references, work / "fresh", "fresh")
+        if "figures" not in args.skip:
+            rows["rootlocus-grader --jobs 2 --figures"] = time_grader(
+                args.lesson, subs, references, work / "figures", "fork", ["--figures"])
         if "nbgrader" not in args.skip:
             rows["nbgrader autograde (serial)"] = time_nbgrader(
                 args.lesson, references, paths, work / "course")

@@ -10,8 +10,8 @@ Examples
 --------
 >>> parser = build_parser()
 >>> args = parser.parse_args(["grade", "m.ipynb", "a.ipynb", "--out", "o", "--jobs", "2"])
->>> args.jobs, args.sandbox, args.cell_timeout, args.dask
-(2, 'bwrap', 60.0, None)
+>>> args.jobs, args.sandbox, args.cell_timeout, args.dask, args.figures
+(2, 'bwrap', 60.0, None, False)
 """
 
 from __future__ import annotations
@@ -65,6 +65,12 @@ def _add_run_options(parser: argparse.ArgumentParser, *, cell: float, notebook: 
                         help="'fork' (default): kernels forked from a process that has imported "
                              "the course stack, each in a sandbox of its own; 'fresh': a new "
                              "kernel process each, sandboxed by bubblewrap")
+    parser.add_argument("--figures", action="store_true",
+                        help="draw the figures notebooks display as PNG images in the executed "
+                             "notebooks (off by default: nothing is graded from a picture, locus "
+                             "figures are graded from their plotted data, and drawing costs about "
+                             "a second or two per notebook; without it a figure shows as its text, "
+                             "such as '<Figure size 640x480 with 1 Axes>')")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -118,7 +124,8 @@ def _options(args: argparse.Namespace):  # type: ignore[no-untyped-def]
         find_bwrap()
     limits = ResourceLimits(cell_timeout=args.cell_timeout,
                             notebook_timeout=args.notebook_timeout, memory_mb=args.memory)
-    return GradeOptions(sandbox=args.sandbox, limits=limits, backend=args.backend)
+    return GradeOptions(sandbox=args.sandbox, limits=limits, backend=args.backend,
+                        figures=args.figures)
 
 
 class _Progress:

@@ -14,7 +14,9 @@ channel) and, if the kernel answers again within a few seconds, the remaining ce
 otherwise the kernel is killed and the rest of the notebook is recorded as not run. The whole
 notebook has its own wall-clock budget. Outputs are capped per cell as they arrive, and widget
 comms are ignored. The kernel is killed at the end without waiting for a graceful shutdown; in
-the sandbox every process it started dies with its pid namespace.
+the sandbox every process it started dies with its pid namespace. Unless asked to, the kernel
+draws no figure as an image (nothing is judged from a picture: a figure is graded from its
+plotted data), which saves the second or two a notebook with a few plots spends rasterising.
 
 The result is plain data: the executed notebook and one :class:`CellRun` per cell.
 
@@ -28,6 +30,7 @@ from __future__ import annotations
 
 import asyncio
 import copy
+import functools
 import json
 import os
 import queue
@@ -44,6 +47,7 @@ from typing import Any, Literal
 import nbformat
 import zmq
 from jupyter_client.asynchronous.client import AsyncKernelClient
+from jupyter_client.kernelspec import KernelSpec, KernelSpecManager
 from jupyter_client.manager import AsyncKernelManager
 from jupyter_client.session import Session
 from nbclient import NotebookClient
@@ -53,6 +57,7 @@ from nbformat import NotebookNode
 from .kernel import MIME as ANSWERS_MIME
 from .forkserver import ForkedKernel, ForkProvisioner, ForkServer, shared_server, spawn_request
 from .limits import Cgroup, CgroupLimits, submission_cgroup
+from .sanitize import GRADER_KEY
 from .sandbox import (
     KernelPlan,
     ResourceLimits,
@@ -75,6 +80,9 @@ RECONNECT_MS = 10
 IOPUB_READY_SECONDS = 0.5
 STARTUP_SECONDS = 60
 KERNEL_LOG_TAIL = 2_000
+FIGURES_DRAWN = "figures_drawn"
+"""Key under the executed notebook's ``metadata["rootlocus_grader"]`` (set by the grader after
+the run) saying whether the kernel drew its figures as images."""
 
 
 @dataclass(frozen=True)
@@ -198,6 +206,13 @@ class _ReadyKernelClient(AsyncKernelClient):
         return False
 
 
+@functools.lru_cache(maxsize=4)
+def _kernel_spec(name: str) -> KernelSpec:
+    """The kernel spec named ``name``, looked up once per process (a look-up searches every
+    Jupyter data directory; the grader only reads the spec's language, env and metadata)."""
+    return KernelSpecManager().get_kernel_spec(name)
+
+
 class _PlannedKernelManager(AsyncKernelManager):
     """A kernel manager whose kernel command is given by the grader, interrupted by message.
 
@@ -208,6 +223,7 @@ class _PlannedKernelManager(AsyncKernelManager):
     def __init__(self, command: Callable[[str, list[str]], list[str]],
                  launch: Callable[[int], ForkedKernel] | None = None, **kwargs: Any) -> None:
         super().__init__(**kwargs)
+        self._kernel_spec = _kernel_spec(self.kernel_name)
         self._command = command
         self._launch = launch
         self.session = _TolerantSession(parent=self)
@@ -434,7 +450,7 @@ def _tail(path: Path) -> str:
 def execute_notebook(nb: NotebookNode, *, sandbox: SandboxMode, limits: ResourceLimits,
                      submission_name: str = "submission.ipynb",
                      probe_cells: frozenset[int] = frozenset(),
-                     backend: Backend = "fork") -> Execution:
+                     backend: Backend = "fork", figures: bool = False) -> Execution:
     """Run ``nb`` in a kernel of its own and record how every cell ended.
 
     Parameters
@@ -453,6 +469,10 @@ def execute_notebook(nb: NotebookNode, *, sandbox: SandboxMode, limits: Resource
         ``"fork"``: a kernel forked by the fork server (course stack already imported), in a
         sandbox it builds itself (:mod:`rootlocus_grader.jail`); ``"fresh"``: a new kernel
         process, sandboxed by bubblewrap. Both give the kernel the same view and limits.
+    figures
+        True to have the kernel draw the figures it displays as PNG images. By default it
+        draws none (:func:`rootlocus_grader.sandbox.kernel_arguments`: nothing is judged from
+        a picture), and the executed notebook's metadata says so (:data:`FIGURES_DRAWN`).
 
     Returns
     -------
@@ -474,7 +494,8 @@ def execute_notebook(nb: NotebookNode, *, sandbox: SandboxMode, limits: Resource
                             memory_bytes=limits.memory_mb * 1024 * 1024)
         with submission_cgroup(caps) as cgroup:  # every process of the kernel is born inside
             execution = _execute_in(work, nb, bwrap, limits, submission_name, probe_cells,
-                                    began, cgroup, server, isolate=sandbox == "bwrap")
+                                    began, cgroup, server, isolate=sandbox == "bwrap",
+                                    figures=figures)
             return _explained(execution, cgroup.pressure() if cgroup is not None else "")
     finally:
         shutil.rmtree(work, ignore_errors=True)
@@ -493,7 +514,7 @@ def _explained(execution: Execution, pressure: str) -> Execution:
 def _execute_in(work: Path, nb: NotebookNode, bwrap: str | None, limits: ResourceLimits,
                 submission_name: str, probe_cells: frozenset[int], began: float,
                 cgroup: Cgroup | None = None, server: ForkServer | None = None,
-                isolate: bool = True) -> Execution:
+                isolate: bool = True, figures: bool = False) -> Execution:
     scratch, runtime = work / "scratch", work / "run"
     scratch.mkdir()
     runtime.mkdir()
@@ -502,7 +523,7 @@ def _execute_in(work: Path, nb: NotebookNode, bwrap: str | None, limits: Resourc
     safe_name = Path(submission_name).name or "submission.ipynb"
     nbformat.write(nb, str(scratch / safe_name))
     plan = KernelPlan(scratch=scratch, runtime=runtime, limits=limits, python=sys.executable,
-                      readonly=python_roots())
+                      readonly=python_roots(), figures=figures)
 
     def command(connection_file: str, extra: list[str]) -> list[str]:
         if bwrap is None:
@@ -553,5 +574,6 @@ def _execute_in(work: Path, nb: NotebookNode, bwrap: str | None, limits: Resourc
             else:
                 _stop(runs, nb, len(runs), f"the kernel stopped answering ({error})",
                       "kernel_died")
+    nb.metadata[GRADER_KEY] = {FIGURES_DRAWN: figures}
     return Execution(notebook=nb, cells=tuple(runs), seconds=time.monotonic() - began)
 

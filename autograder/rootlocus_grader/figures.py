@@ -1,7 +1,11 @@
 """The grader's own plots for feedback pages: a student's locus drawn over the true one.
 
 Runs on the instructor's side only (never in a student kernel), with matplotlib's Agg backend,
-and returns PNG bytes for embedding in HTML.
+and returns PNG bytes for embedding in HTML. Both loci are drawn as points, the true one's
+larger so that it shows around the student's: a locus answer holds roots gain by gain, in
+whatever order the solver returned them, so joining them with lines would draw chords across
+the plane wherever two roots swap places. Points that would land in the same pixel are drawn
+once (:func:`thinned`), which keeps a dense locus as cheap to draw as a sparse one.
 
 Examples
 --------
@@ -15,15 +19,74 @@ b'\\x89PNG\\r\\n\\x1a\\n'
 from __future__ import annotations
 
 import io
+from collections.abc import Sequence
 
-from .results import LocusPicture
+import numpy as np
+
+from .results import Curve, LocusPicture
 
 REFERENCE_COLOUR = "#1f77b4"
 STUDENT_COLOUR = "#d62728"
+SIZE_INCHES = (6.4, 4.8)
+REFERENCE_MARKER_SIZE = 5.0
+STUDENT_MARKER_SIZE = 2.6
+
+
+def thinned(x: np.ndarray, y: np.ndarray, cell: tuple[float, float]) -> tuple[np.ndarray,
+                                                                             np.ndarray]:
+    """The points ``(x, y)`` with at most one in each ``cell``-sized box of the plane (the
+    first of each box, in their order), and none that is not finite.
+
+    Parameters
+    ----------
+    x, y
+        Coordinates of the points.
+    cell
+        Width and height of a box, in data units (about a pixel of the plot).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        The kept ``x`` and ``y``.
+
+    Examples
+    --------
+    >>> x, y = thinned(np.array([0.0, 0.1, 1.0, np.nan]), np.array([0.0, 0.1, 0.0, 1.0]),
+    ...                (0.5, 0.5))
+    >>> x.tolist(), y.tolist()
+    ([0.0, 1.0], [0.0, 0.0])
+    """
+    finite = np.isfinite(x) & np.isfinite(y)
+    x, y = x[finite], y[finite]
+    if x.size == 0:
+        return x, y
+    column = np.floor((x - x.min()) / cell[0])
+    row = np.floor((y - y.min()) / cell[1])
+    _unique, first = np.unique(column * (row.max() + 1) + row, return_index=True)
+    keep = np.sort(first)
+    return x[keep], y[keep]
+
+
+def _points(curves: Sequence[Curve]) -> tuple[np.ndarray, np.ndarray]:
+    if not curves:
+        return np.empty(0), np.empty(0)
+    return (np.concatenate([np.asarray(c.x, dtype=float) for c in curves]),
+            np.concatenate([np.asarray(c.y, dtype=float) for c in curves]))
+
+
+def _pixel(xs: Sequence[np.ndarray], ys: Sequence[np.ndarray], dpi: int) -> tuple[float, float]:
+    """About one pixel of the plot in data units (no more: the axes span at least the
+    points and the origin, and cover about three quarters of the figure)."""
+    spans = []
+    for values, inches in ((xs, SIZE_INCHES[0]), (ys, SIZE_INCHES[1])):
+        finite = np.concatenate([v[np.isfinite(v)] for v in values] + [np.zeros(1)])
+        span = float(finite.max() - finite.min())
+        spans.append((span if span > 0 else 1.0) / (inches * dpi))
+    return spans[0], spans[1]
 
 
 def locus_png(picture: LocusPicture, *, dpi: int = 100) -> bytes:
-    """Draw the reference locus (blue lines) and the student's (red dots) in the s-plane.
+    """Draw the reference locus (large blue points) and the student's (small red points).
 
     Parameters
     ----------
@@ -35,25 +98,31 @@ def locus_png(picture: LocusPicture, *, dpi: int = 100) -> bytes:
     Returns
     -------
     bytes
-        A PNG image, about 640 x 480 pixels at the default ``dpi``.
+        A PNG image, 640 x 480 pixels at the default ``dpi``.
     """
     from matplotlib.figure import Figure  # a bare Figure draws with Agg, no global backend
 
-    figure = Figure(figsize=(6.4, 4.8), dpi=dpi)
+    reference, student = _points(picture.reference), _points(picture.student)
+    cell = _pixel((reference[0], student[0]), (reference[1], student[1]), dpi)
+    figure = Figure(figsize=SIZE_INCHES, dpi=dpi)
     axes = figure.add_subplot()
-    for index, curve in enumerate(picture.reference):
-        axes.plot(curve.x, curve.y, color=REFERENCE_COLOUR, linewidth=2.5,
-                  label="true locus" if index == 0 else None)
-    for index, curve in enumerate(picture.student):
-        axes.plot(curve.x, curve.y, linestyle="none", marker="o", markersize=3.5,
-                  color=STUDENT_COLOUR, label="your locus" if index == 0 else None)
-    axes.axhline(0.0, color="0.6", linewidth=0.8)
-    axes.axvline(0.0, color="0.6", linewidth=0.8)
+    drawn = 0
+    for (x, y), colour, size, label in ((reference, REFERENCE_COLOUR, REFERENCE_MARKER_SIZE,
+                                         "true locus"),
+                                        (student, STUDENT_COLOUR, STUDENT_MARKER_SIZE,
+                                         "your locus")):
+        x, y = thinned(x, y, cell)
+        if x.size:
+            axes.plot(x, y, linestyle="none", marker="o", markersize=size, markeredgewidth=0,
+                      color=colour, label=label)
+            drawn += 1
+    axes.axhline(0.0, color="0.6", linewidth=0.8, zorder=0)
+    axes.axvline(0.0, color="0.6", linewidth=0.8, zorder=0)
     axes.set_xlabel("real part")
     axes.set_ylabel("imaginary part")
     axes.grid(True, alpha=0.3)
-    if picture.reference or picture.student:
-        axes.legend(loc="best")
+    if drawn:
+        axes.legend(loc="best", markerscale=1.5)
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png")
     return buffer.getvalue()

@@ -48,7 +48,7 @@ from jupyter_client.connect import KernelConnectionInfo
 from jupyter_client.provisioning.local_provisioner import LocalProvisioner
 
 from .errors import SandboxSetupError
-from .sandbox import KernelPlan, kernel_environment, sandbox_mounts
+from .sandbox import KernelPlan, kernel_arguments, kernel_environment, sandbox_mounts
 from .zygote import INLINE_BACKEND, MESSAGE_BYTES, SpawnRequest
 
 ZYGOTE_START_SECONDS = 120.0
@@ -83,7 +83,7 @@ def spawn_request(plan: KernelPlan, *, root: Path, connection_file: str, isolate
         tmp="/tmp" if isolate else str(plan.runtime / "tmp"), isolate=isolate,
         limits=(limits.cpu_seconds, limits.memory_mb * mega, limits.max_processes,
                 limits.file_mb * mega),
-        cgroup_procs=cgroup_procs)
+        cgroup_procs=cgroup_procs, kernel_arguments=kernel_arguments(figures=plan.figures))
 
 
 class ForkedKernel:

@@ -79,11 +79,15 @@ class GradeOptions:
     backend
         ``"fork"`` (default: kernels forked by the fork server, course stack preloaded) or
         ``"fresh"`` (a new kernel process each, sandboxed by bubblewrap).
+    figures
+        True to have kernels draw the figures notebooks display as PNG images in the executed
+        notebooks (default False: nothing is judged from a picture, and drawing costs time).
     """
 
     sandbox: SandboxMode = "bwrap"
     limits: ResourceLimits = field(default_factory=ResourceLimits)
     backend: Backend = "fork"
+    figures: bool = False
 
 
 @dataclass(frozen=True)
@@ -383,7 +387,7 @@ def _run(notebook: NotebookNode, names: Mapping[str, tuple[str, ...]], options: 
     instrumented = instrument(notebook, names, nonce=secrets.token_hex(16))
     probe_cells = frozenset(p.cell_index for p in instrumented.probes)
     execution = execute_notebook(instrumented.notebook, sandbox=options.sandbox,
-                                 backend=options.backend,
+                                 backend=options.backend, figures=options.figures,
                                  limits=options.limits, submission_name=file_name,
                                  probe_cells=probe_cells)
     return instrumented, execution

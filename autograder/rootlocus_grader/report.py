@@ -358,6 +358,41 @@ def write_atomic(path: Path, data: str | bytes) -> None:
 
 REPORT_DIRS = ("results", "feedback", "gradescope", "executed")
 
+FIGURES_NOTE = ("**Graded run: figures are not drawn.** Nothing is graded from a picture (a "
+                "locus figure is graded from the data it plots), so the grader's kernel drew no "
+                "image, and each figure shows below as its text, such as `<Figure size 640x480 "
+                "with 1 Axes>`. Run the notebook in JupyterLab to see them.")
+"""The note heading an executed notebook whose figures were not drawn."""
+
+
+def executed_notebook(notebook: nbformat.NotebookNode) -> nbformat.NotebookNode:
+    """The executed notebook as written to ``executed/``: headed by :data:`FIGURES_NOTE`
+    when the grader's kernel did not draw its figures (the input is not changed; the result
+    shares its cells).
+
+    Examples
+    --------
+    >>> from nbformat.v4 import new_code_cell, new_notebook
+    >>> run = new_notebook(cells=[new_code_cell("1")],
+    ...                    metadata={"rootlocus_grader": {"figures_drawn": False}})
+    >>> [cell.cell_type for cell in executed_notebook(run).cells], len(run.cells)
+    (['markdown', 'code'], 1)
+    >>> run.metadata["rootlocus_grader"]["figures_drawn"] = True
+    >>> len(executed_notebook(run).cells)
+    1
+    """
+    import copy
+
+    from .execute import FIGURES_DRAWN
+    from .sanitize import GRADER_KEY
+
+    section = notebook.metadata.get(GRADER_KEY)
+    if not (isinstance(section, dict) and section.get(FIGURES_DRAWN) is False):
+        return notebook
+    out = copy.copy(notebook)
+    out["cells"] = [nbformat.v4.new_markdown_cell(FIGURES_NOTE), *notebook.cells]
+    return out
+
 
 def write_submission_reports(out_dir: Path, result: SubmissionResult, *, title: str,
                              key: str = "") -> None:
@@ -365,7 +400,8 @@ def write_submission_reports(out_dir: Path, result: SubmissionResult, *, title: 
     submission, each atomically and ``results/<name>.json`` last, so that its presence means
     the whole set was written (``key`` goes into it, see :func:`results_json`)."""
     if result.executed is not None:
-        write_atomic(out_dir / "executed" / f"{result.name}.ipynb", nbformat.writes(result.executed))
+        write_atomic(out_dir / "executed" / f"{result.name}.ipynb",
+                     nbformat.writes(executed_notebook(result.executed)))
     write_atomic(out_dir / "feedback" / f"{result.name}.html", feedback_html(result, title=title))
     write_atomic(out_dir / "gradescope" / f"{result.name}.json",
                  json.dumps(gradescope_json(result), indent=2) + "\n")

@@ -106,6 +106,8 @@ class KernelPlan:
         The Python executable that runs the kernel.
     readonly
         Host directories bound read-only at their own paths (Python installation, packages).
+    figures
+        True to let the kernel draw figures as images (see :func:`kernel_arguments`).
     """
 
     scratch: Path
@@ -113,6 +115,7 @@ class KernelPlan:
     limits: ResourceLimits
     python: str
     readonly: tuple[Path, ...]
+    figures: bool = False
 
 
 def find_bwrap() -> str:
@@ -209,7 +212,36 @@ def launcher_command(plan: KernelPlan, connection_file: str) -> list[str]:
     return [plan.python, "-m", "rootlocus_grader.launcher",
             "--cpu-seconds", str(limits.cpu_seconds), "--memory-mb", str(limits.memory_mb),
             "--max-processes", str(limits.max_processes), "--file-mb", str(limits.file_mb),
-            "--", "-f", connection_file]
+            "--", "-f", connection_file, *kernel_arguments(figures=plan.figures)]
+
+
+DISPLAY_TYPES = ("text/plain", "text/html", "text/markdown", "text/latex", "application/json",
+                 "application/javascript")
+"""Mime types a graded kernel computes for what it displays when figures are not drawn."""
+
+
+def kernel_arguments(*, figures: bool) -> tuple[str, ...]:
+    """IPython kernel options of a graded kernel (both backends pass them to ``IPKernelApp``).
+
+    Nothing is judged from a picture (a figure is graded from its plotted data, read in the
+    kernel), so by default a graded kernel computes no image of anything it displays:
+    ``display(fig)``, ``plt.show()`` and the inline backend's end-of-cell figures give only
+    their ``text/plain`` form, and no figure is rasterised. matplotlib's inline backend stays
+    on, so figures are still closed after every cell as in JupyterLab. ``figures=True``
+    restores IPython's default (PNG images in the executed notebook).
+
+    Examples
+    --------
+    >>> kernel_arguments(figures=True)
+    ()
+    >>> args = kernel_arguments(figures=False)
+    >>> args[:2], "image/png" in args
+    (('--DisplayFormatter.active_types', 'text/plain'), False)
+    """
+    if figures:
+        return ()
+    return tuple(part for kind in DISPLAY_TYPES
+                 for part in ("--DisplayFormatter.active_types", kind))
 
 
 MountKind = Literal["ro-bind", "ro-bind-try", "bind", "symlink", "proc", "dev", "tmpfs"]

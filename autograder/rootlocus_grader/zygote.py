@@ -35,7 +35,8 @@ Examples
 --------
 >>> request = SpawnRequest(mounts=(), root="/tmp/r", connection_file="/tmp/k.json",
 ...                        home="/home/student", tmp="/tmp", isolate=True,
-...                        limits=(330, 2**31, 64, 2**26), cgroup_procs=())
+...                        limits=(330, 2**31, 64, 2**26), cgroup_procs=(),
+...                        kernel_arguments=("--DisplayFormatter.active_types", "text/plain"))
 >>> SpawnRequest.from_json(request.to_json()) == request
 True
 """
@@ -95,6 +96,9 @@ class SpawnRequest:
         ``(cpu_seconds, memory_bytes, max_processes, file_bytes)`` rlimits of the kernel.
     cgroup_procs
         ``cgroup.procs`` files the sandbox joins before anything else (may be empty).
+    kernel_arguments
+        Options for ``IPKernelApp`` after ``-f CONNECTION_FILE``
+        (:func:`rootlocus_grader.sandbox.kernel_arguments`).
     """
 
     mounts: tuple[tuple[str, str, str, int], ...]
@@ -105,6 +109,7 @@ class SpawnRequest:
     isolate: bool
     limits: tuple[int, int, int, int]
     cgroup_procs: tuple[str, ...]
+    kernel_arguments: tuple[str, ...]
 
     def to_json(self) -> bytes:
         """The request as one JSON message."""
@@ -118,7 +123,8 @@ class SpawnRequest:
                    root=str(data["root"]), connection_file=str(data["connection_file"]),
                    home=str(data["home"]), tmp=str(data["tmp"]), isolate=bool(data["isolate"]),
                    limits=tuple(int(x) for x in data["limits"]),  # type: ignore[arg-type]
-                   cgroup_procs=tuple(str(p) for p in data["cgroup_procs"]))
+                   cgroup_procs=tuple(str(p) for p in data["cgroup_procs"]),
+                   kernel_arguments=tuple(str(a) for a in data["kernel_arguments"]))
 
 
 def _send(channel: socket.socket, message: dict[str, Any], fds: Sequence[int] = ()) -> None:
@@ -343,7 +349,7 @@ def _fresh_process_state(request: SpawnRequest) -> None:
     import ipykernel
 
     launcher = Path(ipykernel.__file__).resolve().parent.parent / "ipykernel_launcher.py"
-    sys.argv = [str(launcher), "-f", request.connection_file]
+    sys.argv = [str(launcher), "-f", request.connection_file, *request.kernel_arguments]
 
 
 def _kernel(request: SpawnRequest, channel: socket.socket, log_fd: int) -> NoReturn:
@@ -370,7 +376,7 @@ def _kernel(request: SpawnRequest, channel: socket.socket, log_fd: int) -> NoRet
         from ipykernel.kernelapp import IPKernelApp
 
         app = IPKernelApp.instance()
-        app.initialize(["-f", request.connection_file])
+        app.initialize(["-f", request.connection_file, *request.kernel_arguments])
         app.start()
     except BaseException as error:  # noqa: BLE001 - its log is the grader's only news of it
         print(f"the forked kernel failed to start: {type(error).__name__}: {error}",

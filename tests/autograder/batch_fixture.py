@@ -22,8 +22,8 @@ LESSON = MINI          # the lesson the batch tests grade
 POINTS = {q["id"]: float(q["points"]) for q in tomllib.loads(MINI_SPEC.read_text())["questions"]}
 FULL = sum(POINTS.values())
 # the points of the partly_wrong sample (see rootlocus_grader.samples): the first question's
-# last answer of two and the second question are spoilt, the fourth (a locus) earns half
-PARTLY_WRONG = POINTS["q1"] / 2 + POINTS["q3"] + POINTS["q4"] / 2
+# last answer of two and the second and fourth questions are spoilt
+PARTLY_WRONG = POINTS["q1"] / 2 + POINTS["q3"]   # q4 spoilt: neither on nor covering the locus
 
 
 def in_ci() -> bool:

@@ -52,6 +52,20 @@ def test_bad_flags_exit_with_2(tmp_path, flags):
     assert stop.value.code == 2
 
 
+@pytest.mark.parametrize(("flags", "drawn"), [([], False), (["--figures"], True)])
+def test_figures_are_drawn_only_when_asked(flags, drawn):
+    from rootlocus_grader.cli import _options, build_parser
+
+    args = build_parser().parse_args(["grade", str(MINI), str(MINI), "--out", "o", *flags])
+    assert _options(args).figures is drawn
+
+
+def test_grade_help_documents_figures(capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["grade", "--help"])
+    assert stop.value.code == 0 and "--figures" in capsys.readouterr().out
+
+
 def test_missing_bubblewrap_is_refused_with_the_install_command(tmp_path, monkeypatch):
     monkeypatch.setenv("PATH", str(tmp_path))          # a PATH without bwrap
     fresh = ["--backend", "fresh"]                      # the fork backend needs no bwrap

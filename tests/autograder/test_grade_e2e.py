@@ -75,7 +75,7 @@ def test_partly_wrong_submission(graded):
         "q1": (POINTS["q1"] / 2, "partial"),      # one of its two answers spoilt
         "q2": (0.0, "failed"),
         "q3": (POINTS["q3"], "passed"),
-        "q4": (POINTS["q4"] / 2, "partial"),      # points on no locus, half the rule met
+        "q4": (0.0, "failed"),      # spoilt roots: neither on the locus nor covering it
     }
 
 
