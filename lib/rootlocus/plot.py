@@ -98,6 +98,11 @@ class LocusPlot:
     inset: Axes | None
     inset_lines: Mapping[int, tuple[Line2D, ...]]
 
+    def __repr__(self) -> str:
+        signs = ", ".join(STYLES[sign]["label"] for sign in sorted(self.data, reverse=True))
+        inset = ", with slow-mode axes" if self.inset is not None else ""
+        return f"<LocusPlot of {signs}{inset}>"
+
     def _repr_png_(self) -> bytes:
         """The figure as PNG, so a handle left as a notebook cell's value shows as the picture."""
         buffer = io.BytesIO()

@@ -172,3 +172,8 @@ def test_handle_renders_as_png_for_notebooks():
     width, height = int.from_bytes(png[16:20], "big"), int.from_bytes(png[20:24], "big")
     figure_width, figure_height = handle.figure.get_size_inches() * 100
     assert (width, height) == (round(figure_width), round(figure_height))
+
+
+def test_handle_repr_is_short_and_names_the_signs():
+    handle = root_locus_plot(OpenLoop(num=1, den=s * (s + 1) * (s + 2)))
+    assert repr(handle) == "<LocusPlot of k > 0, k < 0>"
