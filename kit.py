@@ -67,14 +67,14 @@ def _job_env() -> dict[str, str]:
 
 
 def demo(args: list[str]) -> int:  # noqa: ARG001 - the demo takes no arguments
-    """The main job: the library's demo (figures in out/), then the grader's demo class (out/grading)."""
+    """The main job: the library's demo (figures in out/), then the grader's demo class (reports in out/grading/)."""
     ensure_environment(())
     out = ROOT / "out"
     code = _run([str(PYTHON), "-m", "rootlocus.demo", "--out", str(out)], env=_job_env())
     if code != 0:
         return code
     print(flush=True)
-    return _run([str(VENV / "bin" / "rootlocus-grader"), "demo", "--out", str(out / "grading")],
+    return _run([str(VENV / "bin" / "rootlocus-grader"), "demo", "--out", str(out)],
                 env=_job_env())
 
 
