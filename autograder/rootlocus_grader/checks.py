@@ -417,6 +417,18 @@ SYMPY_TIMEOUT = 5.0
 # number and complex
 # ----------------------------------------------------------------------------------------
 
+def _scalar_pair(answer: Any, reference: Any, what: str) -> tuple[complex, complex] | CheckResult:
+    """(answer, reference) as complex numbers, or the failed result that says why they are not."""
+    try:
+        want = _scalar(reference, what, SYMPY_TIMEOUT)
+    except _Problem as problem:
+        return CheckResult.failed(f"the reference value is unusable: {problem}")
+    try:
+        return _scalar(answer, what, SYMPY_TIMEOUT), want
+    except _Problem as problem:
+        return CheckResult.failed(str(problem))
+
+
 @dataclass(frozen=True, repr=False)
 class _CloseTo(Check):
     factory: ClassVar[str] = "close_to"
@@ -429,14 +441,10 @@ class _CloseTo(Check):
         _tolerance("atol", self.atol)
 
     def __call__(self, answer: Any, reference: Any, *, reveal: bool = False) -> CheckResult:
-        try:
-            want = _scalar(reference, "a single real number", SYMPY_TIMEOUT)
-        except _Problem as problem:
-            return CheckResult.failed(f"the reference value is unusable: {problem}")
-        try:
-            got = _scalar(answer, "a single real number", SYMPY_TIMEOUT)
-        except _Problem as problem:
-            return CheckResult.failed(str(problem))
+        pair = _scalar_pair(answer, reference, "a single real number")
+        if isinstance(pair, CheckResult):
+            return pair
+        got, want = pair
         note = ""
         if got.imag != 0:
             if abs(got.imag) > self.atol + self.rtol * abs(got.real):
@@ -470,14 +478,10 @@ class _ComplexCloseTo(Check):
         _tolerance("atol", self.atol)
 
     def __call__(self, answer: Any, reference: Any, *, reveal: bool = False) -> CheckResult:
-        try:
-            want = _scalar(reference, "a single complex number", SYMPY_TIMEOUT)
-        except _Problem as problem:
-            return CheckResult.failed(f"the reference value is unusable: {problem}")
-        try:
-            got = _scalar(answer, "a single complex number", SYMPY_TIMEOUT)
-        except _Problem as problem:
-            return CheckResult.failed(str(problem))
+        pair = _scalar_pair(answer, reference, "a single complex number")
+        if isinstance(pair, CheckResult):
+            return pair
+        got, want = pair
         if not (math.isfinite(got.real) and math.isfinite(got.imag)):
             return CheckResult.failed(f"the answer {_number_text(got)} is not finite")
         if abs(got - want) <= self.atol + self.rtol * abs(want):
