@@ -417,6 +417,18 @@ SYMPY_TIMEOUT = 5.0
 # number and complex
 # ----------------------------------------------------------------------------------------
 
+@dataclass(frozen=True, repr=False)
+class _RelativeAbsoluteCheck(Check):
+    """A check with a relative tolerance ``rtol`` and an absolute one ``atol``, both validated."""
+
+    rtol: float = 1e-3
+    atol: float = 0
+
+    def __post_init__(self) -> None:
+        _tolerance("rtol", self.rtol)
+        _tolerance("atol", self.atol)
+
+
 def _scalar_pair(answer: Any, reference: Any, what: str) -> tuple[complex, complex] | CheckResult:
     """(answer, reference) as complex numbers, or the failed result that says why they are not."""
     try:
@@ -430,15 +442,9 @@ def _scalar_pair(answer: Any, reference: Any, what: str) -> tuple[complex, compl
 
 
 @dataclass(frozen=True, repr=False)
-class _CloseTo(Check):
+class _CloseTo(_RelativeAbsoluteCheck):
     factory: ClassVar[str] = "close_to"
     kind: ClassVar[str] = "number"
-    rtol: float = 1e-3
-    atol: float = 0
-
-    def __post_init__(self) -> None:
-        _tolerance("rtol", self.rtol)
-        _tolerance("atol", self.atol)
 
     def __call__(self, answer: Any, reference: Any, *, reveal: bool = False) -> CheckResult:
         pair = _scalar_pair(answer, reference, "a single real number")
@@ -467,15 +473,9 @@ class _CloseTo(Check):
 
 
 @dataclass(frozen=True, repr=False)
-class _ComplexCloseTo(Check):
+class _ComplexCloseTo(_RelativeAbsoluteCheck):
     factory: ClassVar[str] = "complex_close_to"
     kind: ClassVar[str] = "complex"
-    rtol: float = 1e-3
-    atol: float = 0
-
-    def __post_init__(self) -> None:
-        _tolerance("rtol", self.rtol)
-        _tolerance("atol", self.atol)
 
     def __call__(self, answer: Any, reference: Any, *, reveal: bool = False) -> CheckResult:
         pair = _scalar_pair(answer, reference, "a single complex number")
@@ -542,15 +542,9 @@ root is 0, ``max|roots|`` is taken as 1)."""
 
 
 @dataclass(frozen=True, repr=False)
-class _SameRoots(Check):
+class _SameRoots(_RelativeAbsoluteCheck):
     factory: ClassVar[str] = "same_roots"
     kind: ClassVar[str] = "roots"
-    rtol: float = 1e-3
-    atol: float = 0
-
-    def __post_init__(self) -> None:
-        _tolerance("rtol", self.rtol)
-        _tolerance("atol", self.atol)
 
     def __call__(self, answer: Any, reference: Any, *, reveal: bool = False) -> CheckResult:
         wanted = "a list of roots"
@@ -990,15 +984,9 @@ def _intervals(value: Any) -> np.ndarray:
 
 
 @dataclass(frozen=True, repr=False)
-class _SameIntervals(Check):
+class _SameIntervals(_RelativeAbsoluteCheck):
     factory: ClassVar[str] = "same_intervals"
     kind: ClassVar[str] = "intervals"
-    rtol: float = 1e-3
-    atol: float = 0
-
-    def __post_init__(self) -> None:
-        _tolerance("rtol", self.rtol)
-        _tolerance("atol", self.atol)
 
     def __call__(self, answer: Any, reference: Any, *, reveal: bool = False) -> CheckResult:
         try:
