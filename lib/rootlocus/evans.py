@@ -280,10 +280,7 @@ class EvansRules:
         >>> evans_rules(OpenLoop(num=1, den=(s + 2)*(s**2 + 1))).poles
         (-2, -I, I)
         """
-        self._require_numbers("the poles")
-        if self.kind == "exact":
-            return self._exact.poles
-        return _expand(self._float.poles)
+        return self._roots("the poles", "poles")
 
     @cached_property
     def zeros(self) -> tuple[Root, ...]:
@@ -295,10 +292,7 @@ class EvansRules:
         >>> evans_rules(OpenLoop(num=2.0*s + 1.0, den=s**2 + 1)).zeros
         (-0.5,)
         """
-        self._require_numbers("the zeros")
-        if self.kind == "exact":
-            return self._exact.zeros
-        return _expand(self._float.zeros)
+        return self._roots("the zeros", "zeros")
 
     @cached_property
     def fixed_roots(self) -> tuple[Root, ...]:
@@ -310,10 +304,14 @@ class EvansRules:
         >>> evans_rules(OpenLoop(num=s + 1, den=(s + 1)*(s + 4))).fixed_roots
         (-1,)
         """
-        self._require_numbers("the fixed roots")
+        return self._roots("the fixed roots", "fixed")
+
+    def _roots(self, what: str, attribute: str) -> tuple[Root, ...]:
+        """The ``attribute`` roots (poles, zeros, fixed) of the exact or float loop, by multiplicity."""
+        self._require_numbers(what)
         if self.kind == "exact":
-            return self._exact.fixed
-        return _expand(self._float.fixed)
+            return getattr(self._exact, attribute)
+        return _expand(getattr(self._float, attribute))
 
     @cached_property
     def escape_gain(self) -> Gain | None:
