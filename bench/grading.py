@@ -17,13 +17,15 @@ answers, in the ratio 2 : 1 : 1) are graded or run, side by side in one run, fou
   no grading, no sandbox and nbclient's default graceful shutdown.
 
 Every command is timed from the outside, whole (start-up of the command included), and the
-result is the wall-clock time divided by N. Every kernel runs with one BLAS thread and
-matplotlib's inline backend, as the grader's kernels do. nbgrader's and the floor's kernels
-draw every figure as a PNG, as any Jupyter kernel does; the grader's kernels draw none unless
-``--figures`` is given (nothing is graded from a picture), which is what the ``--figures`` row
-measures. It prints seconds per notebook and
-the ratios the grader is held to: nbgrader's seconds over the grader's (throughput, target
->= 5) and the grader's seconds over the floor's (target <= 0.4).
+result is the wall-clock time divided by N. The grader (fork server) and the floor run
+``--rounds`` times (default 3), one after the other in turn, so that a slow stretch of the
+machine hits both; their medians are compared, and the ratio of each round is printed too.
+Every kernel runs with one BLAS thread and matplotlib's inline backend, as the grader's
+kernels do. nbgrader's and the floor's kernels draw every figure as a PNG, as any Jupyter
+kernel does; the grader's kernels draw none unless ``--figures`` is given (nothing is graded
+from a picture), which is what the ``--figures`` row measures. It prints seconds per notebook
+and the ratios the grader is held to: nbgrader's seconds over the grader's (throughput,
+target >= 5) and the grader's seconds over the floor's (target <= 0.4).
 """
 
 from __future__ import annotations
@@ -249,48 +251,58 @@ def time_nbgrader(lesson_path: Path, references_dir: Path, paths: Sequence[Path]
     return seconds
 
 
+OURS = "rootlocus-grader --jobs 2 (fork server)"
+FLOOR = "floor: plain nbclient, 2 at a time"
+NBGRADER = "nbgrader autograde (serial)"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--n", type=int, default=40, help="submissions (default 40)")
     parser.add_argument("--lesson", type=Path, default=LESSON, help="lesson notebook")
+    parser.add_argument("--rounds", type=int, default=3,
+                        help="rounds of the grader and the floor, run alternately (default 3)")
     parser.add_argument("--skip", nargs="*", default=[], choices=("nbgrader", "fresh", "figures"),
                         help="leave out these peers")
     args = parser.parse_args(argv)
+    if args.rounds < 1 or args.n < 1:
+        parser.error("--n and --rounds must be at least 1")
     load = os.getloadavg()
     work = Path(tempfile.mkdtemp(prefix="rlg-bench-"))
+    rows: dict[str, list[float]] = {}
     try:
         references = work / "references"
         paths = submissions(args.lesson, references, work, args.n)
         subs = paths[0].parent
-        rows: dict[str, float] = {}
-        rows["rootlocus-grader --jobs 2 (fork server)"] = time_grader(
-            args.lesson, subs, references, work / "fork", "fork")
+        for index in range(args.rounds):   # alternate, so that drift of the machine hits both
+            rows.setdefault(OURS, []).append(time_grader(
+                args.lesson, subs, references, work / f"fork-{index}", "fork"))
+            floor_dir = work / f"floor-{index}"
+            floor_dir.mkdir()
+            rows.setdefault(FLOOR, []).append(time_floor(paths, floor_dir))
         if "fresh" not in args.skip:
-            rows["rootlocus-grader --jobs 2 --backend fresh"] = time_grader(
-                args.lesson, subs, references, work / "fresh", "fresh")
+            rows["rootlocus-grader --jobs 2 --backend fresh"] = [time_grader(
+                args.lesson, subs, references, work / "fresh", "fresh")]
         if "figures" not in args.skip:
-            rows["rootlocus-grader --jobs 2 --figures"] = time_grader(
-                args.lesson, subs, references, work / "figures", "fork", ["--figures"])
+            rows["rootlocus-grader --jobs 2 --figures"] = [time_grader(
+                args.lesson, subs, references, work / "figures", "fork", ["--figures"])]
         if "nbgrader" not in args.skip:
-            rows["nbgrader autograde (serial)"] = time_nbgrader(
-                args.lesson, references, paths, work / "course")
-        floor_dir = work / "floor"
-        floor_dir.mkdir()
-        rows["floor: plain nbclient, 2 at a time"] = time_floor(paths, floor_dir)
+            rows[NBGRADER] = [time_nbgrader(args.lesson, references, paths, work / "course")]
     finally:
         shutil.rmtree(work, ignore_errors=True)
-    per = {name: seconds / args.n for name, seconds in rows.items()}
+    per = {name: [seconds / args.n for seconds in runs] for name, runs in rows.items()}
     print(f"grading {args.n} submissions of {args.lesson.name} on {os.cpu_count()} cores "
-          f"(wall-clock seconds per notebook; load average before: {load[0]:.2f}, after: "
-          f"{os.getloadavg()[0]:.2f})")
-    for name, seconds in per.items():
-        print(f"  {name:<45} {seconds:7.3f} s")
-    ours = per["rootlocus-grader --jobs 2 (fork server)"]
-    floor = per["floor: plain nbclient, 2 at a time"]
-    if "nbgrader autograde (serial)" in per:
-        print(f"  throughput vs nbgrader: {per['nbgrader autograde (serial)'] / ours:.2f}x "
-              "(target >= 5)")
-    print(f"  seconds per notebook vs the floor: {ours / floor:.2f}x (target <= 0.4)")
+          f"(wall-clock seconds per notebook, median of the rounds run; load average before: "
+          f"{load[0]:.2f}, after: {os.getloadavg()[0]:.2f})")
+    for name, runs in per.items():
+        each = "" if len(runs) == 1 else "   rounds: " + ", ".join(f"{r:.3f}" for r in runs)
+        print(f"  {name:<45} {np.median(runs):7.3f} s{each}")
+    ours, floor = np.median(per[OURS]), np.median(per[FLOOR])
+    if NBGRADER in per:
+        print(f"  throughput vs nbgrader: {per[NBGRADER][0] / ours:.2f}x (target >= 5)")
+    ratios = [mine / theirs for mine, theirs in zip(per[OURS], per[FLOOR])]
+    print(f"  seconds per notebook vs the floor: {ours / floor:.2f}x (target <= 0.4); "
+          f"round by round: {', '.join(f'{r:.2f}' for r in ratios)}")
     return 0
 
 
