@@ -87,4 +87,5 @@ class DegenerateLocusError(RootLocusError):
 
 
 class InvalidRootError(RootLocusError):
-    """A root given to the modes functions is not a finite number (or no sequence of roots was given)."""
+    """A root or point of the s-plane given to the library is not a finite number (or no sequence
+    of them was given)."""

@@ -22,7 +22,7 @@ Examples
 from __future__ import annotations
 
 import io
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 
@@ -32,7 +32,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.text import Text
 
-from .errors import LocusSignError
+from .errors import InvalidRootError, LocusSignError
 from .evans import EvansRules, evans_rules
 from .locus import LocusData, root_locus_map
 from .openloop import OpenLoop
@@ -112,7 +112,8 @@ class LocusPlot:
 
 def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = None, *,
                     sign: int | None = None, slow_mode_inset: bool = True,
-                    grid: bool = False, title: str | None = None) -> LocusPlot:
+                    grid: bool = False, title: str | None = None,
+                    include: Sequence[complex] = ()) -> LocusPlot:
     """Draw a root locus with the features Evans' rules predict.
 
     Parameters
@@ -133,6 +134,11 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
         Draw lines of constant damping ratio (rays) and natural frequency (circles).
     title
         Optional axes title.
+    include
+        Further points of the s-plane the main view must show (for example the closed-loop
+        roots of the nominal airplane, drawn afterwards); the view always shows the poles,
+        zeros, events, centroids and the origin, and the real-axis segments and asymptotes
+        reach its edges.
 
     Returns
     -------
@@ -142,6 +148,8 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
     ------
     LocusSignError
         If ``sign`` is not None, +1 or -1, or contradicts the LocusData given.
+    InvalidRootError
+        If a point of ``include`` is not a finite number.
 
     Examples
     --------
@@ -152,7 +160,11 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
     ([1], True)
     >>> any(label.get_text().startswith("K = 0.755") for label in handle.labels)
     True
+    >>> wide = root_locus_plot(loop, slow_mode_inset=False, include=[-1.3 + 9j])
+    >>> bool(wide.axes.get_ylim()[1] > 9)
+    True
     """
+    extra = _finite_points(include)
     loci = _loci(data_or_openloop, sign)
     openloop = next(iter(loci.values())).openloop
     rules = evans_rules(openloop)
@@ -169,7 +181,7 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
             figure = Figure(figsize=(8.0, 6.0), layout="constrained")
             ax = figure.add_subplot()
     figure = ax.figure
-    view = _view(poles, zeros, points, rules, tuple(loci), aspect=1.25)
+    view = _view(poles, zeros, points, rules, tuple(loci), aspect=1.25, include=extra)
     if wants_slow and inset is None:
         inset = ax.inset_axes(_inset_position(poles, zeros, view))
     slow = None
@@ -286,10 +298,26 @@ def _box_around(points: np.ndarray, margin: float, minimum: float, aspect: float
     return _Box(left, right, -top, top)
 
 
+def _finite_points(include: Sequence[complex]) -> np.ndarray:
+    """``include`` as a complex array, or a clear error naming the point that is not usable."""
+    try:
+        points = np.asarray(list(include), dtype=complex).ravel()
+    except (TypeError, ValueError) as error:
+        raise InvalidRootError(f"include= takes points of the s-plane (complex numbers); "
+                               f"{include!r} is not a list of numbers ({error})") from None
+    bad = points[~np.isfinite(points)]
+    if bad.size:
+        raise InvalidRootError(f"include= holds {bad[0]!r}, which is not a finite point; pass "
+                               "finite complex numbers only")
+    return points
+
+
 def _view(poles: np.ndarray, zeros: np.ndarray, points: tuple[_EventPoint, ...],
-          rules: EvansRules, signs: tuple[int, ...], aspect: float) -> _Box:
-    """Limits that show poles, zeros, events, centroid and the origin (not the far branches)."""
-    important = [poles, zeros, np.array([0.0 + 0j]), np.array([p.s for p in points])]
+          rules: EvansRules, signs: tuple[int, ...], aspect: float,
+          include: np.ndarray) -> _Box:
+    """Limits that show poles, zeros, events, centroid, the origin and ``include`` (not the
+    far branches)."""
+    important = [poles, zeros, np.array([0.0 + 0j]), np.array([p.s for p in points]), include]
     for k in signs:
         centroid = rules.asymptotes(k).centroid
         if centroid is not None:

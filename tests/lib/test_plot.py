@@ -11,7 +11,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from rootlocus import OpenLoop, root_locus_map, root_locus_plot, s  # noqa: E402
-from rootlocus.errors import LocusSignError  # noqa: E402
+from rootlocus.errors import InvalidRootError, LocusSignError  # noqa: E402
 from rootlocus.evans import evans_rules  # noqa: E402
 from rootlocus.plot import STYLES  # noqa: E402
 
@@ -125,6 +125,25 @@ def test_limits_show_poles_not_the_far_branches() -> None:
     assert left < -3 and right > 0  # zero at -3 and pole at 0 are in view
     reach = max(np.abs(d.roots[np.isfinite(d.roots)]).max() for d in handle.data.values())
     assert right - left < reach  # the branches traced to 10x are clipped, not framed
+
+
+def test_include_widens_the_view_and_segments_reach_its_edge() -> None:
+    plain = root_locus_plot(TEXTBOOK)
+    far = complex(plain.axes.get_xlim()[0] * 3, plain.axes.get_ylim()[1] * 4)
+    wide = root_locus_plot(TEXTBOOK, include=[far])
+    (left, right), (bottom, top) = wide.axes.get_xlim(), wide.axes.get_ylim()
+    assert left < far.real < right and bottom < -far.imag and far.imag < top
+    assert (right - left) / (top - bottom) == pytest.approx(1.25)  # the view keeps its shape
+    for lines in wide.segments.values():  # each sign's unbounded segment runs past the new edge
+        ends = [float(x) for line in lines for x in line.get_xdata()]
+        assert min(ends) < left or max(ends) > right
+    assert plain.axes.get_xlim()[0] > far.real  # without include= the point was out of view
+
+
+@pytest.mark.parametrize("include", [[complex("nan")], [1 + 1j, float("inf")], ["far"]])
+def test_include_refuses_what_is_not_a_finite_point(include: list[object]) -> None:
+    with pytest.raises(InvalidRootError, match="include="):
+        root_locus_plot(TEXTBOOK, include=include)  # type: ignore[arg-type]
 
 
 def test_real_axis_segments_match_the_rules() -> None:
