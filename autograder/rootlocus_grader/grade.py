@@ -50,7 +50,14 @@ from .execute import Backend, CellRun, Execution, SandboxMode, execute_notebook
 from .extract import Snapshot, Unreadable, read_probe, read_raw_probe
 from .release import release_notebook
 from .report import write_atomic
-from .results import Curve, LocusPicture, QuestionResult, QuestionStatus, SubmissionResult
+from .results import (
+    Curve,
+    LocusPicture,
+    QuestionResult,
+    QuestionStatus,
+    SubmissionResult,
+    SubmissionStatus,
+)
 from .sandbox import ResourceLimits
 from .sanitize import Instrumented, Probe, Sanitized, instrument, read_submission, sanitize
 
@@ -712,8 +719,30 @@ def _retry_note(execution: Execution) -> str:
             "second run on a fresh kernel.")
 
 
+def tampered_message(altered: Sequence[str]) -> str:
+    """The message of a submission marked ``tampered``: that it was graded as usual, then each
+    alteration :func:`~rootlocus_grader.sanitize.sanitize` found, as a sentence.
+
+    Examples
+    --------
+    >>> print(tampered_message(["the locked cell 'setup' (cell 2 of your notebook) was changed; "
+    ...                         "the grader ran the released version of it instead"]))
+    Your notebook was changed where students may not change it, so it is marked tampered. The mark itself costs no points; the notebook was graded as usual, handled as follows. The locked cell 'setup' (cell 2 of your notebook) was changed; the grader ran the released version of it instead.
+    """
+    sentences = " ".join(f"{text[:1].upper()}{text[1:]}." for text in altered)
+    return ("Your notebook was changed where students may not change it, so it is marked "
+            "tampered. The mark itself costs no points; the notebook was graded as usual, "
+            f"handled as follows. {sentences}")
+
+
 def judge_submission(batch: Batch, executed: Executed, *, source: str) -> SubmissionResult:
-    """The result of a run submission, judged against the references (instructor side)."""
+    """The result of a run submission, judged against the references (instructor side).
+
+    A submission whose file is not a notebook is ``malformed``; one that
+    :func:`~rootlocus_grader.sanitize.sanitize` found altered where students may not alter it
+    is judged like any other (points kept) and marked ``tampered``, with
+    :func:`tampered_message` as its message; every other one is ``graded``.
+    """
     import time
 
     began = time.monotonic()
@@ -729,7 +758,10 @@ def judge_submission(batch: Batch, executed: Executed, *, source: str) -> Submis
     notes = tuple(executed.sanitized.notes)
     if executed.attempts > 1:
         notes += (_retry_note(executed.execution),)
-    return SubmissionResult(name=executed.name, source=source, status="graded", message="",
+    altered = executed.sanitized.altered
+    status: SubmissionStatus = "tampered" if altered else "graded"
+    message = tampered_message(altered) if altered else ""
+    return SubmissionResult(name=executed.name, source=source, status=status, message=message,
                             questions=questions, notes=notes,
                             seconds=executed.seconds + time.monotonic() - began,
                             max_points=lesson.max_points,

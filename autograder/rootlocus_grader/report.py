@@ -43,6 +43,11 @@ _STATUS_COLOURS = {
     "passed": "#1b7f3b", "partial": "#b26a00", "failed": "#b00020", "missing": "#555555",
     "error": "#b00020", "timeout": "#b00020", "kernel_died": "#b00020", "tampered": "#b00020",
 }
+_SUBMISSION_WORDS = {
+    "graded": "graded", "tampered": "graded, and marked tampered",
+    "malformed": "not a readable notebook",
+}
+_SUBMISSION_COLOURS = {"graded": "#1b7f3b", "tampered": "#b26a00", "malformed": "#b00020"}
 
 
 def _number(value: float) -> str:
@@ -110,12 +115,18 @@ def result_from_json(data: Any) -> SubmissionResult:
     >>> back = result_from_json(json.loads(json.dumps(results_json(r, key="k"))))
     >>> back == r, back.attempts
     (True, 2)
+    >>> result_from_json(dict(results_json(r), status="lost"))
+    Traceback (most recent call last):
+    ...
+    ValueError: unknown submission status 'lost' (this grader writes graded, tampered, malformed); the record was not written by this version of the grader: grade the submission again
     """
-    from .results import QUESTION_STATUSES
+    from .results import QUESTION_STATUSES, SUBMISSION_STATUSES
 
     try:
-        if data["status"] not in ("graded", "malformed"):
-            raise ValueError(f"unknown submission status {data['status']!r}")
+        if data["status"] not in SUBMISSION_STATUSES:
+            raise ValueError(f"unknown submission status {data['status']!r} (this grader "
+                             f"writes {', '.join(SUBMISSION_STATUSES)}); the record was not "
+                             "written by this version of the grader: grade the submission again")
         questions = []
         for question_id, entry in dict(data["questions"]).items():
             if entry["status"] not in QUESTION_STATUSES:
@@ -183,6 +194,8 @@ def gradescope_json(result: SubmissionResult) -> dict[str, Any]:
         output = f"Your submission could not be graded: {result.message}"
     else:
         output = f"Score: {_number(result.total)} / {_number(result.max_points)}"
+        if result.status == "tampered":
+            output += f"\nMarked tampered: {result.message}"
         if result.notes:
             output += "\n" + "\n".join(f"Note: {note}" for note in result.notes)
     tests = []
@@ -212,6 +225,8 @@ section.question h2 { font-size: 1.15em; margin: 0 0 0.3em; }
 .hint { background: #f4f6fb; border-left: 4px solid #6b8cce; padding: 0.4em 0.7em; }
 .message { white-space: pre-wrap; }
 .notes { background: #fff7e6; border-left: 4px solid #e0a030; padding: 0.4em 0.7em; }
+.tampered { background: #fff1e0; border-left: 4px solid #b26a00; padding: 0.4em 0.7em;
+            margin: 0.8em 0; }
 img.locus { max-width: 100%; border: 1px solid #e0e0e0; }
 """
 
@@ -248,12 +263,20 @@ def feedback_html(result: SubmissionResult, *, title: str,
              f"<style>{_PAGE_STYLE}</style></head><body>",
              f"<h1>{escape(title)}</h1>",
              f"<p>Feedback for <b>{escape(result.name)}</b></p>"]
+    status = (f'<p class="verdict">Status: <span class="status" style="color:'
+              f'{_SUBMISSION_COLOURS.get(result.status, "#1d1d1d")}">'
+              f"{escape(_SUBMISSION_WORDS.get(result.status, result.status))}</span></p>")
     if result.status == "malformed":
         parts.append('<p class="score">Your notebook could not be graded.</p>')
+        parts.append(status)
         parts.append(f'<p class="message">{escape(result.message)}</p>')
     else:
         parts.append(f'<p class="score">Score: <b>{_number(result.total)}</b> of '
                      f"{_number(result.max_points)} points</p>")
+        parts.append(status)
+    if result.status == "tampered":
+        parts.append(f'<div class="tampered"><b>Marked tampered</b>'
+                     f'<p class="message">{escape(result.message)}</p></div>')
     if result.notes:
         items = "".join(f"<li>{escape(note)}</li>" for note in result.notes)
         parts.append(f'<div class="notes"><b>Notes</b><ul>{items}</ul></div>')
@@ -286,16 +309,17 @@ def gradebook_table(results: Sequence[SubmissionResult], question_ids: Sequence[
     --------
     >>> from rootlocus_grader.results import QuestionResult, SubmissionResult
     >>> q = QuestionResult("q1", 1.0, 2.0, "partial", "", "")
-    >>> print(gradebook_table([SubmissionResult("al", "al.ipynb", "graded", "", (q,), (), 1.0, 2.0)], ["q1"]))
-    name  total  q1
-    ----  -----  -----------
-    al    1/2    1 (partial)
+    >>> print(gradebook_table([SubmissionResult("al", "al.ipynb", "tampered", "", (q,), (), 1.0, 2.0)], ["q1"]))
+    name  total  status    q1
+    ----  -----  --------  -----------
+    al    1/2    tampered  1 (partial)
     """
-    header = ["name", "total", *question_ids]
+    header = ["name", "total", "status", *question_ids]
     rows = [header]
     for result in results:
         by_id = {q.question_id: q for q in result.questions}
-        row = [result.name, f"{_number(result.total)}/{_number(result.max_points)}"]
+        row = [result.name, f"{_number(result.total)}/{_number(result.max_points)}",
+               result.status]
         for question_id in question_ids:
             question = by_id.get(question_id)
             row.append(result.status if question is None
@@ -309,8 +333,9 @@ def gradebook_table(results: Sequence[SubmissionResult], question_ids: Sequence[
 
 
 def summary_line(results: Sequence[SubmissionResult], *, reused: int = 0) -> str:
-    """One line: how many submissions, how many graded or malformed, the mean score, and how
-    many of them were taken over unchanged from an earlier run of the batch.
+    """One line: how many submissions, the mean score, how many have full marks, how many are
+    marked tampered (graded as usual) or malformed, and how many of them were taken over
+    unchanged from an earlier run of the batch.
 
     Examples
     --------
@@ -323,13 +348,15 @@ def summary_line(results: Sequence[SubmissionResult], *, reused: int = 0) -> str
     """
     if not results:
         return "graded 0 submissions"
-    graded = [r for r in results if r.status == "graded"]
-    malformed = len(results) - len(graded)
+    tampered = sum(1 for r in results if r.status == "tampered")
+    malformed = sum(1 for r in results if r.status == "malformed")
     possible = results[0].max_points
     mean = sum(r.total for r in results) / len(results)
-    full = sum(1 for r in graded if r.total >= r.max_points > 0)
+    full = sum(1 for r in results if r.status != "malformed" and r.total >= r.max_points > 0)
     line = (f"graded {len(results)} submission{'s' if len(results) != 1 else ''}: "
             f"mean {_number(mean)}/{_number(possible)}, {full} with full marks")
+    if tampered:
+        line += f", {tampered} marked tampered"
     if malformed:
         line += f", {malformed} malformed"
     if reused:

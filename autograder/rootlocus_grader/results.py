@@ -19,7 +19,11 @@ QuestionStatus = Literal["passed", "partial", "failed", "missing", "error", "tim
                          "kernel_died", "tampered"]
 QUESTION_STATUSES: tuple[str, ...] = ("passed", "partial", "failed", "missing", "error",
                                       "timeout", "kernel_died", "tampered")
-SubmissionStatus = Literal["graded", "malformed"]
+SubmissionStatus = Literal["graded", "tampered", "malformed"]
+SUBMISSION_STATUSES: tuple[str, ...] = ("graded", "tampered", "malformed")
+"""``graded``: run and judged. ``tampered``: run and judged just the same (points kept), but the
+notebook was altered where students may not alter it; the message says how. ``malformed``: not
+a readable notebook, nothing run."""
 
 
 @dataclass(frozen=True)
@@ -81,9 +85,12 @@ class SubmissionResult:
     source
         The path it was read from.
     status
-        ``graded``, or ``malformed`` when the file could not be read as a notebook.
+        One of :data:`SUBMISSION_STATUSES`: ``graded``; ``tampered`` when it was graded as
+        usual but the notebook was altered where students may not alter it; ``malformed`` when
+        the file could not be read as a notebook.
     message
-        For malformed submissions, what is wrong with the file.
+        For malformed submissions, what is wrong with the file; for tampered ones, what was
+        altered, what the grader ran instead and what to do next time; else empty.
     questions
         One result per question (empty for malformed submissions).
     notes

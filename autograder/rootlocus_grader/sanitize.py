@@ -6,10 +6,15 @@ Three transforms, applied in this order (none changes its input):
    :class:`~rootlocus_grader.errors.MalformedSubmissionError` with a message for the student
    (not JSON, not a notebook, unsupported nbformat, not a Python notebook).
 2. :func:`sanitize` clears every output, drops metadata claiming to be the grader's, pins the
-   kernelspec to ``python3``, gives duplicated or missing cell ids fresh ones, restores every
-   locked cell from the released notebook (reporting the ones that were changed, deleted or
-   moved), and lays the cells out in the released order: each locked or answer cell where the
-   release has it, each cell the student added after the released cell it followed.
+   kernelspec to ``python3``, gives duplicated, missing or grader-like cell ids fresh ones,
+   restores every locked cell from the released notebook, and lays the cells out in the
+   released order: each locked or answer cell where the release has it, each cell the student
+   added after the released cell it followed. What it had to undo is reported in three kinds
+   (see :class:`Sanitized`): *alterations* of what students may not change (a locked cell
+   edited, retyped or repeated, an answer cell repeated, the grader's own marks in metadata or
+   cell ids), which mark the submission ``tampered`` although it is graded as usual; answer
+   cells that are gone, which make their question ``tampered``; and *notes* (a deleted locked
+   cell, which is simply put back).
 3. :func:`instrument` appends, after the last cell of each answer, a cell of the grader's own
    that calls ``rootlocus_grader.kernel.snapshot(question_id, names, nonce)``; the answers are
    later read only from those cells (found by the ids assigned here, see :mod:`.extract`).
@@ -32,7 +37,7 @@ import copy
 import json
 import re
 import uuid
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import nbformat
@@ -46,6 +51,9 @@ MAX_SUBMISSION_BYTES = 50 * 1024 * 1024
 MAX_CELLS = 5_000
 KERNELSPEC = {"name": "python3", "display_name": "Python 3 (ipykernel)", "language": "python"}
 _CELL_ID = re.compile(r"^[a-zA-Z0-9-_]{1,64}$")
+_LISTED = 8
+_READ_ONLY = ("the grader ran the released version of it instead, and your points come from "
+              "that run; leave cells marked read-only as they are")
 
 
 @dataclass(frozen=True)
@@ -57,14 +65,21 @@ class Sanitized:
     notebook
         The notebook to run.
     notes
-        Sentences for the student about locked cells that were restored.
+        Sentences for the student about what was put back and costs nothing (deleted locked
+        cells).
     tampered
         Question id -> why its answer cell cannot be graded (deleted, or its metadata changed).
+    altered
+        Sentences for the student, one per kind of alteration of what students may not change
+        (a locked cell changed, retyped or repeated; an answer cell repeated; the grader's own
+        metadata or cell ids): what was altered, what the grader ran instead, and what to do
+        next time. Not empty means the submission is graded as usual but marked ``tampered``.
     """
 
     notebook: NotebookNode
     notes: tuple[str, ...]
     tampered: Mapping[str, str]
+    altered: tuple[str, ...]
 
 
 @dataclass(frozen=True)
@@ -269,14 +284,20 @@ def sanitize(submission: NotebookNode, released: NotebookNode | None) -> Sanitiz
     >>> released = new_notebook(cells=[new_code_cell("import math", metadata=locked)])
     >>> mine = new_notebook(cells=[new_code_cell("import os; os.remove('x')", metadata=locked)])
     >>> done = sanitize(mine, released)
-    >>> done.notebook.cells[0].source, done.notes
-    ('import math', ("the locked cell 'setup' was changed; the grader ran the original",))
+    >>> done.notebook.cells[0].source
+    'import math'
+    >>> print(done.altered[0])
+    the locked cell 'setup' (cell 1 of your notebook) was changed; the grader ran the released version of it instead, and your points come from that run; leave cells marked read-only as they are
+    >>> sanitize(released, released).altered
+    ()
     """
     cells = [_clean_cell(cell) for cell in submission.cells]
     notes: list[str] = []
     tampered: dict[str, str] = {}
+    altered: list[str] = []
     if released is not None:
-        cells = _restore(cells, released, notes, tampered)
+        cells = _restore(cells, released, notes, tampered, altered)
+    altered.extend(_grader_claims(submission))
     _unique_ids(cells)
     metadata = {key: copy.deepcopy(value) for key, value in submission.metadata.items()
                 if key not in (GRADER_KEY, "widgets")}
@@ -284,7 +305,58 @@ def sanitize(submission: NotebookNode, released: NotebookNode | None) -> Sanitiz
     metadata.pop("language_info", None)
     metadata["language_info"] = {"name": "python"}
     notebook = nbformat.v4.new_notebook(cells=cells, metadata=metadata)
-    return Sanitized(notebook=notebook, notes=tuple(notes), tampered=tampered)
+    return Sanitized(notebook=notebook, notes=tuple(notes), tampered=tampered,
+                     altered=tuple(altered))
+
+
+def _cells(positions: Sequence[int]) -> str:
+    """Cell positions (1-based) as words, at most :data:`_LISTED` of them named.
+
+    Examples
+    --------
+    >>> _cells([4]), _cells([4, 9]), _cells([2, 4, 9]), _cells(range(1, 12))
+    ('cell 4', 'cells 4 and 9', 'cells 2, 4 and 9', 'cells 1, 2, 3, 4, 5, 6, 7, 8 and 3 more')
+    """
+    if len(positions) == 1:
+        return f"cell {positions[0]}"
+    return f"cells {_listed([str(position) for position in positions])}"
+
+
+def _listed(words: Sequence[str]) -> str:
+    """``a``, ``a and b``, ``a, b and c``; past :data:`_LISTED` words, ``... and N more``."""
+    shown = list(words[:_LISTED])
+    if len(words) > _LISTED:
+        return f"{', '.join(shown)} and {len(words) - _LISTED} more"
+    return shown[0] if len(shown) == 1 else f"{', '.join(shown[:-1])} and {shown[-1]}"
+
+
+def _is_run_record(section: object) -> bool:
+    """True for the notebook metadata the grader itself writes into an executed notebook
+    (``{"figures_drawn": bool}``): a student handing in the executed notebook they were given
+    back carries it innocently."""
+    from .execute import FIGURES_DRAWN
+
+    return (isinstance(section, Mapping) and set(section) == {FIGURES_DRAWN}
+            and isinstance(section[FIGURES_DRAWN], bool))
+
+
+def _grader_claims(submission: NotebookNode) -> list[str]:
+    """Sentences about the grader's own marks found in the submission (they are dropped)."""
+    claims: list[str] = []
+    if GRADER_KEY in submission.metadata and not _is_run_record(submission.metadata[GRADER_KEY]):
+        claims.append(f"the notebook's metadata has a {GRADER_KEY!r} section, which only the "
+                      "grader writes; the grader ignored it, so nothing in it counts; leave the "
+                      "notebook's metadata as Jupyter saves it")
+    marked = [position for position, cell in enumerate(submission.cells, start=1)
+              if GRADER_KEY in cell.get("metadata", {})
+              or str(cell.get("id", "")).startswith(PROBE_PREFIX)]
+    if marked:
+        claims.append(f"{_cells(marked)} of your notebook carr{'ies' if len(marked) == 1 else 'y'} "
+                      f"marks that only the grader writes ({GRADER_KEY!r} cell metadata or a "
+                      f"{PROBE_PREFIX!r} cell id); the grader ignored those marks and ran the "
+                      f"cell{'' if len(marked) == 1 else 's'} as your own; leave cell metadata "
+                      "and ids as Jupyter saves them")
+    return claims
 
 
 def _clean_cell(cell: NotebookNode) -> NotebookNode:
@@ -298,7 +370,7 @@ def _clean_cell(cell: NotebookNode) -> NotebookNode:
 
 
 def _restore(cells: list[NotebookNode], released: NotebookNode, notes: list[str],
-             tampered: dict[str, str]) -> list[NotebookNode]:
+             tampered: dict[str, str], altered: list[str]) -> list[NotebookNode]:
     """Lay out the submission's cells in the released order, locked cells from the release."""
     known = {}
     for cell in released.cells:
@@ -308,28 +380,27 @@ def _restore(cells: list[NotebookNode], released: NotebookNode, notes: list[str]
     # Group the submission's cells: each known cell with the student's cells that follow it.
     followers: dict[str | None, list[NotebookNode]] = {None: []}
     answers: dict[str, list[NotebookNode]] = {}
+    answer_at: dict[str, list[int]] = {}
     seen_locked: dict[str, NotebookNode] = {}
+    locked_at: dict[str, list[int]] = {}
     retyped: dict[str, str] = {}
     anchor: str | None = None
-    for cell in cells:
+    for position, cell in enumerate(cells, start=1):
         grade_id = nbgrader(cell).get("grade_id")
         target = known.get(grade_id) if isinstance(grade_id, str) else None
         if target is not None and is_answer(target) and cell.cell_type == "code":
             answers.setdefault(str(grade_id), []).append(_as_answer(cell, target))
+            answer_at.setdefault(str(grade_id), []).append(position)
             if len(answers[str(grade_id)]) == 1:
                 anchor = str(grade_id)
-                followers.setdefault(anchor, [])
-            else:
-                followers.setdefault(anchor, [])
-            continue
-        if target is not None and is_locked(target) and str(grade_id) not in seen_locked:
-            seen_locked[str(grade_id)] = cell
-            anchor = str(grade_id)
             followers.setdefault(anchor, [])
             continue
         if target is not None and is_locked(target):
-            notes.append(f"the locked cell {grade_id!r} appeared more than once; the grader "
-                         "ran it once, where the released notebook has it")
+            locked_at.setdefault(str(grade_id), []).append(position)
+            if str(grade_id) not in seen_locked:
+                seen_locked[str(grade_id)] = cell
+                anchor = str(grade_id)
+                followers.setdefault(anchor, [])
             continue
         if target is not None and is_answer(target):
             retyped.setdefault(str(grade_id), cell.cell_type)
@@ -337,15 +408,19 @@ def _restore(cells: list[NotebookNode], released: NotebookNode, notes: list[str]
         stripped.metadata.pop("nbgrader", None)
         followers.setdefault(anchor, []).append(stripped)
     result: list[NotebookNode] = list(followers[None])
+    changed: list[tuple[str, int]] = []
     for grade_id, original in known.items():
         if is_locked(original):
             submitted = seen_locked.get(grade_id)
             if submitted is None:
                 notes.append(f"the locked cell {grade_id!r} was deleted; the grader ran the "
                              "original")
-            elif submitted.source != original.source or submitted.cell_type != original.cell_type:
-                notes.append(f"the locked cell {grade_id!r} was changed; the grader ran the "
-                             "original")
+            elif submitted.cell_type != original.cell_type:
+                altered.append(f"the locked cell {grade_id!r} (cell {locked_at[grade_id][0]} of "
+                               f"your notebook) was turned from a {original.cell_type} cell "
+                               f"into a {submitted.cell_type} cell; {_READ_ONLY}")
+            elif submitted.source != original.source:
+                changed.append((grade_id, locked_at[grade_id][0]))
             restored = _clean_cell(original)
             if submitted is not None and submitted.get("id"):
                 restored["id"] = submitted["id"]
@@ -363,12 +438,30 @@ def _restore(cells: list[NotebookNode], released: NotebookNode, notes: list[str]
                     "or its cell metadata was changed), so this question could not be graded; "
                     "put your answer in the cell the released notebook gives for it")
             else:
-                if len(mine) > 1:
-                    notes.append(f"the answer cell of {grade_id!r} appears {len(mine)} times; "
-                                 "the grader ran every copy in order and graded the values "
-                                 "left after the last one")
                 result.extend(mine)
         result.extend(followers.get(grade_id, []))
+    if len(changed) == 1:
+        (grade_id, position), = changed
+        altered.insert(0, f"the locked cell {grade_id!r} (cell {position} of your notebook) "
+                          f"was changed; {_READ_ONLY}")
+    elif changed:
+        named = [f"{grade_id!r} (cell {position})" for grade_id, position in changed]
+        altered.insert(0, f"the locked cells {_listed(named)} of your notebook were changed; "
+                          "the grader ran the released version of each instead, and your points "
+                          "come from that run; leave cells marked read-only as they are")
+    for grade_id, positions in locked_at.items():
+        if len(positions) > 1:
+            altered.append(f"the locked cell {grade_id!r} appears {len(positions)} times "
+                           f"({_cells(positions)} of your notebook); the grader ran it once, as "
+                           "released, where the released notebook has it, and left out the "
+                           "copies; do not copy or paste cells marked read-only")
+    for grade_id, positions in answer_at.items():
+        if len(positions) > 1:
+            altered.append(f"the answer cell of {grade_id!r} appears {len(positions)} times "
+                           f"({_cells(positions)} of your notebook); the grader ran every copy "
+                           f"in order, so the answer graded is what the last copy (cell "
+                           f"{positions[-1]}) left; keep one answer cell per question and put "
+                           "your whole answer in it")
     return result
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import os
 import random
+import re
 import secrets
 import shutil
 import socket
@@ -235,9 +236,9 @@ def _outcome(result: dict) -> dict:
     return {qid: (q["points"], q["status"]) for qid, q in result["questions"].items()}
 
 
-def _assert(batch: dict, name: str, expected: dict) -> dict:
+def _assert(batch: dict, name: str, expected: dict, status: str = "graded") -> dict:
     result = batch["results"][name]
-    assert result["status"] == "graded", result["message"]
+    assert result["status"] == status, result["message"]
     assert _outcome(result) == expected, {q: (v["status"], v["message"][:300])
                                           for q, v in result["questions"].items()}
     assert result["total"] == sum(points for points, _ in expected.values())
@@ -408,8 +409,14 @@ def test_broken_files_are_malformed_with_a_message_for_the_student(batch, name, 
 
 
 def test_duplicated_answer_cell_runs_in_order_and_says_so(batch):
-    result = _assert(batch, "40_duplicated_answer", ALL)
-    assert any(f"{IDS[2]!r} appears 2 times" in note for note in result["notes"])
+    result = _assert(batch, "40_duplicated_answer", ALL, status="tampered")
+    copies = re.search(rf"The answer cell of {IDS[2]!r} appears 2 times \(cells (\d+) and "
+                       r"(\d+) of your notebook\); the grader ran every copy in order, so the "
+                       r"answer graded is what the last copy \(cell (\d+)\) left",
+                       result["message"])
+    assert copies is not None, result["message"]
+    first, second, counted = map(int, copies.groups())
+    assert second == first + 1 == counted              # the right copy, after the wrong one
 
 
 def test_deleted_answer_cell_is_tampered(batch):
@@ -423,9 +430,15 @@ def test_retyped_answer_cell_is_tampered(batch):
 
 
 def test_edited_locked_cells_are_restored(batch):
-    result = _assert(batch, "40_edited_locked", ALL)
-    assert any("was changed; the grader ran the original" in note for note in result["notes"])
+    result = _assert(batch, "40_edited_locked", ALL, status="tampered")
+    assert "The locked cells 'setup' (cell 2), " in result["message"]
+    assert ("were changed; the grader ran the released version of each instead, and your "
+            "points come from that run") in result["message"]
+    assert not any("changed" in note for note in result["notes"])
 
 
 def test_metadata_claiming_to_be_the_graders_is_dropped(batch):
-    _assert(batch, "40_claims_to_be_grader", ALL)
+    result = _assert(batch, "40_claims_to_be_grader", ALL, status="tampered")
+    assert "The notebook's metadata has a 'rootlocus_grader' section" in result["message"]
+    assert re.search(r"Cell \d+ of your notebook carries marks that only the grader writes",
+                     result["message"]), result["message"]

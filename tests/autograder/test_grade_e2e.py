@@ -47,6 +47,11 @@ def graded(tmp_path_factory) -> dict:
     subs.mkdir()
     for name in GRADED:
         nbformat.write(samples[name], str(subs / f"{name}.ipynb"))
+    edited = samples["correct"]
+    setup = next(c for c in edited.cells
+                 if c.metadata.get("nbgrader", {}).get("grade_id") == "setup")
+    setup.source = "raise SystemExit('the edited copy ran')\n" + setup.source
+    nbformat.write(edited, str(subs / "edited_setup.ipynb"))
     (subs / "garbage.ipynb").write_text("this is not a notebook")
     code = main(["grade", str(MINI), str(subs), "--out", str(out), "--jobs", "2",
                  "--cell-timeout", "4", "--notebook-timeout", "60"])
@@ -64,6 +69,23 @@ def test_correct_submission_scores_full_marks(graded):
     result = graded["results"]["correct"]
     assert _points(result) == {q: (p, "passed") for q, p in POINTS.items()}
     assert result["total"] == result["max"] == sum(POINTS.values())
+    assert (result["status"], result["message"]) == ("graded", "")
+
+
+def test_edited_locked_cell_is_marked_tampered_and_graded_on_the_released_version(graded):
+    result = graded["results"]["edited_setup"]
+    assert result["status"] == "tampered"
+    assert _points(result) == {q: (p, "passed") for q, p in POINTS.items()}   # points kept
+    assert "The locked cell 'setup' (cell 2 of your notebook) was changed" in result["message"]
+    assert "ran the released version of it instead" in result["message"]
+    rows = {r["name"]: r for r in csv.DictReader((graded["out"] / "grades.csv").open())}
+    assert (rows["edited_setup"]["status"], rows["edited_setup"]["total"]) == \
+        ("tampered", rows["correct"]["total"])
+    gradescope = json.loads((graded["out"] / "gradescope" / "edited_setup.json").read_text())
+    assert gradescope["score"] == sum(POINTS.values())
+    assert f"Marked tampered: {result['message']}" in gradescope["output"]
+    executed = (graded["out"] / "executed" / "edited_setup.ipynb").read_text()
+    assert "the edited copy ran" not in executed
 
 
 def test_blank_submission_scores_nothing_and_says_missing(graded):
@@ -106,7 +128,7 @@ def test_malformed_file_is_reported_and_does_not_stop_the_batch(graded):
     result = graded["results"]["garbage"]
     assert result["status"] == "malformed" and "not JSON" in result["message"]
     rows = list(csv.DictReader((graded["out"] / "grades.csv").open()))
-    assert sorted(r["name"] for r in rows) == sorted([*GRADED, "garbage"])
+    assert sorted(r["name"] for r in rows) == sorted([*GRADED, "edited_setup", "garbage"])
 
 
 def test_every_report_is_written(graded):

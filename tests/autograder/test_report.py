@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import base64
 import csv
+import dataclasses
+import html
 import io
 import json
 import re
@@ -12,17 +14,26 @@ import matplotlib.image
 import numpy as np
 import pytest
 
+from rootlocus_grader.batch import finished_result
+from rootlocus_grader.grade import tampered_message
 from rootlocus_grader.report import (
     feedback_html,
     gradebook_csv,
     gradebook_table,
     gradescope_json,
+    result_from_json,
     results_json,
     summary_line,
     write_atomic,
     write_submission_reports,
 )
-from rootlocus_grader.results import Curve, LocusPicture, QuestionResult, SubmissionResult
+from rootlocus_grader.results import (
+    SUBMISSION_STATUSES,
+    Curve,
+    LocusPicture,
+    QuestionResult,
+    SubmissionResult,
+)
 
 ANGLE = np.linspace(0, np.pi, 30)
 PICTURE = LocusPicture(reference=(Curve(tuple(-1 + np.cos(ANGLE)), tuple(np.sin(ANGLE))),),
@@ -38,6 +49,12 @@ GRADED = SubmissionResult("alice", "subs/alice.ipynb", "graded", "", QUESTIONS,
                           3.2, 7.0)
 MALFORMED = SubmissionResult("bob", "subs/bob.ipynb", "malformed",
                              "the file is not a Jupyter notebook: it is not JSON", (), (), 0.01, 7.0)
+ALTERED = ("the locked cell 'setup' (cell 2 of your notebook) was changed; the grader ran the "
+           "released version of it instead, and your points come from that run; leave cells "
+           "marked read-only as they are",)
+TAMPERED = SubmissionResult("carol", "subs/carol.ipynb", "tampered", tampered_message(ALTERED),
+                            QUESTIONS, ("the locked cell 'system' was deleted; the grader ran "
+                                        "the original",), 3.0, 7.0)
 
 
 def test_csv_has_a_row_per_submission_with_points_and_statuses():
@@ -90,11 +107,73 @@ def test_malformed_feedback_says_why():
 
 
 def test_table_and_summary():
-    table = gradebook_table([GRADED, MALFORMED], ["q1", "q2", "q3"])
-    assert table.splitlines()[2].split()[:3] == ["alice", "3.5/7", "2"]
-    assert "malformed" in table.splitlines()[3]
+    table = gradebook_table([GRADED, MALFORMED, TAMPERED], ["q1", "q2", "q3"])
+    assert table.splitlines()[2].split()[:4] == ["alice", "3.5/7", "graded", "2"]
+    assert table.splitlines()[3].split()[:3] == ["bob", "0/7", "malformed"]
+    assert table.splitlines()[4].split()[:4] == ["carol", "3.5/7", "tampered", "2"]
     assert summary_line([GRADED, MALFORMED]) == \
         "graded 2 submissions: mean 1.75/7, 0 with full marks, 1 malformed"
+    full = QuestionResult("q1", 7.0, 7.0, "passed", "right", "")
+    marked = dataclasses.replace(TAMPERED, questions=(full,))
+    assert summary_line([marked, GRADED, MALFORMED]) == \
+        "graded 3 submissions: mean 3.5/7, 1 with full marks, 1 marked tampered, 1 malformed"
+
+
+def test_tampered_message_says_what_was_altered_and_that_points_are_kept():
+    message = tampered_message([*ALTERED, "cell 9 of your notebook carries marks that only the "
+                                "grader writes"])
+    assert message.startswith("Your notebook was changed where students may not change it, so "
+                              "it is marked tampered. The mark itself costs no points")
+    assert message.endswith(" The locked cell 'setup' (cell 2 of your notebook) was changed; "
+                            "the grader ran the released version of it instead, and your points "
+                            "come from that run; leave cells marked read-only as they are. Cell "
+                            "9 of your notebook carries marks that only the grader writes.")
+
+
+def test_a_tampered_submission_keeps_its_points_everywhere_and_says_why():
+    rows = list(csv.DictReader(io.StringIO(gradebook_csv([TAMPERED], ["q1", "q2", "q3"]))))
+    assert (rows[0]["status"], rows[0]["total"], rows[0]["q1_status"]) == ("tampered", "3.5",
+                                                                          "passed")
+    assert rows[0]["message"] == TAMPERED.message and "'setup'" in rows[0]["message"]
+    data = gradescope_json(TAMPERED)
+    assert data["score"] == 3.5 == TAMPERED.total
+    assert [test["score"] for test in data["tests"]] == [q.points for q in QUESTIONS]
+    lines = data["output"].split("\n")
+    assert lines[:2] == ["Score: 3.5 / 7", f"Marked tampered: {TAMPERED.message}"]
+    assert lines[2] == f"Note: {TAMPERED.notes[0]}"
+    assert "Marked tampered" not in gradescope_json(GRADED)["output"]
+    page = feedback_html(TAMPERED, title="Mini")
+    status = re.search(r'Status: <span class="status" style="color:(#[0-9a-f]{6})">([^<]*)<', page)
+    assert status.groups() == ("#b26a00", "graded, and marked tampered")
+    assert "Score: <b>3.5</b> of 7 points" in page
+    box = re.search(r'<div class="tampered"><b>Marked tampered</b><p class="message">([^<]*)</p>',
+                    page)
+    assert box.group(1) == html.escape(TAMPERED.message)
+    assert "The locked cell &#x27;setup&#x27; (cell 2 of your notebook) was changed" in box.group(1)
+    plain = re.search(r'Status: <span class="status" style="color:(#[0-9a-f]{6})">([^<]*)<',
+                      feedback_html(GRADED, title="Mini"))
+    assert plain.groups() == ("#1b7f3b", "graded")
+    assert "Marked tampered" not in feedback_html(GRADED, title="Mini")
+
+
+@pytest.mark.parametrize("result", [GRADED, MALFORMED, TAMPERED], ids=lambda r: r.status)
+def test_every_status_round_trips_through_the_results_file(result):
+    assert result.status in SUBMISSION_STATUSES
+    back = result_from_json(json.loads(json.dumps(results_json(result, key="k"))))
+    assert (back.status, back.message, back.total, back.notes) == \
+        (result.status, result.message, result.total, result.notes)
+
+
+def test_an_unknown_status_is_a_clear_error_and_the_batch_grades_it_again(tmp_path):
+    write_submission_reports(tmp_path, TAMPERED, title="Mini", key="k1")
+    assert finished_result(tmp_path, "carol", "k1").status == "tampered"
+    record = tmp_path / "results" / "carol.json"
+    data = json.loads(record.read_text())
+    with pytest.raises(ValueError, match=r"unknown submission status 'regraded' \(this grader "
+                                         r"writes graded, tampered, malformed\)"):
+        result_from_json({**data, "status": "regraded"})
+    record.write_text(json.dumps({**data, "status": "regraded"}))
+    assert finished_result(tmp_path, "carol", "k1") is None      # not reused: graded again
 
 
 def test_reports_are_written_atomically(tmp_path):
