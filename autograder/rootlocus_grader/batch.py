@@ -55,6 +55,7 @@ from .errors import (
     CgroupUnavailableError,
     ClusterError,
     KernelStartError,
+    LimitedServerError,
     OutputDirectoryError,
     SandboxSetupError,
     SandboxUnavailableError,
@@ -78,7 +79,7 @@ ESTIMATE_PER_SUBMISSION = 256 * 1024
 ESTIMATE_FIXED = 1024 * 1024
 LOCK_FILE = "batch.lock"
 HOST_FAULTS = (KernelStartError, SandboxUnavailableError, SandboxSetupError,
-               CgroupUnavailableError, OutputDirectoryError, ClusterError)
+               CgroupUnavailableError, OutputDirectoryError, ClusterError, LimitedServerError)
 HOST_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM,
                          errno.EMFILE, errno.ENFILE, errno.ENOMEM})
 
@@ -336,15 +337,15 @@ class Runner(Protocol):
 
 
 def is_host_fault(error: BaseException) -> bool:
-    """True for errors of the grader's machine or cluster (no kernel, no sandbox, a full or
-    read-only disk, no file descriptors, no memory, dead workers): they stop the batch rather
-    than being recorded.
+    """True for errors of the grader's machine or cluster (no kernel, no sandbox, no check
+    server, a full or read-only disk, no file descriptors, no memory, dead workers): they stop
+    the batch rather than being recorded.
 
     Examples
     --------
     >>> full = OSError(errno.ENOSPC, "No space left on device")
-    >>> is_host_fault(full), is_host_fault(KeyError("x"))
-    (True, False)
+    >>> is_host_fault(full), is_host_fault(LimitedServerError("x")), is_host_fault(KeyError("x"))
+    (True, True, False)
     """
     if isinstance(error, HOST_FAULTS):
         return True

@@ -23,8 +23,11 @@ wrongly typed answer gives a failed result whose message says what was wrong. Me
 never show reference values unless the caller passes ``reveal=True``.
 
 Work on sympy values (evaluating a symbolic number, expanding a polynomial, deciding
-whether two expressions are equal) runs in a forked child process that is killed after
-its time limit: sympy cannot be interrupted, and an answer may be built to be slow.
+whether two expressions are equal) runs in a child process killed after its time limit and
+capped in memory: sympy cannot be interrupted, and an answer may be built to be slow. The
+work is one of the module-level functions of :data:`LIMITED_TASKS`, run by
+:func:`rootlocus_grader.limited.run_limited` in a child of a single-threaded server (never in
+a fork of the grader, whose other threads may hold locks the child would need).
 
 Examples
 --------
@@ -42,13 +45,8 @@ CheckResult(fraction=1.0, status='passed', message='correct')
 from __future__ import annotations
 
 import functools
-import json
 import math
-import os
 import random
-import select
-import signal
-import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, fields
 from types import MappingProxyType
@@ -58,6 +56,7 @@ import numpy as np
 
 from .codec import SYMBOL_NAME, FigureData, Missing, TooLarge, Unsupported
 from .errors import ReferenceValueError, SpecError
+from .limited import run_limited
 
 Status = Literal["passed", "partial", "failed"]
 
@@ -229,6 +228,15 @@ def _scalar(value: Any, wanted: str, timeout: float) -> complex:
     raise _wrong_type(value, wanted)
 
 
+def _numbers(values: Sequence[Any]) -> list[list[float]]:
+    """Task ``numbers`` (runs in a limited child): each sympy number as ``[re, im]``."""
+    out = []
+    for value in values:
+        number = complex(value.evalf(30))
+        out.append([number.real, number.imag])
+    return out
+
+
 def _sympy_numbers(values: Sequence[Any], wanted: str, timeout: float) -> list[complex]:
     """Evaluate sympy numbers (no free symbols) in a time-limited child process."""
     for value in values:
@@ -236,15 +244,7 @@ def _sympy_numbers(values: Sequence[Any], wanted: str, timeout: float) -> list[c
         if names:
             raise _Problem(f"the answer is a sympy expression in {', '.join(names)}, but this "
                            f"question wants {wanted}; substitute numbers for the symbols")
-
-    def evaluate() -> list[list[float]]:
-        out = []
-        for value in values:
-            number = complex(value.evalf(30))
-            out.append([number.real, number.imag])
-        return out
-
-    outcome, result = _run_limited(evaluate, timeout)
+    outcome, result = run_limited("numbers", (list(values),), timeout)
     if outcome == "timeout":
         raise _Problem(f"the answer's symbolic value could not be evaluated within {timeout:g} s")
     if outcome == "error":
@@ -330,83 +330,6 @@ def _number_text(z: complex) -> str:
 
 def _limits_text(rtol: float, atol: float) -> str:
     return f"rtol={rtol!r}, atol={atol!r}"
-
-
-# ----------------------------------------------------------------------------------------
-# the time-limited child process for sympy work
-# ----------------------------------------------------------------------------------------
-
-_CHILD_MEMORY = 2 * 1024**3
-
-
-def _run_limited(function: Callable[[], Any], timeout: float) -> tuple[str, Any]:
-    """Run ``function()`` in a forked child; return ("ok", result) | ("error", text) | ("timeout", None).
-
-    The result must be JSON-able. The child's address space is capped at its size at the
-    fork plus 2 GiB; after ``timeout`` seconds it is killed.
-
-    Examples
-    --------
-    >>> _run_limited(lambda: 6 * 7, 5.0)
-    ('ok', 42)
-    >>> _run_limited(lambda: time.sleep(10), 0.2)
-    ('timeout', None)
-    """
-    read_end, write_end = os.pipe()
-    pid = os.fork()
-    if pid == 0:  # pragma: no cover - runs in the child; its outcome is tested through the pipe
-        os.close(read_end)
-        try:
-            _cap_memory()
-            text = json.dumps(["ok", function()])
-        except BaseException as error:  # noqa: BLE001 - anything the child hits is reported
-            text = json.dumps(["error", f"{type(error).__name__}: {error}"[:300]])
-        with os.fdopen(write_end, "w") as stream:
-            stream.write(text)
-        os._exit(0)
-    os.close(write_end)
-    chunks: list[bytes] = []
-    deadline = time.monotonic() + timeout
-    finished = False
-    try:
-        while True:
-            remaining = deadline - time.monotonic()
-            if remaining <= 0:
-                break
-            ready, _, _ = select.select([read_end], [], [], remaining)
-            if not ready:
-                break
-            chunk = os.read(read_end, 1 << 16)
-            if not chunk:
-                finished = True
-                break
-            chunks.append(chunk)
-    finally:
-        os.close(read_end)
-        if not finished:
-            try:
-                os.kill(pid, signal.SIGKILL)
-            except ProcessLookupError:  # pragma: no cover - it ended just now
-                pass
-        os.waitpid(pid, 0)
-    if not finished:
-        return "timeout", None
-    try:
-        outcome, result = json.loads(b"".join(chunks).decode())
-    except ValueError:
-        return "error", "the computation ended without a result"
-    return outcome, result
-
-
-def _cap_memory() -> None:  # pragma: no cover - runs in the child
-    try:
-        import resource
-
-        with open("/proc/self/statm") as stream:
-            size = int(stream.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
-        resource.setrlimit(resource.RLIMIT_AS, (size + _CHILD_MEMORY, size + _CHILD_MEMORY))
-    except (OSError, ValueError, ImportError):
-        pass
 
 
 SYMPY_TIMEOUT = 5.0
@@ -635,24 +558,28 @@ def _coefficients(value: Any, timeout: float) -> tuple[np.ndarray, str | None]:
                            "polynomial here has numbers for coefficients and one variable, s")
         variable = str(names[0]) if names else None
         expr = value
-    symbol = sympy.Symbol(variable) if variable else None
-
-    def coefficients() -> list[list[float]]:
-        if symbol is None:
-            out = [complex(expr.evalf(30))]
-        else:
-            if not expr.is_polynomial(symbol):
-                raise ValueError(f"it is not a polynomial in {symbol}")
-            poly = sympy.Poly(expr, symbol)
-            out = [complex(c.evalf(30)) for c in poly.all_coeffs()]
-        return [[c.real, c.imag] for c in out]
-
-    outcome, result = _run_limited(coefficients, timeout)
+    outcome, result = run_limited("coefficients", (expr, variable), timeout)
     if outcome == "timeout":
         raise _Problem(f"the answer's coefficients could not be worked out within {timeout:g} s")
     if outcome == "error":
         raise _Problem(f"the answer's coefficients could not be worked out ({result})")
     return np.array([complex(re, im) for re, im in result]), variable
+
+
+def _polynomial_coefficients(expr: Any, variable: str | None) -> list[list[float]]:
+    """Task ``coefficients`` (runs in a limited child): the coefficients of ``expr`` as a
+    polynomial in the symbol named ``variable`` (highest power first; ``expr`` itself when
+    ``variable`` is None), each as ``[re, im]``."""
+    import sympy
+
+    if variable is None:
+        out = [complex(expr.evalf(30))]
+    else:
+        symbol = sympy.Symbol(variable)
+        if not expr.is_polynomial(symbol):
+            raise ValueError(f"it is not a polynomial in {symbol}")
+        out = [complex(c.evalf(30)) for c in sympy.Poly(expr, symbol).all_coeffs()]
+    return [[c.real, c.imag] for c in out]
 
 
 def _trimmed(coefficients: np.ndarray) -> np.ndarray:
@@ -735,7 +662,7 @@ EXPRESSION_SAMPLES = 8
 
 
 def _equivalence(answer: Any, reference: Any, rtol: float) -> list[str]:
-    """Runs in the child: ["passed" | "failed", message]."""
+    """Task ``equivalence`` (runs in a limited child): ``["passed" | "failed", message]``."""
     import sympy
 
     def plain(expr: Any) -> Any:
@@ -819,8 +746,7 @@ class _EquivalentExpression(Check):
         if unknown:
             return CheckResult.failed(f"the answer uses {', '.join(unknown)}, which the expected "
                                       "expression does not; check the symbol names")
-        outcome, result = _run_limited(lambda: _equivalence(got, want, self.rtol),
-                                       self.timeout)
+        outcome, result = run_limited("equivalence", (got, want, self.rtol), self.timeout)
         if outcome == "timeout":
             return CheckResult.failed(f"could not decide within {self.timeout:g} s whether the "
                                       "answer equals the expected expression; simplify it")
@@ -1564,8 +1490,38 @@ def on_locus(tolerance: float = 0.02) -> Check:
 
 
 # ----------------------------------------------------------------------------------------
-# registry
+# registries
 # ----------------------------------------------------------------------------------------
+
+LIMITED_TASKS: Mapping[str, Callable[..., Any]] = MappingProxyType({
+    "numbers": _numbers,
+    "coefficients": _polynomial_coefficients,
+    "equivalence": _equivalence,
+})
+"""Task name -> the module-level function that :func:`rootlocus_grader.limited.run_limited`
+runs for it in a time- and memory-limited child; the check server runs no other."""
+
+
+def warm_up_limited_tasks() -> None:
+    """Run each task of :data:`LIMITED_TASKS` once on small fixed values.
+
+    The check server calls it once before it forks any child, so that sympy's first-use costs
+    (lazy imports, the caches of evalf and of the trigonometric functions) are paid there
+    rather than in every child: the first equivalence of a trigonometric identity in a fresh
+    child takes tens of milliseconds, in a child of a warmed-up server a few.
+
+    Examples
+    --------
+    >>> warm_up_limited_tasks()
+    """
+    import sympy
+
+    x = sympy.Symbol("x")
+    LIMITED_TASKS["numbers"]([sympy.sqrt(3) + sympy.E * sympy.I])
+    LIMITED_TASKS["coefficients"](5 * x**3 + x / 7 + 2.5, "x")
+    LIMITED_TASKS["equivalence"]((x + 2)**2, x**2 + 4 * x + 4, 1e-6)
+    LIMITED_TASKS["equivalence"](sympy.sin(x)**2 + sympy.cos(x)**2 + sympy.exp(x),
+                                 sympy.exp(x) + 1, 1e-6)
 
 REGISTRY: Mapping[str, Callable[..., Check]] = MappingProxyType({
     "number": close_to,
@@ -1622,7 +1578,8 @@ def build(kind: str, params: Mapping[str, Any]) -> Check:
 __all__ = [
     "EXPRESSION_SAMPLES", "INTERVAL_SCALE_FLOOR", "LOCUS_COVER_SAMPLES", "LOCUS_GAP",
     "LOCUS_COVER_FACTOR", "LOCUS_MAX_FILL", "LOCUS_MAX_GAINS", "LOCUS_SHARE", "LOCUS_S_FLOOR", "POLY_SCALE_FLOOR",
-    "REGISTRY", "ROOT_SCALE_FLOOR", "SYMPY_TIMEOUT", "Check", "CheckResult", "build", "close_to",
+    "LIMITED_TASKS", "REGISTRY", "ROOT_SCALE_FLOOR", "SYMPY_TIMEOUT", "Check", "CheckResult",
+    "build", "close_to",
     "complex_close_to", "equivalent_expression", "on_locus", "same_angles", "same_intervals",
-    "same_polynomial", "same_roots",
+    "same_polynomial", "same_roots", "warm_up_limited_tasks",
 ]

@@ -89,3 +89,14 @@ class SandboxSetupError(SandboxUnavailableError):
     """The fork server could not build a submission's sandbox (a namespace, mount or privilege
     call failed, or its zygote process is gone); the message names the call and the reason and
     says how to fall back to the fresh-kernel backend (``--backend fresh``)."""
+
+
+class LimitedServerError(RuntimeError):
+    """The check server that runs the grader's time-limited sympy work
+    (:mod:`rootlocus_grader.limited`) could not be started or stopped answering; the message
+    carries its last words and says what to do."""
+
+
+class UnknownTaskError(ValueError):
+    """A request to the check server named a task that its registry
+    (:data:`rootlocus_grader.checks.LIMITED_TASKS`) does not hold; the message lists the tasks."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 import time
 
 import control
@@ -303,6 +304,29 @@ def test_expression_from_a_forged_payload_cannot_explode():
     tower = decode({"$sympy": ["Pow", [["Pow", [["Symbol", "s"], ["Integer", "30"]]],
                                        ["Integer", "30"]]]})
     assert build("expression", {})(tower, s**900).status == "passed"
+
+
+# -- symbolic work in the check server --------------------------------------------------------
+
+def test_symbolic_work_never_forks_the_grader(monkeypatch):
+    # the grader has many threads: a fork of it could copy a lock another thread holds
+    def refuse() -> int:
+        raise AssertionError("the grader process forked")
+
+    monkeypatch.setattr(os, "fork", refuse)
+    assert build("number", {})(sympy.sqrt(2), math.sqrt(2)).status == "passed"
+    assert build("roots", {})([-sympy.I, sympy.I], [1j, -1j]).status == "passed"
+    assert build("polynomial", {})((s + 1) * (s + 2), list(np.poly([-1, -2]))).status == "passed"
+    assert build("expression", {})((s + M_q)**2, s**2 + 2 * s * M_q + M_q**2).status == "passed"
+
+
+def test_symbolic_work_that_times_out_or_fails_is_a_message():
+    with pytest.raises(checks._Problem, match="could not be worked out within 0.3 s"):
+        checks._coefficients(s**(10**9), 0.3)
+    with pytest.raises(checks._Problem, match=r"could not be evaluated to a number \(TypeError"):
+        checks._sympy_numbers([sympy.Function("f")(1)], "a number", 5.0)
+    assert "could not be evaluated to a number" in \
+        build("number", {})(sympy.Function("f")(2), 1.0).message
 
 
 # -- angles -----------------------------------------------------------------------------------
