@@ -8,7 +8,10 @@ kernel process through a kernel manager whose command is the sandbox's
 (:func:`rootlocus_grader.sandbox.bwrap_command`) or, with ``sandbox="none"``, the bare rlimit
 launcher. Either way the client sees the kernel ready as soon as it has answered
 ``kernel_info`` on shell and IOPub. Kernel and grader talk over IPC sockets in a private
-runtime directory. Cells run in
+runtime directory, read-only for a sandboxed kernel once it has bound them; the sandboxed
+kernel's home is a tmpfs of its own (:mod:`rootlocus_grader.sandbox`), so what it writes
+never reaches the grader's disk, and the grader reads nothing back from it but its messages.
+The grader removes its whole work directory after the run. Cells run in
 order with errors allowed; a cell that runs past its timeout is interrupted (over the control
 channel) and, if the kernel answers again within a few seconds, the remaining cells still run;
 otherwise the kernel is killed and the rest of the notebook is recorded as not run. The whole
@@ -523,11 +526,11 @@ def _execute_in(work: Path, nb: NotebookNode, bwrap: str | None, limits: Resourc
     safe_name = Path(submission_name).name or "submission.ipynb"
     nbformat.write(nb, str(scratch / safe_name))
     plan = KernelPlan(scratch=scratch, runtime=runtime, limits=limits, python=sys.executable,
-                      readonly=python_roots(), figures=figures)
+                      readonly=python_roots(), figures=figures, notebook=safe_name)
 
     def command(connection_file: str, extra: list[str]) -> list[str]:
         if bwrap is None:
-            argv = launcher_command(plan, connection_file) + extra
+            argv = launcher_command(plan, connection_file, sealed=()) + extra
         else:
             argv = bwrap_command(plan, bwrap=bwrap, connection_file=connection_file) + extra
         return argv if cgroup is None else cgroup.wrap(argv)

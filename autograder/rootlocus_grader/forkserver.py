@@ -7,8 +7,8 @@ The fork server pays for the imports once: :class:`ForkServer` starts the zygote
 submission, each in a sandbox of its own built by :mod:`rootlocus_grader.jail` (new user,
 mount, pid, network, IPC, UTS and cgroup namespaces; the same file system view as the
 bubblewrap backend; no capabilities). Two submissions running at the same time cannot see
-each other's files, processes or memory: each sees only its own scratch directory and its own
-pid namespace.
+each other's files, processes or memory: each sees only its own home (a private tmpfs holding
+its notebook), its own runtime directory and its own pid namespace.
 
 The grader holds each kernel as a :class:`ForkedKernel`: a pidfd of the sandbox's init (pid 1
 of its pid namespace). Killing it ends every process of the submission at once, and the
@@ -69,21 +69,24 @@ def spawn_request(plan: KernelPlan, *, root: Path, connection_file: str, isolate
     ...                   limits=ResourceLimits(), python="/usr/bin/python3", readonly=())
     >>> request = spawn_request(plan, root=Path("/tmp/w/root"), connection_file="/tmp/w/run/k.json",
     ...                         isolate=True)
-    >>> request.home, request.mounts[-1]
-    ('/home/student', ('bind', '/tmp/w/scratch', '/home/student', 0))
+    >>> request.home, request.seal
+    ('/home/student', ('/tmp/w/run',))
+    >>> request.mounts[-1]
+    ('ro-bind', '/tmp/w/scratch/submission.ipynb', '/home/student/submission.ipynb', 0, 0)
     """
-    from .sandbox import SANDBOX_HOME
+    from .sandbox import SANDBOX_HOME, sealed_paths
 
     limits = plan.limits
     mega = 1024 * 1024
-    rows = tuple((m.kind, m.source, m.target, m.size) for m in sandbox_mounts(plan))
+    rows = tuple((m.kind, m.source, m.target, m.size, m.inodes) for m in sandbox_mounts(plan))
     return SpawnRequest(
         mounts=rows if isolate else (), root=str(root), connection_file=connection_file,
         home=SANDBOX_HOME if isolate else str(plan.scratch),
         tmp="/tmp" if isolate else str(plan.runtime / "tmp"), isolate=isolate,
         limits=(limits.cpu_seconds, limits.memory_mb * mega, limits.max_processes,
                 limits.file_mb * mega),
-        cgroup_procs=cgroup_procs, kernel_arguments=kernel_arguments(figures=plan.figures))
+        cgroup_procs=cgroup_procs, kernel_arguments=kernel_arguments(figures=plan.figures),
+        seal=sealed_paths(plan) if isolate else ())
 
 
 class ForkedKernel:

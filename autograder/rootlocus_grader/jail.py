@@ -10,10 +10,20 @@ programs), so they build the same sandbox themselves, in three steps run by thre
    capability on the host;
 2. :func:`build_view` (the sandbox's *init*, pid 1 of the new pid namespace): a tmpfs as the
    new root holding exactly the mounts of :func:`rootlocus_grader.sandbox.sandbox_mounts`
-   (the view the bubblewrap backend builds), a fresh ``/proc`` that shows only this
-   sandbox's processes, ``pivot_root`` into it, the old root detached, the root itself
-   read-only, the host name ``sandbox``;
-3. :func:`drop_privileges` (the *kernel*): no capability left in any set, ``no_new_privs``.
+   (the view the bubblewrap backend builds; here every tmpfs also gets its inode cap), a
+   fresh ``/proc`` that shows only this sandbox's processes, ``pivot_root`` into it, the old
+   root detached, the root itself read-only, the host name ``sandbox``;
+3. :func:`drop_privileges` (the *kernel*): no capability left in any set, ``no_new_privs``,
+   before the kernel starts any thread.
+
+Once the kernel has bound its IPC sockets, and before it runs any student code, the runtime
+directory is made read-only (*sealed*) in the sandbox's mount namespace: the kernel asks with
+:func:`request_seal` and a process of the sandbox that still holds ``CAP_SYS_ADMIN`` of its
+user namespace answers with :func:`serve_seal` (:func:`seal_readonly` does the remount). The
+init answers in the fork backend, the launcher's first process under bubblewrap
+(:mod:`rootlocus_grader.launcher`). The kernel cannot seal on its own after it has
+initialised: capabilities belong to threads, and by then ipykernel runs several threads
+(IOPub, control, shell channel, heartbeat) that would keep them.
 
 A fresh ``/proc`` cannot be mounted inside a bubblewrap sandbox (bubblewrap covers parts of
 its ``/proc`` with read-only mounts, and the kernel refuses a new proc mount in a namespace
@@ -23,20 +33,23 @@ child builds its whole sandbox on its own.
 Examples
 --------
 >>> from rootlocus_grader.sandbox import Mount
->>> inside("/tmp/rlg-1/root", Mount("bind", "/tmp/rlg-1/scratch", "/home/student"))
+>>> inside("/tmp/rlg-1/root", Mount("tmpfs", "", "/home/student"))
 '/tmp/rlg-1/root/home/student'
+>>> tmpfs_options(Mount("tmpfs", "", "/home/student", size=4096, inodes=64))
+'mode=0755,size=4096,nr_inodes=64'
 """
 
 from __future__ import annotations
 
 import os
 import signal
+import socket
 from collections.abc import Sequence
 from pathlib import Path
 
 from . import linux
 from .errors import SandboxSetupError
-from .sandbox import SANDBOX_GID, SANDBOX_HOSTNAME, SANDBOX_UID, Mount
+from .sandbox import SANDBOX_GID, SANDBOX_HOSTNAME, SANDBOX_UID, TMPFS_MODE, Mount
 
 OLD_ROOT = ".old-root"
 DEVICES = ("null", "zero", "full", "random", "urandom", "tty")
@@ -44,6 +57,11 @@ DEV_LINKS = {"fd": "/proc/self/fd", "stdin": "/proc/self/fd/0", "stdout": "/proc
              "stderr": "/proc/self/fd/2", "ptmx": "pts/ptmx"}
 PROC_COVERED = ("sys", "sysrq-trigger", "irq", "bus")
 """Parts of ``/proc`` made read-only in the sandbox (as bubblewrap does)."""
+
+SEAL_REQUEST = b"seal"
+SEALED = b"sealed"
+SEAL_SECONDS = 30.0
+"""How long a kernel waits for its runtime directory to be sealed."""
 
 _BIND_FLAGS = linux.MS_BIND | linux.MS_REC | linux.MS_NOSUID | linux.MS_NODEV
 
@@ -132,6 +150,16 @@ def _dev(target: str) -> None:
         os.symlink(text, os.path.join(target, name))
 
 
+def tmpfs_options(mount: Mount) -> str:
+    """The ``mount(2)`` data of a tmpfs: its mode, size cap and inode cap."""
+    options = [f"mode={TMPFS_MODE:04o}"]
+    if mount.size:
+        options.append(f"size={mount.size}")
+    if mount.inodes:
+        options.append(f"nr_inodes={mount.inodes}")
+    return ",".join(options)
+
+
 def _apply(mount: Mount, root: str) -> None:
     target = inside(root, mount)
     if mount.kind in ("bind", "ro-bind", "ro-bind-try"):
@@ -145,8 +173,8 @@ def _apply(mount: Mount, root: str) -> None:
         _dev(target)
     elif mount.kind == "tmpfs":
         os.makedirs(target, exist_ok=True)
-        options = "mode=0755" + (f",size={mount.size}" if mount.size else "")
-        linux.mount("tmpfs", target, "tmpfs", linux.MS_NOSUID | linux.MS_NODEV, options)
+        linux.mount("tmpfs", target, "tmpfs", linux.MS_NOSUID | linux.MS_NODEV,
+                    tmpfs_options(mount))
     else:
         raise SandboxSetupError(f"unknown kind of sandbox mount {mount.kind!r}")
 
@@ -181,3 +209,87 @@ def drop_privileges() -> None:
     """Give up every capability this process holds in its user namespace, for good."""
     last = int(Path("/proc/sys/kernel/cap_last_cap").read_text())
     linux.drop_capabilities(last)
+
+
+def own_mount_namespace() -> None:
+    """Move this process into a mount namespace of its own, owned by its user namespace.
+
+    Under bubblewrap the sandbox's mount namespace belongs to an outer user namespace
+    (``bwrap`` nests the sandbox's user namespace inside the one it built the view in), so
+    even with ``CAP_SYS_ADMIN`` the sandbox cannot remount anything in it; in a mount
+    namespace of its own it can (the mounts it inherits are locked: they can be made
+    read-only but not removed, nor their ``nosuid``/``nodev`` flags cleared).
+
+    Raises
+    ------
+    SandboxSetupError
+        When this process lacks ``CAP_SYS_ADMIN`` in its user namespace.
+    """
+    try:
+        linux.unshare(linux.CLONE_NEWNS)
+    except SandboxSetupError as error:
+        reason = str(error).split(";")[0]
+        raise SandboxSetupError(f"the sandbox cannot make a mount namespace of its own ({reason})"
+                                "; bwrap must give it CAP_SYS_ADMIN (--cap-add CAP_SYS_ADMIN)") \
+            from None
+
+
+def seal_readonly(paths: Sequence[str]) -> None:
+    """Make the mounts at ``paths`` (and every mount below them) read-only in this mount
+    namespace; needs ``CAP_SYS_ADMIN`` of the user namespace that owns it."""
+    for path in paths:
+        _remount_readonly(path)
+
+
+def serve_seal(channel: socket.socket, paths: Sequence[str]) -> bool:
+    """Wait for the kernel's :func:`request_seal` on ``channel``, seal ``paths`` and answer.
+
+    Returns
+    -------
+    bool
+        True when the paths were sealed; False when the kernel ended without asking or the
+        remount failed (the kernel is then told why, and does not start).
+    """
+    try:
+        request = channel.recv(len(SEAL_REQUEST) + 1)
+    except OSError:
+        request = b""
+    if request != SEAL_REQUEST:
+        channel.close()
+        return False
+    try:
+        seal_readonly(paths)
+        reply = SEALED
+    except (SandboxSetupError, OSError) as error:
+        reply = f"{type(error).__name__}: {error}".encode()
+    try:
+        channel.send(reply)
+    except OSError:
+        pass  # the kernel is gone; it has nothing left to start
+    channel.close()
+    return reply == SEALED
+
+
+def request_seal(channel: socket.socket, timeout: float = SEAL_SECONDS) -> None:
+    """Ask the sandbox's sealer (:func:`serve_seal`) to make the runtime directory read-only,
+    and wait until it has.
+
+    Raises
+    ------
+    SandboxSetupError
+        When it could not (the message carries its reason) or did not answer in time.
+    """
+    channel.settimeout(timeout)
+    try:
+        channel.send(SEAL_REQUEST)
+        reply = channel.recv(4096)
+    except OSError as error:
+        reply = f"no answer ({error})".encode()
+    finally:
+        channel.close()
+    if reply != SEALED:
+        raise SandboxSetupError(
+            "the sandbox could not make the kernel's runtime directory read-only ("
+            f"{reply.decode(errors='replace') or 'no answer'}); the sandbox needs "
+            "CAP_SYS_ADMIN in its own user namespace (bubblewrap run with --cap-add by root or "
+            "by a user allowed unprivileged user namespaces)")

@@ -7,15 +7,28 @@ children build it themselves (:mod:`rootlocus_grader.jail`). A sandboxed kernel 
 - a read-only view of the system (``/usr`` and the ``/bin``, ``/lib*``, ``/sbin`` links or
   directories, a few files of ``/etc``), of the Python installation and virtual environment
   running the grader, and of the kit's two import packages at their real paths;
-- a private writable scratch directory holding only the submission, as its home and cwd;
-- a private runtime directory holding the connection file and the IPC sockets through which
-  the grader talks to it (it has no network at all: ``--unshare-all``);
-- a fresh ``/tmp`` (a size-capped tmpfs mounted before anything under ``/tmp`` is bound).
+- a home directory (its cwd) that is a private tmpfs of :data:`HOME_BYTES`, holding the
+  submission notebook bound read-only from the host; everything the kernel writes there
+  lives in memory, charged to the submission's memory cgroup, and is gone with the sandbox;
+- a private runtime directory (a bind of a host directory, at the same path) holding the
+  connection file and the IPC sockets through which the grader talks to it (it has no
+  network at all: ``--unshare-all``); it is made read-only (:func:`sealed_paths`) once the
+  kernel has bound its sockets, before any student code runs;
+- a fresh ``/tmp`` (a tmpfs of :data:`TMP_BYTES`, mounted before anything under ``/tmp`` is
+  bound).
+
+So nothing a submission writes reaches the host's disk but the kernel's log (its original
+standard output and error, capped per file by ``RLIMIT_FSIZE``). With ``--sandbox none``
+there is no sandbox and none of this holds: the kernel's home is a host directory it may
+fill, and only the per-file ``RLIMIT_FSIZE`` applies.
 
 It does not see the repository's lessons, tests, check specs, the grader's output directory,
 references or other submissions. It runs as uid/gid 1000 in its own user, pid, ipc, uts, cgroup
 and network namespaces, dies with the grader (``--die-with-parent``), and every process it
-starts dies with its pid namespace when the grader kills ``bwrap``.
+starts dies with its pid namespace when the grader kills ``bwrap``. The kernel itself holds no
+capability; under bubblewrap one helper process of the sandbox keeps ``CAP_SYS_ADMIN`` and
+``CAP_SETPCAP`` (of the sandbox's user namespace only) until it has made the runtime
+directory read-only (:mod:`rootlocus_grader.launcher`).
 
 Resource limits are set inside by :mod:`rootlocus_grader.launcher`.
 
@@ -45,6 +58,15 @@ SANDBOX_UID = 1000
 SANDBOX_GID = 1000
 SANDBOX_HOSTNAME = "sandbox"
 TMP_BYTES = 256 * 1024 * 1024
+"""Size cap of the sandbox's ``/tmp`` tmpfs."""
+TMP_INODES = 8192
+"""Inode cap of the sandbox's ``/tmp`` tmpfs (fork backend only: see :class:`Mount`)."""
+HOME_BYTES = 128 * 1024 * 1024
+"""Size cap of the sandbox's home tmpfs, the only other place a kernel may write."""
+HOME_INODES = 8192
+"""Inode cap of the sandbox's home tmpfs (fork backend only: see :class:`Mount`)."""
+TMPFS_MODE = 0o755
+"""Permissions of the root of every tmpfs of the sandbox (owned by the sandbox's user)."""
 
 _ETC_FILES = (
     "/etc/ld.so.cache",
@@ -97,9 +119,12 @@ class KernelPlan:
     Attributes
     ----------
     scratch
-        Host directory holding only the submission; the kernel's home and cwd.
+        Host directory holding only the submission notebook. Sandboxed, the kernel sees just
+        that file, read-only, in its home (a tmpfs); with ``--sandbox none`` this directory is
+        its home and cwd.
     runtime
-        Host directory for the connection file and IPC sockets (same path inside).
+        Host directory for the connection file and IPC sockets (same path inside; read-only
+        for the kernel once it has bound its sockets).
     limits
         The submission's resource limits.
     python
@@ -108,6 +133,8 @@ class KernelPlan:
         Host directories bound read-only at their own paths (Python installation, packages).
     figures
         True to let the kernel draw figures as images (see :func:`kernel_arguments`).
+    notebook
+        File name of the submission notebook in ``scratch`` (and in the kernel's home).
     """
 
     scratch: Path
@@ -116,6 +143,7 @@ class KernelPlan:
     python: str
     readonly: tuple[Path, ...]
     figures: bool = False
+    notebook: str = "submission.ipynb"
 
 
 def find_bwrap() -> str:
@@ -170,7 +198,7 @@ def kernel_environment(python: str, *, home: str, tmp: str) -> dict[str, str]:
     python
         The kernel's Python executable (its directory leads ``PATH``).
     home
-        The kernel's home directory (its scratch directory).
+        The kernel's home directory (and cwd).
     tmp
         A private temporary directory for IPython, Jupyter and matplotlib state.
 
@@ -198,21 +226,51 @@ def kernel_environment(python: str, *, home: str, tmp: str) -> dict[str, str]:
     }
 
 
-def launcher_command(plan: KernelPlan, connection_file: str) -> list[str]:
-    """The kernel command proper: the rlimit launcher, which then execs ipykernel.
+def launcher_command(plan: KernelPlan, connection_file: str, *,
+                     sealed: tuple[str, ...]) -> list[str]:
+    """The kernel command proper: the launcher, which sets the limits and starts ipykernel.
+
+    Parameters
+    ----------
+    plan
+        The kernel's plan (limits, Python, figures).
+    connection_file
+        The kernel's connection file.
+    sealed
+        Paths the launcher makes read-only once the kernel has bound its sockets
+        (:func:`sealed_paths` in the sandbox; empty without one).
 
     Examples
     --------
     >>> plan = KernelPlan(scratch=Path("/s"), runtime=Path("/r"), limits=ResourceLimits(),
     ...                   python="/usr/bin/python3", readonly=())
-    >>> launcher_command(plan, "/r/k.json")[:3]
-    ['/usr/bin/python3', '-m', 'rootlocus_grader.launcher']
+    >>> argv = launcher_command(plan, "/r/k.json", sealed=("/r",))
+    >>> argv[:3], argv[argv.index("--seal") + 1], argv[argv.index("--") + 1:][:2]
+    (['/usr/bin/python3', '-m', 'rootlocus_grader.launcher'], '/r', ['-f', '/r/k.json'])
+    >>> "--seal" in launcher_command(plan, "/r/k.json", sealed=())
+    False
     """
     limits = plan.limits
+    seal = [part for path in sealed for part in ("--seal", path)]
     return [plan.python, "-m", "rootlocus_grader.launcher",
             "--cpu-seconds", str(limits.cpu_seconds), "--memory-mb", str(limits.memory_mb),
             "--max-processes", str(limits.max_processes), "--file-mb", str(limits.file_mb),
-            "--", "-f", connection_file, *kernel_arguments(figures=plan.figures)]
+            *seal, "--", "-f", connection_file, *kernel_arguments(figures=plan.figures)]
+
+
+def sealed_paths(plan: KernelPlan) -> tuple[str, ...]:
+    """Paths of the sandbox the kernel may write only while it starts: the runtime directory,
+    where it binds its IPC sockets (and ipykernel rewrites the connection file if it lacks
+    anything) before any student code runs. Both backends make them read-only right after that.
+
+    Examples
+    --------
+    >>> plan = KernelPlan(scratch=Path("/tmp/w/scratch"), runtime=Path("/tmp/w/run"),
+    ...                   limits=ResourceLimits(), python="/usr/bin/python3", readonly=())
+    >>> sealed_paths(plan)
+    ('/tmp/w/run',)
+    """
+    return (str(plan.runtime),)
 
 
 DISPLAY_TYPES = ("text/plain", "text/html", "text/markdown", "text/latex", "application/json",
@@ -263,26 +321,45 @@ class Mount:
         Path inside the sandbox.
     size
         Size cap of a ``tmpfs``, in bytes (0: none).
+    inodes
+        Inode cap of a ``tmpfs`` (its ``nr_inodes`` option; 0: none), which bounds how many
+        files and directories it can hold. Only the fork backend applies it: bubblewrap 0.8
+        has ``--size`` but no option for inodes, so under ``bwrap`` the number of files is
+        bounded only by ``size`` (every non-empty file takes at least a page) and by the
+        memory cgroup (empty files cost kernel memory charged to it).
+
+    Examples
+    --------
+    >>> home = Mount("tmpfs", "", "/home/student", size=HOME_BYTES, inodes=HOME_INODES)
+    >>> home.size // 2**20, home.inodes
+    (128, 8192)
     """
 
     kind: MountKind
     source: str
     target: str
     size: int = 0
+    inodes: int = 0
 
 
 def sandbox_mounts(plan: KernelPlan) -> tuple[Mount, ...]:
     """The sandbox's file system view of one kernel, step by step (both backends build it).
 
     Mounts are applied in order, so the ``/tmp`` tmpfs comes before any bind under ``/tmp``
-    (the runtime directory usually lives there).
+    (the runtime directory usually lives there), and the home tmpfs before the notebook
+    bound into it.
 
     Examples
     --------
     >>> plan = KernelPlan(scratch=Path("/tmp/rlg/scratch"), runtime=Path("/tmp/rlg/run"),
-    ...                   limits=ResourceLimits(), python="/usr/bin/python3", readonly=())
-    >>> [(m.kind, m.target) for m in sandbox_mounts(plan)][-3:]
-    [('tmpfs', '/tmp'), ('bind', '/tmp/rlg/run'), ('bind', '/home/student')]
+    ...                   limits=ResourceLimits(), python="/usr/bin/python3", readonly=(),
+    ...                   notebook="ann.ipynb")
+    >>> for mount in sandbox_mounts(plan)[-4:]:
+    ...     print(mount.kind, mount.source or "-", mount.target, mount.size, mount.inodes)
+    tmpfs - /tmp 268435456 8192
+    bind /tmp/rlg/run /tmp/rlg/run 0 0
+    tmpfs - /home/student 134217728 8192
+    ro-bind /tmp/rlg/scratch/ann.ipynb /home/student/ann.ipynb 0 0
     """
     mounts = [Mount("ro-bind", "/usr", "/usr")]
     for name in _SYSTEM_DIRS:
@@ -293,30 +370,64 @@ def sandbox_mounts(plan: KernelPlan) -> tuple[Mount, ...]:
             mounts.append(Mount("ro-bind", name, name))
     mounts += [Mount("ro-bind-try", name, name) for name in _ETC_FILES]
     mounts += [Mount("proc", "", "/proc"), Mount("dev", "", "/dev"),
-               Mount("tmpfs", "", "/tmp", size=TMP_BYTES)]
+               Mount("tmpfs", "", "/tmp", size=TMP_BYTES, inodes=TMP_INODES)]
     mounts += [Mount("ro-bind", str(root), str(root)) for root in plan.readonly]
     mounts += [Mount("bind", str(plan.runtime), str(plan.runtime)),
-               Mount("bind", str(plan.scratch), SANDBOX_HOME)]
+               Mount("tmpfs", "", SANDBOX_HOME, size=HOME_BYTES, inodes=HOME_INODES),
+               Mount("ro-bind", str(plan.scratch / plan.notebook),
+                     f"{SANDBOX_HOME}/{plan.notebook}")]
     return tuple(mounts)
 
 
 def _bwrap_arguments(mount: Mount) -> list[str]:
+    """The ``bwrap`` options of one mount (a tmpfs's inode cap has none in bubblewrap 0.8).
+
+    Examples
+    --------
+    >>> _bwrap_arguments(Mount("tmpfs", "", "/home/student", size=4096, inodes=16))
+    ['--perms', '0755', '--size', '4096', '--tmpfs', '/home/student']
+    >>> _bwrap_arguments(Mount("ro-bind", "/s/a.ipynb", "/home/student/a.ipynb"))
+    ['--ro-bind', '/s/a.ipynb', '/home/student/a.ipynb']
+    """
     if mount.kind in ("proc", "dev"):
         return [f"--{mount.kind}", mount.target]
     if mount.kind == "tmpfs":
-        return (["--size", str(mount.size)] if mount.size else []) + ["--tmpfs", mount.target]
+        size = ["--size", str(mount.size)] if mount.size else []
+        return ["--perms", f"{TMPFS_MODE:04o}", *size, "--tmpfs", mount.target]
     return [f"--{mount.kind}", mount.source, mount.target]
 
 
 def bwrap_command(plan: KernelPlan, *, bwrap: str, connection_file: str) -> list[str]:
     """The full ``bwrap ... python -m rootlocus_grader.launcher ...`` command of one kernel,
-    with the view of :func:`sandbox_mounts`."""
+    with the view of :func:`sandbox_mounts`.
+
+    The sandbox gets ``CAP_SYS_ADMIN`` and ``CAP_SETPCAP`` of its own user namespace and
+    nothing else (a root grader's ``bwrap`` would otherwise keep every capability): the
+    launcher needs the first to make the runtime directory read-only and the second to empty
+    its bounding set, and its kernel process gives up every capability before it starts
+    (:mod:`rootlocus_grader.launcher`). The launcher is the sandbox's pid 1
+    (``--as-pid-1``): bubblewrap's own init would stay in bubblewrap's mount namespace,
+    where the runtime directory is writable, and the kernel could write there through
+    ``/proc/1/root``.
+
+    Examples
+    --------
+    >>> plan = KernelPlan(scratch=Path("/tmp/rlg/scratch"), runtime=Path("/tmp/rlg/run"),
+    ...                   limits=ResourceLimits(), python="/usr/bin/python3", readonly=())
+    >>> argv = bwrap_command(plan, bwrap="bwrap", connection_file="/tmp/rlg/run/k.json")
+    >>> caps = argv.index("--cap-drop")
+    >>> argv[caps:caps + 6]
+    ['--cap-drop', 'ALL', '--cap-add', 'CAP_SYS_ADMIN', '--cap-add', 'CAP_SETPCAP']
+    >>> "--as-pid-1" in argv, argv[argv.index("--seal") + 1]
+    (True, '/tmp/rlg/run')
+    """
     argv = [bwrap, "--die-with-parent", "--unshare-all", "--unshare-user",
             "--uid", str(SANDBOX_UID), "--gid", str(SANDBOX_GID), "--hostname", SANDBOX_HOSTNAME,
-            "--cap-drop", "ALL", "--new-session", "--clearenv"]
+            "--cap-drop", "ALL", "--cap-add", "CAP_SYS_ADMIN", "--cap-add", "CAP_SETPCAP",
+            "--as-pid-1", "--new-session", "--clearenv"]
     for mount in sandbox_mounts(plan):
         argv += _bwrap_arguments(mount)
     argv += ["--chdir", SANDBOX_HOME]
     for key, value in kernel_environment(plan.python, home=SANDBOX_HOME, tmp="/tmp").items():
         argv += ["--setenv", key, value]
-    return argv + ["--", *launcher_command(plan, connection_file)]
+    return argv + ["--", *launcher_command(plan, connection_file, sealed=sealed_paths(plan))]

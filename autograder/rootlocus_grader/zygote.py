@@ -11,15 +11,20 @@ For each request it forks three processes, so that every kernel gets a sandbox o
   (:func:`rootlocus_grader.jail.enter_namespaces`), forks the init, hands the grader a pidfd
   of it over the request's own channel, waits for it and reports its exit status;
 - the *init*, pid 1 of the new pid namespace, builds the sandbox's view
-  (:func:`rootlocus_grader.jail.build_view`), says ``ready``, forks the kernel, forwards
-  signals to it and reaps orphans; when it ends (the kernel exited, or the grader killed it)
-  the Linux kernel kills every process of the namespace;
-- the *kernel* starts a new session, takes its resource limits, drops every capability,
-  gives the read-only files the libraries keep open (matplotlib's fonts) descriptions of its
-  own, replaces its whole environment by the kernel environment, reseeds the random
-  generators it inherited (``random`` reseeds itself at fork; numpy's and sympy's global
-  generators are reseeded here), points matplotlib at its own config directory and starts
-  ``IPKernelApp`` on the connection file.
+  (:func:`rootlocus_grader.jail.build_view`), forks the kernel, says ``ready``, seals the
+  runtime directory (makes it read-only) when the kernel asks
+  (:func:`rootlocus_grader.jail.serve_seal`), forwards signals to the kernel and reaps
+  orphans; when it ends (the kernel exited, or the grader killed it) the Linux kernel kills
+  every process of the namespace;
+- the *kernel* starts a new session, takes its resource limits, drops every capability
+  (while it is still single-threaded), gives the read-only files the libraries keep open
+  (matplotlib's fonts) descriptions of its own, replaces its whole environment by the kernel
+  environment, reseeds the random generators it inherited (``random`` reseeds itself at fork;
+  numpy's and sympy's global generators are reseeded here), points matplotlib at its own
+  config directory, initialises ``IPKernelApp`` on the connection file (binding its IPC
+  sockets in the runtime directory), has the init seal that directory, and only then starts
+  serving (:func:`rootlocus_grader.launcher.run_kernel`), so no student code runs while
+  the runtime directory is writable.
 
 The zygote holds no file descriptor but its socket and the read-only files its libraries
 opened, maps no memory shared and writable (so every page a kernel writes is its own copy),
@@ -36,7 +41,8 @@ Examples
 >>> request = SpawnRequest(mounts=(), root="/tmp/r", connection_file="/tmp/k.json",
 ...                        home="/home/student", tmp="/tmp", isolate=True,
 ...                        limits=(330, 2**31, 64, 2**26), cgroup_procs=(),
-...                        kernel_arguments=("--DisplayFormatter.active_types", "text/plain"))
+...                        kernel_arguments=("--DisplayFormatter.active_types", "text/plain"),
+...                        seal=("/tmp/run",))
 >>> SpawnRequest.from_json(request.to_json()) == request
 True
 """
@@ -80,7 +86,7 @@ class SpawnRequest:
     Attributes
     ----------
     mounts
-        The sandbox's view, as ``(kind, source, target, size)`` rows of
+        The sandbox's view, as ``(kind, source, target, size, inodes)`` rows of
         :func:`rootlocus_grader.sandbox.sandbox_mounts`.
     root
         An empty host directory on which the sandbox's root tmpfs is mounted.
@@ -99,9 +105,12 @@ class SpawnRequest:
     kernel_arguments
         Options for ``IPKernelApp`` after ``-f CONNECTION_FILE``
         (:func:`rootlocus_grader.sandbox.kernel_arguments`).
+    seal
+        Paths (inside the sandbox) made read-only once the kernel has bound its sockets
+        (:func:`rootlocus_grader.sandbox.sealed_paths`; empty when not isolated).
     """
 
-    mounts: tuple[tuple[str, str, str, int], ...]
+    mounts: tuple[tuple[str, str, str, int, int], ...]
     root: str
     connection_file: str
     home: str
@@ -110,6 +119,7 @@ class SpawnRequest:
     limits: tuple[int, int, int, int]
     cgroup_procs: tuple[str, ...]
     kernel_arguments: tuple[str, ...]
+    seal: tuple[str, ...]
 
     def to_json(self) -> bytes:
         """The request as one JSON message."""
@@ -124,7 +134,8 @@ class SpawnRequest:
                    home=str(data["home"]), tmp=str(data["tmp"]), isolate=bool(data["isolate"]),
                    limits=tuple(int(x) for x in data["limits"]),  # type: ignore[arg-type]
                    cgroup_procs=tuple(str(p) for p in data["cgroup_procs"]),
-                   kernel_arguments=tuple(str(a) for a in data["kernel_arguments"]))
+                   kernel_arguments=tuple(str(a) for a in data["kernel_arguments"]),
+                   seal=tuple(str(p) for p in data["seal"]))
 
 
 def _send(channel: socket.socket, message: dict[str, Any], fds: Sequence[int] = ()) -> None:
@@ -290,17 +301,23 @@ def _keeper(control: socket.socket, zygote: int, raw: bytes, channel_fd: int,
 
 def _init(request: SpawnRequest, channel: socket.socket, log_fd: int) -> NoReturn:
     try:
-        from .jail import build_view, die_with_parent
+        from .jail import build_view, die_with_parent, serve_seal
         from .sandbox import Mount
 
         die_with_parent()
         if request.isolate:
-            mounts = [Mount(kind, source, target, size)  # type: ignore[arg-type]
-                      for kind, source, target, size in request.mounts]
+            mounts = [Mount(kind, source, target, size, inodes)  # type: ignore[arg-type]
+                      for kind, source, target, size, inodes in request.mounts]
             build_view(mounts, request.root)
+        sealer, kernel_end = (socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+                              if request.seal else (None, None))
         kernel = os.fork()
         if kernel == 0:
-            _kernel(request, channel, log_fd)
+            if sealer is not None:
+                sealer.close()
+            _kernel(request, channel, log_fd, kernel_end)
+        if kernel_end is not None:
+            kernel_end.close()
         os.close(log_fd)
     except BaseException as error:  # noqa: BLE001 - reported to the grader, then exit
         _fail(channel, "building the sandbox", error)
@@ -316,6 +333,8 @@ def _init(request: SpawnRequest, channel: socket.socket, log_fd: int) -> NoRetur
     for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT,
                    signal.SIGUSR1, signal.SIGUSR2):
         signal.signal(signum, forward)
+    if sealer is not None:           # the kernel asks once its sockets are bound (or ends)
+        serve_seal(sealer, request.seal)
     while True:                      # reap orphans until the kernel itself has ended
         try:
             pid, status = os.waitpid(-1, 0)
@@ -346,16 +365,13 @@ def _fresh_process_state(request: SpawnRequest) -> None:
             cells = dict(zip(function.__code__.co_freevars, function.__closure__ or ()))
             if "called" in cells:
                 cells["called"].cell_contents = False
-    import ipykernel
-
-    launcher = Path(ipykernel.__file__).resolve().parent.parent / "ipykernel_launcher.py"
-    sys.argv = [str(launcher), "-f", request.connection_file, *request.kernel_arguments]
 
 
-def _kernel(request: SpawnRequest, channel: socket.socket, log_fd: int) -> NoReturn:
+def _kernel(request: SpawnRequest, channel: socket.socket, log_fd: int,
+            sealer: socket.socket | None) -> NoReturn:
     try:
         from .jail import die_with_parent, drop_privileges
-        from .launcher import KernelLimits, apply_limits
+        from .launcher import KernelLimits, apply_limits, run_kernel
 
         channel.close()
         die_with_parent()
@@ -368,16 +384,12 @@ def _kernel(request: SpawnRequest, channel: socket.socket, log_fd: int) -> NoRet
         os.close(null)
         cpu, memory, processes, file_bytes = request.limits
         apply_limits(KernelLimits(cpu_seconds=cpu, memory_bytes=memory, max_processes=processes,
-                                  file_bytes=file_bytes, kernel_arguments=()))
+                                  file_bytes=file_bytes))
         if request.isolate:
-            drop_privileges()
+            drop_privileges()        # before ipykernel starts threads: capabilities are per thread
         reopen_privately(_INHERITED)
         _fresh_process_state(request)
-        from ipykernel.kernelapp import IPKernelApp
-
-        app = IPKernelApp.instance()
-        app.initialize(["-f", request.connection_file, *request.kernel_arguments])
-        app.start()
+        run_kernel(["-f", request.connection_file, *request.kernel_arguments], sealer)
     except BaseException as error:  # noqa: BLE001 - its log is the grader's only news of it
         print(f"the forked kernel failed to start: {type(error).__name__}: {error}",
               file=sys.stderr, flush=True)

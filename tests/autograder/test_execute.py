@@ -45,7 +45,8 @@ def test_tmpfs_comes_before_binds_under_tmp_and_the_repository_is_not_bound():
     binds = [argv[i + 1] for i, a in enumerate(argv) if a in ("--bind", "--ro-bind")]
     assert argv[tmpfs + 1] == "/tmp"
     assert all(argv.index(path) > tmpfs for path in binds if path.startswith("/tmp"))
-    assert set(binds) == {"/usr", "/opt/py", "/tmp/rlg-x/run", "/tmp/rlg-x/scratch"} | {
+    assert set(binds) == {"/usr", "/opt/py", "/tmp/rlg-x/run",
+                          "/tmp/rlg-x/scratch/submission.ipynb"} | {
         p for p in binds if p in ("/bin", "/sbin", "/lib", "/lib32", "/lib64", "/libx32")}
     assert "--unshare-all" in argv and "--die-with-parent" in argv and "--clearenv" in argv
     assert argv[argv.index("--uid") + 1] != "0"

@@ -3,7 +3,8 @@ other, the kernels start with the course stack imported but fresh random state, 
 outlives a run, and the demo batch grades exactly as with fresh kernels.
 
 Two notebooks run at once; once both sandboxes exist, the test hands each one the other's
-host pids and scratch path (through a file in its own scratch directory) and both probe
+host pids and scratch path (through a file it puts in the sandbox's home, a tmpfs the host
+reaches only through ``/proc/PID/root`` of the sandbox's init) and both probe
 while the other is alive: files, processes (/proc and every pid number), memory (every
 readable mapping of every process they can see, through /proc/PID/mem, and
 process_vm_readv(2) on the other's host pids). A child process each starts holds a marked
@@ -217,21 +218,22 @@ def pair() -> dict:
         assert len(spawned) == 2, runs
         sandboxes = []
         for request, kernel in spawned:
-            scratch = next(Path(source) for _kind, source, target, _size in request.mounts
-                           if target == SANDBOX_HOME)
+            scratch = next(Path(source).parent for _kind, source, target, _size, _inodes
+                           in request.mounts if target.startswith(SANDBOX_HOME + "/"))
             children = Path(f"/proc/{kernel.pid}/task/{kernel.pid}/children").read_text().split()
-            sandboxes.append({"scratch": scratch, "pids": [kernel.pid, *map(int, children)]})
+            sandboxes.append({"scratch": scratch, "pids": [kernel.pid, *map(int, children)],
+                              "home": Path(f"/proc/{kernel.pid}/root{SANDBOX_HOME}")})
         by_name = {}
         for mine, other in ((0, 1), (1, 0)):
             name = next(n for n in NAMES if (sandboxes[mine]["scratch"] / f"{n}.ipynb").exists())
             by_name[name] = sandboxes[mine]
-            _write(sandboxes[mine]["scratch"] / "target.json", json.dumps({
+            _write(sandboxes[mine]["home"] / "target.json", json.dumps({
                 "pids": sandboxes[other]["pids"], "scratch": str(sandboxes[other]["scratch"]),
                 "name": next(n for n in NAMES if n != name)}))
-        _wait(lambda: all((s["scratch"] / "probed").exists() or not any(
+        _wait(lambda: all((s["home"] / "probed").exists() or not any(
             t.is_alive() for t in threads) for s in sandboxes), "both probes")
         for sandbox in sandboxes:
-            _write(sandbox["scratch"] / "release", "")
+            _write(sandbox["home"] / "release", "")
         for thread in threads:
             thread.join(WAIT)
     reports = {}

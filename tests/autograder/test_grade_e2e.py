@@ -25,6 +25,7 @@ from rootlocus_grader.cli import main
 from rootlocus_grader.execute import execute_notebook
 from rootlocus_grader.forkserver import shared_zygote_pids
 from rootlocus_grader.grade import load_lesson
+from rootlocus_grader.limited import shared_server_pid
 from rootlocus_grader.sandbox import ResourceLimits
 from rootlocus_grader.samples import build_samples
 
@@ -191,7 +192,7 @@ def writable(path):
 found["write_scratch"] = writable("note.txt")
 found["write_usr"] = writable("/usr/rlg-test")
 found["write_package"] = writable(os.path.join(os.path.dirname(__import__("rootlocus").__file__), "x"))
-found["pid1"] = open("/proc/1/cmdline").read().split("\\0")[0]
+found["pid1"] = open("/proc/1/cmdline").read().replace("\\0", " ")
 import subprocess
 subprocess.Popen(["sleep", "987.5"], start_new_session=True)   # tries to outlive the kernel
 print(json.dumps(found))
@@ -207,15 +208,18 @@ print(json.dumps(found))
     assert found["cwd_files"] == ["student.ipynb"]
     assert found["write_scratch"] is True
     assert found["write_usr"] is False and found["write_package"] is False
-    assert "bwrap" in found["pid1"]
+    assert "rootlocus_grader.launcher" in found["pid1"]     # bwrap --as-pid-1: no bwrap inside
     assert not (REPO / "note.txt").exists()
     left = subprocess.run(["pgrep", "-f", "sleep 987.5"], capture_output=True, text=True).stdout
     assert left.strip() == ""                                 # gone with the sandbox
-    children = subprocess.run(["ps", "-o", "pid=,comm=", "--ppid", str(os.getpid())],
-                              capture_output=True, text=True).stdout.split("\n")
-    zygotes = {str(pid) for pid in shared_zygote_pids()}   # the fork server's, not a kernel
-    assert not any(("bwrap" in line or "python" in line) and line.split()[0] not in zygotes
-                   for line in children)
+    listing = subprocess.run(["ps", "-o", "pid=,comm=", "--ppid", str(os.getpid())],
+                             capture_output=True, text=True, check=True)
+    children = [line.split(maxsplit=1) for line in listing.stdout.splitlines() if line.strip()]
+    # the grader's own long-lived helpers hold no submission's state: the fork server's
+    # zygotes and the check server; anything else (a kernel, a bwrap) was left behind
+    helpers = set(shared_zygote_pids()) | {shared_server_pid()}
+    left = [(pid, name) for pid, name in children if int(pid) not in helpers and name != "ps"]
+    assert left == []
 
 
 @pytest.mark.skipif(shutil.which("bwrap") is None, reason="needs bwrap to show the contrast")
