@@ -281,25 +281,29 @@ DISPLAY_TYPES = ("text/plain", "text/html", "text/markdown", "text/latex", "appl
 def kernel_arguments(*, figures: bool) -> tuple[str, ...]:
     """IPython kernel options of a graded kernel (both backends pass them to ``IPKernelApp``).
 
-    Nothing is judged from a picture (a figure is graded from its plotted data, read in the
-    kernel), so by default a graded kernel computes no image of anything it displays:
-    ``display(fig)``, ``plt.show()`` and the inline backend's end-of-cell figures give only
-    their ``text/plain`` form, and no figure is rasterised. matplotlib's inline backend stays
-    on, so figures are still closed after every cell as in JupyterLab. ``figures=True``
-    restores IPython's default (PNG images in the executed notebook).
+    A graded kernel keeps no history database (``In``, ``Out``, ``_i`` and ``%history`` work
+    as usual, from memory; only the SQLite file and the thread writing it are left out: the
+    sandbox's home is gone after the run anyway). Nothing is judged from a picture (a figure
+    is graded from its plotted data, read in the kernel), so by default a graded kernel also
+    computes no image of anything it displays: ``display(fig)``, ``plt.show()`` and the inline
+    backend's end-of-cell figures give only their ``text/plain`` form, and no figure is
+    rasterised. matplotlib's inline backend stays on, so figures are still closed after every
+    cell as in JupyterLab. ``figures=True`` keeps IPython's default display (PNG images in the
+    executed notebook).
 
     Examples
     --------
     >>> kernel_arguments(figures=True)
-    ()
+    ('--HistoryManager.enabled=False',)
     >>> args = kernel_arguments(figures=False)
-    >>> args[:2], "image/png" in args
+    >>> args[1:3], "image/png" in args
     (('--DisplayFormatter.active_types', 'text/plain'), False)
     """
+    history = ("--HistoryManager.enabled=False",)
     if figures:
-        return ()
-    return tuple(part for kind in DISPLAY_TYPES
-                 for part in ("--DisplayFormatter.active_types", kind))
+        return history
+    return history + tuple(part for kind in DISPLAY_TYPES
+                           for part in ("--DisplayFormatter.active_types", kind))
 
 
 MountKind = Literal["ro-bind", "ro-bind-try", "bind", "symlink", "proc", "dev", "tmpfs"]
