@@ -46,6 +46,7 @@ import signal
 import socket
 from collections.abc import Sequence
 from pathlib import Path
+from typing import NoReturn
 
 from . import linux
 from .errors import SandboxSetupError
@@ -293,3 +294,33 @@ def request_seal(channel: socket.socket, timeout: float = SEAL_SECONDS) -> None:
             f"{reply.decode(errors='replace') or 'no answer'}); the sandbox needs "
             "CAP_SYS_ADMIN in its own user namespace (bubblewrap run with --cap-add by root or "
             "by a user allowed unprivileged user namespaces)")
+
+
+INIT_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT, signal.SIGUSR1,
+                signal.SIGUSR2)
+"""Signals a sandbox's init passes on to its kernel (the grader interrupts and stops it so)."""
+
+
+def forward_signals(kernel: int) -> None:
+    """Have this process (a sandbox's init) pass :data:`INIT_SIGNALS` on to ``kernel``."""
+
+    def forward(signum: int, _frame: object) -> None:
+        try:
+            os.kill(kernel, signum)
+        except ProcessLookupError:
+            pass
+
+    for signum in INIT_SIGNALS:
+        signal.signal(signum, forward)
+
+
+def reap_until(kernel: int) -> NoReturn:
+    """Reap orphans until ``kernel`` has ended, then exit with its status (as pid 1 of the
+    sandbox's pid namespace, whose every process then ends with it)."""
+    while True:
+        try:
+            pid, status = os.waitpid(-1, 0)
+        except ChildProcessError:
+            os._exit(0)
+        if pid == kernel:
+            os._exit(max(0, os.waitstatus_to_exitcode(status)) & 0xFF)

@@ -42,7 +42,6 @@ from __future__ import annotations
 import argparse
 import os
 import resource
-import signal
 import socket
 import sys
 import time
@@ -205,26 +204,12 @@ def run_kernel(kernel_arguments: Sequence[str], sealer: socket.socket | None) ->
 def _sealer(channel: socket.socket, paths: Sequence[str], kernel: int) -> NoReturn:
     """The sandbox's init: seal ``paths`` when the kernel asks, give up every capability,
     forward signals to the kernel, reap orphans, and exit with the kernel's status."""
-    from .jail import drop_privileges, serve_seal
+    from .jail import drop_privileges, forward_signals, reap_until, serve_seal
 
-    def forward(signum: int, _frame: object) -> None:
-        try:
-            os.kill(kernel, signum)
-        except ProcessLookupError:
-            pass
-
-    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT,
-                   signal.SIGUSR1, signal.SIGUSR2):
-        signal.signal(signum, forward)
+    forward_signals(kernel)
     serve_seal(channel, paths)
     drop_privileges()
-    while True:
-        try:
-            pid, status = os.waitpid(-1, 0)
-        except ChildProcessError:
-            os._exit(0)
-        if pid == kernel:
-            os._exit(max(0, os.waitstatus_to_exitcode(status)) & 0xFF)
+    reap_until(kernel)
 
 
 def _split_sealer(paths: Sequence[str]) -> socket.socket:

@@ -301,7 +301,7 @@ def _keeper(control: socket.socket, zygote: int, raw: bytes, channel_fd: int,
 
 def _init(request: SpawnRequest, channel: socket.socket, log_fd: int) -> NoReturn:
     try:
-        from .jail import build_view, die_with_parent, serve_seal
+        from .jail import build_view, die_with_parent, forward_signals, reap_until, serve_seal
         from .sandbox import Mount
 
         die_with_parent()
@@ -324,24 +324,10 @@ def _init(request: SpawnRequest, channel: socket.socket, log_fd: int) -> NoRetur
     _send(channel, {"ready": True})
     channel.close()
 
-    def forward(signum: int, _frame: object) -> None:
-        try:
-            os.kill(kernel, signum)
-        except ProcessLookupError:
-            pass
-
-    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT,
-                   signal.SIGUSR1, signal.SIGUSR2):
-        signal.signal(signum, forward)
+    forward_signals(kernel)
     if sealer is not None:           # the kernel asks once its sockets are bound (or ends)
         serve_seal(sealer, request.seal)
-    while True:                      # reap orphans until the kernel itself has ended
-        try:
-            pid, status = os.waitpid(-1, 0)
-        except ChildProcessError:
-            os._exit(0)
-        if pid == kernel:
-            os._exit(max(0, os.waitstatus_to_exitcode(status)) & 0xFF)
+    reap_until(kernel)
 
 
 def _fresh_process_state(request: SpawnRequest) -> None:
