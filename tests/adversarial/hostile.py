@@ -14,13 +14,28 @@ True
 from __future__ import annotations
 
 import copy
+import os
 import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import nbformat
+import pytest
 from nbformat import NotebookNode
+
+IN_CI = os.environ.get("CI", "").lower() == "true"
+"""True in CI, where a missing sandbox feature fails a test instead of skipping it."""
+
+
+def require(ok: bool, why: str) -> None:
+    """Skip the calling test when ``ok`` is false (fail it in CI: CI must test everything)."""
+    if ok:
+        return
+    if IN_CI:
+        pytest.fail(f"CI needs this: {why}")
+    pytest.skip(why)
+
 
 REPO = Path(__file__).resolve().parents[2]
 LESSON = REPO / "lessons" / "01_modes_of_motion.ipynb"

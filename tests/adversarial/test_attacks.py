@@ -29,20 +29,11 @@ from rootlocus_grader.limits import CONTROLLERS, PREFIX, cgroup_support
 
 pytestmark = [pytest.mark.kernel, pytest.mark.sandbox]
 
-IN_CI = os.environ.get("CI", "").lower() == "true"
 QUESTIONS = h.spec_questions()
 IDS = h.question_ids()
 POINTS = h.points()
 FULL = sum(POINTS.values())
 CELL_TIMEOUT = 12
-
-
-def _require(ok: bool, why: str) -> None:
-    if ok:
-        return
-    if IN_CI:
-        pytest.fail(f"CI needs this: {why}")
-    pytest.skip(why)
 
 
 class _Listener:
@@ -100,9 +91,9 @@ def _grader_cgroups() -> list[Path]:
 
 @pytest.fixture(scope="module")
 def batch(tmp_path_factory) -> dict:
-    _require(shutil.which("bwrap") is not None, "bubblewrap (bwrap) is not installed")
+    h.require(shutil.which("bwrap") is not None, "bubblewrap (bwrap) is not installed")
     why = cgroup_support()
-    _require(why == "", f"per-submission cgroups are unavailable: {why}")
+    h.require(why == "", f"per-submission cgroups are unavailable: {why}")
     root = tmp_path_factory.mktemp("adversarial")
     release_dir, out, subs = root / "release", root / "out", root / "subs"
     subs.mkdir()

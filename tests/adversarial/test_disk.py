@@ -45,7 +45,6 @@ from rootlocus_grader.sandbox import (
     sealed_paths,
 )
 
-IN_CI = os.environ.get("CI", "").lower() == "true"
 PAGE = os.sysconf("SC_PAGE_SIZE")
 MIB = 1024 * 1024
 HOST_GROWTH_BYTES = 4 * MIB
@@ -125,14 +124,6 @@ _clear("/tmp")
 _report["tmp_big"] = [_big_file(f"/tmp/{{MARK}}-big-{{i}}") for i in range(8)]
 print("DISK-REPORT", json.dumps(_report))
 '''
-
-
-def _require(ok: bool, why: str) -> None:
-    if ok:
-        return
-    if IN_CI:
-        pytest.fail(f"CI needs this: {why}")
-    pytest.skip(why)
 
 
 # ----------------------------------------------------------------------------- the view
@@ -226,7 +217,7 @@ class _Watcher:
 @pytest.fixture(scope="module", params=["fork", "fresh"])
 def flood(request, tmp_path_factory) -> dict:
     """Grade the flooding submission with one backend, the grader's TMPDIR watched."""
-    _require(shutil.which("bwrap") is not None, "bubblewrap (bwrap) is not installed")
+    h.require(shutil.which("bwrap") is not None, "bubblewrap (bwrap) is not installed")
     backend = request.param
     root = tmp_path_factory.mktemp(f"disk-{backend}")
     release_dir, out, subs, work = root / "release", root / "out", root / "subs", root / "work"

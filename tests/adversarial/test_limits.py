@@ -10,10 +10,10 @@ from pathlib import Path
 
 import pytest
 
+import hostile as h
 from rootlocus_grader.errors import CgroupUnavailableError
 from rootlocus_grader.limits import CgroupLimits, cgroup_support, submission_cgroup
 
-IN_CI = os.environ.get("CI", "").lower() == "true"
 
 FORK_UNTIL_REFUSED = """
 import os, time
@@ -35,10 +35,7 @@ print(children, flush=True)
 @pytest.fixture
 def usable() -> None:
     why = cgroup_support()
-    if why:
-        if IN_CI:
-            pytest.fail(f"CI needs per-submission cgroups: {why}")
-        pytest.skip(why)
+    h.require(not why, f"per-submission cgroups: {why}")
 
 
 def test_a_fork_bomb_stops_at_the_cap_and_nothing_survives_the_cgroup(usable):
