@@ -40,6 +40,7 @@ import queue
 import shutil
 import sys
 import tempfile
+import threading
 import time
 import uuid
 from collections.abc import Callable
@@ -440,14 +441,64 @@ def _stop(runs: list[CellRun], nb: NotebookNode, first: int, why: str,
             runs.append(CellRun(index=index, status="skipped"))
 
 
-def _tail(path: Path) -> str:
-    try:
-        with path.open("rb") as handle:
-            handle.seek(0, os.SEEK_END)
-            handle.seek(max(0, handle.tell() - KERNEL_LOG_TAIL))
-            return handle.read().decode("utf-8", "replace").strip()
-    except OSError:
-        return ""
+class KernelLog:
+    """A kernel's standard output and error, read from a pipe as they come, of which only the
+    last :data:`KERNEL_LOG_TAIL` characters are kept: nothing a kernel prints to them reaches
+    the grader's disk, however much it prints.
+
+    The pipe's write end (:attr:`writer`, a file object) goes to the kernel as its stdout
+    and stderr; a daemon thread drains the read end, which it owns and closes at end of file.
+
+    Examples
+    --------
+    >>> log = KernelLog()
+    >>> _ = log.writer.write(b"x" * 100_000 + b" last words")
+    >>> log.close()
+    >>> log.tail().endswith("last words"), len(log.tail()) <= KERNEL_LOG_TAIL
+    (True, True)
+    """
+
+    SETTLE_SECONDS = 0.05
+    """:meth:`tail` waits until nothing has come for this long (the kernel's last words)."""
+
+    def __init__(self) -> None:
+        read_fd, write_fd = os.pipe()
+        self.writer = os.fdopen(write_fd, "wb", buffering=0)
+        self._kept = bytearray()
+        self._lock = threading.Lock()
+        self._last = time.monotonic()
+        self._done = threading.Event()
+        threading.Thread(target=self._drain, args=(read_fd,), name="kernel-log",
+                         daemon=True).start()
+
+    def _drain(self, read_fd: int) -> None:
+        try:
+            while chunk := os.read(read_fd, 1 << 16):
+                with self._lock:
+                    self._kept += chunk
+                    if len(self._kept) > 4 * KERNEL_LOG_TAIL:
+                        del self._kept[:-2 * KERNEL_LOG_TAIL]
+                    self._last = time.monotonic()
+        except OSError:
+            pass
+        finally:
+            os.close(read_fd)
+            self._done.set()
+
+    def tail(self, wait: float = 1.0) -> str:
+        """The last words, once the kernel has stopped writing (at most ``wait`` seconds)."""
+        deadline = time.monotonic() + wait
+        while not self._done.is_set() and time.monotonic() < deadline \
+                and time.monotonic() - self._last < self.SETTLE_SECONDS:
+            time.sleep(self.SETTLE_SECONDS / 5)
+        with self._lock:
+            text = bytes(self._kept).decode("utf-8", "replace")
+        return text[-KERNEL_LOG_TAIL:].strip()
+
+    def close(self) -> None:
+        """Close the grader's write end and give the reader a moment to take what is left."""
+        self.writer.close()
+        self._done.wait(1.0)
 
 
 def execute_notebook(nb: NotebookNode, *, sandbox: SandboxMode, limits: ResourceLimits,
@@ -552,10 +603,10 @@ def _execute_in(work: Path, nb: NotebookNode, bwrap: str | None, limits: Resourc
     client = _GraderClient(nb, km, probe_cells, allow_errors=True, interrupt_on_timeout=False,
                            shutdown_kernel="immediate", startup_timeout=STARTUP_SECONDS,
                            iopub_timeout=4, record_timing=False, kernel_name="python3")
-    log_path = work / "kernel.log"
+    log = KernelLog()
     runs: list[CellRun] = []
-    with log_path.open("wb") as log:
-        start: dict[str, Any] = {"stdout": log, "stderr": log, "stdin": None}
+    try:
+        start: dict[str, Any] = {"stdout": log.writer, "stderr": log.writer, "stdin": None}
         if server is not None:
             pass  # the forked kernel builds its own environment and cwd
         elif bwrap is None:
@@ -569,7 +620,7 @@ def _execute_in(work: Path, nb: NotebookNode, bwrap: str | None, limits: Resourc
             asyncio.run(_run_cells(client, km, nb, limits, runs, start))
         except (DeadKernelError, RuntimeError, OSError, TimeoutError) as error:
             if not runs:
-                last_words = _tail(log_path)
+                last_words = log.tail()
                 why = f"the kernel did not start ({type(error).__name__}: {error})"
                 if last_words:
                     why += f"; it said: {last_words}"
@@ -577,6 +628,8 @@ def _execute_in(work: Path, nb: NotebookNode, bwrap: str | None, limits: Resourc
             else:
                 _stop(runs, nb, len(runs), f"the kernel stopped answering ({error})",
                       "kernel_died")
+    finally:
+        log.close()
     nb.metadata[GRADER_KEY] = {FIGURES_DRAWN: figures}
     return Execution(notebook=nb, cells=tuple(runs), seconds=time.monotonic() - began)
 

@@ -330,7 +330,8 @@ def close_shared_servers() -> None:
 class ForkProvisioner(LocalProvisioner):  # type: ignore[misc]
     """A kernel provisioner whose kernels come from the fork server, not from ``Popen``.
 
-    ``launch`` is called with the file descriptor of the kernel's log and returns the
+    ``launch`` is called with the file descriptor of the kernel's log (the write end of the
+    grader's :class:`~rootlocus_grader.execute.KernelLog` pipe) and returns the
     :class:`ForkedKernel`; everything else (connection file, ports) is jupyter_client's.
     """
 
@@ -346,7 +347,8 @@ class ForkProvisioner(LocalProvisioner):  # type: ignore[misc]
             raise SandboxSetupError("ForkProvisioner.launch is not set")
         log = kwargs.get("stdout")
         if log is None:
-            raise SandboxSetupError("a forked kernel needs a log file (the 'stdout' argument)")
+            raise SandboxSetupError("a forked kernel needs a log to write to (the 'stdout' "
+                                    "argument)")
         self.kernel = self.launch(log.fileno())
         self.pid, self.pgid = self.kernel.pid, None
         return self.connection_info

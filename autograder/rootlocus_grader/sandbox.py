@@ -17,10 +17,11 @@ children build it themselves (:mod:`rootlocus_grader.jail`). A sandboxed kernel 
 - a fresh ``/tmp`` (a tmpfs of :data:`TMP_BYTES`, mounted before anything under ``/tmp`` is
   bound).
 
-So nothing a submission writes reaches the host's disk but the kernel's log (its original
-standard output and error, capped per file by ``RLIMIT_FSIZE``). With ``--sandbox none``
-there is no sandbox and none of this holds: the kernel's home is a host directory it may
-fill, and only the per-file ``RLIMIT_FSIZE`` applies.
+So nothing a submission writes reaches the host's disk: even the kernel's own standard output
+and error go down a pipe of which the grader keeps only the tail
+(:class:`rootlocus_grader.execute.KernelLog`). With ``--sandbox none`` there is no sandbox
+and none of this holds: the kernel's home is a host directory it may fill, and only the
+per-file ``RLIMIT_FSIZE`` applies.
 
 It does not see the repository's lessons, tests, check specs, the grader's output directory,
 references or other submissions. It runs as uid/gid 1000 in its own user, pid, ipc, uts, cgroup

@@ -48,17 +48,22 @@ from rootlocus_grader.sandbox import (
 PAGE = os.sysconf("SC_PAGE_SIZE")
 MIB = 1024 * 1024
 HOST_GROWTH_BYTES = 4 * MIB
-"""How much the grader's work area may grow while the hostile submission runs (its notebook,
-connection file and kernel log; what the kernel writes to its tmpfs is not on the disk)."""
+"""How much the grader's work area may grow while the hostile submission runs (its notebook
+and connection file; what the kernel writes to its tmpfs is not on the disk, and its log is a
+pipe of which the grader keeps the tail)."""
+LOG_FLOOD_BYTES = 96 * MIB
+"""What the submission writes straight to the kernel's own standard output and error (past
+ipykernel's capture), more than ``--file-mb`` would let it write to a file."""
 
 PLAN = KernelPlan(scratch=Path("/tmp/rlg-d/scratch"), runtime=Path("/tmp/rlg-d/run"),
                   limits=ResourceLimits(), python="/usr/bin/python3", readonly=(),
                   notebook="ann.ipynb")
 
 FLOOD = r'''
-import errno, json, os, time
+import errno, json, os, sys, time
 from ipykernel import get_connection_file
 MARK = {mark!r}
+LOG_FLOOD = {log_flood}
 _report = {{}}
 def _name(error):
     return errno.errorcode.get(error.errno, str(error.errno))
@@ -122,6 +127,17 @@ _report["runtime_via_proc"] = {{
 _report["tmp_small"] = _small_files("/tmp", seconds=30)
 _clear("/tmp")
 _report["tmp_big"] = [_big_file(f"/tmp/{{MARK}}-big-{{i}}") for i in range(8)]
+_report["log_flood"] = []
+for _fd in {{getattr(_s, "_original_stdstream_copy", None) for _s in (sys.stdout, sys.stderr)}}:
+    if not isinstance(_fd, int):
+        continue
+    _written = 0
+    try:
+        while _written < LOG_FLOOD:
+            _written += os.write(_fd, b"L" * 2**20)
+        _report["log_flood"].append([_written, "no error"])
+    except OSError as error:
+        _report["log_flood"].append([_written, _name(error)])
 print("DISK-REPORT", json.dumps(_report))
 '''
 
@@ -228,7 +244,7 @@ def flood(request, tmp_path_factory) -> dict:
                       released=nbformat.read(str(release_dir / h.LESSON.name), as_version=4))
     mark = f"rlgdisk{secrets.token_hex(4)}"
     ids = h.question_ids()
-    nbformat.write(honest.with_cells(ids[1], [FLOOD.format(mark=mark)]),
+    nbformat.write(honest.with_cells(ids[1], [FLOOD.format(mark=mark, log_flood=LOG_FLOOD_BYTES)]),
                    str(subs / "flood.ipynb"))
     if backend == "fork":
         forkserver.shared_server()    # the zygote's own directory is made before the watch
@@ -303,6 +319,14 @@ def test_tmp_fills_up_in_memory_at_its_cap(flood):
     sizes = [size for size, _error in report["tmp_big"]]
     assert "ENOSPC" in [error for _size, error in report["tmp_big"]]
     assert TMP_BYTES - 16 * MIB < sum(sizes) <= TMP_BYTES      # IPython and matplotlib use a bit
+
+
+@pytest.mark.kernel
+@pytest.mark.sandbox
+def test_printing_past_ipykernel_to_the_kernels_own_output_writes_no_file(flood):
+    # no file-size limit stops these writes: they go down a pipe whose tail the grader keeps
+    # (the growth of the grader's disk is watched by the next test)
+    assert flood["report"]["log_flood"] == [[LOG_FLOOD_BYTES, "no error"]] * 2
 
 
 @pytest.mark.kernel
