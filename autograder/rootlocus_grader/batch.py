@@ -74,6 +74,7 @@ from .grade import (
 from .limits import sweep_stale_cgroups
 from .report import REPORT_DIRS, result_from_json, write_gradebook, write_submission_reports
 from .results import SubmissionResult
+from .workdirs import sweep_stale_work_directories
 
 ESTIMATE_PER_SUBMISSION = 256 * 1024
 ESTIMATE_FIXED = 1024 * 1024
@@ -474,7 +475,8 @@ def run_batch(lesson: Lesson, paths: Sequence[Path], out_dir: Path, options: Gra
     jobs = plan_jobs(paths)
     with output_directory(out_dir):
         remove_stale_temporaries(out_dir)
-        sweep_stale_cgroups()
+        sweep_stale_cgroups()             # first: it ends what may still use the directories
+        sweep_stale_work_directories()
         keys = {job.index: _read_key(job.path, fingerprint) for job in jobs}
         reused = {job.index: finished_result(out_dir, job.name, keys[job.index]) for job in jobs}
         pending = [job for job in jobs if reused[job.index] is None]

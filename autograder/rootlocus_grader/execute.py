@@ -39,7 +39,6 @@ import os
 import queue
 import shutil
 import sys
-import tempfile
 import threading
 import time
 import uuid
@@ -71,6 +70,7 @@ from .sandbox import (
     launcher_command,
     python_roots,
 )
+from .workdirs import new_work_directory
 
 SandboxMode = Literal["bwrap", "none"]
 Backend = Literal["fork", "fresh"]
@@ -541,7 +541,7 @@ def execute_notebook(nb: NotebookNode, *, sandbox: SandboxMode, limits: Resource
     """
     bwrap = find_bwrap() if sandbox == "bwrap" and backend == "fresh" else None
     server = shared_server() if backend == "fork" else None
-    work = Path(tempfile.mkdtemp(prefix="rlg-"))
+    work = new_work_directory()
     began = time.monotonic()
     try:
         caps = CgroupLimits(max_processes=limits.max_processes,

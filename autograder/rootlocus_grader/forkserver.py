@@ -37,7 +37,6 @@ import signal
 import socket
 import subprocess
 import sys
-import tempfile
 import threading
 import time
 from pathlib import Path
@@ -49,6 +48,7 @@ from jupyter_client.provisioning.local_provisioner import LocalProvisioner
 
 from .errors import SandboxSetupError
 from .sandbox import KernelPlan, kernel_arguments, kernel_environment, sandbox_mounts
+from .workdirs import new_work_directory
 from .zygote import INLINE_BACKEND, MESSAGE_BYTES, SpawnRequest
 
 ZYGOTE_START_SECONDS = 120.0
@@ -199,7 +199,7 @@ class ForkServer:
         SandboxSetupError
             When it cannot start or its imports fail (the message carries its words).
         """
-        self._home = Path(tempfile.mkdtemp(prefix="rlg-zygote-"))
+        self._home = new_work_directory("zygote")
         ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
         env = kernel_environment(self.python, home=str(self._home), tmp=str(self._home))
         env["MPLBACKEND"] = INLINE_BACKEND

@@ -13,6 +13,7 @@ import os
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -73,11 +74,12 @@ def runs(tmp_path_factory) -> dict:
                                           ("feedback", ".html"))}
               for name in finished}
     grades_after_kill = (out / "grades.csv").exists()
+    left_by_kill = sorted(Path(tempfile.gettempdir()).glob(f"rlg-{first.pid}-*"))
     (subs / f"{CHANGED}.ipynb").write_bytes((subs / "b_blank.ipynb").read_bytes())
 
     second = subprocess.run(_command(subs, out), capture_output=True, text=True, timeout=300)
     return {"out": out, "finished": finished, "stamps": stamps, "second": second,
-            "grades_after_kill": grades_after_kill}
+            "grades_after_kill": grades_after_kill, "left_by_kill": left_by_kill}
 
 
 def test_the_killed_run_left_whole_results_and_no_gradebook(runs):
@@ -127,6 +129,12 @@ def test_nothing_half_written_is_left(runs):
     for part, suffix in (("results", ".json"), ("feedback", ".html"), ("gradescope", ".json"),
                          ("executed", ".ipynb")):
         assert sorted(p.name.removesuffix(suffix) for p in (out / part).iterdir()) == names
+
+
+def test_the_rerun_removed_the_work_directories_the_killed_grader_left(runs):
+    # the killed grader could not remove its zygote's directory nor the running kernel's
+    assert runs["left_by_kill"], "the killed grader left no work directory to sweep"
+    assert [path for path in runs["left_by_kill"] if path.exists()] == []
 
 
 def test_a_finished_batch_run_again_grades_nothing(runs):
