@@ -872,6 +872,7 @@ INTERVAL_SCALE_FLOOR = 1e-3
 or zero at the origin), computed in floating point, still matches (when every finite end of
 the reference is 0, ``max|finite ends|`` is taken as 1)."""
 
+
 def _intervals(value: Any) -> np.ndarray:
     """Segments as an (k, 2) float array, sorted and merged."""
     wanted = "real-axis segments as a list of [lo, hi] pairs"
@@ -1522,6 +1523,7 @@ def warm_up_limited_tasks() -> None:
     LIMITED_TASKS["equivalence"]((x + 2)**2, x**2 + 4 * x + 4, 1e-6)
     LIMITED_TASKS["equivalence"](sympy.sin(x)**2 + sympy.cos(x)**2 + sympy.exp(x),
                                  sympy.exp(x) + 1, 1e-6)
+
 
 REGISTRY: Mapping[str, Callable[..., Check]] = MappingProxyType({
     "number": close_to,
