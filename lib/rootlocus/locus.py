@@ -42,6 +42,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from .errors import DegenerateLocusError, InvalidGainsError, LocusSignError
+from .geometry import closed_loop_roots, follow_branches, pair_permutations
 from .openloop import OpenLoop
 
 #: Largest relative displacement allowed between consecutive roots of a branch.
@@ -66,8 +67,6 @@ _MAX_SPLIT = 16
 _MAX_ROUNDS = 40
 # Distance standing for "unmatchable" where a root is infinite.
 _UNMATCHABLE = 1e200
-# A leading coefficient of d + K n this small relative to |d_j| + |K n_j| is taken as zero.
-_DEGREE_DROP = 16 * np.finfo(float).eps
 # Points per decade of |K| in the initial geometric grid.
 _PER_DECADE = 8
 
@@ -270,94 +269,12 @@ def _event_gains(openloop: OpenLoop, sign: int) -> tuple[float, ...]:
     return tuple(float(k) for k in evans_rules(openloop).event_gains(sign))
 
 
-def _closed_loop_roots(num: np.ndarray, den: np.ndarray, gains: np.ndarray) -> np.ndarray:
-    """Roots of d(s) + K n(s) for every K, shape (m, n), in no particular order.
-
-    A batch of companion matrices goes to numpy.linalg.eigvals at once. Where leading
-    coefficients vanish (the escape gain of a system with deg n = deg d), the degree drops and
-    the missing roots are ``inf``.
-    """
-    order = den.size - 1
-    coeffs = den[None, :] + gains[:, None] * num[None, :]
-    size = np.abs(den)[None, :] + np.abs(gains)[:, None] * np.abs(num)[None, :]
-    vanishing = np.abs(coeffs) <= _DEGREE_DROP * size
-    leading = np.cumprod(vanishing, axis=1).sum(axis=1)
-    if not leading.any():
-        return np.linalg.eigvals(_companions(coeffs))
-    roots = np.full((gains.size, order), np.inf, dtype=complex)
-    for drop in np.unique(leading):
-        rows = np.flatnonzero(leading == drop)
-        degree = order - int(drop)
-        if degree < 0:
-            raise DegenerateLocusError(
-                f"d(s) + K n(s) vanishes identically at K = {gains[rows[0]]:g}; d(s) is a "
-                "multiple of n(s) there, so the locus is not defined: cancel the common factor")
-        if degree == 0:
-            continue
-        roots[rows, :degree] = np.linalg.eigvals(_companions(coeffs[rows, int(drop):]))
-    return roots
-
-
-def _companions(coeffs: np.ndarray) -> np.ndarray:
-    """Companion matrices, shape (m, r, r), of the rows of ``coeffs`` (m, r + 1)."""
-    degree = coeffs.shape[1] - 1
-    companion = np.zeros((coeffs.shape[0], degree, degree))
-    companion[:, 0, :] = -coeffs[:, 1:] / coeffs[:, :1]
-    companion[:, np.arange(1, degree), np.arange(degree - 1)] = 1.0
-    return companion
-
-
-def _pair_permutations(before: np.ndarray, after: np.ndarray) -> np.ndarray:
-    """For each row pair, the optimal assignment of the roots of ``after`` to those of ``before``.
-
-    Entry [i, j] is the index in after[i] of the root that continues root before[i, j], chosen
-    to minimise the total squared displacement (scipy.optimize.linear_sum_assignment). Where
-    every root's nearest successor is distinct, that choice attains the lower bound of the
-    total and is therefore the optimal assignment already; only the other pairs go to the
-    solver.
-    """
-    order = before.shape[1]
-    finite = bool(np.isfinite(before).all() and np.isfinite(after).all())
-    before = before[:, :, None]
-    after = after[:, None, :]
-    if finite:
-        delta = after - before
-        cost = delta.real ** 2 + delta.imag ** 2
-    else:
-        finite_before, finite_after = np.isfinite(before), np.isfinite(after)
-        both = finite_before & finite_after
-        with np.errstate(invalid="ignore"):
-            delta = np.where(both, after - before, 0)
-        squared = delta.real ** 2 + delta.imag ** 2
-        # Finite costs scaled into [0, 1] per pair, so that one finite-to-inf match (cost
-        # order + 1) outweighs any sum of them without swamping their differences.
-        squared = squared / np.maximum(squared.max(axis=(1, 2), keepdims=True),
-                                       np.finfo(float).tiny)
-        cost = np.where(both, squared, np.where(finite_before | finite_after, order + 1.0, 0.0))
-    choice = np.argmin(cost, axis=2)
-    distinct = (np.sort(choice, axis=1) == np.arange(order)).all(axis=1)
-    for i in np.flatnonzero(~distinct):
-        choice[i] = linear_sum_assignment(cost[i])[1]
-    return choice
-
-
 def _steps(before: np.ndarray, after: np.ndarray, s_ref: float) -> np.ndarray:
     finite = np.isfinite(before) & np.isfinite(after)
     with np.errstate(invalid="ignore"):
         step = np.abs(after - before) / np.maximum(np.minimum(np.abs(before), np.abs(after)),
                                                    s_ref)
     return np.where(finite, step, np.nan)
-
-
-def _branches(roots: np.ndarray, permutations: np.ndarray) -> np.ndarray:
-    """Reorder each row so that column j follows one branch (composing the pair matchings)."""
-    first = np.lexsort((roots[0].imag, roots[0].real))
-    index = np.vstack([first[None, :], permutations])
-    span = 1
-    while span < index.shape[0]:
-        index = np.vstack([index[:span], np.take_along_axis(index[span:], index[:-span], axis=1)])
-        span *= 2
-    return np.take_along_axis(roots, index, axis=1)
 
 
 @dataclass(frozen=True)
@@ -384,14 +301,14 @@ def _scales(openloop: OpenLoop) -> _Scales:
 def _evaluate(openloop: OpenLoop, sign: int, gains: np.ndarray, num: np.ndarray,
               den: np.ndarray, events: tuple[float, ...] = ()) -> LocusData:
     scales = _scales(openloop)
-    raw = _closed_loop_roots(num, den, gains)
-    return _package(openloop, sign, gains, raw, _pair_permutations(raw[:-1], raw[1:]), scales,
+    raw = closed_loop_roots(num, den, gains)
+    return _package(openloop, sign, gains, raw, pair_permutations(raw[:-1], raw[1:]), scales,
                     events)
 
 
 def _package(openloop: OpenLoop, sign: int, gains: np.ndarray, raw: np.ndarray,
              permutations: np.ndarray, scales: _Scales, events: tuple[float, ...]) -> LocusData:
-    roots = _branches(raw, permutations) if raw.shape[1] else raw
+    roots = follow_branches(raw, permutations) if raw.shape[1] else raw
     steps = _counted(_steps(roots[:-1], roots[1:], scales.s_ref), roots[:-1], roots[1:],
                      REACH_FACTOR * scales.scale)
     max_step = float(np.nanmax(steps)) if np.isfinite(steps).any() else 0.0
@@ -421,7 +338,7 @@ def _trace(openloop: OpenLoop, sign: int, events: Sequence[float],
                                _first_gain(num, den, scales))
     if magnitudes.size > max_gains:
         magnitudes = _thinned(magnitudes, np.concatenate([[0.0], anchors, [end]]), max_gains)
-    raw = _closed_loop_roots(num, den, sign * magnitudes)
+    raw = closed_loop_roots(num, den, sign * magnitudes)
     permutations, worst = _assess(raw[:-1], raw[1:], scales.s_ref, far)
     for round_ in range(_MAX_ROUNDS):
         offending = np.flatnonzero(worst > STEP_BOUND)
@@ -439,7 +356,7 @@ def _trace(openloop: OpenLoop, sign: int, events: Sequence[float],
         count = magnitudes.size
         ordering = np.argsort(np.concatenate([magnitudes, new]), kind="stable")
         magnitudes = np.concatenate([magnitudes, new])[ordering]
-        raw = np.concatenate([raw, _closed_loop_roots(num, den, sign * new)])[ordering]
+        raw = np.concatenate([raw, closed_loop_roots(num, den, sign * new)])[ordering]
         # Keep the assessment of the intervals that were not split; assess the new ones.
         source = np.where(ordering < count, ordering, -1)
         fresh = (source[:-1] < 0) | (source[1:] < 0)
@@ -465,7 +382,7 @@ def _assess(before: np.ndarray, after: np.ndarray, s_ref: float,
     ``far`` excluded), or, where a branch goes to ``inf``, how far short of ``far`` its finite
     end is.
     """
-    permutations = _pair_permutations(before, after)
+    permutations = pair_permutations(before, after)
     matched = np.take_along_axis(after, permutations, axis=1)
     if np.isfinite(matched).all() and np.isfinite(before).all():
         size_before, size_after = np.abs(before), np.abs(matched)
@@ -585,7 +502,7 @@ def _end_gain(num: np.ndarray, den: np.ndarray, sign: int, anchors: np.ndarray,
 def _first_done(num: np.ndarray, den: np.ndarray, gains: np.ndarray, scales: _Scales,
                 far: float, infinite: int) -> int:
     """Index of the first gain at which the locus has run its course (len(gains) if none)."""
-    roots = _closed_loop_roots(num, den, gains)
+    roots = closed_loop_roots(num, den, gains)
     magnitude = np.abs(roots)
     done = (magnitude >= far).sum(axis=1) >= infinite
     if scales.zeros.size:
