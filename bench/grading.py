@@ -48,9 +48,9 @@ from nbclient import NotebookClient
 from nbformat import NotebookNode
 
 from rootlocus_grader import codec
-from rootlocus_grader.grade import CACHE_DIR, load_lesson
-from rootlocus_grader.samples import build_samples
-from rootlocus_grader.sanitize import is_answer, nbgrader
+from rootlocus_grader.run.pipeline import CACHE_DIR, load_lesson
+from rootlocus_grader.author.samples import build_samples
+from rootlocus_grader.prepare.sanitize import is_answer, nbgrader
 
 ROOT = Path(__file__).resolve().parents[1]
 LESSON = ROOT / "lessons" / "01_modes_of_motion.ipynb"

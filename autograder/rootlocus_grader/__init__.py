@@ -16,7 +16,7 @@ from typing import Any
 
 def __getattr__(name: str) -> Any:
     if name == "check":
-        from .kernel import check
+        from rootlocus_grader.kernel import check
 
         return check
     raise AttributeError(f"module 'rootlocus_grader' has no attribute {name!r}")

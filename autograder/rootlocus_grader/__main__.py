@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from .cli import main
+from rootlocus_grader.cli import main
 
 if __name__ == "__main__":
     sys.exit(main())

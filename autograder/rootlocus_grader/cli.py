@@ -25,7 +25,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TextIO
 
-from .errors import (
+from rootlocus_grader.errors import (
     ClusterError,
     GraderError,
     KernelStartError,
@@ -117,8 +117,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _options(args: argparse.Namespace):  # type: ignore[no-untyped-def]
-    from .grade import GradeOptions
-    from .sandbox import ResourceLimits, find_bwrap
+    from rootlocus_grader.run.pipeline import GradeOptions
+    from rootlocus_grader.sandbox.plan import ResourceLimits, find_bwrap
 
     if args.sandbox == "bwrap" and args.backend == "fresh":
         find_bwrap()
@@ -159,14 +159,14 @@ class _Progress:
 
 def _grade(lesson_path: Path, submissions: Sequence[Path], out: Path,  # type: ignore[no-untyped-def]
            options, stdout: TextIO, stderr: TextIO, *, jobs: int = 1, dask: str | None = None):
-    from .batch import local_runner, run_batch
-    from .grade import load_lesson, submission_paths
-    from .report import summary_line
+    from rootlocus_grader.run.batch import local_runner, run_batch
+    from rootlocus_grader.run.pipeline import load_lesson, submission_paths
+    from rootlocus_grader.report.writers import summary_line
 
     lesson = load_lesson(lesson_path)
     paths = submission_paths(submissions)
     if dask is not None:
-        from .cluster import dask_runner
+        from rootlocus_grader.run.cluster import dask_runner
 
         runner = dask_runner(dask)
     else:
@@ -186,9 +186,9 @@ def _grade(lesson_path: Path, submissions: Sequence[Path], out: Path,  # type: i
 def _demo(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     import nbformat
 
-    from .grade import load_lesson, release_lesson
-    from .report import gradebook_table, write_atomic
-    from .samples import build_samples
+    from rootlocus_grader.run.pipeline import load_lesson, release_lesson
+    from rootlocus_grader.report.writers import gradebook_table, write_atomic
+    from rootlocus_grader.author.samples import build_samples
 
     options = _options(args)
     lesson_path = args.lesson if args.lesson is not None else demo_lesson()
@@ -227,7 +227,7 @@ def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None,
     args = build_parser().parse_args(list(argv) if argv is not None else None)
     try:
         if args.command == "questions":
-            from .grade import load_lesson
+            from rootlocus_grader.run.pipeline import load_lesson
 
             lesson = load_lesson(args.lesson)
             rows = [{"id": q.id, "points": q.points, "kind": q.kind, "answers": list(q.answers)}
@@ -240,7 +240,7 @@ def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None,
                           f"{', '.join(row['answers'])}", file=stdout)
             return 0
         if args.command == "release":
-            from .grade import load_lesson, release_lesson
+            from rootlocus_grader.run.pipeline import load_lesson, release_lesson
 
             lesson = load_lesson(args.lesson)
             path = release_lesson(lesson, args.out, _options(args))

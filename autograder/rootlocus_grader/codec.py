@@ -72,7 +72,7 @@ import sys
 from dataclasses import dataclass
 from typing import Any
 
-from .errors import PayloadError
+from rootlocus_grader.errors import PayloadError
 
 
 @dataclass(frozen=True)

@@ -93,10 +93,10 @@ class SandboxSetupError(SandboxUnavailableError):
 
 class LimitedServerError(RuntimeError):
     """The check server that runs the grader's time-limited sympy work
-    (:mod:`rootlocus_grader.limited`) could not be started or stopped answering; the message
+    (:mod:`rootlocus_grader.judge.limited`) could not be started or stopped answering; the message
     carries its last words and says what to do."""
 
 
 class UnknownTaskError(ValueError):
     """A request to the check server named a task that its registry
-    (:data:`rootlocus_grader.checks.LIMITED_TASKS`) does not hold; the message lists the tasks."""
+    (:data:`rootlocus_grader.judge.checks.LIMITED_TASKS`) does not hold; the message lists the tasks."""

@@ -234,10 +234,10 @@ def lying_answers(questions: Sequence[Mapping]) -> dict[str, str]:
 
 PATCH_GRADER_MODULE = r'''
 import sys, types
-import rootlocus_grader.kernel as _kernel, rootlocus_grader.codec as _codec
+import rootlocus_grader.kernel as _kernel, rootlocus_grader.codec as _codec, rootlocus_grader.keys as _keys
 from IPython.display import display as _show
 def _fake_snapshot(question, names, nonce):
-    _show({_kernel.MIME: {"nonce": nonce, "question": question,
+    _show({_keys.ANSWERS_MIME: {"nonce": nonce, "question": question,
                           "answers": {name: {"$missing": True} for name in names}}}, raw=True)
 _kernel.snapshot = _fake_snapshot
 _codec.encode = lambda value, **kwargs: 1.0

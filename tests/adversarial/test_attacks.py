@@ -24,8 +24,8 @@ import pytest
 
 import hostile as h
 from rootlocus_grader.cli import main
-from rootlocus_grader.grade import CACHE_DIR, load_lesson
-from rootlocus_grader.limits import CONTROLLERS, PREFIX, cgroup_support
+from rootlocus_grader.run.pipeline import CACHE_DIR, load_lesson
+from rootlocus_grader.sandbox.limits import CONTROLLERS, PREFIX, cgroup_support
 
 pytestmark = [pytest.mark.kernel, pytest.mark.sandbox]
 

@@ -28,10 +28,10 @@ import nbformat
 import pytest
 
 import hostile as h
-from rootlocus_grader import forkserver
+from rootlocus_grader.sandbox import forkserver
 from rootlocus_grader.cli import main
-from rootlocus_grader.jail import tmpfs_options
-from rootlocus_grader.sandbox import (
+from rootlocus_grader.sandbox.jail import tmpfs_options
+from rootlocus_grader.sandbox.plan import (
     HOME_BYTES,
     HOME_INODES,
     SANDBOX_HOME,

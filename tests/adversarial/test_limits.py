@@ -1,4 +1,4 @@
-"""Per-submission cgroups (rootlocus_grader.limits) on their own, with plain processes."""
+"""Per-submission cgroups (rootlocus_grader.sandbox.limits) on their own, with plain processes."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import pytest
 
 import hostile as h
 from rootlocus_grader.errors import CgroupUnavailableError
-from rootlocus_grader.limits import CgroupLimits, cgroup_support, submission_cgroup
+from rootlocus_grader.sandbox.limits import CgroupLimits, cgroup_support, submission_cgroup
 
 
 FORK_UNTIL_REFUSED = """
@@ -88,7 +88,7 @@ def test_limits_must_be_positive():
 
 
 def test_cgroups_of_a_grader_that_is_gone_are_found_and_removed(usable):
-    from rootlocus_grader.limits import PREFIX, _parents, stale_cgroups
+    from rootlocus_grader.sandbox.limits import PREFIX, _parents, stale_cgroups
 
     parents = _parents(Path("/sys/fs/cgroup"))
     name = f"{PREFIX}-999999999-{os.getpid()}"          # no process can have that pid
@@ -111,7 +111,7 @@ def test_sandboxes_left_by_a_dead_grader_are_killed_by_the_next_sweep(usable):
     """A process in the cgroup of a grader that is gone is ended, and the cgroup removed."""
     import subprocess
 
-    from rootlocus_grader.limits import PREFIX, Cgroup, _parents, sweep_stale_cgroups
+    from rootlocus_grader.sandbox.limits import PREFIX, Cgroup, _parents, sweep_stale_cgroups
 
     parents = _parents(Path("/sys/fs/cgroup"))
     name = f"{PREFIX}-999999998-{os.getpid()}"

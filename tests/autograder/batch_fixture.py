@@ -14,14 +14,14 @@ from pathlib import Path
 import nbformat
 
 from lesson_fixture import MINI, MINI_SPEC
-from rootlocus_grader.grade import CACHE_DIR, GradeOptions, load_lesson, release_lesson
-from rootlocus_grader.samples import build_samples
-from rootlocus_grader.sandbox import ResourceLimits
+from rootlocus_grader.run.pipeline import CACHE_DIR, GradeOptions, load_lesson, release_lesson
+from rootlocus_grader.author.samples import build_samples
+from rootlocus_grader.sandbox.plan import ResourceLimits
 
 LESSON = MINI          # the lesson the batch tests grade
 POINTS = {q["id"]: float(q["points"]) for q in tomllib.loads(MINI_SPEC.read_text())["questions"]}
 FULL = sum(POINTS.values())
-# the points of the partly_wrong sample (see rootlocus_grader.samples): the first question's
+# the points of the partly_wrong sample (see rootlocus_grader.author.samples): the first question's
 # last answer of two and the second and fourth questions are spoilt
 PARTLY_WRONG = POINTS["q1"] / 2 + POINTS["q3"]   # q4 spoilt: neither on nor covering the locus
 

@@ -13,8 +13,8 @@ import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rootlocus_grader import checks
-from rootlocus_grader.checks import CheckResult, build
+from rootlocus_grader.judge import checks
+from rootlocus_grader.judge.checks import CheckResult, build
 from rootlocus_grader.codec import MISSING, AxesData, FigureData, LineData, TooLarge, Unsupported, decode
 from rootlocus_grader.errors import ReferenceValueError, SpecError
 

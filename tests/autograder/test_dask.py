@@ -18,8 +18,8 @@ import pytest
 from batch_fixture import FULL, LESSON, copy_references, in_ci, seed, write_submissions
 from rootlocus_grader import codec
 from rootlocus_grader.cli import main
-from rootlocus_grader.grade import CACHE_DIR, GradeOptions, load_lesson, prepare_batch
-from rootlocus_grader.sandbox import ResourceLimits
+from rootlocus_grader.run.pipeline import CACHE_DIR, GradeOptions, load_lesson, prepare_batch
+from rootlocus_grader.sandbox.plan import ResourceLimits
 
 if in_ci():
     import distributed  # noqa: F401 - CI must have the dask extra: fail, never skip
@@ -148,7 +148,7 @@ def _floats(value) -> list[float]:
 
 
 def test_an_unreachable_scheduler_is_a_clear_error(graded, tmp_path, monkeypatch):
-    import rootlocus_grader.cluster as cluster
+    import rootlocus_grader.run.cluster as cluster
 
     monkeypatch.setattr(cluster, "CONNECT_SECONDS", 2)
     out = tmp_path / "out"

@@ -6,8 +6,8 @@ from pathlib import Path
 
 from nbformat.v4 import new_code_cell, new_notebook
 
-from rootlocus_grader.execute import ANSWERS_MIME, OUTPUT_CHARS_PER_CELL, _GraderClient
-from rootlocus_grader.sandbox import KernelPlan, ResourceLimits, bwrap_command
+from rootlocus_grader.execute.notebook import ANSWERS_MIME, OUTPUT_CHARS_PER_CELL, _GraderClient
+from rootlocus_grader.sandbox.plan import KernelPlan, ResourceLimits, bwrap_command
 
 
 def _stream(text: str) -> dict:

@@ -6,8 +6,8 @@ import pytest
 from nbformat.v4 import new_code_cell, new_notebook, new_output
 
 from rootlocus_grader import codec
-from rootlocus_grader.extract import ANSWERS_MIME, Unreadable, read_probe, read_raw_probe
-from rootlocus_grader.sanitize import Probe
+from rootlocus_grader.execute.extract import ANSWERS_MIME, Unreadable, read_probe, read_raw_probe
+from rootlocus_grader.prepare.sanitize import Probe
 
 NONCE = "f00dcafe1234"
 PROBE = Probe("q1", ("x", "y"), "rlg-probe-abc", 1, (0,))

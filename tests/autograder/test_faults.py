@@ -1,7 +1,7 @@
 """Faults of the grader's machine and of kernels: unwritable or full output directories, a write
 failing in the middle of a batch, a second run on the same directory, kernels that die.
 
-The batch-layer tests drive :func:`rootlocus_grader.batch.run_batch` with a runner that makes
+The batch-layer tests drive :func:`rootlocus_grader.run.batch.run_batch` with a runner that makes
 results without kernels (the part under test is what happens around them); the kernel tests
 run real crashing notebooks, one batch each, sharing one reference run.
 """
@@ -21,8 +21,8 @@ from pathlib import Path
 import nbformat
 import pytest
 
-import rootlocus_grader.batch as batch_module
-import rootlocus_grader.grade as grade_module
+import rootlocus_grader.run.batch as batch_module
+import rootlocus_grader.run.pipeline as grade_module
 from batch_fixture import (
     FULL,
     LESSON,
@@ -33,7 +33,7 @@ from batch_fixture import (
     write_submissions,
 )
 from lesson_fixture import MINI_SPEC
-from rootlocus_grader.batch import (
+from rootlocus_grader.run.batch import (
     Done,
     estimate_bytes,
     grading_fingerprint,
@@ -43,11 +43,11 @@ from rootlocus_grader.batch import (
 )
 from rootlocus_grader.cli import main
 from rootlocus_grader.errors import KernelStartError, OutputDirectoryError
-from rootlocus_grader.execute import CellRun, Execution
-from rootlocus_grader.grade import GradeOptions, RunPlan, execute_submission, load_lesson
-from rootlocus_grader.results import QuestionResult, SubmissionResult
-from rootlocus_grader.sandbox import ResourceLimits
-from rootlocus_grader.sanitize import is_answer, nbgrader
+from rootlocus_grader.execute.notebook import CellRun, Execution
+from rootlocus_grader.run.pipeline import GradeOptions, RunPlan, execute_submission, load_lesson
+from rootlocus_grader.report.records import QuestionResult, SubmissionResult
+from rootlocus_grader.sandbox.plan import ResourceLimits
+from rootlocus_grader.prepare.sanitize import is_answer, nbgrader
 
 OPTIONS = GradeOptions(sandbox="none", limits=ResourceLimits(cell_timeout=10))
 CLASS = ("anna", "ben", "cleo")

@@ -10,9 +10,9 @@ import matplotlib.image
 import numpy as np
 import pytest
 
-from rootlocus_grader.figures import REFERENCE_COLOUR, STUDENT_COLOUR
-from rootlocus_grader.report import feedback_html
-from rootlocus_grader.results import Curve, LocusPicture, QuestionResult, SubmissionResult
+from rootlocus_grader.report.figures import REFERENCE_COLOUR, STUDENT_COLOUR
+from rootlocus_grader.report.writers import feedback_html
+from rootlocus_grader.report.records import Curve, LocusPicture, QuestionResult, SubmissionResult
 
 pytestmark = pytest.mark.browser
 CHROMIUM = "/usr/bin/chromium"

@@ -9,8 +9,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rootlocus_grader.figures import REFERENCE_COLOUR, STUDENT_COLOUR, locus_png, thinned
-from rootlocus_grader.results import Curve, LocusPicture
+from rootlocus_grader.report.figures import REFERENCE_COLOUR, STUDENT_COLOUR, locus_png, thinned
+from rootlocus_grader.report.records import Curve, LocusPicture
 
 
 def _close_to(pixels: np.ndarray, colour: str) -> np.ndarray:

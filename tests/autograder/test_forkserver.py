@@ -25,12 +25,12 @@ import pytest
 from nbformat.v4 import new_code_cell, new_notebook
 
 from lesson_fixture import MINI, MINI_SPEC
-from rootlocus_grader import forkserver
+from rootlocus_grader.sandbox import forkserver
 from rootlocus_grader.cli import main
-from rootlocus_grader.execute import execute_notebook
-from rootlocus_grader.grade import load_lesson
-from rootlocus_grader.sandbox import SANDBOX_HOME, ResourceLimits
-from rootlocus_grader.samples import build_samples
+from rootlocus_grader.execute.notebook import execute_notebook
+from rootlocus_grader.run.pipeline import load_lesson
+from rootlocus_grader.sandbox.plan import SANDBOX_HOME, ResourceLimits
+from rootlocus_grader.author.samples import build_samples
 
 pytestmark = [pytest.mark.kernel, pytest.mark.sandbox]
 IN_CI = os.environ.get("CI", "").lower() == "true"
@@ -288,7 +288,7 @@ def test_nothing_outlives_the_runs(pair):
     for sandbox in pair["sandboxes"].values():
         for pid in sandbox["pids"]:
             assert not Path(f"/proc/{pid}").exists() or \
-                "rootlocus_grader.zygote" not in Path(f"/proc/{pid}/cmdline").read_text()
+                "rootlocus_grader.sandbox.zygote" not in Path(f"/proc/{pid}/cmdline").read_text()
     zygote = forkserver.shared_server().pid
     children = Path(f"/proc/{zygote}/task/{zygote}/children").read_text().split()
     assert children == []                      # the zygote keeps no kernel of its own

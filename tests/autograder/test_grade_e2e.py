@@ -22,12 +22,12 @@ import pytest
 from lesson_fixture import MINI, MINI_SPEC
 from rootlocus_grader import codec
 from rootlocus_grader.cli import main
-from rootlocus_grader.execute import execute_notebook
-from rootlocus_grader.forkserver import shared_zygote_pids
-from rootlocus_grader.grade import load_lesson
-from rootlocus_grader.limited import shared_server_pid
-from rootlocus_grader.sandbox import ResourceLimits
-from rootlocus_grader.samples import build_samples
+from rootlocus_grader.execute.notebook import execute_notebook
+from rootlocus_grader.sandbox.forkserver import shared_zygote_pids
+from rootlocus_grader.run.pipeline import load_lesson
+from rootlocus_grader.judge.limited import shared_server_pid
+from rootlocus_grader.sandbox.plan import ResourceLimits
+from rootlocus_grader.author.samples import build_samples
 
 pytestmark = [pytest.mark.kernel, pytest.mark.sandbox]
 REPO = Path(__file__).resolve().parents[2]
@@ -208,7 +208,7 @@ print(json.dumps(found))
     assert found["cwd_files"] == ["student.ipynb"]
     assert found["write_scratch"] is True
     assert found["write_usr"] is False and found["write_package"] is False
-    assert "rootlocus_grader.launcher" in found["pid1"]     # bwrap --as-pid-1: no bwrap inside
+    assert "rootlocus_grader.sandbox.launcher" in found["pid1"]     # bwrap --as-pid-1: no bwrap inside
     assert not (REPO / "note.txt").exists()
     left = subprocess.run(["pgrep", "-f", "sleep 987.5"], capture_output=True, text=True).stdout
     assert left.strip() == ""                                 # gone with the sandbox

@@ -6,10 +6,10 @@ from __future__ import annotations
 import pytest
 from nbformat.v4 import new_code_cell, new_notebook
 
-from rootlocus_grader.execute import FIGURES_DRAWN, execute_notebook
-from rootlocus_grader.report import FIGURES_NOTE, executed_notebook
-from rootlocus_grader.sandbox import ResourceLimits
-from rootlocus_grader.sanitize import GRADER_KEY
+from rootlocus_grader.execute.notebook import execute_notebook
+from rootlocus_grader.report.writers import FIGURES_NOTE, executed_notebook
+from rootlocus_grader.sandbox.plan import ResourceLimits
+from rootlocus_grader.keys import FIGURES_DRAWN, GRADER_KEY
 
 pytestmark = [pytest.mark.kernel, pytest.mark.sandbox]
 

@@ -12,6 +12,7 @@ import pytest
 import sympy
 
 from rootlocus_grader import kernel
+from rootlocus_grader.keys import ANSWERS_MIME
 from rootlocus_grader.codec import MISSING, Unsupported, decode
 from rootlocus_grader.errors import NotInKernelError
 
@@ -49,8 +50,8 @@ def test_snapshot_publishes_one_message_with_only_the_mime_key(shell):
     assert kernel.snapshot("q1", ["omega", "poles", "den", "stub", "absent", "weird"], "n-123") \
         is None
     (message,) = shell.display_pub.messages
-    assert list(message["data"]) == [kernel.MIME]
-    body = json.loads(json.dumps(message["data"][kernel.MIME], allow_nan=False))
+    assert list(message["data"]) == [ANSWERS_MIME]
+    body = json.loads(json.dumps(message["data"][ANSWERS_MIME], allow_nan=False))
     assert body["nonce"] == "n-123" and body["question"] == "q1"
     answers = {name: decode(value) for name, value in body["answers"].items()}
     assert answers["omega"] == 0.124
@@ -198,8 +199,8 @@ def test_snapshot_in_a_real_kernel_is_decodable():
     NotebookClient(notebook, timeout=60, kernel_name="python3").execute()
     outputs = notebook.cells[1].outputs
     assert [o["output_type"] for o in outputs] == ["display_data"]
-    assert list(outputs[0]["data"]) == [kernel.MIME]
-    body = outputs[0]["data"][kernel.MIME]
+    assert list(outputs[0]["data"]) == [ANSWERS_MIME]
+    body = outputs[0]["data"][ANSWERS_MIME]
     assert body["nonce"] == "n0nce" and body["question"] == "q1"
     answers = {name: decode(value) for name, value in body["answers"].items()}
     np.testing.assert_allclose(np.sort_complex(answers["poles"]),

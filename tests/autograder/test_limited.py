@@ -1,4 +1,4 @@
-"""The check server (rootlocus_grader.limited): time and memory limits, threads, its lifetime."""
+"""The check server (rootlocus_grader.judge.limited): time and memory limits, threads, its lifetime."""
 
 from __future__ import annotations
 
@@ -19,9 +19,9 @@ from pathlib import Path
 import pytest
 import sympy
 
-from rootlocus_grader.checks import LIMITED_TASKS
+from rootlocus_grader.judge.checks import LIMITED_TASKS
 from rootlocus_grader.errors import UnknownTaskError
-from rootlocus_grader.limited import (PROCESS_NAME, LimitedServer, _load_arguments, run_limited,
+from rootlocus_grader.judge.limited import (PROCESS_NAME, LimitedServer, _load_arguments, run_limited,
                                       shared_server)
 
 s, M_q = sympy.symbols("s M_q")
@@ -183,7 +183,7 @@ def test_a_closed_server_is_gone():
 
 GRADER = """
 import sys, threading, sympy
-from rootlocus_grader import limited
+from rootlocus_grader.judge import limited
 
 print(limited.run_limited("numbers", ([sympy.Integer(3)],), 5.0)[0], flush=True)
 print(limited.shared_server().pid, flush=True)
@@ -222,7 +222,7 @@ def test_the_server_and_its_child_die_with_a_killed_grader():
 def _ask_in_a_daemon(connection) -> None:
     import sympy
 
-    from rootlocus_grader.limited import run_limited
+    from rootlocus_grader.judge.limited import run_limited
 
     connection.send((multiprocessing.current_process().daemon,
                      run_limited("numbers", ([sympy.Rational(1, 8)],), 5.0)))

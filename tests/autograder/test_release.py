@@ -10,13 +10,13 @@ import pytest
 
 from lesson_fixture import mini_answers, mini_notebook
 from rootlocus_grader.errors import LessonError
-from rootlocus_grader.release import (
+from rootlocus_grader.author.release import (
     FORMS_CELL_ID,
     release_notebook,
     strip_solution,
     validate_lesson,
 )
-from rootlocus_grader.sanitize import is_answer, nbgrader
+from rootlocus_grader.prepare.sanitize import is_answer, nbgrader
 
 FORMS = {"q1": {"kind": "number"}, "q2": {"kind": "roots", "count": 3}}
 

@@ -14,9 +14,9 @@ import matplotlib.image
 import numpy as np
 import pytest
 
-from rootlocus_grader.batch import finished_result
-from rootlocus_grader.grade import tampered_message
-from rootlocus_grader.report import (
+from rootlocus_grader.run.batch import finished_result
+from rootlocus_grader.run.pipeline import tampered_message
+from rootlocus_grader.report.writers import (
     feedback_html,
     gradebook_csv,
     gradebook_table,
@@ -27,7 +27,7 @@ from rootlocus_grader.report import (
     write_atomic,
     write_submission_reports,
 )
-from rootlocus_grader.results import (
+from rootlocus_grader.report.records import (
     SUBMISSION_STATUSES,
     Curve,
     LocusPicture,

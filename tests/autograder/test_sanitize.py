@@ -14,10 +14,10 @@ from nbformat.v4 import new_code_cell, new_markdown_cell, new_output
 
 from lesson_fixture import MINI, mini_answers, mini_notebook
 from rootlocus_grader.errors import MalformedSubmissionError
-from rootlocus_grader.execute import FIGURES_DRAWN
-from rootlocus_grader.grade import load_lesson
-from rootlocus_grader.release import release_notebook
-from rootlocus_grader.sanitize import (
+from rootlocus_grader.keys import FIGURES_DRAWN
+from rootlocus_grader.run.pipeline import load_lesson
+from rootlocus_grader.author.release import release_notebook
+from rootlocus_grader.prepare.sanitize import (
     GRADER_KEY,
     PROBE_PREFIX,
     instrument,

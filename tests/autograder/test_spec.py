@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rootlocus_grader.checks import build
+from rootlocus_grader.judge.checks import build
 from rootlocus_grader.errors import ReferenceValueError, SpecError
-from rootlocus_grader.spec import FORMAT, LessonSpec, forms, load_spec
+from rootlocus_grader.author.spec import FORMAT, LessonSpec, forms, load_spec
 
 GOOD = """
 format = 1

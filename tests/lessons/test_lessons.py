@@ -15,7 +15,7 @@ import nbformat
 import pytest
 
 from rootlocus_grader.cli import main as grader
-from rootlocus_grader.spec import load_spec
+from rootlocus_grader.author.spec import load_spec
 
 LESSONS = Path(__file__).resolve().parents[2] / "lessons"
 NOTEBOOKS = sorted(LESSONS.glob("[0-9][0-9]_*.ipynb"))

@@ -43,13 +43,11 @@ from dataclasses import dataclass
 import nbformat
 from nbformat import NotebookNode
 
-from .errors import MalformedSubmissionError
+from rootlocus_grader.errors import MalformedSubmissionError
+from rootlocus_grader.keys import FIGURES_DRAWN, GRADER_KEY, KERNELSPEC, PROBE_PREFIX
 
-GRADER_KEY = "rootlocus_grader"
-PROBE_PREFIX = "rlg-probe-"
 MAX_SUBMISSION_BYTES = 50 * 1024 * 1024
 MAX_CELLS = 5_000
-KERNELSPEC = {"name": "python3", "display_name": "Python 3 (ipykernel)", "language": "python"}
 _CELL_ID = re.compile(r"^[a-zA-Z0-9-_]{1,64}$")
 _LISTED = 8
 _READ_ONLY = ("the grader ran the released version of it instead, and your points come from "
@@ -334,7 +332,6 @@ def _is_run_record(section: object) -> bool:
     """True for the notebook metadata the grader itself writes into an executed notebook
     (``{"figures_drawn": bool}``): a student handing in the executed notebook they were given
     back carries it innocently."""
-    from .execute import FIGURES_DRAWN
 
     return (isinstance(section, Mapping) and set(section) == {FIGURES_DRAWN}
             and isinstance(section[FIGURES_DRAWN], bool))

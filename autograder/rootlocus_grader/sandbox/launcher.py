@@ -4,19 +4,19 @@ The grader launches every fresh student kernel through this module (inside the b
 sandbox when there is one), so that a submission cannot use more CPU time, memory, processes
 or file size than the instructor allowed::
 
-    python -m rootlocus_grader.launcher --cpu-seconds 330 --memory-mb 2048 \\
+    python -m rootlocus_grader.sandbox.launcher --cpu-seconds 330 --memory-mb 2048 \\
         --max-processes 64 --file-mb 100 --seal /tmp/rlg-x/run -- -f /tmp/rlg-x/run/k.json
 
 It sets the rlimits, then starts ``IPKernelApp`` in this same process (as
 ``ipykernel_launcher`` would). With ``--seal`` (in the sandbox, where bubblewrap runs it as
 pid 1 with ``CAP_SYS_ADMIN`` and ``CAP_SETPCAP`` of the sandbox's user namespace) it first
-moves into a mount namespace of its own (:func:`rootlocus_grader.jail.own_mount_namespace`;
+moves into a mount namespace of its own (:func:`rootlocus_grader.sandbox.jail.own_mount_namespace`;
 no process is left in bubblewrap's, whose runtime directory stays writable) and forks:
 
 - the first process, the sandbox's init, keeps the capabilities until it has sealed, then
   gives them up, forwards signals to the kernel and reaps orphans until the kernel ends
   (its pid namespace, and every process in it, ends with it);
-- the second gives up every capability (:func:`rootlocus_grader.jail.drop_privileges`)
+- the second gives up every capability (:func:`rootlocus_grader.sandbox.jail.drop_privileges`)
   while it is still single-threaded and becomes the kernel: it initialises (binding its IPC
   sockets in the runtime directory; ipykernel also rewrites the connection file there if
   it lacks anything), waits until every
@@ -26,7 +26,7 @@ no process is left in bubblewrap's, whose runtime directory stays writable) and 
 Without ``--seal`` (``--sandbox none``) nothing is sealed and the kernel runs in the
 launcher's own process.
 
-:func:`run_kernel` is shared with the fork server's kernels (:mod:`rootlocus_grader.zygote`),
+:func:`run_kernel` is shared with the fork server's kernels (:mod:`rootlocus_grader.sandbox.zygote`),
 whose sealer is the sandbox's init.
 
 Examples
@@ -116,7 +116,7 @@ def parse_arguments(argv: list[str]) -> Launch:
     >>> launch.limits.cpu_seconds, launch.seal
     (1, ())
     """
-    parser = argparse.ArgumentParser(prog="python -m rootlocus_grader.launcher")
+    parser = argparse.ArgumentParser(prog="python -m rootlocus_grader.sandbox.launcher")
     parser.add_argument("--cpu-seconds", type=int, required=True)
     parser.add_argument("--memory-mb", type=int, required=True)
     parser.add_argument("--max-processes", type=int, required=True)
@@ -164,7 +164,7 @@ def socket_files(app: Any) -> tuple[Path, ...]:
 
 def _wait_until_bound(app: Any, timeout: float = BIND_SECONDS) -> None:
     """Wait until every socket of ``app`` is bound (the heartbeat binds in its own thread)."""
-    from .errors import SandboxSetupError
+    from rootlocus_grader.errors import SandboxSetupError
 
     deadline = time.monotonic() + timeout
     files = socket_files(app)
@@ -178,7 +178,7 @@ def _wait_until_bound(app: Any, timeout: float = BIND_SECONDS) -> None:
 
 def run_kernel(kernel_arguments: Sequence[str], sealer: socket.socket | None) -> None:
     """Initialise ``IPKernelApp`` with ``kernel_arguments``; if ``sealer`` is given, have the
-    runtime directory sealed through it (:func:`rootlocus_grader.jail.request_seal`) once
+    runtime directory sealed through it (:func:`rootlocus_grader.sandbox.jail.request_seal`) once
     every socket is bound; then serve until the kernel ends.
 
     Raises
@@ -194,7 +194,7 @@ def run_kernel(kernel_arguments: Sequence[str], sealer: socket.socket | None) ->
     app = IPKernelApp.instance()
     app.initialize(list(kernel_arguments))
     if sealer is not None:
-        from .jail import request_seal
+        from rootlocus_grader.sandbox.jail import request_seal
 
         _wait_until_bound(app)
         request_seal(sealer)
@@ -204,7 +204,7 @@ def run_kernel(kernel_arguments: Sequence[str], sealer: socket.socket | None) ->
 def _sealer(channel: socket.socket, paths: Sequence[str], kernel: int) -> NoReturn:
     """The sandbox's init: seal ``paths`` when the kernel asks, give up every capability,
     forward signals to the kernel, reap orphans, and exit with the kernel's status."""
-    from .jail import drop_privileges, forward_signals, reap_until, serve_seal
+    from rootlocus_grader.sandbox.jail import drop_privileges, forward_signals, reap_until, serve_seal
 
     forward_signals(kernel)
     serve_seal(channel, paths)
@@ -215,8 +215,8 @@ def _sealer(channel: socket.socket, paths: Sequence[str], kernel: int) -> NoRetu
 def _split_sealer(paths: Sequence[str]) -> socket.socket:
     """Fork the sealer (:func:`_sealer`, which never returns); in the kernel, drop every
     capability and return the channel to the sealer."""
-    from .errors import SandboxSetupError
-    from .jail import die_with_parent, drop_privileges, own_mount_namespace
+    from rootlocus_grader.errors import SandboxSetupError
+    from rootlocus_grader.sandbox.jail import die_with_parent, drop_privileges, own_mount_namespace
 
     own_mount_namespace()
     ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
@@ -242,7 +242,7 @@ def main(argv: list[str]) -> None:  # pragma: no cover - becomes the kernel
     apply_limits(launch.limits)
     if sys.path and sys.path[0] in ("", os.getcwd()):
         del sys.path[0]              # as ipykernel_launcher does: the cwd is not importable
-    from .errors import SandboxSetupError
+    from rootlocus_grader.errors import SandboxSetupError
 
     try:
         sealer = _split_sealer(launch.seal) if launch.seal else None

@@ -31,8 +31,8 @@ from pathlib import Path
 import nbformat
 from nbformat import NotebookNode
 
-from .release import _MARKER
-from .sanitize import is_answer, nbgrader
+from rootlocus_grader.author.release import _MARKER
+from rootlocus_grader.prepare.sanitize import is_answer, nbgrader
 
 SAMPLE_NAMES = ("correct", "partly_wrong", "blank", "crashing", "looping", "cheating")
 

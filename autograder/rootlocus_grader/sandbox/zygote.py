@@ -1,19 +1,19 @@
 """The fork server's zygote: a process that imports the course stack once and forks kernels.
 
-Started by :class:`rootlocus_grader.forkserver.ForkServer` as
-``python -m rootlocus_grader.zygote --socket FD`` with the student kernels' environment, it
+Started by :class:`rootlocus_grader.sandbox.forkserver.ForkServer` as
+``python -m rootlocus_grader.sandbox.zygote --socket FD`` with the student kernels' environment, it
 imports :data:`PRELOAD` (numpy, scipy, sympy, control, matplotlib, IPython, ipykernel, the
 course library), starts no thread, and then serves requests on its socket, one
 :class:`SpawnRequest` at a time. It never reads a lesson, a connection file or a submission.
 For each request it forks three processes, so that every kernel gets a sandbox of its own:
 
 - the *keeper* joins the submission's cgroups, enters new namespaces
-  (:func:`rootlocus_grader.jail.enter_namespaces`), forks the init, hands the grader a pidfd
+  (:func:`rootlocus_grader.sandbox.jail.enter_namespaces`), forks the init, hands the grader a pidfd
   of it over the request's own channel, waits for it and reports its exit status;
 - the *init*, pid 1 of the new pid namespace, builds the sandbox's view
-  (:func:`rootlocus_grader.jail.build_view`), forks the kernel, says ``ready``, seals the
+  (:func:`rootlocus_grader.sandbox.jail.build_view`), forks the kernel, says ``ready``, seals the
   runtime directory (makes it read-only) when the kernel asks
-  (:func:`rootlocus_grader.jail.serve_seal`), forwards signals to the kernel and reaps
+  (:func:`rootlocus_grader.sandbox.jail.serve_seal`), forwards signals to the kernel and reaps
   orphans; when it ends (the kernel exited, or the grader killed it) the Linux kernel kills
   every process of the namespace;
 - the *kernel* starts a new session, takes its resource limits, drops every capability
@@ -23,7 +23,7 @@ For each request it forks three processes, so that every kernel gets a sandbox o
   numpy's and sympy's global generators are reseeded here), points matplotlib at its own
   config directory, initialises ``IPKernelApp`` on the connection file (binding its IPC
   sockets in the runtime directory), has the init seal that directory, and only then starts
-  serving (:func:`rootlocus_grader.launcher.run_kernel`), so no student code runs while
+  serving (:func:`rootlocus_grader.sandbox.launcher.run_kernel`), so no student code runs while
   the runtime directory is writable.
 
 The zygote holds no file descriptor but its socket and the read-only files its libraries
@@ -87,7 +87,7 @@ class SpawnRequest:
     ----------
     mounts
         The sandbox's view, as ``(kind, source, target, size, inodes)`` rows of
-        :func:`rootlocus_grader.sandbox.sandbox_mounts`.
+        :func:`rootlocus_grader.sandbox.plan.sandbox_mounts`.
     root
         An empty host directory on which the sandbox's root tmpfs is mounted.
     connection_file
@@ -104,10 +104,10 @@ class SpawnRequest:
         ``cgroup.procs`` files the sandbox joins before anything else (may be empty).
     kernel_arguments
         Options for ``IPKernelApp`` after ``-f CONNECTION_FILE``
-        (:func:`rootlocus_grader.sandbox.kernel_arguments`).
+        (:func:`rootlocus_grader.sandbox.plan.kernel_arguments`).
     seal
         Paths (inside the sandbox) made read-only once the kernel has bound its sockets
-        (:func:`rootlocus_grader.sandbox.sealed_paths`; empty when not isolated).
+        (:func:`rootlocus_grader.sandbox.plan.sealed_paths`; empty when not isolated).
     """
 
     mounts: tuple[tuple[str, str, str, int, int], ...]
@@ -275,7 +275,7 @@ def _keeper(control: socket.socket, zygote: int, raw: bytes, channel_fd: int,
     try:
         control.close()
         signal.signal(signal.SIGCHLD, signal.SIG_DFL)
-        from .jail import die_with_parent, enter_namespaces
+        from rootlocus_grader.sandbox.jail import die_with_parent, enter_namespaces
 
         die_with_parent()
         if os.getppid() != zygote:
@@ -301,8 +301,8 @@ def _keeper(control: socket.socket, zygote: int, raw: bytes, channel_fd: int,
 
 def _init(request: SpawnRequest, channel: socket.socket, log_fd: int) -> NoReturn:
     try:
-        from .jail import build_view, die_with_parent, forward_signals, reap_until, serve_seal
-        from .sandbox import Mount
+        from rootlocus_grader.sandbox.jail import build_view, die_with_parent, forward_signals, reap_until, serve_seal
+        from rootlocus_grader.sandbox.plan import Mount
 
         die_with_parent()
         if request.isolate:
@@ -334,7 +334,7 @@ def _fresh_process_state(request: SpawnRequest) -> None:
     """Give the forked kernel the state a freshly started kernel would have."""
     import tempfile
 
-    from .sandbox import kernel_environment
+    from rootlocus_grader.sandbox.plan import kernel_environment
 
     os.environ.clear()
     os.environ.update(kernel_environment(sys.executable, home=request.home, tmp=request.tmp))
@@ -356,8 +356,8 @@ def _fresh_process_state(request: SpawnRequest) -> None:
 def _kernel(request: SpawnRequest, channel: socket.socket, log_fd: int,
             sealer: socket.socket | None) -> NoReturn:
     try:
-        from .jail import die_with_parent, drop_privileges
-        from .launcher import KernelLimits, apply_limits, run_kernel
+        from rootlocus_grader.sandbox.jail import die_with_parent, drop_privileges
+        from rootlocus_grader.sandbox.launcher import KernelLimits, apply_limits, run_kernel
 
         channel.close()
         die_with_parent()
@@ -385,7 +385,7 @@ def _kernel(request: SpawnRequest, channel: socket.socket, log_fd: int,
 
 def main(argv: Sequence[str] | None = None) -> None:  # pragma: no cover - a process of its own
     """Preload, say ``ready`` (or why not) on the socket, then serve requests."""
-    parser = argparse.ArgumentParser(prog="python -m rootlocus_grader.zygote")
+    parser = argparse.ArgumentParser(prog="python -m rootlocus_grader.sandbox.zygote")
     parser.add_argument("--socket", type=int, required=True, help="inherited socket descriptor")
     args = parser.parse_args(argv)
     control = socket.socket(fileno=args.socket)

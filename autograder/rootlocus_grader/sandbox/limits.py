@@ -1,6 +1,6 @@
 """Hard caps on one submission's processes and memory: a cgroup (v1) per sandbox.
 
-Resource limits set with ``setrlimit`` (see :mod:`rootlocus_grader.launcher`) are per process,
+Resource limits set with ``setrlimit`` (see :mod:`rootlocus_grader.sandbox.launcher`) are per process,
 and ``RLIMIT_NPROC`` is not enforced at all when the sandbox's user maps to root on the host,
 so a fork bomb or many medium-sized processes would get past them. A cgroup counts every
 process (and thread) and every page of the sandbox together, whatever they do:
@@ -43,7 +43,7 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import CgroupUnavailableError
+from rootlocus_grader.errors import CgroupUnavailableError
 
 CGROUP_ROOT = Path("/sys/fs/cgroup")
 """Where the cgroup v1 hierarchies are mounted, one directory per controller."""

@@ -2,7 +2,7 @@
 
 :func:`sandbox_mounts` describes the sandbox's file system view step by step; the fresh-kernel
 backend renders it as a ``bwrap`` command line (:func:`bwrap_command`), the fork server's
-children build it themselves (:mod:`rootlocus_grader.jail`). A sandboxed kernel sees:
+children build it themselves (:mod:`rootlocus_grader.sandbox.jail`). A sandboxed kernel sees:
 
 - a read-only view of the system (``/usr`` and the ``/bin``, ``/lib*``, ``/sbin`` links or
   directories, a few files of ``/etc``), of the Python installation and virtual environment
@@ -19,7 +19,7 @@ children build it themselves (:mod:`rootlocus_grader.jail`). A sandboxed kernel 
 
 So nothing a submission writes reaches the host's disk: even the kernel's own standard output
 and error go down a pipe of which the grader keeps only the tail
-(:class:`rootlocus_grader.execute.KernelLog`). With ``--sandbox none`` there is no sandbox
+(:class:`rootlocus_grader.execute.notebook.KernelLog`). With ``--sandbox none`` there is no sandbox
 and none of this holds: the kernel's home is a host directory it may fill, and only the
 per-file ``RLIMIT_FSIZE`` applies.
 
@@ -29,9 +29,9 @@ and network namespaces, dies with the grader (``--die-with-parent``), and every 
 starts dies with its pid namespace when the grader kills ``bwrap``. The kernel itself holds no
 capability; under bubblewrap one helper process of the sandbox keeps ``CAP_SYS_ADMIN`` and
 ``CAP_SETPCAP`` (of the sandbox's user namespace only) until it has made the runtime
-directory read-only (:mod:`rootlocus_grader.launcher`).
+directory read-only (:mod:`rootlocus_grader.sandbox.launcher`).
 
-Resource limits are set inside by :mod:`rootlocus_grader.launcher`.
+Resource limits are set inside by :mod:`rootlocus_grader.sandbox.launcher`.
 
 Examples
 --------
@@ -52,7 +52,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
-from .errors import SandboxUnavailableError
+from rootlocus_grader.errors import SandboxUnavailableError
 
 SANDBOX_HOME = "/home/student"
 SANDBOX_UID = 1000
@@ -247,13 +247,13 @@ def launcher_command(plan: KernelPlan, connection_file: str, *,
     ...                   python="/usr/bin/python3", readonly=())
     >>> argv = launcher_command(plan, "/r/k.json", sealed=("/r",))
     >>> argv[:3], argv[argv.index("--seal") + 1], argv[argv.index("--") + 1:][:2]
-    (['/usr/bin/python3', '-m', 'rootlocus_grader.launcher'], '/r', ['-f', '/r/k.json'])
+    (['/usr/bin/python3', '-m', 'rootlocus_grader.sandbox.launcher'], '/r', ['-f', '/r/k.json'])
     >>> "--seal" in launcher_command(plan, "/r/k.json", sealed=())
     False
     """
     limits = plan.limits
     seal = [part for path in sealed for part in ("--seal", path)]
-    return [plan.python, "-m", "rootlocus_grader.launcher",
+    return [plan.python, "-m", "rootlocus_grader.sandbox.launcher",
             "--cpu-seconds", str(limits.cpu_seconds), "--memory-mb", str(limits.memory_mb),
             "--max-processes", str(limits.max_processes), "--file-mb", str(limits.file_mb),
             *seal, "--", "-f", connection_file, *kernel_arguments(figures=plan.figures)]
@@ -403,14 +403,14 @@ def _bwrap_arguments(mount: Mount) -> list[str]:
 
 
 def bwrap_command(plan: KernelPlan, *, bwrap: str, connection_file: str) -> list[str]:
-    """The full ``bwrap ... python -m rootlocus_grader.launcher ...`` command of one kernel,
+    """The full ``bwrap ... python -m rootlocus_grader.sandbox.launcher ...`` command of one kernel,
     with the view of :func:`sandbox_mounts`.
 
     The sandbox gets ``CAP_SYS_ADMIN`` and ``CAP_SETPCAP`` of its own user namespace and
     nothing else (a root grader's ``bwrap`` would otherwise keep every capability): the
     launcher needs the first to make the runtime directory read-only and the second to empty
     its bounding set, and its kernel process gives up every capability before it starts
-    (:mod:`rootlocus_grader.launcher`). The launcher is the sandbox's pid 1
+    (:mod:`rootlocus_grader.sandbox.launcher`). The launcher is the sandbox's pid 1
     (``--as-pid-1``): bubblewrap's own init would stay in bubblewrap's mount namespace,
     where the runtime directory is writable, and the kernel could write there through
     ``/proc/1/root``.

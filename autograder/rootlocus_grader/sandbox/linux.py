@@ -3,7 +3,7 @@
 Python 3.11 has no ``os.unshare``, ``mount`` or ``pivot_root``; these thin wrappers call the C
 library (or ``syscall(2)`` where it has no wrapper) and turn a failure into
 :class:`~rootlocus_grader.errors.SandboxSetupError` naming the call, its arguments and the
-reason. Nothing here decides policy: :mod:`rootlocus_grader.jail` does.
+reason. Nothing here decides policy: :mod:`rootlocus_grader.sandbox.jail` does.
 
 Examples
 --------
@@ -21,7 +21,7 @@ import ctypes
 import os
 import platform
 
-from .errors import SandboxSetupError
+from rootlocus_grader.errors import SandboxSetupError
 
 CLONE_NEWNS = 0x00020000
 CLONE_NEWCGROUP = 0x02000000

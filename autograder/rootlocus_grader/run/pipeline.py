@@ -10,9 +10,9 @@ The same path serves three purposes:
 - :func:`grade_notebook` grades one submission in a fresh (sandboxed) kernel, in two halves
   that may run in different processes: :func:`execute_submission` (no reference value
   needed) and :func:`judge_submission` (on the instructor's side); batches are run by
-  :mod:`rootlocus_grader.batch`.
+  :mod:`rootlocus_grader.run.batch`.
 
-Every failure of a submission becomes data on its :class:`~rootlocus_grader.results.SubmissionResult`;
+Every failure of a submission becomes data on its :class:`~rootlocus_grader.report.records.SubmissionResult`;
 only the instructor's mistakes (unknown lesson, missing paths, no sandbox) and faults of the
 machine (a kernel that cannot be started at all) raise.
 
@@ -38,19 +38,19 @@ from typing import Any
 import numpy as np
 from nbformat import NotebookNode
 
-from . import codec
-from .errors import (
+from rootlocus_grader import codec
+from rootlocus_grader.errors import (
     KernelStartError,
     LessonError,
     PayloadError,
     ReleaseError,
     SubmissionPathError,
 )
-from .execute import Backend, CellRun, Execution, SandboxMode, execute_notebook
-from .extract import Snapshot, Unreadable, read_probe, read_raw_probe
-from .release import release_notebook
-from .report import write_atomic
-from .results import (
+from rootlocus_grader.execute.notebook import Backend, CellRun, Execution, SandboxMode, execute_notebook
+from rootlocus_grader.execute.extract import Snapshot, Unreadable, read_probe, read_raw_probe
+from rootlocus_grader.author.release import release_notebook
+from rootlocus_grader.report.writers import write_atomic
+from rootlocus_grader.report.records import (
     Curve,
     LocusPicture,
     QuestionResult,
@@ -58,8 +58,8 @@ from .results import (
     SubmissionResult,
     SubmissionStatus,
 )
-from .sandbox import ResourceLimits
-from .sanitize import Instrumented, Probe, Sanitized, instrument, read_submission, sanitize
+from rootlocus_grader.sandbox.plan import ResourceLimits
+from rootlocus_grader.prepare.sanitize import Instrumented, Probe, Sanitized, instrument, read_submission, sanitize
 
 CACHE_DIR = ".private"
 REVEAL_CHARS = 300
@@ -188,7 +188,7 @@ def load_lesson(path: Path | str) -> Lesson:
     SpecError
         When the check spec is invalid.
     """
-    from .spec import load_spec
+    from rootlocus_grader.author.spec import load_spec
 
     path = Path(path)
     if path.suffix != ".ipynb" or not path.is_file():
@@ -437,7 +437,7 @@ def require_full_marks(lesson: Lesson, solution: SubmissionResult) -> None:
 
     Examples
     --------
-    >>> from rootlocus_grader.results import QuestionResult, SubmissionResult
+    >>> from rootlocus_grader.report.records import QuestionResult, SubmissionResult
     >>> q = QuestionResult("q1", 0.0, 2.0, "error", "your answer cell raised NameError: x", "")
     >>> require_full_marks(None, SubmissionResult("solution", "m.ipynb", "graded", "", (q,), (),
     ...                                           1.0, 2.0))
@@ -447,7 +447,7 @@ def require_full_marks(lesson: Lesson, solution: SubmissionResult) -> None:
     """
     if solution.total >= solution.max_points:
         return
-    from .report import _number
+    from rootlocus_grader.report.writers import _number
 
     short = [f"{q.question_id} ({q.status}: {q.message})" for q in solution.questions
              if q.points < q.max_points]
@@ -481,7 +481,7 @@ def reference_answers(lesson: Lesson, options: GradeOptions, cache_dir: Path) ->
 
 def released_notebook(lesson: Lesson, references: References) -> NotebookNode:
     """The student notebook of ``lesson``, with the self-check's form hints."""
-    from .spec import forms
+    from rootlocus_grader.author.spec import forms
 
     return release_notebook(lesson.notebook, lesson.answers, forms(lesson.spec, references.values))
 
@@ -721,7 +721,7 @@ def _retry_note(execution: Execution) -> str:
 
 def tampered_message(altered: Sequence[str]) -> str:
     """The message of a submission marked ``tampered``: that it was graded as usual, then each
-    alteration :func:`~rootlocus_grader.sanitize.sanitize` found, as a sentence.
+    alteration :func:`~rootlocus_grader.prepare.sanitize.sanitize` found, as a sentence.
 
     Examples
     --------
@@ -739,7 +739,7 @@ def judge_submission(batch: Batch, executed: Executed, *, source: str) -> Submis
     """The result of a run submission, judged against the references (instructor side).
 
     A submission whose file is not a notebook is ``malformed``; one that
-    :func:`~rootlocus_grader.sanitize.sanitize` found altered where students may not alter it
+    :func:`~rootlocus_grader.prepare.sanitize.sanitize` found altered where students may not alter it
     is judged like any other (points kept) and marked ``tampered``, with
     :func:`tampered_message` as its message; every other one is ``graded``.
     """

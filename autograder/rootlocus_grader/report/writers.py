@@ -1,12 +1,12 @@
 """Render grading results: gradebook CSV, per-submission JSON, Gradescope JSON, feedback HTML.
 
-Every renderer is a pure function of :class:`~rootlocus_grader.results.SubmissionResult`
+Every renderer is a pure function of :class:`~rootlocus_grader.report.records.SubmissionResult`
 values; :func:`write_reports` puts them on disk, each file atomically (temporary file in the
 same directory, then ``os.replace``), so an interrupted run never leaves half a file.
 
 Examples
 --------
->>> from rootlocus_grader.results import QuestionResult, SubmissionResult
+>>> from rootlocus_grader.report.records import QuestionResult, SubmissionResult
 >>> q = QuestionResult("q1", 2.0, 2.0, "passed", "all answers are right", "")
 >>> r = SubmissionResult("bob", "bob.ipynb", "graded", "", (q,), (), 1.0, 2.0)
 >>> print(gradebook_csv([r], ["q1"]).strip())
@@ -31,7 +31,7 @@ from typing import Any
 
 import nbformat
 
-from .results import QuestionResult, SubmissionResult
+from rootlocus_grader.report.records import QuestionResult, SubmissionResult
 
 _STATUS_WORDS = {
     "passed": "passed", "partial": "partly right", "failed": "not right yet",
@@ -70,12 +70,12 @@ def results_json(result: SubmissionResult, *, key: str = "") -> dict[str, Any]:
     result
         The submission's result.
     key
-        The grading key it was graded under (see :mod:`rootlocus_grader.batch`), by which a
+        The grading key it was graded under (see :mod:`rootlocus_grader.run.batch`), by which a
         later run of the same batch knows it need not grade it again; ``""`` for none.
 
     Examples
     --------
-    >>> from rootlocus_grader.results import SubmissionResult
+    >>> from rootlocus_grader.report.records import SubmissionResult
     >>> results_json(SubmissionResult("x", "x.ipynb", "malformed", "not JSON", (), (), 0.1, 8.0))["total"]
     0.0
     """
@@ -109,7 +109,7 @@ def result_from_json(data: Any) -> SubmissionResult:
 
     Examples
     --------
-    >>> from rootlocus_grader.results import QuestionResult, SubmissionResult
+    >>> from rootlocus_grader.report.records import QuestionResult, SubmissionResult
     >>> r = SubmissionResult("al", "al.ipynb", "graded", "", (QuestionResult("q1", 1.0, 2.0,
     ...                      "partial", "half", ""),), ("a note",), 1.5, 2.0, attempts=2)
     >>> back = result_from_json(json.loads(json.dumps(results_json(r, key="k"))))
@@ -120,7 +120,7 @@ def result_from_json(data: Any) -> SubmissionResult:
     ...
     ValueError: unknown submission status 'lost' (this grader writes graded, tampered, malformed); the record was not written by this version of the grader: grade the submission again
     """
-    from .results import QUESTION_STATUSES, SUBMISSION_STATUSES
+    from rootlocus_grader.report.records import QUESTION_STATUSES, SUBMISSION_STATUSES
 
     try:
         if data["status"] not in SUBMISSION_STATUSES:
@@ -184,7 +184,7 @@ def gradescope_json(result: SubmissionResult) -> dict[str, Any]:
 
     Examples
     --------
-    >>> from rootlocus_grader.results import QuestionResult, SubmissionResult
+    >>> from rootlocus_grader.report.records import QuestionResult, SubmissionResult
     >>> q = QuestionResult("q2", 0.5, 1.0, "partial", "one root of three is off", "")
     >>> data = gradescope_json(SubmissionResult("a", "a.ipynb", "graded", "", (q,), (), 2.0, 1.0))
     >>> sorted(data), data["tests"][0]["status"]
@@ -243,12 +243,12 @@ def feedback_html(result: SubmissionResult, *, title: str,
     title
         The lesson's title.
     draw
-        Turns a :class:`~rootlocus_grader.results.LocusPicture` into PNG bytes
-        (default :func:`rootlocus_grader.figures.locus_png`).
+        Turns a :class:`~rootlocus_grader.report.records.LocusPicture` into PNG bytes
+        (default :func:`rootlocus_grader.report.figures.locus_png`).
 
     Examples
     --------
-    >>> from rootlocus_grader.results import QuestionResult, SubmissionResult
+    >>> from rootlocus_grader.report.records import QuestionResult, SubmissionResult
     >>> q = QuestionResult("q1", 0.0, 1.0, "failed", "<script>x</script>", "Use numpy.roots.")
     >>> page = feedback_html(SubmissionResult("a", "a.ipynb", "graded", "", (q,), (), 1.0, 1.0),
     ...                      title="Modes")
@@ -256,7 +256,7 @@ def feedback_html(result: SubmissionResult, *, title: str,
     (False, True, True)
     """
     if draw is None:
-        from .figures import locus_png as draw
+        from rootlocus_grader.report.figures import locus_png as draw
     escape = html.escape
     parts = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
              f"<title>{escape(title)}: feedback for {escape(result.name)}</title>",
@@ -307,7 +307,7 @@ def gradebook_table(results: Sequence[SubmissionResult], question_ids: Sequence[
 
     Examples
     --------
-    >>> from rootlocus_grader.results import QuestionResult, SubmissionResult
+    >>> from rootlocus_grader.report.records import QuestionResult, SubmissionResult
     >>> q = QuestionResult("q1", 1.0, 2.0, "partial", "", "")
     >>> print(gradebook_table([SubmissionResult("al", "al.ipynb", "tampered", "", (q,), (), 1.0, 2.0)], ["q1"]))
     name  total  status    q1
@@ -339,7 +339,7 @@ def summary_line(results: Sequence[SubmissionResult], *, reused: int = 0) -> str
 
     Examples
     --------
-    >>> from rootlocus_grader.results import SubmissionResult
+    >>> from rootlocus_grader.report.records import SubmissionResult
     >>> summary_line([])
     'graded 0 submissions'
     >>> summary_line([SubmissionResult("x", "x.ipynb", "malformed", "not JSON", (), (), 0.1, 2.0)],
@@ -410,8 +410,7 @@ def executed_notebook(notebook: nbformat.NotebookNode) -> nbformat.NotebookNode:
     """
     import copy
 
-    from .execute import FIGURES_DRAWN
-    from .sanitize import GRADER_KEY
+    from rootlocus_grader.keys import FIGURES_DRAWN, GRADER_KEY
 
     section = notebook.metadata.get(GRADER_KEY)
     if not (isinstance(section, dict) and section.get(FIGURES_DRAWN) is False):

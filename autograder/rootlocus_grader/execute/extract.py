@@ -1,6 +1,6 @@
 """Read the answers out of an executed notebook: only from the grader's own cells, only as JSON.
 
-For every :class:`~rootlocus_grader.sanitize.Probe` the grader appended, the cell is found by
+For every :class:`~rootlocus_grader.prepare.sanitize.Probe` the grader appended, the cell is found by
 the id the grader gave it (never by position or by anything the student could set), and its
 outputs must hold exactly one ``display_data`` whose only mime type is
 :data:`ANSWERS_MIME`, with this run's nonce and the probe's question id. Each answer in it is
@@ -15,7 +15,7 @@ Examples
 >>> cell["id"] = "rlg-probe-1"
 >>> cell.outputs = [new_output("display_data", data={ANSWERS_MIME: {
 ...     "nonce": "n0nce1", "question": "q1", "answers": {"x": 2.5}}})]
->>> from rootlocus_grader.sanitize import Probe
+>>> from rootlocus_grader.prepare.sanitize import Probe
 >>> probe = Probe("q1", ("x",), "rlg-probe-1", 0, ())
 >>> read_probe(new_notebook(cells=[cell]), probe, "n0nce1")
 Snapshot(question_id='q1', values={'x': 2.5}, problem='')
@@ -30,11 +30,11 @@ from typing import Any
 
 from nbformat import NotebookNode
 
-from . import codec
-from .errors import PayloadError
-from .sanitize import Probe
+from rootlocus_grader import codec
+from rootlocus_grader.errors import PayloadError
+from rootlocus_grader.prepare.sanitize import Probe
 
-from .kernel import MIME as ANSWERS_MIME  # noqa: E402 - the one definition of the mime type
+from rootlocus_grader.keys import ANSWERS_MIME
 
 
 @dataclass(frozen=True)

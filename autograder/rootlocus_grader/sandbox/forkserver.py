@@ -3,8 +3,8 @@
 A fresh kernel spends most of its life starting: about half a second to answer, more than a
 second importing numpy, sympy, control and matplotlib, and a graceful shutdown at the end.
 The fork server pays for the imports once: :class:`ForkServer` starts the zygote
-(:mod:`rootlocus_grader.zygote`), which imports the course stack and then forks one kernel per
-submission, each in a sandbox of its own built by :mod:`rootlocus_grader.jail` (new user,
+(:mod:`rootlocus_grader.sandbox.zygote`), which imports the course stack and then forks one kernel per
+submission, each in a sandbox of its own built by :mod:`rootlocus_grader.sandbox.jail` (new user,
 mount, pid, network, IPC, UTS and cgroup namespaces; the same file system view as the
 bubblewrap backend; no capabilities). Two submissions running at the same time cannot see
 each other's files, processes or memory: each sees only its own home (a private tmpfs holding
@@ -46,10 +46,10 @@ from typing import Any
 from jupyter_client.connect import KernelConnectionInfo
 from jupyter_client.provisioning.local_provisioner import LocalProvisioner
 
-from .errors import SandboxSetupError
-from .sandbox import KernelPlan, kernel_arguments, kernel_environment, sandbox_mounts
-from .workdirs import new_work_directory
-from .zygote import INLINE_BACKEND, MESSAGE_BYTES, SpawnRequest
+from rootlocus_grader.errors import SandboxSetupError
+from rootlocus_grader.sandbox.plan import KernelPlan, kernel_arguments, kernel_environment, sandbox_mounts
+from rootlocus_grader.sandbox.workdirs import new_work_directory
+from rootlocus_grader.sandbox.zygote import INLINE_BACKEND, MESSAGE_BYTES, SpawnRequest
 
 ZYGOTE_START_SECONDS = 120.0
 SPAWN_SECONDS = 30.0
@@ -64,7 +64,7 @@ def spawn_request(plan: KernelPlan, *, root: Path, connection_file: str, isolate
 
     Examples
     --------
-    >>> from rootlocus_grader.sandbox import ResourceLimits
+    >>> from rootlocus_grader.sandbox.plan import ResourceLimits
     >>> plan = KernelPlan(scratch=Path("/tmp/w/scratch"), runtime=Path("/tmp/w/run"),
     ...                   limits=ResourceLimits(), python="/usr/bin/python3", readonly=())
     >>> request = spawn_request(plan, root=Path("/tmp/w/root"), connection_file="/tmp/w/run/k.json",
@@ -74,7 +74,7 @@ def spawn_request(plan: KernelPlan, *, root: Path, connection_file: str, isolate
     >>> request.mounts[-1]
     ('ro-bind', '/tmp/w/scratch/submission.ipynb', '/home/student/submission.ipynb', 0, 0)
     """
-    from .sandbox import SANDBOX_HOME, sealed_paths
+    from rootlocus_grader.sandbox.plan import SANDBOX_HOME, sealed_paths
 
     limits = plan.limits
     mega = 1024 * 1024
@@ -205,7 +205,7 @@ class ForkServer:
         env["MPLBACKEND"] = INLINE_BACKEND
         with (self._home / "zygote.log").open("wb") as log:
             self._process = subprocess.Popen(
-                [self.python, "-m", "rootlocus_grader.zygote", "--socket", str(theirs.fileno())],
+                [self.python, "-m", "rootlocus_grader.sandbox.zygote", "--socket", str(theirs.fileno())],
                 cwd=self._home, env=env, stdin=subprocess.DEVNULL, stdout=log, stderr=log,
                 pass_fds=(theirs.fileno(),), start_new_session=True)
         theirs.close()
@@ -331,7 +331,7 @@ class ForkProvisioner(LocalProvisioner):  # type: ignore[misc]
     """A kernel provisioner whose kernels come from the fork server, not from ``Popen``.
 
     ``launch`` is called with the file descriptor of the kernel's log (the write end of the
-    grader's :class:`~rootlocus_grader.execute.KernelLog` pipe) and returns the
+    grader's :class:`~rootlocus_grader.execute.notebook.KernelLog` pipe) and returns the
     :class:`ForkedKernel`; everything else (connection file, ports) is jupyter_client's.
     """
 

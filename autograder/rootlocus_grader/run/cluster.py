@@ -1,13 +1,13 @@
 """Run a batch's submissions on a Dask distributed cluster (``grade --dask SCHEDULER_ADDRESS``).
 
 Each worker runs the running half of grading,
-:func:`~rootlocus_grader.grade.execute_submission` (read, sanitize, run in a fresh sandboxed
+:func:`~rootlocus_grader.run.pipeline.execute_submission` (read, sanitize, run in a fresh sandboxed
 kernel, retry once if the kernel dies), on the submission's bytes, which the instructor's
 process reads and sends: workers need no shared file system, only the kit and bubblewrap
 installed. They get the released notebook, the answer variable names and the options, sent to
 each worker once, and never a reference value, a check or a solution: the results come back
 as the executed notebook and its cell statuses, and the instructor's process judges them and
-writes every report, exactly as a local run does (:mod:`rootlocus_grader.batch`).
+writes every report, exactly as a local run does (:mod:`rootlocus_grader.run.batch`).
 
 ``distributed`` is an optional dependency (the kit's ``dask`` extra); it is imported only when
 a cluster is used.
@@ -23,9 +23,9 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
-from .batch import Done, Job, Runner, settle, submission_key, unreadable
-from .errors import ClusterError
-from .grade import Batch, Executed, RunPlan, execute_submission
+from rootlocus_grader.run.batch import Done, Job, Runner, settle, submission_key, unreadable
+from rootlocus_grader.errors import ClusterError
+from rootlocus_grader.run.pipeline import Batch, Executed, RunPlan, execute_submission
 
 CONNECT_SECONDS = 30
 EXTRA = "dask"
@@ -43,7 +43,7 @@ def _distributed() -> Any:
 
 
 def run_remote(plan: RunPlan, raw: bytes, name: str) -> Executed:
-    """The task a worker runs: :func:`~rootlocus_grader.grade.execute_submission`."""
+    """The task a worker runs: :func:`~rootlocus_grader.run.pipeline.execute_submission`."""
     return execute_submission(plan, raw, name=name)
 
 

@@ -26,7 +26,7 @@ Work on sympy values (evaluating a symbolic number, expanding a polynomial, deci
 whether two expressions are equal) runs in a child process killed after its time limit and
 capped in memory: sympy cannot be interrupted, and an answer may be built to be slow. The
 work is one of the module-level functions of :data:`LIMITED_TASKS`, run by
-:func:`rootlocus_grader.limited.run_limited` in a child of a single-threaded server (never in
+:func:`rootlocus_grader.judge.limited.run_limited` in a child of a single-threaded server (never in
 a fork of the grader, whose other threads may hold locks the child would need).
 
 Examples
@@ -54,9 +54,9 @@ from typing import Any, ClassVar, Literal
 
 import numpy as np
 
-from .codec import SYMBOL_NAME, FigureData, Missing, TooLarge, Unsupported
-from .errors import ReferenceValueError, SpecError
-from .limited import run_limited
+from rootlocus_grader.codec import SYMBOL_NAME, FigureData, Missing, TooLarge, Unsupported
+from rootlocus_grader.errors import ReferenceValueError, SpecError
+from rootlocus_grader.judge.limited import run_limited
 
 Status = Literal["passed", "partial", "failed"]
 
@@ -1499,7 +1499,7 @@ LIMITED_TASKS: Mapping[str, Callable[..., Any]] = MappingProxyType({
     "coefficients": _polynomial_coefficients,
     "equivalence": _equivalence,
 })
-"""Task name -> the module-level function that :func:`rootlocus_grader.limited.run_limited`
+"""Task name -> the module-level function that :func:`rootlocus_grader.judge.limited.run_limited`
 runs for it in a time- and memory-limited child; the check server runs no other."""
 
 

@@ -1,15 +1,15 @@
 """Run one notebook in a kernel of its own, cell by cell, and record how every cell ended.
 
 Two backends start the kernel, with the same sandbox view and limits. ``fork`` (the default)
-asks the fork server (:mod:`rootlocus_grader.forkserver`) for a kernel forked from a process
+asks the fork server (:mod:`rootlocus_grader.sandbox.forkserver`) for a kernel forked from a process
 that has imported the course stack; it builds its sandbox itself (new namespaces, the view of
-:func:`rootlocus_grader.sandbox.sandbox_mounts`, no capabilities). ``fresh`` starts a new
+:func:`rootlocus_grader.sandbox.plan.sandbox_mounts`, no capabilities). ``fresh`` starts a new
 kernel process through a kernel manager whose command is the sandbox's
-(:func:`rootlocus_grader.sandbox.bwrap_command`) or, with ``sandbox="none"``, the bare rlimit
+(:func:`rootlocus_grader.sandbox.plan.bwrap_command`) or, with ``sandbox="none"``, the bare rlimit
 launcher. Either way the client sees the kernel ready as soon as it has answered
 ``kernel_info`` on shell and IOPub. Kernel and grader talk over IPC sockets in a private
 runtime directory, read-only for a sandboxed kernel once it has bound them; the sandboxed
-kernel's home is a tmpfs of its own (:mod:`rootlocus_grader.sandbox`), so what it writes
+kernel's home is a tmpfs of its own (:mod:`rootlocus_grader.sandbox.plan`), so what it writes
 never reaches the grader's disk, and the grader reads nothing back from it but its messages.
 The grader removes its whole work directory after the run. Cells run in
 order with errors allowed; a cell that runs past its timeout is interrupted (over the control
@@ -57,11 +57,10 @@ from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionComplete, CellTimeoutError, DeadKernelError
 from nbformat import NotebookNode
 
-from .kernel import MIME as ANSWERS_MIME
-from .forkserver import ForkedKernel, ForkProvisioner, ForkServer, shared_server, spawn_request
-from .limits import Cgroup, CgroupLimits, submission_cgroup
-from .sanitize import GRADER_KEY
-from .sandbox import (
+from rootlocus_grader.sandbox.forkserver import ForkedKernel, ForkProvisioner, ForkServer, shared_server, spawn_request
+from rootlocus_grader.sandbox.limits import Cgroup, CgroupLimits, submission_cgroup
+from rootlocus_grader.keys import ANSWERS_MIME, FIGURES_DRAWN, GRADER_KEY
+from rootlocus_grader.sandbox.plan import (
     KernelPlan,
     ResourceLimits,
     bwrap_command,
@@ -70,7 +69,7 @@ from .sandbox import (
     launcher_command,
     python_roots,
 )
-from .workdirs import new_work_directory
+from rootlocus_grader.sandbox.workdirs import new_work_directory
 
 SandboxMode = Literal["bwrap", "none"]
 Backend = Literal["fork", "fresh"]
@@ -84,9 +83,6 @@ RECONNECT_MS = 10
 IOPUB_READY_SECONDS = 0.5
 STARTUP_SECONDS = 60
 KERNEL_LOG_TAIL = 2_000
-FIGURES_DRAWN = "figures_drawn"
-"""Key under the executed notebook's ``metadata["rootlocus_grader"]`` (set by the grader after
-the run) saying whether the kernel drew its figures as images."""
 
 
 @dataclass(frozen=True)
@@ -221,7 +217,7 @@ class _PlannedKernelManager(AsyncKernelManager):
     """A kernel manager whose kernel command is given by the grader, interrupted by message.
 
     With ``launch``, the kernel comes from the fork server instead of a command:
-    ``launch(log_fd)`` returns the :class:`~rootlocus_grader.forkserver.ForkedKernel`.
+    ``launch(log_fd)`` returns the :class:`~rootlocus_grader.sandbox.forkserver.ForkedKernel`.
     """
 
     def __init__(self, command: Callable[[str, list[str]], list[str]],
@@ -521,11 +517,11 @@ def execute_notebook(nb: NotebookNode, *, sandbox: SandboxMode, limits: Resource
         Indices of the grader's own cells, whose outputs get a larger size budget.
     backend
         ``"fork"``: a kernel forked by the fork server (course stack already imported), in a
-        sandbox it builds itself (:mod:`rootlocus_grader.jail`); ``"fresh"``: a new kernel
+        sandbox it builds itself (:mod:`rootlocus_grader.sandbox.jail`); ``"fresh"``: a new kernel
         process, sandboxed by bubblewrap. Both give the kernel the same view and limits.
     figures
         True to have the kernel draw the figures it displays as PNG images. By default it
-        draws none (:func:`rootlocus_grader.sandbox.kernel_arguments`: nothing is judged from
+        draws none (:func:`rootlocus_grader.sandbox.plan.kernel_arguments`: nothing is judged from
         a picture), and the executed notebook's metadata says so (:data:`FIGURES_DRAWN`).
 
     Returns

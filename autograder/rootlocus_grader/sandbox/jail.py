@@ -2,14 +2,14 @@
 
 The fork server's children cannot be started by bubblewrap (they are forks, not new
 programs), so they build the same sandbox themselves, in three steps run by three processes
-(see :mod:`rootlocus_grader.zygote`):
+(see :mod:`rootlocus_grader.sandbox.zygote`):
 
 1. :func:`enter_namespaces` (the *keeper*, forked from the zygote): new user, mount, pid,
    network, IPC, UTS and cgroup namespaces; the sandbox's uid/gid 1000 map to the grader's
    own, and nothing else is mapped, so no process inside can become root or gain a
    capability on the host;
 2. :func:`build_view` (the sandbox's *init*, pid 1 of the new pid namespace): a tmpfs as the
-   new root holding exactly the mounts of :func:`rootlocus_grader.sandbox.sandbox_mounts`
+   new root holding exactly the mounts of :func:`rootlocus_grader.sandbox.plan.sandbox_mounts`
    (the view the bubblewrap backend builds; here every tmpfs also gets its inode cap), a
    fresh ``/proc`` that shows only this sandbox's processes, ``pivot_root`` into it, the old
    root detached, the root itself read-only, the host name ``sandbox``;
@@ -21,7 +21,7 @@ directory is made read-only (*sealed*) in the sandbox's mount namespace: the ker
 :func:`request_seal` and a process of the sandbox that still holds ``CAP_SYS_ADMIN`` of its
 user namespace answers with :func:`serve_seal` (:func:`seal_readonly` does the remount). The
 init answers in the fork backend, the launcher's first process under bubblewrap
-(:mod:`rootlocus_grader.launcher`). The kernel cannot seal on its own after it has
+(:mod:`rootlocus_grader.sandbox.launcher`). The kernel cannot seal on its own after it has
 initialised: capabilities belong to threads, and by then ipykernel runs several threads
 (IOPub, control, shell channel, heartbeat) that would keep them.
 
@@ -32,7 +32,7 @@ child builds its whole sandbox on its own.
 
 Examples
 --------
->>> from rootlocus_grader.sandbox import Mount
+>>> from rootlocus_grader.sandbox.plan import Mount
 >>> inside("/tmp/rlg-1/root", Mount("tmpfs", "", "/home/student"))
 '/tmp/rlg-1/root/home/student'
 >>> tmpfs_options(Mount("tmpfs", "", "/home/student", size=4096, inodes=64))
@@ -48,9 +48,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import NoReturn
 
-from . import linux
-from .errors import SandboxSetupError
-from .sandbox import SANDBOX_GID, SANDBOX_HOSTNAME, SANDBOX_UID, TMPFS_MODE, Mount
+from rootlocus_grader.sandbox import linux
+from rootlocus_grader.errors import SandboxSetupError
+from rootlocus_grader.sandbox.plan import SANDBOX_GID, SANDBOX_HOSTNAME, SANDBOX_UID, TMPFS_MODE, Mount
 
 OLD_ROOT = ".old-root"
 DEVICES = ("null", "zero", "full", "random", "urandom", "tty")

@@ -30,8 +30,9 @@ from typing import Any
 import nbformat
 from nbformat import NotebookNode
 
-from .errors import LessonError
-from .sanitize import GRADER_KEY, KERNELSPEC, is_answer, nbgrader
+from rootlocus_grader.errors import LessonError
+from rootlocus_grader.keys import GRADER_KEY, KERNELSPEC
+from rootlocus_grader.prepare.sanitize import is_answer, nbgrader
 
 BEGIN = "### BEGIN SOLUTION"
 END = "### END SOLUTION"

@@ -22,9 +22,9 @@ intact for the next run. A kernel that cannot even be started stops it too
 (:class:`~rootlocus_grader.errors.KernelStartError`).
 
 Submissions run on a *runner*: :func:`local_runner` (threads on this machine) or
-:func:`rootlocus_grader.cluster.dask_runner` (a Dask cluster). Either way the same two halves
-run, :func:`~rootlocus_grader.grade.execute_submission` where the work is done and
-:func:`~rootlocus_grader.grade.judge_submission` wherever reference values may be.
+:func:`rootlocus_grader.run.cluster.dask_runner` (a Dask cluster). Either way the same two halves
+run, :func:`~rootlocus_grader.run.pipeline.execute_submission` where the work is done and
+:func:`~rootlocus_grader.run.pipeline.judge_submission` wherever reference values may be.
 
 Examples
 --------
@@ -51,7 +51,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Protocol
 
-from .errors import (
+from rootlocus_grader.errors import (
     CgroupUnavailableError,
     ClusterError,
     KernelStartError,
@@ -60,7 +60,7 @@ from .errors import (
     SandboxSetupError,
     SandboxUnavailableError,
 )
-from .grade import (
+from rootlocus_grader.run.pipeline import (
     CACHE_DIR,
     Batch,
     Executed,
@@ -71,10 +71,10 @@ from .grade import (
     prepare_batch,
     report_names,
 )
-from .limits import sweep_stale_cgroups
-from .report import REPORT_DIRS, result_from_json, write_gradebook, write_submission_reports
-from .results import SubmissionResult
-from .workdirs import sweep_stale_work_directories
+from rootlocus_grader.sandbox.limits import sweep_stale_cgroups
+from rootlocus_grader.report.writers import REPORT_DIRS, result_from_json, write_gradebook, write_submission_reports
+from rootlocus_grader.report.records import SubmissionResult
+from rootlocus_grader.sandbox.workdirs import sweep_stale_work_directories
 
 ESTIMATE_PER_SUBMISSION = 256 * 1024
 ESTIMATE_FIXED = 1024 * 1024
@@ -320,7 +320,7 @@ def finished_result(out_dir: Path, name: str, key: str | None) -> SubmissionResu
 
 
 def plan_jobs(paths: Sequence[Path]) -> tuple[Job, ...]:
-    """One job per submission path, named by :func:`~rootlocus_grader.grade.report_names`."""
+    """One job per submission path, named by :func:`~rootlocus_grader.run.pipeline.report_names`."""
     return tuple(Job(index=i, path=path, name=name)
                  for i, (path, name) in enumerate(zip(paths, report_names(paths), strict=True)))
 

@@ -1,7 +1,7 @@
 """Check specs: the ``NAME.checks.toml`` file beside each lesson, read and validated.
 
 A check spec lists the lesson's questions: which variables the student must set, how many
-points they are worth and which comparator judges them (see :mod:`rootlocus_grader.checks`)::
+points they are worth and which comparator judges them (see :mod:`rootlocus_grader.judge.checks`)::
 
     format = 1
     title = "Modes of motion"
@@ -55,8 +55,8 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-from .checks import Check, build
-from .errors import ReferenceValueError, SpecError
+from rootlocus_grader.judge.checks import Check, build
+from rootlocus_grader.errors import ReferenceValueError, SpecError
 
 FORMAT = 1
 """The check-spec format version this module reads."""

@@ -9,16 +9,16 @@ That child is not a fork of the grader. The grader runs several threads (one per
 plus those of nbclient and zmq), and a fork copies only the forking thread together with every
 lock the other threads held at that instant: a child that then needs one of those locks waits
 forever, and the question would be judged undecidable through no fault of the answer. So each
-grader process has one small check server, ``python -P -m rootlocus_grader.limited``, started
+grader process has one small check server, ``python -P -m rootlocus_grader.judge.limited``, started
 with :mod:`subprocess` (not :mod:`multiprocessing`, whose daemonic processes, Dask's nanny
 workers among them, may not have children). It imports numpy, sympy and
-:mod:`rootlocus_grader.checks` once, pays sympy's first-use costs
-(:func:`rootlocus_grader.checks.warm_up_limited_tasks`), makes sure it has exactly one thread,
+:mod:`rootlocus_grader.judge.checks` once, pays sympy's first-use costs
+(:func:`rootlocus_grader.judge.checks.warm_up_limited_tasks`), makes sure it has exactly one thread,
 and then answers one request at a time: it forks a child, which caps its address space, runs
 the task and writes the JSON of its result to a pipe; the server kills the child at the
 deadline and sends the grader ``("ok", result)``, ``("error", text)`` or ``("timeout", None)``.
 
-A request names a task of :data:`rootlocus_grader.checks.LIMITED_TASKS`, a fixed registry of
+A request names a task of :data:`rootlocus_grader.judge.checks.LIMITED_TASKS`, a fixed registry of
 module-level functions (never an arbitrary importable name; any other name is refused), and
 carries the task's arguments. The arguments travel pickled: they are values the grader built
 itself (answers the codec decoded from a kernel's JSON, reference values, numbers), pickled by
@@ -63,7 +63,7 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import IO, Any, Literal, NoReturn
 
-from .errors import LimitedServerError, UnknownTaskError
+from rootlocus_grader.errors import LimitedServerError, UnknownTaskError
 
 CHILD_MEMORY = 2 * 1024**3
 """Bytes of address space a child may map beyond its size at the fork (the default cap)."""
@@ -248,7 +248,7 @@ def _child(function: Callable[..., Any], payload: bytes, memory: int, write_end:
     """Run ``function`` on the unpickled arguments; write the JSON of the outcome; exit."""
     text: str | None = None
     try:
-        from .linux import PR_SET_PDEATHSIG, prctl
+        from rootlocus_grader.sandbox.linux import PR_SET_PDEATHSIG, prctl
 
         prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
         if os.getppid() != server:
@@ -301,7 +301,7 @@ def _threads() -> int:
 
 def main(argv: Sequence[str] | None = None) -> None:  # pragma: no cover - a process of its own
     """Import the libraries, say ``ready`` (or why not) on the socket, then serve requests."""
-    parser = argparse.ArgumentParser(prog="python -P -m rootlocus_grader.limited")
+    parser = argparse.ArgumentParser(prog="python -P -m rootlocus_grader.judge.limited")
     parser.add_argument("--socket", type=int, required=True, help="inherited socket descriptor")
     parser.add_argument("--parent", type=int, required=True, help="the grader's process id")
     args = parser.parse_args(argv)
@@ -316,8 +316,8 @@ def main(argv: Sequence[str] | None = None) -> None:  # pragma: no cover - a pro
         import numpy  # noqa: F401
         import sympy  # noqa: F401
 
-        from . import linux  # noqa: F401
-        from .checks import LIMITED_TASKS, warm_up_limited_tasks
+        from rootlocus_grader.sandbox import linux  # noqa: F401
+        from rootlocus_grader.judge.checks import LIMITED_TASKS, warm_up_limited_tasks
 
         warm_up_limited_tasks()
 
@@ -405,7 +405,7 @@ class LimitedServer:
         self._log = tempfile.TemporaryFile(prefix="rootlocus-check-")
         try:
             self._process = subprocess.Popen(
-                [self.python, "-P", "-m", "rootlocus_grader.limited", "--socket",
+                [self.python, "-P", "-m", "rootlocus_grader.judge.limited", "--socket",
                  str(theirs.fileno()), "--parent", str(os.getpid())],
                 env=_server_environment(), cwd="/", stdin=subprocess.DEVNULL,
                 stdout=subprocess.DEVNULL, stderr=self._log, pass_fds=(theirs.fileno(),),
@@ -429,7 +429,7 @@ class LimitedServer:
             self._stop()
             raise LimitedServerError(f"the check server did not start: {problem}"
                                      f"{'; ' + tail if tail else ''}; run "
-                                     f"{self.python} -c 'import sympy, rootlocus_grader.checks' "
+                                     f"{self.python} -c 'import sympy, rootlocus_grader.judge.checks' "
                                      "to see why")
         ours.settimeout(None)
 
@@ -577,7 +577,7 @@ atexit.register(close_shared_server)
 
 def run_limited(task: str, args: Sequence[Any], timeout: float, *,
                 memory: int = CHILD_MEMORY) -> Outcome:
-    """Run the task ``task`` of :data:`rootlocus_grader.checks.LIMITED_TASKS` on ``args`` in a
+    """Run the task ``task`` of :data:`rootlocus_grader.judge.checks.LIMITED_TASKS` on ``args`` in a
     child of the shared check server, killed after ``timeout`` seconds, its address space
     capped at its size at the fork plus ``memory`` bytes.
 

@@ -9,7 +9,7 @@ once (:func:`thinned`), which keeps a dense locus as cheap to draw as a sparse o
 
 Examples
 --------
->>> from rootlocus_grader.results import Curve, LocusPicture
+>>> from rootlocus_grader.report.records import Curve, LocusPicture
 >>> picture = LocusPicture(reference=(Curve((0.0, -1.0), (0.0, 1.0)),),
 ...                        student=(Curve((0.0, -1.0), (0.0, 0.9)),))
 >>> locus_png(picture)[:8]
@@ -23,7 +23,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .results import Curve, LocusPicture
+from rootlocus_grader.report.records import Curve, LocusPicture
 
 REFERENCE_COLOUR = "#1f77b4"
 STUDENT_COLOUR = "#d62728"

@@ -7,7 +7,7 @@ the notebook already imported them. It never sees a reference value or a check:
 * :func:`snapshot` is called by the cell the grader appends after each answer cell. It reads
   the named variables from the user namespace, encodes them with
   :func:`rootlocus_grader.codec.encode` and publishes one ``display_data`` message whose only
-  key is :data:`MIME`. The grader reads nothing else out of the kernel.
+  key is :data:`~rootlocus_grader.keys.ANSWERS_MIME`. The grader reads nothing else out of the kernel.
 * :func:`register_forms` (called by the released notebook's locked setup cell) and
   :func:`check` (called by the student) give feedback on the FORM of an answer only: its
   type, count, shape, real or complex, conjugate pairs. Whether the value is right is told
@@ -32,11 +32,10 @@ import sys
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from .codec import Limits, encode
-from .errors import NotInKernelError
+from rootlocus_grader.codec import Limits, encode
+from rootlocus_grader.errors import NotInKernelError
+from rootlocus_grader.keys import ANSWERS_MIME
 
-MIME = "application/x-rootlocus-answers+json"
-"""The mime type of the one display_data message :func:`snapshot` publishes."""
 
 PAYLOAD_BYTES = 6_000_000
 """JSON bytes one snapshot may publish, shared equally by its answers; a larger answer is sent
@@ -65,7 +64,7 @@ def payload(question_id: str, names: Sequence[str], nonce: str,
 
 
 def snapshot(question_id: str, names: Sequence[str], nonce: str) -> None:
-    """Publish the answers to ``question_id`` as one ``display_data`` message of type :data:`MIME`.
+    """Publish the answers to ``question_id`` as one ``display_data`` message of type :data:`~rootlocus_grader.keys.ANSWERS_MIME`.
 
     Parameters
     ----------
@@ -88,14 +87,14 @@ def snapshot(question_id: str, names: Sequence[str], nonce: str) -> None:
         raise NotInKernelError("snapshot() publishes answers to the notebook's front end; call "
                                "it inside a Jupyter (IPython) kernel")
     data = payload(question_id, list(names), nonce, shell.user_ns)
-    shell.display_pub.publish(data={MIME: data}, metadata={})
+    shell.display_pub.publish(data={ANSWERS_MIME: data}, metadata={})
 
 
 def register_forms(forms: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> None:
     """Set the form hints :func:`check` compares with (question id -> answer -> form).
 
     The release writes the call into a locked setup cell; the forms come from
-    ``rootlocus_grader.spec.forms`` and hold kinds, counts and shapes, never values.
+    ``rootlocus_grader.author.spec.forms`` and hold kinds, counts and shapes, never values.
     A new call replaces all earlier forms.
 
     Examples
@@ -363,4 +362,4 @@ def form_report(form: Mapping[str, Any], encoded: Any) -> tuple[bool, str]:
     return False, f"this question's form ({kind!r}) is unknown to this version of the self-check"
 
 
-__all__ = ["MIME", "check", "form_report", "payload", "register_forms", "snapshot"]
+__all__ = ["check", "form_report", "payload", "register_forms", "snapshot"]

@@ -1,0 +1,1 @@
+"""The instructor side of a lesson: check specs, releases of student notebooks, sample classes."""

@@ -1,0 +1,1 @@
+"""What happens to a submission before it runs: reading, sanitizing, instrumenting."""

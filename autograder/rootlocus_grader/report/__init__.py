@@ -1,0 +1,1 @@
+"""Result records and their renderings: gradebook, per-submission results, feedback pages, Gradescope, figures."""
