@@ -1,0 +1,200 @@
+"""Numbers the lessons state in their markdown, recomputed with the library.
+
+Each claim names the lesson, a phrase that must appear in one of its markdown cells (whitespace
+normalised) and the number written in it, and computes that number from the library. The
+written number must be the computed one rounded to the figures shown (``slack`` widens that for
+a claim worded "about").
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+
+import nbformat
+import numpy as np
+import pytest
+import sympy as sp
+
+import rootlocus as rl
+from rootlocus import OpenLoop, s
+from rootlocus.aircraft import D_V, L_alpha, M_alpha, M_q, V_N
+from rootlocus.routh import stable_gain_range
+
+LESSONS = Path(__file__).resolve().parents[2] / "lessons"
+
+
+@dataclass(frozen=True)
+class Claim:
+    lesson: str
+    phrase: str
+    written: str
+    value: Callable[[], float]
+    slack: float = 0.0
+
+    @property
+    def id(self) -> str:
+        return f"{self.lesson}: {self.phrase[:40]}"
+
+
+@cache
+def _markdown(lesson: str) -> str:
+    (path,) = LESSONS.glob(f"{lesson}_*.ipynb")
+    nb = nbformat.read(path, as_version=4)
+    return " ".join(" ".join(cell.source.split()) for cell in nb.cells if cell.cell_type == "markdown")
+
+
+@cache
+def _condition():
+    return rl.example_flight_condition()
+
+
+def _numeric_loop(poly, k) -> OpenLoop:
+    d, n = rl.split(poly, k)
+    others = {x: v for x, v in _condition().items() if x != k}
+    exact = OpenLoop(num=n, den=d).subs(others)
+    return OpenLoop.from_coeffs(num=exact.num_array, den=exact.den_array)
+
+
+@cache
+def _delta():
+    return rl.characteristic_polynomial(rl.longitudinal_matrix())
+
+
+@cache
+def _lecture_modes():
+    return rl.longitudinal_modes(rl.example_quartic())
+
+
+@cache
+def _example_modes():
+    return rl.longitudinal_modes(rl.characteristic_polynomial(rl.longitudinal_matrix().subs(_condition())))
+
+
+def _quartic_loop(coefficient: int) -> OpenLoop:
+    """The lecture quartic split for k = a0 (coefficient 0) or k = a1 (coefficient 1)."""
+    coeffs = [float(c) for c in rl.example_quartic().all_coeffs()]
+    den = list(coeffs)
+    den[-1 - coefficient] = 0.0
+    num = [0.0] * len(coeffs)
+    num[-1 - coefficient] = 1.0
+    return OpenLoop.from_coeffs(num=num, den=den)
+
+
+def _breakaway(loop: OpenLoop, sign: int, left_of: float = math.inf) -> tuple[float, float]:
+    points = [(float(p.s), float(p.gain)) for p in rl.evans_rules(loop).breakaway_points
+              if np.sign(float(p.gain)) == sign and float(p.s) < left_of]
+    assert len(points) == 1
+    return points[0]
+
+
+def _crossing_gains(loop: OpenLoop) -> list[float]:
+    return sorted(float(c.gain) for c in rl.evans_rules(loop).imaginary_axis_crossings if float(c.omega) > 0)
+
+
+def _value(symbolic) -> float:
+    return float(sp.sympify(symbolic).subs(_condition()))
+
+
+CLAIMS = [
+    # lesson 1
+    Claim("01", r"$\zeta_P = 0.0692$", "0.0692", lambda: _lecture_modes().phugoid.damping_ratio),
+    Claim("01", r"$\omega_{n_P} = 0.1228$", "0.1228", lambda: _lecture_modes().phugoid.natural_frequency),
+    Claim("01", r"$\zeta_{SP} = 0.4115$", "0.4115", lambda: _lecture_modes().short_period.damping_ratio),
+    Claim("01", r"$\omega_{n_{SP}} = 3.1019$", "3.1019",
+          lambda: _lecture_modes().short_period.natural_frequency),
+    Claim("01", "constant term of about $0.148$", "0.148", lambda: 0.124**2 * 3.1**2),
+    Claim("01", "$0.0678$ and $0.124$ are 2 %", "2",
+          lambda: 100 * abs(0.0678 / _lecture_modes().phugoid.damping_ratio - 1)),
+    Claim("01", "are 2 % and 1 % away", "1",
+          lambda: 100 * abs(0.124 / _lecture_modes().phugoid.natural_frequency - 1)),
+    Claim("01", "differ in speed by a factor of about 25", "25",
+          lambda: _example_modes().short_period.natural_frequency / _example_modes().phugoid.natural_frequency,
+          slack=1.0),
+    # lesson 2
+    Claim("02", r"all from $\sigma_c = -2.57/4 = -0.6425$", "-0.6425",
+          lambda: float(rl.evans_rules(_quartic_loop(0)).centroid)),
+    Claim("02", r"a_1(a_2 a_3 - a_1)/a_3^2 \approx 0.755$", "0.755",
+          lambda: float(stable_gain_range(_quartic_loop(0)).end)),
+    Claim("02", r"at $\omega = \sqrt{a_1/a_3} \approx 0.28$", "0.28", lambda: math.sqrt(0.202 / 2.57)),
+    Claim("02", r"at $k = a_0 \approx 0.00106$", "0.00106", lambda: _breakaway(_quartic_loop(0), +1)[1]),
+    Claim("02", r"meet at $s \approx -0.0105$", "-0.0105", lambda: _breakaway(_quartic_loop(0), +1)[0]),
+    Claim("02", r"$a_1 > 0.0386$ pulls it", "0.0386", lambda: _crossing_gains(_quartic_loop(1))[0]),
+    Claim("02", r"a very large $a_1 \approx 24.8$", "24.8", lambda: _crossing_gains(_quartic_loop(1))[-1]),
+    Claim("02", r"at $a_1 \approx 2.33$ it becomes", "2.33", lambda: _breakaway(_quartic_loop(1), +1)[1]),
+    Claim("02", r"(the break-in at $-0.126$)", "-0.126", lambda: _breakaway(_quartic_loop(1), +1)[0]),
+    # lesson 3
+    Claim("03", r"two real roots, at $M_q = -1.301$", "-1.301", lambda: float(_condition()[M_q])),
+    Claim("03", r"and at $-1.236$", "-1.236",
+          lambda: sorted(np.roots(_numeric_loop(_delta(), M_alpha).den_array).real)[1]),
+    Claim("03", r"close to $-L_\alpha/V_N = -1.25$", "-1.25", lambda: _value(-L_alpha / V_N)),
+    Claim("03", r"$(M_q - L_\alpha/V_N)/2 = -1.2755$", "-1.2755",
+          lambda: float(rl.evans_rules(_numeric_loop(_delta(), M_alpha)).centroid)),
+    Claim("03", r"the slow roots are real ($0$ and $-0.033$)", "-0.033",
+          lambda: sorted(np.roots(_numeric_loop(_delta(), M_alpha).den_array).real)[2]),
+    Claim("03", r"$M_\alpha = -M_q L_\alpha/V_N \approx +1.63$ instead", "+1.63",
+          lambda: _value(-M_q * L_alpha / V_N)),
+    Claim("03", r"(the break-in at $M_q \approx -6.9$)", "-6.9",
+          lambda: _breakaway(_numeric_loop(_delta(), M_q), -1, left_of=-1.0)[1]),
+    Claim("03", r"actual airplane, $k = M_\alpha = -7.988$", "-7.988", lambda: float(_condition()[M_alpha])),
+    # lesson 4
+    Claim("04", r"$-D_V/2 = -0.0093$", "-0.0093", lambda: _value(-D_V / 2)),
+    Claim("04", "Here the approximation is excellent (0.03 % in frequency)", "0.03",
+          lambda: 100 * abs(_value(rl.second_order_parameters(rl.short_period_polynomial())[0])
+                            / _example_modes().short_period.natural_frequency - 1)),
+    Claim("04", "decay rate $\\zeta\\omega_n$ are about 10 % too high", "10",
+          lambda: 100 * (_value(sp.sqrt(rl.phugoid_polynomial().all_coeffs()[-1]))
+                         / _example_modes().phugoid.natural_frequency - 1), slack=1.0),
+    Claim("04", r"leaves the real axis at $M_\alpha \approx -0.00065$", "-0.00065",
+          lambda: _breakaway(_numeric_loop(rl.short_period_polynomial(), M_alpha), -1)[1]),
+    Claim("04", r"$M_\alpha = -M_q L_\alpha/V_N \approx +1.63$ 1/s²: in the", "+1.63",
+          lambda: _value(-M_q * L_alpha / V_N)),
+    Claim("04", r"reach the real axis at $M_q \approx -6.9$ 1/s", "-6.9",
+          lambda: _breakaway(_numeric_loop(rl.short_period_polynomial(), M_q), -1)[1]),
+    Claim("04", r"with $\zeta \approx 0.3$ the two differ by 5 %", "5",
+          lambda: 100 * (1 / math.sqrt(1 - 0.3**2) - 1)),
+    Claim("04", r"with $\zeta = 0.44$ by 11 %", "11", lambda: 100 * (1 / math.sqrt(1 - 0.44**2) - 1)),
+    Claim("04", r"(the inertia rows: $2.3\sqrt2 \approx 3.25$)", "3.25", lambda: 2.3 * math.sqrt(2)),
+    # lesson 5
+    Claim("05", "its zero sits at $-1.09$", "-1.09",
+          lambda: float(np.roots(rl.pitch_rate_loop().subs(_condition()).num_array)[0].real)),
+    Claim("05", "(about 5 % in a second-order step response)", "5",
+          lambda: 100 * math.exp(-math.pi * 0.7 / math.sqrt(1 - 0.7**2))),
+]
+
+
+def _half_unit(written: str) -> float:
+    decimals = len(written.split(".")[1]) if "." in written else 0
+    return 0.5 * 10.0 ** -decimals
+
+
+@pytest.mark.parametrize("claim", CLAIMS, ids=lambda c: c.id)
+def test_a_number_in_a_lesson_text_is_the_library_value_rounded(claim: Claim):
+    text = _markdown(claim.lesson)
+    phrase = " ".join(claim.phrase.split())
+    assert phrase in text, f"lesson {claim.lesson} no longer says {claim.phrase!r}"
+    assert claim.written in phrase
+    value = claim.value()
+    assert abs(value - float(claim.written)) <= _half_unit(claim.written) * (1 + 1e-9) + claim.slack, (
+        f"lesson {claim.lesson} writes {claim.written}, the library gives {value:.6g}")
+
+
+def test_the_rounding_rule_rejects_the_number_lesson_3_had_wrong():
+    # "-L_alpha/V_N ~ -1.24": L_alpha/V_N is 1.25 exactly, so -1.24 is not its rounding
+    assert not abs(_value(-L_alpha / V_N) - (-1.24)) <= _half_unit("-1.24")
+    assert re.fullmatch(r"-?\d+(\.\d+)?", "-1.24")
+
+
+def test_lesson_4_computes_with_one_value_of_g():
+    (path,) = LESSONS.glob("04_*.ipynb")
+    nb = nbformat.read(path, as_version=4)
+    code = "\n".join(cell.source for cell in nb.cells if cell.cell_type == "code")
+    typed = {float(x) for x in re.findall(r"\b9\.8\d*\b", code)}
+    typed |= {981 / 100 for _ in re.findall(r"Rational\(981,\s*100\)", code)}
+    assert typed == {9.81} and float(_condition()[rl.aircraft.g]) == 9.81
+    for call in re.findall(r"phugoid_(?:airspeed_approximation|table)\([^)]*\)", code):
+        assert "g=" in call, f"{call} falls back to standard gravity"
