@@ -198,3 +198,37 @@ def test_lesson_4_computes_with_one_value_of_g():
     assert typed == {9.81} and float(_condition()[rl.aircraft.g]) == 9.81
     for call in re.findall(r"phugoid_(?:airspeed_approximation|table)\([^)]*\)", code):
         assert "g=" in call, f"{call} falls back to standard gravity"
+
+
+def test_lesson_4_q1_periods_differ_by_less_than_a_tenth_of_a_percent_but_more_than_its_tolerance():
+    assert "which differ by less than 0.1 % here" in _markdown("04")
+    omega_expr, zeta_expr = rl.second_order_parameters(rl.phugoid_polynomial())
+    cruise = {V_N: 230, rl.aircraft.L_V: sp.Rational(85, 1000), D_V: sp.Rational(52, 10000),
+              rl.aircraft.g: sp.Rational(981, 100)}
+    zeta = float(zeta_expr.subs(cruise))
+    ratio = 1 / math.sqrt(1 - zeta**2) - 1           # damped period / undamped period - 1
+    assert 1e-4 < ratio < 1e-3                        # rtol 1e-4 tells them apart
+
+
+def test_lesson_5_full_model_gain_differs_from_the_design_gain_in_the_fourth_figure():
+    from scipy.optimize import brentq
+
+    from rootlocus.aircraft import L_dE, M_dE
+    from rootlocus.feedback import siso_transfer_function
+
+    assert "`K_full` differs from `K_design` only in the fourth" in _markdown("05")
+    loop = rl.pitch_rate_loop().subs(_condition())
+    gain = sp.Symbol("K")
+    _, b1, b0 = loop.closed_loop_polynomial(gain).all_coeffs()
+    design = [float(k) for k in sp.solve(b1**2 - 4 * sp.Rational(49, 100) * b0, gain) if b1.subs(gain, k) > 0]
+    b_full = sp.Matrix([0, L_dE / V_N, M_dE, -L_dE / V_N])
+    exact = siso_transfer_function(rl.longitudinal_matrix(), b_full, [0, 0, 1, 0]).subs(_condition())
+    full = OpenLoop.from_coeffs(num=exact.num_array, den=exact.den_array)
+
+    def zeta_sp(k: float) -> float:
+        coeffs = np.polyadd(full.den_array, k * full.num_array)
+        return rl.longitudinal_modes(sp.Poly(coeffs.tolist(), s)).short_period.damping_ratio
+
+    k_full = brentq(lambda k: zeta_sp(k) - 0.7, -0.8, 0.0, xtol=1e-12)
+    (k_design,) = design
+    assert f"{k_full:.3g}" == f"{k_design:.3g}" and f"{k_full:.4g}" != f"{k_design:.4g}"
