@@ -113,8 +113,8 @@ CLAIMS = [
     Claim("01", "are 2 % and 1 % away", "1",
           lambda: 100 * abs(0.124 / _lecture_modes().phugoid.natural_frequency - 1)),
     Claim("01", "differ in speed by a factor of about 25", "25",
-          lambda: _example_modes().short_period.natural_frequency / _example_modes().phugoid.natural_frequency,
-          slack=1.0),
+          lambda: (_example_modes().short_period.natural_frequency
+                   / _example_modes().phugoid.natural_frequency), slack=1.0),
     # lesson 2
     Claim("02", r"all from $\sigma_c = -2.57/4 = -0.6425$", "-0.6425",
           lambda: float(rl.evans_rules(_quartic_loop(0)).centroid)),
@@ -146,9 +146,12 @@ CLAIMS = [
     Claim("04", "Here the approximation is excellent (0.03 % in frequency)", "0.03",
           lambda: 100 * abs(_value(rl.second_order_parameters(rl.short_period_polynomial())[0])
                             / _example_modes().short_period.natural_frequency - 1)),
-    Claim("04", "decay rate $\\zeta\\omega_n$ are about 10 % too high", "10",
+    Claim("04", "both the frequency and the decay rate $\\zeta\\omega_n$ are about 10 % too high", "10",
           lambda: 100 * (_value(sp.sqrt(rl.phugoid_polynomial().all_coeffs()[-1]))
                          / _example_modes().phugoid.natural_frequency - 1), slack=1.0),
+    Claim("04", "decay rate $\\zeta\\omega_n$ are about 10 % too high", "10",
+          lambda: 100 * (_value(D_V / 2) / (_example_modes().phugoid.damping_ratio
+                                            * _example_modes().phugoid.natural_frequency) - 1), slack=1.0),
     Claim("04", r"leaves the real axis at $M_\alpha \approx -0.00065$", "-0.00065",
           lambda: _breakaway(_numeric_loop(rl.short_period_polynomial(), M_alpha), -1)[1]),
     Claim("04", r"$M_\alpha = -M_q L_\alpha/V_N \approx +1.63$ 1/s²: in the", "+1.63",
