@@ -107,6 +107,7 @@ def test_solution_scores_full_marks_and_runs_without_errors(graded, notebook: Pa
 def test_blank_release_scores_zero_with_every_question_missing(graded, notebook: Path):
     out = graded[notebook.stem]
     result = json.loads((out / "grades" / "results" / "blank.json").read_text())
+    assert result["status"] == "graded", result["message"]
     assert result["total"] == 0
     assert {q["status"] for q in result["questions"].values()} == {"missing"}
 
