@@ -1,4 +1,4 @@
-"""The ``rootlocus-grader`` command: release, questions, grade, demo.
+"""The ``rootlocus-grader`` command: release, questions, grade, override, export, demo.
 
 Exit status 0 when the job ran (whatever the submissions did), 1 for an instructor's mistake
 (unknown lesson, missing submission path, no sandbox, a solution that does not score full
@@ -20,17 +20,18 @@ import argparse
 import json
 import sys
 import tempfile
-import threading
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TextIO
+from typing import Any, TextIO
 
 from rootlocus_grader.errors import (
     ClusterError,
     GraderError,
     KernelStartError,
     OutputDirectoryError,
+    OverrideError,
     SandboxUnavailableError,
+    SubmissionPathError,
 )
 
 _DEFAULT_LIMITS = {"cell_timeout": 60.0, "notebook_timeout": 300.0, "memory": 2048}
@@ -73,6 +74,49 @@ def _add_run_options(parser: argparse.ArgumentParser, *, cell: float, notebook: 
                              "such as '<Figure size 640x480 with 1 Axes>')")
 
 
+def _percent(text: str) -> float:
+    value = float(text)
+    if not 0 <= value <= 100:
+        raise argparse.ArgumentTypeError(f"must be a percentage between 0 and 100, not {text}")
+    return value
+
+
+def _add_class_options(grade: argparse.ArgumentParser) -> None:
+    grade.add_argument("--roster", type=Path, default=None, metavar="ROSTER.csv",
+                       help="the class roster (CSV with columns student_id, name, email, "
+                            "section, optionally canvas_id): submissions are matched to its "
+                            "students, and files of anyone else are skipped")
+    grade.add_argument("--due", default=None, metavar="ISO-DATETIME",
+                       help="when the lesson was due (e.g. 2026-03-01T23:59+01:00); with "
+                            "--late-penalty, later submissions lose points (file times, and "
+                            "Canvas's LATE marker, tell when they were handed in)")
+    grade.add_argument("--late-penalty", type=_percent, default=None, metavar="PERCENT",
+                       help="percent of the points lost per started day late (needs --due)")
+
+
+def _add_override_command(commands: Any) -> None:
+    override = commands.add_parser(
+        "override", help="set the points of one question of one student by hand")
+    override.add_argument("out", type=Path, help="the --out directory of grade")
+    override.add_argument("student", help="the student id (as in grades.csv)")
+    override.add_argument("question", help="the question id (as in grades.csv)")
+    override.add_argument("--points", type=float, required=True, metavar="P",
+                          help="the points given for the question")
+    override.add_argument("--comment", default="", metavar="TEXT",
+                          help="why, shown to the student")
+
+
+def _add_export_command(commands: Any) -> None:
+    export = commands.add_parser(
+        "export", help="hand back feedback per student, and write a Canvas gradebook")
+    export.add_argument("out", type=Path, help="the --out directory of grade")
+    export.add_argument("--canvas", type=Path, default=None, metavar="CANVAS.csv",
+                        help="write a gradebook file Canvas can import (Grades > Import)")
+    export.add_argument("--assignment", default=None, metavar="NAME",
+                        help="the Canvas assignment column, e.g. 'Lesson 2 (1234)' to update "
+                             "the assignment with Canvas id 1234 (default: the lesson's title)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``rootlocus-grader``."""
     parser = argparse.ArgumentParser(
@@ -105,6 +149,9 @@ def build_parser() -> argparse.ArgumentParser:
                             "(needs the 'dask' extra); reports are written here")
     _add_run_options(grade, cell=_DEFAULT_LIMITS["cell_timeout"],
                      notebook=_DEFAULT_LIMITS["notebook_timeout"])
+    _add_class_options(grade)
+    _add_override_command(commands)
+    _add_export_command(commands)
 
     demo = commands.add_parser("demo", help="release a lesson and grade sample submissions")
     demo.add_argument("--out", type=Path, default=None,
@@ -129,42 +176,58 @@ def _options(args: argparse.Namespace):  # type: ignore[no-untyped-def]
 
 
 class _Progress:
-    """A progress bar on stderr, drawn only when stderr is a terminal."""
+    """A tqdm progress bar on ``stream`` (counts, rate and ETA), silent unless it is a terminal."""
 
     def __init__(self, stream: TextIO) -> None:
-        self.total, self.done, self.stream = 0, 0, stream
-        self.active = False
-        self.lock = threading.Lock()
+        self.stream = stream
+        self.bar: Any = None
 
-    def start(self, total: int) -> None:
-        with self.lock:
-            self.total, self.done = total, 0
-            self.active = self.stream.isatty() and total > 0
+    def start(self, total: int, reused: int) -> None:
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=total, file=self.stream, unit="notebook", desc="grading",
+                        disable=not self.stream.isatty() or total == 0, dynamic_ncols=True,
+                        postfix=f"{reused} reused" if reused else None)
 
     def step(self, name: str) -> None:
-        with self.lock:
-            self.done += 1
-            if self.active:
-                width = 30
-                filled = width * self.done // self.total
-                self.stream.write(f"\r[{'#' * filled}{'.' * (width - filled)}] "
-                                  f"{self.done}/{self.total} {name[:30]:<30}")
-                self.stream.flush()
+        if self.bar is not None:
+            self.bar.set_postfix_str(name[:30], refresh=False)
+            self.bar.update(1)
 
     def close(self) -> None:
-        if self.active:
-            self.stream.write("\n")
-            self.stream.flush()
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _policy(due: str | None, penalty: float | None):  # type: ignore[no-untyped-def]
+    from rootlocus_grader.report.late import LatePolicy, parse_due
+
+    if due is None and penalty is None:
+        return None
+    if due is None or penalty is None:
+        raise GraderError("--due and --late-penalty go together: give both (or neither)")
+    return LatePolicy(parse_due(due), penalty)
 
 
 def _grade(lesson_path: Path, submissions: Sequence[Path], out: Path,  # type: ignore[no-untyped-def]
-           options, stdout: TextIO, stderr: TextIO, *, jobs: int = 1, dask: str | None = None):
+           options, stdout: TextIO, stderr: TextIO, *, jobs: int = 1, dask: str | None = None,
+           roster_path: Path | None = None, due: str | None = None,
+           late_penalty: float | None = None):
+    from rootlocus_grader.report.gradebook import summary_line
     from rootlocus_grader.run.batch import local_runner, run_batch
-    from rootlocus_grader.run.pipeline import load_lesson, submission_paths
-    from rootlocus_grader.report.writers import summary_line
+    from rootlocus_grader.run.layouts import collect
+    from rootlocus_grader.run.manifest import assign, files_line
+    from rootlocus_grader.run.pipeline import load_lesson
+    from rootlocus_grader.run.roster import read_roster
 
     lesson = load_lesson(lesson_path)
-    paths = submission_paths(submissions)
+    roster = read_roster(roster_path) if roster_path is not None else None
+    policy = _policy(due, late_penalty)
+    found = collect(submissions)
+    if not found:
+        raise SubmissionPathError(f"no file found under {', '.join(map(str, submissions))}; "
+                                  "give submission notebooks or directories of them")
+    entries = assign(found, roster, lesson.path.name)
     if dask is not None:
         from rootlocus_grader.run.cluster import dask_runner
 
@@ -173,21 +236,87 @@ def _grade(lesson_path: Path, submissions: Sequence[Path], out: Path,  # type: i
         runner = local_runner(jobs)
     progress = _Progress(stderr)
     try:
-        outcome = run_batch(lesson, paths, out, options, runner=runner,
-                            on_done=lambda result: progress.step(result.name),
-                            on_plan=lambda pending, _reused: progress.start(pending))
+        outcome = run_batch(lesson, entries, out, options, runner=runner, policy=policy,
+                            roster=roster, on_done=lambda result: progress.step(result.name),
+                            on_plan=progress.start)
     finally:
         progress.close()
-    print(f"{summary_line(outcome.results, reused=outcome.reused)}; reports in {out}",
+    print(f"{summary_line(outcome.rows, reused=outcome.reused)}; reports in {out}", file=stdout)
+    print(files_line(entries, outcome.statuses) + f" (every file in {out / 'manifest.csv'})",
           file=stdout)
-    return lesson, list(outcome.results)
+    for path, other in outcome.other_lessons[:5]:
+        print(f"another lesson's notebook: {path} is lesson {other!r}, not {lesson.name!r}; "
+              "not graded", file=stdout)
+    if len(outcome.other_lessons) > 5:
+        print(f"... and {len(outcome.other_lessons) - 5} more notebooks of other lessons "
+              "(see manifest.csv)", file=stdout)
+    return lesson, outcome
+
+
+def _override(args: argparse.Namespace, stdout: TextIO) -> int:
+    import datetime as dt
+    import math
+
+    from rootlocus_grader.report.files import write_atomic
+    from rootlocus_grader.report.gradebook import number
+    from rootlocus_grader.report.outputs import read_results
+    from rootlocus_grader.report.overrides import OVERRIDES_FILE, Override, overrides_csv, with_override
+    from rootlocus_grader.run.outdir import output_directory, read_overrides, refresh, require_state
+
+    state = require_state(args.out)
+    points = dict(state.questions)
+    if args.question not in points:
+        raise OverrideError(f"lesson {state.lesson!r} has no question {args.question!r}; its "
+                            f"questions are {', '.join(state.question_ids)}")
+    if not (math.isfinite(args.points) and 0 <= args.points <= points[args.question]):
+        raise OverrideError(f"--points must be between 0 and {number(points[args.question])} "
+                            f"(the points of {args.question}), not {args.points:g}")
+    results, _ = read_results(args.out)
+    match = [r for r in results if args.student in (r.student_id, r.name)]
+    if not match:
+        known = ", ".join(sorted(r.student_id for r in results)[:10])
+        raise OverrideError(f"no student {args.student!r} is graded in {str(args.out)!r} "
+                            f"({len(results)} are{': ' + known if known else ''}"
+                            f"{', ...' if len(results) > 10 else ''}); give a student id as "
+                            "in grades.csv")
+    student = match[0]
+    was = next((q.points for q in student.questions if q.question_id == args.question), 0.0)
+    new = Override(student.student_id, args.question, float(args.points), args.comment,
+                   dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"))
+    with output_directory(args.out):
+        write_atomic(args.out / OVERRIDES_FILE,
+                     overrides_csv(with_override(read_overrides(args.out), new)))
+        refresh(args.out, state)
+    print(f"override: {args.question} of {student.student_id} is {number(new.points)} points "
+          f"(the grader gave {number(was)}); grades.csv, the feedback page and the Gradescope "
+          f"file are updated (kept in {args.out / OVERRIDES_FILE})", file=stdout)
+    return 0
+
+
+def _export(args: argparse.Namespace, stdout: TextIO) -> int:
+    from rootlocus_grader.run.export import HANDBACK_DIR, write_canvas, write_handback
+    from rootlocus_grader.run.outdir import output_directory, refresh, require_state
+
+    state = require_state(args.out)
+    with output_directory(args.out):
+        rows = refresh(args.out, state)
+        count = write_handback(args.out, rows, state)
+        print(f"handback: {count} student folder{'s' if count != 1 else ''} in "
+              f"{args.out / HANDBACK_DIR} (feedback.html and the executed notebook, scrubbed)",
+              file=stdout)
+        if args.canvas is not None:
+            write_canvas(args.out, rows, state, args.canvas, assignment=args.assignment)
+            print(f"canvas: {len(rows)} students in {args.canvas} (Grades > Import in Canvas)",
+                  file=stdout)
+    return 0
 
 
 def _demo(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     import nbformat
 
     from rootlocus_grader.run.pipeline import load_lesson, release_lesson
-    from rootlocus_grader.report.writers import gradebook_table, write_atomic
+    from rootlocus_grader.report.files import write_atomic
+    from rootlocus_grader.report.gradebook import gradebook_table
     from rootlocus_grader.author.samples import build_samples
 
     options = _options(args)
@@ -205,9 +334,9 @@ def _demo(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
         path = out / "submissions" / f"{name}.ipynb"
         write_atomic(path, nbformat.writes(notebook))
         paths.append(path)
-    lesson, results = _grade(lesson.path, paths, grading, options, stdout, stderr,
+    lesson, outcome = _grade(lesson.path, paths, grading, options, stdout, stderr,
                              jobs=args.jobs)
-    print(gradebook_table(results, lesson.question_ids), file=stdout)
+    print(gradebook_table(outcome.rows, lesson.question_ids), file=stdout)
     return 0
 
 
@@ -248,8 +377,13 @@ def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None,
             return 0
         if args.command == "grade":
             _grade(args.lesson, args.submissions, args.out, _options(args), stdout, stderr,
-                   jobs=args.jobs, dask=args.dask)
+                   jobs=args.jobs, dask=args.dask, roster_path=args.roster, due=args.due,
+                   late_penalty=args.late_penalty)
             return 0
+        if args.command == "override":
+            return _override(args, stdout)
+        if args.command == "export":
+            return _export(args, stdout)
         return _demo(args, stdout, stderr)
     except (GraderError, SandboxUnavailableError, KernelStartError, OutputDirectoryError,
             ClusterError) as error:

@@ -58,6 +58,21 @@ class SubmissionPathError(GraderError):
     """A submission path given on the command line does not exist or holds no notebook."""
 
 
+class RosterError(GraderError):
+    """A class roster given with ``--roster`` cannot be used (missing file, missing columns, an
+    empty or repeated student id ...); the message names the line and the column to fix."""
+
+
+class GradebookLessonError(GraderError):
+    """An output directory holds the gradebook of another lesson than the one being graded or
+    exported; the message names both lessons."""
+
+
+class OverrideError(GraderError):
+    """An instructor's override names an unknown output directory, student or question, or
+    points out of range; the message says what is known."""
+
+
 class SandboxUnavailableError(RuntimeError):
     """Bubblewrap is missing, so student code cannot be run sandboxed; the message says how to
     install it or how to opt out explicitly with ``--sandbox none``."""

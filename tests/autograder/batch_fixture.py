@@ -14,7 +14,10 @@ from pathlib import Path
 import nbformat
 
 from lesson_fixture import MINI, MINI_SPEC
+from rootlocus_grader.run.layouts import collect
+from rootlocus_grader.run.manifest import Entry, assign
 from rootlocus_grader.run.pipeline import CACHE_DIR, GradeOptions, load_lesson, release_lesson
+from rootlocus_grader.run.roster import Roster
 from rootlocus_grader.author.samples import build_samples
 from rootlocus_grader.sandbox.plan import ResourceLimits
 
@@ -62,3 +65,8 @@ def write_submissions(directory: Path, notebooks: dict[str, nbformat.NotebookNod
     for name, notebook in notebooks.items():
         nbformat.write(notebook, str(directory / f"{name}.ipynb"))
     return sorted(directory / f"{name}.ipynb" for name in notebooks)
+
+
+def entries_of(paths: list[Path], roster: Roster | None = None) -> tuple[Entry, ...]:
+    """The manifest entries of submission files or directories, as ``grade`` makes them."""
+    return assign(collect(paths), roster, LESSON.name)

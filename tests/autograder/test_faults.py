@@ -28,19 +28,14 @@ from batch_fixture import (
     LESSON,
     POINTS,
     copy_references,
+    entries_of,
     in_ci,
     seed,
     write_submissions,
 )
 from lesson_fixture import MINI_SPEC
-from rootlocus_grader.run.batch import (
-    Done,
-    estimate_bytes,
-    grading_fingerprint,
-    output_directory,
-    run_batch,
-    submission_key,
-)
+from rootlocus_grader.run.batch import Done, grading_fingerprint, run_batch, submission_key
+from rootlocus_grader.run.outdir import estimate_bytes, output_directory
 from rootlocus_grader.cli import main
 from rootlocus_grader.errors import KernelStartError, OutputDirectoryError
 from rootlocus_grader.execute.notebook import CellRun, Execution
@@ -159,9 +154,9 @@ def test_a_second_run_on_the_same_directory_is_refused(tmp_path, fake_batch):
     out = tmp_path / "out"
     with output_directory(out):
         with pytest.raises(OutputDirectoryError, match=f"run \\(pid {os.getpid()}\\) is writing"):
-            run_batch(load_lesson(LESSON), _submissions(tmp_path / "subs"), out, OPTIONS,
+            run_batch(load_lesson(LESSON), entries_of(_submissions(tmp_path / "subs")), out, OPTIONS,
                       runner=FakeRunner())
-    assert run_batch(load_lesson(LESSON), _submissions(tmp_path / "subs"), out, OPTIONS,
+    assert run_batch(load_lesson(LESSON), entries_of(_submissions(tmp_path / "subs")), out, OPTIONS,
                      runner=FakeRunner()).graded == len(CLASS)      # free again afterwards
 
 
@@ -182,7 +177,7 @@ def test_a_failed_write_stops_the_batch_and_the_next_run_resumes(tmp_path, monke
     monkeypatch.setattr(os, "replace", replace)
     first = FakeRunner()
     with pytest.raises(OutputDirectoryError) as stop:
-        run_batch(lesson, paths, out, OPTIONS, runner=first)
+        run_batch(lesson, entries_of(paths), out, OPTIONS, runner=first)
     message = str(stop.value)
     assert f"cannot write the reports of 'ben' in {str(out / 'results')!r}: {os.strerror(code)}" \
         in message
@@ -197,10 +192,10 @@ def test_a_failed_write_stops_the_batch_and_the_next_run_resumes(tmp_path, monke
     monkeypatch.setattr(os, "replace", real_replace)
     (out / "results" / ".cleo.json.left-by-a-kill.tmp").write_text("{")
     second = FakeRunner()
-    outcome = run_batch(lesson, paths, out, OPTIONS, runner=second)
+    outcome = run_batch(lesson, entries_of(paths), out, OPTIONS, runner=second)
     assert second.asked == ["ben", "cleo"] and (outcome.graded, outcome.reused) == (2, 1)
     rows = list(csv.DictReader((out / "grades.csv").open()))
-    assert [(row["name"], float(row["total"])) for row in rows] == [(n, FULL) for n in CLASS]
+    assert [(row["student_id"], float(row["total"])) for row in rows] == [(n, FULL) for n in CLASS]
     assert list(out.rglob("*.tmp")) == []
 
 
@@ -387,5 +382,5 @@ def test_a_disk_filling_up_mid_batch_stops_it_and_the_rerun_resumes(seeded, tmp_
     assert code == 0, stderr
     assert f"; {len(kept)} reused from an earlier run;" in stdout
     rows = list(csv.DictReader((out / "grades.csv").open()))
-    assert [(row["name"], float(row["total"])) for row in rows] == [(n, FULL) for n in CLASS]
+    assert [(row["student_id"], float(row["total"])) for row in rows] == [(n, FULL) for n in CLASS]
     assert list(out.rglob("*.tmp")) == []

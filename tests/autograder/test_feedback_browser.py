@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from rootlocus_grader.report.figures import REFERENCE_COLOUR, STUDENT_COLOUR
-from rootlocus_grader.report.writers import feedback_html
+from rootlocus_grader.report.outputs import write_submission_reports
 from rootlocus_grader.report.records import Curve, LocusPicture, QuestionResult, SubmissionResult
 
 pytestmark = pytest.mark.browser
@@ -54,8 +54,8 @@ def test_feedback_page_renders_text_and_plot(tmp_path):
                        "Use logarithmically spaced gains.", picture=picture),
     )
     result = SubmissionResult("alice", "alice.ipynb", "graded", "", questions, (), 2.0, 5.0)
-    page = tmp_path / "alice.html"
-    page.write_text(feedback_html(result, title="A small root-locus exercise"))
+    write_submission_reports(tmp_path / "out", result, title="A small root-locus exercise")
+    page = tmp_path / "out" / "feedback" / "alice.html"
     shot = tmp_path / "shot.png"
     subprocess.run([*_chromium_args(tmp_path / "profile"), f"--screenshot={shot}",
                     "--window-size=1000,1400", page.as_uri()],

@@ -79,7 +79,7 @@ def test_edited_locked_cell_is_marked_tampered_and_graded_on_the_released_versio
     assert _points(result) == {q: (p, "passed") for q, p in POINTS.items()}   # points kept
     assert "The locked cell 'setup' (cell 2 of your notebook) was changed" in result["message"]
     assert "ran the released version of it instead" in result["message"]
-    rows = {r["name"]: r for r in csv.DictReader((graded["out"] / "grades.csv").open())}
+    rows = {r["student_id"]: r for r in csv.DictReader((graded["out"] / "grades.csv").open())}
     assert (rows["edited_setup"]["status"], rows["edited_setup"]["total"]) == \
         ("tampered", rows["correct"]["total"])
     gradescope = json.loads((graded["out"] / "gradescope" / "edited_setup.json").read_text())
@@ -129,7 +129,7 @@ def test_malformed_file_is_reported_and_does_not_stop_the_batch(graded):
     result = graded["results"]["garbage"]
     assert result["status"] == "malformed" and "not JSON" in result["message"]
     rows = list(csv.DictReader((graded["out"] / "grades.csv").open()))
-    assert sorted(r["name"] for r in rows) == sorted([*GRADED, "edited_setup", "garbage"])
+    assert sorted(r["student_id"] for r in rows) == sorted([*GRADED, "edited_setup", "garbage"])
 
 
 def test_every_report_is_written(graded):

@@ -7,7 +7,7 @@ import pytest
 from nbformat.v4 import new_code_cell, new_notebook
 
 from rootlocus_grader.execute.notebook import execute_notebook
-from rootlocus_grader.report.writers import FIGURES_NOTE, executed_notebook
+from rootlocus_grader.report.scrub import FIGURES_NOTE, executed_notebook
 from rootlocus_grader.sandbox.plan import ResourceLimits
 from rootlocus_grader.keys import FIGURES_DRAWN, GRADER_KEY
 

@@ -113,12 +113,12 @@ def test_the_changed_submission_was_graded_again(runs):
 
 def test_the_gradebook_has_one_right_row_per_submission(runs):
     rows = list(csv.DictReader((runs["out"] / "grades.csv").open()))
-    assert [row["name"] for row in rows] == sorted(CLASS)
+    assert [row["student_id"] for row in rows] == sorted(CLASS)
     expected = {name: EXPECTED[kind] for name, kind in CLASS.items()}
     expected[CHANGED] = EXPECTED["blank"]
-    assert {row["name"]: float(row["total"]) for row in rows} == expected
+    assert {row["student_id"]: float(row["total"]) for row in rows} == expected
     for row in rows:
-        record = json.loads((runs["out"] / "results" / f"{row['name']}.json").read_text())
+        record = json.loads((runs["out"] / "results" / f"{row['student_id']}.json").read_text())
         assert float(row["total"]) == pytest.approx(record["total"])
 
 

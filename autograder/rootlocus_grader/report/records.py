@@ -1,4 +1,4 @@
-"""The grader's result model: plain frozen data, computed by :mod:`.grade`, rendered by :mod:`.report`.
+"""The grader's result model: plain frozen data, computed by the pipeline, rendered by :mod:`rootlocus_grader.report`.
 
 Examples
 --------
@@ -81,7 +81,8 @@ class SubmissionResult:
     Attributes
     ----------
     name
-        The submission's name in the reports (its file name without ``.ipynb``).
+        The submission's name in the reports: its student id, escaped for file names
+        (:func:`rootlocus_grader.run.layouts.report_name`).
     source
         The path it was read from.
     status
@@ -103,6 +104,18 @@ class SubmissionResult:
         The executed notebook (outputs capped), or ``None``.
     attempts
         How many kernels ran it: 2 when the first kernel died and it was run once more.
+    student_id
+        The student's id (from the roster, or the identity the submission's layout gives:
+        its folder, its LMS user id, or its file name); the gradebook's key.
+    student_name
+        The student's name from the roster (or the LMS file name), or ``""``.
+    submitted
+        When it was handed in (ISO 8601, UTC; the file's modification time), or ``""``.
+    marked_late
+        The LMS marked it late (Canvas's ``_LATE_`` in the file name).
+    report_errors
+        What went wrong while writing this submission's reports (a figure that could not be
+        drawn, a page that could not be rendered): for the instructor, costing no points.
     """
 
     name: str
@@ -115,6 +128,11 @@ class SubmissionResult:
     max_points: float
     executed: Any = field(default=None, compare=False, repr=False)
     attempts: int = 1
+    student_id: str = ""
+    student_name: str = ""
+    submitted: str = ""
+    marked_late: bool = False
+    report_errors: tuple[str, ...] = ()
 
     @property
     def total(self) -> float:

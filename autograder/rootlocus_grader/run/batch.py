@@ -1,22 +1,26 @@
 """Grade a class: a resumable batch that survives the grader being killed and a full disk.
 
-A batch is planned before any kernel starts. Each submission gets a *grading key*, the
-SHA-256 of its bytes and of the batch's *fingerprint* (the lesson notebook, its check spec, the
-kit's version, the source code of the ``rootlocus`` and ``rootlocus_grader`` packages, and the
-options that can change a grade: sandbox and limits). A submission whose
-``results/<name>.json`` carries its key, with its feedback and Gradescope files beside it, was
-finished by an earlier run and is reused as it is; every other one is graded.
+A batch is planned before any kernel starts. Each submission (one per student, see
+:mod:`rootlocus_grader.run.manifest`) gets a *grading key*, the SHA-256 of its bytes and of the
+batch's *fingerprint* (the lesson notebook, its check spec, the kit's version, the source code
+of the ``rootlocus`` and ``rootlocus_grader`` packages, and the options that can change a grade:
+sandbox and limits). A student whose ``results/<name>.json`` carries the key of their
+submission was finished by an earlier run and is reused as it is; every other one is graded.
+A notebook of another lesson is reported as such without being run
+(:mod:`rootlocus_grader.run.lessonmatch`).
 
 As each submission finishes, its reports are written at once, each atomically, and
-``results/<name>.json`` last: that file is the mark that the submission is done. So a run
-killed at any moment (even SIGKILL) and started again with the same command grades only what is
-left, and a changed submission is graded again. ``grades.csv`` is rebuilt from the results
-files of the batch's submissions once every one is done: one row each, never lost, never twice.
+``results/<name>.json`` last: that file is the mark that the submission is done
+(:mod:`rootlocus_grader.report.outputs`; a failure of ours while drawing or rendering becomes an
+error note on the row, never a lost row). So a run killed at any moment (even SIGKILL) and
+started again with the same command grades only what is left, and a changed submission is graded
+again. ``grades.csv`` is rebuilt from every results file in the directory once the batch is done
+(:func:`rootlocus_grader.run.outdir.refresh`): one row per student, never lost, never twice,
+kept across runs.
 
 The grader's own machine failing is not a submission's fault, so it stops the batch with a clear
-error instead of being recorded: the output directory is checked before any work (created, a
-probe file written and removed, its free space compared with an estimate of what the batch will
-write, and locked against a second run writing to it); a result that cannot be written later
+error instead of being recorded: the output directory is checked before any work and locked
+against a second run (:mod:`rootlocus_grader.run.outdir`); a result that cannot be written later
 (``ENOSPC``, ``EACCES``, ...) stops the batch naming the directory, with every finished result
 intact for the next run. A kernel that cannot even be started stops it too
 (:class:`~rootlocus_grader.errors.KernelStartError`).
@@ -30,8 +34,6 @@ Examples
 --------
 >>> submission_key(b"{}", "f00d") == submission_key(b"{}", "f00d") != submission_key(b"{ }", "f00d")
 True
->>> estimate_bytes([10_000, 20_000]) > 2 * ESTIMATE_PER_SUBMISSION
-True
 """
 
 from __future__ import annotations
@@ -39,17 +41,15 @@ from __future__ import annotations
 import concurrent.futures
 import contextlib
 import dataclasses
+import datetime as dt
 import errno
-import fcntl
 import functools
 import hashlib
 import json
-import os
-import shutil
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Protocol
+from typing import Protocol
 
 from rootlocus_grader.errors import (
     CgroupUnavailableError,
@@ -60,8 +60,29 @@ from rootlocus_grader.errors import (
     SandboxSetupError,
     SandboxUnavailableError,
 )
-from rootlocus_grader.run.pipeline import (
+from rootlocus_grader.report.gradebook import Row
+from rootlocus_grader.report.late import LatePolicy
+from rootlocus_grader.report.outputs import write_submission_reports
+from rootlocus_grader.report.records import SubmissionResult
+from rootlocus_grader.report.resultfile import result_from_json, result_text
+from rootlocus_grader.report.files import write_atomic
+from rootlocus_grader.run.layouts import read_submission_file
+from rootlocus_grader.run.lessonmatch import other_lesson, sibling_headings, wrong_lesson_message
+from rootlocus_grader.run.manifest import TO_GRADE, Entry, manifest_csv
+from rootlocus_grader.run.outdir import (
     CACHE_DIR,
+    MANIFEST_FILE,
+    GradebookState,
+    check_free_space,
+    claim_for_lesson,
+    keep_roster,
+    output_directory,
+    read_overrides,
+    refresh,
+    remove_stale_temporaries,
+    unusable,
+)
+from rootlocus_grader.run.pipeline import (
     Batch,
     Executed,
     GradeOptions,
@@ -69,16 +90,11 @@ from rootlocus_grader.run.pipeline import (
     execute_submission,
     judge_submission,
     prepare_batch,
-    report_names,
 )
+from rootlocus_grader.run.roster import Roster
 from rootlocus_grader.sandbox.limits import sweep_stale_cgroups
-from rootlocus_grader.report.writers import REPORT_DIRS, result_from_json, write_gradebook, write_submission_reports
-from rootlocus_grader.report.records import SubmissionResult
 from rootlocus_grader.sandbox.workdirs import sweep_stale_work_directories
 
-ESTIMATE_PER_SUBMISSION = 256 * 1024
-ESTIMATE_FIXED = 1024 * 1024
-LOCK_FILE = "batch.lock"
 HOST_FAULTS = (KernelStartError, SandboxUnavailableError, SandboxSetupError,
                CgroupUnavailableError, OutputDirectoryError, ClusterError, LimitedServerError)
 HOST_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM,
@@ -132,139 +148,41 @@ def submission_key(raw: bytes, fingerprint: str) -> str:
     return digest.hexdigest()
 
 
-# ----------------------------------------------------------------------------- the output directory
-
-def estimate_bytes(sizes: Sequence[int]) -> int:
-    """A generous estimate of what grading submissions of these sizes writes: per submission
-    the executed notebook and the feedback page (twice its size plus room for outputs and locus
-    pictures), plus the gradebook and the reference cache.
-
-    Examples
-    --------
-    >>> estimate_bytes([]) == ESTIMATE_FIXED
-    True
-    """
-    return ESTIMATE_FIXED + sum(2 * size + ESTIMATE_PER_SUBMISSION for size in sizes)
-
-
-def _mib(count: int) -> str:
-    return f"{count / (1024 * 1024):.1f} MiB"
-
-
-def _unusable(directory: Path, what: str, error: OSError) -> OutputDirectoryError:
-    reason = error.strerror or str(error)
-    return OutputDirectoryError(
-        f"the output directory {str(directory)!r} cannot be used: {what} failed ({reason}). "
-        "Give an --out directory that can be created and written, on a disk with free space")
-
-
-def _probe_writable(directory: Path) -> None:
-    probe = directory / f".probe-{os.getpid()}.tmp"
-    try:
-        with probe.open("wb") as handle:
-            handle.write(b"rootlocus-grader write probe\n")
-            handle.flush()
-            os.fsync(handle.fileno())
-        probe.unlink()
-    except OSError as error:
-        raise _unusable(directory, "writing a probe file", error) from None
-
-
-@contextlib.contextmanager
-def output_directory(out_dir: Path) -> Iterator[Path]:
-    """Create ``out_dir`` and its report folders, prove each writable with a probe file, and
-    hold a lock on it so that no second grading run writes there at the same time.
-
-    Raises
-    ------
-    OutputDirectoryError
-        When a folder cannot be created or written, or another run holds the lock.
-    """
-    private = out_dir / CACHE_DIR
-    for directory in (out_dir, private, *(out_dir / name for name in REPORT_DIRS)):
-        try:
-            directory.mkdir(parents=True, exist_ok=True)
-        except OSError as error:
-            raise _unusable(directory, "creating it", error) from None
-    try:
-        os.chmod(private, 0o700)
-    except OSError as error:
-        raise _unusable(private, "making it private", error) from None
-    for directory in (out_dir, private, *(out_dir / name for name in REPORT_DIRS)):
-        _probe_writable(directory)
-    lock_path = private / LOCK_FILE
-    try:
-        handle: IO[str] = lock_path.open("a+")
-    except OSError as error:
-        raise _unusable(private, "opening the lock file", error) from None
-    try:
-        try:
-            fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            handle.seek(0)
-            holder = handle.read().strip() or "another process"
-            raise OutputDirectoryError(
-                f"another rootlocus-grader run (pid {holder}) is writing to {str(out_dir)!r}; "
-                "wait for it to finish, or give another --out directory") from None
-        handle.seek(0)
-        handle.truncate()
-        handle.write(f"{os.getpid()}\n")
-        handle.flush()
-        yield out_dir
-    finally:
-        handle.close()
-
-
-def remove_stale_temporaries(out_dir: Path) -> int:
-    """Delete the temporary files an interrupted run left behind (``.NAME.*.tmp`` files of
-    atomic writes); call it only while holding :func:`output_directory`'s lock.
-
-    Returns
-    -------
-    int
-        How many were removed.
-    """
-    removed = 0
-    for directory in (out_dir, out_dir / CACHE_DIR, *(out_dir / name for name in REPORT_DIRS)):
-        for path in directory.glob(".*.tmp"):
-            with contextlib.suppress(FileNotFoundError):
-                path.unlink()
-                removed += 1
-    return removed
-
-
-def check_free_space(out_dir: Path, sizes: Sequence[int]) -> None:
-    """Raise :class:`OutputDirectoryError` unless ``out_dir``'s disk has room for the estimate
-    of :func:`estimate_bytes`."""
-    needed = estimate_bytes(sizes)
-    free = shutil.disk_usage(out_dir).free
-    if free < needed:
-        raise OutputDirectoryError(
-            f"not enough free space for the reports in {str(out_dir)!r}: grading "
-            f"{len(sizes)} submission{'s' if len(sizes) != 1 else ''} writes up to about "
-            f"{_mib(needed)}, and its disk has {_mib(free)} free. Free some space or give "
-            "another --out directory; nothing was graded")
-
-
 # ----------------------------------------------------------------------------- planning
 
 @dataclass(frozen=True)
 class Job:
-    """One submission of the batch.
+    """One student's submission in the batch.
 
     Attributes
     ----------
     index
-        Its position in the batch (and the gradebook).
+        Its position in the batch.
     path
         Where it is read from.
     name
-        Its report name.
+        Its report name (from the student id).
+    student_id, student_name
+        Whose it is.
+    submitted
+        When it was handed in (ISO 8601, UTC), or ``""``.
+    marked_late
+        The LMS marked it late.
     """
 
     index: int
     path: Path
     name: str
+    student_id: str = ""
+    student_name: str = ""
+    submitted: str = ""
+    marked_late: bool = False
+
+    def stamp(self, result: SubmissionResult) -> SubmissionResult:
+        """``result`` with this job's report name, student and hand-in time."""
+        return dataclasses.replace(result, name=self.name, student_id=self.student_id,
+                                   student_name=self.student_name, submitted=self.submitted,
+                                   marked_late=self.marked_late)
 
 
 @dataclass(frozen=True)
@@ -283,46 +201,76 @@ class BatchOutcome:
     Attributes
     ----------
     results
-        One result per submission, in the batch's order, as read back from ``results/``.
+        One result per submission of this batch, in the batch's order, as read back from
+        ``results/``.
+    rows
+        The whole gradebook of the directory (every student graded there, this run or before).
     graded
         How many were graded in this run.
     reused
         How many were finished by an earlier run and reused unchanged.
+    state
+        The lesson and late policy recorded in the directory.
+    statuses
+        Report name -> status, for this batch's submissions (see
+        :func:`rootlocus_grader.run.manifest.files_line`).
+    other_lessons
+        (path, lesson) of each submission that is another lesson's notebook.
     """
 
     results: tuple[SubmissionResult, ...]
+    rows: tuple[Row, ...]
     graded: int
     reused: int
+    state: GradebookState
+    statuses: Mapping[str, str]
+    other_lessons: tuple[tuple[str, str], ...] = ()
+
+
+def _iso(mtime: float) -> str:
+    if not mtime:
+        return ""
+    return dt.datetime.fromtimestamp(mtime, dt.timezone.utc).isoformat(timespec="seconds")
+
+
+def jobs_of(entries: Sequence[Entry]) -> tuple[Job, ...]:
+    """One job per entry to grade, in report-name order.
+
+    Examples
+    --------
+    >>> from rootlocus_grader.run.layouts import Found, claim_of
+    >>> entry = Entry(Found(Path("s/b.ipynb"), claim=claim_of(("b.ipynb",))), TO_GRADE, "",
+    ...               "b", "", "b")
+    >>> [job.name for job in jobs_of([entry])]
+    ['b']
+    """
+    chosen = sorted((e for e in entries if e.status == TO_GRADE), key=lambda e: e.name)
+    return tuple(Job(index=i, path=e.found.path, name=e.name, student_id=e.student_id,
+                     student_name=e.student_name, submitted=_iso(e.found.mtime),
+                     marked_late=bool(e.found.claim and e.found.claim.marked_late))
+                 for i, e in enumerate(chosen))
 
 
 def _read_key(path: Path, fingerprint: str) -> str | None:
     try:
-        return submission_key(path.read_bytes(), fingerprint)
+        return submission_key(read_submission_file(path), fingerprint)
     except OSError:
         return None
 
 
 def finished_result(out_dir: Path, name: str, key: str | None) -> SubmissionResult | None:
     """The result an earlier run wrote for ``name`` under ``key``, or ``None`` when there is
-    none, it was graded under another key, or one of its reports is missing."""
+    none or it was graded under another key."""
     if key is None:
         return None
     record = out_dir / "results" / f"{name}.json"
     try:
-        data = json.loads(record.read_text())
+        data = json.loads(record.read_text(encoding="utf-8"))
         if not isinstance(data, dict) or data.get("key") != key or data.get("name") != name:
             return None
-        result = result_from_json(data)
+        return result_from_json(data)
     except (OSError, ValueError):
         return None
-    others = (out_dir / "feedback" / f"{name}.html", out_dir / "gradescope" / f"{name}.json")
-    return result if all(path.is_file() for path in others) else None
-
-
-def plan_jobs(paths: Sequence[Path]) -> tuple[Job, ...]:
-    """One job per submission path, named by :func:`~rootlocus_grader.run.pipeline.report_names`."""
-    return tuple(Job(index=i, path=path, name=name)
-                 for i, (path, name) in enumerate(zip(paths, report_names(paths), strict=True)))
 
 
 # ----------------------------------------------------------------------------- runners
@@ -395,7 +343,7 @@ def grade_job(batch: Batch, job: Job, fingerprint: str,
         For faults of the grader's machine (see :func:`is_host_fault`).
     """
     try:
-        raw = job.path.read_bytes()
+        raw = read_submission_file(job.path)
     except OSError as error:
         return Done(job=job, key="", result=unreadable(batch, job, error))
     return settle(batch, job, submission_key(raw, fingerprint), functools.partial(execute, raw))
@@ -424,38 +372,63 @@ def local_runner(jobs: int) -> Runner:
 
 # ----------------------------------------------------------------------------- the batch
 
-def _write(out_dir: Path, done: Done, title: str, finished: int, total: int) -> None:
-    try:
-        write_submission_reports(out_dir, done.result, title=title, key=done.key)
-    except OSError as error:
-        where = Path(error.filename).parent if isinstance(error.filename, str) else out_dir
-        raise OutputDirectoryError(
-            f"cannot write the reports of {done.job.name!r} in {str(where)!r}: "
-            f"{error.strerror or error}. The batch stopped; {finished} of {total} submissions "
-            f"are finished and kept in {str(out_dir)!r}. Free space or fix the permissions, then "
-            "run the same command again: finished submissions are not graded again") from None
+def _host_stop(out_dir: Path, job: Job, error: OSError, finished: int, total: int) -> OutputDirectoryError:
+    where = Path(error.filename).parent if isinstance(error.filename, str) else out_dir
+    return OutputDirectoryError(
+        f"cannot write the reports of {job.name!r} in {str(where)!r}: "
+        f"{error.strerror or error}. The batch stopped; {finished} of {total} submissions "
+        f"are finished and kept in {str(out_dir)!r}. Free space or fix the permissions, then "
+        "run the same command again: finished submissions are not graded again")
 
 
-def run_batch(lesson: Lesson, paths: Sequence[Path], out_dir: Path, options: GradeOptions, *,
-              runner: Runner,
+def _restamp(out_dir: Path, job: Job, result: SubmissionResult, key: str) -> SubmissionResult:
+    """A reused result with this run's student fields (a roster may have changed a name)."""
+    stamped = job.stamp(result)
+    if stamped != result:
+        write_atomic(out_dir / "results" / f"{job.name}.json", result_text(stamped, key=key))
+    return stamped
+
+
+def _wrong_lesson(batch_lesson: Lesson, job: Job, other: str, key: str) -> Done:
+    result = SubmissionResult(name=job.name, source=str(job.path), status="malformed",
+                              message=wrong_lesson_message(other, batch_lesson.name),
+                              questions=(), notes=(), seconds=0.0,
+                              max_points=batch_lesson.max_points, attempts=0)
+    return Done(job=job, key=key, result=result)
+
+
+def lesson_state(lesson: Lesson, policy: LatePolicy | None) -> GradebookState:
+    """What ``OUT/lesson.json`` records for ``lesson``."""
+    return GradebookState(lesson.name, lesson.title,
+                          tuple((q.id, float(q.points)) for q in lesson.questions), policy)
+
+
+def run_batch(lesson: Lesson, entries: Sequence[Entry], out_dir: Path, options: GradeOptions, *,
+              runner: Runner, policy: LatePolicy | None = None, roster: Roster | None = None,
               on_done: Callable[[SubmissionResult], None] | None = None,
               on_plan: Callable[[int, int], None] | None = None) -> BatchOutcome:
-    """Grade the submissions ``paths`` of ``lesson`` into ``out_dir``, resuming an earlier run.
+    """Grade the submissions among ``entries`` into ``out_dir``, resuming an earlier run and
+    merging into the gradebook there; write ``manifest.csv`` accounting for every entry.
 
     Parameters
     ----------
     lesson
         The lesson.
-    paths
-        The submission files, in gradebook order.
+    entries
+        Every file found, with whose it is and whether it is graded
+        (:func:`rootlocus_grader.run.manifest.assign`).
     out_dir
         The output directory (reports, gradebook, private reference cache).
     options
         How to run notebooks.
     runner
         Where submissions run (:func:`local_runner` or a Dask runner).
+    policy
+        A late policy to record (``None`` keeps the one recorded, if any).
+    roster
+        The class roster, kept in ``out_dir`` for exports.
     on_done
-        Called with each result graded in this run, once its reports are written.
+        Called with each result finished in this run, once its reports are written.
     on_plan
         Called once before grading with (submissions to grade, submissions reused).
 
@@ -465,6 +438,8 @@ def run_batch(lesson: Lesson, paths: Sequence[Path], out_dir: Path, options: Gra
 
     Raises
     ------
+    GradebookLessonError
+        When ``out_dir`` holds another lesson's gradebook (nothing is done).
     OutputDirectoryError
         When ``out_dir`` is unusable, too full, locked by another run, or a report cannot be
         written (finished results stay; the same call resumes).
@@ -472,14 +447,32 @@ def run_batch(lesson: Lesson, paths: Sequence[Path], out_dir: Path, options: Gra
         When the machine or cluster cannot run kernels (finished results stay).
     """
     fingerprint = grading_fingerprint(lesson, options)
-    jobs = plan_jobs(paths)
+    jobs = jobs_of(entries)
     with output_directory(out_dir):
+        state = claim_for_lesson(out_dir, lesson_state(lesson, policy),
+                                 policy_given=policy is not None)
+        if roster is not None:
+            keep_roster(out_dir, roster)
         remove_stale_temporaries(out_dir)
         sweep_stale_cgroups()             # first: it ends what may still use the directories
         sweep_stale_work_directories()
+        overrides = read_overrides(out_dir)
+        headings = sibling_headings(lesson.path)
+        others = {}
+        for job in jobs:
+            try:
+                other = other_lesson(read_submission_file(job.path), headings)
+            except OSError:
+                other = None
+            if other is not None:
+                others[job.index] = other
         keys = {job.index: _read_key(job.path, fingerprint) for job in jobs}
-        reused = {job.index: finished_result(out_dir, job.name, keys[job.index]) for job in jobs}
-        pending = [job for job in jobs if reused[job.index] is None]
+        kept: dict[int, SubmissionResult] = {}
+        for job in jobs:
+            earlier = finished_result(out_dir, job.name, keys[job.index])
+            if earlier is not None:
+                kept[job.index] = _restamp(out_dir, job, earlier, keys[job.index] or "")
+        pending = [job for job in jobs if job.index not in kept]
         sizes = []
         for job in pending:
             try:
@@ -489,46 +482,53 @@ def run_batch(lesson: Lesson, paths: Sequence[Path], out_dir: Path, options: Gra
         check_free_space(out_dir, sizes)
         if on_plan is not None:
             on_plan(len(pending), len(jobs) - len(pending))
-        if pending:
+        finished = len(jobs) - len(pending)
+
+        def write(done: Done) -> None:
+            nonlocal finished
+            try:
+                written = write_submission_reports(out_dir, done.job.stamp(done.result),
+                                                   title=lesson.title, key=done.key,
+                                                   overrides=overrides, policy=state.policy)
+            except OSError as error:
+                raise _host_stop(out_dir, done.job, error, finished, len(jobs)) from None
+            kept[done.job.index] = written
+            finished += 1
+            if on_done is not None:
+                on_done(written)
+
+        to_run = []
+        for job in pending:
+            if job.index in others:
+                write(_wrong_lesson(lesson, job, others[job.index], keys[job.index] or ""))
+            else:
+                to_run.append(job)
+        if to_run:
             try:
                 batch = prepare_batch(lesson, options, out_dir)
             except OSError as error:
                 if not is_host_fault(error):
                     raise
                 if str(error.filename or "").startswith(str(out_dir)):
-                    raise _unusable(out_dir / CACHE_DIR, "writing the reference cache",
-                                    error) from None
+                    raise unusable(out_dir / CACHE_DIR, "writing the reference cache",
+                                   error) from None
                 raise KernelStartError(f"the lesson's solution notebook could not be run to get "
                                        f"its reference answers ({error}); check the machine's "
                                        "temporary directory and memory") from None
-            finished = len(jobs) - len(pending)
-            with contextlib.closing(runner(batch, pending, fingerprint)) as done_jobs:
+            with contextlib.closing(runner(batch, to_run, fingerprint)) as done_jobs:
                 for done in done_jobs:
-                    _write(out_dir, done, lesson.title, finished, len(jobs))
-                    finished += 1
-                    if on_done is not None:
-                        on_done(done.result)
-        results = tuple(_read_back(out_dir, job, reused[job.index]) for job in jobs)
+                    write(done)
+        statuses = {job.name: kept[job.index].status for job in jobs}
         try:
-            write_gradebook(out_dir, results, lesson.question_ids)
+            rows = refresh(out_dir, state)
+            write_atomic(out_dir / MANIFEST_FILE, manifest_csv(entries, statuses))
         except OSError as error:
             raise OutputDirectoryError(
-                f"every submission is graded, but the gradebook {str(out_dir / 'grades.csv')!r} "
-                f"cannot be written ({error.strerror or error}); free space or fix the "
-                "permissions, then run the same command again (nothing will be graded again)"
-            ) from None
-    return BatchOutcome(results=results, graded=len(pending), reused=len(jobs) - len(pending))
-
-
-def _read_back(out_dir: Path, job: Job, reused: SubmissionResult | None) -> SubmissionResult:
-    """The submission's result as its results file holds it (the gradebook is rebuilt from
-    these files, so it always agrees with them)."""
-    if reused is not None:
-        return reused
-    record = out_dir / "results" / f"{job.name}.json"
-    try:
-        return result_from_json(json.loads(record.read_text()))
-    except (OSError, ValueError) as error:
-        raise OutputDirectoryError(
-            f"the result {str(record)!r} written by this run cannot be read back ({error}); "
-            "something else changed the output directory: run the same command again") from None
+                f"every submission is graded, but the gradebook in {str(out_dir)!r} cannot be "
+                f"written ({error.strerror or error}); free space or fix the permissions, then "
+                "run the same command again (nothing will be graded again)") from None
+    results = tuple(kept[job.index] for job in jobs)
+    return BatchOutcome(results=results, rows=rows, graded=len(pending),
+                        reused=len(jobs) - len(pending), state=state, statuses=statuses,
+                        other_lessons=tuple((str(job.path), others[job.index]) for job in jobs
+                                            if job.index in others))

@@ -26,6 +26,7 @@ from typing import Any
 from rootlocus_grader.run.batch import Done, Job, Runner, settle, submission_key, unreadable
 from rootlocus_grader.errors import ClusterError
 from rootlocus_grader.run.pipeline import Batch, Executed, RunPlan, execute_submission
+from rootlocus_grader.run.layouts import read_submission_file
 
 CONNECT_SECONDS = 30
 EXTRA = "dask"
@@ -72,7 +73,7 @@ def dask_runner(address: str) -> Runner:
             plan = client.scatter(batch.plan, broadcast=True, hash=False)
             for job in pending:
                 try:
-                    raw = job.path.read_bytes()
+                    raw = read_submission_file(job.path)
                 except OSError as error:
                     yield Done(job=job, key="", result=unreadable(batch, job, error))
                     continue

@@ -28,7 +28,6 @@ import hashlib
 import importlib.metadata
 import json
 import os
-import re
 import secrets
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -44,12 +43,11 @@ from rootlocus_grader.errors import (
     LessonError,
     PayloadError,
     ReleaseError,
-    SubmissionPathError,
 )
 from rootlocus_grader.execute.notebook import Backend, CellRun, Execution, SandboxMode, execute_notebook
 from rootlocus_grader.execute.extract import Snapshot, Unreadable, read_probe, read_raw_probe
 from rootlocus_grader.author.release import release_notebook
-from rootlocus_grader.report.writers import write_atomic
+from rootlocus_grader.report.files import write_atomic
 from rootlocus_grader.report.records import (
     Curve,
     LocusPicture,
@@ -447,7 +445,7 @@ def require_full_marks(lesson: Lesson, solution: SubmissionResult) -> None:
     """
     if solution.total >= solution.max_points:
         return
-    from rootlocus_grader.report.writers import _number
+    from rootlocus_grader.report.gradebook import number as _number
 
     short = [f"{q.question_id} ({q.status}: {q.message})" for q in solution.questions
              if q.points < q.max_points]
@@ -474,8 +472,7 @@ def reference_answers(lesson: Lesson, options: GradeOptions, cache_dir: Path) ->
     cache.parent.mkdir(parents=True, exist_ok=True)
     os.chmod(cache.parent, 0o700)
     write_atomic(cache, json.dumps({"key": key, "lesson": str(lesson.path),
-                                    "references": references.encoded}))
-    os.chmod(cache, 0o600)
+                                    "references": references.encoded}), private=True)
     return references
 
 
@@ -521,50 +518,6 @@ def release_lesson(lesson: Lesson, out_dir: Path, options: GradeOptions,
 
 
 # ----------------------------------------------------------------------------- submissions
-
-def submission_paths(paths: Sequence[Path | str]) -> list[Path]:
-    """Expand the command line's submission paths (a directory means its ``*.ipynb`` files).
-
-    Raises
-    ------
-    SubmissionPathError
-        For a path that does not exist, or a directory without notebooks.
-    """
-    found: list[Path] = []
-    for raw in paths:
-        path = Path(raw)
-        if path.is_dir():
-            inside = sorted(p for p in path.glob("*.ipynb") if p.is_file())
-            if not inside:
-                raise SubmissionPathError(f"the directory {str(path)!r} holds no .ipynb file; "
-                                          "give submission notebooks or a directory of them")
-            found.extend(inside)
-        elif path.is_file():
-            found.append(path)
-        else:
-            raise SubmissionPathError(f"submission {str(path)!r} does not exist; check the path")
-    return found
-
-
-def report_names(paths: Sequence[Path]) -> list[str]:
-    """A unique, file-system-safe report name per submission (its file name without ``.ipynb``).
-
-    Examples
-    --------
-    >>> report_names([Path("a/alice.ipynb"), Path("b/alice.ipynb"), Path("x/bob smith.ipynb")])
-    ['alice', 'alice-2', 'bob_smith']
-    """
-    names: list[str] = []
-    for path in paths:
-        base = re.sub(r"[^A-Za-z0-9._-]", "_", path.name.removesuffix(".ipynb")).lstrip(".") \
-            or "submission"
-        name, n = base, 1
-        while name in names:
-            n += 1
-            name = f"{base}-{n}"
-        names.append(name)
-    return names
-
 
 @dataclass(frozen=True)
 class RunPlan:
