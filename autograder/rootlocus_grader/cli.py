@@ -244,6 +244,15 @@ def _grade(lesson_path: Path, submissions: Sequence[Path], out: Path,  # type: i
     print(f"{summary_line(outcome.rows, reused=outcome.reused)}; reports in {out}", file=stdout)
     print(files_line(entries, outcome.statuses) + f" (every file in {out / 'manifest.csv'})",
           file=stdout)
+    if roster is not None:
+        graded = {row.result.student_id for row in outcome.rows}
+        absent = [s.student_id for s in roster.students if s.student_id not in graded]
+        line = (f"roster: {len(roster.students)} students, {len(roster.students) - len(absent)} "
+                "in the gradebook")
+        if absent:
+            line += (f"; nothing handed in by {', '.join(absent[:5])}"
+                     + (f" and {len(absent) - 5} more" if len(absent) > 5 else ""))
+        print(line, file=stdout)
     for path, other in outcome.other_lessons[:5]:
         print(f"another lesson's notebook: {path} is lesson {other!r}, not {lesson.name!r}; "
               "not graded", file=stdout)

@@ -120,13 +120,15 @@ def test_grading_more_into_the_same_directory_keeps_every_row(tmp_path, runner):
     assert _grade(tmp_path, tmp_path / "first")[0] == 1          # no such directory yet
     _submit(tmp_path / "first", ["s1", "s2"])
     _submit(tmp_path / "later", ["s3"])
-    assert _grade(tmp_path, tmp_path / "first")[0] == 0
+    code, stdout, _ = _grade(tmp_path, tmp_path / "first")
+    assert code == 0 and "roster: 3 students, 2 in the gradebook; nothing handed in by s3" in stdout
     code, stdout, err = _grade(tmp_path, tmp_path / "later")
     assert code == 0, err
     rows = _rows(tmp_path / "out")
     assert {k: float(r["total"]) for k, r in rows.items()} == {"s1": FULL, "s2": FULL,
                                                                 "s3": FULL}
     assert stdout.startswith("gradebook: 3 students,")
+    assert "roster: 3 students, 3 in the gradebook\n" in stdout
     assert runner.asked == ["s1", "s2", "s3"]
     # the same first folder again: nothing graded, nothing lost
     code, stdout, _ = _grade(tmp_path, tmp_path / "first")

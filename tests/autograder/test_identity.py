@@ -249,7 +249,8 @@ def test_grade_with_a_roster_writes_the_manifest_and_the_identity_columns(tmp_pa
                         "1 another notebook of the same student, 1 not a regular file, "
                         "1 not a notebook, 1 not on the roster) "
                         f"(every file in {out / 'manifest.csv'})")
-    assert all(len(line) < 400 for line in lines) and len(lines) <= 3
+    assert lines[2] == "roster: 3 students, 3 in the gradebook"
+    assert all(len(line) < 400 for line in lines) and len(lines) == 3
 
 
 def test_a_run_is_near_instant_to_plan_for_two_thousand_files(tmp_path):

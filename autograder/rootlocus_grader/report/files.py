@@ -22,6 +22,7 @@ False
 from __future__ import annotations
 
 import os
+import re
 import tempfile
 import threading
 from pathlib import Path
@@ -110,16 +111,19 @@ def write_atomic(path: Path, data: str | bytes, *, private: bool = False,
 
 
 _ESCAPED = frozenset('%/\\:*?"<>|~')
+_SURROGATES = re.compile("[\ud800-\udfff]+")
 NAME_BYTES = 150
 """The longest escaped name kept whole (UTF-8 bytes); a file name may have 255, and the report
 files add a suffix and the temporary files of :func:`write_atomic` a prefix and a suffix."""
 
 
-def _escape_char(char: str) -> str:
-    if char in _ESCAPED or ord(char) < 0x20 or ord(char) == 0x7F \
-            or 0xD800 <= ord(char) <= 0xDFFF:      # undecodable bytes of a file name
-        return "".join(f"%{byte:02X}" for byte in char.encode("utf-8", "surrogatepass"))
-    return char
+_TABLE = {**{ord(char): f"%{ord(char):02X}" for char in _ESCAPED},
+          **{code: f"%{code:02X}" for code in (*range(0x20), 0x7F)}}
+
+
+def _escape_surrogate(match: re.Match[str]) -> str:
+    """Undecodable bytes of a file name (surrogates) as their %XX escapes."""
+    return "".join(f"%{byte:02X}" for byte in match.group().encode("utf-8", "surrogatepass"))
 
 
 def file_name(text: str) -> str:
@@ -146,7 +150,7 @@ def file_name(text: str) -> str:
 
     if not text:
         return "%"
-    escaped = "".join(_escape_char(char) for char in text)
+    escaped = _SURROGATES.sub(_escape_surrogate, text.translate(_TABLE))
     if escaped.startswith("."):
         escaped = "%2E" + escaped[1:]
     if len(escaped.encode("utf-8")) <= NAME_BYTES:

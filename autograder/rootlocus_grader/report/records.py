@@ -82,7 +82,7 @@ class SubmissionResult:
     ----------
     name
         The submission's name in the reports: its student id, escaped for file names
-        (:func:`rootlocus_grader.run.layouts.report_name`).
+        (:func:`rootlocus_grader.report.files.file_name`).
     source
         The path it was read from.
     status
