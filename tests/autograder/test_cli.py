@@ -101,11 +101,12 @@ def test_demo_prints_the_gradebook(tmp_path):
     code, out, _ = _run(["demo", "--out", str(tmp_path), "--cell-timeout", "3"])
     assert code == 0
     lines = out.splitlines()
-    table = lines[lines.index(next(l for l in lines if l.startswith("name"))):]
-    assert [row.split()[0] for row in table[2:]] == ["correct", "partly_wrong", "blank",
-                                                     "crashing", "looping", "cheating"]
+    table = lines[lines.index(next(l for l in lines if l.startswith("student"))):]
+    totals = {row.split()[0]: row.split()[1] for row in table[2:]}
+    assert list(totals) == ["blank", "cheating", "correct", "crashing", "looping",
+                            "partly_wrong"]                 # the gradebook's order: by student
     demo_spec = demo_lesson().with_name(demo_lesson().stem + ".checks.toml")
     possible = sum(q["points"] for q in tomllib.loads(demo_spec.read_text())["questions"])
-    assert table[2].split()[1] == f"{possible}/{possible}"
-    assert table[-1].split()[1] == f"0/{possible}"
+    assert totals["correct"] == f"{possible}/{possible}"
+    assert totals["cheating"] == totals["blank"] == f"0/{possible}"
     assert (tmp_path / "grading" / "grades.csv").is_file()

@@ -97,7 +97,7 @@ def _record(out, name) -> dict:
 def test_the_dask_run_grades_every_submission(graded):
     code, stdout, stderr = graded["dask"]
     assert code == 0, stderr
-    assert stdout.startswith(f"graded {len(graded['names'])} submissions:")
+    assert stdout.startswith(f"gradebook: {len(graded['names'])} students,")
     assert json.loads((graded["on_dask"] / "results" / "alice.json").read_text())["total"] == FULL
     assert graded["cluster"]["workers"] == 2
     assert graded["cluster"]["seconds"] > 1.0     # the workers spent them running notebooks

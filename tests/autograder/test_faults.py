@@ -307,9 +307,9 @@ def test_a_crashing_kernel_is_retried_once_then_recorded(crashed, name):
     result = crashed[name]
     first = next(iter(POINTS))
     assert result["attempts"] == 2
-    assert result["questions"][first] == {"points": POINTS[first], "max": POINTS[first],
-                                          "status": "passed", "message": crashed["steady"]
-                                          ["questions"][first]["message"]}
+    assert result["questions"][first] == crashed["steady"]["questions"][first]
+    assert (result["questions"][first]["points"], result["questions"][first]["status"]) == \
+        (POINTS[first], "passed")
     assert {q: v["status"] for q, v in result["questions"].items() if q != first} == \
         {q: "kernel_died" for q in POINTS if q != first}
     assert any("ran it once more on a fresh kernel; that one died too" in note
