@@ -193,8 +193,20 @@ def test_a_failure_writing_one_submissions_reports_costs_only_that_part(tmp_path
             raise OverflowError("a number too large for the page")
         return real_page(row, title=title, figures=figures)
 
+    real_scrub, real_scope = outputs_module.executed_notebook, outputs_module.gradescope_json
+
+    def scrub(notebook):
+        raise RecursionError("a notebook nested too deeply")
+
+    def scope(row):
+        if row.result.student_id == "s3":
+            raise ValueError("Out of range float values are not JSON compliant")
+        return real_scope(row)
+
     monkeypatch.setattr(figures, "locus_png", draw)
     monkeypatch.setattr(outputs_module, "feedback_html", page)
+    monkeypatch.setattr(outputs_module, "executed_notebook", scrub)
+    monkeypatch.setattr(outputs_module, "gradescope_json", scope)
     _submit(tmp_path / "subs", ["s1", "s2", "s3"])
     code, _, err = _grade(tmp_path, tmp_path / "subs")
     assert code == 0, err
@@ -205,6 +217,11 @@ def test_a_failure_writing_one_submissions_reports_costs_only_that_part(tmp_path
     assert f"the figure of {FIRST} could not be produced (ZeroDivisionError: singular matrix" \
         in rows["s1"]["report_errors"]
     assert "the feedback page could not be produced (OverflowError" in rows["s2"]["report_errors"]
+    assert "the executed notebook could not be produced (RecursionError" in \
+        rows["s3"]["report_errors"]
+    assert "the Gradescope file could not be produced (ValueError" in rows["s3"]["report_errors"]
+    assert not (out / "executed" / "s3.ipynb").exists()
+    assert (out / "gradescope" / "s1.json").is_file() and (out / "feedback" / "s3.html").is_file()
     s2 = (out / "feedback" / "s2.html").read_text()
     assert f"<p>Score: {FULL:g} of {FULL:g}</p>" in s2          # the plain page instead
     assert "your instructor has been told" in s2
@@ -214,6 +231,7 @@ def test_a_failure_writing_one_submissions_reports_costs_only_that_part(tmp_path
         assert json.loads((out / "results" / f"{name}.json").read_text())["report_errors"]
     # a rerun meets none of it again: everything is reused
     monkeypatch.setattr(figures, "locus_png", lambda picture: b"\x89PNG")
+    monkeypatch.setattr(outputs_module, "executed_notebook", real_scrub)
     code, stdout, _ = _grade(tmp_path, tmp_path / "subs")
     assert code == 0 and runner.asked == ["s1", "s2", "s3"]
     assert "; 3 reused from an earlier run;" in stdout
