@@ -269,7 +269,8 @@ def _override(args: argparse.Namespace, stdout: TextIO) -> int:
     from rootlocus_grader.report.files import write_atomic
     from rootlocus_grader.report.gradebook import number
     from rootlocus_grader.report.outputs import read_results
-    from rootlocus_grader.report.overrides import OVERRIDES_FILE, Override, overrides_csv, with_override
+    from rootlocus_grader.report.overrides import (OVERRIDES_FILE, Override, overrides_csv,
+                                                   with_override)
     from rootlocus_grader.run.outdir import output_directory, read_overrides, refresh, require_state
 
     state = require_state(args.out)

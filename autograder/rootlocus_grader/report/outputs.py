@@ -22,7 +22,7 @@ from __future__ import annotations
 import datetime as dt
 import json
 import traceback
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -144,15 +144,3 @@ def read_results(out_dir: Path) -> tuple[tuple[SubmissionResult, ...], tuple[str
         except (OSError, ValueError) as error:
             unreadable.append(f"{path.name}: {error}")
     return tuple(found), tuple(unreadable)
-
-
-def keys_of(out_dir: Path, names: Sequence[str]) -> Mapping[str, str]:
-    """Name -> the grading key its results file carries (``""`` when none or unreadable)."""
-    keys = {}
-    for name in names:
-        try:
-            data = json.loads((out_dir / "results" / f"{name}.json").read_text(encoding="utf-8"))
-            keys[name] = str(data.get("key", "")) if isinstance(data, dict) else ""
-        except (OSError, ValueError):
-            keys[name] = ""
-    return keys

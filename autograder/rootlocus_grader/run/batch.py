@@ -372,7 +372,8 @@ def local_runner(jobs: int) -> Runner:
 
 # ----------------------------------------------------------------------------- the batch
 
-def _host_stop(out_dir: Path, job: Job, error: OSError, finished: int, total: int) -> OutputDirectoryError:
+def _host_stop(out_dir: Path, job: Job, error: OSError, finished: int,
+               total: int) -> OutputDirectoryError:
     where = Path(error.filename).parent if isinstance(error.filename, str) else out_dir
     return OutputDirectoryError(
         f"cannot write the reports of {job.name!r} in {str(where)!r}: "

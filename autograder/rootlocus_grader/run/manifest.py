@@ -102,7 +102,8 @@ def assign(found: Sequence[Found], roster: Roster | None, lesson_file: str) -> t
             names.setdefault(student_id, claim.lms_name)
         groups.setdefault(student_id, []).append(index)
     for student_id, indices in groups.items():
-        named = [i for i in indices if found[i].claim.file == lesson_file]  # type: ignore[union-attr]
+        named = [i for i in indices
+                 if found[i].claim.file == lesson_file]  # type: ignore[union-attr]
         candidates = named or indices
         chosen = max(candidates, key=lambda i: _order(found[i]))
         for i in indices:
