@@ -89,3 +89,15 @@ class DegenerateLocusError(RootLocusError):
 class InvalidRootError(RootLocusError):
     """A root or point of the s-plane given to the library is not a finite number (or no sequence
     of them was given)."""
+
+
+# --- design pictures, requirements and the gain slider ---
+
+
+class RequirementError(RootLocusError):
+    """A handling-qualities requirement was asked for a level or category that has none, or a band
+    was given with bounds out of order."""
+
+
+class InvalidTimesError(RootLocusError):
+    """Times for a response are empty, not finite, negative or not increasing."""

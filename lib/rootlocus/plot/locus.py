@@ -32,10 +32,10 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.text import Text
 
-from .errors import InvalidRootError, LocusSignError
-from .evans import EvansRules, evans_rules
-from .locus import LocusData, root_locus_map
-from .openloop import OpenLoop
+from ..errors import InvalidRootError, LocusSignError
+from ..evans import EvansRules, evans_rules
+from ..locus import LocusData, root_locus_map
+from ..openloop import OpenLoop
 
 #: Colour and line style of each locus: k > 0 solid blue, k < 0 dashed orange.
 STYLES: Mapping[int, Mapping[str, str]] = MappingProxyType({

@@ -1,0 +1,174 @@
+"""Time responses of the closed loop at chosen gains of a locus.
+
+At a gain k the closed-loop roots are those of p(s) = d(s) + k n(s). Two responses show what
+they mean in time:
+
+* ``"initial"``: the free motion y(t) of the closed loop, the solution of p(D) y = 0 with
+  y(0) = 1 and every other derivative zero. With p monic of degree n,
+  Y(s) = (s^(n-1) + p_1 s^(n-2) + ... + p_(n-1)) / p(s), whose impulse response is y(t). Every
+  closed-loop mode is excited, each with the weight this initial condition gives it.
+* ``"step"``: the unit-step response of the closed-loop transfer function k n(s) / p(s) of the
+  feedback loop u = k (y_c - y) around the plant n(s)/d(s) (see :mod:`rootlocus.feedback`).
+
+Examples
+--------
+>>> from rootlocus import OpenLoop, s
+>>> import numpy as np
+>>> responses = closed_loop_responses(OpenLoop(num=1, den=s + 1), [1.0], [0.0, 1.0])
+>>> responses.outputs.round(6).tolist()          # y = exp(-2 t)
+[[1.0, 0.135335]]
+>>> closed_loop_responses(OpenLoop(num=1, den=s + 1), [1.0], [0, 1], kind="step").outputs.round(6)
+array([[0.      , 0.432332]])
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+from scipy import linalg, signal
+
+from .errors import InvalidGainsError, InvalidTimesError
+from .openloop import OpenLoop
+
+ResponseKind = Literal["initial", "step"]
+
+
+@dataclass(frozen=True, eq=False)
+class ClosedLoopResponses:
+    """Responses of the closed loop at several gains.
+
+    Attributes
+    ----------
+    openloop : OpenLoop
+    kind : {"initial", "step"}
+    gains : numpy.ndarray
+        Shape (g,).
+    times : numpy.ndarray
+        Shape (t,), increasing, from 0 or later.
+    outputs : numpy.ndarray
+        Shape (g, t): y(t) at each gain.
+    roots : numpy.ndarray
+        Shape (g, n): the closed-loop roots at each gain (``numpy.roots`` order).
+    """
+
+    openloop: OpenLoop
+    kind: ResponseKind
+    gains: np.ndarray
+    times: np.ndarray
+    outputs: np.ndarray
+    roots: np.ndarray
+
+
+def closed_loop_responses(openloop: OpenLoop, gains: Sequence[float] | np.ndarray,
+                          times: Sequence[float] | np.ndarray, *,
+                          kind: ResponseKind = "initial") -> ClosedLoopResponses:
+    """The free (``"initial"``) or unit-step (``"step"``) response of the closed loop at each gain.
+
+    Parameters
+    ----------
+    openloop
+        The open loop k n(s)/d(s), numeric coefficients.
+    gains
+        Finite real gains (either sign), at least one.
+    times
+        Increasing, finite, non-negative times, at least two.
+    kind
+        ``"initial"`` or ``"step"`` (see the module notes).
+
+    Returns
+    -------
+    ClosedLoopResponses
+
+    Raises
+    ------
+    InvalidGainsError
+        If ``gains`` is empty or not finite, or a gain makes the leading coefficient vanish.
+    InvalidTimesError
+        If ``times`` is not an increasing sequence of at least two finite times >= 0.
+    ValueError
+        If ``kind`` is neither ``"initial"`` nor ``"step"``.
+
+    Examples
+    --------
+    >>> from rootlocus import OpenLoop, s
+    >>> loop = OpenLoop(num=1, den=s * (s + 2))
+    >>> responses = closed_loop_responses(loop, [1.0, 10.0], np.linspace(0, 5, 6))
+    >>> responses.roots.shape, responses.outputs.shape
+    ((2, 2), (2, 6))
+    >>> bool(responses.outputs[1].min() < 0 < responses.outputs[0].min())   # k = 10 overshoots
+    True
+    """
+    if kind not in ("initial", "step"):
+        raise ValueError(f"kind is {kind!r}; pass 'initial' (free response) or 'step'")
+    gain_array = _gains(gains)
+    time_array = _times(times)
+    den, num = openloop.den_array, openloop.num_array
+    num = np.concatenate([np.zeros(den.size - num.size), num])
+    outputs = np.empty((gain_array.size, time_array.size))
+    roots = np.empty((gain_array.size, den.size - 1), dtype=complex)
+    for row, gain in enumerate(gain_array):
+        closed = den + gain * num
+        if abs(closed[0]) <= 1e-12 * (abs(den[0]) + abs(gain * num[0])):
+            raise InvalidGainsError(
+                f"at k = {gain:g} the leading coefficient of d(s) + k n(s) vanishes (a root is at "
+                "infinity); choose another gain")
+        closed = closed / closed[0]
+        roots[row] = np.roots(closed)
+        if kind == "initial":
+            outputs[row] = _free_response(closed, time_array)
+        else:
+            outputs[row] = _step_response(gain * num / (den[0] + gain * num[0]), closed, time_array)
+    return ClosedLoopResponses(openloop=openloop, kind=kind, gains=gain_array, times=time_array,
+                               outputs=outputs, roots=roots)
+
+
+def _free_response(closed: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """y(t) of p(D) y = 0, y(0) = 1, other derivatives 0 (state: y and its derivatives)."""
+    order = closed.size - 1
+    if order == 0:
+        return np.zeros_like(times)
+    matrix = np.zeros((order, order))
+    matrix[np.arange(order - 1), np.arange(1, order)] = 1.0
+    matrix[-1, :] = -closed[:0:-1]
+    return linalg.expm(matrix[None, :, :] * times[:, None, None])[:, 0, 0].copy()
+
+
+def _step_response(numerator: np.ndarray, closed: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """Unit-step response of numerator/closed (closed monic), exactly by one matrix exponential."""
+    if closed.size == 1:
+        return np.full_like(times, numerator[-1])
+    nonzero = np.flatnonzero(numerator)
+    a, b, c, d = signal.tf2ss(numerator[nonzero[0]:] if nonzero.size else numerator[-1:], closed)
+    order = a.shape[0]
+    augmented = np.zeros((order + 1, order + 1))
+    augmented[:order, :order], augmented[:order, order:] = a, b
+    blocks = linalg.expm(augmented[None, :, :] * times[:, None, None])
+    return blocks[:, :order, order] @ c[0] + d[0, 0]
+
+
+def _gains(gains: Any) -> np.ndarray:
+    try:
+        array = np.asarray(gains, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise InvalidGainsError(f"gains is {gains!r}; pass a list of real numbers") from None
+    if array.size == 0 or not np.all(np.isfinite(array)):
+        raise InvalidGainsError("gains must be a non-empty list of finite real numbers")
+    return array
+
+
+def _times(times: Any) -> np.ndarray:
+    try:
+        array = np.asarray(times, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise InvalidTimesError(f"times is {times!r}; pass increasing times in seconds") from None
+    if array.size < 2 or not np.all(np.isfinite(array)) or array[0] < 0 \
+            or np.any(np.diff(array) <= 0):
+        raise InvalidTimesError("times must hold at least two finite, non-negative, strictly "
+                                "increasing values (for example numpy.linspace(0, 10, 501))")
+    return array
+
+
+__all__ = ["ClosedLoopResponses", "ResponseKind", "closed_loop_responses"]

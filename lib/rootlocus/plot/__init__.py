@@ -1,0 +1,1 @@
+from .locus import STYLES, LocusPlot, root_locus_plot

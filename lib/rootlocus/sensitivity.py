@@ -1,0 +1,99 @@
+"""Root sensitivity: how fast each closed-loop root moves as the gain changes.
+
+A root lambda(k) of p(s, k) = d(s) + k n(s) moves with k. Differentiating p(lambda(k), k) = 0,
+
+    p'(lambda) dlambda/dk + n(lambda) = 0,   so   dlambda/dk = -n(lambda) / p'(lambda),
+
+with p' = d' + k n' the derivative in s; at k = 0 the roots are the poles and this is
+-n(lambda)/d'(lambda). The derivative is the tangent of the locus at the root (its direction is the
+branch's direction of travel) and it is infinite at a breakaway point, where p' = 0 too and
+two branches meet. Here the two roots move towards each other, to meet at s = -1 for k = 1. :func:`root_sensitivity` evaluates it at the roots of one gain.
+
+Examples
+--------
+>>> from rootlocus import OpenLoop, s
+>>> result = root_sensitivity(OpenLoop(num=1, den=s * (s + 2)), 0.5)
+>>> result.roots.round(6).tolist(), result.derivatives.round(6).tolist()
+([(-1.707107+0j), (-0.292893+0j)], [(0.707107+0j), (-0.707107+0j)])
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .errors import InvalidGainsError
+from .openloop import OpenLoop
+
+
+@dataclass(frozen=True, eq=False)
+class RootSensitivity:
+    """The closed-loop roots at one gain and their derivatives dlambda/dk.
+
+    Attributes
+    ----------
+    openloop : OpenLoop
+    gain : float
+    roots : numpy.ndarray
+        The roots of d + k n, sorted by real part, then imaginary part.
+    derivatives : numpy.ndarray
+        dlambda/dk at each root (``inf`` where p'(lambda) = 0, a multiple root).
+    """
+
+    openloop: OpenLoop
+    gain: float
+    roots: np.ndarray
+    derivatives: np.ndarray
+
+
+def root_sensitivity(openloop: OpenLoop, gain: Any) -> RootSensitivity:
+    """dlambda/dk = -n(lambda)/p'(lambda) at every root lambda of p = d + k n, for one gain.
+
+    Parameters
+    ----------
+    openloop
+        The open loop k n(s)/d(s), numeric coefficients.
+    gain
+        The gain k, a finite real number.
+
+    Returns
+    -------
+    RootSensitivity
+
+    Raises
+    ------
+    InvalidGainsError
+        If ``gain`` is not a finite real number.
+
+    Examples
+    --------
+    At a breakaway point the sensitivity is infinite:
+
+    >>> from rootlocus import OpenLoop, s
+    >>> root_sensitivity(OpenLoop(num=1, den=s * (s + 2)), 1.0).derivatives
+    array([inf+0.j, inf+0.j])
+    """
+    if isinstance(gain, bool):
+        raise InvalidGainsError("the gain is a bool; pass a real number")
+    try:
+        k = float(gain)
+    except (TypeError, ValueError):
+        raise InvalidGainsError(f"the gain is {gain!r}; pass a finite real number") from None
+    if not np.isfinite(k):
+        raise InvalidGainsError(f"the gain is {k}; pass a finite real number")
+    den, num = openloop.den_array, openloop.num_array
+    closed = np.polyadd(den, k * num)
+    roots = np.roots(closed).astype(complex)
+    roots = roots[np.lexsort((roots.imag, roots.real))]
+    slope = np.polyval(np.polyder(closed), roots)
+    n_values = np.polyval(num, roots)
+    scale = np.polyval(np.abs(np.polyder(closed)), np.abs(roots)) + 1.0
+    multiple = np.abs(slope) <= 1e-7 * scale
+    with np.errstate(divide="ignore", invalid="ignore"):
+        derivatives = np.where(multiple, complex(np.inf, 0.0), -n_values / np.where(multiple, 1.0, slope))
+    return RootSensitivity(openloop=openloop, gain=k, roots=roots, derivatives=derivatives)
+
+
+__all__ = ["RootSensitivity", "root_sensitivity"]
