@@ -1,0 +1,40 @@
+"""Small helpers shared by the picture modules (figures, views)."""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+
+def new_axes(ax: Axes | None, size: tuple[float, float]) -> Axes:
+    """``ax`` itself, or the axes of a new Figure (never registered with pyplot)."""
+    if ax is not None:
+        return ax
+    return Figure(figsize=size, layout="constrained").add_subplot()
+
+
+def png(figure: Figure) -> bytes:
+    """The figure as PNG bytes (for ``_repr_png_``)."""
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=100)
+    return buffer.getvalue()
+
+
+def square_view(ax: Axes, points: np.ndarray, margin: float = 0.2) -> None:
+    """Equal-aspect limits showing ``points`` (complex) and their mirror images, padded."""
+    points = np.asarray(points, dtype=complex).ravel()
+    points = points[np.isfinite(points)]
+    real, imag = points.real, np.abs(points.imag)
+    left, right, top = float(real.min()), float(real.max()), float(imag.max())
+    span = max(right - left, 2 * top, 1e-3 * max(1.0, float(np.abs(points).max())))
+    pad = margin * span
+    ax.set_xlim(left - pad, right + pad)
+    ax.set_ylim(-top - pad, top + pad)
+    ax.set_aspect("equal", adjustable="box")
+
+
+X_LABEL = "Real part, sigma (1/s)"
+Y_LABEL = "Imaginary part, omega (rad/s)"
