@@ -17,7 +17,15 @@ module                 job
 ``response``           state transition matrix, initial-condition responses
 ``feedback``           closed-loop transfer functions and characteristic polynomials
 ``locus``              ``root_locus_map`` -> ``LocusData``
-``plot``               ``root_locus_plot`` (the only module that imports matplotlib)
+``criterion``          the angle criterion at a test point, vector by vector
+``realaxis``           the real-axis rule and k(sigma) = -d(sigma)/n(sigma)
+``sweep``              zeta and omega_n of every root along a locus
+``closedloop``         free and step responses of the closed loop at chosen gains
+``sensitivity``        root sensitivity dlambda/dk = -n(lambda)/p'(lambda)
+``contour``            root contours: loci in one parameter for values of another
+``handling``           handling-qualities bands of the short-period damping ratio
+``interactive``        ``gain_slider``: drag k, the closed-loop roots move (ipywidgets)
+``plot``               every picture (the only package that imports matplotlib)
 =====================  ===========================================================
 
 Coefficient arrays are highest power first throughout (the ``numpy.roots`` convention).
@@ -80,6 +88,23 @@ _LAZY: dict[str, str] = {
     "LocusData": "locus",
     "root_locus_plot": "plot",
     "LocusPlot": "plot",
+    # constructions and design
+    "angle_construction": "criterion",
+    "real_axis_rule": "realaxis",
+    "real_axis_gain": "realaxis",
+    "damping_sweep": "sweep",
+    "closed_loop_responses": "closedloop",
+    "root_sensitivity": "sensitivity",
+    "root_contour": "contour",
+    "short_period_damping": "handling",
+    "angle_criterion_plot": "plot",
+    "real_axis_rule_plot": "plot",
+    "real_axis_gain_plot": "plot",
+    "damping_plot": "plot",
+    "damping_band": "plot",
+    "response_plot": "plot",
+    "root_contour_plot": "plot",
+    "gain_slider": "interactive",
 }
 
 

@@ -1,0 +1,87 @@
+"""The figure behind :func:`rootlocus.interactive.gain_slider`: a locus, the roots at one gain,
+their zeta and omega_n, and the free response, redrawn in place when the gain changes.
+
+Examples
+--------
+>>> import numpy as np
+>>> from rootlocus import OpenLoop, s
+>>> from rootlocus.interactive import slider_state
+>>> loop = OpenLoop(num=1, den=s * (s + 2))
+>>> drawing = SliderFigure(loop, 1, (0.1, 10.0), slider_state(loop, 2.0, np.linspace(0, 5, 51)))
+>>> np.sort_complex(drawing.roots.get_xdata() + 1j * drawing.roots.get_ydata()).round(9).tolist()
+[(-1-1j), (-1+1j)]
+>>> drawing.show(slider_state(loop, 0.5, np.linspace(0, 5, 51)))
+>>> np.sort(drawing.roots.get_xdata()).round(4).tolist()
+[-1.7071, -0.2929]
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from ..locus import root_locus_map
+from ..openloop import OpenLoop
+from ._common import png
+from .locus import root_locus_plot
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..interactive import SliderState
+
+
+class SliderFigure:
+    """Locus on the left with the roots marked, free response on the right; updated by :meth:`show`.
+
+    Attributes
+    ----------
+    figure : matplotlib.figure.Figure
+    locus : rootlocus.plot.LocusPlot
+    roots : matplotlib.lines.Line2D
+        The closed-loop roots at the current gain (marker-only line).
+    response : matplotlib.lines.Line2D
+        The free response at the current gain.
+    readout : matplotlib.text.Text
+        The gain and the zeta, omega_n of the roots, as text on the locus.
+    """
+
+    def __init__(self, openloop: OpenLoop, sign: int, gains: tuple[float, float],
+                 state: SliderState) -> None:
+        self.figure = Figure(figsize=(12.0, 5.0), layout="constrained")
+        locus_axes, self.response_axes = self.figure.subplots(1, 2, width_ratios=[1.2, 1.0])
+        far = root_locus_map(openloop, sign, gains=[0.0, gains[0], gains[1]])
+        self.locus = root_locus_plot(openloop, locus_axes, sign=sign, slow_mode_inset=False,
+                                     grid=True, include=far.roots[np.isfinite(far.roots)].ravel())
+        (self.roots,) = locus_axes.plot([], [], "o", color="crimson", markersize=10,
+                                        markeredgecolor="black", zorder=9, label="closed loop")
+        self.readout = locus_axes.text(0.98, 0.98, "", transform=locus_axes.transAxes,
+                                       ha="right", va="top", fontsize=9, family="monospace",
+                                       zorder=10, bbox={"boxstyle": "round", "fc": "white",
+                                                        "ec": "0.5", "alpha": 0.9})
+        (self.response,) = self.response_axes.plot([], [], color="crimson", linewidth=1.6)
+        self.response_axes.axhline(0.0, color="0.6", linewidth=0.6)
+        self.response_axes.set_xlabel("time t (s)")
+        self.response_axes.set_ylabel("free response y(t), y(0) = 1")
+        self.response_axes.grid(alpha=0.3)
+        self.show(state)
+
+    def show(self, state: SliderState) -> None:
+        """Move the markers, the readout and the response to ``state``."""
+        self.roots.set_data(state.roots.real, state.roots.imag)
+        lines = [f"k = {state.gain:.4g}"]
+        for row in state.table():
+            lines.append(f"{row['real']:.3g}{row['imag']:+.3g}j: zeta {row['zeta']:.3f}, "
+                         f"omega_n {row['omega_n']:.3g}")
+        self.readout.set_text("\n".join(lines))
+        self.response.set_data(state.times, state.response)
+        self.response_axes.relim()
+        self.response_axes.autoscale_view()
+        self.response_axes.set_title(f"closed loop at k = {state.gain:.4g}")
+
+    def png(self) -> bytes:
+        """The figure as PNG bytes."""
+        return png(self.figure)
+
+
+__all__ = ["SliderFigure"]
