@@ -135,6 +135,9 @@ def angle_construction(openloop: OpenLoop, point: Any, sign: int = +1) -> AngleC
     """
     if isinstance(sign, bool) or sign not in (1, -1):
         raise LocusSignError(f"sign is {sign!r}; pass +1 (target 180 deg) or -1 (target 0 deg)")
+    if isinstance(point, (str, bytes, bool)):
+        raise InvalidRootError(f"the test point is {point!r}; pass a complex number (strings are "
+                               "never parsed)")
     try:
         s0 = complex(point)
     except (TypeError, ValueError):

@@ -112,8 +112,9 @@ def slider_state(openloop: OpenLoop, gain: Any, times: Sequence[float] | np.ndar
     InvalidTimesError
         If ``times`` is not usable.
     """
-    if isinstance(gain, bool):
-        raise InvalidGainsError("the gain is a bool; pass a real number")
+    if isinstance(gain, (bool, str, bytes)):
+        raise InvalidGainsError(f"the gain is {gain!r}; pass a real number (strings are never "
+                                "parsed)")
     try:
         k = float(gain)
     except (TypeError, ValueError):

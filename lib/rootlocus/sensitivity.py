@@ -75,8 +75,9 @@ def root_sensitivity(openloop: OpenLoop, gain: Any) -> RootSensitivity:
     >>> root_sensitivity(OpenLoop(num=1, den=s * (s + 2)), 1.0).derivatives
     array([inf+0.j, inf+0.j])
     """
-    if isinstance(gain, bool):
-        raise InvalidGainsError("the gain is a bool; pass a real number")
+    if isinstance(gain, (bool, str, bytes)):
+        raise InvalidGainsError(f"the gain is {gain!r}; pass a real number (strings are never "
+                                "parsed)")
     try:
         k = float(gain)
     except (TypeError, ValueError):
