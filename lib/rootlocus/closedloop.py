@@ -133,11 +133,32 @@ def _free_response(closed: np.ndarray, times: np.ndarray) -> np.ndarray:
     matrix = np.zeros((order, order))
     matrix[np.arange(order - 1), np.arange(1, order)] = 1.0
     matrix[-1, :] = -closed[:0:-1]
-    return linalg.expm(matrix[None, :, :] * times[:, None, None])[:, 0, 0].copy()
+    start = np.zeros(order)
+    start[0] = 1.0
+    return _propagate(matrix, start, times)[:, 0]
+
+
+def _propagate(matrix: np.ndarray, start: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """exp(matrix t) start at every time, shape (t, n): one matrix exponential per distinct step.
+
+    Uniformly spaced times (the usual numpy.linspace) need a single exponential, applied step by
+    step; others get one per step.
+    """
+    states = np.empty((times.size, start.size))
+    state = linalg.expm(matrix * times[0]) @ start if times[0] != 0 else start.copy()
+    states[0] = state
+    steps = np.diff(times)
+    uniform = bool(np.allclose(steps, steps[0], rtol=1e-9, atol=0.0))
+    transition = linalg.expm(matrix * steps[0]) if uniform else None
+    for i, step in enumerate(steps, start=1):
+        state = (transition if uniform else linalg.expm(matrix * step)) @ state
+        states[i] = state
+    return states
 
 
 def _step_response(numerator: np.ndarray, closed: np.ndarray, times: np.ndarray) -> np.ndarray:
-    """Unit-step response of numerator/closed (closed monic), exactly by one matrix exponential."""
+    """Unit-step response of numerator/closed (closed monic): the state of the realisation
+    augmented by the constant input, propagated exactly."""
     if closed.size == 1:
         return np.full_like(times, numerator[-1])
     nonzero = np.flatnonzero(numerator)
@@ -145,8 +166,10 @@ def _step_response(numerator: np.ndarray, closed: np.ndarray, times: np.ndarray)
     order = a.shape[0]
     augmented = np.zeros((order + 1, order + 1))
     augmented[:order, :order], augmented[:order, order:] = a, b
-    blocks = linalg.expm(augmented[None, :, :] * times[:, None, None])
-    return blocks[:, :order, order] @ c[0] + d[0, 0]
+    start = np.zeros(order + 1)
+    start[order] = 1.0
+    states = _propagate(augmented, start, times)
+    return states[:, :order] @ c[0] + d[0, 0]
 
 
 def _gains(gains: Any) -> np.ndarray:
