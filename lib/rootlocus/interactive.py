@@ -179,10 +179,12 @@ class GainSlider:
             readout_format=".4g", layout=widgets.Layout(width="70%"),
             style={"description_width": "initial"})
         self._image = widgets.Image(value=self._drawing.png(), format="png",
-                                    layout=widgets.Layout(width="auto"))
-        self._table = widgets.HTML(value=_table_html(self.state))
+                                    layout=widgets.Layout(width="76%", height="auto"))
+        self._table = widgets.HTML(value=_table_html(self.state),
+                                   layout=widgets.Layout(width="23%", margin="0 0 0 1%"))
         self.slider.observe(self._on_change, names="value")
-        self.widget = widgets.VBox([self.slider, widgets.HBox([self._image, self._table])])
+        self.widget = widgets.VBox([self.slider, widgets.HBox([self._image, self._table])],
+                                   layout=widgets.Layout(width="100%"))
 
     def _on_change(self, change: dict[str, Any]) -> None:
         self.set_gain(self.sign * float(change["new"]))
