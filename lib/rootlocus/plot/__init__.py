@@ -10,6 +10,8 @@ module              picture
                     :func:`damping_band` (a requirement drawn on a locus)
 ``response``        :func:`response_plot`: time responses at chosen gains, roots marked
 ``contour``         :func:`root_contour_plot`: loci in one parameter for values of another
+``slider``          :class:`~rootlocus.plot.slider.SliderFigure`: the picture behind
+                    :func:`rootlocus.interactive.gain_slider`
 ==================  ==================================================================
 
 Each function takes the data object its compute function returns (for example
