@@ -23,16 +23,24 @@ def png(figure: Figure) -> bytes:
     return buffer.getvalue()
 
 
-def square_view(ax: Axes, points: np.ndarray, margin: float = 0.2) -> None:
-    """Equal-aspect limits showing ``points`` (complex) and their mirror images, padded."""
+def square_view(ax: Axes, points: np.ndarray, margin: float = 0.2, aspect: float = 1.25) -> None:
+    """Equal-scale limits showing ``points`` (complex) and their mirror images, padded, in a box of
+    width / height ``aspect`` (so that the axes fill a figure of that shape)."""
     points = np.asarray(points, dtype=complex).ravel()
     points = points[np.isfinite(points)]
     real, imag = points.real, np.abs(points.imag)
     left, right, top = float(real.min()), float(real.max()), float(imag.max())
     span = max(right - left, 2 * top, 1e-3 * max(1.0, float(np.abs(points).max())))
     pad = margin * span
-    ax.set_xlim(left - pad, right + pad)
-    ax.set_ylim(-top - pad, top + pad)
+    left, right, top = left - pad, right + pad, top + pad
+    width, height = right - left, 2 * top
+    if width < aspect * height:
+        grow = 0.5 * (aspect * height - width)
+        left, right = left - grow, right + grow
+    else:
+        top = 0.5 * width / aspect
+    ax.set_xlim(left, right)
+    ax.set_ylim(-top, top)
     ax.set_aspect("equal", adjustable="box")
 
 
