@@ -70,6 +70,16 @@ def root_contour_plot(contour: RootContour, ax: Axes | None = None, *,
     Returns
     -------
     ContourPlot
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from rootlocus import s
+    >>> from rootlocus.contour import root_contour
+    >>> a, b = sympy.symbols("a b")
+    >>> handle = root_contour_plot(root_contour(s**2 + b*s + a, a, b, [2.0, 4.0]))
+    >>> [line.get_label() for line in handle.axes.get_legend().get_lines()]
+    ['b = 2', 'b = 4']
     """
     ax = new_axes(ax, (8.5, 6.5))
     cmap = colormaps["viridis"]

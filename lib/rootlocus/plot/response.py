@@ -80,6 +80,15 @@ def response_plot(responses: ClosedLoopResponses, *, grid: bool = True,
     Returns
     -------
     ResponsePlot
+
+    Examples
+    --------
+    >>> from rootlocus import OpenLoop, s
+    >>> from rootlocus.closedloop import closed_loop_responses
+    >>> handle = response_plot(closed_loop_responses(OpenLoop(num=1, den=s + 1), [1.0, 3.0],
+    ...                                              [0.0, 0.5, 1.0], kind="step"))
+    >>> [line.get_ydata()[-1].round(4) for line in handle.lines]      # 1/2 (1 - e^-2), 3/4 (1 - e^-4)
+    [np.float64(0.4323), np.float64(0.7363)]
     """
     figure = Figure(figsize=(13.0, 5.2), layout="constrained")
     locus_axes, response_axes = figure.subplots(1, 2, width_ratios=[1.15, 1.0])
