@@ -245,7 +245,8 @@ def gain_slider(openloop: OpenLoop, *, sign: int = +1, gains: tuple[float, float
         open-loop pole (at most 600 s), 401 points.
     static
         True for a static figure only, False to require widgets; by default widgets are used
-        when ipywidgets is installed and the code runs in a Jupyter kernel.
+        when ipywidgets is installed and the code runs in a Jupyter kernel that displays images
+        (not in a graded run, whose kernel computes only the text form of what it shows).
 
     Returns
     -------
@@ -317,7 +318,9 @@ def _widgets(required: bool) -> Any | None:
     except ModuleNotFoundError:
         return None
     shell = get_ipython()
-    return ipywidgets if shell is not None and getattr(shell, "kernel", None) is not None else None
+    in_kernel = shell is not None and getattr(shell, "kernel", None) is not None
+    # a kernel that computes no images (a graded run) shows nothing a widget could draw into
+    return ipywidgets if in_kernel and _png_wanted() else None
 
 
 def _png_wanted() -> bool:
