@@ -22,3 +22,7 @@ ANSWERS_MIME = "application/x-rootlocus-answers+json"
 FIGURES_DRAWN = "figures_drawn"
 """Key under the executed notebook's ``metadata["rootlocus_grader"]`` (set by the grader after
 the run) saying whether the kernel drew its figures as images."""
+
+LESSON_KEY = "rootlocus_lesson"
+"""The key of a released notebook's metadata naming its lesson: ``{"name": ..., "title": ...}``.
+It stays in the notebook the student saves, so a notebook of another lesson is recognised."""

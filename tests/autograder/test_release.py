@@ -38,7 +38,7 @@ def _solution_lines(lesson: nbformat.NotebookNode) -> list[str]:
 
 @pytest.fixture(scope="module")
 def released() -> nbformat.NotebookNode:
-    return release_notebook(mini_notebook(), mini_answers(), FORMS)
+    return release_notebook(mini_notebook(), mini_answers(), FORMS, name="mini", title="Mini")
 
 
 def test_answer_cells_hold_stubs_for_exactly_the_spec_answers(released):
@@ -63,7 +63,7 @@ def test_outputs_are_cleared_and_the_notebook_is_valid(released):
     lesson = mini_notebook()
     lesson.cells[1].outputs = [nbformat.v4.new_output("stream", name="stdout", text="secret 42\n")]
     lesson.cells[1].execution_count = 7
-    out = release_notebook(lesson, mini_answers(), FORMS)
+    out = release_notebook(lesson, mini_answers(), FORMS, name="mini", title="Mini")
     nbformat.validate(out)
     assert "secret 42" not in nbformat.writes(out)
     assert all(c.outputs == [] and c.execution_count is None
@@ -95,7 +95,7 @@ def test_forms_cell_follows_the_setup_cell_and_is_locked(released):
 def test_the_lesson_is_not_changed():
     lesson = mini_notebook()
     before = copy.deepcopy(lesson)
-    release_notebook(lesson, mini_answers(), FORMS)
+    release_notebook(lesson, mini_answers(), FORMS, name="mini", title="Mini")
     assert json.dumps(lesson, sort_keys=True) == json.dumps(before, sort_keys=True)
 
 

@@ -31,7 +31,7 @@ from rootlocus_grader.prepare.sanitize import (
 
 @pytest.fixture(scope="module")
 def released() -> nbformat.NotebookNode:
-    return release_notebook(mini_notebook(), mini_answers(), {})
+    return release_notebook(mini_notebook(), mini_answers(), {}, name="mini", title="Mini")
 
 
 LESSONS = sorted((Path(__file__).resolve().parents[2] / "lessons").glob("[0-9][0-9]_*.ipynb"))
@@ -184,7 +184,7 @@ def test_a_repeated_answer_cell_runs_every_copy_and_says_which_counted(released)
 @settings(max_examples=40, deadline=None)
 @given(st.sets(st.integers(0, 16), max_size=5))
 def test_only_repeated_locked_or_answer_cells_are_alterations(repeated):
-    released = release_notebook(mini_notebook(), mini_answers(), {})
+    released = release_notebook(mini_notebook(), mini_answers(), {}, name="mini", title="Mini")
     mine = copy.deepcopy(released)
     for index in sorted(repeated, reverse=True):
         mine.cells.insert(index + 1, copy.deepcopy(mine.cells[index]))
@@ -198,7 +198,8 @@ def test_only_repeated_locked_or_answer_cells_are_alterations(repeated):
 def test_the_instructors_own_notebook_is_not_tampered():
     for path in [MINI, *LESSONS]:
         lesson = load_lesson(path)
-        done = sanitize(lesson.notebook, release_notebook(lesson.notebook, lesson.answers, {}))
+        done = sanitize(lesson.notebook, release_notebook(lesson.notebook, lesson.answers, {},
+                                                          name=lesson.name, title=lesson.title))
         assert (done.altered, done.tampered) == ((), {}), path.name
         assert done.notes and all("was deleted" in note for note in done.notes)
 
@@ -243,7 +244,7 @@ def test_the_submission_is_not_changed(released):
 @settings(max_examples=40, deadline=None)
 @given(st.randoms(use_true_random=False))
 def test_shuffled_cells_come_back_in_the_released_order(random):
-    released = release_notebook(mini_notebook(), mini_answers(), {})
+    released = release_notebook(mini_notebook(), mini_answers(), {}, name="mini", title="Mini")
     mine = copy.deepcopy(released)
     random.shuffle(mine.cells)
     done = sanitize(mine, released)

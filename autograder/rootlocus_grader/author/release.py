@@ -31,7 +31,7 @@ import nbformat
 from nbformat import NotebookNode
 
 from rootlocus_grader.errors import LessonError
-from rootlocus_grader.keys import GRADER_KEY, KERNELSPEC
+from rootlocus_grader.keys import GRADER_KEY, KERNELSPEC, LESSON_KEY
 from rootlocus_grader.prepare.sanitize import is_answer, nbgrader
 
 BEGIN = "### BEGIN SOLUTION"
@@ -185,7 +185,7 @@ def forms_source(forms: Mapping[str, Any]) -> str:
 
 
 def release_notebook(lesson: NotebookNode, answers: Mapping[str, Sequence[str]],
-                     forms: Mapping[str, Any]) -> NotebookNode:
+                     forms: Mapping[str, Any], *, name: str, title: str) -> NotebookNode:
     """The student notebook of ``lesson`` (a new notebook; ``lesson`` is not changed).
 
     Parameters
@@ -196,6 +196,10 @@ def release_notebook(lesson: NotebookNode, answers: Mapping[str, Sequence[str]],
         Question id -> its answer variables (from the check spec).
     forms
         Question id -> form hints for the self-check (``spec.forms``); plain literals only.
+    name, title
+        The lesson's name (its file name without ``.ipynb``) and title, written into the
+        notebook's metadata under :data:`~rootlocus_grader.keys.LESSON_KEY` so that a
+        notebook handed in for the wrong lesson is recognised.
 
     Returns
     -------
@@ -245,7 +249,8 @@ def release_notebook(lesson: NotebookNode, answers: Mapping[str, Sequence[str]],
             cells.append(_forms_cell(forms))
     if forms_after < 0:
         cells.insert(0, _forms_cell(forms))
-    metadata = {"kernelspec": dict(KERNELSPEC), "language_info": {"name": "python"}}
+    metadata = {"kernelspec": dict(KERNELSPEC), "language_info": {"name": "python"},
+                LESSON_KEY: {"name": name, "title": title}}
     released = nbformat.v4.new_notebook(cells=cells, metadata=metadata)
     nbformat.validate(released)
     return released

@@ -59,6 +59,7 @@ from rootlocus_grader.report.records import (
     SubmissionStatus,
 )
 from rootlocus_grader.sandbox.plan import ResourceLimits
+from rootlocus_grader.prepare.identify import wrong_notebook
 from rootlocus_grader.prepare.sanitize import Instrumented, Probe, Sanitized, instrument, read_submission, sanitize
 
 CACHE_DIR = ".private"
@@ -483,7 +484,8 @@ def released_notebook(lesson: Lesson, references: References) -> NotebookNode:
     """The student notebook of ``lesson``, with the self-check's form hints."""
     from rootlocus_grader.author.spec import forms
 
-    return release_notebook(lesson.notebook, lesson.answers, forms(lesson.spec, references.values))
+    return release_notebook(lesson.notebook, lesson.answers, forms(lesson.spec, references.values),
+                            name=lesson.name, title=lesson.title)
 
 
 def release_lesson(lesson: Lesson, out_dir: Path, options: GradeOptions,
@@ -691,6 +693,10 @@ def execute_submission(plan: RunPlan, raw: bytes, *, name: str) -> Executed:
         submission = read_submission(raw)
     except ValueError as error:
         return Executed(name=name, malformed=str(error), sanitized=None, instrumented=None,
+                        execution=None, attempts=0, seconds=time.monotonic() - began)
+    wrong = wrong_notebook(submission, plan.released)
+    if wrong is not None:
+        return Executed(name=name, malformed=wrong, sanitized=None, instrumented=None,
                         execution=None, attempts=0, seconds=time.monotonic() - began)
     cleaned = sanitize(submission, plan.released)
     instrumented, execution = _run(cleaned.notebook, plan.answers, plan.options, f"{name}.ipynb")
