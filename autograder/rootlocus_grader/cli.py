@@ -1,4 +1,4 @@
-"""The ``rootlocus-grader`` command: release, questions, grade, demo.
+"""The ``rootlocus-grader`` command: release, validate, questions, grade, gradescope, demo.
 
 Exit status 0 when the job ran (whatever the submissions did), 1 for an instructor's mistake
 (unknown lesson, missing submission path, no sandbox, a solution that does not score full
@@ -73,6 +73,22 @@ def _add_run_options(parser: argparse.ArgumentParser, *, cell: float, notebook: 
                              "such as '<Figure size 640x480 with 1 Axes>')")
 
 
+def _add_validate_parser(commands: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    validate = commands.add_parser(
+        "validate", help="find a lesson's metadata, marker and spec mistakes without running it")
+    validate.add_argument("lessons", type=Path, nargs="+", help="the instructor's LESSON.ipynb")
+
+
+def _add_gradescope_parser(commands: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    gradescope = commands.add_parser(
+        "gradescope", help="write a Gradescope autograder bundle (setup.sh, run_autograder)")
+    gradescope.add_argument("lesson", type=Path, help="the instructor's LESSON.ipynb")
+    gradescope.add_argument("--out", type=Path, required=True, metavar="ZIP",
+                            help="the bundle to write, e.g. autograder.zip")
+    _add_run_options(gradescope, cell=_DEFAULT_LIMITS["cell_timeout"],
+                     notebook=_DEFAULT_LIMITS["notebook_timeout"])
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``rootlocus-grader``."""
     parser = argparse.ArgumentParser(
@@ -80,12 +96,14 @@ def build_parser() -> argparse.ArgumentParser:
         description="Release, run and grade rootlocus-kit lesson notebooks.")
     commands = parser.add_subparsers(dest="command", required=True)
 
-    release = commands.add_parser("release", help="write the student notebook of a lesson")
-    release.add_argument("lesson", type=Path, help="the instructor's LESSON.ipynb")
+    release = commands.add_parser("release", help="write the student notebook of lessons")
+    release.add_argument("lessons", type=Path, nargs="+", help="the instructor's LESSON.ipynb")
     release.add_argument("--out", type=Path, required=True, help="directory for the student copy")
     _add_run_options(release, cell=_DEFAULT_LIMITS["cell_timeout"],
                      notebook=_DEFAULT_LIMITS["notebook_timeout"])
 
+    _add_validate_parser(commands)
+    _add_gradescope_parser(commands)
     questions = commands.add_parser("questions", help="list a lesson's questions")
     questions.add_argument("lesson", type=Path)
     questions.add_argument("--json", action="store_true", help="print JSON")
@@ -211,6 +229,66 @@ def _demo(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     return 0
 
 
+def _validate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
+    """``validate``: print every problem of each lesson; exit 1 when there is any."""
+    from rootlocus_grader.author.validate import validate
+
+    found = 0
+    for lesson in args.lessons:
+        problems = validate(lesson)
+        found += len(problems)
+        for problem in problems:
+            print(f"{problem}", file=stderr)
+        if not problems:
+            print(f"{lesson}: no problems found", file=stdout)
+    if found:
+        print(f"rootlocus-grader: {found} problem{'s' if found != 1 else ''} found; fix "
+              "them and run validate again (docs/authoring.md explains each part)", file=stderr)
+        return 1
+    return 0
+
+
+def _release(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
+    """``release``: validate each lesson, prove its solution scores 100 %, write the student
+    notebook; a progress bar on stderr when it is a terminal."""
+    from tqdm import tqdm
+
+    from rootlocus_grader.author.validate import require_valid
+    from rootlocus_grader.run.pipeline import load_lesson, release_lesson
+
+    for path in args.lessons:
+        require_valid(path)
+    options = _options(args)
+    bar = tqdm(total=2 * len(args.lessons), desc="release", unit="step", file=stderr,
+               disable=not stderr.isatty(), bar_format="{desc}: {n}/{total} steps "
+               "|{bar}| {elapsed}<{remaining} {postfix}")
+    try:
+        for path in args.lessons:
+            bar.set_postfix_str(f"{path.name}: running the solution")
+            lesson = load_lesson(path)
+            bar.update(1)
+            written = release_lesson(lesson, args.out, options)
+            bar.update(1)
+            bar.write(f"released {written}", file=stdout)
+    finally:
+        bar.close()
+    return 0
+
+
+def _gradescope(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
+    """``gradescope``: write the Gradescope autograder bundle of a lesson."""
+    from rootlocus_grader.author.bundle import write_bundle
+    from rootlocus_grader.author.validate import require_valid
+    from rootlocus_grader.run.pipeline import load_lesson
+
+    require_valid(args.lesson)
+    written = write_bundle(load_lesson(args.lesson), args.out, _options(args),
+                           progress=stderr)
+    print(f"wrote {written}: upload it as the assignment's autograder on Gradescope",
+          file=stdout)
+    return 0
+
+
 def demo_lesson() -> Path:
     """The lesson the demo uses unless ``--lesson`` is given: the kit's lesson on Evans' rules."""
     import rootlocus_grader
@@ -240,12 +318,11 @@ def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None,
                           f"{', '.join(row['answers'])}", file=stdout)
             return 0
         if args.command == "release":
-            from rootlocus_grader.run.pipeline import load_lesson, release_lesson
-
-            lesson = load_lesson(args.lesson)
-            path = release_lesson(lesson, args.out, _options(args))
-            print(f"released {path}", file=stdout)
-            return 0
+            return _release(args, stdout, stderr)
+        if args.command == "validate":
+            return _validate(args, stdout, stderr)
+        if args.command == "gradescope":
+            return _gradescope(args, stdout, stderr)
         if args.command == "grade":
             _grade(args.lesson, args.submissions, args.out, _options(args), stdout, stderr,
                    jobs=args.jobs, dask=args.dask)

@@ -100,3 +100,9 @@ class LimitedServerError(RuntimeError):
 class UnknownTaskError(ValueError):
     """A request to the check server named a task that its registry
     (:data:`rootlocus_grader.judge.checks.LIMITED_TASKS`) does not hold; the message lists the tasks."""
+
+
+class BundleError(GraderError):
+    """A Gradescope autograder bundle cannot be built here (not a checkout of the kit, or pip
+    could not build its wheel) or read (a ``bundle.json`` of another format); the message says
+    what to do."""

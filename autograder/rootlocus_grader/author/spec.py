@@ -14,6 +14,8 @@ points they are worth and which comparator judges them (see :mod:`rootlocus_grad
     rtol = 1e-3                        # any other key is a parameter of the comparator
     hint = "Public hint shown in feedback."
     reveal = false                     # may feedback show the reference value?
+    visibility = "visible"             # on Gradescope: visible, hidden, after_due_date,
+                                       # after_published
 
 A ``check = "locus"`` question also names ``system = ["num_var", "den_var"]`` (variables of
 the solution notebook holding the open loop's coefficients, highest power first) and
@@ -64,8 +66,12 @@ FORMAT = 1
 QUESTION_ID = re.compile(r"[a-z0-9_-]+")
 """What a question id (the answer cell's ``grade_id``) may look like."""
 
-_QUESTION_KEYS = ("id", "points", "answers", "check", "hint", "reveal", "system", "sign")
+_QUESTION_KEYS = ("id", "points", "answers", "check", "hint", "reveal", "system", "sign",
+                  "visibility")
 _TOP_KEYS = ("format", "title", "questions")
+
+VISIBILITIES = ("visible", "hidden", "after_due_date", "after_published")
+"""What a question's ``visibility`` may be: when Gradescope shows its result to the student."""
 
 
 @dataclass(frozen=True)
@@ -94,6 +100,9 @@ class Question:
         For a locus question, the solution's variables holding (num, den); else None.
     sign
         For a locus question, +1 (k >= 0) or -1 (k <= 0); else None.
+    visibility
+        When Gradescope shows the question's result to the student (one of
+        :data:`VISIBILITIES`; default ``"visible"``).
     """
 
     id: str
@@ -106,6 +115,7 @@ class Question:
     reveal: bool
     system: tuple[str, str] | None
     sign: int | None
+    visibility: str = "visible"
 
 
 @dataclass(frozen=True)
@@ -240,6 +250,10 @@ def _question(table: Any, where: str) -> Question:
     reveal = table.get("reveal", False)
     if type(reveal) is not bool:
         raise SpecError(f"{where}: key 'reveal': must be true or false, not {reveal!r}")
+    visibility = table.get("visibility", "visible")
+    if visibility not in VISIBILITIES:
+        raise SpecError(f"{where}: key 'visibility': {visibility!r} is not one of "
+                        f"{', '.join(VISIBILITIES)}")
     system, sign = _locus_keys(table, kind, answers, where)
     params = {key: value for key, value in table.items() if key not in _QUESTION_KEYS}
     try:
@@ -249,7 +263,7 @@ def _question(table: Any, where: str) -> Question:
         raise SpecError(f"{where}: key {key!r}: {error}") from None
     return Question(id=qid, points=float(points), answers=tuple(answers), kind=kind, check=check,
                     params=MappingProxyType(dict(params)), hint=hint, reveal=reveal,
-                    system=system, sign=sign)
+                    system=system, sign=sign, visibility=visibility)
 
 
 def _locus_keys(table: Mapping[str, Any], kind: str, answers: list[str],
@@ -346,4 +360,61 @@ def forms(spec: LessonSpec, references: Mapping[str, Mapping[str, Any]]) -> dict
     return out
 
 
-__all__ = ["FORMAT", "QUESTION_ID", "LessonSpec", "Question", "forms", "load_spec"]
+def spec_problems(path: str | Path) -> tuple[LessonSpec | None, list[str]]:
+    """Read a check spec, collecting a problem for every question that is wrong.
+
+    :func:`load_spec` stops at the first mistake; this goes on through every
+    ``[[questions]]`` table, so that an author sees all of them at once.
+
+    Returns
+    -------
+    (LessonSpec or None, list of str)
+        The spec when it is valid (and no problems), else ``None`` and one message per
+        problem, each naming the file, the question and the key.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "two.checks.toml"
+    >>> _ = path.write_text('''format = 1
+    ... title = "Two mistakes"
+    ... [[questions]]
+    ... id = "q1"
+    ... points = 0
+    ... answers = ["a"]
+    ... check = "number"
+    ... [[questions]]
+    ... id = "q2"
+    ... points = 1
+    ... answers = ["b"]
+    ... check = "number"
+    ... rtl = 1e-3
+    ... ''')
+    >>> spec, problems = spec_problems(path)
+    >>> spec is None, len(problems)
+    (True, 2)
+    >>> print(problems[1].split(": ", 1)[1])
+    question 'q2': key 'rtl': check 'number' has no parameter 'rtl'; its parameters are: rtol, atol
+    """
+    try:
+        return load_spec(path), []
+    except SpecError as error:
+        first = str(error)
+    try:
+        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return None, [first]
+    tables = data.get("questions")
+    problems: list[str] = []
+    for number, table in enumerate(tables if type(tables) is list else [], start=1):
+        try:
+            _question(table, f"{path}: question #{number}")
+        except SpecError as error:
+            problems.append(str(error))
+    if first not in problems:
+        problems.insert(0, first)
+    return None, problems
+
+
+__all__ = ["FORMAT", "QUESTION_ID", "VISIBILITIES", "LessonSpec", "Question", "forms",
+           "load_spec", "spec_problems"]
