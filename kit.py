@@ -5,7 +5,8 @@ Usage (needs nothing but ``python3`` >= 3.11)::
 
     python3 kit.py demo     # set up .venv, then run the kit's main job (writes out/)
     python3 kit.py test     # set up .venv with the test extra, then run the whole test suite
-    python3 kit.py lab      # set up .venv with JupyterLab, then open the lessons
+    python3 kit.py lab      # set up .venv with JupyterLab, then open the student notebooks
+    python3 kit.py lab --instructor   # ... or open lessons/, the notebooks with the solutions
     python3 kit.py bench    # set up .venv, then run the benchmarks in bench/
 
 Each job creates ``.venv`` beside this file on first use and reinstalls the kit
@@ -88,10 +89,26 @@ def test(args: list[str]) -> int:
     return code
 
 
+STUDENT = ROOT / "student"
+"""The student workspace: the released lessons, built on first use (git-ignored)."""
+
+STUDENT_CACHE = ROOT / ".student-cache"
+"""Private to the build: the cached proof that each solution scores 100 % (git-ignored)."""
+
+
 def lab(args: list[str]) -> int:
+    """Open JupyterLab on the student notebooks (``student/``, built or refreshed first), or
+    with ``--instructor`` on ``lessons/``, the notebooks with the solutions."""
     ensure_environment(("lab",))
-    return _run([str(VENV / "bin" / "jupyter"), "lab", str(ROOT / "lessons"), *args],
-                env=_job_env())
+    if "--instructor" in args:
+        rest = [a for a in args if a != "--instructor"]
+        return _run([str(VENV / "bin" / "jupyter"), "lab", str(ROOT / "lessons"), *rest],
+                    env=_job_env())
+    code = _run([str(PYTHON), "-m", "rootlocus_grader.author.workspace", str(ROOT / "lessons"),
+                 str(STUDENT), "--cache", str(STUDENT_CACHE)], env=_job_env())
+    if code != 0:
+        return code
+    return _run([str(VENV / "bin" / "jupyter"), "lab", str(STUDENT), *args], env=_job_env())
 
 
 def bench(args: list[str]) -> int:
