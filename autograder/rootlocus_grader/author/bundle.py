@@ -1,0 +1,334 @@
+"""A Gradescope autograder bundle for one lesson, and the grading it does inside Gradescope.
+
+:func:`write_bundle` writes the zip file Gradescope takes as a programming assignment's
+autograder. Its root holds Gradescope's two entry points and what they need::
+
+    setup.sh            installs Python >= 3.11 and bubblewrap, then the kit into /opt/rootlocus-kit
+    run_autograder      grades /autograder/submission into /autograder/results/results.json
+    rootlocus_kit-*.whl the kit, built from this checkout
+    lesson/NAME.ipynb   the released (student) notebook: locked cells are restored from it
+    lesson/NAME.checks.toml
+    lesson/references.json   the reference answers, precomputed here from the solution
+    bundle.json         the lesson's name and the run options
+
+The solution notebook itself is not in the bundle. The references are read only by the grader:
+the submission runs in the kit's sandbox, which shows its kernel no file of ``/autograder``
+(and ``setup.sh`` makes them readable by root alone).
+
+:func:`gradescope_results` turns a graded submission into Gradescope's ``results.json``: one
+test per question, with the question's ``visibility`` from the check spec, partial credit said
+in the test's output, and the grader's own log kept from students (``stdout_visibility``).
+
+Examples
+--------
+>>> from rootlocus_grader.report.records import QuestionResult, SubmissionResult
+>>> q1 = QuestionResult("q1", 1.0, 2.0, "partial", "one of two values is right", "")
+>>> result = SubmissionResult("submission", "a.ipynb", "graded", "", (q1,), (), 1.0, 2.0)
+>>> data = gradescope_results(result, {"q1": "after_due_date"})
+>>> test = data["tests"][0]
+>>> test["visibility"], test["status"], test["score"], test["max_score"]
+('after_due_date', 'failed', 1.0, 2.0)
+>>> test["output"].splitlines()[0]
+'Partial credit: 1 of 2 points.'
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+import tempfile
+import zipfile
+from collections.abc import Mapping
+from pathlib import Path
+from typing import IO, Any, TextIO
+
+from rootlocus_grader.errors import BundleError
+
+BUNDLE_FORMAT = 1
+"""The version of ``bundle.json`` that :func:`grade_in_gradescope` reads."""
+
+ROOT_VARIABLE = "ROOTLOCUS_AUTOGRADER_ROOT"
+"""Environment variable naming the autograder root for ``run_autograder`` (default
+``/autograder``, Gradescope's); set it to run the bundle elsewhere, as the tests do."""
+
+PYTHON_VARIABLE = "ROOTLOCUS_KIT_PYTHON"
+"""Environment variable naming the Python that has the kit (default the one ``setup.sh``
+installs, ``/opt/rootlocus-kit/bin/python``)."""
+
+KIT_PREFIX = "/opt/rootlocus-kit"
+
+SETUP_SH = """#!/usr/bin/env bash
+# Gradescope runs this once, when it builds the autograder's image: it installs the kit.
+set -euo pipefail
+export DEBIAN_FRONTEND=noninteractive
+SOURCE="$(cd "$(dirname "$0")" && pwd)"
+apt-get update
+apt-get install -y --no-install-recommends bubblewrap python3 python3-venv python3-pip
+PYTHON=""
+for candidate in python3.13 python3.12 python3.11 python3; do
+    if command -v "$candidate" >/dev/null \\
+            && "$candidate" -c 'import sys; sys.exit(sys.version_info < (3, 11))'; then
+        PYTHON="$candidate"
+        break
+    fi
+done
+if [ -z "$PYTHON" ]; then
+    apt-get install -y --no-install-recommends python3.11 python3.11-venv
+    PYTHON=python3.11
+fi
+"$PYTHON" -m venv {prefix}
+{prefix}/bin/pip install --no-cache-dir "$SOURCE"/{wheel}
+chmod 700 "$SOURCE/lesson"
+chmod 600 "$SOURCE/lesson/references.json"
+"""
+
+RUN_AUTOGRADER = """#!/usr/bin/env bash
+# Gradescope runs this for every submission: grade it into results/results.json.
+ROOT="${{{root}:-/autograder}}"
+PYTHON="${{{python}:-{prefix}/bin/python}}"
+exec "$PYTHON" -m rootlocus_grader.author.bundle "$ROOT"
+"""
+
+
+def _checkout() -> Path:
+    """The root of the kit's checkout this package runs from."""
+    import rootlocus_grader
+
+    root = Path(rootlocus_grader.__file__).resolve().parents[2]
+    if not (root / "pyproject.toml").is_file() or not (root / "lib" / "rootlocus").is_dir():
+        raise BundleError(f"the kit at {root} is not a checkout (no pyproject.toml beside lib/); "
+                          "build the bundle from a clone of rootlocus-kit")
+    return root
+
+
+def build_wheel(target: Path) -> Path:
+    """Build the kit's wheel from this checkout into ``target``; return its path.
+
+    The sources are copied to a temporary directory first, so the build leaves nothing in
+    the checkout.
+
+    Raises
+    ------
+    BundleError
+        When pip cannot build the wheel (its output is in the message).
+    """
+    root = _checkout()
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info", ".ipynb_checkpoints")
+    with tempfile.TemporaryDirectory(prefix="rootlocus-wheel-") as scratch:
+        tree = Path(scratch) / "rootlocus-kit"
+        tree.mkdir()
+        for name in ("pyproject.toml", "README.md"):
+            shutil.copy2(root / name, tree / name)
+        shutil.copytree(root / "lib" / "rootlocus", tree / "lib" / "rootlocus", ignore=ignore)
+        shutil.copytree(root / "autograder" / "rootlocus_grader",
+                        tree / "autograder" / "rootlocus_grader", ignore=ignore)
+        target.mkdir(parents=True, exist_ok=True)
+        done = subprocess.run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps",
+                               "--disable-pip-version-check", "--wheel-dir", str(target),
+                               str(tree)], capture_output=True, text=True)
+        if done.returncode != 0:
+            raise BundleError(f"pip could not build the kit's wheel: {done.stderr.strip()[-2000:]}")
+    wheels = sorted(target.glob("rootlocus_kit-*.whl"))
+    if not wheels:
+        raise BundleError(f"pip reported success but wrote no rootlocus_kit wheel in {target}")
+    return wheels[-1]
+
+
+def _add(archive: zipfile.ZipFile, name: str, data: bytes, mode: int) -> None:
+    info = zipfile.ZipInfo(name, date_time=(2020, 1, 1, 0, 0, 0))
+    info.external_attr = (0o100000 | mode) << 16
+    info.compress_type = zipfile.ZIP_DEFLATED
+    archive.writestr(info, data)
+
+
+def write_bundle(lesson: Any, out: Path, options: Any, *, progress: IO[str] | None = None) -> Path:
+    """Write the Gradescope autograder zip of ``lesson`` to ``out``.
+
+    Parameters
+    ----------
+    lesson
+        The lesson (:func:`rootlocus_grader.run.pipeline.load_lesson`).
+    out
+        The zip file to write (its folder is created).
+    options
+        How to run the solution here and the submissions on Gradescope
+        (:class:`~rootlocus_grader.run.pipeline.GradeOptions`).
+    progress
+        Where to say what is happening (the solution runs here first), or ``None``.
+
+    Raises
+    ------
+    ReleaseError
+        When the solution does not score full marks (nothing is written).
+    BundleError
+        When the wheel cannot be built.
+    """
+    import nbformat
+
+    from rootlocus_grader.run.pipeline import reference_answers, released_notebook
+
+    def say(text: str) -> None:
+        if progress is not None:
+            print(text, file=progress, flush=True)
+
+    say(f"gradescope: running the solution of {lesson.path.name} ...")
+    with tempfile.TemporaryDirectory(prefix="rootlocus-bundle-") as scratch:
+        references = reference_answers(lesson, options, Path(scratch) / "cache")
+        released = nbformat.writes(released_notebook(lesson, references))
+        say("gradescope: building the kit's wheel ...")
+        wheel = build_wheel(Path(scratch) / "wheel")
+        config = {
+            "format": BUNDLE_FORMAT, "lesson": lesson.name,
+            "options": {"sandbox": options.sandbox, "backend": options.backend,
+                        "cell_timeout": options.limits.cell_timeout,
+                        "notebook_timeout": options.limits.notebook_timeout,
+                        "memory_mb": options.limits.memory_mb},
+        }
+        out.parent.mkdir(parents=True, exist_ok=True)
+        partial = out.with_name(f".{out.name}.partial")
+        with zipfile.ZipFile(partial, "w") as archive:
+            _add(archive, "setup.sh", SETUP_SH.format(prefix=KIT_PREFIX, wheel=wheel.name)
+                 .encode(), 0o755)
+            _add(archive, "run_autograder", RUN_AUTOGRADER.format(
+                root=ROOT_VARIABLE, python=PYTHON_VARIABLE, prefix=KIT_PREFIX).encode(), 0o755)
+            _add(archive, wheel.name, wheel.read_bytes(), 0o644)
+            _add(archive, "bundle.json", (json.dumps(config, indent=2) + "\n").encode(), 0o644)
+            _add(archive, f"lesson/{lesson.path.name}", released.encode(), 0o644)
+            _add(archive, f"lesson/{lesson.spec_path.name}", lesson.spec_path.read_bytes(),
+                 0o644)
+            _add(archive, "lesson/references.json",
+                 json.dumps(references.encoded).encode(), 0o600)
+        partial.replace(out)
+    return out
+
+
+def gradescope_results(result: Any, visibility: Mapping[str, str]) -> dict[str, Any]:
+    """Gradescope's ``results.json`` for one graded submission.
+
+    Parameters
+    ----------
+    result
+        The :class:`~rootlocus_grader.report.records.SubmissionResult`.
+    visibility
+        Question id -> its ``visibility`` from the check spec.
+    """
+    from rootlocus_grader.report.writers import _number, gradescope_json
+
+    data = gradescope_json(result)
+    by_id = {question.question_id: question for question in result.questions}
+    for test in data["tests"]:
+        question = by_id[test["name"]]
+        test["visibility"] = visibility.get(test["name"], "visible")
+        if question.status == "partial":
+            test["output"] = (f"Partial credit: {_number(question.points)} of "
+                              f"{_number(question.max_points)} points.\n{test['output']}")
+    data["stdout_visibility"] = "hidden"
+    return data
+
+
+def _failure(message: str) -> dict[str, Any]:
+    return {"score": 0.0, "output": message, "stdout_visibility": "hidden", "tests": []}
+
+
+def _submission(folder: Path, lesson_name: str) -> tuple[Path | None, str]:
+    """The notebook to grade in Gradescope's submission folder, and a note about the choice."""
+    found = sorted(path for path in folder.rglob("*.ipynb")
+                   if path.is_file() and not path.is_symlink()
+                   and ".ipynb_checkpoints" not in path.parts)
+    if not found:
+        return None, ""
+    named = [path for path in found if path.name == f"{lesson_name}.ipynb"]
+    chosen = named[0] if named else found[0]
+    note = ""
+    if len(found) > 1:
+        note = (f"Your submission has {len(found)} notebooks; {chosen.name} was graded. Submit "
+                "only the lesson's notebook.")
+    return chosen, note
+
+
+def grade_in_gradescope(root: Path) -> dict[str, Any]:
+    """Grade the submission of a Gradescope autograder laid out under ``root``.
+
+    ``root/source`` is the unpacked bundle, ``root/submission`` the student's files; the
+    results are returned (and written by :func:`main` to ``root/results/results.json``).
+    """
+    import nbformat
+
+    from rootlocus_grader.author.spec import load_spec
+    from rootlocus_grader.run.pipeline import (
+        Batch,
+        GradeOptions,
+        Lesson,
+        References,
+        grade_notebook,
+    )
+    from rootlocus_grader.sandbox.plan import ResourceLimits
+
+    source = root / "source"
+    config = json.loads((source / "bundle.json").read_text())
+    if config.get("format") != BUNDLE_FORMAT:
+        raise BundleError(f"bundle.json has format {config.get('format')!r}; this kit reads "
+                          f"format {BUNDLE_FORMAT}: write the bundle again with this kit")
+    name = str(config["lesson"])
+    released_path = source / "lesson" / f"{name}.ipynb"
+    released = nbformat.read(str(released_path), as_version=4)
+    spec_path = source / "lesson" / f"{name}.checks.toml"
+    spec = load_spec(spec_path)
+    references = References.from_encoded(
+        json.loads((source / "lesson" / "references.json").read_text()))
+    run = config["options"]
+    options = GradeOptions(sandbox=run["sandbox"], backend=run["backend"],
+                           limits=ResourceLimits(cell_timeout=run["cell_timeout"],
+                                                 notebook_timeout=run["notebook_timeout"],
+                                                 memory_mb=run["memory_mb"]))
+    lesson = Lesson(path=released_path, spec_path=spec_path, notebook=released, spec=spec)
+    batch = Batch(lesson=lesson, released=released, references=references, options=options,
+                  checks={q.id: q.check for q in spec.questions})
+    path, note = _submission(root / "submission", name)
+    if path is None:
+        return _failure(f"No notebook was found in your submission; upload your {name}.ipynb "
+                        "(the released notebook with your answers).")
+    result = grade_notebook(batch, path.read_bytes(), name="submission",
+                            source=str(path.relative_to(root / "submission")))
+    data = gradescope_results(result, {q.id: q.visibility for q in spec.questions})
+    if note:
+        data["output"] = f"{note}\n{data['output']}"
+    return data
+
+
+def main(argv: list[str] | None = None, *, stdout: TextIO | None = None) -> int:
+    """``run_autograder``: grade ``ROOT/submission`` into ``ROOT/results/results.json``.
+
+    Whatever happens, a ``results.json`` is written: a fault of the autograder itself (no
+    sandbox on the machine, a kernel that cannot start) gives 0 points with a message saying
+    the autograder failed, and its details on stdout, which only the instructor sees.
+    """
+    import traceback
+
+    stdout = stdout if stdout is not None else sys.stdout
+    args = list(sys.argv[1:] if argv is None else argv)
+    root = Path(args[0] if args else "/autograder")
+    try:
+        data = grade_in_gradescope(root)
+        code = 0
+    except Exception as error:  # noqa: BLE001 - every failure must still leave a results.json
+        traceback.print_exc(file=stdout)
+        data = _failure("The autograder itself failed on this submission, so it could not be "
+                        f"graded ({type(error).__name__}); your instructor can see the details. "
+                        "Resubmitting will not help until the autograder is fixed.")
+        code = 1
+    results = root / "results"
+    results.mkdir(parents=True, exist_ok=True)
+    (results / "results.json").write_text(json.dumps(data, indent=2) + "\n")
+    print(f"score {data.get('score')}: {data.get('output', '')}", file=stdout)
+    return code
+
+
+__all__ = ["BUNDLE_FORMAT", "PYTHON_VARIABLE", "ROOT_VARIABLE", "build_wheel",
+           "grade_in_gradescope", "gradescope_results", "main", "write_bundle"]
+
+
+if __name__ == "__main__":
+    sys.exit(main())
