@@ -1,0 +1,42 @@
+"""kit.py's jobs, without installing anything: which commands ``lab`` runs."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture
+def kit(monkeypatch):
+    spec = importlib.util.spec_from_file_location("kit", ROOT / "kit.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    ran: list[list[str]] = []
+    monkeypatch.setattr(module, "ensure_environment", lambda extras: None)
+    monkeypatch.setattr(module, "_run", lambda command, env=None: ran.append(command) or 0)
+    module.ran = ran
+    return module
+
+
+def test_lab_builds_the_student_notebooks_then_opens_them_not_the_lessons(kit):
+    assert kit.lab([]) == 0
+    build, lab = kit.ran
+    assert build[1:3] == ["-m", "rootlocus_grader.author.workspace"]
+    assert build[3:] == [str(ROOT / "lessons"), str(ROOT / "student"), "--cache",
+                         str(ROOT / ".student-cache")]
+    assert lab[1:] == ["lab", str(ROOT / "student")]
+
+
+def test_lab_for_the_instructor_opens_the_lessons(kit):
+    assert kit.lab(["--instructor", "--no-browser"]) == 0
+    (lab,) = kit.ran
+    assert lab[1:] == ["lab", str(ROOT / "lessons"), "--no-browser"]
+
+
+def test_a_failed_build_opens_nothing(kit, monkeypatch):
+    monkeypatch.setattr(kit, "_run", lambda command, env=None: kit.ran.append(command) or 1)
+    assert kit.lab([]) == 1 and len(kit.ran) == 1
