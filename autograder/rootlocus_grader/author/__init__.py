@@ -1,1 +1,2 @@
-"""The instructor side of a lesson: check specs, releases of student notebooks, sample classes."""
+"""The instructor side of a lesson: check specs, validation, releases of student notebooks, the
+student workspace, the Gradescope bundle, sample classes."""
