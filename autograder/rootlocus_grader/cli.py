@@ -259,18 +259,26 @@ def _release(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     for path in args.lessons:
         require_valid(path)
     options = _options(args)
-    bar = tqdm(total=2 * len(args.lessons), desc="release", unit="step", file=stderr,
-               disable=not stderr.isatty(), bar_format="{desc}: {n}/{total} steps "
-               "|{bar}| {elapsed}<{remaining} {postfix}")
+    bar = tqdm(total=len(args.lessons), desc="release", unit="lesson", file=stderr,
+               disable=not stderr.isatty(), bar_format="{desc}: {n}/{total} lessons |{bar}| "
+               "{elapsed}<{remaining} {postfix}")
+    ticking = threading.Event()
+
+    def tick() -> None:          # keep the elapsed time moving while a solution runs
+        while not ticking.wait(1.0):
+            bar.refresh()
+
+    if not bar.disable:
+        threading.Thread(target=tick, name="release-progress", daemon=True).start()
     try:
         for path in args.lessons:
             bar.set_postfix_str(f"{path.name}: running the solution")
-            lesson = load_lesson(path)
-            bar.update(1)
-            written = release_lesson(lesson, args.out, options)
+            written = release_lesson(load_lesson(path), args.out, options)
+            bar.set_postfix_str(f"{path.name}: released", refresh=False)
             bar.update(1)
             bar.write(f"released {written}", file=stdout)
     finally:
+        ticking.set()
         bar.close()
     return 0
 
