@@ -92,6 +92,7 @@ def test_the_bundle_holds_what_gradescope_runs_and_no_solution(bundle):
             "lesson/mini.checks.toml", "lesson/references.json", wheel} == names
     assert modes["setup.sh"] & stat.S_IXUSR and modes["run_autograder"] & stat.S_IXUSR
     assert modes["lesson/references.json"] == 0o600
+    assert stat.S_IMODE(os.stat(bundle["zip"]).st_mode) == 0o600     # it holds the references
     assert wheel.startswith("rootlocus_kit-") and wheel in texts["setup.sh"].decode()
     released = texts["lesson/mini.ipynb"].decode()
     assert "BEGIN SOLUTION" not in released and "np.roots(den)" not in released

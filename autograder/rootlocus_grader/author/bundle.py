@@ -35,6 +35,7 @@ Examples
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -188,6 +189,8 @@ def write_bundle(lesson: Any, out: Path, options: Any, *, progress: IO[str] | No
         }
         out.parent.mkdir(parents=True, exist_ok=True)
         partial = out.with_name(f".{out.name}.partial")
+        partial.touch(mode=0o600)           # it holds the reference answers: private, as the
+        os.chmod(partial, 0o600)            # grader's reference cache is
         with zipfile.ZipFile(partial, "w") as archive:
             _add(archive, "setup.sh", SETUP_SH.format(prefix=KIT_PREFIX, wheel=wheel.name)
                  .encode(), 0o755)
