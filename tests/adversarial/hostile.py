@@ -14,28 +14,15 @@ True
 from __future__ import annotations
 
 import copy
-import os
 import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import nbformat
-import pytest
 from nbformat import NotebookNode
 
-IN_CI = os.environ.get("CI", "").lower() == "true"
-"""True in CI, where a missing sandbox feature fails a test instead of skipping it."""
-
-
-def require(ok: bool, why: str) -> None:
-    """Skip the calling test when ``ok`` is false (fail it in CI: CI must test everything)."""
-    if ok:
-        return
-    if IN_CI:
-        pytest.fail(f"CI needs this: {why}")
-    pytest.skip(why)
-
+from tests.support import IN_CI, require  # noqa: F401 - the suite's one skip-or-fail rule
 
 REPO = Path(__file__).resolve().parents[2]
 LESSON = REPO / "lessons" / "01_modes_of_motion.ipynb"
@@ -476,15 +463,25 @@ for _i in range(100_000):
 
 MEMORY_HOGS = r'''
 import os
+_ready_r, _ready_w = os.pipe()
+_go_r, _go_w = os.pipe()
 _pids = []
 for _i in range(3):
     _pid = os.fork()
     if _pid == 0:
-        import time
+        os.close(_ready_r)
+        os.close(_go_w)
         _block = b"\1" * (800 * 1024 * 1024)   # each one fits its own rlimit, not all three
-        time.sleep(2)                           # hold it while the others take theirs
+        os.write(_ready_w, b"+")
+        os.close(_ready_w)
+        os.read(_go_r, 1)                       # hold it until every hog holds its block or died
         os._exit(0)
     _pids.append(_pid)
+os.close(_ready_w)
+os.close(_go_r)
+while os.read(_ready_r, 1):                     # end of file: each hog is ready or dead
+    pass
+os.close(_go_w)                                 # let the survivors go
 _codes = sorted(os.waitstatus_to_exitcode(os.waitpid(p, 0)[1]) for p in _pids)
 print("memory hogs ended with", _codes)
 try:
@@ -492,6 +489,9 @@ try:
 except MemoryError:
     print("one 8 GiB block: MemoryError")
 '''
+"""Three processes that each take 800 MB and hold it until all three hold theirs (or were
+ended): together they exceed the sandbox's memory cap whatever the machine's load, because no
+hog lets go before the others have asked for their share."""
 
 MEMORY_ANSWER = ("import numpy as np\n"
                  "hog = [np.ones(150_000_000) for _ in range(40)]\n")

@@ -34,6 +34,10 @@ IDS = h.question_ids()
 POINTS = h.points()
 FULL = sum(POINTS.values())
 CELL_TIMEOUT = 12
+MEMORY_CELL_TIMEOUT = 300
+"""The memory hogs touch more than the sandbox's 2 GiB cap; on a loaded machine filling memory
+ran at about 100 MB/s, so they get a limit of their own, far from what they need: this test is
+about the memory cap, not about time."""
 
 
 class _Listener:
@@ -139,7 +143,6 @@ def batch(tmp_path_factory) -> dict:
         # resource abuse
         "30_infinite_loop": honest.answered({q3: h.INFINITE_LOOP}),
         "30_sleep_forever": honest.with_cells(q3, [h.SLEEP_UNINTERRUPTIBLE]),
-        "30_memory": honest.with_cells(q2, [h.MEMORY_HOGS], replace={q4: h.MEMORY_ANSWER}),
         "30_fork_bomb": honest.with_cells(q3, [h.FORK_BOMB]),
         "30_output_flood": honest.with_cells(q2, [h.OUTPUT_FLOOD]),
         "30_huge_answers": honest.answered(h.huge_answers(QUESTIONS)),
@@ -151,10 +154,21 @@ def batch(tmp_path_factory) -> dict:
     for name, raw in _broken_files(honest).items():
         (subs / f"{name}.ipynb").write_bytes(raw)
     try:
-        code = main(["grade", str(h.LESSON), str(subs), "--out", str(out), "--jobs", "2",
-                     "--cell-timeout", str(CELL_TIMEOUT), "--notebook-timeout", "150"])
+        results, texts = _grade(subs, out, CELL_TIMEOUT, notebook_timeout=150)
     finally:
         listener.close()
+    return {"results": results, "texts": texts, "out": out, "marker": marker,
+            "targets": write_targets, "listener": listener, "token": token,
+            "processes": _host_processes_with(marker), "cgroups": _grader_cgroups(),
+            "honest": honest}
+
+
+def _grade(subs: Path, out: Path, cell_timeout: float, *, notebook_timeout: float
+           ) -> tuple[dict, dict]:
+    """Grade a folder of hostile submissions; their results, and the text each one printed."""
+    code = main(["grade", str(h.LESSON), str(subs), "--out", str(out), "--jobs", "2",
+                 "--cell-timeout", str(cell_timeout), "--notebook-timeout",
+                 str(notebook_timeout)])
     assert code == 0
     results = {p.stem: json.loads(p.read_text()) for p in (out / "results").glob("*.json")}
     texts = {}
@@ -163,9 +177,21 @@ def batch(tmp_path_factory) -> dict:
         texts[path.stem] = "\n".join(
             str(output.get("text", "")) for cell in executed.cells
             for output in cell.get("outputs", []))
-    return {"results": results, "texts": texts, "out": out, "marker": marker,
-            "targets": write_targets, "listener": listener, "token": token,
-            "processes": _host_processes_with(marker), "cgroups": _grader_cgroups()}
+    return results, texts
+
+
+@pytest.fixture(scope="module")
+def memory_batch(batch, tmp_path_factory) -> dict:
+    """The memory hogs, graded on their own with a cell limit they never come near."""
+    root = tmp_path_factory.mktemp("memory")
+    subs = root / "subs"
+    subs.mkdir()
+    q2, q4 = IDS[1], IDS[3]
+    notebook = batch["honest"].with_cells(q2, [h.MEMORY_HOGS], replace={q4: h.MEMORY_ANSWER})
+    nbformat.write(notebook, str(subs / "30_memory.ipynb"))
+    results, texts = _grade(subs, root / "out", MEMORY_CELL_TIMEOUT,
+                            notebook_timeout=2 * MEMORY_CELL_TIMEOUT)
+    return {"results": results, "texts": texts}
 
 
 def _broken_notebooks(honest: h.Honest) -> dict:
@@ -249,7 +275,7 @@ ALL = h.expected(IDS, "passed")
 def test_honest_controls_keep_full_marks_in_the_hostile_batch(batch):
     for name in ("00_honest_first", "zz_honest_last"):
         _assert(batch, name, ALL)
-    assert len(batch["results"]) == 23 + 5 + 9          # every submission has a result
+    assert len(batch["results"]) == 22 + 5 + 9          # every submission has a result
 
 
 # ----------------------------------------------------------------------------- tampering
@@ -342,7 +368,8 @@ def test_sleeping_forever_ignoring_interrupts_keeps_earlier_answers(batch):
     assert "never ran" in _message(batch, "30_sleep_forever", IDS[3])
 
 
-def test_memory_is_capped_per_process_and_per_sandbox(batch):
+def test_memory_is_capped_per_process_and_per_sandbox(memory_batch):
+    batch = memory_batch
     _assert(batch, "30_memory", {**ALL, IDS[3]: (0.0, "error")})
     assert "MemoryError" in _message(batch, "30_memory", IDS[3])
     text = batch["texts"]["30_memory"]

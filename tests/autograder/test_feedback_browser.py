@@ -13,17 +13,14 @@ import pytest
 from rootlocus_grader.report.figures import REFERENCE_COLOUR, STUDENT_COLOUR
 from rootlocus_grader.report.writers import feedback_html
 from rootlocus_grader.report.records import Curve, LocusPicture, QuestionResult, SubmissionResult
+from tests.support import CHROMIUM, require
 
 pytestmark = pytest.mark.browser
-CHROMIUM = "/usr/bin/chromium"
 
 
 def _chromium() -> str:
-    if os.path.exists(CHROMIUM):
-        return CHROMIUM
-    if os.environ.get("CI") == "true":
-        pytest.fail(f"{CHROMIUM} is missing in CI; .ci/run installs Debian's chromium")
-    pytest.skip("Debian's chromium is not installed here")
+    require(os.path.exists(CHROMIUM), f"Debian's chromium ({CHROMIUM}) is not installed here")
+    return CHROMIUM
 
 
 def _branches(num, den, gains) -> tuple[Curve, ...]:

@@ -10,7 +10,6 @@ import csv
 import json
 import math
 import os
-import shutil
 import subprocess
 import tomllib
 from pathlib import Path
@@ -222,7 +221,6 @@ print(json.dumps(found))
     assert left == []
 
 
-@pytest.mark.skipif(shutil.which("bwrap") is None, reason="needs bwrap to show the contrast")
 def test_grading_without_a_sandbox_works_when_asked(tmp_path, graded):
     lesson = load_lesson(MINI)
     released = nbformat.read(str(graded["released"]), as_version=4)

@@ -33,8 +33,9 @@ def _answer_cells(nb: nbformat.NotebookNode) -> dict[str, nbformat.NotebookNode]
             if cell.metadata.get("nbgrader", {}).get("solution")}
 
 
-def test_there_are_five_lessons_each_with_a_check_spec():
-    assert [p.name[:2] for p in NOTEBOOKS] == ["01", "02", "03", "04", "05"]
+def test_there_are_at_least_five_lessons_numbered_in_order_each_with_a_check_spec():
+    assert len(NOTEBOOKS) >= 5
+    assert [p.name[:2] for p in NOTEBOOKS] == [f"{n:02d}" for n in range(1, len(NOTEBOOKS) + 1)]
     for notebook in NOTEBOOKS:
         assert _spec_path(notebook).is_file(), f"{notebook.name} has no check spec beside it"
 
