@@ -1,5 +1,6 @@
-"""A submission that is not a student notebook of the lesson: another lesson's, or the
-instructor's solution notebook. Each gets one readable sentence, not a list of locked cells."""
+"""A submission that is not a student notebook of the lesson: another lesson's (not graded), or
+the instructor's solution notebook (graded as it is). Each gets one readable sentence, not a list
+of locked cells."""
 
 from __future__ import annotations
 
@@ -15,7 +16,12 @@ from lesson_fixture import MINI, MINI_SPEC, mini_answers, mini_notebook
 from rootlocus_grader.author.release import release_notebook
 from rootlocus_grader.cli import main
 from rootlocus_grader.keys import LESSON_KEY
-from rootlocus_grader.prepare.identify import is_solution_notebook, lesson_record, wrong_notebook
+from rootlocus_grader.prepare.identify import (
+    SOLUTION_NOTEBOOK_NOTE,
+    is_solution_notebook,
+    lesson_record,
+    wrong_notebook,
+)
 
 
 def _released(name: str, title: str) -> nbformat.NotebookNode:
@@ -38,10 +44,9 @@ def test_a_notebook_of_another_lesson_says_which_one():
     assert wrong_notebook(graded, graded) is None
 
 
-def test_the_instructors_notebook_is_named_as_such():
-    message = wrong_notebook(mini_notebook(), _released("mini", "Mini"))
-    assert message is not None and message.startswith("this is the instructor's solution notebook")
-    assert "python3 kit.py lab" in message
+def test_the_instructors_notebook_is_recognised():
+    assert is_solution_notebook(mini_notebook())
+    assert wrong_notebook(mini_notebook(), _released("mini", "Mini")) is None   # graded as it is
 
 
 def test_a_notebook_without_a_record_is_left_to_sanitize():
@@ -68,12 +73,15 @@ def test_grading_them_gives_one_clear_line_each(tmp_path):
     code = main(["grade", str(lesson), str(subs), "--out", str(tmp_path / "out"),
                  "--sandbox", "none", "--backend", "fresh"], stdout=out, stderr=err)
     assert code == 0, err.getvalue()
-    for name, start in (("instructor", "this is the instructor's solution notebook"),
-                        ("other", "this is the notebook of lesson 05_feedback_control "
-                                  "(Feedback control), not of lesson mini")):
-        result = json.loads((tmp_path / "out" / "results" / f"{name}.json").read_text())
-        assert result["status"] == "malformed" and result["message"].startswith(start)
-        assert result["notes"] == [] and "locked cell" not in json.dumps(result)
+    other = json.loads((tmp_path / "out" / "results" / "other.json").read_text())
+    assert other["status"] == "malformed" and other["message"].startswith(
+        "this is the notebook of lesson 05_feedback_control (Feedback control), not of lesson mini")
+    assert other["questions"] == {}
+    instructor = json.loads((tmp_path / "out" / "results" / "instructor.json").read_text())
+    assert instructor["status"] == "graded"
+    assert instructor["total"] == instructor["max"] > 0
+    assert instructor["notes"] == [SOLUTION_NOTEBOOK_NOTE]
+    assert "locked cell" not in json.dumps(instructor)
     with (tmp_path / "out" / "grades.csv").open() as stream:
         rows = list(csv.DictReader(stream))
     assert len(rows) == 2

@@ -1,12 +1,14 @@
-"""Tell whether a submission is a student notebook of the lesson being graded at all.
+"""Tell whether a submission is a student notebook of the lesson being graded.
 
 Released notebooks carry their lesson's name and title in their metadata (under
 :data:`~rootlocus_grader.keys.LESSON_KEY`), and JupyterLab keeps that metadata when the
 student saves. :func:`wrong_notebook` compares it with the released notebook of the lesson
-being graded, and recognises the instructor's solution notebook (no lesson record, answer
-cells still holding their ``### BEGIN SOLUTION`` regions). Either gives one sentence for the
-student instead of a list of locked cells that differ; a notebook without a record (released
-before records existed, or with its metadata cleared) is left to :func:`.sanitize`.
+being graded: another lesson's notebook gets one sentence saying which lesson it is, instead of
+a list of locked cells that differ. :func:`is_solution_notebook` recognises the instructor's
+lesson notebook (no lesson record, answer cells still holding their ``### BEGIN SOLUTION``
+regions); it is graded as it is, with :data:`SOLUTION_NOTEBOOK_NOTE` as its one note instead of
+one note per locked cell the student version has and it has not. A notebook without a record
+(released before records existed, or with its metadata cleared) is left to :func:`.sanitize`.
 
 Examples
 --------
@@ -75,6 +77,14 @@ def is_solution_notebook(notebook: NotebookNode) -> bool:
         is_answer(cell) and _MARKER.search(cell.source) for cell in notebook.cells)
 
 
+SOLUTION_NOTEBOOK_NOTE = (
+    "This is the instructor's solution notebook of the lesson, not a student version: its "
+    "answer cells hold the '### BEGIN SOLUTION' regions that the student version replaces by "
+    "stubs. It was graded as it is. Students work in and hand in the released notebook "
+    "(python3 kit.py lab opens those).")
+"""The one note on a graded instructor notebook (see :func:`is_solution_notebook`)."""
+
+
 def wrong_notebook(submission: NotebookNode, released: NotebookNode) -> str | None:
     """Why ``submission`` is not a student notebook of ``released``'s lesson, or ``None``.
 
@@ -88,17 +98,12 @@ def wrong_notebook(submission: NotebookNode, released: NotebookNode) -> str | No
     Returns
     -------
     str or None
-        One sentence for the student (another lesson's notebook, or the instructor's solution
-        notebook), saying what to hand in instead.
+        One sentence for the student when it is another lesson's notebook, saying what to hand
+        in instead.
     """
     wanted = lesson_record(released)
     if wanted is None:
         return None
-    if is_solution_notebook(submission):
-        return (f"this is the instructor's solution notebook of a lesson (its answer cells "
-                "still hold their '### BEGIN SOLUTION' regions), not a student version, so it "
-                f"was not graded; hand in the released student notebook of {_named(wanted)} "
-                "with your own answers (python3 kit.py lab opens the released notebooks)")
     found = lesson_record(submission)
     if found is None or found[0] == wanted[0]:
         return None
@@ -106,4 +111,4 @@ def wrong_notebook(submission: NotebookNode, released: NotebookNode) -> str | No
             f"graded, so it was not graded; hand in your notebook of lesson {wanted[0]}")
 
 
-__all__ = ["is_solution_notebook", "lesson_record", "wrong_notebook"]
+__all__ = ["SOLUTION_NOTEBOOK_NOTE", "is_solution_notebook", "lesson_record", "wrong_notebook"]

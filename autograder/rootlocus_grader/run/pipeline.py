@@ -31,7 +31,7 @@ import os
 import re
 import secrets
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -59,7 +59,11 @@ from rootlocus_grader.report.records import (
     SubmissionStatus,
 )
 from rootlocus_grader.sandbox.plan import ResourceLimits
-from rootlocus_grader.prepare.identify import wrong_notebook
+from rootlocus_grader.prepare.identify import (
+    SOLUTION_NOTEBOOK_NOTE,
+    is_solution_notebook,
+    wrong_notebook,
+)
 from rootlocus_grader.prepare.sanitize import Instrumented, Probe, Sanitized, instrument, read_submission, sanitize
 
 CACHE_DIR = ".private"
@@ -699,6 +703,8 @@ def execute_submission(plan: RunPlan, raw: bytes, *, name: str) -> Executed:
         return Executed(name=name, malformed=wrong, sanitized=None, instrumented=None,
                         execution=None, attempts=0, seconds=time.monotonic() - began)
     cleaned = sanitize(submission, plan.released)
+    if is_solution_notebook(submission):
+        cleaned = replace(cleaned, notes=(SOLUTION_NOTEBOOK_NOTE,))
     instrumented, execution = _run(cleaned.notebook, plan.answers, plan.options, f"{name}.ipynb")
     attempts = 1
     if kernel_died(execution):
