@@ -30,7 +30,7 @@ import json
 import os
 import secrets
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -57,6 +57,11 @@ from rootlocus_grader.report.records import (
     SubmissionStatus,
 )
 from rootlocus_grader.sandbox.plan import ResourceLimits
+from rootlocus_grader.prepare.identify import (
+    SOLUTION_NOTEBOOK_NOTE,
+    is_solution_notebook,
+    wrong_notebook,
+)
 from rootlocus_grader.prepare.sanitize import Instrumented, Probe, Sanitized, instrument, read_submission, sanitize
 
 CACHE_DIR = ".private"
@@ -480,7 +485,8 @@ def released_notebook(lesson: Lesson, references: References) -> NotebookNode:
     """The student notebook of ``lesson``, with the self-check's form hints."""
     from rootlocus_grader.author.spec import forms
 
-    return release_notebook(lesson.notebook, lesson.answers, forms(lesson.spec, references.values))
+    return release_notebook(lesson.notebook, lesson.answers, forms(lesson.spec, references.values),
+                            name=lesson.name, title=lesson.title)
 
 
 def release_lesson(lesson: Lesson, out_dir: Path, options: GradeOptions,
@@ -645,7 +651,13 @@ def execute_submission(plan: RunPlan, raw: bytes, *, name: str) -> Executed:
     except ValueError as error:
         return Executed(name=name, malformed=str(error), sanitized=None, instrumented=None,
                         execution=None, attempts=0, seconds=time.monotonic() - began)
+    wrong = wrong_notebook(submission, plan.released)
+    if wrong is not None:
+        return Executed(name=name, malformed=wrong, sanitized=None, instrumented=None,
+                        execution=None, attempts=0, seconds=time.monotonic() - began)
     cleaned = sanitize(submission, plan.released)
+    if is_solution_notebook(submission):
+        cleaned = replace(cleaned, notes=(SOLUTION_NOTEBOOK_NOTE,))
     instrumented, execution = _run(cleaned.notebook, plan.answers, plan.options, f"{name}.ipynb")
     attempts = 1
     if kernel_died(execution):
