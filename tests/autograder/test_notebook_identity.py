@@ -20,7 +20,8 @@ from rootlocus_grader.prepare.identify import (
     SOLUTION_NOTEBOOK_NOTE,
     is_solution_notebook,
     lesson_record,
-    wrong_notebook,
+    other_lesson,
+    sibling_headings,
 )
 
 
@@ -37,26 +38,24 @@ def test_the_released_notebook_names_its_lesson():
 
 def test_a_notebook_of_another_lesson_says_which_one():
     graded, other = _released("02_evans", "Evans' rules"), _released("03_poly", "Polynomials")
-    message = wrong_notebook(other, graded)
-    assert message == ("this is the notebook of lesson 03_poly (Polynomials), not of lesson "
-                       "02_evans (Evans' rules), which is being graded, so it was not graded; "
-                       "hand in your notebook of lesson 02_evans")
-    assert wrong_notebook(graded, graded) is None
+    assert other_lesson(other, "02_evans", {}) == "03_poly"
+    assert other_lesson(graded, "02_evans", {}) is None
 
 
 def test_the_instructors_notebook_is_recognised():
     assert is_solution_notebook(mini_notebook())
-    assert wrong_notebook(mini_notebook(), _released("mini", "Mini")) is None   # graded as it is
+    assert other_lesson(mini_notebook(), "mini", sibling_headings(MINI)) is None   # graded as it is
 
 
-def test_a_notebook_without_a_record_is_left_to_sanitize():
-    released = _released("mini", "Mini")
+def test_a_notebook_without_a_record_is_recognised_by_its_heading_only():
     old = _released("mini", "Mini")
     del old.metadata[LESSON_KEY]                     # released before records existed
-    assert wrong_notebook(old, released) is None
+    assert other_lesson(old, "mini", {}) is None
+    old.cells[0].source = "# Lesson 5 — Feedback control\ntext"
+    assert other_lesson(old, "mini", {"# Lesson 5 — Feedback control": "05_x"}) == "05_x"
     forged = _released("mini", "Mini")
     forged.metadata[LESSON_KEY] = {"name": ["not", "a", "string"]}
-    assert wrong_notebook(forged, released) is None
+    assert other_lesson(forged, "mini", {}) is None
 
 
 @pytest.mark.kernel
@@ -75,7 +74,7 @@ def test_grading_them_gives_one_clear_line_each(tmp_path):
     assert code == 0, err.getvalue()
     other = json.loads((tmp_path / "out" / "results" / "other.json").read_text())
     assert other["status"] == "malformed" and other["message"].startswith(
-        "this is the notebook of lesson 05_feedback_control (Feedback control), not of lesson mini")
+        "this is the notebook of lesson '05_feedback_control', not of lesson 'mini'")
     assert other["questions"] == {}
     instructor = json.loads((tmp_path / "out" / "results" / "instructor.json").read_text())
     assert instructor["status"] == "graded"

@@ -7,7 +7,7 @@ of the ``rootlocus`` and ``rootlocus_grader`` packages, and the options that can
 sandbox and limits). A student whose ``results/<name>.json`` carries the key of their
 submission was finished by an earlier run and is reused as it is; every other one is graded.
 A notebook of another lesson is reported as such without being run
-(:mod:`rootlocus_grader.run.lessonmatch`).
+(:mod:`rootlocus_grader.prepare.identify`).
 
 As each submission finishes, its reports are written at once, each atomically, and
 ``results/<name>.json`` last: that file is the mark that the submission is done
@@ -67,7 +67,12 @@ from rootlocus_grader.report.records import SubmissionResult
 from rootlocus_grader.report.resultfile import result_from_json, result_text
 from rootlocus_grader.report.files import write_atomic
 from rootlocus_grader.run.layouts import read_submission_file
-from rootlocus_grader.run.lessonmatch import other_lesson, sibling_headings, wrong_lesson_message
+from rootlocus_grader.prepare.identify import (
+    notebook_json,
+    other_lesson,
+    sibling_headings,
+    wrong_lesson_message,
+)
 from rootlocus_grader.run.manifest import TO_GRADE, Entry, manifest_csv
 from rootlocus_grader.run.outdir import (
     CACHE_DIR,
@@ -462,7 +467,8 @@ def run_batch(lesson: Lesson, entries: Sequence[Entry], out_dir: Path, options: 
         others = {}
         for job in jobs:
             try:
-                other = other_lesson(read_submission_file(job.path), headings)
+                other = other_lesson(notebook_json(read_submission_file(job.path)), lesson.name,
+                                     headings)
             except OSError:
                 other = None
             if other is not None:

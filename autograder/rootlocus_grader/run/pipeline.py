@@ -60,7 +60,9 @@ from rootlocus_grader.sandbox.plan import ResourceLimits
 from rootlocus_grader.prepare.identify import (
     SOLUTION_NOTEBOOK_NOTE,
     is_solution_notebook,
-    wrong_notebook,
+    lesson_record,
+    other_lesson,
+    wrong_lesson_message,
 )
 from rootlocus_grader.prepare.sanitize import Instrumented, Probe, Sanitized, instrument, read_submission, sanitize
 
@@ -651,9 +653,10 @@ def execute_submission(plan: RunPlan, raw: bytes, *, name: str) -> Executed:
     except ValueError as error:
         return Executed(name=name, malformed=str(error), sanitized=None, instrumented=None,
                         execution=None, attempts=0, seconds=time.monotonic() - began)
-    wrong = wrong_notebook(submission, plan.released)
-    if wrong is not None:
-        return Executed(name=name, malformed=wrong, sanitized=None, instrumented=None,
+    wanted = lesson_record(plan.released)
+    other = other_lesson(submission, wanted[0], {}) if wanted is not None else None
+    if other is not None:
+        return Executed(name=name, malformed=wrong_lesson_message(other, wanted[0]), sanitized=None, instrumented=None,
                         execution=None, attempts=0, seconds=time.monotonic() - began)
     cleaned = sanitize(submission, plan.released)
     if is_solution_notebook(submission):
