@@ -89,3 +89,16 @@ class DegenerateLocusError(RootLocusError):
 class InvalidRootError(RootLocusError):
     """A root or point of the s-plane given to the library is not a finite number (or no sequence
     of them was given)."""
+
+
+# --- variants of the flight condition ---
+
+
+class VariantError(RootLocusError):
+    """A variant family, a parameter range, a student id or a course secret is unusable for
+    drawing per-student flight conditions."""
+
+
+class VariantFamilyTooTightError(VariantError):
+    """No draw of a variant family kept the lessons' story within the allowed number of tries:
+    the ranges or the story bounds leave too few acceptable flight conditions."""
