@@ -100,3 +100,15 @@ class LimitedServerError(RuntimeError):
 class UnknownTaskError(ValueError):
     """A request to the check server named a task that its registry
     (:data:`rootlocus_grader.judge.checks.LIMITED_TASKS`) does not hold; the message lists the tasks."""
+
+
+class VariantSpecError(SpecError):
+    """The ``[variants]`` table of a lesson's check spec is invalid (an unknown symbol, a range
+    that is empty or not a whole number of steps, a bound that is not a number); the message
+    names the file and the key."""
+
+
+class IntegrityError(GraderError):
+    """The inputs of an integrity report (copied values, similarity of answer cells) are
+    unusable: a lesson without answer cells, a submissions folder without notebooks, a student
+    without references; the message says what is missing and what to give instead."""
