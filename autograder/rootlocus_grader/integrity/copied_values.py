@@ -1,0 +1,239 @@
+"""Copied values: a submission whose answers fit another student's airplane better than its own.
+
+With a variant per student, typed numbers copied from a friend are right for the friend's
+flight condition and wrong for one's own. :func:`copied_values` judges one submission's
+decoded answers against the references of every variant in the class, with the very
+comparators of the lesson's check spec (``rootlocus_grader.judge.build``), and reports the
+other student whose references the answers match better than the student's own, with the
+evidence: each answer that is right for that other variant and wrong for the student's own.
+
+Only *discriminating* answers count as evidence between two students: answers whose
+references differ between their two variants (a symbolic answer that is the same for every
+airplane says nothing about whose airplane it was computed for). A finding needs at least
+``min_evidence`` such answers and more of them than the answers that fit the student's own
+variant and not the other's. Findings are for the instructor's report only.
+
+Examples
+--------
+>>> from rootlocus_grader.judge.checks import build
+>>> from types import SimpleNamespace
+>>> q1 = SimpleNamespace(id="q1", answers=("omega", "zeta"), kind="number",
+...                      check=build("number", {"rtol": 1e-3}), system=None, sign=None)
+>>> references = {"ann": {"q1": {"omega": 0.12, "zeta": 0.07}},
+...               "bob": {"q1": {"omega": 0.15, "zeta": 0.05}}}
+>>> finding = copied_values("ann", {"q1": {"omega": 0.15, "zeta": 0.05}}, references, [q1])
+>>> finding.student, finding.source, [(e.question_id, e.name) for e in finding.evidence]
+('ann', 'bob', [('q1', 'omega'), ('q1', 'zeta')])
+>>> copied_values("bob", {"q1": {"omega": 0.15, "zeta": 0.05}}, references, [q1]) is None
+True
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+from rootlocus_grader import codec
+from rootlocus_grader.errors import IntegrityError
+from rootlocus_grader.execute.extract import Unreadable
+
+#: Fewest discriminating answers that must fit another variant before a submission is reported.
+MIN_EVIDENCE = 2
+
+
+class QuestionLike(Protocol):
+    """What is read of a check-spec question (``author.spec.Question`` has all of it)."""
+
+    id: str
+    answers: tuple[str, ...]
+    kind: str
+    check: Any
+    system: tuple[str, str] | None
+    sign: int | None
+
+
+@dataclass(frozen=True)
+class Evidence:
+    """One answer that fits the other student's variant and not the student's own.
+
+    Attributes
+    ----------
+    question_id, name
+        The question and the answer variable (for a locus question, its answers joined by "+").
+    own
+        The comparator's verdict against the student's own reference.
+    other
+        Its verdict against the other student's reference.
+    """
+
+    question_id: str
+    name: str
+    own: str
+    other: str
+
+
+@dataclass(frozen=True)
+class CopiedValues:
+    """A submission whose answers match another student's variant better than the student's own.
+
+    Attributes
+    ----------
+    student
+        Whose submission it is.
+    source
+        The student whose variant the answers fit.
+    fits_source, fits_own
+        Discriminating answers (between the two variants) right for the source's variant and
+        wrong for the student's own, and the other way round.
+    compared
+        How many discriminating answers there were between the two variants.
+    evidence
+        The answers counted in ``fits_source``, with both verdicts.
+    """
+
+    student: str
+    source: str
+    fits_source: int
+    fits_own: int
+    compared: int
+    evidence: tuple[Evidence, ...]
+
+
+@dataclass(frozen=True)
+class _Unit:
+    question: Any
+    name: str
+    names: tuple[str, ...]
+
+
+def copied_values(student: str, answers: Mapping[str, Mapping[str, Any]],
+                  class_references: Mapping[str, Mapping[str, Mapping[str, Any]]],
+                  questions: Sequence[QuestionLike], *,
+                  min_evidence: int = MIN_EVIDENCE) -> CopiedValues | None:
+    """The student whose variant one submission's answers fit better than its own, if any.
+
+    Parameters
+    ----------
+    student
+        The submission's student (a key of ``class_references``).
+    answers
+        The submission's decoded answers: question id -> variable -> value (``codec.MISSING``
+        or an unreadable marker for answers that cannot be judged).
+    class_references
+        Student -> that student's references (question id -> variable -> value, decoded), one
+        entry per student of the class.
+    questions
+        The lesson's questions (``spec.questions``): ids, answer variables and comparators.
+    min_evidence
+        Fewest answers that must fit the other variant (and not the own one).
+
+    Returns
+    -------
+    CopiedValues or None
+        The other student with the most evidence (ties broken by name), or None when no other
+        variant fits better.
+
+    Raises
+    ------
+    IntegrityError
+        If the student has no references in ``class_references`` or ``min_evidence`` < 1.
+    """
+    if student not in class_references:
+        raise IntegrityError(f"there are no references for student {student!r}; give the "
+                             "references of every variant of the class, keyed by student id")
+    if isinstance(min_evidence, bool) or not isinstance(min_evidence, int) or min_evidence < 1:
+        raise IntegrityError(f"min_evidence is {min_evidence!r}; give a positive integer")
+    units = _units(questions)
+    own_refs = class_references[student]
+    own_keys = [_key(unit, own_refs) for unit in units]
+    verdicts: dict[tuple[int, str], tuple[float, str]] = {}
+
+    def verdict(index: int, refs: Mapping[str, Mapping[str, Any]]) -> tuple[float, str]:
+        memo = (index, _key(units[index], refs))
+        if memo not in verdicts:
+            verdicts[memo] = _judge(units[index], answers, refs)
+        return verdicts[memo]
+
+    best: CopiedValues | None = None
+    for other in sorted(class_references):
+        if other == student:
+            continue
+        refs = class_references[other]
+        fits_source: list[Evidence] = []
+        fits_own = compared = 0
+        for index, unit in enumerate(units):
+            if _key(unit, refs) == own_keys[index]:
+                continue
+            compared += 1
+            own_fraction, own_text = verdict(index, own_refs)
+            other_fraction, other_text = verdict(index, refs)
+            if other_fraction >= 1.0 and own_fraction < 1.0:
+                fits_source.append(Evidence(unit.question.id, unit.name, own_text, other_text))
+            elif own_fraction >= 1.0 and other_fraction < 1.0:
+                fits_own += 1
+        if len(fits_source) >= min_evidence and len(fits_source) > fits_own:
+            finding = CopiedValues(student=student, source=other, fits_source=len(fits_source),
+                                   fits_own=fits_own, compared=compared,
+                                   evidence=tuple(fits_source))
+            if best is None or (finding.fits_source - finding.fits_own
+                                > best.fits_source - best.fits_own):
+                best = finding
+    return best
+
+
+def class_copied_values(class_answers: Mapping[str, Mapping[str, Mapping[str, Any]]],
+                        class_references: Mapping[str, Mapping[str, Mapping[str, Any]]],
+                        questions: Sequence[QuestionLike], *,
+                        min_evidence: int = MIN_EVIDENCE) -> tuple[CopiedValues, ...]:
+    """:func:`copied_values` for every submission of a class, findings only, by student.
+
+    Raises
+    ------
+    IntegrityError
+        If a submission's student has no references.
+    """
+    findings = (copied_values(student, answers, class_references, questions,
+                              min_evidence=min_evidence)
+                for student, answers in sorted(class_answers.items()))
+    return tuple(finding for finding in findings if finding is not None)
+
+
+def _units(questions: Sequence[QuestionLike]) -> list[_Unit]:
+    units = []
+    for question in questions:
+        names = tuple(question.answers)
+        if question.kind == "locus":
+            units.append(_Unit(question, "+".join(names), names))
+        else:
+            units.extend(_Unit(question, name, (name,)) for name in names)
+    return units
+
+
+def _reference(unit: _Unit, refs: Mapping[str, Mapping[str, Any]]) -> Any:
+    values = refs.get(unit.question.id, {})
+    if unit.question.kind == "locus":
+        num_name, den_name = unit.question.system
+        return {"num": values.get(num_name), "den": values.get(den_name),
+                "sign": int(unit.question.sign or 1)}
+    return values.get(unit.name)
+
+
+def _key(unit: _Unit, refs: Mapping[str, Mapping[str, Any]]) -> str:
+    """The reference of ``unit`` in ``refs`` as canonical JSON (equal keys: equal references)."""
+    return json.dumps(codec.encode(_reference(unit, refs)), sort_keys=True)
+
+
+def _judge(unit: _Unit, answers: Mapping[str, Mapping[str, Any]],
+           refs: Mapping[str, Mapping[str, Any]]) -> tuple[float, str]:
+    values = answers.get(unit.question.id, {})
+    got = [values.get(name, codec.MISSING) for name in unit.names]
+    if any(value is codec.MISSING or isinstance(value, Unreadable) for value in got):
+        return 0.0, "not answered"
+    answer = got[0] if len(got) == 1 else {"gains": got[0], "roots": got[1]}
+    outcome = unit.question.check(answer, _reference(unit, refs))
+    return float(outcome.fraction), str(outcome.message)
+
+
+__all__ = ["MIN_EVIDENCE", "Evidence", "CopiedValues", "copied_values", "class_copied_values"]
