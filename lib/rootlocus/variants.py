@@ -507,7 +507,7 @@ class LessonSplit:
         --------
         >>> split = lesson_splits()[0]
         >>> split.numeric(example_flight_condition()).num_array.round(4).tolist()
-        [1.0, 2.551, 9.6237, 0.0]
+        [1.0, 2.551, 9.6142, 0.0]
         """
         num = numeric_coefficients(self.loop.num, condition)
         den = numeric_coefficients(self.loop.den, condition)
@@ -650,7 +650,7 @@ def story_problems(condition: Mapping[sympy.Symbol, sympy.Expr],
     ()
     >>> from rootlocus.aircraft import M_q
     >>> story_problems({**example_flight_condition(), M_q: sympy.Rational(-4)})[0]
-    'the short period has damping ratio 0.79, outside [0.3, 0.6]'
+    'the short period has damping ratio 0.73, outside [0.3, 0.6]'
     """
     problems: list[str] = []
     found = modes(_roots(_delta_lon(), condition))

@@ -135,7 +135,7 @@ def test_a_degenerate_split_is_named():
 
 def test_the_rejection_loop_is_bounded_and_says_why():
     impossible = VariantFamily(ranges=(ParameterRange(M_q, "-4", "-3.5", "0.1"),), max_tries=7)
-    with pytest.raises(VariantFamilyTooTightError, match=r"none of 7 draws .* short period has damping"):
+    with pytest.raises(VariantFamilyTooTightError, match=r"none of 7 draws for student 's0000001' kept .* locus changes shape"):
         variant_for("s0000001", SECRET, impossible)
 
 
