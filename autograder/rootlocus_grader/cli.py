@@ -1,4 +1,4 @@
-"""The ``rootlocus-grader`` command: release, questions, grade, demo.
+"""The ``rootlocus-grader`` command: release, questions, grade, demo, similarity.
 
 Exit status 0 when the job ran (whatever the submissions did), 1 for an instructor's mistake
 (unknown lesson, missing submission path, no sandbox, a solution that does not score full
@@ -113,7 +113,43 @@ def build_parser() -> argparse.ArgumentParser:
                       help="lesson to demonstrate (default: the kit's demo lesson)")
     demo.add_argument("--jobs", type=_positive_int, default=2, metavar="N")
     _add_run_options(demo, cell=5.0, notebook=60.0)
+    _add_similarity(commands)
     return parser
+
+
+def _share(text: str) -> float:
+    value = float(text)
+    if not 0.0 < value <= 1.0:
+        raise argparse.ArgumentTypeError(f"must be a share in (0, 1], not {text}")
+    return value
+
+
+def _add_similarity(commands) -> None:  # type: ignore[no-untyped-def]
+    from rootlocus_grader.integrity.similarity import THRESHOLD
+
+    similarity = commands.add_parser(
+        "similarity", help="rank pairs of a class's submissions by similar answer code "
+                           "(a report for the instructor)")
+    similarity.add_argument("lesson", type=Path, help="the instructor's LESSON.ipynb")
+    similarity.add_argument("submissions", type=Path, help="the folder of submitted notebooks")
+    similarity.add_argument("--out", type=Path, required=True,
+                            help="directory for similarity.html and similarity.json")
+    similarity.add_argument("--threshold", type=_share, default=THRESHOLD, metavar="SCORE",
+                            help=f"flag pairs scoring at least this (default {THRESHOLD:g})")
+
+
+def _similarity(args: argparse.Namespace, stdout: TextIO) -> int:
+    from rootlocus_grader.integrity.classroom import similarity_job
+
+    job = similarity_job(args.lesson, args.submissions, args.out, threshold=args.threshold)
+    flagged = job.report.flagged
+    print(f"compared {len(job.report.documents)} submissions ({len(job.skipped)} skipped); "
+          f"{len(flagged)} of {len(job.report.pairs)} pairs score {args.threshold:g} or more",
+          file=stdout)
+    for pair in flagged[:20]:
+        print(f"  {pair.score:.2f}  {pair.first}  {pair.second}", file=stdout)
+    print(f"report: {job.html}", file=stdout)
+    return 0
 
 
 def _options(args: argparse.Namespace):  # type: ignore[no-untyped-def]
@@ -246,6 +282,8 @@ def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None,
             path = release_lesson(lesson, args.out, _options(args))
             print(f"released {path}", file=stdout)
             return 0
+        if args.command == "similarity":
+            return _similarity(args, stdout)
         if args.command == "grade":
             _grade(args.lesson, args.submissions, args.out, _options(args), stdout, stderr,
                    jobs=args.jobs, dask=args.dask)

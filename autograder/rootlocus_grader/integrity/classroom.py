@@ -1,0 +1,116 @@
+"""The similarity report of a whole class, from a folder of submissions to files for the instructor.
+
+:func:`similarity_job` reads every notebook under the submissions folder as text (it runs
+nothing), builds each one's answer document, ranks the pairs
+(:func:`rootlocus_grader.integrity.similarity.similarity_report`) and writes, into the output
+folder, ``similarity.html`` (the ranking, flagged pairs side by side) and ``similarity.json``
+(every pair with its shares, and every file that was skipped with the reason).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+from rootlocus_grader.errors import IntegrityError, MalformedSubmissionError
+from rootlocus_grader.integrity.page import integrity_page
+from rootlocus_grader.integrity.similarity import (THRESHOLD, SimilarityReport, answer_document,
+                                                   similarity_report, starter_document)
+from rootlocus_grader.prepare.sanitize import read_submission
+
+#: Largest submission read, in bytes (a notebook's answer code is small; outputs may not be).
+MAX_BYTES = 50 * 1024 * 1024
+
+
+@dataclass(frozen=True)
+class SimilarityJob:
+    """What :func:`similarity_job` did.
+
+    Attributes
+    ----------
+    report
+        The ranking.
+    skipped
+        (path relative to the submissions folder, reason) for each file not compared.
+    html, json
+        The files written.
+    """
+
+    report: SimilarityReport
+    skipped: tuple[tuple[str, str], ...]
+    html: Path
+    json: Path
+
+
+def similarity_job(lesson_path: Path, submissions: Path, out: Path, *,
+                   threshold: float = THRESHOLD) -> SimilarityJob:
+    """Rank a class's submissions by similar answer code and write the instructor's report.
+
+    Parameters
+    ----------
+    lesson_path
+        The instructor's lesson notebook (its check spec beside it names the questions).
+    submissions
+        A folder of submitted notebooks; notebooks in sub-folders count too (one folder per
+        student), each named by its path relative to this folder.
+    out
+        The folder for ``similarity.html`` and ``similarity.json`` (created if needed).
+    threshold
+        The score from which a pair is flagged.
+
+    Raises
+    ------
+    IntegrityError
+        If the submissions folder does not exist or holds fewer than two readable notebooks.
+    LessonError, SpecError
+        If the lesson or its check spec cannot be read.
+    """
+    from rootlocus_grader.run.pipeline import load_lesson
+
+    lesson = load_lesson(lesson_path)
+    if not submissions.is_dir():
+        raise IntegrityError(f"{str(submissions)!r} is not a folder; give the folder holding the "
+                             "class's submitted notebooks")
+    question_ids = list(lesson.question_ids)
+    documents: dict[str, str] = {}
+    skipped: list[tuple[str, str]] = []
+    for path in sorted(submissions.rglob("*.ipynb")):
+        relative = path.relative_to(submissions).as_posix()
+        if any(part.startswith(".") for part in path.relative_to(submissions).parts):
+            continue
+        if path.is_symlink() or not path.is_file():
+            skipped.append((relative, "not a regular file (symbolic links are not followed)"))
+            continue
+        try:
+            if path.stat().st_size > MAX_BYTES:
+                skipped.append((relative, f"larger than {MAX_BYTES // (1024 * 1024)} MiB"))
+                continue
+            notebook = read_submission(path.read_bytes())
+        except OSError as error:
+            skipped.append((relative, f"unreadable ({error.strerror or error})"))
+            continue
+        except MalformedSubmissionError as error:
+            skipped.append((relative, str(error)))
+            continue
+        documents[relative.removesuffix(".ipynb")] = answer_document(notebook, question_ids)
+    if len(documents) < 2:
+        raise IntegrityError(f"{str(submissions)!r} holds {len(documents)} readable notebook(s); "
+                             "a similarity report compares at least two")
+    report = similarity_report(documents, boilerplate=starter_document(lesson.notebook,
+                                                                       lesson.answers),
+                               threshold=threshold)
+    out.mkdir(parents=True, exist_ok=True)
+    html_path, json_path = out / "similarity.html", out / "similarity.json"
+    html_path.write_text(integrity_page(lesson.title, report, ()), encoding="utf-8")
+    json_path.write_text(json.dumps({
+        "lesson": lesson.name, "threshold": threshold,
+        "pairs": [{"first": p.first, "second": p.second, "score": round(p.score, 4),
+                   "share_first": round(p.share_first, 4), "share_second": round(p.share_second, 4),
+                   "flagged": p.score >= threshold} for p in report.pairs],
+        "skipped": [{"path": path, "reason": reason} for path, reason in skipped],
+    }, indent=2, ensure_ascii=False) + "\n", encoding="utf-8")
+    return SimilarityJob(report=report, skipped=tuple(skipped), html=html_path, json=json_path)
+
+
+__all__ = ["MAX_BYTES", "SimilarityJob", "similarity_job"]
