@@ -67,7 +67,7 @@ def test_the_starter_code_never_counts():
     starter = starter_document(nbformat.read(LESSON, as_version=4), ANSWERS)
     blank = answer_document(released, list(QUESTIONS))
     assert blank == starter
-    members = build_class(honest=3, seed=7)
+    members = build_class(honest=10, seed=7)
     documents = {"blank1": blank, "blank2": blank,
                  **{m.name: answer_document(submission(released, m.cells), list(QUESTIONS))
                     for m in members[:3]}}
