@@ -14,7 +14,7 @@ symbol       range                nominal    physical meaning
 ``M_alpha``  -9.5 ... -6.5 1/s^2  -7.988     static stability: static margin times lift slope
                                              over pitch inertia (more negative: cg forward)
 ``M_q``      -1.6 ... -1.0 1/s    -1.301     pitch damping (tail volume)
-``D_V``      0.015 ... 0.022 1/s  0.01868    speed damping, 2 g / (V_N L/D): L/D 13 to 19
+``D_V``      0.015 ... 0.022 1/s  0.01868    speed damping, 2 g / (V_N L/D): L/D 8 to 15
 ``L_V``      0.17 ... 0.2 1/s     0.185      lift per speed, about 2 g / V_N in level flight
 ``M_dE``     -6 ... -4 1/s^2      -5         elevator effectiveness
 ===========  ===================  =========  ===============================================

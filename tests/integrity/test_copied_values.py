@@ -105,3 +105,14 @@ def test_bad_inputs_are_refused(references):
         copied_values("nobody", {}, references, QUESTIONS)
     with pytest.raises(IntegrityError, match="min_evidence"):
         copied_values("ann", {}, references, QUESTIONS, min_evidence=0)
+
+
+def test_the_instructors_page_names_both_students(references):
+    from rootlocus_grader.integrity.page import integrity_page
+    answers = {student: references[student] for student in STUDENTS}
+    answers["eve"] = references["cy"]
+    findings = class_copied_values(answers, {**references, "<i>cy</i>": references["cy"]}, QUESTIONS)
+    page = integrity_page("Lesson 4", None, findings)
+    # two variants fit equally well: the first name in sorted order is reported, escaped
+    assert "<td>eve</td><td>&lt;i&gt;cy&lt;/i&gt;</td>" in page and "q1 omega_ph_a" in page
+    assert "<i>cy</i>" not in page
