@@ -45,7 +45,6 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from copydetect import CodeFingerprint, compare_files
 from nbformat import NotebookNode
 
 from rootlocus_grader.author.release import strip_solution
@@ -220,6 +219,8 @@ def similarity_report(documents: Mapping[str, str], *, boilerplate: str,
     excluded = np.array(sorted(set(base) | set(common)), dtype=np.int64)
     prints = ({name: _fingerprint(text, noise, window, excluded) for name, text in documents.items()}
               if common else first_pass)
+    from copydetect import compare_files
+
     pairs = []
     for first, second in itertools.combinations(sorted(documents), 2):
         _, (share_first, share_second), (slices_first, slices_second) = compare_files(
@@ -253,7 +254,10 @@ def matched_lines(document: str, matches: Sequence[tuple[int, int]]) -> frozense
     return frozenset(lines)
 
 
-def _fingerprint(text: str, noise: int, window: int, boilerplate) -> CodeFingerprint:  # type: ignore[no-untyped-def]
+def _fingerprint(text: str, noise: int, window: int, boilerplate):  # type: ignore[no-untyped-def]
+    # copydetect imports matplotlib.pyplot: load it only when a report is made
+    from copydetect import CodeFingerprint
+
     return CodeFingerprint(_FILE, noise, window, boilerplate=boilerplate, filter=True,
                            language="python", fp=io.StringIO(text))
 
