@@ -121,3 +121,15 @@ class BundleError(GraderError):
     """A Gradescope autograder bundle cannot be built here (not a checkout of the kit, or pip
     could not build its wheel) or read (a ``bundle.json`` of another format); the message says
     what to do."""
+
+
+class VariantSpecError(SpecError):
+    """The ``[variants]`` table of a lesson's check spec is invalid (an unknown symbol, a range
+    that is empty or not a whole number of steps, a bound that is not a number); the message
+    names the file and the key."""
+
+
+class IntegrityError(GraderError):
+    """The inputs of an integrity report (copied values, similarity of answer cells) are
+    unusable: a lesson without answer cells, a submissions folder without notebooks, a student
+    without references; the message says what is missing and what to give instead."""

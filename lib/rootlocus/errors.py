@@ -101,3 +101,16 @@ class RequirementError(RootLocusError):
 
 class InvalidTimesError(RootLocusError):
     """Times for a response are empty, not finite, negative or not increasing."""
+
+
+# --- variants of the flight condition ---
+
+
+class VariantError(RootLocusError):
+    """A variant family, a parameter range, a student id or a course secret is unusable for
+    drawing per-student flight conditions."""
+
+
+class VariantFamilyTooTightError(VariantError):
+    """No draw of a variant family kept the lessons' story within the allowed number of tries:
+    the ranges or the story bounds leave too few acceptable flight conditions."""

@@ -68,7 +68,7 @@ QUESTION_ID = re.compile(r"[a-z0-9_-]+")
 
 _QUESTION_KEYS = ("id", "points", "answers", "check", "hint", "reveal", "system", "sign",
                   "visibility")
-_TOP_KEYS = ("format", "title", "questions")
+_TOP_KEYS = ("format", "title", "questions", "variants")
 
 VISIBILITIES = ("visible", "hidden", "after_due_date", "after_published")
 """What a question's ``visibility`` may be: when Gradescope shows its result to the student."""
