@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import shutil
 import subprocess
 import sys
 import venv
@@ -26,6 +27,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent
 VENV = ROOT / ".venv"
 PYTHON = VENV / "bin" / "python"
+LAB_VENV = ROOT / ".venv-lab"
+"""JupyterLab's environment, apart from the grader's: with JupyterLab installed, ``import
+nbformat`` builds a grammar at import time and costs the grader seconds at every start."""
 
 PYTEST_NO_TESTS_COLLECTED = 5
 
@@ -36,20 +40,23 @@ def _install_fingerprint(extras: tuple[str, ...]) -> str:
     return digest.hexdigest()
 
 
-def ensure_environment(extras: tuple[str, ...]) -> None:
-    """Create ``.venv`` and install the kit with ``extras`` unless already done."""
+def ensure_environment(extras: tuple[str, ...], where: Path = VENV) -> None:
+    """Create the environment ``where`` (``.venv`` by default) and install the kit with
+    ``extras`` into it unless already done."""
     if sys.version_info < (3, 11):
         sys.exit(f"rootlocus-kit needs Python >= 3.11; this is {sys.version.split()[0]}.")
-    stamp = VENV / ".rootlocus-kit-installed"
+    python = where / "bin" / "python"
+    stamp = where / ".rootlocus-kit-installed"
     wanted = _install_fingerprint(extras)
-    if PYTHON.exists() and stamp.exists() and stamp.read_text().strip() == wanted:
+    if python.exists() and stamp.exists() and stamp.read_text().strip() == wanted:
         return
-    if not PYTHON.exists():
-        print(f"kit: creating {VENV.relative_to(ROOT)} ...", flush=True)
-        venv.EnvBuilder(with_pip=True).create(VENV)
+    if not python.exists():
+        print(f"kit: creating {where.relative_to(ROOT)} ...", flush=True)
+        venv.EnvBuilder(with_pip=True).create(where)
     target = "." + (f"[{','.join(extras)}]" if extras else "")
-    print(f"kit: installing rootlocus-kit{target[1:]} into .venv ...", flush=True)
-    _run([str(PYTHON), "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
+    print(f"kit: installing rootlocus-kit{target[1:]} into {where.relative_to(ROOT)} ...",
+          flush=True)
+    _run([str(python), "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
           "--editable", target])
     stamp.write_text(wanted + "\n")
 
@@ -61,9 +68,9 @@ def _run(command: list[str], env: dict[str, str] | None = None) -> int:
     return completed.returncode
 
 
-def _job_env() -> dict[str, str]:
+def _job_env(where: Path = VENV) -> dict[str, str]:
     env = dict(os.environ)
-    env["PATH"] = f"{VENV / 'bin'}{os.pathsep}{env.get('PATH', '')}"
+    env["PATH"] = f"{where / 'bin'}{os.pathsep}{env.get('PATH', '')}"
     return env
 
 
@@ -80,8 +87,14 @@ def demo(args: list[str]) -> int:  # noqa: ARG001 - the demo takes no arguments
 
 
 def test(args: list[str]) -> int:
+    """Run the test suite; where Chromium is installed (or in CI) JupyterLab's environment is
+    set up too, for the browser tests, which find it through ``ROOTLOCUS_LAB_PYTHON``."""
     ensure_environment(("test",))
-    code = _run([str(PYTHON), "-m", "pytest", *args], env=_job_env())
+    env = _job_env()
+    if shutil.which("chromium") or os.environ.get("CI") == "true":
+        ensure_environment(("lab",), LAB_VENV)
+        env["ROOTLOCUS_LAB_PYTHON"] = str(LAB_VENV / "bin" / "python")
+    code = _run([str(PYTHON), "-m", "pytest", *args], env=env)
     if code == PYTEST_NO_TESTS_COLLECTED:
         print("kit: pytest collected no tests; a test run that tests nothing is a failure.",
               file=sys.stderr)
@@ -99,16 +112,17 @@ STUDENT_CACHE = ROOT / ".student-cache"
 def lab(args: list[str]) -> int:
     """Open JupyterLab on the student notebooks (``student/``, built or refreshed first), or
     with ``--instructor`` on ``lessons/``, the notebooks with the solutions."""
-    ensure_environment(("lab",))
+    ensure_environment(("lab",), LAB_VENV)
+    jupyter = str(LAB_VENV / "bin" / "jupyter")
+    env = _job_env(LAB_VENV)
     if "--instructor" in args:
         rest = [a for a in args if a != "--instructor"]
-        return _run([str(VENV / "bin" / "jupyter"), "lab", str(ROOT / "lessons"), *rest],
-                    env=_job_env())
-    code = _run([str(PYTHON), "-m", "rootlocus_grader.author.workspace", str(ROOT / "lessons"),
-                 str(STUDENT), "--cache", str(STUDENT_CACHE)], env=_job_env())
+        return _run([jupyter, "lab", str(ROOT / "lessons"), *rest], env=env)
+    code = _run([str(LAB_VENV / "bin" / "python"), "-m", "rootlocus_grader.author.workspace",
+                 str(ROOT / "lessons"), str(STUDENT), "--cache", str(STUDENT_CACHE)], env=env)
     if code != 0:
         return code
-    return _run([str(VENV / "bin" / "jupyter"), "lab", str(STUDENT), *args], env=_job_env())
+    return _run([jupyter, "lab", str(STUDENT), *args], env=env)
 
 
 def bench(args: list[str]) -> int:

@@ -16,7 +16,7 @@ def kit(monkeypatch):
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     ran: list[list[str]] = []
-    monkeypatch.setattr(module, "ensure_environment", lambda extras: None)
+    monkeypatch.setattr(module, "ensure_environment", lambda extras, where=None: None)
     monkeypatch.setattr(module, "_run", lambda command, env=None: ran.append(command) or 0)
     module.ran = ran
     return module

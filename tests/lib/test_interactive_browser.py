@@ -3,7 +3,7 @@
 The test starts ``jupyter lab`` on 127.0.0.1 (a free port, a token, a temporary notebook and
 configuration directory, no browser of its own) and Debian's ``/usr/bin/chromium`` headless with
 its DevTools port, and drives Chromium over the DevTools protocol with a small client on
-``websocket-client`` (both ``jupyterlab`` and ``websocket-client`` are in the ``test`` extra;
+``websocket-client`` (in the ``test`` extra; JupyterLab runs from its own environment, ``.venv-lab``;
 ``.ci/run`` installs chromium). It opens a notebook that shows a slider, runs it, takes a
 screenshot, drags the slider's handle with the mouse, takes another, and checks through the
 kernel that the slider's gain and closed-loop roots changed, and that the two screenshots differ.
@@ -21,7 +21,6 @@ import secrets
 import signal
 import socket
 import subprocess
-import sys
 import time
 import urllib.request
 from collections.abc import Iterator
@@ -48,6 +47,18 @@ def _require(module: str) -> None:
         if os.environ.get("CI") == "true":
             pytest.fail(f"{module} is missing in CI; it is in the kit's test extra")
         pytest.skip(f"{module} is not installed (pip install 'rootlocus-kit[test]')")
+
+
+def _lab_python() -> str:
+    """The Python of JupyterLab's own environment (``kit.py test`` sets it up and names it)."""
+    python = os.environ.get("ROOTLOCUS_LAB_PYTHON", "")
+    if python and os.access(python, os.X_OK):
+        return python
+    if os.environ.get("CI") == "true":
+        pytest.fail("CI needs JupyterLab's environment: run the tests with 'python3 kit.py test', "
+                    "which sets up .venv-lab and names it in ROOTLOCUS_LAB_PYTHON")
+    pytest.skip("JupyterLab's environment is not set up (python3 kit.py test sets up .venv-lab "
+                "where chromium is installed)")
 
 
 def _chromium() -> str:
@@ -146,7 +157,6 @@ NOTEBOOK_CELLS = [
 def lab(tmp_path: Path) -> Iterator[dict[str, Any]]:
     """A JupyterLab server on 127.0.0.1 serving a temporary directory with the slider notebook,
     and a headless Chromium to drive."""
-    _require("jupyterlab")
     _require("ipywidgets")
     _require("websocket")
     with running_lab(tmp_path, _chromium()) as servers:
@@ -156,6 +166,7 @@ def lab(tmp_path: Path) -> Iterator[dict[str, Any]]:
 @contextlib.contextmanager
 def running_lab(tmp_path: Path, chromium: str) -> Iterator[dict[str, Any]]:
     """Start JupyterLab and Chromium; stop both (and the kernels) on leaving."""
+    lab_python = _lab_python()
     root = tmp_path / "notebooks"
     root.mkdir()
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(c) for c in NOTEBOOK_CELLS])
@@ -170,11 +181,11 @@ def running_lab(tmp_path: Path, chromium: str) -> Iterator[dict[str, Any]]:
     env.update({
         "JUPYTER_CONFIG_DIR": str(tmp_path / "config"), "JUPYTER_RUNTIME_DIR": str(tmp_path / "runtime"),
         "IPYTHONDIR": str(tmp_path / "ipython"), "MPLBACKEND": "Agg",
-        "PATH": f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}",
+        "PATH": f"{Path(lab_python).parent}{os.pathsep}{env.get('PATH', '')}",
     })
     env.pop("JPY_PARENT_PID", None)
     server = subprocess.Popen(
-        [sys.executable, "-m", "jupyterlab", "--no-browser", "--ServerApp.ip=127.0.0.1",
+        [lab_python, "-m", "jupyterlab", "--no-browser", "--ServerApp.ip=127.0.0.1",
          f"--ServerApp.port={port}", "--ServerApp.port_retries=0",
          f"--IdentityProvider.token={token}", f"--ServerApp.root_dir={root}",
          "--LabApp.expose_app_in_browser=True", f"--LabApp.workspaces_dir={tmp_path / 'ws'}",
