@@ -25,7 +25,7 @@ import pytest
 import hostile as h
 from rootlocus_grader.cli import main
 from rootlocus_grader.run.pipeline import CACHE_DIR, load_lesson
-from rootlocus_grader.sandbox.limits import CONTROLLERS, PREFIX, cgroup_support
+from rootlocus_grader.sandbox.limits import PREFIX, cgroup_support, find_parent
 
 pytestmark = [pytest.mark.kernel, pytest.mark.sandbox]
 
@@ -85,8 +85,9 @@ def _host_processes_with(marker: str) -> list[str]:
 
 def _grader_cgroups() -> list[Path]:
     prefix = f"{PREFIX}-{os.getpid()}-"
-    return [path for controller in CONTROLLERS
-            for path in (Path("/sys/fs/cgroup") / controller).rglob(f"{prefix}*")]
+    parent = find_parent()
+    return [path for directory in parent.directories for path in directory.rglob(f"{prefix}*")
+            if not path.name.endswith("-grader")]
 
 
 @pytest.fixture(scope="module")

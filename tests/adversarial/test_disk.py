@@ -35,6 +35,7 @@ from rootlocus_grader.sandbox.plan import (
     HOME_BYTES,
     HOME_INODES,
     SANDBOX_HOME,
+    SHM_BYTES,
     TMP_BYTES,
     TMP_INODES,
     KernelPlan,
@@ -162,13 +163,23 @@ def test_home_is_a_capped_tmpfs_holding_only_the_notebook_bound_read_only():
 
 def test_every_tmpfs_is_capped_and_the_fork_backend_caps_its_inodes():
     tmpfs = [m for m in sandbox_mounts(PLAN) if m.kind == "tmpfs"]
-    assert {m.target for m in tmpfs} == {"/tmp", SANDBOX_HOME}
+    assert {m.target for m in tmpfs} == {"/tmp", "/dev/shm", SANDBOX_HOME}
     for mount in tmpfs:
         assert mount.size > 0 and mount.inodes > 0
         options = dict(part.split("=") for part in tmpfs_options(mount).split(","))
         assert options == {"mode": "0755", "size": str(mount.size),
                            "nr_inodes": str(mount.inodes)}
     assert "nr_inodes" not in tmpfs_options(Mount("tmpfs", "", "/x", size=4096))
+
+
+def test_under_bwrap_the_root_and_dev_are_read_only_once_built():
+    argv = bwrap_command(PLAN, bwrap="bwrap", connection_file="/tmp/rlg-d/run/k.json")
+    shm = next(i for i, a in enumerate(argv) if a == "--tmpfs" and argv[i + 1] == "/dev/shm")
+    assert argv[shm - 2:shm] == ["--size", str(SHM_BYTES)] and argv.index("--dev") < shm
+    readonly = [argv[i + 1] for i, a in enumerate(argv) if a == "--remount-ro"]
+    assert readonly == ["/dev", "/"]
+    last_mount = max(i for i, a in enumerate(argv) if a in ("--tmpfs", "--ro-bind", "--bind"))
+    assert argv.index("--remount-ro") > last_mount      # after every mount below them
 
 
 def test_bwrap_sizes_the_home_tmpfs_before_binding_the_notebook_and_keeps_two_capabilities():

@@ -12,7 +12,7 @@ import pytest
 
 import hostile as h
 from rootlocus_grader.errors import CgroupUnavailableError
-from rootlocus_grader.sandbox.limits import CgroupLimits, cgroup_support, submission_cgroup
+from rootlocus_grader.sandbox.limits import V2_REQUIRED, CgroupLimits, cgroup_support, submission_cgroup
 
 
 FORK_UNTIL_REFUSED = """
@@ -65,13 +65,13 @@ def test_the_wrapper_joins_before_running_the_command(usable):
         assert cgroup is not None
         shown = subprocess.run(cgroup.wrap(["cat", "/proc/self/cgroup"]), capture_output=True,
                                text=True, timeout=30).stdout
-    assert shown.count(cgroup.name) == 2            # pids and memory
+    assert shown.count(cgroup.name) == len(cgroup.directories)   # v1: pids and memory; v2: one
 
 
 def test_without_cgroups_a_warning_outside_ci_and_an_error_in_ci(monkeypatch, tmp_path):
     missing = tmp_path / "no-cgroups"
     monkeypatch.setenv("CI", "true")
-    with pytest.raises(CgroupUnavailableError, match="pids"):
+    with pytest.raises(CgroupUnavailableError, match="no cgroup v2 hierarchy"):
         with submission_cgroup(CgroupLimits(8, 2**26), root=missing):
             pass
     monkeypatch.delenv("CI")
@@ -85,22 +85,24 @@ def test_without_cgroups_a_warning_outside_ci_and_an_error_in_ci(monkeypatch, tm
 def test_limits_must_be_positive():
     with pytest.raises(ValueError, match="positive"):
         CgroupLimits(max_processes=0, memory_bytes=1)
+    with pytest.raises(ValueError, match="positive"):
+        CgroupLimits(max_processes=1, memory_bytes=1, cpu_cores=0.0)
 
 
 def test_cgroups_of_a_grader_that_is_gone_are_found_and_removed(usable):
-    from rootlocus_grader.sandbox.limits import PREFIX, _parents, stale_cgroups
+    from rootlocus_grader.sandbox.limits import PREFIX, find_parent, stale_cgroups
 
-    parents = _parents(Path("/sys/fs/cgroup"))
+    parents = find_parent().directories
     name = f"{PREFIX}-999999999-{os.getpid()}"          # no process can have that pid
-    for parent in parents.values():
+    for parent in parents:
         (parent / name).mkdir()
     try:
         found = [cgroup for cgroup in stale_cgroups() if cgroup.name == name]
         assert len(found) == 1 and found[0].processes() == ()
         found[0].remove()
-        assert not any((parent / name).exists() for parent in parents.values())
+        assert not any((parent / name).exists() for parent in parents)
     finally:
-        for parent in parents.values():
+        for parent in parents:
             if (parent / name).exists():
                 (parent / name).rmdir()
     with submission_cgroup(CgroupLimits(8, 2**26)) as mine:   # a live grader's: not stale
@@ -109,18 +111,17 @@ def test_cgroups_of_a_grader_that_is_gone_are_found_and_removed(usable):
 
 def test_sandboxes_left_by_a_dead_grader_are_killed_by_the_next_sweep(usable):
     """A process in the cgroup of a grader that is gone is ended, and the cgroup removed."""
-    import subprocess
+    from rootlocus_grader.sandbox.limits import PREFIX, Cgroup, find_parent, sweep_stale_cgroups
 
-    from rootlocus_grader.sandbox.limits import PREFIX, Cgroup, _parents, sweep_stale_cgroups
-
-    parents = _parents(Path("/sys/fs/cgroup"))
+    parent = find_parent()
     name = f"{PREFIX}-999999998-{os.getpid()}"
-    directories = tuple(parent / name for parent in parents.values())
+    directories = tuple(above / name for above in parent.directories)
     for directory in directories:
         directory.mkdir()
     leftover = subprocess.Popen(["sleep", "600"])
     try:
-        Cgroup(name=name, controllers=tuple(parents), directories=directories).add(leftover.pid)
+        Cgroup(name=name, version=parent.version, controllers=parent.controllers,
+               directories=directories).add(leftover.pid)
         assert sweep_stale_cgroups() >= 1
         assert leftover.wait(timeout=5) == -9
         assert not any(directory.exists() for directory in directories)
@@ -130,3 +131,25 @@ def test_sandboxes_left_by_a_dead_grader_are_killed_by_the_next_sweep(usable):
         for directory in directories:
             if directory.exists():
                 directory.rmdir()
+
+
+def test_the_cgroup_in_use_is_the_one_the_host_offers(usable):
+    """v2 where the unified hierarchy has the controllers, else v1; v2 caps CPU too."""
+    from rootlocus_grader.sandbox.limits import cgroup2_mounts, find_parent
+
+    parent = find_parent()
+    mountinfo = Path("/proc/self/mountinfo").read_text()
+    unified = [m for m in cgroup2_mounts(mountinfo)
+               if set(V2_REQUIRED) <= set((m / "cgroup.controllers").read_text().split())]
+    assert parent.version == (2 if unified else 1)
+    caps = CgroupLimits(max_processes=9, memory_bytes=96 * 2**20, cpu_cores=0.5)
+    with submission_cgroup(caps) as cgroup:
+        assert cgroup is not None and cgroup.version == parent.version
+        if cgroup.version == 2:
+            directory = cgroup.directories[0]
+            assert (directory / "memory.max").read_text().split() == [str(96 * 2**20)]
+            assert (directory / "pids.max").read_text().split() == ["9"]
+            if "cpu" in cgroup.controllers:
+                assert (directory / "cpu.max").read_text().split() == ["50000", "100000"]
+            swap = directory / "memory.swap.max"
+            assert not swap.exists() or swap.read_text().split() == ["0"]

@@ -12,7 +12,8 @@ programs), so they build the same sandbox themselves, in three steps run by thre
    new root holding exactly the mounts of :func:`rootlocus_grader.sandbox.plan.sandbox_mounts`
    (the view the bubblewrap backend builds; here every tmpfs also gets its inode cap), a
    fresh ``/proc`` that shows only this sandbox's processes, ``pivot_root`` into it, the old
-   root detached, the root itself read-only, the host name ``sandbox``;
+   root detached, the root itself read-only, ``/dev`` a tmpfs of
+   :data:`~rootlocus_grader.sandbox.plan.DEV_BYTES`, the host name ``sandbox``;
 3. :func:`drop_privileges` (the *kernel*): no capability left in any set, ``no_new_privs``,
    before the kernel starts any thread.
 
@@ -50,7 +51,15 @@ from typing import NoReturn
 
 from rootlocus_grader.sandbox import linux
 from rootlocus_grader.errors import SandboxSetupError
-from rootlocus_grader.sandbox.plan import SANDBOX_GID, SANDBOX_HOSTNAME, SANDBOX_UID, TMPFS_MODE, Mount
+from rootlocus_grader.sandbox.plan import (
+    DEV_BYTES,
+    DEV_INODES,
+    SANDBOX_GID,
+    SANDBOX_HOSTNAME,
+    SANDBOX_UID,
+    TMPFS_MODE,
+    Mount,
+)
 
 OLD_ROOT = ".old-root"
 DEVICES = ("null", "zero", "full", "random", "urandom", "tty")
@@ -136,7 +145,8 @@ def _proc(target: str) -> None:
 
 def _dev(target: str) -> None:
     os.makedirs(target, exist_ok=True)
-    linux.mount("tmpfs", target, "tmpfs", linux.MS_NOSUID | linux.MS_NODEV, "mode=0755")
+    linux.mount("tmpfs", target, "tmpfs", linux.MS_NOSUID | linux.MS_NODEV,
+                tmpfs_options(Mount("tmpfs", "", "/dev", size=DEV_BYTES, inodes=DEV_INODES)))
     for name in DEVICES:
         node = os.path.join(target, name)
         with open(node, "a", encoding="utf-8"):

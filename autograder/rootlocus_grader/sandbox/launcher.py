@@ -90,11 +90,14 @@ class Launch:
         Paths made read-only once the kernel has bound its sockets (empty: none).
     kernel_arguments
         Arguments for ``IPKernelApp`` (for example ``-f CONNECTION_FILE``).
+    user
+        ``(uid, gid)`` to switch to once the limits are set (``None``: stay).
     """
 
     limits: KernelLimits
     seal: tuple[str, ...]
     kernel_arguments: tuple[str, ...]
+    user: tuple[int, int] | None = None
 
 
 def parse_arguments(argv: list[str]) -> Launch:
@@ -122,13 +125,26 @@ def parse_arguments(argv: list[str]) -> Launch:
     parser.add_argument("--max-processes", type=int, required=True)
     parser.add_argument("--file-mb", type=int, required=True)
     parser.add_argument("--seal", action="append", default=[], metavar="PATH")
+    parser.add_argument("--user", default=None, metavar="UID:GID")
     parser.add_argument("kernel_arguments", nargs="*")
     args = parser.parse_args(argv)
     mega = 1024 * 1024
     limits = KernelLimits(cpu_seconds=args.cpu_seconds, memory_bytes=args.memory_mb * mega,
                           max_processes=args.max_processes, file_bytes=args.file_mb * mega)
+    user = None
+    if args.user is not None:
+        uid, _sep, gid = args.user.partition(":")
+        user = (int(uid), int(gid or uid))
     return Launch(limits=limits, seal=tuple(args.seal),
-                  kernel_arguments=tuple(args.kernel_arguments))
+                  kernel_arguments=tuple(args.kernel_arguments), user=user)
+
+
+def become(user: tuple[int, int]) -> None:
+    """Switch this process, for good, to ``user`` (uid, gid) with no supplementary groups."""
+    uid, gid = user
+    os.setgroups([])
+    os.setgid(gid)
+    os.setuid(uid)
 
 
 def apply_limits(limits: KernelLimits) -> None:
@@ -240,6 +256,8 @@ def main(argv: list[str]) -> None:  # pragma: no cover - becomes the kernel
     then run the kernel."""
     launch = parse_arguments(argv)
     apply_limits(launch.limits)
+    if launch.user is not None:
+        become(launch.user)
     if sys.path and sys.path[0] in ("", os.getcwd()):
         del sys.path[0]              # as ipykernel_launcher does: the cwd is not importable
     from rootlocus_grader.errors import SandboxSetupError

@@ -1,31 +1,49 @@
-"""Hard caps on one submission's processes and memory: a cgroup (v1) per sandbox.
+"""Hard caps on one submission's processes, memory and CPU: a cgroup (v2 or v1) per sandbox.
 
-Resource limits set with ``setrlimit`` (see :mod:`rootlocus_grader.sandbox.launcher`) are per process,
-and ``RLIMIT_NPROC`` is not enforced at all when the sandbox's user maps to root on the host,
-so a fork bomb or many medium-sized processes would get past them. A cgroup counts every
+Resource limits set with ``setrlimit`` (see :mod:`rootlocus_grader.sandbox.launcher`) are per
+process, and ``RLIMIT_NPROC`` is not enforced at all when the sandbox's user maps to root on the
+host, so a fork bomb or many medium-sized processes would get past them. A cgroup counts every
 process (and thread) and every page of the sandbox together, whatever they do:
 
 - ``pids.max`` caps the tasks the sandbox may have at once (a fork bomb hits the cap, its
   ``fork`` calls fail, and the rest of the machine is untouched);
-- ``memory.limit_in_bytes`` caps the memory of all of them together, files in its private
-  tmpfs included; over it, the kernel's OOM killer ends a process of that cgroup only.
+- ``memory.max`` (v2; ``memory.limit_in_bytes`` in v1) caps the memory of all of them together,
+  files in its private tmpfs included; over it, the kernel's OOM killer ends a process of that
+  cgroup only. In v2 ``memory.swap.max`` is 0, so the cap cannot be dodged into swap;
+- ``cpu.max`` (v2 only) caps the CPU time per period, so that one submission cannot take more
+  than its share of a shared machine's cores.
 
-The cgroup is made below the grader's own cgroup of each controller (so the grader's own
-limits still apply above it), the sandbox joins it before anything of the submission runs
-(:meth:`Cgroup.wrap` puts a tiny shell in front of the command that writes its own pid into
-``cgroup.procs`` and then execs the command, so every child is born inside), and at the end
-:meth:`Cgroup.remove` kills whatever is left in it and removes it.
+Two layouts are used, whichever the host has (:func:`find_parent`):
 
-Where cgroups are not available (no v1 hierarchy, not root) :func:`submission_cgroup`
-warns and yields ``None``; with ``CI=true`` in the environment it raises
-:class:`~rootlocus_grader.errors.CgroupUnavailableError` instead, so CI cannot pass without them.
+- **cgroup v2**, the unified hierarchy (current Debian, Ubuntu, Fedora). The submissions'
+  cgroups are made in one directory, the *parent*: the grader's own cgroup when the grader is
+  alone in it (the grader then moves itself and its children into a leaf of its own,
+  ``rootlocus-grader-PID-grader``, as the "no internal processes" rule of v2 asks, and enables
+  the controllers for its children), else the nearest cgroup above it that this user may write
+  and that hands the ``memory`` and ``pids`` controllers down: for root a slice above its
+  session, for an ordinary user the subtree the systemd user manager delegates to it,
+  ``/sys/fs/cgroup/user.slice/user-UID.slice/user@UID.service``, when the grader runs inside it
+  (a desktop terminal, ``systemd-run --user --scope``), or a ``Delegate=yes`` unit of its own.
+- **cgroup v1**, one hierarchy per controller at ``/sys/fs/cgroup/CONTROLLER``: a directory
+  below the grader's own cgroup of ``pids`` and ``memory`` (root only).
+
+The sandbox joins its cgroup before anything of the submission runs (:meth:`Cgroup.wrap` puts
+a tiny shell in front of the command that writes its own pid into ``cgroup.procs`` and then
+execs the command, so every child is born inside), and at the end :meth:`Cgroup.remove` kills
+whatever is left in it (``cgroup.kill`` in v2) and removes it.
+
+Where no cgroup can be made (no hierarchy with the controllers, not root and nothing
+delegated) :func:`submission_cgroup` warns and yields ``None``; with ``CI=true`` in the
+environment it raises :class:`~rootlocus_grader.errors.CgroupUnavailableError` instead, so CI
+cannot pass without them. What then still holds is said by
+:mod:`rootlocus_grader.sandbox.inforce`.
 
 Examples
 --------
->>> CgroupLimits(max_processes=64, memory_bytes=2 * 1024**3).memory_bytes
-2147483648
->>> cgroup = Cgroup(name="rootlocus-grader-x", controllers=("pids",),
-...                 directories=(Path("/cg/pids/x"),))
+>>> CgroupLimits(max_processes=64, memory_bytes=2 * 1024**3).cpu_max
+'100000 100000'
+>>> cgroup = Cgroup(name="rootlocus-grader-x", version=2, controllers=("pids", "memory"),
+...                 directories=(Path("/cg/x"),))
 >>> cgroup.wrap(["/usr/bin/bwrap", "--", "python"])[:2]
 ['/bin/sh', '-c']
 """
@@ -42,20 +60,36 @@ import warnings
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 from rootlocus_grader.errors import CgroupUnavailableError
 
 CGROUP_ROOT = Path("/sys/fs/cgroup")
-"""Where the cgroup v1 hierarchies are mounted, one directory per controller."""
+"""Where the cgroup file systems are mounted: the v2 hierarchy itself (or, on a hybrid host,
+at ``unified`` below it), the v1 hierarchies one directory per controller."""
 
-CONTROLLERS = ("pids", "memory")
-"""The controllers every submission's cgroup uses."""
+V1_CONTROLLERS = ("pids", "memory")
+"""The v1 controllers every submission's cgroup uses."""
+
+V2_REQUIRED = ("pids", "memory")
+"""The v2 controllers a submission's cgroup must have."""
+
+V2_OPTIONAL = ("cpu",)
+"""The v2 controllers a submission's cgroup uses when the parent offers them."""
 
 PREFIX = "rootlocus-grader"
 """Name prefix of the grader's cgroups (followed by the grader's pid and a random part)."""
 
+GRADER_LEAF = "grader"
+"""Last part of the name of the leaf cgroup a v2 grader moves itself into."""
+
+CPU_PERIOD_US = 100_000
+"""The period of ``cpu.max``, in microseconds."""
+
 KILL_SECONDS = 10.0
 """How long :meth:`Cgroup.kill` keeps killing before it gives up."""
+
+CgroupVersion = Literal[1, 2]
 
 _JOIN = ('n=$1; shift; while [ "$n" -gt 0 ]; do echo $$ > "$1" || exit 125; shift; '
          'n=$((n - 1)); done; exec "$@"')
@@ -70,32 +104,50 @@ class CgroupLimits:
     max_processes
         ``pids.max``: tasks (processes and threads) the sandbox may have at once.
     memory_bytes
-        ``memory.limit_in_bytes``: memory of the whole sandbox, tmpfs files included.
+        ``memory.max`` (v1: ``memory.limit_in_bytes``): memory of the whole sandbox, tmpfs
+        files included.
+    cpu_cores
+        ``cpu.max`` (v2 only): CPU time per period, in cores (1.0: one core's worth).
+
+    Examples
+    --------
+    >>> CgroupLimits(max_processes=8, memory_bytes=2**26, cpu_cores=0.5).cpu_max
+    '50000 100000'
     """
 
     max_processes: int
     memory_bytes: int
+    cpu_cores: float = 1.0
 
     def __post_init__(self) -> None:
-        if self.max_processes < 1 or self.memory_bytes < 1:
+        if self.max_processes < 1 or self.memory_bytes < 1 or not self.cpu_cores > 0:
             raise ValueError(f"cgroup limits must be positive, not {self}")
+
+    @property
+    def cpu_max(self) -> str:
+        """The ``cpu.max`` line of these limits: quota and period in microseconds."""
+        return f"{max(1000, round(self.cpu_cores * CPU_PERIOD_US))} {CPU_PERIOD_US}"
 
 
 @dataclass(frozen=True)
 class Cgroup:
-    """One submission's cgroup: a directory per controller.
+    """One submission's cgroup: a directory per controller (v1), or one directory (v2).
 
     Attributes
     ----------
     name
         The cgroup's name (the last part of each directory).
+    version
+        1 or 2.
     controllers
         The controllers it uses.
     directories
-        Its directory in each controller's hierarchy, in the order of ``controllers``.
+        v1: its directory in each controller's hierarchy, in the order of ``controllers``;
+        v2: its one directory.
     """
 
     name: str
+    version: CgroupVersion
     controllers: tuple[str, ...]
     directories: tuple[Path, ...]
 
@@ -107,7 +159,7 @@ class Cgroup:
 
         Examples
         --------
-        >>> cgroup = Cgroup(name="g", controllers=("pids", "memory"),
+        >>> cgroup = Cgroup(name="g", version=1, controllers=("pids", "memory"),
         ...                 directories=(Path("/cg/pids/g"), Path("/cg/memory/g")))
         >>> cgroup.wrap(["true"])[3:]
         ['rootlocus-grader-join', '2', '/cg/pids/g/cgroup.procs', '/cg/memory/g/cgroup.procs', 'true']
@@ -122,8 +174,9 @@ class Cgroup:
 
         Examples
         --------
-        >>> Cgroup(name="g", controllers=("pids",), directories=(Path("/cg/pids/g"),)).procs_files
-        ('/cg/pids/g/cgroup.procs',)
+        >>> Cgroup(name="g", version=2, controllers=("pids", "memory"),
+        ...        directories=(Path("/cg/g"),)).procs_files
+        ('/cg/g/cgroup.procs',)
         """
         return tuple(str(directory / "cgroup.procs") for directory in self.directories)
 
@@ -133,25 +186,30 @@ class Cgroup:
             (directory / "cgroup.procs").write_text(f"{pid}\n")
 
     def processes(self) -> tuple[int, ...]:
-        """The pids in this cgroup now (the union over its controllers)."""
+        """The pids in this cgroup now (the union over its directories)."""
         found: set[int] = set()
         for directory in self.directories:
-            with contextlib.suppress(FileNotFoundError):
-                found.update(int(line) for line in
-                             (directory / "cgroup.procs").read_text().split() if line.strip())
+            found.update(_pids_in(directory))
         return tuple(sorted(found))
 
+    def _directory(self, controller: str) -> Path | None:
+        if controller not in self.controllers:
+            return None
+        if self.version == 2:
+            return self.directories[0]
+        return self.directories[self.controllers.index(controller)]
+
     def counter(self, controller: str, file: str, key: str) -> int:
-        """A ``key value`` counter of a controller's file (``memory.oom_control``'s
-        ``oom_kill``, ``pids.events``' ``max``); 0 when it is not there."""
-        for name, directory in zip(self.controllers, self.directories):
-            if name != controller:
-                continue
-            with contextlib.suppress(OSError, ValueError):
-                for line in (directory / file).read_text().splitlines():
-                    parts = line.split()
-                    if len(parts) == 2 and parts[0] == key:
-                        return int(parts[1])
+        """A ``key value`` counter of a controller's file (``memory.events``' ``oom_kill``,
+        ``pids.events``' ``max``); 0 when it is not there."""
+        directory = self._directory(controller)
+        if directory is None:
+            return 0
+        with contextlib.suppress(OSError, ValueError):
+            for line in (directory / file).read_text().splitlines():
+                parts = line.split()
+                if len(parts) == 2 and parts[0] == key:
+                    return int(parts[1])
         return 0
 
     def pressure(self) -> str:
@@ -159,20 +217,29 @@ class Cgroup:
 
         Examples
         --------
-        >>> Cgroup(name="gone", controllers=("pids",),
+        >>> Cgroup(name="gone", version=1, controllers=("pids",),
         ...        directories=(Path("/nonexistent/pids/gone"),)).pressure()
         ''
         """
         parts = []
-        if self.counter("memory", "memory.oom_control", "oom_kill"):
+        oom = "memory.events" if self.version == 2 else "memory.oom_control"
+        if self.counter("memory", oom, "oom_kill"):
             parts.append("it used more memory than allowed, so the system ended it")
         if self.counter("pids", "pids.events", "max"):
             parts.append("it tried to start more processes than allowed")
         return "; ".join(parts)
 
     def kill(self, seconds: float = KILL_SECONDS) -> bool:
-        """SIGKILL every process in the cgroup until none is left; True when it is empty."""
+        """SIGKILL every process in the cgroup until none is left; True when it is empty.
+
+        In v2 the Linux kernel does it at once through ``cgroup.kill`` (Linux 5.14 and
+        later), so a process forking as fast as it can cannot slip past; the loop of
+        ``kill(2)`` calls remains for older kernels and for v1.
+        """
         deadline = time.monotonic() + seconds
+        if self.version == 2:
+            with contextlib.suppress(OSError):
+                (self.directories[0] / "cgroup.kill").write_text("1\n")
         while True:
             pids = self.processes()
             if not pids:
@@ -210,30 +277,183 @@ class Cgroup:
                     time.sleep(0.01)
 
 
+@dataclass(frozen=True)
+class CgroupParent:
+    """Where this grader makes its submissions' cgroups.
+
+    Attributes
+    ----------
+    version
+        1 or 2.
+    controllers
+        The controllers each submission's cgroup gets.
+    directories
+        v1: the parent directory in each controller's hierarchy (in the order of
+        ``controllers``); v2: the one parent directory.
+    move_self
+        v2 only: the grader is alone in the parent and must first move into a leaf of its
+        own (:func:`enter_grader_leaf`).
+    """
+
+    version: CgroupVersion
+    controllers: tuple[str, ...]
+    directories: tuple[Path, ...]
+    move_self: bool = False
+
+    def describe(self) -> str:
+        """Where and how, in a few words.
+
+        Examples
+        --------
+        >>> CgroupParent(2, ("pids", "memory", "cpu"), (Path("/sys/fs/cgroup/a.slice"),)).describe()
+        'cgroup v2 below /sys/fs/cgroup/a.slice (pids, memory, cpu)'
+        """
+        where = ", ".join(map(str, self.directories))
+        return f"cgroup v{self.version} below {where} ({', '.join(self.controllers)})"
+
+
+# ----------------------------------------------------------------------------- reading the host
+
 def own_cgroup(controller: str, proc_cgroup: str) -> str | None:
-    """This process's cgroup path in a v1 ``controller``, read from ``/proc/self/cgroup`` text.
+    """This process's cgroup path in a v1 ``controller`` (``""``: the v2 hierarchy), read
+    from ``/proc/self/cgroup`` text.
 
     Examples
     --------
-    >>> text = "8:pids:/\\n4:memory:/jobs/a1\\n1:cpu,cpuacct:/\\n0::/"
+    >>> text = "8:pids:/\\n4:memory:/jobs/a1\\n1:cpu,cpuacct:/\\n0::/user.slice/x.scope"
     >>> own_cgroup("memory", text), own_cgroup("pids", text), own_cgroup("freezer", text)
     ('/jobs/a1', '/', None)
+    >>> own_cgroup("", text)
+    '/user.slice/x.scope'
     """
     for line in proc_cgroup.splitlines():
         parts = line.split(":", 2)
-        if len(parts) == 3 and controller in parts[1].split(","):
+        if len(parts) != 3:
+            continue
+        if (controller == "" and parts[0] == "0" and parts[1] == "") \
+                or (controller and controller in parts[1].split(",")):
             return parts[2] or "/"
     return None
 
 
-def _parents(root: Path) -> dict[str, Path] | str:
-    """Controller -> the directory to create cgroups in, or why there is none."""
+def cgroup2_mounts(mountinfo: str) -> tuple[Path, ...]:
+    """Mount points of the cgroup v2 file system, from ``/proc/self/mountinfo`` text.
+
+    Examples
+    --------
+    >>> text = ("32 23 0:29 / /sys/fs/cgroup rw - tmpfs tmpfs rw\\n"
+    ...         "42 32 0:39 / /sys/fs/cgroup/unified rw,relatime - cgroup2 cgroup2 rw\\n")
+    >>> cgroup2_mounts(text)
+    (PosixPath('/sys/fs/cgroup/unified'),)
+    """
+    found = []
+    for line in mountinfo.splitlines():
+        fields, _sep, rest = line.partition(" - ")
+        if rest.split(" ", 1)[0] == "cgroup2" and len(fields.split()) > 4:
+            found.append(Path(fields.split()[4].encode().decode("unicode_escape")))
+    return tuple(found)
+
+
+def _read(path: Path) -> str:
     try:
-        text = Path("/proc/self/cgroup").read_text()
-    except OSError as error:
-        return f"/proc/self/cgroup cannot be read ({error.strerror})"
-    parents = {}
-    for controller in CONTROLLERS:
+        return path.read_text()
+    except OSError:
+        return ""
+
+
+def _pids_in(directory: Path) -> list[int]:
+    return [int(word) for word in _read(directory / "cgroup.procs").split() if word.isdigit()]
+
+
+def _words(path: Path) -> set[str]:
+    return set(_read(path).split())
+
+
+def _writable(directory: Path) -> bool:
+    return all(os.access(path, os.W_OK) for path in
+               (directory, directory / "cgroup.procs", directory / "cgroup.subtree_control"))
+
+
+def _parent_pid(pid: int) -> int:
+    text = _read(Path(f"/proc/{pid}/stat"))
+    after = text.rpartition(")")[2].split()
+    return int(after[1]) if len(after) > 1 else 0
+
+
+def _ours(pid: int, me: int) -> bool:
+    """True when ``pid`` is ``me`` or one of its descendants."""
+    for _depth in range(64):
+        if pid == me:
+            return True
+        if pid <= 1:
+            return False
+        pid = _parent_pid(pid)
+    return False
+
+
+def grader_leaf_name(pid: int) -> str:
+    """Name of the leaf cgroup grader ``pid`` moves itself into (v2).
+
+    Examples
+    --------
+    >>> grader_leaf_name(42)
+    'rootlocus-grader-42-grader'
+    """
+    return f"{PREFIX}-{pid}-{GRADER_LEAF}"
+
+
+def _v2_parent(root: Path) -> CgroupParent | str:
+    """The v2 parent directory of this grader's cgroups, or why there is none."""
+    mounts = [m for m in cgroup2_mounts(_read(Path("/proc/self/mountinfo")))
+              if m == root or root in m.parents]
+    if not mounts:
+        return f"no cgroup v2 hierarchy is mounted at {root}"
+    mount = mounts[0]
+    own_path = own_cgroup("", _read(Path("/proc/self/cgroup")))
+    if own_path is None:
+        return "/proc/self/cgroup names no cgroup v2 of this process"
+    own = mount / own_path.lstrip("/")
+    offered = _words(own / "cgroup.controllers")
+    missing = [name for name in V2_REQUIRED if name not in offered]
+    if missing:
+        why = " (this host binds them to its cgroup v1 hierarchies)" if mount != root else ""
+        return (f"the cgroup v2 hierarchy at {mount} offers no {' and no '.join(missing)} "
+                f"controller to this process's cgroup {own}{why}")
+    me = os.getpid()
+    if own.name == grader_leaf_name(me) and _writable(own.parent):
+        return _v2_found(own.parent, move_self=False)
+    if own == mount:
+        if _writable(own):
+            return _v2_found(own, move_self=False)
+    elif _writable(own) and all(_ours(pid, me) for pid in _pids_in(own)):
+        return _v2_found(own, move_self=True)
+    for above in own.parents:
+        if above != mount and mount not in above.parents:
+            break
+        if not _writable(above):
+            continue
+        enabled = _words(above / "cgroup.subtree_control")
+        if set(V2_REQUIRED) <= enabled or (not _pids_in(above) and set(V2_REQUIRED)
+                                           <= _words(above / "cgroup.controllers")):
+            return _v2_found(above, move_self=False)
+    return (f"this process's cgroup {own} holds other processes, and no cgroup above it is "
+            f"delegated to uid {os.getuid()} (writable, with the memory and pids controllers)")
+
+
+def _v2_found(parent: Path, *, move_self: bool) -> CgroupParent:
+    offered = _words(parent / "cgroup.controllers")
+    controllers = V2_REQUIRED + tuple(name for name in V2_OPTIONAL if name in offered)
+    return CgroupParent(version=2, controllers=controllers, directories=(parent,),
+                        move_self=move_self)
+
+
+def _v1_parent(root: Path) -> CgroupParent | str:
+    """The v1 parent directories of this grader's cgroups, or why there are none."""
+    text = _read(Path("/proc/self/cgroup"))
+    if not text:
+        return "/proc/self/cgroup cannot be read"
+    parents = []
+    for controller in V1_CONTROLLERS:
         own = own_cgroup(controller, text)
         if own is None:
             return f"the {controller!r} cgroup v1 controller is not mounted"
@@ -241,9 +461,27 @@ def _parents(root: Path) -> dict[str, Path] | str:
         if not (parent / "cgroup.procs").is_file():
             return f"the {controller!r} hierarchy is not at {root / controller}"
         if not os.access(parent, os.W_OK):
-            return f"{parent} is not writable (the grader must run as root to use cgroups)"
-        parents[controller] = parent
-    return parents
+            return f"{parent} is not writable (the grader must run as root to use cgroups v1)"
+        parents.append(parent)
+    return CgroupParent(version=1, controllers=V1_CONTROLLERS, directories=tuple(parents))
+
+
+def find_parent(root: Path = CGROUP_ROOT) -> CgroupParent | str:
+    """Where this grader can make its submissions' cgroups (v2 first, then v1), or why it
+    cannot: the reasons for both, joined.
+
+    Examples
+    --------
+    >>> find_parent(Path("/nonexistent"))
+    "no cgroup v2 hierarchy is mounted at /nonexistent; the 'pids' hierarchy is not at /nonexistent/pids"
+    """
+    unified = _v2_parent(root)
+    if isinstance(unified, CgroupParent):
+        return unified
+    legacy = _v1_parent(root)
+    if isinstance(legacy, CgroupParent):
+        return legacy
+    return f"{unified}; {legacy}"
 
 
 def cgroup_support(root: Path = CGROUP_ROOT) -> str:
@@ -251,29 +489,66 @@ def cgroup_support(root: Path = CGROUP_ROOT) -> str:
 
     Examples
     --------
-    >>> cgroup_support(Path("/nonexistent"))
-    "the 'pids' hierarchy is not at /nonexistent/pids"
+    >>> cgroup_support(Path("/nonexistent")).startswith("no cgroup v2 hierarchy")
+    True
     """
-    found = _parents(root)
+    found = find_parent(root)
     return found if isinstance(found, str) else ""
 
 
-def create_cgroup(limits: CgroupLimits, *, root: Path = CGROUP_ROOT) -> Cgroup:
-    """Make a fresh cgroup with ``limits`` below the grader's own cgroup of each controller.
+# ----------------------------------------------------------------------------- making cgroups
+
+def enter_grader_leaf(parent: Path) -> None:
+    """Move this grader and every process of ``parent`` (all of them its own) into the leaf
+    :func:`grader_leaf_name`, then enable the controllers for ``parent``'s children: v2 lets
+    a cgroup hand controllers down only when no process is in it.
 
     Raises
     ------
-    CgroupUnavailableError
-        When the hierarchies are missing or not writable.
+    OSError
+        When a process cannot be moved or a controller cannot be enabled.
     """
-    parents = _parents(root)
-    if isinstance(parents, str):
-        raise CgroupUnavailableError(_unavailable(parents))
-    name = f"{PREFIX}-{os.getpid()}-{secrets.token_hex(6)}"
+    leaf = parent / grader_leaf_name(os.getpid())
+    leaf.mkdir(exist_ok=True)
+    for pid in _pids_in(parent):
+        with contextlib.suppress(ProcessLookupError):
+            (leaf / "cgroup.procs").write_text(f"{pid}\n")
+
+
+def _enable(parent: Path, controllers: Sequence[str]) -> None:
+    enabled = _words(parent / "cgroup.subtree_control")
+    for name in controllers:
+        if name not in enabled:
+            (parent / "cgroup.subtree_control").write_text(f"+{name}\n")
+
+
+def _create_v2(parent: CgroupParent, limits: CgroupLimits, name: str) -> Cgroup:
+    above = parent.directories[0]
+    if parent.move_self:
+        enter_grader_leaf(above)
+    _enable(above, parent.controllers)
+    directory = above / name
+    directory.mkdir()
+    try:
+        (directory / "memory.max").write_text(f"{limits.memory_bytes}\n")
+        if (directory / "memory.swap.max").exists():
+            (directory / "memory.swap.max").write_text("0\n")
+        (directory / "pids.max").write_text(f"{limits.max_processes}\n")
+        if "cpu" in parent.controllers:
+            (directory / "cpu.max").write_text(f"{limits.cpu_max}\n")
+    except OSError:
+        with contextlib.suppress(OSError):
+            directory.rmdir()
+        raise
+    return Cgroup(name=name, version=2, controllers=parent.controllers,
+                  directories=(directory,))
+
+
+def _create_v1(parent: CgroupParent, limits: CgroupLimits, name: str) -> Cgroup:
     made: list[Path] = []
     try:
-        for controller in CONTROLLERS:
-            directory = parents[controller] / name
+        for controller, above in zip(parent.controllers, parent.directories):
+            directory = above / name
             directory.mkdir()
             made.append(directory)
             if controller == "pids":
@@ -283,22 +558,46 @@ def create_cgroup(limits: CgroupLimits, *, root: Path = CGROUP_ROOT) -> Cgroup:
                 swap = directory / "memory.memsw.limit_in_bytes"
                 if swap.exists():
                     swap.write_text(f"{limits.memory_bytes}\n")
-    except OSError as error:
+    except OSError:
         for directory in reversed(made):
             with contextlib.suppress(OSError):
                 directory.rmdir()
-        raise CgroupUnavailableError(_unavailable(f"making {name} failed ({error})")) from None
-    return Cgroup(name=name, controllers=CONTROLLERS, directories=tuple(made))
+        raise
+    return Cgroup(name=name, version=1, controllers=parent.controllers,
+                  directories=tuple(made))
+
+
+def create_cgroup(limits: CgroupLimits, *, root: Path = CGROUP_ROOT) -> Cgroup:
+    """Make a fresh cgroup with ``limits`` where :func:`find_parent` says.
+
+    Raises
+    ------
+    CgroupUnavailableError
+        When there is no hierarchy this grader may use, or making the cgroup failed.
+    """
+    parent = find_parent(root)
+    if isinstance(parent, str):
+        raise CgroupUnavailableError(_unavailable(parent))
+    name = f"{PREFIX}-{os.getpid()}-{secrets.token_hex(6)}"
+    try:
+        if parent.version == 2:
+            return _create_v2(parent, limits, name)
+        return _create_v1(parent, limits, name)
+    except OSError as error:
+        raise CgroupUnavailableError(_unavailable(f"making {name} in {parent.describe()} "
+                                                  f"failed ({error})")) from None
 
 
 def _unavailable(why: str) -> str:
     return (f"per-submission cgroups are unavailable: {why}. They cap a submission's processes "
-            "(fork bombs) and memory; run the grader as root on a machine with the cgroup v1 "
-            "'pids' and 'memory' hierarchies mounted at /sys/fs/cgroup")
+            "(fork bombs), memory and CPU; on a cgroup v2 host run the grader as root, or as a "
+            "user inside a delegated cgroup ('systemd-run --user --scope -p Delegate=yes "
+            "rootlocus-grader ...'); on a cgroup v1 host run it as root. "
+            "'rootlocus-grader doctor' says what this host offers")
 
 
 def stale_cgroups(root: Path = CGROUP_ROOT) -> tuple[Cgroup, ...]:
-    """The grader's cgroups (below this process's own cgroups) whose grader process is gone.
+    """The grader's cgroups (next to this grader's) whose grader process is gone.
 
     A grader killed in the middle of a batch (SIGKILL, power loss) cannot remove its cgroups,
     and a sandbox whose ``bwrap`` outlived it is still in one; ``Cgroup.remove()`` on each of
@@ -310,18 +609,20 @@ def stale_cgroups(root: Path = CGROUP_ROOT) -> tuple[Cgroup, ...]:
     >>> stale_cgroups(Path("/nonexistent"))
     ()
     """
-    parents = _parents(root)
-    if isinstance(parents, str):
+    parent = find_parent(root)
+    if isinstance(parent, str):
         return ()
     found: dict[str, list[Path]] = {}
-    for controller in CONTROLLERS:
-        for directory in parents[controller].glob(f"{PREFIX}-*-*"):
-            owner = directory.name.removeprefix(f"{PREFIX}-").split("-")[0]
+    for directory in parent.directories:
+        for child in directory.glob(f"{PREFIX}-*-*"):
+            owner = child.name.removeprefix(f"{PREFIX}-").split("-")[0]
             if owner.isdigit() and not Path(f"/proc/{owner}").exists():
-                found.setdefault(directory.name, []).append(directory)
-    # directories were found controller by controller, so each list is in CONTROLLERS order
-    return tuple(Cgroup(name=name, controllers=CONTROLLERS, directories=tuple(dirs))
-                 for name, dirs in sorted(found.items()) if len(dirs) == len(CONTROLLERS))
+                found.setdefault(child.name, []).append(child)
+    # directories were found parent by parent, so each list is in the order of the controllers
+    return tuple(Cgroup(name=name, version=parent.version, controllers=parent.controllers,
+                        directories=tuple(dirs))
+                 for name, dirs in sorted(found.items())
+                 if len(dirs) == len(parent.directories))
 
 
 def sweep_stale_cgroups(root: Path = CGROUP_ROOT) -> int:
@@ -387,5 +688,7 @@ def submission_cgroup(limits: CgroupLimits, *,
         cgroup.remove()
 
 
-__all__ = ["CGROUP_ROOT", "CONTROLLERS", "Cgroup", "CgroupLimits", "cgroup_support",
-           "create_cgroup", "own_cgroup", "stale_cgroups", "sweep_stale_cgroups", "submission_cgroup"]
+__all__ = ["CGROUP_ROOT", "Cgroup", "CgroupLimits", "CgroupParent", "V1_CONTROLLERS",
+           "V2_OPTIONAL", "V2_REQUIRED", "cgroup2_mounts", "cgroup_support", "create_cgroup",
+           "enter_grader_leaf", "find_parent", "grader_leaf_name", "own_cgroup",
+           "stale_cgroups", "submission_cgroup", "sweep_stale_cgroups"]

@@ -15,7 +15,12 @@ children build it themselves (:mod:`rootlocus_grader.sandbox.jail`). A sandboxed
   network at all: ``--unshare-all``); it is made read-only (:func:`sealed_paths`) once the
   kernel has bound its sockets, before any student code runs;
 - a fresh ``/tmp`` (a tmpfs of :data:`TMP_BYTES`, mounted before anything under ``/tmp`` is
-  bound).
+  bound) and a fresh ``/dev/shm`` (a tmpfs of :data:`SHM_BYTES`);
+- nothing else writable: the root and ``/dev`` are read-only under bubblewrap, and in the
+  fork backend the root is read-only and ``/dev`` a tmpfs of :data:`DEV_BYTES`.
+
+Every place a submission can write is so a tmpfs with a size cap, which holds with or without
+a memory cgroup: at most ``HOME_BYTES + TMP_BYTES + SHM_BYTES`` of files per submission.
 
 So nothing a submission writes reaches the host's disk: even the kernel's own standard output
 and error go down a pipe of which the grader keeps only the tail
@@ -66,6 +71,15 @@ HOME_BYTES = 128 * 1024 * 1024
 """Size cap of the sandbox's home tmpfs, the only other place a kernel may write."""
 HOME_INODES = 8192
 """Inode cap of the sandbox's home tmpfs (fork backend only: see :class:`Mount`)."""
+SHM_BYTES = 32 * 1024 * 1024
+"""Size cap of the sandbox's ``/dev/shm`` tmpfs (POSIX shared memory and semaphores)."""
+SHM_INODES = 1024
+"""Inode cap of the sandbox's ``/dev/shm`` tmpfs (fork backend only: see :class:`Mount`)."""
+DEV_BYTES = 1024 * 1024
+"""Size cap of the tmpfs holding the sandbox's ``/dev`` (its device nodes and links; fork
+backend: under bubblewrap ``/dev`` is made read-only instead)."""
+DEV_INODES = 128
+"""Inode cap of the tmpfs holding the sandbox's ``/dev`` (fork backend)."""
 TMPFS_MODE = 0o755
 """Permissions of the root of every tmpfs of the sandbox (owned by the sandbox's user)."""
 
@@ -99,6 +113,9 @@ class ResourceLimits:
         where the sandbox's pid namespace still ends them all with the kernel).
     file_mb
         Largest file the kernel may write (RLIMIT_FSIZE), in MiB.
+    cpu_cores
+        CPU share of the whole sandbox, in cores (cgroup v2's ``cpu.max``; where there is no
+        such cgroup only the CPU time of each process is capped).
     """
 
     cell_timeout: float = 60.0
@@ -106,6 +123,7 @@ class ResourceLimits:
     memory_mb: int = 2048
     max_processes: int = 64
     file_mb: int = 64
+    cpu_cores: float = 1.0
 
     @property
     def cpu_seconds(self) -> int:
@@ -136,6 +154,9 @@ class KernelPlan:
         True to let the kernel draw figures as images (see :func:`kernel_arguments`).
     notebook
         File name of the submission notebook in ``scratch`` (and in the kernel's home).
+    user
+        ``(uid, gid)`` the launcher switches to before the kernel starts (``--sandbox
+        container`` run by root: :func:`container_user`); ``None``: the grader's own.
     """
 
     scratch: Path
@@ -145,6 +166,24 @@ class KernelPlan:
     readonly: tuple[Path, ...]
     figures: bool = False
     notebook: str = "submission.ipynb"
+    user: tuple[int, int] | None = None
+
+
+CONTAINER_UID = 65534
+"""The host user (``nobody``) a kernel runs as with ``--sandbox container`` when the grader is
+root: a user of its own, for which ``RLIMIT_NPROC`` holds and which owns no file of the grader."""
+
+
+def container_user() -> tuple[int, int] | None:
+    """``(uid, gid)`` of a ``--sandbox container`` kernel: :data:`CONTAINER_UID` when the
+    grader is root, else ``None`` (the kernel keeps the grader's own user, which is not root).
+
+    Examples
+    --------
+    >>> container_user() == (None if os.getuid() != 0 else (CONTAINER_UID, CONTAINER_UID))
+    True
+    """
+    return (CONTAINER_UID, CONTAINER_UID) if os.getuid() == 0 else None
 
 
 def find_bwrap() -> str:
@@ -253,10 +292,11 @@ def launcher_command(plan: KernelPlan, connection_file: str, *,
     """
     limits = plan.limits
     seal = [part for path in sealed for part in ("--seal", path)]
+    user = [] if plan.user is None else ["--user", f"{plan.user[0]}:{plan.user[1]}"]
     return [plan.python, "-m", "rootlocus_grader.sandbox.launcher",
             "--cpu-seconds", str(limits.cpu_seconds), "--memory-mb", str(limits.memory_mb),
             "--max-processes", str(limits.max_processes), "--file-mb", str(limits.file_mb),
-            *seal, "--", "-f", connection_file, *kernel_arguments(figures=plan.figures)]
+            *seal, *user, "--", "-f", connection_file, *kernel_arguments(figures=plan.figures)]
 
 
 def sealed_paths(plan: KernelPlan) -> tuple[str, ...]:
@@ -375,6 +415,7 @@ def sandbox_mounts(plan: KernelPlan) -> tuple[Mount, ...]:
             mounts.append(Mount("ro-bind", name, name))
     mounts += [Mount("ro-bind-try", name, name) for name in _ETC_FILES]
     mounts += [Mount("proc", "", "/proc"), Mount("dev", "", "/dev"),
+               Mount("tmpfs", "", "/dev/shm", size=SHM_BYTES, inodes=SHM_INODES),
                Mount("tmpfs", "", "/tmp", size=TMP_BYTES, inodes=TMP_INODES)]
     mounts += [Mount("ro-bind", str(root), str(root)) for root in plan.readonly]
     mounts += [Mount("bind", str(plan.runtime), str(plan.runtime)),
@@ -432,7 +473,7 @@ def bwrap_command(plan: KernelPlan, *, bwrap: str, connection_file: str) -> list
             "--as-pid-1", "--new-session", "--clearenv"]
     for mount in sandbox_mounts(plan):
         argv += _bwrap_arguments(mount)
-    argv += ["--chdir", SANDBOX_HOME]
+    argv += ["--remount-ro", "/dev", "--remount-ro", "/", "--chdir", SANDBOX_HOME]
     for key, value in kernel_environment(plan.python, home=SANDBOX_HOME, tmp="/tmp").items():
         argv += ["--setenv", key, value]
     return argv + ["--", *launcher_command(plan, connection_file, sealed=sealed_paths(plan))]
