@@ -58,6 +58,7 @@ from nbclient.exceptions import CellExecutionComplete, CellTimeoutError, DeadKer
 from nbformat import NotebookNode
 
 from rootlocus_grader.sandbox.forkserver import ForkedKernel, ForkProvisioner, ForkServer, shared_server, spawn_request
+from rootlocus_grader.sandbox.inforce import limits_in_force
 from rootlocus_grader.sandbox.limits import Cgroup, CgroupLimits, submission_cgroup
 from rootlocus_grader.keys import ANSWERS_MIME, FIGURES_DRAWN, GRADER_KEY
 from rootlocus_grader.sandbox.plan import (
@@ -66,12 +67,13 @@ from rootlocus_grader.sandbox.plan import (
     bwrap_command,
     find_bwrap,
     kernel_environment,
+    container_user,
     launcher_command,
     python_roots,
 )
 from rootlocus_grader.sandbox.workdirs import new_work_directory
 
-SandboxMode = Literal["bwrap", "none"]
+SandboxMode = Literal["bwrap", "container", "none"]
 Backend = Literal["fork", "fresh"]
 CellStatus = Literal["ok", "error", "timeout", "kernel_died", "not_run", "skipped"]
 
@@ -126,11 +128,15 @@ class Execution:
         One :class:`CellRun` per cell of ``notebook``.
     seconds
         Wall-clock time of the run, kernel start and stop included.
+    limits
+        The caps that held and what enforced them, in one line
+        (:meth:`rootlocus_grader.sandbox.inforce.LimitsInForce.sentence`).
     """
 
     notebook: NotebookNode
     cells: tuple[CellRun, ...]
     seconds: float
+    limits: str = ""
 
 
 class _TolerantSession(Session):
@@ -508,7 +514,9 @@ def execute_notebook(nb: NotebookNode, *, sandbox: SandboxMode, limits: Resource
     nb
         The notebook to run (already sanitized); it is copied, never changed.
     sandbox
-        ``"bwrap"`` to run the kernel sandboxed, ``"none"`` to run it unconfined.
+        ``"bwrap"`` to run the kernel sandboxed; ``"container"`` inside a container that
+        grades one submission (no namespaces: rlimits, as uid 65534 when the grader is root;
+        :func:`rootlocus_grader.sandbox.plan.container_user`); ``"none"`` to run it unconfined.
     limits
         Time and resource limits.
     submission_name
@@ -536,35 +544,41 @@ def execute_notebook(nb: NotebookNode, *, sandbox: SandboxMode, limits: Resource
         When ``backend="fork"`` and the fork server's zygote cannot be started.
     """
     bwrap = find_bwrap() if sandbox == "bwrap" and backend == "fresh" else None
-    server = shared_server() if backend == "fork" else None
+    server = shared_server() if backend == "fork" and sandbox != "container" else None
+    user = container_user() if sandbox == "container" else None
     work = new_work_directory()
     began = time.monotonic()
     try:
         caps = CgroupLimits(max_processes=limits.max_processes,
-                            memory_bytes=limits.memory_mb * 1024 * 1024)
+                            memory_bytes=limits.memory_mb * 1024 * 1024,
+                            cpu_cores=limits.cpu_cores)
         with submission_cgroup(caps) as cgroup:  # every process of the kernel is born inside
             execution = _execute_in(work, nb, bwrap, limits, submission_name, probe_cells,
                                     began, cgroup, server, isolate=sandbox == "bwrap",
-                                    figures=figures)
-            return _explained(execution, cgroup.pressure() if cgroup is not None else "")
+                                    figures=figures, user=user)
+            held = limits_in_force(limits, cgroup,
+                                   kernel_uid=None if user is None else user[0]).sentence()
+            return _explained(execution, cgroup.pressure() if cgroup is not None else "", held)
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
 
-def _explained(execution: Execution, pressure: str) -> Execution:
-    """Say in the cells where the kernel died which of the sandbox's caps it hit."""
-    if not pressure:
-        return execution
+def _explained(execution: Execution, pressure: str, held: str) -> Execution:
+    """Say in the cells where the kernel died which of the sandbox's caps it hit, and which
+    caps held."""
     cells = tuple(CellRun(index=run.index, status=run.status,
                           detail=f"{run.detail} ({pressure})", cause=run.cause)
-                  if run.status == "kernel_died" else run for run in execution.cells)
-    return Execution(notebook=execution.notebook, cells=cells, seconds=execution.seconds)
+                  if pressure and run.status == "kernel_died" else run
+                  for run in execution.cells)
+    return Execution(notebook=execution.notebook, cells=cells, seconds=execution.seconds,
+                     limits=held)
 
 
 def _execute_in(work: Path, nb: NotebookNode, bwrap: str | None, limits: ResourceLimits,
                 submission_name: str, probe_cells: frozenset[int], began: float,
                 cgroup: Cgroup | None = None, server: ForkServer | None = None,
-                isolate: bool = True, figures: bool = False) -> Execution:
+                isolate: bool = True, figures: bool = False,
+                user: tuple[int, int] | None = None) -> Execution:
     scratch, runtime = work / "scratch", work / "run"
     scratch.mkdir()
     runtime.mkdir()
@@ -572,8 +586,12 @@ def _execute_in(work: Path, nb: NotebookNode, bwrap: str | None, limits: Resourc
     nb = copy.deepcopy(nb)
     safe_name = Path(submission_name).name or "submission.ipynb"
     nbformat.write(nb, str(scratch / safe_name))
+    if user is not None:   # the kernel's own user may enter its directories and nothing else
+        work.chmod(0o711)
+        for path in (scratch, runtime, runtime / "tmp", scratch / safe_name):
+            os.chown(path, *user)
     plan = KernelPlan(scratch=scratch, runtime=runtime, limits=limits, python=sys.executable,
-                      readonly=python_roots(), figures=figures, notebook=safe_name)
+                      readonly=python_roots(), figures=figures, notebook=safe_name, user=user)
 
     def command(connection_file: str, extra: list[str]) -> list[str]:
         if bwrap is None:

@@ -103,6 +103,8 @@ class SubmissionResult:
         The executed notebook (outputs capped), or ``None``.
     attempts
         How many kernels ran it: 2 when the first kernel died and it was run once more.
+    limits
+        The caps that held while it ran and what enforced them ("" when it did not run).
     """
 
     name: str
@@ -115,6 +117,7 @@ class SubmissionResult:
     max_points: float
     executed: Any = field(default=None, compare=False, repr=False)
     attempts: int = 1
+    limits: str = ""
 
     @property
     def total(self) -> float:

@@ -88,6 +88,7 @@ def results_json(result: SubmissionResult, *, key: str = "") -> dict[str, Any]:
         "max": result.max_points,
         "seconds": round(result.seconds, 3),
         "attempts": result.attempts,
+        "limits": result.limits,
         "key": key,
         "notes": list(result.notes),
         "questions": {
@@ -139,7 +140,8 @@ def result_from_json(data: Any) -> SubmissionResult:
                                 questions=tuple(questions),
                                 notes=tuple(str(note) for note in data["notes"]),
                                 seconds=float(data["seconds"]), max_points=float(data["max"]),
-                                attempts=int(data.get("attempts", 1)))
+                                attempts=int(data.get("attempts", 1)),
+                                limits=str(data.get("limits", "")))
     except (KeyError, TypeError, AttributeError) as error:
         raise ValueError(f"not a result record of the grader ({type(error).__name__}: "
                          f"{error})") from None
@@ -277,6 +279,8 @@ def feedback_html(result: SubmissionResult, *, title: str,
     if result.status == "tampered":
         parts.append(f'<div class="tampered"><b>Marked tampered</b>'
                      f'<p class="message">{escape(result.message)}</p></div>')
+    if result.limits:
+        parts.append(f'<p class="limits">Limits while it ran: {escape(result.limits)}</p>')
     if result.notes:
         items = "".join(f"<li>{escape(note)}</li>" for note in result.notes)
         parts.append(f'<div class="notes"><b>Notes</b><ul>{items}</ul></div>')
@@ -361,6 +365,9 @@ def summary_line(results: Sequence[SubmissionResult], *, reused: int = 0) -> str
         line += f", {malformed} malformed"
     if reused:
         line += f"; {reused} reused from an earlier run"
+    held = sorted({r.limits for r in results if r.limits})
+    if held:
+        line += f"; limits: {' | '.join(held)}"
     return line
 
 

@@ -767,7 +767,7 @@ def judge_submission(batch: Batch, executed: Executed, *, source: str) -> Submis
                             max_points=lesson.max_points,
                             executed=_without_probes(executed.execution.notebook,
                                                      executed.instrumented),
-                            attempts=executed.attempts)
+                            attempts=executed.attempts, limits=executed.execution.limits)
 
 
 def grade_notebook(batch: Batch, raw: bytes, *, name: str, source: str) -> SubmissionResult:
