@@ -58,8 +58,10 @@ def _add_run_options(parser: argparse.ArgumentParser, *, cell: float, notebook: 
     parser.add_argument("--memory", type=_positive_int, default=_DEFAULT_LIMITS["memory"],
                         metavar="MB", help="address-space limit of each kernel process, MiB "
                                            f"(default {_DEFAULT_LIMITS['memory']})")
-    parser.add_argument("--sandbox", choices=("bwrap", "none"), default="bwrap",
-                        help="run kernels sandboxed (default) or unconfined ('none': only "
+    parser.add_argument("--sandbox", choices=("bwrap", "container", "none"), default="bwrap",
+                        help="run kernels sandboxed (default); 'container': inside a container "
+                             "that grades one submission (Gradescope), no namespaces, rlimits "
+                             "only, as uid 65534 when run as root; or unconfined ('none': only "
                              "for submissions you trust)")
     parser.add_argument("--backend", choices=("fork", "fresh"), default="fork",
                         help="'fork' (default): kernels forked from a process that has imported "
@@ -106,6 +108,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run_options(grade, cell=_DEFAULT_LIMITS["cell_timeout"],
                      notebook=_DEFAULT_LIMITS["notebook_timeout"])
 
+    commands.add_parser("doctor", help="say what this host offers the sandbox and what to "
+                                       "do to get the rest")
     demo = commands.add_parser("demo", help="release a lesson and grade sample submissions")
     demo.add_argument("--out", type=Path, default=None,
                       help="directory for everything the demo writes (default: a new temporary one)")
@@ -120,12 +124,46 @@ def _options(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     from rootlocus_grader.run.pipeline import GradeOptions
     from rootlocus_grader.sandbox.plan import ResourceLimits, find_bwrap
 
-    if args.sandbox == "bwrap" and args.backend == "fresh":
-        find_bwrap()
+    if args.sandbox == "bwrap":
+        _require_user_namespaces()
+        if args.backend == "fresh":
+            find_bwrap()
     limits = ResourceLimits(cell_timeout=args.cell_timeout,
                             notebook_timeout=args.notebook_timeout, memory_mb=args.memory)
     return GradeOptions(sandbox=args.sandbox, limits=limits, backend=args.backend,
                         figures=args.figures)
+
+
+def _require_user_namespaces() -> None:
+    """Raise a clear error when this host refuses the user namespaces the sandbox is built of."""
+    from rootlocus_grader.sandbox import linux
+    from rootlocus_grader.sandbox.host import CONTAINER_ADVICE, user_namespace_errno
+
+    number = user_namespace_errno()
+    if number:
+        raise SandboxUnavailableError(f"the sandbox cannot be built: {linux.refusal_words(number)}"
+                                      f"; {CONTAINER_ADVICE}")
+
+
+def _doctor(stdout: TextIO) -> int:
+    """Print what this host offers the sandbox (``rootlocus-grader doctor``)."""
+    from rootlocus_grader.sandbox.host import report
+
+    findings = report()
+    for finding in findings:
+        print(finding.line(), file=stdout)
+    by = {finding.topic: finding.ok for finding in findings}
+    if by["per-submission cgroups"]:
+        verdict = "memory, processes (and on cgroup v2 CPU) capped per submission by a cgroup"
+    elif by["rlimits"]:
+        verdict = ("no cgroup: memory capped per process and processes by rlimit only, files by "
+                   "the sandbox's size-capped tmpfs")
+    else:
+        verdict = "no cgroup and no process cap: memory capped per process by rlimit only"
+    if not by["user namespaces"]:
+        verdict += "; no sandbox can be built here (see user namespaces above)"
+    print(f"grading here: {verdict}", file=stdout)
+    return 0
 
 
 class _Progress:
@@ -246,6 +284,8 @@ def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None,
             path = release_lesson(lesson, args.out, _options(args))
             print(f"released {path}", file=stdout)
             return 0
+        if args.command == "doctor":
+            return _doctor(stdout)
         if args.command == "grade":
             _grade(args.lesson, args.submissions, args.out, _options(args), stdout, stderr,
                    jobs=args.jobs, dask=args.dask)

@@ -18,6 +18,7 @@ True
 from __future__ import annotations
 
 import ctypes
+import errno
 import os
 import platform
 
@@ -60,12 +61,43 @@ _PIVOT_ROOT = {"x86_64": 155, "aarch64": 41}
 _libc = ctypes.CDLL(None, use_errno=True)
 
 
+_UNSHARE_REFUSALS = {
+    errno.EPERM: ("user namespaces are refused here: typically a container's seccomp profile "
+                  "(Docker's default refuses unshare), the sysctl "
+                  "kernel.unprivileged_userns_clone=0, or AppArmor's "
+                  "kernel.apparmor_restrict_unprivileged_userns=1"),
+    errno.ENOSPC: ("no user namespace may be made: the sysctl user.max_user_namespaces is 0 "
+                   "(or its limit is reached)"),
+    errno.EINVAL: "this kernel was built without user namespaces",
+    errno.ENOSYS: "this kernel has no unshare system call",
+}
+
+
+def refusal_words(number: int) -> str:
+    """Why ``unshare(CLONE_NEWUSER)`` failed with errno ``number``, for a person.
+
+    Examples
+    --------
+    >>> refusal_words(errno.ENOSPC).split(":")[0]
+    'no user namespace may be made'
+    """
+    return _UNSHARE_REFUSALS.get(number, f"unshare failed with {os.strerror(number)}")
+
+
 def _check(result: int, call: str) -> None:
     if result != 0:
         number = ctypes.get_errno()
-        raise SandboxSetupError(f"{call} failed: {os.strerror(number)} (errno {number}); the "
-                                "fork server's sandbox needs unprivileged user namespaces "
-                                "(sysctl user.max_user_namespaces > 0), or use --backend fresh")
+        why = (f"; {refusal_words(number)}" if call.startswith("unshare")
+               and number in _UNSHARE_REFUSALS else "")
+        raise SandboxSetupError(f"{call} failed: {os.strerror(number)} (errno {number}){why}; "
+                                "the sandbox needs unprivileged user namespaces (sysctl "
+                                "user.max_user_namespaces > 0); in a container that grades one "
+                                "submission use --sandbox container")
+
+
+def try_unshare(flags: int) -> int:
+    """``unshare(2)`` with ``flags``: 0 when it worked, else its errno (nothing raised)."""
+    return 0 if _libc.unshare(ctypes.c_int(flags)) == 0 else ctypes.get_errno()
 
 
 def _bytes(text: str | None) -> bytes | None:
