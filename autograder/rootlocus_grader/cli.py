@@ -122,8 +122,17 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _options(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     from rootlocus_grader.run.pipeline import GradeOptions
-    from rootlocus_grader.sandbox.plan import ResourceLimits, find_bwrap
+    from rootlocus_grader.sandbox.plan import (
+        CONTAINER_UID,
+        ResourceLimits,
+        container_user,
+        find_bwrap,
+        python_roots,
+        require_reachable,
+    )
 
+    if args.sandbox == "container" and container_user() is not None:
+        require_reachable(python_roots(), CONTAINER_UID)
     if args.sandbox == "bwrap":
         _require_user_namespaces()
         if args.backend == "fresh":

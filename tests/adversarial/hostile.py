@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import copy
 import os
+import sys
 import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -35,6 +36,32 @@ def require(ok: bool, why: str) -> None:
     if IN_CI:
         pytest.fail(f"CI needs this: {why}")
     pytest.skip(why)
+
+
+EXPOSE = r"""
+set -eu
+hold=$1; base=$2; blocked=$3; shift 3
+mount --bind "$base" "$hold"
+mount -t tmpfs -o mode=0755,size=1m rlg-expose "$blocked"
+mkdir -p "$base"
+mount --move "$hold" "$base"
+exec "$@"
+"""
+"""Run as root in a mount namespace of the test's own: cover the directory that hides the
+Python installation from other users (``/root`` for a pyenv Python) with a tmpfs holding only
+that installation, then run the command. Nothing on the host changes."""
+
+
+def python_reachable(command: list[str], hold: Path) -> list[str]:
+    """``command`` (run by root) in a mount namespace where every user can reach the Python
+    installation running the tests; ``hold`` is an empty directory it may use. Unchanged when
+    they can already."""
+    base = Path(sys.base_prefix).resolve()
+    hidden = [p for p in [*reversed(base.parents), base] if os.stat(p).st_mode & 0o005 != 0o005]
+    if not hidden:
+        return command
+    return ["unshare", "--mount", "--propagation", "private", "sh", "-c", EXPOSE, "expose",
+            str(hold), str(base), str(hidden[0]), *command]
 
 
 REPO = Path(__file__).resolve().parents[2]

@@ -109,31 +109,6 @@ def _readable_by_others(path: Path) -> bool:
     return all(os.stat(p).st_mode & 0o005 == 0o005 for p in [path, *path.parents])
 
 
-EXPOSE = r"""
-set -eu
-hold=$1; base=$2; blocked=$3; shift 3
-mount --bind "$base" "$hold"
-mount -t tmpfs -o mode=0755,size=1m rlg-expose "$blocked"
-mkdir -p "$base"
-mount --move "$hold" "$base"
-exec "$@"
-"""
-"""Run as root in a mount namespace of the test's own: cover the directory that hides the
-Python installation from other users (``/root`` for a pyenv Python) with a tmpfs holding only
-that installation, then run the command. Nothing on the host changes."""
-
-
-def _as_user(uid: int, gid: int, command: list[str], hold: Path) -> list[str]:
-    """``command`` run as ``uid``/``gid`` by root, the Python installation made reachable."""
-    drop = ["setpriv", f"--reuid={uid}", f"--regid={gid}", "--clear-groups", "--", *command]
-    base = Path(sys.base_prefix).resolve()
-    hidden = [p for p in [*reversed(base.parents), base] if os.stat(p).st_mode & 0o005 != 0o005]
-    if not hidden:
-        return drop
-    return ["unshare", "--mount", "--propagation", "private", "sh", "-c", EXPOSE, "expose",
-            str(hold), str(base), str(hidden[0]), *drop]
-
-
 @pytest.fixture(scope="module", params=["fork", "fresh"])
 def graded(request) -> dict:
     h.require(shutil.which("bwrap") is not None, "bubblewrap (bwrap) is not installed")
@@ -178,7 +153,8 @@ def _grade_as(uid: int, gid: int, name: str, backend: str, root: Path) -> dict:
                "--cell-timeout", "60", "--notebook-timeout", "200"]
     if uid != os.getuid():
         (root / "hold").mkdir()
-        command = _as_user(uid, gid, command, root / "hold")
+        drop = ["setpriv", f"--reuid={uid}", f"--regid={gid}", "--clear-groups", "--"]
+        command = h.python_reachable([*drop, *command], root / "hold")
     watcher = _ShmWatcher()
     try:
         done = subprocess.run(command, env=environment, cwd=work, capture_output=True, text=True,

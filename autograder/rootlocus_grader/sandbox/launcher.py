@@ -256,7 +256,10 @@ def main(argv: list[str]) -> None:  # pragma: no cover - becomes the kernel
     then run the kernel."""
     launch = parse_arguments(argv)
     apply_limits(launch.limits)
-    if launch.user is not None:
+    if launch.user is not None:   # the grader wrote the connection file for itself alone
+        arguments = list(launch.kernel_arguments)
+        if "-f" in arguments[:-1]:
+            os.chown(arguments[arguments.index("-f") + 1], *launch.user)
         become(launch.user)
     if sys.path and sys.path[0] in ("", os.getcwd()):
         del sys.path[0]              # as ipykernel_launcher does: the cwd is not importable

@@ -186,6 +186,29 @@ def container_user() -> tuple[int, int] | None:
     return (CONTAINER_UID, CONTAINER_UID) if os.getuid() == 0 else None
 
 
+def require_reachable(paths: tuple[Path, ...], uid: int) -> None:
+    """Check that user ``uid`` (not the owner) can enter and read every one of ``paths``.
+
+    Raises
+    ------
+    SandboxUnavailableError
+        Naming the first directory that keeps it out and what to do.
+
+    Examples
+    --------
+    >>> require_reachable((Path("/usr"),), CONTAINER_UID)
+    """
+    for path in paths:
+        for step in [*reversed(path.parents), path]:
+            mode = step.stat().st_mode
+            if mode & 0o005 != 0o005:
+                raise SandboxUnavailableError(
+                    f"--sandbox container runs the kernel as uid {uid}, which cannot enter "
+                    f"{step} (mode {mode & 0o777:04o}) on the way to {path}; install Python and "
+                    "the kit where every user may read them (for example /usr/local or /opt), "
+                    f"or allow it with 'chmod o+rx {step}'")
+
+
 def find_bwrap() -> str:
     """Return the path of the ``bwrap`` executable.
 
