@@ -168,7 +168,9 @@ def _grade_as(uid: int, gid: int, name: str, backend: str, root: Path) -> dict:
         executed = nbformat.read(str(path), as_version=4)
         texts[path.stem] = "\n".join(str(o.get("text", "")) for c in executed.cells
                                      for o in c.get("outputs", []))
+    feedback = {p.stem: p.read_text() for p in (out / "feedback").glob("*.html")}
     return {"user": name, "backend": backend, "results": results, "texts": texts,
+            "feedback": feedback,
             "stdout": done.stdout, "stderr": done.stderr, "shm": watcher,
             "left": sorted(os.listdir("/dev/shm"))}
 
@@ -202,6 +204,8 @@ def test_every_submission_is_graded_and_says_which_limits_held(graded):
                     "memory 2 GiB, 64 processes and 1 CPU by cgroup v2",
                     "memory 2 GiB and 64 processes by cgroup v2"), held
     assert f"limits: {held}" in graded["stdout"]
+    assert all(f"Limits while it ran: {held}" in page for page in graded["feedback"].values())
+    assert set(graded["feedback"]) == set(graded["results"])
 
 
 @pytest.mark.kernel

@@ -117,6 +117,7 @@ def cgroups(root: Path = CGROUP_ROOT) -> list[Finding]:
     found = []
     mountinfo = Path("/proc/self/mountinfo").read_text()
     unified = [m for m in cgroup2_mounts(mountinfo) if m == root or root in m.parents]
+    usable = False
     if unified:
         offered = (unified[0] / "cgroup.controllers").read_text().split() \
             if (unified[0] / "cgroup.controllers").exists() else []
@@ -129,9 +130,10 @@ def cgroups(root: Path = CGROUP_ROOT) -> list[Finding]:
         found.append(Finding("cgroup v2", False, f"not mounted at {root}",
                              "mount the unified hierarchy (systemd.unified_cgroup_hierarchy=1)"))
     legacy = [name for name in ("pids", "memory") if (root / name / "cgroup.procs").exists()]
-    found.append(Finding("cgroup v1", len(legacy) == 2,
-                         f"hierarchies: {' '.join(legacy) or 'none'}",
-                         "" if legacy else "(not needed on a cgroup v2 host)"))
+    if legacy or not (unified and usable):
+        found.append(Finding("cgroup v1", len(legacy) == 2,
+                             f"hierarchies: {' '.join(legacy) or 'none'}",
+                             "mount the pids and memory hierarchies, or use cgroup v2"))
     parent = find_parent(root)
     if isinstance(parent, CgroupParent):
         how = " (the grader moves itself into a leaf of its own first)" if parent.move_self \
