@@ -54,6 +54,7 @@ from rootlocus_grader.errors import SandboxSetupError
 from rootlocus_grader.sandbox.plan import (
     DEV_BYTES,
     DEV_INODES,
+    IPC_LIMITS,
     SANDBOX_GID,
     SANDBOX_HOSTNAME,
     SANDBOX_UID,
@@ -93,6 +94,19 @@ def enter_namespaces(outer_uid: int, outer_gid: int) -> None:
         except OSError as error:
             raise SandboxSetupError(f"writing /proc/self/{name} failed ({error.strerror}); "
                                     "use --backend fresh on this machine") from None
+    limit_ipc()
+
+
+def limit_ipc() -> None:
+    """Give this process's (new) IPC namespace the caps of
+    :data:`~rootlocus_grader.sandbox.plan.IPC_LIMITS`. Kernels older than 5.19 let only the
+    host's root change them; there they are left as they are (the memory cgroup, where there
+    is one, still counts every segment)."""
+    for name, value in IPC_LIMITS:
+        try:
+            Path(f"/proc/sys/{name}").write_text(f"{value}\n")
+        except PermissionError:
+            return
 
 
 def _remount_readonly(path: str) -> None:

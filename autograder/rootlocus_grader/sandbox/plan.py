@@ -75,6 +75,13 @@ SHM_BYTES = 32 * 1024 * 1024
 """Size cap of the sandbox's ``/dev/shm`` tmpfs (POSIX shared memory and semaphores)."""
 SHM_INODES = 1024
 """Inode cap of the sandbox's ``/dev/shm`` tmpfs (fork backend only: see :class:`Mount`)."""
+IPC_LIMITS = (("kernel/shmmax", SHM_BYTES), ("kernel/shmall", SHM_BYTES // 4096),
+              ("kernel/shmmni", 64), ("kernel/msgmni", 16))
+"""System V IPC caps of the sandbox's own IPC namespace (``/proc/sys`` name, value; ``shmall``
+in 4 KiB pages): its shared memory segments may hold :data:`SHM_BYTES` in all, as its
+``/dev/shm`` may, and it may have 16 message queues (of 16 KiB each by default). They hold
+without a memory cgroup. Fork backend only: under bubblewrap the IPC namespace belongs to a
+user namespace the sandbox holds no capability in, so there only the memory cgroup bounds it."""
 DEV_BYTES = 1024 * 1024
 """Size cap of the tmpfs holding the sandbox's ``/dev`` (its device nodes and links; fork
 backend: under bubblewrap ``/dev`` is made read-only instead)."""
