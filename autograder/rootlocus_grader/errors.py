@@ -80,8 +80,8 @@ class ClusterError(RuntimeError):
 
 
 class CgroupUnavailableError(RuntimeError):
-    """Per-submission cgroups (v1 ``pids`` and ``memory`` controllers) cannot be used, so the
-    grader cannot cap a submission's processes and memory; raised where that is required (in
+    """Per-submission cgroups (v2, or v1 ``pids`` and ``memory``) cannot be used, so the grader
+    cannot cap a submission's processes and memory as a whole; raised where that is required (in
     CI), elsewhere a warning is given. The message says what is missing and how to provide it."""
 
 

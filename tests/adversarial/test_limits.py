@@ -1,4 +1,7 @@
-"""Per-submission cgroups (rootlocus_grader.sandbox.limits) on their own, with plain processes."""
+"""Per-submission cgroups (rootlocus_grader.sandbox.limits) on their own, with plain processes.
+
+They run on whatever hierarchy the host has (v2 where its controllers are there, else v1):
+``tests/hosts/cgroup2_vm.sh`` runs them on a cgroup v2 VM as root and as a delegated user."""
 
 from __future__ import annotations
 

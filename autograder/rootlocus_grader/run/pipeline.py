@@ -80,7 +80,7 @@ class GradeOptions:
     Attributes
     ----------
     sandbox
-        ``"bwrap"`` (default: sandboxed) or ``"none"``.
+        ``"bwrap"`` (default: sandboxed), ``"container"`` (one submission per container) or ``"none"``.
     limits
         Time and resource limits per notebook.
     backend
