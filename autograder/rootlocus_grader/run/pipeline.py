@@ -80,7 +80,8 @@ class GradeOptions:
     Attributes
     ----------
     sandbox
-        ``"bwrap"`` (default: sandboxed), ``"container"`` (one submission per container) or ``"none"``.
+        ``"bwrap"`` (default: sandboxed), ``"container"`` (one submission per container)
+        or ``"none"``.
     limits
         Time and resource limits per notebook.
     backend
