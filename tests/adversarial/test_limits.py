@@ -15,7 +15,12 @@ import pytest
 
 import hostile as h
 from rootlocus_grader.errors import CgroupUnavailableError
-from rootlocus_grader.sandbox.limits import V2_REQUIRED, CgroupLimits, cgroup_support, submission_cgroup
+from rootlocus_grader.sandbox.limits import (
+    V2_REQUIRED,
+    CgroupLimits,
+    cgroup_support,
+    submission_cgroup,
+)
 
 
 FORK_UNTIL_REFUSED = """

@@ -1,4 +1,4 @@
-"""What this host offers the sandbox, found by trying it: the facts behind ``rootlocus-grader doctor``.
+"""What this host offers the sandbox, found by trying it (``rootlocus-grader doctor``).
 
 Each probe returns a :class:`Finding`: what was looked at, whether it is there, what was found
 and, when it is missing, what to do to get it. The probes try the real thing (a child process
@@ -25,7 +25,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from rootlocus_grader.sandbox import linux
-from rootlocus_grader.sandbox.limits import CGROUP_ROOT, V2_REQUIRED, CgroupParent, cgroup2_mounts, find_parent
+from rootlocus_grader.sandbox.limits import (
+    CGROUP_ROOT,
+    V2_REQUIRED,
+    CgroupParent,
+    cgroup2_mounts,
+    find_parent,
+)
 
 CONTAINER_ADVICE = ("in a container that grades one submission (such as a Gradescope "
                     "autograder) run 'rootlocus-grader grade --sandbox container ...'; elsewhere "

@@ -162,7 +162,8 @@ class Cgroup:
         >>> cgroup = Cgroup(name="g", version=1, controllers=("pids", "memory"),
         ...                 directories=(Path("/cg/pids/g"), Path("/cg/memory/g")))
         >>> cgroup.wrap(["true"])[3:]
-        ['rootlocus-grader-join', '2', '/cg/pids/g/cgroup.procs', '/cg/memory/g/cgroup.procs', 'true']
+        ['rootlocus-grader-join', '2', '/cg/pids/g/cgroup.procs', '/cg/memory/g/cgroup.procs',
+         'true']
         """
         procs = self.procs_files
         return ["/bin/sh", "-c", _JOIN, "rootlocus-grader-join", str(len(procs)), *procs,
@@ -472,8 +473,9 @@ def find_parent(root: Path = CGROUP_ROOT) -> CgroupParent | str:
 
     Examples
     --------
-    >>> find_parent(Path("/nonexistent"))
-    "no cgroup v2 hierarchy is mounted at /nonexistent; the 'pids' hierarchy is not at /nonexistent/pids"
+    >>> print(find_parent(Path("/nonexistent")).replace("; ", ";\\n"))
+    no cgroup v2 hierarchy is mounted at /nonexistent;
+    the 'pids' hierarchy is not at /nonexistent/pids
     """
     unified = _v2_parent(root)
     if isinstance(unified, CgroupParent):
