@@ -5,8 +5,9 @@
 #   sudo bash tests/hosts/cgroup2_vm.sh [VM_DIR]      (by hand, as root)
 #
 # RLG_VM_ACCEL=tcg emulates the CPU where KVM cannot boot the guest (nested virtualisation that
-# hangs before the kernel's first message): many times slower. RLG_BACKEND=fresh grades with
-# the bubblewrap backend instead of the fork server.
+# hangs before the kernel's first message): many times slower, enough for the cgroup tests but
+# not for grading, whose kernels then do not start within the grader's start-up timeouts.
+# RLG_BACKEND=fresh grades with the bubblewrap backend instead of the fork server.
 #
 # Needs /dev/kvm and Debian's qemu-system-x86, mmdebstrap and e2fsprogs (apt-get install
 # qemu-system-x86 mmdebstrap e2fsprogs); the root file system is built from Debian's packages
