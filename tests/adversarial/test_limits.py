@@ -161,3 +161,22 @@ def test_the_cgroup_in_use_is_the_one_the_host_offers(usable):
                 assert (directory / "cpu.max").read_text().split() == ["50000", "100000"]
             swap = directory / "memory.swap.max"
             assert not swap.exists() or swap.read_text().split() == ["0"]
+
+
+def test_doctor_says_what_this_host_offers_and_what_grading_here_gets():
+    import io
+
+    from rootlocus_grader.cli import main
+
+    out = io.StringIO()
+    assert main(["doctor"], stdout=out) == 0
+    lines = out.getvalue().splitlines()
+    topics = [line.split(":")[0] for line in lines if line[:4] in ("ok  ", "no  ")]
+    assert [t[4:] for t in topics][:3] == ["user namespaces", "bubblewrap", "cgroup v2"]
+    cgroups = next(line for line in lines if line[4:].startswith("per-submission cgroups"))
+    why = cgroup_support()
+    assert cgroups.startswith("ok  " if not why else "no  ")
+    assert (why in cgroups) if why else ("cgroup v" in cgroups)
+    verdict = lines[-1]
+    assert verdict.startswith("grading here: ")
+    assert ("by a cgroup" in verdict) == (not why)

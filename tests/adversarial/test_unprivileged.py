@@ -256,3 +256,31 @@ def test_home_and_tmp_stop_at_their_tmpfs_caps(graded):
         errors = [error for _size, error in report[where]]
         assert "ENOSPC" in errors, (where, report[where])
         assert cap - 24 * MIB < sum(sizes) <= cap, (where, sizes)
+
+
+@pytest.mark.sandbox
+def test_doctor_run_by_an_ordinary_user_finds_rlimits_hold_and_says_how_to_get_a_cgroup():
+    h.require(os.getuid() != 0 or shutil.which("setpriv") is not None,
+              "setpriv (util-linux) is needed to run as an ordinary user")
+    uid, gid, _name = _ordinary_user()
+    root = Path(tempfile.mkdtemp(prefix="rlg-doctor-"))
+    try:
+        command = [sys.executable, "-m", "rootlocus_grader", "doctor"]
+        if uid != os.getuid():
+            (root / "hold").mkdir()
+            drop = ["setpriv", f"--reuid={uid}", f"--regid={gid}", "--clear-groups", "--"]
+            command = h.python_reachable([*drop, *command], root / "hold")
+        done = subprocess.run(command, capture_output=True, text=True, timeout=300, cwd="/",
+                              env={"PATH": "/usr/bin:/bin", "HOME": "/", "LANG": "C.UTF-8"})
+    finally:
+        shutil.rmtree(root, ignore_errors=True)
+    assert done.returncode == 0, done.stderr
+    assert "ok  rlimits: RLIMIT_AS, RLIMIT_FSIZE, RLIMIT_CPU and RLIMIT_NPROC" in done.stdout
+    cgroups = next(line for line in done.stdout.splitlines()
+                   if line[4:].startswith("per-submission cgroups"))
+    if cgroups.startswith("no  "):
+        assert "Delegate=yes" in done.stdout
+        assert done.stdout.splitlines()[-1].startswith("grading here: no cgroup: memory capped "
+                                                       "per process and processes by rlimit only")
+    else:
+        assert "cgroup v2 below" in cgroups          # only v2 is ever delegated to a user
