@@ -41,9 +41,8 @@ def test_tmpfs_comes_before_binds_under_tmp_and_the_repository_is_not_bound():
                       limits=ResourceLimits(), python="/usr/bin/python3",
                       readonly=(Path("/opt/py"),))
     argv = bwrap_command(plan, bwrap="bwrap", connection_file="/tmp/rlg-x/run/k.json")
-    tmpfs = argv.index("--tmpfs")
+    tmpfs = next(i for i, a in enumerate(argv) if a == "--tmpfs" and argv[i + 1] == "/tmp")
     binds = [argv[i + 1] for i, a in enumerate(argv) if a in ("--bind", "--ro-bind")]
-    assert argv[tmpfs + 1] == "/tmp"
     assert all(argv.index(path) > tmpfs for path in binds if path.startswith("/tmp"))
     assert set(binds) == {"/usr", "/opt/py", "/tmp/rlg-x/run",
                           "/tmp/rlg-x/scratch/submission.ipynb"} | {
