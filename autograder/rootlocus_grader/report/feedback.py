@@ -101,6 +101,8 @@ def feedback_html(row: Row, *, title: str, figures: Mapping[str, bytes] | None =
     if result.status == "tampered":
         parts.append(f'<div class="tampered"><b>Marked tampered</b>'
                      f'<p class="message">{escape(result.message)}</p></div>')
+    if result.limits:
+        parts.append(f'<p class="limits">Limits while it ran: {escape(result.limits)}</p>')
     if result.notes:
         items = "".join(f"<li>{escape(note)}</li>" for note in result.notes)
         parts.append(f'<div class="notes"><b>Notes</b><ul>{items}</ul></div>')

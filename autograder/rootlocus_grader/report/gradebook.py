@@ -201,4 +201,7 @@ def summary_line(rows: Sequence[Row], *, reused: int = 0) -> str:
             line += f", {count} {word}"
     if reused:
         line += f"; {reused} reused from an earlier run"
+    held = sorted({r.limits for r in results if r.limits})
+    if held:
+        line += f"; limits: {' | '.join(held)}"
     return line

@@ -116,6 +116,8 @@ class SubmissionResult:
     report_errors
         What went wrong while writing this submission's reports (a figure that could not be
         drawn, a page that could not be rendered): for the instructor, costing no points.
+    limits
+        The caps that held while it ran and what enforced them ("" when it did not run).
     """
 
     name: str
@@ -133,6 +135,7 @@ class SubmissionResult:
     submitted: str = ""
     marked_late: bool = False
     report_errors: tuple[str, ...] = ()
+    limits: str = ""
 
     @property
     def total(self) -> float:
