@@ -55,6 +55,7 @@ from typing import Any
 import numpy as np
 import sympy
 
+from .approx import numeric
 from .errors import LocusSignError, SymbolicCoefficientsError, UndefinedGainError
 from .openloop import OpenLoop
 from .symbols import s
@@ -695,8 +696,7 @@ class EvansRules:
             gains = self._float.event_gains
         else:
             loop = self._exact
-            gains = [float(p.gain) for p in loop.breakaway_points]
-            gains += [float(c.gain) for c in loop.crossings]
+            gains = list(loop.breakaway_gains + loop.crossing_gains)
             if self.escape_gain is not None:
                 gains.append(float(self.escape_gain))
         return _select_gains(gains, sign)
@@ -732,7 +732,12 @@ class EvansRules:
 # ====================================================================== exact backend
 @dataclass(frozen=True)
 class _ExactLoop:
-    """The root-dependent rules of a loop with rational coefficients, computed by sympy."""
+    """The root-dependent rules of a loop with rational coefficients, computed by sympy.
+
+    Every polynomial is factored and its roots isolated once; their double-precision values
+    (for sorting and for the numeric parts of the rules) come from :func:`numeric`, never
+    from sympy's refinement.
+    """
 
     poles: tuple[sympy.Expr, ...]
     zeros: tuple[sympy.Expr, ...]
@@ -742,25 +747,38 @@ class _ExactLoop:
     real_critical_points: list[tuple[sympy.Expr, int]]
     breakaway_points: tuple[BreakawayPoint, ...]
     crossings: tuple[AxisCrossing, ...]
+    breakaway_gains: tuple[float, ...]
+    crossing_gains: tuple[float, ...]
 
     @classmethod
     def build(cls, den: sympy.Poly, num: sympy.Poly) -> _ExactLoop:
         common = sympy.gcd(den, num)
-        den1, num1 = den.quo(common), num.quo(common)
-        moving_poles, moving_zeros = _grouped(_exact_roots(den1)), _grouped(_exact_roots(num1))
+        if common.degree() > 0:
+            den1, num1 = den.quo(common), num.quo(common)
+            poles, zeros, fixed = _exact_roots(den), _exact_roots(num), _exact_roots(common)
+            moving_pole_roots, moving_zero_roots = _exact_roots(den1), _exact_roots(num1)
+        else:
+            den1, num1 = den, num
+            poles, zeros, fixed = _exact_roots(den), _exact_roots(num), ()
+            moving_pole_roots, moving_zero_roots = poles, zeros
+        moving_poles, moving_zeros = _grouped(moving_pole_roots), _grouped(moving_zero_roots)
         real_points = sorted(((r, m) for r, m in moving_poles + moving_zeros if r.is_real),
-                             key=lambda item: item[0])
+                             key=lambda item: numeric(item[0]))
         merged: list[tuple[sympy.Expr, int]] = []
         for root, multiplicity in real_points:
             if merged and merged[-1][0] == root:
                 merged[-1] = (root, merged[-1][1] + multiplicity)
             else:
                 merged.append((root, multiplicity))
+        breakaways = _exact_breakaways(den1, num1)
+        crossings = _exact_crossings(den1, num1)
         return cls(
-            poles=_exact_roots(den), zeros=_exact_roots(num), fixed=_exact_roots(common),
+            poles=poles, zeros=zeros, fixed=fixed,
             moving_poles=moving_poles, moving_zeros=moving_zeros, real_critical_points=merged,
-            breakaway_points=_exact_breakaways(den1, num1),
-            crossings=_exact_crossings(den1, num1),
+            breakaway_points=tuple(p for p, _ in breakaways),
+            crossings=tuple(c for c, _ in crossings),
+            breakaway_gains=tuple(g for _, g in breakaways),
+            crossing_gains=tuple(g for _, g in crossings),
         )
 
 
@@ -776,24 +794,10 @@ def _exact_roots(poly: sympy.Poly) -> tuple[sympy.Expr, ...]:
 
 
 def _approx(value: Root) -> complex:
-    """A double-precision value of a root, cheap even for a complex ``CRootOf``.
-
-    sympy refines a complex ``CRootOf`` slowly; instead numpy's roots of its (irreducible,
-    so square-free) polynomial are computed and the one inside the root's isolating
-    rectangle is taken.
-    """
+    """A double-precision value of a root or gain (see :func:`rootlocus.approx.numeric`)."""
     if not isinstance(value, sympy.Basic):
         return complex(value)
-    if not isinstance(value, sympy.CRootOf) or value.is_real:
-        return complex(value.evalf(17))
-    candidates = np.roots([float(c) for c in value.poly.all_coeffs()])
-    box = value._get_interval()  # isolating rectangle: exactly one root inside
-    low = complex(float(box.ax), float(box.ay))
-    high = complex(float(box.bx), float(box.by))
-    centre = (low + high) / 2
-    inside = [c for c in candidates
-              if low.real <= c.real <= high.real and low.imag <= c.imag <= high.imag]
-    return complex(min(inside or list(candidates), key=lambda c: abs(c - centre)))
+    return complex(numeric(value))
 
 
 def _grouped(roots: Sequence[Root]) -> list[tuple[Any, int]]:
@@ -813,35 +817,62 @@ def _tidy(value: sympy.Expr) -> sympy.Expr:
     return sympy.radsimp(sympy.expand(value))
 
 
-def _exact_breakaways(den: sympy.Poly, num: sympy.Poly) -> tuple[BreakawayPoint, ...]:
+def _exact_breakaways(den: sympy.Poly, num: sympy.Poly) -> list[tuple[BreakawayPoint, float]]:
+    """Breakaway points with the double-precision value of each gain, sorted by gain."""
     candidate = num * den.diff(s) - num.diff(s) * den
     if candidate.is_zero:
-        return ()
+        return []
     both = den * num
     while True:  # remove every root shared with d or n (repeated poles and zeros)
         shared = sympy.gcd(candidate, both)
         if shared.degree() <= 0:
             break
         candidate = candidate.quo(shared)
-    points: list[BreakawayPoint] = []
-    den_array = np.array([complex(c) for c in den.all_coeffs()])
-    num_array = np.array([complex(c) for c in num.all_coeffs()])
+    found: list[tuple[BreakawayPoint, float, tuple[int, float, float]]] = []
+    den_array = np.array([float(c) for c in den.all_coeffs()])
+    num_array = np.array([float(c) for c in num.all_coeffs()])
+
+    def real_gain(point: complex) -> complex | None:
+        value = complex(-np.polyval(den_array, point) / np.polyval(num_array, point))
+        return None if abs(value.imag) > _GAIN_IMAG_RTOL * max(abs(value), 1e-300) else value
+
     _, factors = candidate.sqf_list()
     for factor, order in factors:
-        resultant = sympy.Poly(sympy.resultant(factor.as_expr(), (den + _K * num).as_expr(), s), _K)
-        real_gains = resultant.real_roots()
-        for root in factor.all_roots():
+        if factor.degree() <= 0:
+            continue
+        real_roots = factor.real_roots()
+        complex_count = factor.degree() - len(real_roots)
+        # Complex roots are isolated exactly only if one of them has a real gain (rare).
+        coefficients = np.array([float(c) for c in factor.all_coeffs()])
+        estimates = np.roots(coefficients)
+        by_imag = np.argsort(np.abs(estimates.imag), kind="stable")
+        complex_estimates = estimates[by_imag[len(real_roots):]] if complex_count else []
+        roots = list(real_roots)
+        if any(real_gain(complex(z)) is not None for z in complex_estimates):
+            roots += [r for r in factor.all_roots() if not r.is_real]
+        for root in roots:
             point = _approx(root)
-            value = complex(-np.polyval(den_array, point) / np.polyval(num_array, point))
-            if abs(value.imag) > _GAIN_IMAG_RTOL * max(abs(value), 1e-300):
+            value = real_gain(point)
+            if value is None:
                 continue
             if root.is_real:
                 gain = _tidy(-den.as_expr().subs(s, root) / num.as_expr().subs(s, root))
             else:
-                gain = min(real_gains, key=lambda g: abs(float(g) - value.real))
-            points.append(BreakawayPoint(s=root, gain=gain, multiplicity=order + 1))
-    keys = {id(p): (float(p.gain), *_root_key(p.s)) for p in points}
-    return tuple(sorted(points, key=lambda p: keys[id(p)]))
+                gain = _nearest_real_root(_breakaway_gain_polynomial(factor, den, num), value.real)
+            point_key = _root_key(root)
+            found.append((BreakawayPoint(s=root, gain=gain, multiplicity=order + 1), value.real,
+                          point_key))
+    found.sort(key=lambda item: (item[1], *item[2]))
+    return [(point, gain) for point, gain, _ in found]
+
+
+def _breakaway_gain_polynomial(factor: sympy.Poly, den: sympy.Poly, num: sympy.Poly) -> sympy.Poly:
+    """The polynomial in K whose roots are the gains d + K n = 0 at the roots of ``factor``."""
+    return sympy.Poly(sympy.resultant(factor.as_expr(), (den + _K * num).as_expr(), s), _K)
+
+
+def _nearest_real_root(poly: sympy.Poly, value: float) -> sympy.Expr:
+    return min(poly.real_roots(), key=lambda g: abs(numeric(g) - value))
 
 
 def _jw_parts(poly: sympy.Poly) -> tuple[sympy.Poly, sympy.Poly]:
@@ -862,11 +893,13 @@ def _jw_parts(poly: sympy.Poly) -> tuple[sympy.Poly, sympy.Poly]:
     return sympy.Poly(real, omega), sympy.Poly(imag, omega)
 
 
-def _exact_crossings(den: sympy.Poly, num: sympy.Poly) -> tuple[AxisCrossing, ...]:
-    crossings: list[AxisCrossing] = []
+def _exact_crossings(den: sympy.Poly, num: sympy.Poly) -> list[tuple[AxisCrossing, float]]:
+    """Imaginary-axis crossings with the double-precision value of each gain."""
+    crossings: list[tuple[AxisCrossing, float, float]] = []
     d0, n0 = den.eval(0), num.eval(0)
     if den.degree() > 0 and d0 != 0 and n0 != 0:
-        crossings.append(AxisCrossing(omega=sympy.Integer(0), gain=sympy.cancel(-d0 / n0)))
+        gain = sympy.cancel(-d0 / n0)
+        crossings.append((AxisCrossing(omega=sympy.Integer(0), gain=gain), numeric(gain), 0.0))
     d_re, d_im = _jw_parts(den)
     n_re, n_im = _jw_parts(num)
     x = sympy.Symbol("x")
@@ -877,9 +910,13 @@ def _exact_crossings(den: sympy.Poly, num: sympy.Poly) -> tuple[AxisCrossing, ..
                  if power % 2 == shift]
         return sympy.Poly(sum(terms, sympy.Integer(0)), x)
 
+    def finish() -> list[tuple[AxisCrossing, float]]:
+        crossings.sort(key=lambda item: (item[2], item[1]))
+        return [(crossing, gain) for crossing, gain, _ in crossings]
+
     crossing = d_im * n_re - d_re * n_im
     if crossing.is_zero:
-        return tuple(crossings)
+        return finish()
     reduced = in_x(crossing, shift=1)
     gain_num = in_x(d_re * n_re + d_im * n_im)
     gain_den = in_x(n_re**2 + n_im**2)
@@ -890,13 +927,18 @@ def _exact_crossings(den: sympy.Poly, num: sympy.Poly) -> tuple[AxisCrossing, ..
             break
         reduced = reduced.quo(shared)
     if reduced.degree() <= 0:
-        return tuple(crossings)
-    for root in sorted(set(reduced.real_roots())):
-        if not root.is_positive:
+        return finish()
+    gain_num_array = np.array([float(c) for c in gain_num.all_coeffs()])
+    gain_den_array = np.array([float(c) for c in gain_den.all_coeffs()])
+    for root in dict.fromkeys(reduced.real_roots()):  # increasing, without repeats
+        value = numeric(root)
+        if not (root.is_positive if root.is_Rational else value > 0):
             continue
         gain = _tidy(-gain_num.as_expr().subs(x, root) / gain_den.as_expr().subs(x, root))
-        crossings.append(AxisCrossing(omega=_tidy(sympy.sqrt(root)), gain=gain))
-    return tuple(sorted(crossings, key=lambda c: (float(c.omega), float(c.gain))))
+        gain_value = float(-np.polyval(gain_num_array, value) / np.polyval(gain_den_array, value))
+        crossings.append((AxisCrossing(omega=_tidy(sympy.sqrt(root)), gain=gain), gain_value,
+                          math.sqrt(value)))
+    return finish()
 
 
 # ====================================================================== float backend
@@ -1168,8 +1210,8 @@ def _fmt_interval(interval: sympy.Interval) -> str:
 def _summary_lines(rules: EvansRules) -> list[str]:
     loop = rules.openloop
     lines = [f"Locus of d(s) + k n(s) = 0 with n(s) = {loop.num.as_expr()}, d(s) = {loop.den.as_expr()}"]
-    numeric = rules.kind != "symbolic"
-    if numeric:
+    has_numbers = rules.kind != "symbolic"
+    if has_numbers:
         poles = ", ".join(_fmt(p) for p in rules.poles) or "none"
         zeros = ", ".join(_fmt(z) for z in rules.zeros) or "none"
         lines.append(f"  {rules.branches} branches; poles: {poles}; zeros: {zeros}; "
@@ -1190,15 +1232,15 @@ def _summary_lines(rules: EvansRules) -> list[str]:
         else:
             lines.append("  asymptotes: " + ", ".join(str(a) for a in asymptotes.degrees)
                          + f" deg about {_fmt(asymptotes.centroid)}")
-        if not numeric:
+        if not has_numbers:
             continue
         segments = rules.real_axis_segments(sign)
         lines.append("  real axis: " + (", ".join(_fmt_interval(i) for i in segments) or "none"))
-        points = [p for p in rules.breakaway_points if float(p.gain) * sign > 0]
+        points = [p for p in rules.breakaway_points if numeric(p.gain) * sign > 0]
         lines.append("  breakaway points: " + (", ".join(
             f"s = {_fmt(p.s)} at K = {_fmt(p.gain)} ({p.multiplicity} branches)" for p in points)
             or "none"))
-        crossings = [c for c in rules.imaginary_axis_crossings if float(c.gain) * sign > 0]
+        crossings = [c for c in rules.imaginary_axis_crossings if numeric(c.gain) * sign > 0]
         lines.append("  imaginary-axis crossings: " + (", ".join(
             f"omega = {_fmt(c.omega)} at K = {_fmt(c.gain)}" for c in crossings) or "none"))
         angles = rules.departure_angles(sign)

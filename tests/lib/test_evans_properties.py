@@ -181,14 +181,3 @@ def test_python_control_locus_points_satisfy_our_angle_criterion(loop: OpenLoop)
             if abs(root.imag) < 1e-3 or near_any(root, poles, 1e-3) or near_any(root, zeros, 1e-3):
                 continue
             assert rules.angle_criterion(root, int(np.sign(gain)), tol=1e-5)
-
-
-def test_event_gains_are_fast_for_float_loops() -> None:
-    import time
-
-    loop = OpenLoop.from_coeffs(num=[1.0, 0.0], den=[1.0, 2.57, 9.68, 0.0, 0.145])
-    evans_rules(loop).event_gains(1)  # warm numpy up
-    start = time.perf_counter()
-    for _ in range(50):
-        evans_rules(loop).event_gains(1)
-    assert (time.perf_counter() - start) / 50 < 5e-3

@@ -1,0 +1,96 @@
+"""Benchmark: Evans' rules of exact (rational) loops against the same loops in floating point.
+
+Run with ``.venv/bin/python bench/evans.py``. It builds a fixed set of random loops (seed 14,
+degrees 2 to 6 of d(s), small integer coefficients, deg n < deg d), and for each loop times
+every rule that needs roots (poles, zeros, breakaway points, imaginary-axis crossings,
+departure and arrival angles, event gains of both signs) and the conversion of every root to a
+complex number, once on the exact loop and once on the same loop with float coefficients.
+sympy's cache is cleared before each exact loop, so no loop profits from an earlier one. It
+prints, per degree, the median and the worst ratio exact/float, and the loop that was worst.
+It measures, it asserts nothing.
+"""
+
+from __future__ import annotations
+
+import random
+import statistics
+import time
+
+import sympy
+from sympy.core.cache import clear_cache
+
+import rootlocus
+from rootlocus import OpenLoop
+from rootlocus.evans import evans_rules, numeric
+
+SEED = 14
+LOOPS_PER_DEGREE = 24
+DEGREES = range(2, 7)
+
+
+def random_loops(degree: int, rng: random.Random) -> list[tuple[list[int], list[int]]]:
+    """Loops with integer coefficients in [-9, 9], monic d of ``degree``, 0 <= deg n < degree."""
+    loops = []
+    while len(loops) < LOOPS_PER_DEGREE:
+        den = [1] + [rng.randint(-9, 9) for _ in range(degree)]
+        zeros = rng.randint(0, degree - 1)
+        num = [rng.choice([1, 2, 3, -1])] + [rng.randint(-9, 9) for _ in range(zeros)]
+        try:
+            OpenLoop.from_coeffs(num=num, den=den)
+        except rootlocus.errors.RootLocusError:
+            continue
+        loops.append((num, den))
+    return loops
+
+
+def work(loop: OpenLoop) -> None:
+    """Everything that needs roots, as a lesson would ask for it."""
+    rules = evans_rules(loop)
+    roots = rules.poles + rules.zeros + rules.fixed_roots
+    roots += tuple(p.s for p in rules.breakaway_points)
+    [numeric(r) for r in roots]
+    [(numeric(c.omega), numeric(c.gain)) for c in rules.imaginary_axis_crossings]
+    for sign in (+1, -1):
+        rules.real_axis_segments(sign)
+        rules.departure_angles(sign)
+        rules.arrival_angles(sign)
+        rules.event_gains(sign)
+
+
+def seconds(loop: OpenLoop, exact: bool) -> float:
+    if exact:
+        clear_cache()
+    start = time.perf_counter()
+    work(loop)
+    return time.perf_counter() - start
+
+
+def main() -> None:
+    rng = random.Random(SEED)
+    print(f"Evans' rules, exact / float, {LOOPS_PER_DEGREE} random loops per degree (seed {SEED}), "
+          f"sympy {sympy.__version__}, sympy cache cleared before every exact loop")
+    print(f"{'deg d':>5} {'exact median ms':>16} {'float median ms':>16} {'median ratio':>13} "
+          f"{'worst ratio':>12} {'worst exact ms':>15}  worst loop")
+    for degree in DEGREES:
+        ratios, exact_ms, float_ms = [], [], []
+        worst = (0.0, None, 0.0)
+        for num, den in random_loops(degree, rng):
+            exact_loop = OpenLoop.from_coeffs(num=num, den=den)
+            float_loop = OpenLoop.from_coeffs(num=[float(c) for c in num],
+                                              den=[float(c) for c in den])
+            seconds(float_loop, exact=False)  # warm numpy's first call for this shape
+            exact_s = seconds(exact_loop, exact=True)
+            float_s = min(seconds(float_loop, exact=False) for _ in range(3))
+            ratio = exact_s / float_s
+            ratios.append(ratio)
+            exact_ms.append(1e3 * exact_s)
+            float_ms.append(1e3 * float_s)
+            if ratio > worst[0]:
+                worst = (ratio, (num, den), 1e3 * exact_s)
+        print(f"{degree:5d} {statistics.median(exact_ms):16.1f} {statistics.median(float_ms):16.1f} "
+              f"{statistics.median(ratios):13.2f} {worst[0]:12.2f} {worst[2]:15.1f}  "
+              f"num={worst[1][0]} den={worst[1][1]}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,222 @@
+"""Double-precision values of exact sympy numbers, without sympy's slow refinement.
+
+The exact Evans' rules (:mod:`rootlocus.evans`) give roots and gains as sympy numbers:
+rationals, radicals and ``CRootOf`` objects (indexed roots of irreducible polynomials). Asking
+sympy for their decimal value (``complex(root)``, ``float(gain)``, ``root.evalf()``) refines
+isolating intervals in exact arithmetic and can take a large fraction of a second per root.
+:func:`numeric` gives the same values to double precision in microseconds: the roots of each
+irreducible polynomial are found once with ``numpy.roots`` and polished by Newton steps, a
+``CRootOf`` picks its own among them (real roots by rank, complex ones by the isolating
+rectangle sympy already holds), and the expression around the roots is evaluated in
+floating point.
+
+Examples
+--------
+>>> import sympy
+>>> x = sympy.Symbol("x")
+>>> root = sympy.CRootOf(x**5 - x - 1, 0)
+>>> numeric(root)
+1.1673039782614...
+>>> numeric(sympy.sqrt(2) * root)
+1.6508...
+>>> numeric(-1 + sympy.sqrt(3) * sympy.I)
+(-1+1.7320508075688772j)
+"""
+
+from __future__ import annotations
+
+import cmath
+import functools
+import math
+import numbers
+from typing import Any
+
+import numpy as np
+import sympy
+
+from .errors import InvalidRootError, SymbolicCoefficientsError
+
+#: Versions of sympy (major, minor) whose ``CRootOf._get_interval()`` returns the isolating
+#: interval or rectangle with ``a``, ``b`` (real) or ``ax``, ``ay``, ``bx``, ``by`` (complex)
+#: bounds, as this module reads it; outside this range the public ``eval_rational`` is used.
+SYMPY_INTERVAL_VERSIONS: tuple[tuple[int, int], tuple[int, int]] = ((1, 12), (1, 14))
+
+
+def numeric(value: Any) -> float | complex:
+    """The value of an exact number to double precision: ``float`` if real, else ``complex``.
+
+    Parameters
+    ----------
+    value
+        A sympy number (rational, radical, ``CRootOf``, or an expression built from them with
+        +, -, *, / and powers), or a Python or numpy number.
+
+    Returns
+    -------
+    float or complex
+        ``float`` when the value has no imaginary part, ``complex`` otherwise.
+
+    Raises
+    ------
+    SymbolicCoefficientsError
+        If ``value`` holds a symbol.
+    InvalidRootError
+        If ``value`` is not a number (a string, ``None``, a sequence), or is not finite.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> numeric(sympy.Rational(1, 4)), numeric(2)
+    (0.25, 2.0)
+    >>> x = sympy.Symbol("x")
+    >>> numeric(sympy.CRootOf(x**3 + x + 1, 1))
+    (0.3411639019140...-1.1615413999972...j)
+    """
+    if isinstance(value, (bool, str, bytes)) or value is None:
+        raise InvalidRootError(f"{value!r} is not a number; numeric() takes a sympy or Python number")
+    if isinstance(value, sympy.Basic):
+        if not isinstance(value, sympy.Expr):
+            raise InvalidRootError(f"{value!r} is not a number; numeric() takes a sympy number")
+        if value.free_symbols:
+            names = ", ".join(sorted(str(x) for x in value.free_symbols))
+            raise SymbolicCoefficientsError(
+                f"{value} holds the symbols {names}; substitute numbers for them first")
+        result = _evaluate(value)
+    elif isinstance(value, numbers.Number) or isinstance(value, np.number):
+        result = complex(value)
+    else:
+        raise InvalidRootError(
+            f"{value!r} of type {type(value).__name__} is not a number; numeric() takes one "
+            "sympy or Python number (map it over a sequence)")
+    if not (math.isfinite(result.real) and math.isfinite(result.imag)):
+        raise InvalidRootError(f"{value} is not finite; numeric() takes finite numbers")
+    return float(result.real) + 0.0 if result.imag == 0 else complex(result)
+
+
+def _evaluate(expr: sympy.Expr) -> complex:
+    """Evaluate a numeric sympy expression in complex floating point, roots from numpy."""
+    if expr.is_Rational:
+        return complex(int(expr.p) / int(expr.q))
+    if isinstance(expr, sympy.CRootOf):
+        return crootof_value(expr)
+    if expr is sympy.I:
+        return 1j
+    if expr.is_Float:
+        return complex(float(expr))
+    if expr.is_Add:
+        return sum((_evaluate(term) for term in expr.args), 0j)
+    if expr.is_Mul:
+        product = 1 + 0j
+        for factor in expr.args:
+            product *= _evaluate(factor)
+        return product
+    if expr.is_Pow:
+        base, exponent = expr.args
+        value = _evaluate(base)
+        if value.imag == 0:
+            value = complex(value.real, 0.0)  # a signed zero must not pick the lower branch
+        if exponent.is_Integer:
+            if value == 0 and exponent < 0:
+                raise InvalidRootError(f"{expr} divides by zero")
+            return value ** int(exponent)
+        if exponent == sympy.S.Half:
+            return cmath.sqrt(value)
+        if value.imag == 0 and value.real > 0:
+            return complex(value.real ** float(exponent))
+        return cmath.exp(_evaluate(exponent) * cmath.log(value)) if value != 0 else 0j
+    return complex(expr.evalf(17))  # pi, E, functions: rare here, and sympy is fast for them
+
+
+def crootof_value(root: sympy.CRootOf) -> complex:
+    """The value of one ``CRootOf`` from the polished numpy roots of its polynomial.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> x = sympy.Symbol("x")
+    >>> crootof_value(sympy.CRootOf(x**3 - 2, 0))
+    (1.2599210498948...+0j)
+    """
+    return _crootof_value(root, _use_private_interval())
+
+
+@functools.lru_cache(maxsize=4096)
+def _crootof_value(root: sympy.CRootOf, private: bool) -> complex:
+    reals, complexes = _factor_roots(root.poly)
+    if root.is_real:
+        return complex(reals[root.index])
+    low, high = _isolating_box(root, complexes, private)
+    centre = (low + high) / 2
+    inside = [z for z in complexes
+              if low.real <= z.real <= high.real and low.imag <= z.imag <= high.imag]
+    return min(inside or complexes, key=lambda z: abs(z - centre))
+
+
+@functools.lru_cache(maxsize=1024)
+def _factor_roots(poly: sympy.Poly) -> tuple[tuple[float, ...], tuple[complex, ...]]:
+    """Real roots (increasing) and complex roots of a square-free rational polynomial."""
+    coefficients = np.array([float(c) for c in poly.all_coeffs()])
+    raw = _polished(coefficients, np.roots(coefficients).astype(complex))
+    real_count = int(poly.count_roots())
+    by_imag = np.argsort(np.abs(raw.imag), kind="stable")
+    reals = np.sort(raw[by_imag[:real_count]].real)
+    reals = _polished(coefficients, reals.astype(complex)).real
+    return tuple(float(r) for r in np.sort(reals)), tuple(complex(z) for z in raw[by_imag[real_count:]])
+
+
+def _polished(coefficients: np.ndarray, roots: np.ndarray, steps: int = 2) -> np.ndarray:
+    """Newton steps on simple roots, each kept only where it lowers |p|."""
+    derivative = np.polyder(coefficients)
+    for _ in range(steps):
+        value = np.polyval(coefficients, roots)
+        slope = np.polyval(derivative, roots)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            better = roots - value / slope
+        keep = np.isfinite(better) & (np.abs(np.polyval(coefficients, better)) < np.abs(value))
+        roots = np.where(keep, better, roots)
+    return roots
+
+
+def _use_private_interval() -> bool:
+    """True when sympy's ``CRootOf._get_interval()`` is known to behave as read here."""
+    return sympy_version_in_range(sympy.__version__) and hasattr(sympy.CRootOf, "_get_interval")
+
+
+def sympy_version_in_range(version: str) -> bool:
+    """True when ``version`` is within :data:`SYMPY_INTERVAL_VERSIONS` (inclusive).
+
+    Examples
+    --------
+    >>> sympy_version_in_range("1.14.0"), sympy_version_in_range("1.15.0rc1")
+    (True, False)
+    """
+    parts = version.split(".")
+    try:
+        key = (int(parts[0]), int("".join(ch for ch in parts[1] if ch.isdigit()) or "0"))
+    except (IndexError, ValueError):
+        return False
+    low, high = SYMPY_INTERVAL_VERSIONS
+    return low <= key <= high
+
+
+def _isolating_box(root: sympy.CRootOf, complexes: tuple[complex, ...],
+                   private: bool) -> tuple[complex, complex]:
+    """A rectangle (lower-left, upper-right corners) holding ``root`` and no other root.
+
+    With ``private`` it is the rectangle sympy isolated the root in already; otherwise the
+    public ``eval_rational`` refines it to a quarter of the smallest distance between the
+    polynomial's complex roots, which is enough to tell them apart.
+    """
+    if private:
+        box = root._get_interval()
+        return complex(float(box.ax), float(box.ay)), complex(float(box.bx), float(box.by))
+    points = np.array(complexes)
+    gaps = np.abs(points[:, None] - points[None, :]) + np.diag(np.full(points.size, np.inf))
+    width = sympy.Rational(max(float(gaps.min()) / 4, 1e-300))
+    centre = root.eval_rational(dx=width, dy=width)
+    middle = complex(float(sympy.re(centre)), float(sympy.im(centre)))
+    half = complex(float(width), float(width))
+    return middle - half, middle + half
+
+
+__all__ = ["SYMPY_INTERVAL_VERSIONS", "crootof_value", "numeric", "sympy_version_in_range"]

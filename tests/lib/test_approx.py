@@ -1,0 +1,88 @@
+"""Double-precision values of exact roots: against sympy's own refinement, and its fallback."""
+
+from __future__ import annotations
+
+import cmath
+
+import numpy as np
+import pytest
+import sympy
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from rootlocus import approx
+from rootlocus.approx import crootof_value, numeric, sympy_version_in_range
+from rootlocus.errors import InvalidRootError, SymbolicCoefficientsError
+
+x = sympy.Symbol("x")
+POLYNOMIALS = [x**3 + x + 1, x**5 - x - 1, x**6 + 6*x**4 + 4*x**3 + 3*x**2 - x - 1,
+               x**7 + 2*x**6 - 7*x**4 + 8*x**3 + 6*x**2 + 2*x + 1,
+               (x**2 + 1)**2 + 3 * (x**2 + 1) + 1 + x]
+
+
+def test_every_crootof_matches_sympy_evalf() -> None:
+    for root in sympy.Poly(x**5 - x - 1, x).all_roots():
+        expected = complex(root.evalf(20))
+        assert abs(complex(numeric(root)) - expected) <= 1e-13 * max(1.0, abs(expected))
+
+
+@pytest.mark.parametrize("private", [True, False])
+def test_public_fallback_identifies_the_same_roots(private: bool) -> None:
+    for polynomial in POLYNOMIALS:
+        for root in sympy.Poly(polynomial, x).all_roots():
+            if isinstance(root, sympy.CRootOf):
+                expected = approx._crootof_value(root, not private)
+                value = approx._crootof_value(root, private)
+                assert abs(value - expected) <= 1e-12 * max(1.0, abs(expected))
+
+
+def test_private_interval_is_used_only_in_the_tested_sympy_range() -> None:
+    assert sympy_version_in_range("1.12.1") and sympy_version_in_range("1.14.0")
+    assert not sympy_version_in_range("1.11.1") and not sympy_version_in_range("1.15.0")
+    assert not sympy_version_in_range("2.0") and not sympy_version_in_range("nonsense")
+    assert approx._use_private_interval() == sympy_version_in_range(sympy.__version__)
+
+
+def test_types_follow_the_value() -> None:
+    assert numeric(sympy.Rational(-3, 4)) == -0.75 and isinstance(numeric(sympy.Integer(2)), float)
+    assert numeric(sympy.sqrt(-4)) == 2j
+    assert isinstance(numeric(-sympy.sqrt(3) / 3 - 1), float)
+    assert numeric(sympy.pi) == pytest.approx(np.pi)
+    real = sympy.CRootOf(x**3 - 2, 0)
+    assert isinstance(numeric(real), float) and numeric(real) == pytest.approx(2 ** (1 / 3))
+    assert numeric(sympy.sqrt(real)) == pytest.approx(2 ** (1 / 6))
+    assert numeric(-(4 + 0 * sympy.I)) == -4.0
+    assert numeric(sympy.sqrt(-real)) == pytest.approx(1j * 2 ** (1 / 6))
+    assert numeric(np.float64(1.5)) == 1.5 and numeric(1 + 2j) == 1 + 2j
+
+
+@pytest.mark.parametrize("bad", ["1", None, True, [1, 2], b"1", sympy.Interval(0, 1)])
+def test_non_numbers_are_refused(bad: object) -> None:
+    with pytest.raises(InvalidRootError, match="not a number"):
+        numeric(bad)
+
+
+def test_symbols_and_infinities_are_refused() -> None:
+    with pytest.raises(SymbolicCoefficientsError, match="M_q"):
+        numeric(sympy.Symbol("M_q") + 1)
+    with pytest.raises(InvalidRootError, match="not finite"):
+        numeric(sympy.oo)
+    with pytest.raises(InvalidRootError, match="not finite"):
+        numeric(float("nan"))
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.lists(st.integers(-9, 9), min_size=3, max_size=8).filter(lambda c: c[0] != 0))
+def test_random_polynomials_agree_with_nroots_and_the_fallback(coefficients: list[int]) -> None:
+    poly = sympy.Poly(coefficients, x).sqf_part()
+    ours = [complex(numeric(root)) for root in poly.all_roots()]
+    expected = [complex(r) for r in poly.nroots(n=20, maxsteps=200)]
+    for value in ours:  # as multisets: each of ours is one of the true roots, none twice
+        distances = [abs(value - e) for e in expected]
+        nearest = int(np.argmin(distances))
+        assert distances[nearest] <= 1e-9 * max(1.0, abs(value))
+        expected.pop(nearest)
+    for root in poly.all_roots():  # two independent ways of telling the roots apart agree
+        if isinstance(root, sympy.CRootOf):
+            assert approx._crootof_value(root, True) == pytest.approx(
+                approx._crootof_value(root, False), rel=1e-12, abs=1e-14)
