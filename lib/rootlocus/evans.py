@@ -443,7 +443,7 @@ class EvansRules:
                 start = edges[i]
             if start is not None and (not on or i == len(on_locus) - 1):
                 end = edges[i + 1] if on else edges[i]
-                segments.append(sympy.Interval(start, end))
+                segments.append(_interval(start, end))
                 start = None
         return tuple(segments)
 
@@ -1035,6 +1035,17 @@ class _FloatLoop:
         if self.den1.size == self.num1.size:
             gains.append(float(-self.den1[0] / self.num1[0]))
         return gains
+
+
+def _interval(start: Any, end: Any) -> sympy.Interval:
+    """``sympy.Interval(start, end)`` for start < end, built without sympy comparing the ends.
+
+    The ends come in increasing order already; comparing two ``CRootOf`` would make sympy
+    refine both. Infinite ends are open, as ``sympy.Interval`` makes them.
+    """
+    return sympy.Basic.__new__(sympy.Interval, sympy.sympify(start), sympy.sympify(end),
+                               sympy.true if start == -sympy.oo else sympy.false,
+                               sympy.true if end == sympy.oo else sympy.false)
 
 
 def _leading(coefficients: np.ndarray) -> int:
