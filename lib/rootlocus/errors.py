@@ -89,3 +89,19 @@ class DegenerateLocusError(RootLocusError):
 class InvalidRootError(RootLocusError):
     """A root or point of the s-plane given to the library is not a finite number (or no sequence
     of them was given)."""
+
+
+class NonFiniteCoefficientError(NotPolynomialError):
+    """A coefficient is NaN or infinite (a float or a sympy value such as ``nan``, ``oo``, ``zoo``)."""
+
+
+class NotOpenLoopError(TypeError):
+    """Something other than an :class:`~rootlocus.openloop.OpenLoop` was given where one is needed.
+
+    A TypeError rather than a :class:`RootLocusError`: the value is of the wrong type, not a
+    wrong value of the right type.
+    """
+
+
+class LocusRangeError(RootLocusError):
+    """A locus needs gains or roots beyond the range of double precision, even after rescaling."""

@@ -46,6 +46,7 @@ from __future__ import annotations
 
 import cmath
 import math
+import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
@@ -56,7 +57,14 @@ import numpy as np
 import sympy
 
 from .approx import numeric
-from .errors import LocusSignError, SymbolicCoefficientsError, UndefinedGainError
+from .errors import (
+    DegenerateLocusError,
+    InvalidRootError,
+    LocusSignError,
+    NotOpenLoopError,
+    SymbolicCoefficientsError,
+    UndefinedGainError,
+)
 from .openloop import OpenLoop
 from .symbols import s
 
@@ -181,9 +189,41 @@ def evans_rules(openloop: OpenLoop) -> EvansRules:
     (Interval(-oo, -3), Interval(-1, 0))
     """
     if not isinstance(openloop, OpenLoop):
-        raise TypeError(f"evans_rules takes an OpenLoop, not {type(openloop).__name__}; "
-                        "build one with OpenLoop(num=..., den=...)")
+        raise NotOpenLoopError(f"evans_rules takes an OpenLoop, not {type(openloop).__name__}; "
+                               "build one with OpenLoop(num=..., den=...)")
+    check_not_degenerate(openloop)
     return EvansRules(openloop)
+
+
+def check_not_degenerate(openloop: OpenLoop) -> None:
+    """Refuse a loop without branches (constant d) or with d(s) a constant multiple of n(s).
+
+    Raises
+    ------
+    DegenerateLocusError
+        If deg d = 0 (no closed-loop root to move) or n(s)/d(s) is a constant (the gain moves
+        no root, and d + k n vanishes identically at one gain).
+
+    Examples
+    --------
+    >>> from rootlocus import OpenLoop, s
+    >>> check_not_degenerate(OpenLoop(num=2*s + 2, den=s + 1))
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.DegenerateLocusError: n(s)/d(s) = 2 is a constant: the gain moves no root and d + k n vanishes identically at k = -1/2; cancel the common factor, or choose another parameter
+    """
+    num, den = openloop.num, openloop.den
+    if den.degree() == 0:
+        raise DegenerateLocusError(
+            f"d(s) = {den.as_expr()} is a constant: the loop has no closed-loop root, so there "
+            "is no locus; a root locus needs deg d >= 1")
+    if num.degree() == den.degree():
+        ratio = num.LC() / den.LC()
+        if (num - den * ratio).is_zero:
+            raise DegenerateLocusError(
+                f"n(s)/d(s) = {sympy.simplify(ratio)} is a constant: the gain moves no root and "
+                f"d + k n vanishes identically at k = {sympy.simplify(-1 / ratio)}; cancel the "
+                "common factor, or choose another parameter")
 
 
 @dataclass(frozen=True)
@@ -596,8 +636,8 @@ class EvansRules:
         >>> rules.gain_at(-0.5)
         (0.375+0j)
         """
-        if self.kind != "float" and isinstance(s0, (int, Fraction, sympy.Basic)) \
-                and not isinstance(s0, bool):
+        _check_point(s0)
+        if self.kind != "float" and isinstance(s0, (int, Fraction, sympy.Basic)):
             point = sympy.Rational(s0.numerator, s0.denominator) if isinstance(s0, Fraction) \
                 else sympy.sympify(s0)
             num = self.openloop.num.as_expr().subs(s, point)
@@ -635,6 +675,7 @@ class EvansRules:
         (0.0, 3.141592653589793)
         """
         _check_sign(sign)
+        _check_point(s0)
         self._require_numbers("the angle criterion")
         point = complex(s0)
         den, num = self._float_arrays()
@@ -1139,6 +1180,22 @@ def _root_key(root: Root) -> tuple[int, float, float]:
 
 
 # ====================================================================== shared helpers
+def _check_point(s0: Any) -> None:
+    """Refuse anything but one finite number (strings are never parsed)."""
+    if isinstance(s0, sympy.Basic):
+        if not isinstance(s0, sympy.Expr) or s in s0.free_symbols:
+            raise InvalidRootError(f"s0 is {s0!r}; give a point of the s-plane, a number")
+        if s0.is_number and s0.has(sympy.nan, sympy.oo, -sympy.oo, sympy.zoo):
+            raise InvalidRootError(f"s0 is {s0}; give a finite point of the s-plane")
+        return
+    if isinstance(s0, (bool, str, bytes)) or not isinstance(s0, (numbers.Number, np.number)):
+        raise InvalidRootError(
+            f"s0 is {s0!r} of type {type(s0).__name__}; give one point of the s-plane as a "
+            "number (int, float, complex, Fraction or a sympy number); strings are never parsed")
+    if not cmath.isfinite(complex(s0)):
+        raise InvalidRootError(f"s0 is {s0!r}; give a finite point of the s-plane")
+
+
 def _check_sign(sign: int) -> None:
     if isinstance(sign, bool) or sign not in (1, -1):
         raise LocusSignError(f"sign is {sign!r}; pass +1 for the locus of k > 0 or -1 for k < 0")
@@ -1273,6 +1330,7 @@ __all__ = [
     "AxisCrossing",
     "BreakawayPoint",
     "EvansRules",
+    "check_not_degenerate",
     "evans_rules",
     "omega",
 ]

@@ -41,7 +41,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from .errors import DegenerateLocusError, InvalidGainsError, LocusSignError
+from .errors import (
+    DegenerateLocusError,
+    InvalidGainsError,
+    LocusRangeError,
+    LocusSignError,
+    NotOpenLoopError,
+)
 from .geometry import closed_loop_roots, follow_branches, pair_permutations
 from .openloop import OpenLoop
 
@@ -176,12 +182,119 @@ def root_locus_map(openloop: OpenLoop, sign: int = +1,
     >>> bool((negative.gains <= 0).all()), len(negative.gains) <= 2000
     (True, True)
     """
+    if not isinstance(openloop, OpenLoop):
+        raise NotOpenLoopError(
+            f"root_locus_map takes an OpenLoop, not {type(openloop).__name__}; build one with "
+            "OpenLoop(num=..., den=...) or OpenLoop.from_coeffs(num=[...], den=[...])")
     sign = _checked_sign(sign)
     num, den = _aligned_coefficients(openloop)
     if gains is None:
-        events = _event_gains(openloop, sign)
-        return _trace(openloop, sign, events)
+        scaled = _rescaled(openloop, num, den)
+        if scaled is None:
+            return _trace(openloop, sign, _event_gains(_float_twin(openloop), sign))
+        loop_t, sigma, gain_factor = scaled
+        events = _event_gains(loop_t, sign)
+        return _unscaled(_trace(loop_t, sign, events), openloop, sigma, gain_factor)
     return _evaluate(openloop, sign, _checked_gains(gains, sign), num, den)
+
+
+# Coefficients and root magnitudes inside these bounds are traced as they are; beyond them
+# the variable and the gain are rescaled first (s = sigma t, K = c K_t).
+_PLAIN_ROOT_RANGE = (1e-6, 1e6)
+_PLAIN_COEFFICIENT_RANGE = (1e-100, 1e100)
+
+
+def _float_twin(openloop: OpenLoop) -> OpenLoop:
+    """The loop itself if its coefficients are floats, else the same loop in floats.
+
+    The tracer needs event gains to double precision only; the float rules give them with
+    numpy alone, where exact rules would isolate every root exactly first.
+    """
+    if not openloop.is_exact:
+        return openloop
+    return OpenLoop.from_coeffs(num=list(openloop.num_array), den=list(openloop.den_array))
+
+
+def _rescaled(openloop: OpenLoop, num: np.ndarray,
+              den: np.ndarray) -> tuple[OpenLoop, float, float] | None:
+    """The loop in t = s / sigma with balanced coefficients, or None if it needs no rescaling.
+
+    With d_t(t) = d(sigma t)/M_d and n_t(t) = n(sigma t)/M_n (M the largest coefficient
+    magnitude), d + K n = 0 is d_t + K_t n_t = 0 with K = K_t M_d/M_n. sigma is the largest
+    pole or zero magnitude, so that the roots in t are at most 1.
+    """
+    magnitudes = np.abs(np.concatenate([den, num]))
+    magnitudes = magnitudes[magnitudes > 0]
+    with np.errstate(all="ignore"):
+        roots = np.abs(np.concatenate([np.roots(openloop.den_array), np.roots(openloop.num_array)]))
+    roots = roots[roots > 0]
+    plain_roots = roots.size == 0 or (np.isfinite(roots).all()
+                                      and _PLAIN_ROOT_RANGE[0] <= roots.max() <= _PLAIN_ROOT_RANGE[1])
+    plain_coefficients = (_PLAIN_COEFFICIENT_RANGE[0] <= magnitudes.min()
+                          and magnitudes.max() <= _PLAIN_COEFFICIENT_RANGE[1])
+    if plain_roots and plain_coefficients:
+        return None
+    log_sigma = _log_root_bound(den, num)
+    powers = np.arange(den.size - 1, -1, -1)
+    log_den, log_num = _scaled_logs(den, powers, log_sigma), _scaled_logs(num, powers, log_sigma)
+    top_den, top_num = np.max(log_den), np.max(log_num)
+    den_t = np.sign(den) * np.exp(log_den - top_den)
+    num_t = np.sign(num) * np.exp(log_num - top_num)
+    with np.errstate(over="ignore"):
+        gain_factor = float(np.exp(top_den - top_num))
+    if not np.isfinite(gain_factor) or gain_factor == 0.0 or not np.isfinite(np.exp(log_sigma)):
+        raise LocusRangeError(
+            f"the locus of {openloop!r} spans more orders of magnitude than double precision "
+            f"holds: its gains scale like 10**{(top_den - top_num) / np.log(10):.0f}; rescale "
+            "the model (for example change the units of time or of the gain) and trace again")
+    num_t = num_t[np.flatnonzero(num_t)[0]:]
+    loop_t = OpenLoop.from_coeffs(num=list(num_t), den=list(den_t))
+    return loop_t, float(np.exp(log_sigma)), gain_factor
+
+
+def _scaled_logs(coefficients: np.ndarray, powers: np.ndarray, log_sigma: float) -> np.ndarray:
+    with np.errstate(divide="ignore"):
+        return np.where(coefficients != 0, np.log(np.abs(coefficients)) + powers * log_sigma, -np.inf)
+
+
+def _log_root_bound(den: np.ndarray, num: np.ndarray) -> float:
+    """log of the largest root magnitude of d and n, from balanced numpy roots."""
+    largest = -np.inf
+    for coefficients in (den, num):
+        nonzero = np.flatnonzero(coefficients)
+        if nonzero.size < 2:
+            continue
+        trimmed = coefficients[nonzero[0]:nonzero[-1] + 1]
+        # Fujiwara's bound in logs, then numpy's roots of the polynomial scaled by it.
+        degree = trimmed.size - 1
+        logs = np.log(np.abs(trimmed[1:]) + 0.0, where=trimmed[1:] != 0,
+                      out=np.full(degree, -np.inf)) - np.log(abs(trimmed[0]))
+        bound = float(np.max(logs / np.arange(1, degree + 1))) + np.log(2.0)
+        logs_t = _scaled_logs(trimmed, np.arange(degree, -1, -1), bound)
+        balanced = np.sign(trimmed) * np.exp(logs_t - np.max(logs_t))
+        roots = np.abs(np.roots(balanced))
+        roots = roots[roots > 0]
+        if roots.size:
+            largest = max(largest, bound + float(np.log(roots.max())))
+    return float(largest) if np.isfinite(largest) else 0.0
+
+
+def _unscaled(data: LocusData, openloop: OpenLoop, sigma: float, gain_factor: float) -> LocusData:
+    """A locus traced in t = s / sigma and K_t = K / gain_factor, back in s and K."""
+    gains = data.gains * gain_factor
+    roots = data.roots * sigma
+    if not (np.isfinite(gains).all() and np.isfinite(roots[np.isfinite(data.roots)]).all()):
+        raise LocusRangeError(
+            f"the locus of {openloop!r} needs gains or roots beyond the range of double "
+            "precision; rescale the model (for example change the units of time or of the "
+            "gain) and trace again")
+    for array in (gains, roots):
+        array.flags.writeable = False
+    return LocusData(openloop=openloop, sign=data.sign, gains=gains, roots=roots,
+                     poles=data.poles * sigma, zeros=data.zeros * sigma,
+                     event_gains=tuple(k * gain_factor for k in data.event_gains),
+                     s_ref=data.s_ref * sigma, scale=data.scale * sigma, max_step=data.max_step,
+                     reach=data.reach, resolved=data.resolved)
 
 
 def relative_steps(roots: np.ndarray, s_ref: float) -> np.ndarray:
@@ -311,7 +424,8 @@ def _package(openloop: OpenLoop, sign: int, gains: np.ndarray, raw: np.ndarray,
     roots = follow_branches(raw, permutations) if raw.shape[1] else raw
     steps = _counted(_steps(roots[:-1], roots[1:], scales.s_ref), roots[:-1], roots[1:],
                      REACH_FACTOR * scales.scale)
-    max_step = float(np.nanmax(steps)) if np.isfinite(steps).any() else 0.0
+    measured = np.isfinite(steps).any() or roots.shape[0] < 2
+    max_step = float(np.nanmax(steps)) if np.isfinite(steps).any() else (0.0 if measured else np.inf)
     finite = np.abs(roots[np.isfinite(roots)])
     reach = float(finite.max()) / scales.scale if finite.size else 0.0
     for array in (gains, roots):

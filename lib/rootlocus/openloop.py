@@ -36,6 +36,7 @@ import sympy
 
 from .errors import (
     ImproperSystemError,
+    NonFiniteCoefficientError,
     NotPolynomialError,
     NotSISOError,
     SymbolicCoefficientsError,
@@ -99,9 +100,21 @@ def as_coefficient(value: Any, where: str) -> sympy.Expr:
         )
     if not isinstance(expr, sympy.Expr) or s in expr.free_symbols:
         raise NotPolynomialError(f"{where} is {expr!r}; a coefficient must not contain s")
-    if expr.is_number and expr.is_real is False:
-        raise NotPolynomialError(f"{where} is {expr}; coefficients of a root locus must be real")
+    _check_real_and_finite(expr, where)
     return expr
+
+
+def _check_real_and_finite(expr: sympy.Expr, where: str) -> None:
+    """Refuse NaN and infinite values, and numbers or symbols known not to be real."""
+    if expr.has(sympy.nan, sympy.oo, -sympy.oo, sympy.zoo) or (
+            expr.is_Float and not np.isfinite(float(expr))):
+        raise NonFiniteCoefficientError(
+            f"{where} is {expr}; coefficients must be finite numbers (NaN and infinity have no "
+            "root locus), check how they were computed")
+    if expr.is_real is False:
+        raise NotPolynomialError(
+            f"{where} is {expr}, which is not real; coefficients of a root locus must be real "
+            "(declare symbols with real=True, or leave them without assumptions)")
 
 
 def as_polynomial(value: Any, where: str) -> sympy.Poly:
@@ -150,11 +163,8 @@ def as_polynomial(value: Any, where: str) -> sympy.Poly:
     if not isinstance(expr, sympy.Expr) or not expr.is_polynomial(s):
         raise NotPolynomialError(f"{where} is {value}, which is not a polynomial in s")
     poly = sympy.Poly(expr, s)
-    for coefficient in poly.all_coeffs():
-        if coefficient.is_number and coefficient.is_real is False:
-            raise NotPolynomialError(
-                f"{where} has the coefficient {coefficient}; coefficients of a root locus must be real"
-            )
+    for power, coefficient in zip(range(poly.degree(), -1, -1), poly.all_coeffs()):
+        _check_real_and_finite(coefficient, f"the coefficient of s**{power} in {where}")
     return poly
 
 
@@ -358,8 +368,11 @@ def _from_sequence(coefficients: Sequence[Any], where: str) -> sympy.Expr:
         raise NotPolynomialError(
             f"{where} must be a sequence of coefficients, highest power first, not {coefficients!r}"
         )
-    values = list(np.asarray(coefficients).ravel()) if isinstance(coefficients, np.ndarray) \
-        else list(coefficients)
+    if isinstance(coefficients, np.ndarray) and coefficients.ndim != 1:
+        raise NotPolynomialError(
+            f"{where} is an array of shape {coefficients.shape}; give a 1-D sequence of "
+            "coefficients, highest power first (one polynomial, not a table)")
+    values = list(coefficients)
     if not values:
         raise NotPolynomialError(f"{where} is an empty sequence; give at least one coefficient")
     degree = len(values) - 1

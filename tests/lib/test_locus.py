@@ -87,9 +87,12 @@ def check_locus(data: LocusData, loop: OpenLoop, sign: int) -> None:
     # every point solves d(s) + K n(s) = 0
     assert relative_residuals(data).max() < 1e-9
     # every event gain of this sign is sampled exactly
+    # (exact loops are traced with the event gains of their float coefficients, which agree
+    # with the exact ones to double precision)
     events = evans_rules(loop).event_gains(sign)
-    assert set(events) <= set(gains.tolist())
-    assert set(events) <= set(data.event_gains)
+    assert set(data.event_gains) <= set(gains.tolist())
+    assert len(events) == len(data.event_gains)
+    assert np.allclose(sorted(events), sorted(data.event_gains), rtol=1e-12, atol=0)
     # 5 % relative steps along every branch (steps beyond the reach radius at both ends, which
     # only occur next to an escape to infinity, are out of view and not counted)
     scale = largest_magnitude(loop)
