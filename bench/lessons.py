@@ -1,12 +1,19 @@
-"""Time every lesson notebook executed headless with nbclient, as a student's kernel would run it.
+"""Time every lesson notebook executed headless with nbclient, against a bare-kernel floor.
 
-Run with ``python3 kit.py bench bench/lessons.py`` (or ``.venv/bin/python bench/lessons.py``). Prints
-the seconds per lesson and the total against the course's targets (under 60 s each, under 180 s for
-all five on a 2-core machine); it measures, it asserts nothing.
+Run with ``python3 kit.py bench bench/lessons.py`` (or ``.venv/bin/python bench/lessons.py``).
+The floor is a notebook of one cell that imports the course stack (numpy, sympy, scipy,
+control, matplotlib, rootlocus) and does nothing else, executed the same way in a fresh
+kernel. Rounds alternate the floor and the lessons, so that a slow stretch of the machine hits
+both; the script prints each lesson's median seconds, its ratio to the floor's median (target
+at most 1.5x) and the total against the course's targets (under 60 s each, under 180 s for all
+five on a 2-core machine). With ``--cells`` it also prints, for each lesson, the seconds of
+its five slowest cells in one run. It measures, it asserts nothing.
 """
 
 from __future__ import annotations
 
+import statistics
+import sys
 import time
 from pathlib import Path
 
@@ -16,20 +23,67 @@ from nbclient import NotebookClient
 LESSONS = Path(__file__).resolve().parents[1] / "lessons"
 TARGET_EACH_S = 60.0
 TARGET_ALL_S = 180.0
+TARGET_FLOOR_RATIO = 1.5
+ROUNDS = 3
+FLOOR_SOURCE = ("import numpy, sympy, scipy, control, matplotlib\n"
+                "import matplotlib.pyplot\n"
+                "import rootlocus")
+
+
+def floor_notebook() -> nbformat.NotebookNode:
+    notebook = nbformat.v4.new_notebook()
+    notebook.cells.append(nbformat.v4.new_code_cell(FLOOR_SOURCE))
+    notebook.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
+                                       "language": "python"}
+    return notebook
+
+
+def run(notebook: nbformat.NotebookNode) -> tuple[float, list[tuple[float, int]]]:
+    """Seconds to execute ``notebook`` in a fresh kernel, and (seconds, index) per cell."""
+    cells: list[tuple[float, int]] = []
+    starts: dict[int, float] = {}
+
+    def on_start(cell, cell_index):  # noqa: ANN001 - nbclient's hook signature
+        starts[cell_index] = time.perf_counter()
+
+    def on_complete(cell, cell_index):  # noqa: ANN001
+        cells.append((time.perf_counter() - starts.pop(cell_index, time.perf_counter()), cell_index))
+
+    client = NotebookClient(notebook, timeout=300, kernel_name="python3",
+                            resources={"metadata": {"path": str(LESSONS)}},
+                            on_cell_start=on_start, on_cell_complete=on_complete)
+    started = time.perf_counter()
+    client.execute()
+    return time.perf_counter() - started, cells
 
 
 def main() -> None:
+    show_cells = "--cells" in sys.argv[1:]
+    lessons = sorted(LESSONS.glob("[0-9][0-9]_*.ipynb"))
+    floor_times: list[float] = []
+    lesson_times: dict[str, list[float]] = {path.stem: [] for path in lessons}
+    slowest: dict[str, list[tuple[float, int]]] = {}
+    for _ in range(ROUNDS):
+        floor_times.append(run(floor_notebook())[0])
+        for path in lessons:
+            seconds, cells = run(nbformat.read(path, as_version=4))
+            lesson_times[path.stem].append(seconds)
+            slowest[path.stem] = sorted(cells, reverse=True)[:5]
+    floor = statistics.median(floor_times)
+    print(f"bare-kernel floor (fresh kernel importing the course stack): {floor:.2f} s "
+          f"(rounds {', '.join(f'{t:.2f}' for t in floor_times)})")
+    print(f"{'lesson':<32} {'seconds':>8} {'x floor':>8}   rounds")
     total = 0.0
-    print(f"{'lesson':<40} {'seconds':>8}")
-    for notebook in sorted(LESSONS.glob("[0-9][0-9]_*.ipynb")):
-        nb = nbformat.read(notebook, as_version=4)
-        started = time.perf_counter()
-        NotebookClient(nb, timeout=300, kernel_name="python3",
-                       resources={"metadata": {"path": str(LESSONS)}}).execute()
-        seconds = time.perf_counter() - started
+    for name, times in lesson_times.items():
+        seconds = statistics.median(times)
         total += seconds
-        print(f"{notebook.stem:<40} {seconds:8.1f}   ({seconds / TARGET_EACH_S:.2f} of the {TARGET_EACH_S:.0f} s target)")
-    print(f"{'all lessons':<40} {total:8.1f}   ({total / TARGET_ALL_S:.2f} of the {TARGET_ALL_S:.0f} s target)")
+        flag = "" if seconds / floor <= TARGET_FLOOR_RATIO else f"   above {TARGET_FLOOR_RATIO}x"
+        print(f"{name:<32} {seconds:8.2f} {seconds / floor:8.2f}   "
+              f"{', '.join(f'{t:.2f}' for t in times)}{flag}")
+        if show_cells:
+            print("    slowest cells: " + ", ".join(f"[{i}] {t:.2f} s" for t, i in slowest[name]))
+    print(f"{'all lessons':<32} {total:8.2f}            ({total / TARGET_ALL_S:.2f} of the "
+          f"{TARGET_ALL_S:.0f} s target; each under {TARGET_EACH_S:.0f} s)")
 
 
 if __name__ == "__main__":

@@ -8,6 +8,8 @@ the largest pole or zero magnitude), the median time in milliseconds, and the ra
 for both signs to python-control's time for its one call. All timings come from the same
 process, interleaved, and include Evans' event gains (computed afresh in every call).
 The open loops have floating-point coefficients, as a numeric study would build them.
+Then the same comparison on 20 random systems (seed 14: 1 to 5 poles and fewer zeros, real or in
+complex pairs, magnitudes 0.1 to 10), with the ratio of each, their median and their worst.
 """
 
 from __future__ import annotations
@@ -23,6 +25,9 @@ from rootlocus import OpenLoop, root_locus_map
 from rootlocus.locus import REACH_FACTOR, relative_steps
 
 REPETITIONS = 21
+RANDOM_SYSTEMS = 20
+RANDOM_REPETITIONS = 7
+SEED = 14
 
 SYSTEMS: dict[str, tuple[list[float], list[float]]] = {
     "lecture k = a0: 1/(s^4 + 2.57 s^3 + 9.68 s^2 + 0.202 s)":
@@ -89,5 +94,59 @@ def main() -> None:
               f"{ms['both'] / ms['control']:.2f}; ours is {finer:.0f}x finer in max relative step")
 
 
+def random_systems(rng: np.random.Generator) -> list[tuple[list[float], list[float]]]:
+    """Loops with 1-5 poles and 0 to (poles - 1) zeros, real or in conjugate pairs."""
+
+    def roots(count: int) -> list[complex]:
+        out: list[complex] = []
+        while len(out) < count:
+            magnitude = 10.0 ** rng.uniform(-1, 1)
+            if count - len(out) >= 2 and rng.random() < 0.5:
+                angle = rng.uniform(0.2, np.pi - 0.2) * rng.choice([-1, 1]) / 2 + np.pi / 2
+                pair = magnitude * np.exp(1j * (np.pi - angle)) if rng.random() < 0.8 else \
+                    magnitude * np.exp(1j * angle / 3)
+                out += [pair, np.conj(pair)]
+            else:
+                out.append(magnitude * rng.choice([-1.0, -1.0, 1.0]))
+        return out
+
+    systems = []
+    while len(systems) < RANDOM_SYSTEMS:
+        poles = roots(int(rng.integers(1, 6)))
+        zeros = roots(int(rng.integers(0, len(poles))))
+        den = [float(c) for c in np.real(np.poly(poles))]
+        num = [float(c) for c in float(rng.choice([1.0, 2.5, 0.4])) * np.atleast_1d(np.real(np.poly(zeros)))]
+        systems.append((num, den))
+    return systems
+
+
+def compare_random() -> None:
+    print()
+    print(f"{RANDOM_SYSTEMS} random systems (seed {SEED}), median of {RANDOM_REPETITIONS} "
+          "interleaved runs each")
+    print(f"  {'#':>2s} {'poles':>5s} {'zeros':>5s} {'ours ms':>8s} {'control ms':>10s} {'ratio':>6s} "
+          f"{'our max step':>12s} {'reach':>6s}")
+    ratios = []
+    for index, (num, den) in enumerate(random_systems(np.random.default_rng(SEED))):
+        loop = OpenLoop.from_coeffs(num=num, den=den)
+        system = control.tf(num, den)
+        positive, negative = root_locus_map(loop, +1), root_locus_map(loop, -1)
+        control.root_locus_map(system)
+        ours: list[float] = []
+        theirs: list[float] = []
+        for _ in range(RANDOM_REPETITIONS):
+            median_ms(lambda: (root_locus_map(loop, +1), root_locus_map(loop, -1)), ours)
+            median_ms(lambda: control.root_locus_map(system), theirs)
+        ratio = statistics.median(ours) / statistics.median(theirs)
+        ratios.append(ratio)
+        print(f"  {index:2d} {len(den) - 1:5d} {len(num) - 1:5d} {statistics.median(ours):8.2f} "
+              f"{statistics.median(theirs):10.2f} {ratio:6.2f} "
+              f"{max(positive.max_step, negative.max_step):12.4f} "
+              f"{min(positive.reach, negative.reach):6.1f}")
+    print(f"  ratio ours(both signs) / python-control(one call): median {statistics.median(ratios):.2f}, "
+          f"worst {max(ratios):.2f}")
+
+
 if __name__ == "__main__":
     main()
+    compare_random()

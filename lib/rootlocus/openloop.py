@@ -297,12 +297,12 @@ class OpenLoop:
 
         return control.tf(self.num_array, self.den_array)
 
-    @property
+    @cached_property
     def num_coeffs(self) -> tuple[sympy.Expr, ...]:
         """Coefficients of n(s), highest power first."""
         return tuple(self.num.all_coeffs())
 
-    @property
+    @cached_property
     def den_coeffs(self) -> tuple[sympy.Expr, ...]:
         """Coefficients of d(s), highest power first."""
         return tuple(self.den.all_coeffs())
@@ -337,7 +337,7 @@ class OpenLoop:
         """True when every coefficient is a number (no symbol other than ``s``)."""
         return not self.symbols
 
-    @property
+    @cached_property
     def is_exact(self) -> bool:
         """True when no coefficient holds a floating-point number."""
         return not any(c.has(sympy.Float) for c in self.num_coeffs + self.den_coeffs)
