@@ -35,6 +35,7 @@ Examples
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -376,10 +377,28 @@ def _aligned_coefficients(openloop: OpenLoop) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _event_gains(openloop: OpenLoop, sign: int) -> tuple[float, ...]:
-    """The event gains of this sign, from Evans' rules."""
+    """The event gains of this sign, from Evans' rules (see :func:`event_gains_of_both_signs`)."""
+    return event_gains_of_both_signs(openloop)[0 if sign > 0 else 1]
+
+
+@functools.lru_cache(maxsize=64)
+def event_gains_of_both_signs(openloop: OpenLoop) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """The event gains for k > 0 and for k < 0 of one loop, remembered for the last 64 loops.
+
+    A locus is usually traced for both signs; the rules behind both come from one set of
+    roots. ``event_gains_of_both_signs.cache_clear()`` forgets them (benchmarks do).
+
+    Examples
+    --------
+    >>> from rootlocus import OpenLoop, s
+    >>> event_gains_of_both_signs(OpenLoop.from_coeffs(num=[1.0], den=[1.0, 3.0, 2.0, 0.0]))
+    ((0.3849..., 6.0...), (-0.3849...,))
+    """
     from .evans import evans_rules
 
-    return tuple(float(k) for k in evans_rules(openloop).event_gains(sign))
+    rules = evans_rules(openloop)
+    return (tuple(float(k) for k in rules.event_gains(+1)),
+            tuple(float(k) for k in rules.event_gains(-1)))
 
 
 def _steps(before: np.ndarray, after: np.ndarray, s_ref: float) -> np.ndarray:
@@ -632,5 +651,5 @@ def _first_done(num: np.ndarray, den: np.ndarray, gains: np.ndarray, scales: _Sc
     return int(hits[0]) if hits.size else gains.size
 
 
-__all__ = ["LocusData", "MAX_GAINS", "REACH_FACTOR", "STEP_BOUND", "S_REF_FACTOR",
+__all__ = ["LocusData", "MAX_GAINS", "event_gains_of_both_signs", "REACH_FACTOR", "STEP_BOUND", "S_REF_FACTOR",
            "relative_steps", "root_locus_map"]
