@@ -7,7 +7,8 @@ kernel. Rounds alternate the floor and the lessons, so that a slow stretch of th
 both; the script prints each lesson's median seconds, its ratio to the floor's median (target
 at most 1.5x) and the total against the course's targets (under 60 s each, under 180 s for all
 five on a 2-core machine). With ``--cells`` it also prints, for each lesson, the seconds of
-its five slowest cells in one run. It measures, it asserts nothing.
+its five slowest cells in the last run; ``--rounds N`` sets the number of rounds (3).
+It measures, it asserts nothing.
 """
 
 from __future__ import annotations
@@ -43,15 +44,15 @@ def run(notebook: nbformat.NotebookNode) -> tuple[float, list[tuple[float, int]]
     cells: list[tuple[float, int]] = []
     starts: dict[int, float] = {}
 
-    def on_start(cell, cell_index):  # noqa: ANN001 - nbclient's hook signature
+    def on_execute(cell, cell_index):  # noqa: ANN001 - nbclient's hook signature
         starts[cell_index] = time.perf_counter()
 
-    def on_complete(cell, cell_index):  # noqa: ANN001
+    def on_executed(cell, cell_index, execute_reply):  # noqa: ANN001
         cells.append((time.perf_counter() - starts.pop(cell_index, time.perf_counter()), cell_index))
 
     client = NotebookClient(notebook, timeout=300, kernel_name="python3",
                             resources={"metadata": {"path": str(LESSONS)}},
-                            on_cell_start=on_start, on_cell_complete=on_complete)
+                            on_cell_execute=on_execute, on_cell_executed=on_executed)
     started = time.perf_counter()
     client.execute()
     return time.perf_counter() - started, cells
@@ -59,11 +60,12 @@ def run(notebook: nbformat.NotebookNode) -> tuple[float, list[tuple[float, int]]
 
 def main() -> None:
     show_cells = "--cells" in sys.argv[1:]
+    rounds = int(sys.argv[sys.argv.index("--rounds") + 1]) if "--rounds" in sys.argv else ROUNDS
     lessons = sorted(LESSONS.glob("[0-9][0-9]_*.ipynb"))
     floor_times: list[float] = []
     lesson_times: dict[str, list[float]] = {path.stem: [] for path in lessons}
     slowest: dict[str, list[tuple[float, int]]] = {}
-    for _ in range(ROUNDS):
+    for _ in range(rounds):
         floor_times.append(run(floor_notebook())[0])
         for path in lessons:
             seconds, cells = run(nbformat.read(path, as_version=4))

@@ -163,7 +163,8 @@ def as_polynomial(value: Any, where: str) -> sympy.Poly:
     if not isinstance(expr, sympy.Expr) or not expr.is_polynomial(s):
         raise NotPolynomialError(f"{where} is {value}, which is not a polynomial in s")
     poly = sympy.Poly(expr, s)
-    for power, coefficient in zip(range(poly.degree(), -1, -1), poly.all_coeffs()):
+    coefficients = poly.all_coeffs()
+    for power, coefficient in zip(range(len(coefficients) - 1, -1, -1), coefficients):
         _check_real_and_finite(coefficient, f"the coefficient of s**{power} in {where}")
     return poly
 

@@ -6,9 +6,10 @@ import control
 import numpy as np
 import pytest
 import sympy
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
+from rootlocus.approx import numeric
 from rootlocus.evans import evans_rules
 from rootlocus.openloop import OpenLoop
 
@@ -30,6 +31,8 @@ def float_loops(draw: st.DrawFn) -> OpenLoop:
     gain = draw(st.sampled_from([1.0, 2.5, -0.5, -3.0]))
     den = np.real(np.poly(poles)) if poles else np.array([1.0])
     num = gain * (np.real(np.poly(zeros)) if zeros else np.array([1.0]))
+    # d(s) a constant multiple of n(s) has no locus (refused, tested in test_edges)
+    assume(not (num.size == den.size and np.allclose(den, num / gain, rtol=1e-12, atol=0)))
     return OpenLoop.from_coeffs(num=list(num), den=list(den))
 
 
@@ -127,6 +130,9 @@ def exact_loops(draw: st.DrawFn) -> tuple[list[int], list[int]]:
     num = draw(st.lists(st.integers(-4, 4), min_size=1, max_size=len(den)))
     if all(c == 0 for c in num):
         num = [1]
+    # d(s) a constant multiple of n(s) has no locus (refused, tested in test_edges)
+    loop = OpenLoop.from_coeffs(num=num, den=den)
+    assume(loop.num.degree() < loop.den.degree() or not loop.den.rem(loop.num).is_zero)
     return num, den
 
 
@@ -142,6 +148,22 @@ def test_exact_and_float_backends_agree(coefficients: tuple[list[int], list[int]
         assert floating.event_gains(sign) == pytest.approx(exact.event_gains(sign), rel=1e-6,
                                                            abs=1e-9)
         assert _same_segments(floating.real_axis_segments(sign), exact.real_axis_segments(sign))
+    # the exact roots, breakaway points and crossings have the float path's values
+    for ours, theirs in ((exact.poles, floating.poles), (exact.zeros, floating.zeros)):
+        assert np.allclose(np.sort_complex(np.array([numeric(r) for r in ours], dtype=complex)),
+                           np.sort_complex(np.array(theirs, dtype=complex)), rtol=1e-5, atol=1e-5)
+    pairs = [(complex(numeric(p.s)), numeric(p.gain)) for p in exact.breakaway_points]
+    if all(p.multiplicity == 2 for p in exact.breakaway_points):
+        assert len(pairs) == len(floating.breakaway_points)
+        for (point, gain), other in zip(pairs, floating.breakaway_points):
+            assert gain == pytest.approx(other.gain, rel=1e-6, abs=1e-9)
+            assert point == pytest.approx(complex(other.s), rel=1e-5, abs=1e-6)
+    if exact.fixed_roots:  # the float path finds common roots to a tolerance only
+        return
+    crossings = [value for c in exact.imaginary_axis_crossings
+                 for value in (numeric(c.omega), numeric(c.gain))]
+    assert crossings == pytest.approx([value for c in floating.imaginary_axis_crossings
+                                       for value in (c.omega, c.gain)], rel=1e-6, abs=1e-9)
 
 
 def _same_segments(a: tuple[sympy.Interval, ...], b: tuple[sympy.Interval, ...]) -> bool:
