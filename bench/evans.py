@@ -21,7 +21,8 @@ from sympy.core.cache import clear_cache
 
 import rootlocus
 from rootlocus import OpenLoop
-from rootlocus.evans import evans_rules, numeric
+from rootlocus.approx import numeric
+from rootlocus.evans import evans_rules
 
 SEED = 14
 LOOPS_PER_DEGREE = 24
