@@ -93,7 +93,7 @@ def residual(data, num: list[float], den: list[float]) -> float:
         for root in row[np.isfinite(row)]:
             d, n = np.polyval(den, root), np.polyval(num, root)
             size = np.polyval(np.abs(den), abs(root)) + abs(gain) * np.polyval(np.abs(num), abs(root))
-            worst = max(worst, abs(d + gain * n) / size)
+            worst = max(worst, abs(d + gain * n) / max(size, np.finfo(float).tiny))
     return worst
 
 
