@@ -114,3 +114,22 @@ class VariantError(RootLocusError):
 class VariantFamilyTooTightError(VariantError):
     """No draw of a variant family kept the lessons' story within the allowed number of tries:
     the ranges or the story bounds leave too few acceptable flight conditions."""
+
+
+# --- coefficients and ranges a locus cannot use ---
+
+
+class NonFiniteCoefficientError(NotPolynomialError):
+    """A coefficient is NaN or infinite (a float or a sympy value such as ``nan``, ``oo``, ``zoo``)."""
+
+
+class NotOpenLoopError(TypeError):
+    """Something other than an :class:`~rootlocus.openloop.OpenLoop` was given where one is needed.
+
+    A TypeError rather than a :class:`RootLocusError`: the value is of the wrong type, not a
+    wrong value of the right type.
+    """
+
+
+class LocusRangeError(RootLocusError):
+    """A locus needs gains or roots beyond the range of double precision, even after rescaling."""

@@ -46,6 +46,7 @@ from __future__ import annotations
 
 import cmath
 import math
+import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
@@ -55,7 +56,15 @@ from typing import Any
 import numpy as np
 import sympy
 
-from .errors import LocusSignError, SymbolicCoefficientsError, UndefinedGainError
+from .approx import numeric
+from .errors import (
+    DegenerateLocusError,
+    InvalidRootError,
+    LocusSignError,
+    NotOpenLoopError,
+    SymbolicCoefficientsError,
+    UndefinedGainError,
+)
 from .openloop import OpenLoop
 from .symbols import s
 
@@ -180,9 +189,41 @@ def evans_rules(openloop: OpenLoop) -> EvansRules:
     (Interval(-oo, -3), Interval(-1, 0))
     """
     if not isinstance(openloop, OpenLoop):
-        raise TypeError(f"evans_rules takes an OpenLoop, not {type(openloop).__name__}; "
-                        "build one with OpenLoop(num=..., den=...)")
+        raise NotOpenLoopError(f"evans_rules takes an OpenLoop, not {type(openloop).__name__}; "
+                               "build one with OpenLoop(num=..., den=...)")
+    check_not_degenerate(openloop)
     return EvansRules(openloop)
+
+
+def check_not_degenerate(openloop: OpenLoop) -> None:
+    """Refuse a loop without branches (constant d) or with d(s) a constant multiple of n(s).
+
+    Raises
+    ------
+    DegenerateLocusError
+        If deg d = 0 (no closed-loop root to move) or n(s)/d(s) is a constant (the gain moves
+        no root, and d + k n vanishes identically at one gain).
+
+    Examples
+    --------
+    >>> from rootlocus import OpenLoop, s
+    >>> check_not_degenerate(OpenLoop(num=2*s + 2, den=s + 1))
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.DegenerateLocusError: n(s)/d(s) = 2 is a constant: the gain moves no root and d + k n vanishes identically at k = -1/2; cancel the common factor, or choose another parameter
+    """
+    num, den = openloop.num, openloop.den
+    if den.degree() == 0:
+        raise DegenerateLocusError(
+            f"d(s) = {den.as_expr()} is a constant: the loop has no closed-loop root, so there "
+            "is no locus; a root locus needs deg d >= 1")
+    if num.degree() == den.degree():
+        ratio = num.LC() / den.LC()
+        if (num - den * ratio).is_zero:
+            raise DegenerateLocusError(
+                f"n(s)/d(s) = {sympy.simplify(ratio)} is a constant: the gain moves no root and "
+                f"d + k n vanishes identically at k = {sympy.simplify(-1 / ratio)}; cancel the "
+                "common factor, or choose another parameter")
 
 
 @dataclass(frozen=True)
@@ -442,7 +483,7 @@ class EvansRules:
                 start = edges[i]
             if start is not None and (not on or i == len(on_locus) - 1):
                 end = edges[i + 1] if on else edges[i]
-                segments.append(sympy.Interval(start, end))
+                segments.append(_interval(start, end))
                 start = None
         return tuple(segments)
 
@@ -595,8 +636,8 @@ class EvansRules:
         >>> rules.gain_at(-0.5)
         (0.375+0j)
         """
-        if self.kind != "float" and isinstance(s0, (int, Fraction, sympy.Basic)) \
-                and not isinstance(s0, bool):
+        _check_point(s0)
+        if self.kind != "float" and isinstance(s0, (int, Fraction, sympy.Basic)):
             point = sympy.Rational(s0.numerator, s0.denominator) if isinstance(s0, Fraction) \
                 else sympy.sympify(s0)
             num = self.openloop.num.as_expr().subs(s, point)
@@ -634,6 +675,7 @@ class EvansRules:
         (0.0, 3.141592653589793)
         """
         _check_sign(sign)
+        _check_point(s0)
         self._require_numbers("the angle criterion")
         point = complex(s0)
         den, num = self._float_arrays()
@@ -695,8 +737,7 @@ class EvansRules:
             gains = self._float.event_gains
         else:
             loop = self._exact
-            gains = [float(p.gain) for p in loop.breakaway_points]
-            gains += [float(c.gain) for c in loop.crossings]
+            gains = list(loop.breakaway_gains + loop.crossing_gains)
             if self.escape_gain is not None:
                 gains.append(float(self.escape_gain))
         return _select_gains(gains, sign)
@@ -732,7 +773,12 @@ class EvansRules:
 # ====================================================================== exact backend
 @dataclass(frozen=True)
 class _ExactLoop:
-    """The root-dependent rules of a loop with rational coefficients, computed by sympy."""
+    """The root-dependent rules of a loop with rational coefficients, computed by sympy.
+
+    Every polynomial is factored and its roots isolated once; their double-precision values
+    (for sorting and for the numeric parts of the rules) come from :func:`numeric`, never
+    from sympy's refinement.
+    """
 
     poles: tuple[sympy.Expr, ...]
     zeros: tuple[sympy.Expr, ...]
@@ -742,25 +788,38 @@ class _ExactLoop:
     real_critical_points: list[tuple[sympy.Expr, int]]
     breakaway_points: tuple[BreakawayPoint, ...]
     crossings: tuple[AxisCrossing, ...]
+    breakaway_gains: tuple[float, ...]
+    crossing_gains: tuple[float, ...]
 
     @classmethod
     def build(cls, den: sympy.Poly, num: sympy.Poly) -> _ExactLoop:
         common = sympy.gcd(den, num)
-        den1, num1 = den.quo(common), num.quo(common)
-        moving_poles, moving_zeros = _grouped(_exact_roots(den1)), _grouped(_exact_roots(num1))
+        if common.degree() > 0:
+            den1, num1 = den.quo(common), num.quo(common)
+            poles, zeros, fixed = _exact_roots(den), _exact_roots(num), _exact_roots(common)
+            moving_pole_roots, moving_zero_roots = _exact_roots(den1), _exact_roots(num1)
+        else:
+            den1, num1 = den, num
+            poles, zeros, fixed = _exact_roots(den), _exact_roots(num), ()
+            moving_pole_roots, moving_zero_roots = poles, zeros
+        moving_poles, moving_zeros = _grouped(moving_pole_roots), _grouped(moving_zero_roots)
         real_points = sorted(((r, m) for r, m in moving_poles + moving_zeros if r.is_real),
-                             key=lambda item: item[0])
+                             key=lambda item: numeric(item[0]))
         merged: list[tuple[sympy.Expr, int]] = []
         for root, multiplicity in real_points:
             if merged and merged[-1][0] == root:
                 merged[-1] = (root, merged[-1][1] + multiplicity)
             else:
                 merged.append((root, multiplicity))
+        breakaways = _exact_breakaways(den1, num1)
+        crossings = _exact_crossings(den1, num1)
         return cls(
-            poles=_exact_roots(den), zeros=_exact_roots(num), fixed=_exact_roots(common),
+            poles=poles, zeros=zeros, fixed=fixed,
             moving_poles=moving_poles, moving_zeros=moving_zeros, real_critical_points=merged,
-            breakaway_points=_exact_breakaways(den1, num1),
-            crossings=_exact_crossings(den1, num1),
+            breakaway_points=tuple(p for p, _ in breakaways),
+            crossings=tuple(c for c, _ in crossings),
+            breakaway_gains=tuple(g for _, g in breakaways),
+            crossing_gains=tuple(g for _, g in crossings),
         )
 
 
@@ -776,24 +835,10 @@ def _exact_roots(poly: sympy.Poly) -> tuple[sympy.Expr, ...]:
 
 
 def _approx(value: Root) -> complex:
-    """A double-precision value of a root, cheap even for a complex ``CRootOf``.
-
-    sympy refines a complex ``CRootOf`` slowly; instead numpy's roots of its (irreducible,
-    so square-free) polynomial are computed and the one inside the root's isolating
-    rectangle is taken.
-    """
+    """A double-precision value of a root or gain (see :func:`rootlocus.approx.numeric`)."""
     if not isinstance(value, sympy.Basic):
         return complex(value)
-    if not isinstance(value, sympy.CRootOf) or value.is_real:
-        return complex(value.evalf(17))
-    candidates = np.roots([float(c) for c in value.poly.all_coeffs()])
-    box = value._get_interval()  # isolating rectangle: exactly one root inside
-    low = complex(float(box.ax), float(box.ay))
-    high = complex(float(box.bx), float(box.by))
-    centre = (low + high) / 2
-    inside = [c for c in candidates
-              if low.real <= c.real <= high.real and low.imag <= c.imag <= high.imag]
-    return complex(min(inside or list(candidates), key=lambda c: abs(c - centre)))
+    return complex(numeric(value))
 
 
 def _grouped(roots: Sequence[Root]) -> list[tuple[Any, int]]:
@@ -813,35 +858,62 @@ def _tidy(value: sympy.Expr) -> sympy.Expr:
     return sympy.radsimp(sympy.expand(value))
 
 
-def _exact_breakaways(den: sympy.Poly, num: sympy.Poly) -> tuple[BreakawayPoint, ...]:
+def _exact_breakaways(den: sympy.Poly, num: sympy.Poly) -> list[tuple[BreakawayPoint, float]]:
+    """Breakaway points with the double-precision value of each gain, sorted by gain."""
     candidate = num * den.diff(s) - num.diff(s) * den
     if candidate.is_zero:
-        return ()
+        return []
     both = den * num
     while True:  # remove every root shared with d or n (repeated poles and zeros)
         shared = sympy.gcd(candidate, both)
         if shared.degree() <= 0:
             break
         candidate = candidate.quo(shared)
-    points: list[BreakawayPoint] = []
-    den_array = np.array([complex(c) for c in den.all_coeffs()])
-    num_array = np.array([complex(c) for c in num.all_coeffs()])
+    found: list[tuple[BreakawayPoint, float, tuple[int, float, float]]] = []
+    den_array = np.array([float(c) for c in den.all_coeffs()])
+    num_array = np.array([float(c) for c in num.all_coeffs()])
+
+    def real_gain(point: complex) -> complex | None:
+        value = complex(-np.polyval(den_array, point) / np.polyval(num_array, point))
+        return None if abs(value.imag) > _GAIN_IMAG_RTOL * max(abs(value), 1e-300) else value
+
     _, factors = candidate.sqf_list()
     for factor, order in factors:
-        resultant = sympy.Poly(sympy.resultant(factor.as_expr(), (den + _K * num).as_expr(), s), _K)
-        real_gains = resultant.real_roots()
-        for root in factor.all_roots():
+        if factor.degree() <= 0:
+            continue
+        real_roots = factor.real_roots()
+        complex_count = factor.degree() - len(real_roots)
+        # Complex roots are isolated exactly only if one of them has a real gain (rare).
+        coefficients = np.array([float(c) for c in factor.all_coeffs()])
+        estimates = np.roots(coefficients)
+        by_imag = np.argsort(np.abs(estimates.imag), kind="stable")
+        complex_estimates = estimates[by_imag[len(real_roots):]] if complex_count else []
+        roots = list(real_roots)
+        if any(real_gain(complex(z)) is not None for z in complex_estimates):
+            roots += [r for r in factor.all_roots() if not r.is_real]
+        for root in roots:
             point = _approx(root)
-            value = complex(-np.polyval(den_array, point) / np.polyval(num_array, point))
-            if abs(value.imag) > _GAIN_IMAG_RTOL * max(abs(value), 1e-300):
+            value = real_gain(point)
+            if value is None:
                 continue
             if root.is_real:
                 gain = _tidy(-den.as_expr().subs(s, root) / num.as_expr().subs(s, root))
             else:
-                gain = min(real_gains, key=lambda g: abs(float(g) - value.real))
-            points.append(BreakawayPoint(s=root, gain=gain, multiplicity=order + 1))
-    keys = {id(p): (float(p.gain), *_root_key(p.s)) for p in points}
-    return tuple(sorted(points, key=lambda p: keys[id(p)]))
+                gain = _nearest_real_root(_breakaway_gain_polynomial(factor, den, num), value.real)
+            point_key = _root_key(root)
+            found.append((BreakawayPoint(s=root, gain=gain, multiplicity=order + 1), value.real,
+                          point_key))
+    found.sort(key=lambda item: (item[1], *item[2]))
+    return [(point, gain) for point, gain, _ in found]
+
+
+def _breakaway_gain_polynomial(factor: sympy.Poly, den: sympy.Poly, num: sympy.Poly) -> sympy.Poly:
+    """The polynomial in K whose roots are the gains d + K n = 0 at the roots of ``factor``."""
+    return sympy.Poly(sympy.resultant(factor.as_expr(), (den + _K * num).as_expr(), s), _K)
+
+
+def _nearest_real_root(poly: sympy.Poly, value: float) -> sympy.Expr:
+    return min(poly.real_roots(), key=lambda g: abs(numeric(g) - value))
 
 
 def _jw_parts(poly: sympy.Poly) -> tuple[sympy.Poly, sympy.Poly]:
@@ -862,11 +934,13 @@ def _jw_parts(poly: sympy.Poly) -> tuple[sympy.Poly, sympy.Poly]:
     return sympy.Poly(real, omega), sympy.Poly(imag, omega)
 
 
-def _exact_crossings(den: sympy.Poly, num: sympy.Poly) -> tuple[AxisCrossing, ...]:
-    crossings: list[AxisCrossing] = []
+def _exact_crossings(den: sympy.Poly, num: sympy.Poly) -> list[tuple[AxisCrossing, float]]:
+    """Imaginary-axis crossings with the double-precision value of each gain."""
+    crossings: list[tuple[AxisCrossing, float, float]] = []
     d0, n0 = den.eval(0), num.eval(0)
     if den.degree() > 0 and d0 != 0 and n0 != 0:
-        crossings.append(AxisCrossing(omega=sympy.Integer(0), gain=sympy.cancel(-d0 / n0)))
+        gain = sympy.cancel(-d0 / n0)
+        crossings.append((AxisCrossing(omega=sympy.Integer(0), gain=gain), numeric(gain), 0.0))
     d_re, d_im = _jw_parts(den)
     n_re, n_im = _jw_parts(num)
     x = sympy.Symbol("x")
@@ -877,9 +951,13 @@ def _exact_crossings(den: sympy.Poly, num: sympy.Poly) -> tuple[AxisCrossing, ..
                  if power % 2 == shift]
         return sympy.Poly(sum(terms, sympy.Integer(0)), x)
 
+    def finish() -> list[tuple[AxisCrossing, float]]:
+        crossings.sort(key=lambda item: (item[2], item[1]))
+        return [(crossing, gain) for crossing, gain, _ in crossings]
+
     crossing = d_im * n_re - d_re * n_im
     if crossing.is_zero:
-        return tuple(crossings)
+        return finish()
     reduced = in_x(crossing, shift=1)
     gain_num = in_x(d_re * n_re + d_im * n_im)
     gain_den = in_x(n_re**2 + n_im**2)
@@ -890,13 +968,18 @@ def _exact_crossings(den: sympy.Poly, num: sympy.Poly) -> tuple[AxisCrossing, ..
             break
         reduced = reduced.quo(shared)
     if reduced.degree() <= 0:
-        return tuple(crossings)
-    for root in sorted(set(reduced.real_roots())):
-        if not root.is_positive:
+        return finish()
+    gain_num_array = np.array([float(c) for c in gain_num.all_coeffs()])
+    gain_den_array = np.array([float(c) for c in gain_den.all_coeffs()])
+    for root in dict.fromkeys(reduced.real_roots()):  # increasing, without repeats
+        value = numeric(root)
+        if not (root.is_positive if root.is_Rational else value > 0):
             continue
         gain = _tidy(-gain_num.as_expr().subs(x, root) / gain_den.as_expr().subs(x, root))
-        crossings.append(AxisCrossing(omega=_tidy(sympy.sqrt(root)), gain=gain))
-    return tuple(sorted(crossings, key=lambda c: (float(c.omega), float(c.gain))))
+        gain_value = float(-np.polyval(gain_num_array, value) / np.polyval(gain_den_array, value))
+        crossings.append((AxisCrossing(omega=_tidy(sympy.sqrt(root)), gain=gain), gain_value,
+                          math.sqrt(value)))
+    return finish()
 
 
 # ====================================================================== float backend
@@ -995,6 +1078,17 @@ class _FloatLoop:
         return gains
 
 
+def _interval(start: Any, end: Any) -> sympy.Interval:
+    """``sympy.Interval(start, end)`` for start < end, built without sympy comparing the ends.
+
+    The ends come in increasing order already; comparing two ``CRootOf`` would make sympy
+    refine both. Infinite ends are open, as ``sympy.Interval`` makes them.
+    """
+    return sympy.Basic.__new__(sympy.Interval, sympy.sympify(start), sympy.sympify(end),
+                               sympy.true if start == -sympy.oo else sympy.false,
+                               sympy.true if end == sympy.oo else sympy.false)
+
+
 def _leading(coefficients: np.ndarray) -> int:
     nonzero = np.flatnonzero(coefficients)
     return int(nonzero[0]) if nonzero.size else 0
@@ -1086,6 +1180,22 @@ def _root_key(root: Root) -> tuple[int, float, float]:
 
 
 # ====================================================================== shared helpers
+def _check_point(s0: Any) -> None:
+    """Refuse anything but one finite number (strings are never parsed)."""
+    if isinstance(s0, sympy.Basic):
+        if not isinstance(s0, sympy.Expr) or s in s0.free_symbols:
+            raise InvalidRootError(f"s0 is {s0!r}; give a point of the s-plane, a number")
+        if s0.is_number and s0.has(sympy.nan, sympy.oo, -sympy.oo, sympy.zoo):
+            raise InvalidRootError(f"s0 is {s0}; give a finite point of the s-plane")
+        return
+    if isinstance(s0, (bool, str, bytes)) or not isinstance(s0, (numbers.Number, np.number)):
+        raise InvalidRootError(
+            f"s0 is {s0!r} of type {type(s0).__name__}; give one point of the s-plane as a "
+            "number (int, float, complex, Fraction or a sympy number); strings are never parsed")
+    if not cmath.isfinite(complex(s0)):
+        raise InvalidRootError(f"s0 is {s0!r}; give a finite point of the s-plane")
+
+
 def _check_sign(sign: int) -> None:
     if isinstance(sign, bool) or sign not in (1, -1):
         raise LocusSignError(f"sign is {sign!r}; pass +1 for the locus of k > 0 or -1 for k < 0")
@@ -1168,8 +1278,8 @@ def _fmt_interval(interval: sympy.Interval) -> str:
 def _summary_lines(rules: EvansRules) -> list[str]:
     loop = rules.openloop
     lines = [f"Locus of d(s) + k n(s) = 0 with n(s) = {loop.num.as_expr()}, d(s) = {loop.den.as_expr()}"]
-    numeric = rules.kind != "symbolic"
-    if numeric:
+    has_numbers = rules.kind != "symbolic"
+    if has_numbers:
         poles = ", ".join(_fmt(p) for p in rules.poles) or "none"
         zeros = ", ".join(_fmt(z) for z in rules.zeros) or "none"
         lines.append(f"  {rules.branches} branches; poles: {poles}; zeros: {zeros}; "
@@ -1190,15 +1300,15 @@ def _summary_lines(rules: EvansRules) -> list[str]:
         else:
             lines.append("  asymptotes: " + ", ".join(str(a) for a in asymptotes.degrees)
                          + f" deg about {_fmt(asymptotes.centroid)}")
-        if not numeric:
+        if not has_numbers:
             continue
         segments = rules.real_axis_segments(sign)
         lines.append("  real axis: " + (", ".join(_fmt_interval(i) for i in segments) or "none"))
-        points = [p for p in rules.breakaway_points if float(p.gain) * sign > 0]
+        points = [p for p in rules.breakaway_points if numeric(p.gain) * sign > 0]
         lines.append("  breakaway points: " + (", ".join(
             f"s = {_fmt(p.s)} at K = {_fmt(p.gain)} ({p.multiplicity} branches)" for p in points)
             or "none"))
-        crossings = [c for c in rules.imaginary_axis_crossings if float(c.gain) * sign > 0]
+        crossings = [c for c in rules.imaginary_axis_crossings if numeric(c.gain) * sign > 0]
         lines.append("  imaginary-axis crossings: " + (", ".join(
             f"omega = {_fmt(c.omega)} at K = {_fmt(c.gain)}" for c in crossings) or "none"))
         angles = rules.departure_angles(sign)
@@ -1220,6 +1330,7 @@ __all__ = [
     "AxisCrossing",
     "BreakawayPoint",
     "EvansRules",
+    "check_not_degenerate",
     "evans_rules",
     "omega",
 ]

@@ -217,16 +217,10 @@ def gradescope_results(result: Any, visibility: Mapping[str, str]) -> dict[str, 
     visibility
         Question id -> its ``visibility`` from the check spec.
     """
-    from rootlocus_grader.report.writers import _number, gradescope_json
+    from rootlocus_grader.report.gradebook import Row
+    from rootlocus_grader.report.gradescope import gradescope_json
 
-    data = gradescope_json(result)
-    by_id = {question.question_id: question for question in result.questions}
-    for test in data["tests"]:
-        question = by_id[test["name"]]
-        test["visibility"] = visibility.get(test["name"], "visible")
-        if question.status == "partial":
-            test["output"] = (f"Partial credit: {_number(question.points)} of "
-                              f"{_number(question.max_points)} points.\n{test['output']}")
+    data = gradescope_json(Row(result), visibility)
     data["stdout_visibility"] = "hidden"
     return data
 

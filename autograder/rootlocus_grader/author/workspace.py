@@ -136,7 +136,7 @@ def build_workspace(lessons_dir: Path, out_dir: Path, *, cache_dir: Path,
     from tqdm import tqdm
 
     from rootlocus_grader.author.validate import require_valid
-    from rootlocus_grader.report.writers import write_atomic
+    from rootlocus_grader.report.files import write_atomic
     from rootlocus_grader.run.pipeline import (
         GradeOptions,
         load_lesson,

@@ -17,6 +17,7 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 from rootlocus_grader.report.feedback import STATUS_WORDS
@@ -26,6 +27,9 @@ from rootlocus_grader.report.records import QuestionResult
 
 def _question_output(row: Row, question: QuestionResult) -> str:
     lines = [f"{STATUS_WORDS.get(question.status, question.status)}: {question.message}"]
+    if question.status == "partial":
+        lines.insert(0, f"Partial credit: {number(question.points)} of "
+                        f"{number(question.max_points)} points.")
     override = row.overrides.get(question.question_id)
     if override is not None:
         lines.append(f"Set by your instructor: {number(override.points)} points (the grader "
@@ -38,8 +42,13 @@ def _question_output(row: Row, question: QuestionResult) -> str:
     return "\n".join(lines)
 
 
-def gradescope_json(row: Row) -> dict[str, Any]:
-    """The row in Gradescope's ``results.json`` schema."""
+def gradescope_json(row: Row, visibility: Mapping[str, str] | None = None) -> dict[str, Any]:
+    """The row in Gradescope's ``results.json`` schema.
+
+    ``visibility`` maps question ids to Gradescope's visibility of their test (``visible``,
+    ``hidden``, ``after_due_date``, ``after_published``: the check spec's ``visibility``);
+    questions it does not name are ``visible``.
+    """
     result = row.result
     if result.status == "malformed":
         output = f"Your submission could not be graded: {result.message}"
@@ -62,7 +71,7 @@ def gradescope_json(row: Row) -> dict[str, Any]:
             "max_score": question.max_points,
             "status": "passed" if points >= question.max_points else "failed",
             "output": _question_output(row, question),
-            "visibility": "visible",
+            "visibility": (visibility or {}).get(question.question_id, "visible"),
         })
     return {"score": row.total, "output": output, "execution_time": round(result.seconds, 3),
             "visibility": "visible", "tests": tests}
