@@ -312,7 +312,8 @@ def copied_pairs(members: list[ClassMember]) -> dict[frozenset[str], int]:
 def released_lesson() -> nbformat.NotebookNode:
     """The released student notebook of lesson 1 (solutions stripped)."""
     from rootlocus_grader.author.release import release_notebook
-    return release_notebook(nbformat.read(LESSON, as_version=4), ANSWERS, {})
+    return release_notebook(nbformat.read(LESSON, as_version=4), ANSWERS, {},
+                            name=LESSON.stem, title="Modes of motion")
 
 
 def submission(released: nbformat.NotebookNode, cells: dict[str, str]) -> nbformat.NotebookNode:

@@ -99,7 +99,7 @@ def test_the_given_cell_defines_the_students_condition():
 
 
 def test_the_given_cell_goes_after_the_setup_cell_and_is_locked():
-    released = release_notebook(_lesson(), _answers(), {})
+    released = release_notebook(_lesson(), _answers(), {}, name="lesson", title="A lesson")
     variant = variant_for("s8", SECRET)
     before = copy.deepcopy(released)
     student = with_variant(released, variant)
@@ -117,7 +117,7 @@ def test_the_given_cell_goes_after_the_setup_cell_and_is_locked():
 
 
 def test_an_edited_given_cell_is_restored_by_sanitize_and_flagged():
-    student = with_variant(release_notebook(_lesson(), _answers(), {}), variant_for("s9", SECRET))
+    student = with_variant(release_notebook(_lesson(), _answers(), {}, name="lesson", title="A lesson"), variant_for("s9", SECRET))
     edited = copy.deepcopy(student)
     cell = next(c for c in edited.cells if c.get("id") == VARIANT_CELL_ID)
     cell.source = cell.source.replace("aircraft.V_N: sympy.Rational(", "aircraft.V_N: 1 + sympy.Rational(")
@@ -128,6 +128,6 @@ def test_an_edited_given_cell_is_restored_by_sanitize_and_flagged():
 
 
 def test_a_variant_is_written_once():
-    student = with_variant(release_notebook(_lesson(), _answers(), {}), variant_for("s9", SECRET))
+    student = with_variant(release_notebook(_lesson(), _answers(), {}, name="lesson", title="A lesson"), variant_for("s9", SECRET))
     with pytest.raises(LessonError, match="already has a cell"):
         with_variant(student, variant_for("s9", SECRET))
