@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from rootlocus_grader.codec import decode, encode
-from rootlocus_grader.spec import load_spec
+from rootlocus_grader.author.spec import load_spec
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (after choosing the backend)

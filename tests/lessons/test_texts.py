@@ -15,7 +15,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from rootlocus_grader.spec import Question, load_spec
+from rootlocus_grader.author.spec import Question, load_spec
 
 LESSONS = Path(__file__).resolve().parents[2] / "lessons"
 NOTEBOOKS = sorted(LESSONS.glob("[0-9][0-9]_*.ipynb"))
