@@ -99,4 +99,4 @@ class LimitedServerError(RuntimeError):
 
 class UnknownTaskError(ValueError):
     """A request to the check server named a task that its registry
-    (:data:`rootlocus_grader.judge.checks.LIMITED_TASKS`) does not hold; the message lists the tasks."""
+    (:data:`rootlocus_grader.judge.tasks.LIMITED_TASKS`) does not hold; the message lists the tasks."""

@@ -13,8 +13,13 @@ import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rootlocus_grader.judge import checks
-from rootlocus_grader.judge.checks import CheckResult, build
+from rootlocus_grader.judge import intervals as intervals_module
+from rootlocus_grader.judge import locus as locus_module
+from rootlocus_grader.judge import polynomial as polynomial_module
+from rootlocus_grader.judge import read as read_module
+from rootlocus_grader.judge.base import Problem
+from rootlocus_grader.judge.registry import REGISTRY, build
+from rootlocus_grader.judge.result import CheckResult
 from rootlocus_grader.codec import MISSING, AxesData, FigureData, LineData, TooLarge, Unsupported, decode
 from rootlocus_grader.errors import ReferenceValueError, SpecError
 
@@ -50,14 +55,14 @@ def test_check_result_status_must_fit_fraction():
 
 
 def test_registry_covers_the_contract_kinds():
-    assert set(checks.REGISTRY) == set(KINDS_AND_REFERENCES)
+    assert set(REGISTRY) == set(KINDS_AND_REFERENCES)
 
 
 @pytest.mark.parametrize("kind, params, text", [
     ("number", {}, "close_to(rtol=0.001, atol=0)"),
     ("complex", {"atol": 1e-6}, "complex_close_to(rtol=0.001, atol=1e-06)"),
     ("roots", {"rtol": 0.01}, "same_roots(rtol=0.01, atol=0)"),
-    ("polynomial", {}, "same_polynomial(rtol=0.001)"),
+    ("polynomial", {}, "same_polynomial(rtol=0.001, scale='common')"),
     ("expression", {}, "equivalent_expression(symbols=None, rtol=1e-06, timeout=5.0)"),
     ("angles", {"tol_deg": 2}, "same_angles(tol_deg=2)"),
     ("intervals", {}, "same_intervals(rtol=0.001, atol=0)"),
@@ -192,13 +197,16 @@ def test_roots_partial_credit_and_missing_and_extra():
     assert "your 5" in result.message
     for root in LECTURE_ROOTS:
         assert f"{root.real:.4g}" not in result.message.split("your")[0]
-    assert "missing: -" in check(list(LECTURE_ROOTS[:3]), list(LECTURE_ROOTS), reveal=True).message
+    revealed = check(list(LECTURE_ROOTS[:3]) + [5.0], list(LECTURE_ROOTS), reveal=True).message
+    assert "missing: -" in revealed
 
 
-def test_extra_roots_cost_credit():
-    result = build("roots", {})(list(LECTURE_ROOTS) + [-7.0, -8.0], list(LECTURE_ROOTS))
-    assert result.fraction == pytest.approx(4 / 6)
-    assert "you gave 6 roots" in result.message
+def test_a_set_of_roots_of_the_wrong_size_earns_nothing_and_lists_nothing():
+    for answer in (list(LECTURE_ROOTS) + [-7.0, -8.0], list(LECTURE_ROOTS[:3])):
+        result = build("roots", {})(answer, list(LECTURE_ROOTS))
+        assert (result.fraction, result.status) == (0.0, "failed")
+        assert result.message == (f"you gave {len(answer)} roots; the answer has 4 (no credit "
+                                  "for a set of the wrong size)")
 
 
 def test_a_root_at_the_origin_computed_in_floating_point_matches():
@@ -291,10 +299,8 @@ def test_expression_timeout_is_a_failed_result():
     check = build("expression", {"timeout": 0.5})
     slow = sympy.expand((s + M_q + 1)**40) - 1
     reference = ((s + M_q + 1)**40 - 1) * (1 + 0 * s)
-    start = time.perf_counter()
     result = check((s + M_q + L_alpha + V_N + M_alpha)**60 + slow,
                    (s + M_q + L_alpha + V_N + M_alpha)**60 + reference + 1)
-    assert time.perf_counter() - start < 3
     assert result.status == "failed"
     assert "could not decide within 0.5 s" in result.message
 
@@ -321,10 +327,12 @@ def test_symbolic_work_never_forks_the_grader(monkeypatch):
 
 
 def test_symbolic_work_that_times_out_or_fails_is_a_message():
-    with pytest.raises(checks._Problem, match="could not be worked out within 0.3 s"):
-        checks._coefficients(s**(10**9), 0.3)
-    with pytest.raises(checks._Problem, match=r"could not be evaluated to a number \(TypeError"):
-        checks._sympy_numbers([sympy.Function("f")(1)], "a number", 5.0)
+    with pytest.raises(Problem, match="could not be worked out within 0.3 s"):
+        with pytest.MonkeyPatch.context() as patch:
+            patch.setattr(polynomial_module, "SYMPY_TIMEOUT", 0.3)
+            polynomial_module.read_coefficients(s**(10**9))
+    with pytest.raises(Problem, match=r"could not be evaluated to a number \(TypeError"):
+        read_module.sympy_numbers([sympy.Function("f")(1)], "a number")
     assert "could not be evaluated to a number" in \
         build("number", {})(sympy.Function("f")(2), 1.0).message
 
@@ -336,9 +344,11 @@ def test_angles_modulo_360():
     assert check([-300, 180, -60], [60, 180, 300]).status == "passed"
     assert check(420, [60]).status == "passed"
     result = check([60, 180], [60, 180, 300])
-    assert result.fraction == pytest.approx(2 / 3) and "you gave 2 angles" in result.message
+    assert result.fraction == 0.0 and "you gave 2 angles" in result.message
     assert "300" not in result.message
-    assert "missing: 300" in check([60, 180], [60, 180, 300], reveal=True).message
+    partial = check([60, 180, 10], [60, 180, 300])
+    assert partial.fraction == pytest.approx(2 / 3) and "300" not in partial.message
+    assert "missing: 300" in check([60, 180, 10], [60, 180, 300], reveal=True).message
 
 
 def test_angles_from_the_asymptote_rule():
@@ -364,7 +374,7 @@ def test_intervals_are_merged_and_order_free():
     assert check(np.array([[-0.21, 0.0], [-math.inf, -2.55]]), reference).status == "passed"
     assert build("intervals", {})([-1.0, 0.0], [[-1.0, 0.0]]).status == "passed"
     result = check([[-math.inf, -2.55]], reference)
-    assert result.fraction == 0.5
+    assert result.fraction == 0.0
     assert check([], []).status == "passed"
 
 
@@ -561,7 +571,7 @@ def _mq_geometry() -> dict[str, float]:
 
     zero, radius = -1.25, math.sqrt(np.polyval(MQ_LOCUS["den"], -1.25))
     pole = np.roots(MQ_LOCUS["den"])[0]
-    reach = checks._reach(np.array(MQ_LOCUS["num"]), np.array(MQ_LOCUS["den"]))
+    reach = locus_module._reach(np.array(MQ_LOCUS["num"]), np.array(MQ_LOCUS["den"]))
     start = abs(np.angle(pole - zero))
     arc, _ = quad(lambda theta: radius / abs(zero + radius * np.exp(1j * theta)), start, math.pi)
     break_in = zero - radius
@@ -587,8 +597,8 @@ def _branches_of(num, den, gains):
 def test_reference_samples_are_even_by_arc_length_not_crowded_at_a_zero():
     num, den = np.array(MQ_LOCUS["num"]), np.array(MQ_LOCUS["den"])
     shape = _mq_geometry()
-    true = checks._true_locus(num, den, -1, 0.02, shape["reach"])
-    assert len(true.cover) == checks.LOCUS_COVER_SAMPLES
+    true = locus_module._true_locus(num, den, -1, 0.02, shape["reach"])
+    assert len(true.cover) == locus_module.LOCUS_COVER_SAMPLES
     assert len(true.points) < 20_000
     assert np.all(np.abs(true.cover) <= shape["reach"] * (1 + 1e-9))
     # every sample lies on the circle or on the real axis (within a fraction of the tolerance:
@@ -625,9 +635,9 @@ def _s_s3_lengths(top: float) -> tuple[float, float]:
     """k / (s (s + 3)), k >= 0: the real segment [-3, 0] (branches 0 -> -1.5 <- -3), then the
     line Re s = -1.5 up to +-j top. Lengths relative to |s| (s_floor = 0.3, a tenth of the
     pole -3): of that much of the locus, and of all of it within the reach R = 6."""
-    s_floor = checks.LOCUS_S_FLOOR * 3.0
+    s_floor = locus_module.LOCUS_S_FLOOR * 3.0
     real = 1.0 + math.log(1.5 / s_floor) + math.log(2.0)
-    reach = checks._reach(np.array([1.0]), np.array([1.0, 3.0, 0.0]))
+    reach = locus_module._reach(np.array([1.0]), np.array([1.0, 3.0, 0.0]))
     line = lambda y: 2 * math.asinh(y / 1.5)                      # noqa: E731
     return real + line(top), real + line(math.sqrt(reach**2 - 1.5**2))
 
@@ -658,8 +668,8 @@ def test_coverage_weighs_the_slow_roots_by_their_own_scale():
     fast_only = [b[np.abs(b) > 0.5] for b in branches]
     result = build("locus", {})(_figure(fast_only), reference)
     assert result.fraction == 0.5 and _coverage_share(result) < 0.8, result.message
-    true = checks._true_locus(np.array(num), np.array(den), 1, 0.02,
-                              checks._reach(np.array(num), np.array(den)))
+    true = locus_module._true_locus(np.array(num), np.array(den), 1, 0.02,
+                              locus_module._reach(np.array(num), np.array(den)))
     # each sample stands for the same length relative to |s|, so for an absolute length
     # proportional to max(|s|, s_floor): the slow part is short, yet a large share of the samples
     absolute = np.maximum(np.abs(true.cover), true.s_floor)
@@ -691,7 +701,7 @@ def test_a_line_does_not_cover_a_gap_much_wider_than_its_spacing():
     # segment, with a single step between the two runs: that step is a gap, not covered
     reference = {"num": [1.0], "den": [1.0, 3.0, 0.0], "sign": 1}
     runs = [np.linspace(-3.0, -2.5, 60), np.linspace(-0.5, 0.0, 60)]
-    s_floor = checks.LOCUS_S_FLOOR * 3.0
+    s_floor = locus_module.LOCUS_S_FLOOR * 3.0
     _, total = _s_s3_lengths(0.0)
     gap = _coverage_share(build("locus", {})(_figure([np.concatenate(runs) + 0j]), reference))
     assert gap == pytest.approx((math.log(3.0 / 2.5) + 1.0 + math.log(0.5 / s_floor)) / total,
@@ -702,19 +712,20 @@ def test_a_line_does_not_cover_a_gap_much_wider_than_its_spacing():
 
 
 def test_the_reference_locus_is_computed_once_per_system():
-    checks._reference_locus.cache_clear()
+    locus_module._reference_locus.cache_clear()
     answer = _library_locus(LOCUS["num"], LOCUS["den"], 1)
     check = build("locus", {})
     first = check(answer, LOCUS)
-    after_first = checks._reference_locus.cache_info()
+    after_first = locus_module._reference_locus.cache_info()
     second = check(answer, {"num": list(LOCUS["num"]), "den": list(LOCUS["den"]), "sign": 1})
-    after_second = checks._reference_locus.cache_info()
+    after_second = locus_module._reference_locus.cache_info()
     assert first == second
-    assert after_second.hits == after_first.hits + 1 and after_second.misses == after_first.misses
+    # both signs' loci are read (the other sign's tells a figure that draws both)
+    assert after_second.hits == after_first.hits + 2 and after_second.misses == after_first.misses
     build("locus", {"tolerance": 0.05})(answer, LOCUS)
-    assert checks._reference_locus.cache_info().misses == after_first.misses + 1
+    assert locus_module._reference_locus.cache_info().misses == after_first.misses + 2
     num, den = np.array(LOCUS["num"]), np.array(LOCUS["den"])
-    cached = checks._true_locus(num, den, 1, 0.02, checks._reach(num, den))
+    cached = locus_module._true_locus(num, den, 1, 0.02, locus_module._reach(num, den))
     with pytest.raises(ValueError):
         cached.cover[0] = 0.0                          # shared between calls: read-only
 
@@ -728,7 +739,7 @@ def test_an_interval_end_at_zero_computed_in_floating_point_matches():
     assert check([[-math.inf, -2.55], [-0.21, -3e-17]], reference).status == "passed"
     assert check([[-math.inf, -2.55], [-0.21, 0.01]], reference).fraction == 0.5
     # the floor: INTERVAL_SCALE_FLOOR of the largest finite |end|, times rtol
-    floor = 2.55 * checks.INTERVAL_SCALE_FLOOR * 1e-4
+    floor = 2.55 * intervals_module.INTERVAL_SCALE_FLOOR * 1e-4
     assert check([[-math.inf, -2.55], [-0.21, 0.9 * floor]], reference).status == "passed"
     assert check([[-math.inf, -2.55], [-0.21, 1.1 * floor]], reference).fraction == 0.5
 

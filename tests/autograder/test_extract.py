@@ -5,8 +5,7 @@ from __future__ import annotations
 import pytest
 from nbformat.v4 import new_code_cell, new_notebook, new_output
 
-from rootlocus_grader import codec
-from rootlocus_grader.execute.extract import ANSWERS_MIME, Unreadable, read_probe, read_raw_probe
+from rootlocus_grader.execute.extract import ANSWERS_MIME, read_probe
 from rootlocus_grader.prepare.sanitize import Probe
 
 NONCE = "f00dcafe1234"
@@ -30,18 +29,19 @@ def _display(data):
     return new_output("display_data", data=data)
 
 
-def test_a_good_payload_is_decoded():
+def test_a_good_payload_is_kept_encoded_for_the_judge():
     nb = _notebook([_display({ANSWERS_MIME: _payload({"x": 1.5, "y": {"$complex": [1, -2]}})})])
     snapshot = read_probe(nb, PROBE, NONCE)
     assert snapshot.problem == ""
-    assert snapshot.values == {"x": 1.5, "y": complex(1, -2)}
+    assert snapshot.values == {"x": 1.5, "y": {"$complex": [1, -2]}}
+    assert type(snapshot.values) is dict and type(snapshot.values["y"]) is dict
 
 
-def test_missing_names_and_undecodable_answers_are_data():
+def test_missing_names_are_missing_and_nothing_is_decoded_here():
     nb = _notebook([_display({ANSWERS_MIME: _payload({"x": {"$sympy": ["__import__", []]}})})])
     snapshot = read_probe(nb, PROBE, NONCE)
-    assert isinstance(snapshot.values["x"], Unreadable)
-    assert snapshot.values["y"] is codec.MISSING
+    assert snapshot.values["x"] == {"$sympy": ["__import__", []]}
+    assert snapshot.values["y"] == {"$missing": True}
 
 
 @pytest.mark.parametrize("outputs, words", [
@@ -69,7 +69,6 @@ def test_a_missing_probe_cell_is_a_problem():
     assert "gone" in read_probe(nb, PROBE, NONCE).problem
 
 
-def test_raw_answers_keep_the_encoding():
+def test_answers_keep_the_encoding():
     nb = _notebook([_display({ANSWERS_MIME: _payload({"x": {"$float": "nan"}})})])
-    assert read_raw_probe(nb, PROBE, NONCE) == {"x": {"$float": "nan"}, "y": {"$missing": True}}
-    assert read_raw_probe(_notebook([]), PROBE, NONCE) is None
+    assert read_probe(nb, PROBE, NONCE).values == {"x": {"$float": "nan"}, "y": {"$missing": True}}

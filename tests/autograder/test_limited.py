@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 import sympy
 
-from rootlocus_grader.judge.checks import LIMITED_TASKS
+from rootlocus_grader.judge.tasks import LIMITED_TASKS
 from rootlocus_grader.errors import UnknownTaskError
 from rootlocus_grader.judge.limited import (PROCESS_NAME, LimitedServer, _load_arguments, run_limited,
                                       shared_server)
@@ -132,7 +132,7 @@ def test_a_memory_hungry_task_is_an_error():
 
 @pytest.mark.parametrize("name", ["os.system", "build", "_coefficients", "", "NUMBERS"])
 def test_an_unknown_task_is_refused(name):
-    with pytest.raises(UnknownTaskError, match="its tasks are: coefficients, equivalence, numbers"):
+    with pytest.raises(UnknownTaskError, match="its tasks are: coefficients, equivalence, judge, numbers"):
         run_limited(name, ("rm -rf /",), 5.0)
     assert run_limited("numbers", ([sympy.Integer(1)],), 5.0) == ("ok", [[1.0, 0.0]])
 

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rootlocus_grader.judge.checks import build
+from rootlocus_grader.judge.registry import build
 from rootlocus_grader.errors import ReferenceValueError, SpecError
 from rootlocus_grader.author.spec import FORMAT, LessonSpec, forms, load_spec
 

@@ -1,7 +1,7 @@
 """Check specs: the ``NAME.checks.toml`` file beside each lesson, read and validated.
 
 A check spec lists the lesson's questions: which variables the student must set, how many
-points they are worth and which comparator judges them (see :mod:`rootlocus_grader.judge.checks`)::
+points they are worth and which comparator judges them (see :mod:`rootlocus_grader.judge.registry`)::
 
     format = 1
     title = "Modes of motion"
@@ -55,7 +55,8 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-from rootlocus_grader.judge.checks import Check, build
+from rootlocus_grader.judge.base import Check
+from rootlocus_grader.judge.registry import build
 from rootlocus_grader.errors import ReferenceValueError, SpecError
 
 FORMAT = 1
@@ -81,9 +82,9 @@ class Question:
     answers
         Names of the variables the student sets.
     kind
-        The comparator kind (``"number"``, ``"locus"``, ...), a key of ``checks.REGISTRY``.
+        The comparator kind (``"number"``, ``"locus"``, ...), a key of ``judge.registry.REGISTRY``.
     check
-        The built comparator, ``checks.build(kind, params)``.
+        The built comparator, ``judge.registry.build(kind, params)``.
     params
         The comparator parameters as written in the spec (read-only).
     hint

@@ -4,8 +4,9 @@ For every :class:`~rootlocus_grader.prepare.sanitize.Probe` the grader appended,
 the id the grader gave it (never by position or by anything the student could set), and its
 outputs must hold exactly one ``display_data`` whose only mime type is
 :data:`ANSWERS_MIME`, with this run's nonce and the probe's question id. Each answer in it is
-decoded by the codec's whitelist decoder; an answer that cannot be decoded becomes an
-:class:`Unreadable` value, so one bad answer never hides the others.
+kept as the JSON data it is: decoding it (with the codec's whitelist decoder) is the judge's
+work, done in a limited child (:mod:`rootlocus_grader.judge.bounded`), never in the grader's
+own process.
 
 Examples
 --------
@@ -30,18 +31,9 @@ from typing import Any
 
 from nbformat import NotebookNode
 
-from rootlocus_grader import codec
-from rootlocus_grader.errors import PayloadError
 from rootlocus_grader.prepare.sanitize import Probe
 
 from rootlocus_grader.keys import ANSWERS_MIME
-
-
-@dataclass(frozen=True)
-class Unreadable:
-    """An answer whose payload the decoder refused (``reason`` says why)."""
-
-    reason: str
 
 
 @dataclass(frozen=True)
@@ -53,8 +45,8 @@ class Snapshot:
     question_id
         The question.
     values
-        Variable name -> decoded value (``codec.MISSING`` when unset, :class:`Unreadable`
-        when undecodable). Empty when ``problem`` is set.
+        Variable name -> its payload, JSON data as the kernel encoded it (``{"$missing": true}``
+        when unset, or when the report does not name it). Empty when ``problem`` is set.
     problem
         Empty when the payload was read; otherwise a sentence saying what was wrong with the
         grader's cell (no payload, two payloads, wrong nonce ...).
@@ -87,7 +79,7 @@ def _payloads(cell: NotebookNode, nonce: str | None) -> list[Any]:
 
 
 def read_probe(notebook: NotebookNode, probe: Probe, nonce: str) -> Snapshot:
-    """Read and decode the answers the grader's cell ``probe`` published.
+    """Read the answers the grader's cell ``probe`` published (still encoded).
 
     Parameters
     ----------
@@ -127,26 +119,5 @@ def read_probe(notebook: NotebookNode, probe: Probe, nonce: str) -> Snapshot:
                         problem="the report of the grader's cell after this answer was not the "
                                 "grader's own")
     answers: dict[str, Any] = payload["answers"]
-    values: dict[str, Any] = {}
-    for name in probe.names:
-        if name not in answers:
-            values[name] = codec.MISSING
-            continue
-        try:
-            values[name] = codec.decode(answers[name])
-        except PayloadError as error:
-            values[name] = Unreadable(str(error))
+    values = {name: answers.get(name, {"$missing": True}) for name in probe.names}
     return Snapshot(probe.question_id, values=values)
-
-
-def read_raw_probe(notebook: NotebookNode, probe: Probe, nonce: str) -> Mapping[str, Any] | None:
-    """The still-encoded answers of the grader's cell ``probe``, or ``None`` when it has none.
-
-    Used to cache a solution notebook's reference answers in their encoded (JSON) form.
-    """
-    snapshot = read_probe(notebook, probe, nonce)
-    if snapshot.problem:
-        return None
-    cell = next(cell for cell in notebook.cells if cell.get("id") == probe.cell_id)
-    _keys, payload = _payloads(cell, nonce)[0]
-    return {name: payload["answers"].get(name, {"$missing": True}) for name in probe.names}

@@ -9,16 +9,16 @@ That child is not a fork of the grader. The grader runs several threads (one per
 plus those of nbclient and zmq), and a fork copies only the forking thread together with every
 lock the other threads held at that instant: a child that then needs one of those locks waits
 forever, and the question would be judged undecidable through no fault of the answer. So each
-grader process has one small check server, ``python -P -m rootlocus_grader.judge.limited``, started
+grader process has one small check server, ``python -P -m rootlocus_grader.judge.server``, started
 with :mod:`subprocess` (not :mod:`multiprocessing`, whose daemonic processes, Dask's nanny
 workers among them, may not have children). It imports numpy, sympy and
-:mod:`rootlocus_grader.judge.checks` once, pays sympy's first-use costs
-(:func:`rootlocus_grader.judge.checks.warm_up_limited_tasks`), makes sure it has exactly one thread,
+:mod:`rootlocus_grader.judge.tasks` once, pays sympy's first-use costs
+(:func:`rootlocus_grader.judge.tasks.warm_up_limited_tasks`), makes sure it has exactly one thread,
 and then answers one request at a time: it forks a child, which caps its address space, runs
 the task and writes the JSON of its result to a pipe; the server kills the child at the
 deadline and sends the grader ``("ok", result)``, ``("error", text)`` or ``("timeout", None)``.
 
-A request names a task of :data:`rootlocus_grader.judge.checks.LIMITED_TASKS`, a fixed registry of
+A request names a task of :data:`rootlocus_grader.judge.tasks.LIMITED_TASKS`, a fixed registry of
 module-level functions (never an arbitrary importable name; any other name is refused), and
 carries the task's arguments. The arguments travel pickled: they are values the grader built
 itself (answers the codec decoded from a kernel's JSON, reference values, numbers), pickled by
@@ -45,7 +45,6 @@ Examples
 
 from __future__ import annotations
 
-import argparse
 import atexit
 import json
 import os
@@ -89,6 +88,16 @@ Outcome = (tuple[Literal["ok"], Any] | tuple[Literal["error"], str]
 """What a request gives: ``("ok", result)``, ``("error", text)`` or ``("timeout", None)``."""
 
 _LENGTH = struct.Struct(">Q")
+
+_inline: dict[str, Mapping[str, Callable[..., Any]]] = {}
+"""Set in the check server and its children (which are limited already): there a request runs
+in the process itself, under the limits of the child it is part of."""
+
+
+def run_inline_in_this_process(tasks: Mapping[str, Callable[..., Any]]) -> None:
+    """Make :func:`run_limited` call ``tasks`` directly in this process (the check server and
+    its children, which are limited already, call it; never the grader)."""
+    _inline["tasks"] = tasks
 
 
 class _Closed(Exception):
@@ -299,38 +308,6 @@ def _threads() -> int:
     return len(os.listdir("/proc/self/task"))
 
 
-def main(argv: Sequence[str] | None = None) -> None:  # pragma: no cover - a process of its own
-    """Import the libraries, say ``ready`` (or why not) on the socket, then serve requests."""
-    parser = argparse.ArgumentParser(prog="python -P -m rootlocus_grader.judge.limited")
-    parser.add_argument("--socket", type=int, required=True, help="inherited socket descriptor")
-    parser.add_argument("--parent", type=int, required=True, help="the grader's process id")
-    args = parser.parse_args(argv)
-    channel = socket.socket(fileno=args.socket)
-    try:
-        parent = os.pidfd_open(args.parent)
-        if os.getppid() != args.parent:
-            raise RuntimeError("the grader ended before its check server started")
-        Path("/proc/self/comm").write_text(PROCESS_NAME)
-        import resource  # noqa: F401 - imported once here, so that no child pays for it
-
-        import numpy  # noqa: F401
-        import sympy  # noqa: F401
-
-        from rootlocus_grader.sandbox import linux  # noqa: F401
-        from rootlocus_grader.judge.checks import LIMITED_TASKS, warm_up_limited_tasks
-
-        warm_up_limited_tasks()
-
-        if _threads() != 1 or threading.active_count() != 1:
-            raise RuntimeError(f"the check server has {_threads()} threads after importing "
-                               "numpy and sympy and cannot fork safely")
-    except BaseException as error:  # noqa: BLE001 - reported to the grader
-        _send_frame(channel, json.dumps({"error": f"{type(error).__name__}: {error}"}).encode())
-        sys.exit(1)
-    _send_frame(channel, json.dumps({"ready": True, "pid": os.getpid()}).encode())
-    _serve(channel, parent, LIMITED_TASKS)
-
-
 # ----------------------------------------------------------------------------------------
 # the grader's side
 # ----------------------------------------------------------------------------------------
@@ -405,7 +382,7 @@ class LimitedServer:
         self._log = tempfile.TemporaryFile(prefix="rootlocus-check-")
         try:
             self._process = subprocess.Popen(
-                [self.python, "-P", "-m", "rootlocus_grader.judge.limited", "--socket",
+                [self.python, "-P", "-m", "rootlocus_grader.judge.server", "--socket",
                  str(theirs.fileno()), "--parent", str(os.getpid())],
                 env=_server_environment(), cwd="/", stdin=subprocess.DEVNULL,
                 stdout=subprocess.DEVNULL, stderr=self._log, pass_fds=(theirs.fileno(),),
@@ -429,7 +406,7 @@ class LimitedServer:
             self._stop()
             raise LimitedServerError(f"the check server did not start: {problem}"
                                      f"{'; ' + tail if tail else ''}; run "
-                                     f"{self.python} -c 'import sympy, rootlocus_grader.judge.checks' "
+                                     f"{self.python} -c 'import rootlocus_grader.judge.server' "
                                      "to see why")
         ours.settimeout(None)
 
@@ -577,7 +554,7 @@ atexit.register(close_shared_server)
 
 def run_limited(task: str, args: Sequence[Any], timeout: float, *,
                 memory: int = CHILD_MEMORY) -> Outcome:
-    """Run the task ``task`` of :data:`rootlocus_grader.judge.checks.LIMITED_TASKS` on ``args`` in a
+    """Run the task ``task`` of :data:`rootlocus_grader.judge.tasks.LIMITED_TASKS` on ``args`` in a
     child of the shared check server, killed after ``timeout`` seconds, its address space
     capped at its size at the fork plus ``memory`` bytes.
 
@@ -617,6 +594,18 @@ def run_limited(task: str, args: Sequence[Any], timeout: float, *,
     >>> run_limited("coefficients", (1 / s + 1, "s"), 5.0)
     ('error', 'ValueError: it is not a polynomial in s')
     """
+    tasks = _inline.get("tasks")
+    if tasks is not None:
+        function = tasks.get(task)
+        if function is None:
+            raise UnknownTaskError(f"the check server has no task {task!r}; its tasks are: "
+                                   f"{', '.join(sorted(tasks))}")
+        try:
+            return "ok", json.loads(json.dumps(function(*args)))
+        except MemoryError:
+            raise
+        except Exception as error:  # noqa: BLE001 - reported as the outcome, as a child would
+            return "error", f"{type(error).__name__}: {error}"[:300]
     tail = ""
     for _attempt in range(2):
         server = shared_server()
@@ -630,9 +619,7 @@ def run_limited(task: str, args: Sequence[Any], timeout: float, *,
 
 
 __all__ = ["CHILD_MEMORY", "LOG_TAIL", "PROCESS_NAME", "REPLY_GRACE_SECONDS", "RESULT_BYTES",
-           "START_SECONDS", "LimitedServer", "Outcome", "close_shared_server", "main",
+           "START_SECONDS", "LimitedServer", "Outcome", "close_shared_server", "run_inline_in_this_process",
            "run_limited", "shared_server", "shared_server_pid"]
 
 
-if __name__ == "__main__":  # pragma: no cover
-    main()

@@ -1,12 +1,12 @@
 """The grader's side inside a student's kernel: publish answers, and the student's self-check.
 
 This module runs in the untrusted kernel, so it imports only the standard library (and the
-stdlib-only :mod:`rootlocus_grader.codec`); numpy, sympy and matplotlib are looked at only if
+stdlib-only :mod:`rootlocus_grader.codec.schema` and :mod:`rootlocus_grader.kernel.encode`); numpy, sympy and matplotlib are looked at only if
 the notebook already imported them. It never sees a reference value or a check:
 
 * :func:`snapshot` is called by the cell the grader appends after each answer cell. It reads
   the named variables from the user namespace, encodes them with
-  :func:`rootlocus_grader.codec.encode` and publishes one ``display_data`` message whose only
+  :func:`rootlocus_grader.kernel.encode.encode` and publishes one ``display_data`` message whose only
   key is :data:`~rootlocus_grader.keys.ANSWERS_MIME`. The grader reads nothing else out of the kernel.
 * :func:`register_forms` (called by the released notebook's locked setup cell) and
   :func:`check` (called by the student) give feedback on the FORM of an answer only: its
@@ -32,7 +32,8 @@ import sys
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from rootlocus_grader.codec import Limits, encode
+from rootlocus_grader.codec.schema import Limits
+from rootlocus_grader.kernel.encode import encode
 from rootlocus_grader.errors import NotInKernelError
 from rootlocus_grader.keys import ANSWERS_MIME
 

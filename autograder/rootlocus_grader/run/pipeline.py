@@ -43,12 +43,16 @@ from rootlocus_grader.errors import (
     KernelStartError,
     LessonError,
     PayloadError,
+    ReferenceValueError,
     ReleaseError,
     SubmissionPathError,
 )
 from rootlocus_grader.execute.notebook import Backend, CellRun, Execution, SandboxMode, execute_notebook
-from rootlocus_grader.execute.extract import Snapshot, Unreadable, read_probe, read_raw_probe
+from rootlocus_grader.execute.extract import Snapshot, read_probe
 from rootlocus_grader.author.release import release_notebook
+from rootlocus_grader.judge.base import Problem
+from rootlocus_grader.judge.bounded import FAILED_MESSAGE, JUDGE_SECONDS, LOG, Budget, judge_bounded
+from rootlocus_grader.judge.question import curves, is_missing
 from rootlocus_grader.report.writers import write_atomic
 from rootlocus_grader.report.records import (
     Curve,
@@ -62,6 +66,7 @@ from rootlocus_grader.sandbox.plan import ResourceLimits
 from rootlocus_grader.prepare.sanitize import Instrumented, Probe, Sanitized, instrument, read_submission, sanitize
 
 CACHE_DIR = ".private"
+MISSING_PAYLOAD = {"$missing": True}
 REVEAL_CHARS = 300
 
 
@@ -219,6 +224,8 @@ class References:
 
     encoded: Mapping[str, Mapping[str, Any]]
     values: Mapping[str, Mapping[str, Any]] = field(compare=False, repr=False)
+    read: dict[str, list[Any]] = field(default_factory=dict, compare=False, repr=False)
+    """Question id -> its references as its comparator read them (filled on first use)."""
 
     @classmethod
     def from_encoded(cls, encoded: Mapping[str, Mapping[str, Any]]) -> References:
@@ -243,62 +250,41 @@ def _checks(lesson: Lesson) -> dict[str, Any]:
     return {q.id: q.check for q in lesson.questions}
 
 
-def _unusable(name: str, value: Any) -> str | None:
-    if value is codec.MISSING:
-        return f"{name}: not set (still ...)"
-    if isinstance(value, Unreadable):
-        return f"{name}: the grader could not read this value ({value.reason})"
-    return None
+def _reference_curves(value: Any) -> tuple[Curve, ...]:
+    """The curves of a reference locus answer (the solution's, trusted and decoded)."""
+    return tuple(Curve(tuple(x), tuple(y)) for x, y in curves(value))
 
 
-def _judge_answer(check: Any, name: str, value: Any, reference: Any,
-                  reveal: bool) -> tuple[float, str]:
-    problem = _unusable(name, value)
-    if problem is not None:
-        return 0.0, problem
-    outcome = check(value, reference, reveal=reveal)
-    return min(1.0, max(0.0, float(outcome.fraction))), f"{name}: {outcome.message}"
-
-
-def _judge_locus(question: Any, check: Any, values: Mapping[str, Any], refs: Mapping[str, Any],
-                 reveal: bool) -> tuple[list[float], list[str]]:
-    """A locus question is one check of all its answers together: ``(gains, roots)`` or a figure."""
-    names = tuple(question.answers)
-    problems = [p for p in (_unusable(n, values.get(n, codec.MISSING)) for n in names) if p]
-    if problems:
-        return [0.0], problems
-    num_name, den_name = question.system
-    reference = {"num": refs.get(num_name), "den": refs.get(den_name),
-                 "sign": int(getattr(question, "sign", 1))}
-    answer = (values[names[0]] if len(names) == 1
-              else {"gains": values[names[0]], "roots": values[names[1]]})
-    outcome = check(answer, reference, reveal=reveal)
-    return [min(1.0, max(0.0, float(outcome.fraction)))], [f"{' and '.join(names)}: {outcome.message}"]
-
-
-def _curves(value: Any) -> tuple[Curve, ...]:
-    """Curves of a locus answer: columns of a 2-D complex array, or the lines of a figure."""
-    if isinstance(value, codec.FigureData):
-        return tuple(Curve(tuple(np.asarray(line.x, float).tolist()),
-                           tuple(np.asarray(line.y, float).tolist()))
-                     for axes in value.axes for line in axes.lines)
-    if isinstance(value, np.ndarray) and value.ndim == 2 and value.dtype.kind in "fc" \
-            and value.size <= 200_000:
-        roots = value.astype(complex)
-        return tuple(Curve(tuple(roots[:, j].real.tolist()), tuple(roots[:, j].imag.tolist()))
-                     for j in range(roots.shape[1]))
-    return ()
-
-
-def _locus_picture(question: Any, answers: Mapping[str, Any],
+def _locus_picture(question: Any, student: Sequence[Curve],
                    refs: Mapping[str, Any]) -> LocusPicture | None:
-    names = tuple(question.answers)
-    pick = names[-1]
-    reference = _curves(refs.get(pick))
-    student = _curves(answers.get(pick))
+    reference = _reference_curves(refs.get(tuple(question.answers)[-1]))
     if not reference and not student:
         return None
-    return LocusPicture(reference=reference, student=student)
+    return LocusPicture(reference=reference, student=tuple(student))
+
+
+def _read_references(question: Any, check: Any, refs: Mapping[str, Any],
+                     references: References | None) -> list[Any]:
+    """The question's references read by its comparator, once per batch (cached on
+    ``references``); a reference that does not fit raises ``ReferenceValueError``."""
+    key = question.id
+    cache = references.read if references is not None else {}
+    if key not in cache:
+        if question.kind == "locus":
+            num_name, den_name = question.system
+            raw = [{"num": refs.get(num_name), "den": refs.get(den_name),
+                    "sign": int(getattr(question, "sign", 1))}]
+        else:
+            raw = [refs.get(name) for name in question.answers]
+        read = []
+        for value in raw:
+            try:
+                read.append(check.read_reference(value))
+            except Problem as problem:
+                raise ReferenceValueError(f"question {question.id!r}: the reference value is "
+                                          f"unusable: {problem}") from None
+        cache[key] = read
+    return cache[key]
 
 
 def _shown(value: Any) -> str:
@@ -311,8 +297,15 @@ def _shown(value: Any) -> str:
 
 def judge_question(question: Any, check: Any, probe: Probe | None, snapshot: Snapshot | None,
                    cells: Sequence[CellRun], refs: Mapping[str, Any],
-                   tampered: str | None) -> QuestionResult:
-    """The result of one question, from how its cells ran and what its grader cell reported."""
+                   tampered: str | None, *, budget: Budget | None = None,
+                   references: References | None = None, context: str = "") -> QuestionResult:
+    """The result of one question, from how its cells ran and what its grader cell reported.
+
+    The answers are judged in a limited child (:func:`~rootlocus_grader.judge.bounded.judge_bounded`)
+    drawing on ``budget`` (a fresh :data:`~rootlocus_grader.judge.bounded.JUDGE_SECONDS` budget
+    when None); a failure of the grader on this answer makes this question ``error`` and
+    nothing else.
+    """
     max_points = float(question.points)
     hint = str(getattr(question, "hint", "") or "")
     reveal = bool(getattr(question, "reveal", False))
@@ -352,38 +345,59 @@ def judge_question(question: Any, check: Any, probe: Probe | None, snapshot: Sna
                                   f"({probe_run.detail}); the notebook interfered with the grader")
     if snapshot.problem:
         return result("tampered", snapshot.problem)
-    values = snapshot.values
-    if all(values.get(name) is codec.MISSING for name in question.answers):
+    encoded = [snapshot.values.get(name, MISSING_PAYLOAD) for name in question.answers]
+    if all(is_missing(obj) for obj in encoded):
         return result("missing", "not answered: " + ", ".join(
             f"{name} is still ..." for name in question.answers))
-    if question.kind == "locus":
-        fractions, messages = _judge_locus(question, check, values, refs, reveal)
-    else:
-        fractions, messages = [], []
-        for name in question.answers:
-            fraction, message = _judge_answer(check, name, values.get(name, codec.MISSING),
-                                              refs.get(name), reveal)
-            fractions.append(fraction)
-            messages.append(message)
+    locus = question.kind == "locus"
+    wants = _read_references(question, check, refs, references)
+    verdict = judge_bounded(check, locus, tuple(question.answers), encoded, wants,
+                            reveal=reveal, picture=locus,
+                            budget=budget if budget is not None else Budget(JUDGE_SECONDS, 1),
+                            context=f"{context or 'a submission'}, question {question.id}")
+    if verdict.error:
+        return result("error", verdict.error)
+    fractions = list(verdict.fractions)
     mean = sum(fractions) / len(fractions)
-    picture = _locus_picture(question, values, refs) if question.kind == "locus" else None
-    return result(question_status(fractions), "; ".join(messages),
+    picture = None
+    if locus:
+        picture = _locus_picture(question, [Curve(x, y) for x, y in verdict.curves], refs)
+    return result(question_status(fractions), "; ".join(verdict.messages),
                   points=round(max_points * mean, 6), picture=picture)
+
+
+def _error_result(question: Any, message: str) -> QuestionResult:
+    return QuestionResult(question.id, points=0.0, max_points=float(question.points),
+                          status="error", message=message,
+                          hint=str(getattr(question, "hint", "") or ""))
 
 
 def judge_run(lesson: Lesson, checks: Mapping[str, Any], instrumented: Instrumented,
               execution: Execution, references: References,
-              tampered: Mapping[str, str]) -> tuple[QuestionResult, ...]:
-    """Results of every question of one executed notebook."""
+              tampered: Mapping[str, str], *, name: str = "") -> tuple[QuestionResult, ...]:
+    """Results of every question of one executed notebook, judged within one
+    :data:`~rootlocus_grader.judge.bounded.JUDGE_SECONDS` budget; a failure of the grader on
+    one question makes that question ``error`` (logged) and never stops the others."""
     probes = {p.question_id: p for p in instrumented.probes}
+    budget = Budget(JUDGE_SECONDS, len(lesson.questions))
     out = []
     for question in lesson.questions:
-        probe = probes.get(question.id)
-        snapshot = (read_probe(execution.notebook, probe, instrumented.nonce)
-                    if probe is not None else None)
-        out.append(judge_question(question, checks[question.id], probe, snapshot,
-                                  execution.cells, references.values.get(question.id, {}),
-                                  tampered.get(question.id)))
+        try:
+            probe = probes.get(question.id)
+            snapshot = (read_probe(execution.notebook, probe, instrumented.nonce)
+                        if probe is not None else None)
+            out.append(judge_question(question, checks[question.id], probe, snapshot,
+                                      execution.cells, references.values.get(question.id, {}),
+                                      tampered.get(question.id), budget=budget,
+                                      references=references, context=name))
+        except ReferenceValueError as error:
+            LOG.error("%s", error)
+            out.append(_error_result(question, f"{error}; the instructor must fix the solution "
+                                               "notebook or the check spec"))
+        except Exception as error:  # noqa: BLE001 - one question's failure stays its own
+            LOG.exception("the grader failed on %s, question %s", name or "a submission",
+                          question.id)
+            out.append(_error_result(question, f"{FAILED_MESSAGE} ({type(error).__name__})"))
     return tuple(out)
 
 
@@ -414,11 +428,11 @@ def run_solution(lesson: Lesson, options: GradeOptions) -> tuple[References, Sub
     encoded: dict[str, dict[str, Any]] = {}
     problems = []
     for probe in instrumented.probes:
-        raw = read_raw_probe(execution.notebook, probe, instrumented.nonce)
-        if raw is None:
+        snapshot = read_probe(execution.notebook, probe, instrumented.nonce)
+        if snapshot.problem:
             problems.append(probe.question_id)
-            raw = {name: {"$missing": True} for name in probe.names}
-        encoded[probe.question_id] = dict(raw)
+        encoded[probe.question_id] = {name: snapshot.values.get(name, MISSING_PAYLOAD)
+                                      for name in probe.names}
     try:
         references = References.from_encoded(encoded)
     except PayloadError as error:
@@ -754,7 +768,7 @@ def judge_submission(batch: Batch, executed: Executed, *, source: str) -> Submis
                                 seconds=executed.seconds, max_points=lesson.max_points,
                                 attempts=executed.attempts)
     questions = judge_run(lesson, batch.checks, executed.instrumented, executed.execution,
-                          batch.references, executed.sanitized.tampered)
+                          batch.references, executed.sanitized.tampered, name=executed.name)
     notes = tuple(executed.sanitized.notes)
     if executed.attempts > 1:
         notes += (_retry_note(executed.execution),)

@@ -1,0 +1,160 @@
+"""Judging one submission within a budget: every answer judged in a limited child, failures contained.
+
+The grader's own process never decodes or reads a student's answer: it sends the payload (JSON
+data), the comparator and the references (read once per batch) to the limited check server,
+whose child decodes and judges them (:func:`rootlocus_grader.judge.question.judge_encoded`)
+with a time limit and an address-space cap. A submission has :data:`JUDGE_SECONDS` and each
+child :data:`JUDGE_MEMORY` in all; the questions take turns, each getting an equal share of
+what is left (what one question does not use goes to those after it), so one answer built to
+be slow costs at most its own share and never the marks of the others.
+
+Over its share a question is ``error``, with :data:`LIMITS_MESSAGE`; any failure of the
+grader's own code while judging it is ``error`` with :data:`FAILED_MESSAGE`, logged (logger
+``rootlocus_grader.judge``) with what went wrong. Neither raises.
+
+Examples
+--------
+>>> budget = Budget(seconds=10.0, questions=4)
+>>> budget.share()
+2.5
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from rootlocus_grader.errors import LimitedServerError
+from rootlocus_grader.judge.base import Check
+from rootlocus_grader.judge.limited import run_limited
+
+JUDGE_SECONDS = 10.0
+"""Seconds of judging one submission may take in all (decoding, reading, comparing)."""
+
+JUDGE_MEMORY = 512 * 2**20
+"""Bytes of address space the child judging one question may add to the check server's."""
+
+LIMITS_MESSAGE = ("the answer could not be judged within the grader's limits ({seconds:.3g} s, "
+                  f"{JUDGE_MEMORY // 2**20} MiB); make it smaller or simpler")
+"""The message of a question whose judging ran out of time or memory."""
+
+FAILED_MESSAGE = "the grader failed on this answer; please report it"
+"""The message of a question on which the grader's own code failed."""
+
+LOG = logging.getLogger("rootlocus_grader.judge")
+
+
+@dataclass
+class Budget:
+    """The judging time left to one submission, and the questions still to judge.
+
+    Parameters
+    ----------
+    seconds
+        Time in all.
+    questions
+        How many questions will draw on it.
+    """
+
+    seconds: float
+    questions: int
+    _spent: float = field(default=0.0, repr=False)
+
+    def share(self) -> float:
+        """The time the next question may take: an equal share of what is left."""
+        left = max(self.seconds - self._spent, 0.0)
+        return left / max(self.questions, 1)
+
+    def charge(self, seconds: float) -> None:
+        """Count ``seconds`` spent by one question (which no longer draws on the budget)."""
+        self._spent += max(seconds, 0.0)
+        self.questions = max(self.questions - 1, 0)
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """What judging one question gave.
+
+    Attributes
+    ----------
+    fractions
+        Credit per result (one per answer; one for a locus question).
+    messages
+        A message per result.
+    curves
+        For a locus question, the student's curves ``[[x, y], ...]`` for the feedback figure.
+    error
+        ``""``, or the message of a question that could not be judged (the question is then
+        ``error``, with no credit).
+    """
+
+    fractions: tuple[float, ...]
+    messages: tuple[str, ...]
+    curves: tuple[tuple[tuple[float, ...], tuple[float, ...]], ...] = ()
+    error: str = ""
+
+
+def _failed(context: str, detail: str) -> Verdict:
+    LOG.error("the grader failed while judging %s: %s", context, detail)
+    return Verdict((), (), (), FAILED_MESSAGE)
+
+
+def _fraction(value: Any) -> float:
+    if type(value) not in (int, float) or not math.isfinite(value) or not 0 <= value <= 1:
+        raise ValueError(f"a fraction of credit must be in [0, 1], not {value!r}")
+    return float(value)
+
+
+def _verdict(result: Any, count: int) -> Verdict:
+    """The verdict of a child's JSON result (checked: a malformed one is a failure of ours)."""
+    rows = result["results"]
+    if not isinstance(rows, list) or len(rows) != count:
+        raise ValueError(f"expected {count} results, got {rows!r:.80}")
+    fractions = tuple(_fraction(row[0]) for row in rows)
+    messages = tuple(str(row[1]) for row in rows)
+    curves = tuple((tuple(float(v) for v in x), tuple(float(v) for v in y))
+                   for x, y in (result.get("curves") or ()))
+    return Verdict(fractions, messages, curves)
+
+
+def judge_bounded(check: Check, locus: bool, names: Sequence[str], encoded: Sequence[Any],
+                  wants: Sequence[Any], *, reveal: bool, picture: bool, budget: Budget,
+                  context: str) -> Verdict:
+    """Judge one question's answers in a limited child, drawing on ``budget``; never raises.
+
+    Parameters
+    ----------
+    check, locus, names, encoded, wants, reveal, picture
+        As for :func:`rootlocus_grader.judge.question.judge_encoded`.
+    budget
+        The submission's budget (charged with the time this question took).
+    context
+        Words naming the submission and question, for the log.
+    """
+    seconds = budget.share()
+    began = time.monotonic()
+    try:
+        if seconds <= 0:
+            return Verdict((), (), (), LIMITS_MESSAGE.format(seconds=budget.seconds))
+        outcome, result = run_limited(
+            "judge", (check, locus, tuple(names), list(encoded), list(wants), reveal, picture),
+            seconds, memory=JUDGE_MEMORY)
+        if outcome == "timeout" or (outcome == "error" and str(result).startswith("MemoryError")):
+            LOG.warning("judging %s ran out of its limits (%.3g s, %d MiB)", context, seconds,
+                        JUDGE_MEMORY // 2**20)
+            return Verdict((), (), (), LIMITS_MESSAGE.format(seconds=seconds))
+        if outcome == "error":
+            return _failed(context, str(result))
+        return _verdict(result, 1 if locus else len(names))
+    except (LimitedServerError, KeyError, TypeError, ValueError, IndexError) as error:
+        return _failed(context, f"{type(error).__name__}: {error}")
+    finally:
+        budget.charge(time.monotonic() - began)
+
+
+__all__ = ["FAILED_MESSAGE", "JUDGE_MEMORY", "JUDGE_SECONDS", "LIMITS_MESSAGE", "Budget",
+           "Verdict", "judge_bounded"]

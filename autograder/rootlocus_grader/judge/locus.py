@@ -1,0 +1,576 @@
+"""``locus``: a sampled root locus that lies on the true locus and covers it, on every scale.
+
+The closed-loop roots and the branch matching come from the course library
+(:mod:`rootlocus.geometry`), the one implementation the tracer uses too. A figure is judged for
+the sign of k its question asks for: points that lie on the locus of the other sign are off
+the locus, and a figure that draws both loci earns nothing for the one that was not asked.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from rootlocus_grader.codec.schema import FigureData
+from rootlocus_grader.judge.base import Check, Problem
+from rootlocus_grader.judge.base import tolerance as check_tolerance
+from rootlocus_grader.judge.match import assign
+from rootlocus_grader.judge.polynomial import read_coefficients
+from rootlocus_grader.judge.read import marker_problem, real_vector, vector, wrong_type
+from rootlocus_grader.judge.result import CheckResult
+
+LOCUS_SHARE = 0.95
+"""Share of points that must pass each of the locus tests (on the locus; covering it)."""
+
+LOCUS_S_FLOOR = 0.1
+"""Every distance of the locus check is relative: the distance from a point p to the other set
+divided by ``max(|p|, s_floor)``, with ``s_floor`` this factor times the smallest nonzero pole
+or zero magnitude of the open loop (times the reach R when every pole and zero is at the
+origin); below it, next to the origin, distances are absolute. It plays the part of ``s_ref``
+in the step metric of :func:`rootlocus.root_locus_map`, but larger: measured relative to |s|, a
+branch that leaves or ends at the origin (or passes through it) has a length growing like
+``log(1 / LOCUS_S_FLOOR)`` there, and that approach, below a tenth of the slowest pole or
+zero, must not outweigh the slow mode itself."""
+
+LOCUS_GAP = 3.0
+"""For coverage, consecutive points of a student's line or branch are joined by the segment
+between them unless it is longer than ``LOCUS_GAP`` times the spacing of the points at both
+its ends (the distance from a point to the nearest other point of the same line): such a step
+is a gap, so a scatter whose consecutive points hop between branches covers only its points."""
+
+LOCUS_COVER_SAMPLES = 2000
+"""Points along the true locus within the reach at which coverage is measured, evenly spaced by
+relative arc length (``|ds| / max(|s|, s_floor)``, a length in the log-polar plane): the share
+of them near the student's locus is the share of the locus covered, and a stretch of the slow
+roots near the origin weighs as much as a stretch of the fast ones that is as many times
+longer as it lies farther out."""
+
+LOCUS_COVER_FACTOR = 2.0
+"""A point of the true locus is covered when the student's locus passes within
+``LOCUS_COVER_FACTOR * tolerance`` of it, relative to its ``max(|s|, s_floor)``: coverage asks
+whether every part of the locus is drawn (a scatter whose points are up to four tolerances
+apart, relative to |s|, still draws it); whether it is drawn in the right place is the on-locus
+test, at ``tolerance`` itself."""
+
+LOCUS_MAX_GAINS = 40_000
+"""Refining the reference locus stops once it has this many gains."""
+
+LOCUS_MAX_FILL = 2_000_000
+"""Filling in a student's lines for the coverage test stops once they hold this many points
+(the steps still too long then count only by their ends)."""
+
+
+FAR = 1e100
+"""Student values beyond this magnitude are not followed into branches (they lie far outside
+any reach, and their squares would overflow)."""
+
+
+def _system(reference: Any) -> tuple[np.ndarray, np.ndarray, int]:
+    if not isinstance(reference, Mapping) or set(reference) != {"num", "den", "sign"}:
+        raise Problem("a locus reference must be {'num': [...], 'den': [...], 'sign': 1 or -1}")
+    sign = reference["sign"]
+    if sign not in (1, -1) or isinstance(sign, bool):
+        raise Problem(f"the sign of a locus must be 1 or -1, not {sign!r}")
+    num = read_coefficients(reference["num"]).values
+    den = read_coefficients(reference["den"]).values
+    if np.any(np.abs(num.imag) > 0) or np.any(np.abs(den.imag) > 0) or not (
+            np.all(np.isfinite(num)) and np.all(np.isfinite(den))):
+        raise Problem("the open loop must have finite real coefficients")
+    if len(num) == 0 or len(den) < 2 or len(num) > len(den):
+        raise Problem("the open loop needs d(s) of degree >= 1 and a nonzero n(s) of degree "
+                      "<= deg d(s)")
+    return num.real, den.real, int(sign)
+
+
+def _closed_loop_roots(num: np.ndarray, den: np.ndarray, gains: np.ndarray) -> np.ndarray:
+    """Roots of d + k n for each k (:func:`rootlocus.geometry.closed_loop_roots`), shape
+    (len(gains), deg d); a root lost where the degree drops is inf, and a row whose
+    coefficients are not finite doubles (an overflowing gain) is all NaN."""
+    from rootlocus.errors import DegenerateLocusError
+    from rootlocus.geometry import closed_loop_roots
+
+    padded = np.concatenate([np.zeros(len(den) - len(num)), num])
+    with np.errstate(over="ignore", invalid="ignore"):
+        usable = np.isfinite(gains) & np.all(np.isfinite(den[None, :] + gains[:, None]
+                                                         * padded[None, :]), axis=1)
+    roots = np.full((len(gains), len(den) - 1), np.nan + 0j)
+    if np.any(usable):
+        try:
+            roots[usable] = closed_loop_roots(padded, den, gains[usable])
+        except DegenerateLocusError as error:
+            raise Problem(f"the open loop is degenerate: {error}") from None
+    return roots
+
+
+def _followed(rows: np.ndarray) -> np.ndarray:
+    """Reorder each row of roots so that column j follows one branch from row to row
+    (:func:`rootlocus.geometry.pair_permutations` and ``follow_branches``)."""
+    from rootlocus.geometry import follow_branches, pair_permutations
+
+    if len(rows) < 2:
+        return rows.copy()
+    with np.errstate(invalid="ignore"):
+        clean = np.where(np.isfinite(rows) & (np.abs(rows) < FAR), rows, np.inf)
+    return follow_branches(clean, pair_permutations(clean[:-1], clean[1:]))
+
+
+def _poles_and_zeros(num: np.ndarray, den: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return np.roots(den), np.roots(num) if len(num) > 1 else np.array([], dtype=complex)
+
+
+def _reach(num: np.ndarray, den: np.ndarray) -> float:
+    poles, zeros = _poles_and_zeros(num, den)
+    sizes = [np.max(np.abs(poles)) if len(poles) else 0.0,
+             np.max(np.abs(zeros)) if len(zeros) else 0.0]
+    if len(poles) > len(zeros):
+        sizes.append(abs((poles.sum() - zeros.sum()) / (len(poles) - len(zeros))))
+    reach = 2.0 * max(sizes)
+    return reach if reach > 0 else 1.0
+
+
+def _s_floor(num: np.ndarray, den: np.ndarray, reach: float) -> float:
+    """``LOCUS_S_FLOOR`` times the smallest nonzero pole or zero magnitude (see there).
+
+    Examples
+    --------
+    >>> num, den = np.array([1.0, 0.0]), np.array([1.0, 2.57, 9.68, 0.0, 0.145])
+    >>> round(_s_floor(num, den, _reach(num, den)), 6)    # the phugoid poles: |s| = 0.12242
+    0.012242
+    """
+    poles, zeros = _poles_and_zeros(num, den)
+    sizes = np.abs(np.concatenate([poles, zeros]))
+    nonzero = sizes[sizes > 1e-12 * max(float(np.max(sizes, initial=0.0)), 1e-300)]
+    return LOCUS_S_FLOOR * (float(np.min(nonzero)) if len(nonzero) else reach)
+
+
+def _threshold(points: np.ndarray, tolerance: float, s_floor: float) -> np.ndarray:
+    """The distance allowed at each point: ``tolerance * max(|p|, s_floor)``."""
+    return tolerance * np.maximum(np.abs(points), s_floor)
+
+
+@dataclass(frozen=True, eq=False)
+class _TrueLocus:
+    """The true locus sampled for judging: read-only arrays, shared between calls.
+
+    ``points`` are the vertices of every branch (any ``|s|``), spaced at most about a third
+    of the allowed distance at them, and the zeros: the on-locus test of plotted points measures
+    distances to them. ``cover`` holds :data:`LOCUS_COVER_SAMPLES` points evenly spaced by
+    relative arc length along the locus within the reach: the share of them near the student's
+    curve is the share of the locus it covers. ``s_floor`` is the floor of every relative
+    distance (see :data:`LOCUS_S_FLOOR`).
+    """
+
+    points: np.ndarray
+    cover: np.ndarray
+    s_floor: float
+
+
+def _refined_roots(num: np.ndarray, den: np.ndarray, sign: int, tolerance: float,
+                   s_floor: float) -> np.ndarray:
+    """Closed-loop roots, one row per gain (in order of |k|), refined root by root.
+
+    An interval of gains is halved while some root moves farther across it than a third of
+    the distance allowed at that root (a relative step: a root far out moves on its own,
+    larger scale, a slow root near the origin on its small one; a root sitting still near a
+    zero never asks for more rows).
+    """
+    k_char = float(np.max(np.abs(den)) / np.max(np.abs(num)))
+    gains = np.concatenate([[0.0], sign * k_char * np.logspace(-8, 8, 801)])
+    roots = _closed_loop_roots(num, den, gains)
+    for _ in range(16):
+        a, b = roots[:-1], roots[1:]
+        gap = np.abs(a[:, :, None] - b[:, None, :])
+        gap = np.where(np.isnan(gap), np.inf, gap)
+        forward = np.min(gap, axis=2)               # each root of a row to the next row
+        backward = np.min(gap, axis=1)              # each root of the next row to this one
+        with np.errstate(invalid="ignore"):
+            coarse_a = forward > _threshold(a, tolerance, s_floor) / 3
+            coarse_b = backward > _threshold(b, tolerance, s_floor) / 3
+        usable = np.all(np.isfinite(a), axis=1) & np.all(np.isfinite(b), axis=1)
+        coarse = np.flatnonzero(usable & (np.any(coarse_a, axis=1) | np.any(coarse_b, axis=1)))
+        if len(coarse) == 0 or len(gains) > LOCUS_MAX_GAINS:
+            break
+        middle = (gains[coarse] + gains[coarse + 1]) / 2
+        gains = np.concatenate([gains, middle])
+        gains = gains[np.argsort(np.abs(gains), kind="stable")]
+        roots = _closed_loop_roots(num, den, gains)
+    return roots
+
+
+def _thinned(branch: np.ndarray, tolerance: float, s_floor: float) -> np.ndarray:
+    """The vertices of one branch, keeping one about every third of the allowed distance."""
+    branch = branch[np.isfinite(branch)]
+    if len(branch) < 3:
+        return branch
+    steps = np.abs(np.diff(branch)) / (_threshold(branch[:-1], tolerance, s_floor) / 3)
+    units = np.floor(np.concatenate([[0.0], np.cumsum(steps)]))
+    keep = np.concatenate([[True], units[1:] != units[:-1]])
+    keep[-1] = True
+    return branch[keep]
+
+
+def _even_samples(branches: list[np.ndarray], tolerance: float, s_floor: float, reach: float,
+                  count: int) -> np.ndarray:
+    """``count`` points evenly spaced by relative arc length along the branches, |s| <= reach.
+
+    The relative length of a step from a to b is ``|b - a| / max(|m|, s_floor)``, m its
+    middle (the steps are a small fraction of ``|m|``). A step longer than the allowed distance
+    is not a piece of the locus (a row of roots missing between them) and is left out.
+    """
+    starts, steps, weights = [], [], []
+    for branch in branches:
+        a, b = branch[:-1], branch[1:]
+        good = np.isfinite(a) & np.isfinite(b)
+        a, b = a[good], b[good]
+        middle = (a + b) / 2
+        keep = (np.abs(middle) <= reach) & (np.abs(b - a) <= _threshold(middle, tolerance,
+                                                                        s_floor))
+        starts.append(a[keep])
+        steps.append(b[keep] - a[keep])
+        weights.append(np.maximum(np.abs(middle[keep]), s_floor))
+    start, step = np.concatenate(starts), np.concatenate(steps)
+    length = np.abs(step) / np.concatenate(weights)
+    total = float(np.sum(length))
+    if total == 0:
+        return np.array([], dtype=complex)
+    ends = np.cumsum(length)
+    positions = (np.arange(count) + 0.5) * (total / count)
+    index = np.minimum(np.searchsorted(ends, positions, side="right"), len(ends) - 1)
+    into = (positions - (ends[index] - length[index])) / np.maximum(length[index], 1e-300)
+    return start[index] + np.clip(into, 0.0, 1.0) * step[index]
+
+
+@functools.lru_cache(maxsize=64)
+def _reference_locus(num: tuple[float, ...], den: tuple[float, ...], sign: int,
+                     tolerance: float, reach: float) -> _TrueLocus:
+    """The true locus of d + k n for gains of ``sign``, computed once per grader process."""
+    num_array, den_array = np.array(num), np.array(den)
+    s_floor = _s_floor(num_array, den_array, reach)
+    tracked = _followed(_refined_roots(num_array, den_array, sign, tolerance, s_floor))
+    branches = [tracked[:, j] for j in range(tracked.shape[1])]
+    _, zeros = _poles_and_zeros(num_array, den_array)
+    points = np.concatenate([_thinned(b, tolerance, s_floor) for b in branches]
+                            + [zeros.astype(complex)])
+    cover = _even_samples(branches, tolerance, s_floor, reach, LOCUS_COVER_SAMPLES)
+    points.setflags(write=False)
+    cover.setflags(write=False)
+    return _TrueLocus(points=points, cover=cover, s_floor=s_floor)
+
+
+def _true_locus(num: np.ndarray, den: np.ndarray, sign: int, tolerance: float,
+                reach: float) -> _TrueLocus:
+    """:func:`_reference_locus` for coefficient arrays (made hashable for its cache)."""
+    return _reference_locus(tuple(float(c) for c in num), tuple(float(c) for c in den),
+                            int(sign), float(tolerance), float(reach))
+
+
+def _plane(points: np.ndarray) -> np.ndarray:
+    """Points as (x, y) rows, magnitudes beyond :data:`FAR` pulled in to it (a k-d tree of
+    values near the float maximum would overflow its distances)."""
+    with np.errstate(invalid="ignore"):
+        size = np.abs(points)
+        scale = np.where(size > FAR, FAR / np.maximum(size, FAR), 1.0)
+    pulled = points * scale
+    return np.column_stack([pulled.real, pulled.imag])
+
+
+def _spacing(points: np.ndarray) -> np.ndarray:
+    """For each point, the distance to the nearest other (distinct) point of the same set.
+
+    Duplicates are merged first (a k-d tree of many equal points degenerates), so this costs
+    O(n log n) whatever the points are.
+    """
+    from scipy.spatial import cKDTree
+
+    if len(points) < 2:
+        return np.full(len(points), np.inf)
+    distinct, inverse = np.unique(_plane(points), axis=0, return_inverse=True)
+    if len(distinct) < 2:
+        return np.full(len(points), np.inf)
+    distance, _ = cKDTree(distinct).query(distinct, k=2)
+    return distance[:, 1][np.ravel(inverse)]
+
+
+def _closest_to_origin(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The smallest ``|s|`` on each segment from ``a`` to ``b``."""
+    step = b - a
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.clip(-np.real(np.conj(a) * step) / np.abs(step) ** 2, 0.0, 1.0)
+    return np.abs(a + np.nan_to_num(t) * step)
+
+
+def _densify(branches: list[np.ndarray], tolerance: float, s_floor: float,
+             reach: float) -> np.ndarray:
+    """The student's locus as points: each branch or line, its steps filled in but for gaps.
+
+    A step between consecutive points is a gap (see :data:`LOCUS_GAP`) or is halved until
+    its pieces are at most half the allowed distance ``tolerance * max(|s|, s_floor)`` long
+    at their point nearest the origin; steps wholly beyond the reach (where no coverage is
+    measured) are not filled in, and filling stops at :data:`LOCUS_MAX_FILL` points.
+    """
+    pieces, starts, ends = [], [], []
+    for branch in branches:
+        branch = branch[np.isfinite(branch)]
+        pieces.append(branch)
+        if len(branch) < 2:
+            continue
+        spacing = _spacing(branch)
+        a, b = branch[:-1], branch[1:]
+        joined = np.abs(b - a) <= LOCUS_GAP * np.maximum(spacing[:-1], spacing[1:])
+        joined &= _closest_to_origin(a, b) <= reach * (1 + tolerance)
+        starts.append(a[joined])
+        ends.append(b[joined])
+    count = sum(len(p) for p in pieces)
+    a = np.concatenate(starts) if starts else np.array([], dtype=complex)
+    b = np.concatenate(ends) if ends else np.array([], dtype=complex)
+    for _ in range(64):
+        allowed = _threshold(_closest_to_origin(a, b), tolerance, s_floor) / 2
+        long = np.abs(b - a) > allowed
+        if not np.any(long) or count + int(np.sum(long)) > LOCUS_MAX_FILL:
+            break
+        middle = (a[long] + b[long]) / 2
+        pieces.append(middle)
+        count += len(middle)
+        a = np.concatenate([a[long], middle])
+        b = np.concatenate([middle, b[long]])
+    return np.concatenate(pieces) if pieces else np.array([], dtype=complex)
+
+
+def _nearest(points: np.ndarray, targets: np.ndarray) -> np.ndarray:
+    """For each point, the distance to the nearest target (targets deduplicated first)."""
+    from scipy.spatial import cKDTree
+
+    if len(targets) == 0:
+        return np.full(len(points), np.inf)
+    tree = cKDTree(np.unique(_plane(targets), axis=0))
+    distance, _ = tree.query(_plane(points))
+    return distance
+
+
+def _percent(share: float) -> str:
+    """A share in whole percent, rounded down (so 94.9 % reads 94 %, short of a 95 % bar)."""
+    return f"{math.floor(share * 100 + 1e-9)}%"
+
+
+@dataclass(frozen=True, eq=False)
+class LocusReference:
+    """A locus question's reference, read once: the open loop, the sign asked, and the true loci
+    of both signs sampled for judging (the other sign's to tell a figure that draws it)."""
+
+    num: np.ndarray
+    den: np.ndarray
+    sign: int
+    reach: float
+    poles: np.ndarray
+    true: _TrueLocus
+    other: _TrueLocus
+
+
+@dataclass(frozen=True, eq=False)
+class _Drawn:
+    """A student's locus, read: its finite points, per-point flags when the gains are known
+    (on the asked locus at their gain; on the other sign's), its branches or lines, a note."""
+
+    points: np.ndarray
+    on: np.ndarray | None
+    on_other: np.ndarray | None
+    branches: list[np.ndarray]
+    note: str
+    figure: bool
+
+
+def _sign_words(sign: int) -> str:
+    return "k > 0" if sign > 0 else "k < 0"
+
+
+@dataclass(frozen=True, repr=False)
+class _OnLocus(Check):
+    factory: ClassVar[str] = "on_locus"
+    kind: ClassVar[str] = "locus"
+    tolerance: float = 0.02
+
+    def __post_init__(self) -> None:
+        check_tolerance("tolerance", self.tolerance, positive=True)
+
+    def read_reference(self, reference: Any) -> LocusReference:
+        num, den, sign = _system(reference)
+        reach = _reach(num, den)
+        poles, _ = _poles_and_zeros(num, den)
+        return LocusReference(num=num, den=den, sign=sign, reach=reach, poles=poles,
+                              true=_true_locus(num, den, sign, self.tolerance, reach),
+                              other=_true_locus(num, den, -sign, self.tolerance, reach))
+
+    def _gains_and_roots(self, answer: Mapping[str, Any], want: LocusReference) -> _Drawn:
+        gains = real_vector(answer["gains"], "a list or 1-d array of gains")
+        if len(gains) == 0 or not np.all(np.isfinite(gains)):
+            raise Problem("the gains must be a non-empty list or 1-d array of finite real numbers")
+        roots = answer["roots"]
+        order = len(want.den) - 1
+        if isinstance(roots, list):
+            rows = [vector(row, "rows of roots") for row in roots] \
+                if all(isinstance(r, (list, np.ndarray)) for r in roots) else None
+            if rows is not None and len({len(r) for r in rows}) > 1:
+                raise Problem("the rows of roots have different lengths")
+            roots = np.array(rows) if rows is not None else vector(roots, "rows of roots")
+        if not isinstance(roots, np.ndarray) or roots.dtype.kind not in "iufc":
+            raise wrong_type(roots, f"an array of roots of shape ({len(gains)}, {order})")
+        note = ""
+        if roots.ndim == 1 and order == 1:
+            roots = roots[:, None]
+        if roots.shape == (order, len(gains)) and order != len(gains):
+            roots, note = roots.T, " (your roots array was transposed: one row per gain)"
+        if roots.shape != (len(gains), order):
+            raise Problem(f"the roots must have shape ({len(gains)}, {order}): one row of "
+                          f"{order} roots per gain; got shape {roots.shape}")
+        roots = roots.astype(complex)
+        sign = want.sign
+        if sign < 0 and np.all(gains >= 0):
+            gains, note = -gains, note + " (your gains were read as magnitudes of negative gains)"
+        true = _closed_loop_roots(want.num, want.den, gains)
+        s_floor = want.true.s_floor
+        on_any = np.zeros(roots.shape, dtype=bool)
+        for i in range(len(gains)):
+            with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+                relative = (np.abs(roots[i][:, None] - true[i][None, :])
+                            / np.maximum(np.abs(roots[i]), s_floor)[:, None])
+            relative = np.where(np.isfinite(relative), relative, 1e300)
+            rows, cols = assign(relative)
+            on_any[i, rows] = relative[rows, cols] <= self.tolerance
+        right_sign = np.repeat((sign * gains >= 0)[:, None], order, axis=1)
+        order_by_gain = np.argsort(gains, kind="stable")
+        followed = _followed(roots[order_by_gain])
+        branches = [followed[:, j] for j in range(followed.shape[1])]
+        finite = np.isfinite(roots.ravel())
+        return _Drawn(points=roots.ravel()[finite], on=(on_any & right_sign).ravel()[finite],
+                      on_other=(on_any & ~right_sign).ravel()[finite], branches=branches,
+                      note=note, figure=False)
+
+    def read_answer(self, answer: Any, want: Any) -> _Drawn:
+        if isinstance(answer, FigureData):
+            lines = [np.asarray(line.x, dtype=float) + 1j * np.asarray(line.y, dtype=float)
+                     for ax in answer.axes for line in ax.lines]
+            points = np.concatenate(lines) if lines else np.array([], dtype=complex)
+            points = points[np.isfinite(points)]
+            if len(points) == 0:
+                raise Problem("the figure has no plotted points")
+            return _Drawn(points=points, on=None, on_other=None, branches=lines, note="",
+                          figure=True)
+        if isinstance(answer, Mapping) and set(answer) == {"gains", "roots"}:
+            problem = marker_problem(answer["gains"]) or marker_problem(answer["roots"])
+            if problem:
+                raise Problem(problem)
+            return self._gains_and_roots(answer, want)
+        raise wrong_type(answer, "a root locus: gains with their roots, or a figure")
+
+    def compare(self, got: _Drawn, want: LocusReference, *, reveal: bool) -> CheckResult:
+        s_floor, reach, points = want.true.s_floor, want.reach, got.points
+        if got.on is None or got.on_other is None:
+            allowed = _threshold(points, self.tolerance, s_floor)
+            on = _nearest(points, want.true.points) <= allowed
+            on_other = ~on & (_nearest(points, want.other.points) <= allowed)
+        else:
+            on, on_other = got.on, got.on_other
+        share_on = float(np.mean(on)) if len(on) else 0.0
+        share_other = float(np.mean(on_other)) if len(on_other) else 0.0
+        inside = want.true.cover
+        covering = _densify(got.branches, self.tolerance, s_floor, reach)
+        near = LOCUS_COVER_FACTOR * self.tolerance
+        if len(covering) == 0:
+            share_cover, started = (0.0 if len(inside) else 1.0), 0
+        else:
+            share_cover = (float(np.mean(_nearest(inside, covering)
+                                         <= _threshold(inside, near, s_floor)))
+                           if len(inside) else 1.0)
+            started = int(np.sum(_nearest(want.poles, covering)
+                                 <= _threshold(want.poles, near, s_floor)))
+        poles = len(want.poles)
+        good_on = share_on >= LOCUS_SHARE
+        good_cover = share_cover >= LOCUS_SHARE and started == poles
+        text = (f"{_percent(share_on)} of your {on.size} points lie on the root locus"
+                f"{' at their gains' if not got.figure else ''}; they cover "
+                f"{_percent(share_cover)} of the locus within |s| <= {reach:.3g}, its length "
+                f"measured relative to |s| (so the slow roots near the origin count as much as "
+                f"the fast ones), and {started} of the {poles} open-loop poles where it "
+                f"starts")
+        if good_on and good_cover:
+            return CheckResult.scored(1.0, "correct: " + text + got.note)
+        if not good_on and share_other > 1 - LOCUS_SHARE and share_other >= (1 - share_on) / 2:
+            return CheckResult.failed(
+                f"{text}; {_percent(share_other)} of your points lie on the locus for "
+                f"{_sign_words(-want.sign)}, but this question asks for the locus for "
+                f"{_sign_words(want.sign)} only: draw that one alone{got.note}")
+        wrong = [] if good_on else [f"need {LOCUS_SHARE:.0%} of the points on the locus"]
+        if share_cover < LOCUS_SHARE:
+            wrong.append("part of the locus is missing or too sparsely sampled (use more gains, "
+                         "spaced logarithmically, so that the roots near the origin are resolved "
+                         "as well as the far ones)")
+        if started < poles:
+            wrong.append("the locus must start at every open-loop pole (include the gain 0, "
+                         "and check the open loop d(s) you used)")
+        return CheckResult.scored(0.5 if (good_on or good_cover) else 0.0,
+                                  text + "; " + "; ".join(wrong) + got.note)
+
+    def form_of(self, want: LocusReference) -> dict[str, Any]:
+        return {"kind": "locus", "order": len(want.den) - 1}
+
+
+def on_locus(tolerance: float = 0.02) -> Check:
+    """A sampled root locus that lies on the true locus and covers it, on every scale.
+
+    The answer is ``{"gains": k, "roots": r}`` (``r[i]`` the roots at gain ``k[i]``, shape
+    ``(len(k), n)``; a transposed array is accepted) or a :class:`~rootlocus_grader.codec.FigureData`
+    of the plotted locus (every line and scatter of every axes counts). The reference is
+    ``{"num": n, "den": d, "sign": +1 | -1}``: coefficient lists, highest power first, of
+    d(s) + k n(s) = 0, for k >= 0 (sign +1) or k <= 0 (sign -1; positive student gains are
+    then read as magnitudes).
+
+    Every distance is relative, as in the step metric of :func:`rootlocus.root_locus_map`: the
+    distance from a point p to the other set divided by ``max(|p|, s_floor)``, with s_floor =
+    :data:`LOCUS_S_FLOOR` times the smallest nonzero pole or zero magnitude; ``tolerance`` is
+    the largest relative distance allowed. So the slow roots near the origin (the phugoid,
+    |s| ~ 0.1) are judged as strictly as the fast ones (the short period, |s| ~ 3). With
+    R = 2 max(|poles|, |zeros|, |centroid of the asymptotes|) the reach of the locus:
+
+    a. on the locus: at least 95 % of the student's points lie on the true locus, within
+       ``tolerance``. For gains and roots each row is matched (optimal assignment, by relative
+       distance) to the roots of d + k n at the student's own gain (a gain of the wrong sign
+       puts its row off the locus); for a figure each point's distance to a dense sampling of
+       the true locus is used.
+    b. coverage: the student's locus passes within ``LOCUS_COVER_FACTOR * tolerance`` (see
+       :data:`LOCUS_COVER_FACTOR`) of every open-loop pole, where the locus starts at k = 0,
+       and of at least 95 % of the true locus within |s| <= R, its length measured relative to
+       |s| (``|ds| / max(|s|, s_floor)``, the length in the log-polar plane, so that the small
+       loop of the slow roots weighs as much as the large one of the fast roots). The locus is
+       sampled at :data:`LOCUS_COVER_SAMPLES` points evenly spaced by that length, branch by
+       branch, and each counts when it is near the student's points joined branch by branch
+       (or the plotted lines); a step much longer than the spacing of the student's points
+       there is a gap, not joined (see :data:`LOCUS_GAP`). A locus that steps over the slow
+       loop, or one of another open loop that shares its fast part, fails this test.
+
+    The sampled true locus is cached per system, sign, tolerance and reach (one grader
+    process computes it once for a whole batch).
+
+    Both give full credit, one of them half, none zero.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> num, den = [1.0], [1.0, 3.0, 0.0]          # k / (s (s + 3))
+    >>> gains = np.concatenate([[0.0], np.logspace(-3, 3, 400)])
+    >>> roots = np.array([np.roots([1.0, 3.0, k]) for k in gains])
+    >>> reference = {"num": num, "den": den, "sign": 1}
+    >>> on_locus()({"gains": gains, "roots": roots}, reference).status
+    'passed'
+    >>> on_locus()({"gains": gains[:100], "roots": roots[:100]}, reference).status
+    'partial'
+    """
+    return _OnLocus(tolerance=tolerance)
+
+
+__all__ = ["LOCUS_COVER_FACTOR", "LOCUS_COVER_SAMPLES", "LOCUS_GAP", "LOCUS_MAX_FILL",
+           "LOCUS_MAX_GAINS", "LOCUS_SHARE", "LOCUS_S_FLOOR", "LocusReference", "on_locus"]
