@@ -332,8 +332,9 @@ class _Decoder:
         values = [self.sympy_tree(c, depth + 1, 1) for c in coeffs]
         if any(gen in c.free_symbols for c in values):
             raise PayloadError("a sympy Poly coefficient contains the generator")
-        try:
-            return sympy.Poly.from_list(values, gen)
+        symbolic = any(c.free_symbols for c in values)
+        try:  # symbolic coefficients: sympy's EX domain, whose construction costs no search
+            return sympy.Poly.from_list(values, gen, domain=sympy.EX if symbolic else None)
         except Exception as error:
             raise PayloadError(f"sympy could not build the Poly: {type(error).__name__}") from None
 

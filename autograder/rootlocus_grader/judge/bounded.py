@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import logging
 import math
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -70,7 +69,9 @@ class Budget:
         return left / max(self.questions, 1)
 
     def charge(self, seconds: float) -> None:
-        """Count ``seconds`` spent by one question (which no longer draws on the budget)."""
+        """Count ``seconds`` spent by one question (which no longer draws on the budget): the
+        time its judging took in the child, never the time spent waiting for the check server
+        (its start, other submissions' turns), so that a loaded machine costs no one a mark."""
         self._spent += max(seconds, 0.0)
         self.questions = max(self.questions - 1, 0)
 
@@ -136,24 +137,26 @@ def judge_bounded(check: Check, locus: bool, names: Sequence[str], encoded: Sequ
         Words naming the submission and question, for the log.
     """
     seconds = budget.share()
-    began = time.monotonic()
+    charged = 0.0
     try:
         if seconds <= 0:
-            return Verdict((), (), (), LIMITS_MESSAGE.format(seconds=budget.seconds))
+            return Verdict((), (), (), LIMITS_MESSAGE.format(seconds=0.0))
         outcome, result = run_limited(
             "judge", (check, locus, tuple(names), list(encoded), list(wants), reveal, picture),
             seconds, memory=JUDGE_MEMORY)
         if outcome == "timeout" or (outcome == "error" and str(result).startswith("MemoryError")):
+            charged = seconds
             LOG.warning("judging %s ran out of its limits (%.3g s, %d MiB)", context, seconds,
                         JUDGE_MEMORY // 2**20)
             return Verdict((), (), (), LIMITS_MESSAGE.format(seconds=seconds))
         if outcome == "error":
             return _failed(context, str(result))
+        charged = min(float(result["seconds"]), seconds)
         return _verdict(result, 1 if locus else len(names))
     except (LimitedServerError, KeyError, TypeError, ValueError, IndexError) as error:
         return _failed(context, f"{type(error).__name__}: {error}")
     finally:
-        budget.charge(time.monotonic() - began)
+        budget.charge(charged)
 
 
 __all__ = ["FAILED_MESSAGE", "JUDGE_MEMORY", "JUDGE_SECONDS", "LIMITS_MESSAGE", "Budget",

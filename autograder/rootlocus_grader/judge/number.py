@@ -11,7 +11,9 @@ CheckResult(fraction=1.0, status='passed', message='correct')
 >>> close_to()([0.124], 0.124).message
 'the answer is a list of 1 item, but this question wants a single real number'
 >>> close_to()(float("nan"), 0.124).message
-'the answer is nan, not a finite number'
+'the answer is not a finite number (it is nan or infinite, or beyond the range of a float)'
+>>> close_to()(10**400, 1e300).status
+'failed'
 """
 
 from __future__ import annotations
@@ -43,8 +45,8 @@ class _CloseTo(RelativeAbsoluteCheck):
     def compare(self, got: _Read, want: _Read, *, reveal: bool) -> CheckResult:
         value, target = got.value, want.value.real
         if not (math.isfinite(value.real) and math.isfinite(value.imag)):
-            shown = value.real if value.imag == 0 else number_text(value)
-            return CheckResult.failed(f"the answer is {shown}, not a finite number")
+            return CheckResult.failed("the answer is not a finite number (it is nan or infinite, "
+                                      "or beyond the range of a float)")
         note = ""
         if value.imag != 0:
             if not within(abs(value.imag), self.atol + self.rtol * abs(value.real)):

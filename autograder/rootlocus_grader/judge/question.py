@@ -11,13 +11,14 @@ Examples
 >>> check = build("number", {"rtol": 1e-3})
 >>> wants = [check.read_reference(0.124), check.read_reference(0.5)]
 >>> judge_encoded(check, False, ("a", "b"), [0.1241, {"$missing": True}], wants, False, False)
-{'results': [[1.0, 'a: correct'], [0.0, 'b: not set (still ...)']], 'curves': None}
+{'results': [[1.0, 'a: correct'], [0.0, 'b: not set (still ...)']], 'curves': None, 'seconds': ...}
 >>> judge_encoded(check, False, ("a",), [{"$sympy": ["os.system"]}], wants[:1], False, False)["results"][0][1][:45]
 'a: the grader could not read this value (symp'
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 from typing import Any
 
@@ -109,8 +110,10 @@ def judge_encoded(check: Check, locus: bool, names: Sequence[str], encoded: Sequ
     Returns
     -------
     dict
-        ``{"results": [[fraction, message], ...], "curves": [[x, y], ...] or None}`` (JSON-able).
+        ``{"results": [[fraction, message], ...], "curves": [[x, y], ...] or None, "seconds": t}``
+        (JSON-able; ``t`` is the time it took, which the submission's budget is charged).
     """
+    began = time.monotonic()
     values = [_decoded(obj) for obj in encoded]
     results: list[list[Any]] = []
     if locus:
@@ -132,7 +135,8 @@ def judge_encoded(check: Check, locus: bool, names: Sequence[str], encoded: Sequ
                 results.append([0.0, problem])
             else:
                 results.append([verdicts[i].fraction, f"{name}: {verdicts[i].message}"])
-    return {"results": results, "curves": curves(values[-1]) if picture else None}
+    return {"results": results, "curves": curves(values[-1]) if picture else None,
+            "seconds": time.monotonic() - began}
 
 
 __all__ = ["PICTURE_POINTS", "curves", "is_missing", "judge_encoded"]

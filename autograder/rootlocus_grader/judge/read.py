@@ -11,7 +11,7 @@ Examples
 >>> scalar(3, "a number"), scalar(np.array(2.5), "a number")
 ((3+0j), (2.5+0j))
 >>> scalar(10**400, "a number")
-(inf+0j)
+(nan+0j)
 >>> vector([1, 2j, np.array(3.0)], "roots").tolist()
 [(1+0j), 2j, (3+0j)]
 """
@@ -78,17 +78,18 @@ def wrong_type(value: Any, wanted: str) -> Problem:
 
 
 def real_of_int(value: int) -> float:
-    """A Python int as a float; beyond the double range, a signed infinity (never OverflowError).
+    """A Python int as a float; beyond the double range, NaN (never OverflowError, and never a
+    value that could match anything, an infinite interval end included).
 
     Examples
     --------
     >>> real_of_int(-10**400), real_of_int(7)
-    (-inf, 7.0)
+    (nan, 7.0)
     """
     try:
         return float(value)
     except OverflowError:
-        return math.inf if value > 0 else -math.inf
+        return math.nan
 
 
 def plain_number(value: Any) -> complex | None:
@@ -119,8 +120,8 @@ def is_scalar(value: Any) -> bool:
 
 
 def numbers_task(values: Sequence[Any]) -> list[list[float]]:
-    """Task ``numbers`` (runs in a limited child): each sympy number as ``[re, im]`` (infinite
-    parts beyond the double range); TypeError for a value without a numerical value."""
+    """Task ``numbers`` (runs in a limited child): each sympy number as ``[re, im]`` (NaN parts
+    beyond the double range); TypeError for a value without a numerical value."""
     out = []
     for value in values:
         number = value.evalf(30)
@@ -130,7 +131,7 @@ def numbers_task(values: Sequence[Any]) -> list[list[float]]:
             try:
                 parts.append(float(part))
             except OverflowError:
-                parts.append(math.inf if part > 0 else -math.inf)
+                parts.append(math.nan)
             except (TypeError, ValueError):
                 raise TypeError(f"{str(value)[:60]} has no numerical value") from None
         out.append(parts)
@@ -142,7 +143,8 @@ def sympy_numbers(values: Sequence[Any], wanted: str) -> list[complex]:
     for value in values:
         names = sorted(str(x) for x in value.free_symbols)
         if names:
-            raise Problem(f"the answer is a sympy expression in {', '.join(names)}, but this "
+            shown = ", ".join(names[:5]) + (" ..." if len(names) > 5 else "")
+            raise Problem(f"the answer is a sympy expression in {shown}, but this "
                           f"question wants {wanted}; substitute numbers for the symbols")
     if not values:
         return []

@@ -206,7 +206,8 @@ def _number(encoded: Any) -> tuple[str, complex | None] | None:
     if key == "$complex" and isinstance(body, list) and len(body) == 2:
         parts = [b if isinstance(b, (int, float)) else math.nan for b in body]
         return ("real" if parts[1] == 0 else "complex"), complex(parts[0], parts[1])
-    if key == "$array" and isinstance(body, dict) and body.get("shape") == []:
+    if key == "$array" and isinstance(body, dict) and body.get("shape") == [] and \
+            body.get("dtype") in ("int", "float", "complex"):
         return ("complex" if body.get("dtype") == "complex" else "real"), None
     if key == "$sympy":
         if _tree_symbols(body):
@@ -227,6 +228,39 @@ def _items(encoded: Any) -> list[Any] | None:
             if body.get("dtype") == "complex":
                 return [{"$complex": pair} for pair in data]
             return list(data)
+    return None
+
+
+def _real_number(encoded: Any) -> bool:
+    number = _number(encoded)
+    return number is not None and number[0] == "real"
+
+
+def _pair(encoded: Any) -> bool:
+    """A segment [lo, hi]: two real numbers, as a list or a 1-d array of two."""
+    items = _items(encoded)
+    return items is not None and len(items) == 2 and all(_real_number(i) for i in items)
+
+
+def _segments(encoded: Any) -> list[Any] | None:
+    """The segments of an intervals answer (a bare pair, a list of pairs, a (k, 2) array),
+    else None."""
+    if _pair(encoded):
+        return [encoded]
+    if isinstance(encoded, dict) and set(encoded) == {"$array"}:
+        body = encoded["$array"]
+        shape = body.get("shape") if isinstance(body, dict) else None
+        if isinstance(shape, list) and len(shape) == 2 and shape[1] == 2 and \
+                body.get("dtype") in ("int", "float", "complex"):
+            data = body.get("data", [])
+            if body.get("dtype") == "complex":
+                if any(not isinstance(p, list) or len(p) != 2 or p[1] != 0 for p in data):
+                    return None
+                data = [p[0] for p in data]
+            return [data[i:i + 2] for i in range(0, len(data), 2)]
+        return None
+    if isinstance(encoded, list) and all(_pair(item) for item in encoded):
+        return list(encoded)
     return None
 
 
@@ -306,14 +340,23 @@ def form_report(form: Mapping[str, Any], encoded: Any) -> tuple[bool, str]:
         return True, f"{len(items)} {noun}"
     if kind == "polynomial":
         if isinstance(encoded, dict) and set(encoded) == {"$poly"}:
-            degree = len(encoded["$poly"].get("coeffs", [])) - 1
+            coeffs = encoded["$poly"].get("coeffs", [])
+            if _tree_symbols(coeffs):
+                return False, "the Poly has symbols in its coefficients; use numbers"
+            degree = len(coeffs) - 1
         elif isinstance(encoded, dict) and set(encoded) == {"$sympy"}:
+            names = _tree_symbols(encoded["$sympy"])
+            if len(names) > 1:
+                return False, (f"the expression has the symbols {', '.join(sorted(names)[:5])}; "
+                               "a polynomial here has one variable, s, and numbers")
             return True, "a sympy expression (it will be read as a polynomial)"
         else:
             items = _items(encoded)
             if items is None:
                 return False, (f"{_describe(encoded)} was given; give coefficients (highest "
                                "power first), a sympy Poly or an expression in s")
+            if not all(_number(item) is not None for item in items):
+                return False, "some coefficients are not numbers"
             while items and items[0] == 0:
                 items = items[1:]
             degree = len(items) - 1
@@ -331,11 +374,9 @@ def form_report(form: Mapping[str, Any], encoded: Any) -> tuple[bool, str]:
                            f"the symbols to use are {', '.join(allowed)}")
         return True, "a sympy expression"
     if kind == "intervals":
-        items = _items(encoded)
-        if items is not None and len(items) == 2 and all(_number(i) for i in items):
-            items = [items]
-        if items is None or not all(isinstance(p, list) and len(p) == 2 for p in items):
-            return False, "give the segments as a list of [lo, hi] pairs"
+        items = _segments(encoded)
+        if items is None:
+            return False, "give the segments as a list of [lo, hi] pairs of real numbers"
         count = form.get("count")
         if count is not None and len(items) != count:
             return False, f"{len(items)} segments given; the answer has {count}"

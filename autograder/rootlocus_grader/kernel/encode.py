@@ -9,6 +9,10 @@ from typing import Any
 
 from rootlocus_grader.codec.schema import DEFAULT_LIMITS, INT64, SYMBOL_NAME, SYMPY_FUNCTIONS, Limits
 
+EVALUATION_DIGITS = 30
+"""Digits to which a sympy number off the codec's whitelist is worked out before it is sent as
+a double (so its double is correctly rounded)."""
+
 
 class _Over(Exception):
     """Internal: a limit was exceeded while encoding (turned into ``$too_large``)."""
@@ -57,6 +61,12 @@ def encode(value: Any, *, limits: Limits = DEFAULT_LIMITS) -> Any:
     {'$missing': True}
     >>> encode({1, 2})
     {'$unsupported': 'builtins.set'}
+    >>> import sympy
+    >>> x = sympy.Symbol("x")
+    >>> encode(sympy.CRootOf(x**5 - x + 1, 0))
+    {'$sympy': ['Float', '-1.1673039782614187']}
+    >>> encode(sympy.Union(sympy.Interval(-sympy.oo, -2), sympy.Interval(-1, 0)))
+    [[{'$sympy': ['-oo']}, {'$sympy': ['Integer', '-2']}], [{'$sympy': ['Integer', '-1']}, {'$sympy': ['Integer', '0']}]]
     """
     if value is Ellipsis:
         return {"$missing": True}
@@ -151,6 +161,8 @@ class _Encoder:
         sympy = sys.modules.get("sympy")
         if sympy is not None and kind in (sympy.MutableDenseMatrix, sympy.ImmutableDenseMatrix):
             return self.value(value.tolist(), depth)
+        if sympy is not None and isinstance(value, sympy.Set):
+            return self.sympy_set(value, sympy, depth)
         if sympy is not None and isinstance(value, sympy.Basic):
             return self.sympy_value(value, sympy, depth)
         figure = sys.modules.get("matplotlib.figure")
@@ -256,11 +268,52 @@ class _Encoder:
         nodes |= {getattr(sympy, name): name for name in SYMPY_FUNCTIONS}
         name = nodes.get(kind)
         if name is None:
+            number = self.evaluated(node, sympy)
+            if number is not None:
+                return number
             raise _Cannot(f"an expression containing {kind.__name__} (not on the codec's whitelist)")
         args = node.args
         if type(args) is not tuple:
             raise _Cannot(f"a sympy {name} with malformed arguments")
         return [name, [self.tree(arg, sympy, depth + 1) for arg in args]]
+
+    @staticmethod
+    def evaluated(node: Any, sympy: Any) -> list | None:
+        """A sympy number off the whitelist (a root object of the course library, say) as the
+        tree of its value at double precision (``EVALUATION_DIGITS`` digits worked out, so
+        that an exact answer and a float one judge alike); None when it is not a number of
+        sympy's own classes."""
+        if not type.__dict__["__module__"].__get__(type(node)).startswith("sympy."):
+            return None
+        if not isinstance(node, sympy.Expr) or node.free_symbols:
+            return None
+        value = sympy.N(node, EVALUATION_DIGITS)
+        re_part, im_part = (float(part) for part in value.as_real_imag())
+        if not (math.isfinite(re_part) and math.isfinite(im_part)):
+            return None
+        real = ["Float", repr(re_part)]
+        if im_part == 0:
+            return real
+        return ["Add", [real, ["Mul", [["Float", repr(im_part)], ["I"]]]]]
+
+    def sympy_set(self, value: Any, sympy: Any, depth: int) -> list:
+        """An Interval as ``[lo, hi]``, a Union of them as a list of such pairs, an empty set
+        as ``[]``, a FiniteSet as the list of its elements (its order)."""
+        kind = type(value)
+        if kind is sympy.Interval:
+            return [self.value(value.start, depth + 1), self.value(value.end, depth + 1)]
+        if kind is sympy.Union:
+            parts = list(value.args)
+            if not all(type(part) is sympy.Interval for part in parts):
+                raise _Cannot("a sympy Union of sets other than intervals")
+            self.count(len(parts))
+            return [self.sympy_set(part, sympy, depth + 1) for part in parts]
+        if kind is type(sympy.S.EmptySet):
+            return []
+        if kind is sympy.FiniteSet:
+            self.count(len(value.args))
+            return [self.value(item, depth + 1) for item in value.args]
+        raise _Cannot(f"a sympy {kind.__name__} (use an Interval, a Union of them or a list)")
 
     # -- matplotlib ------------------------------------------------------------------------
     def figure(self, fig: Any, depth: int) -> Any:

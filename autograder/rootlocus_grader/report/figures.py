@@ -7,6 +7,10 @@ whatever order the solver returned them, so joining them with lines would draw c
 the plane wherever two roots swap places. Points that would land in the same pixel are drawn
 once (:func:`thinned`), which keeps a dense locus as cheap to draw as a sparse one.
 
+Drawing never raises on what a student plotted: points that are not finite, or farther out
+than :data:`VIEW_FACTOR` times the extent of the true locus (at most :data:`PLOT_LIMIT`), are left
+out (the legend says how many), and should matplotlib still fail, the figure says so in words.
+
 Examples
 --------
 >>> from rootlocus_grader.report.records import Curve, LocusPicture
@@ -30,6 +34,12 @@ STUDENT_COLOUR = "#d62728"
 SIZE_INCHES = (6.4, 4.8)
 REFERENCE_MARKER_SIZE = 5.0
 STUDENT_MARKER_SIZE = 2.6
+
+VIEW_FACTOR = 100.0
+"""Student points beyond this many times the true locus's largest |s| are not drawn."""
+
+PLOT_LIMIT = 1e12
+"""No point beyond this magnitude is drawn (the view of a figure without a true locus)."""
 
 
 def thinned(x: np.ndarray, y: np.ndarray, cell: tuple[float, float]) -> tuple[np.ndarray,
@@ -56,13 +66,13 @@ def thinned(x: np.ndarray, y: np.ndarray, cell: tuple[float, float]) -> tuple[np
     >>> x.tolist(), y.tolist()
     ([0.0, 1.0], [0.0, 0.0])
     """
-    finite = np.isfinite(x) & np.isfinite(y)
+    finite = np.isfinite(x) & np.isfinite(y) & (np.abs(x) <= PLOT_LIMIT) & (np.abs(y) <= PLOT_LIMIT)
     x, y = x[finite], y[finite]
     if x.size == 0:
         return x, y
-    column = np.floor((x - x.min()) / cell[0])
-    row = np.floor((y - y.min()) / cell[1])
-    _unique, first = np.unique(column * (row.max() + 1) + row, return_index=True)
+    column = np.floor((x - x.min()) / cell[0]).astype(np.int64)
+    row = np.floor((y - y.min()) / cell[1]).astype(np.int64)
+    _unique, first = np.unique(np.column_stack([column, row]), axis=0, return_index=True)
     keep = np.sort(first)
     return x[keep], y[keep]
 
@@ -81,8 +91,21 @@ def _pixel(xs: Sequence[np.ndarray], ys: Sequence[np.ndarray], dpi: int) -> tupl
     for values, inches in ((xs, SIZE_INCHES[0]), (ys, SIZE_INCHES[1])):
         finite = np.concatenate([v[np.isfinite(v)] for v in values] + [np.zeros(1)])
         span = float(finite.max() - finite.min())
-        spans.append((span if span > 0 else 1.0) / (inches * dpi))
+        spans.append((span if 0 < span < np.inf else 1.0) / (inches * dpi))
     return spans[0], spans[1]
+
+
+def _in_view(x: np.ndarray, y: np.ndarray, limit: float) -> tuple[np.ndarray, np.ndarray, int]:
+    """The finite points within ``limit`` of the origin (in each coordinate), and how many
+    others were left out."""
+    keep = np.isfinite(x) & np.isfinite(y) & (np.abs(x) <= limit) & (np.abs(y) <= limit)
+    return x[keep], y[keep], int(x.size - np.count_nonzero(keep))
+
+
+def _view_limit(reference: tuple[np.ndarray, np.ndarray]) -> float:
+    x, y, _ = _in_view(reference[0], reference[1], PLOT_LIMIT)
+    extent = float(max(np.max(np.abs(x), initial=0.0), np.max(np.abs(y), initial=0.0)))
+    return min(VIEW_FACTOR * extent, PLOT_LIMIT) if extent > 0 else PLOT_LIMIT
 
 
 def locus_png(picture: LocusPicture, *, dpi: int = 100) -> bytes:
@@ -100,17 +123,28 @@ def locus_png(picture: LocusPicture, *, dpi: int = 100) -> bytes:
     bytes
         A PNG image, 640 x 480 pixels at the default ``dpi``.
     """
+    try:
+        return _draw(picture, dpi)
+    except (ArithmeticError, ValueError, RuntimeError, np.linalg.LinAlgError) as error:
+        return _words(f"this locus could not be drawn ({type(error).__name__})", dpi)
+
+
+def _draw(picture: LocusPicture, dpi: int) -> bytes:
     from matplotlib.figure import Figure  # a bare Figure draws with Agg, no global backend
 
     reference, student = _points(picture.reference), _points(picture.student)
-    cell = _pixel((reference[0], student[0]), (reference[1], student[1]), dpi)
+    limit = _view_limit(reference)
+    reference_x, reference_y, _ = _in_view(reference[0], reference[1], PLOT_LIMIT)
+    student_x, student_y, left_out = _in_view(student[0], student[1], limit)
+    cell = _pixel((reference_x, student_x), (reference_y, student_y), dpi)
     figure = Figure(figsize=SIZE_INCHES, dpi=dpi)
     axes = figure.add_subplot()
     drawn = 0
-    for (x, y), colour, size, label in ((reference, REFERENCE_COLOUR, REFERENCE_MARKER_SIZE,
-                                         "true locus"),
-                                        (student, STUDENT_COLOUR, STUDENT_MARKER_SIZE,
-                                         "your locus")):
+    your = "your locus" + (f" ({left_out} points far outside not drawn)" if left_out else "")
+    for (x, y), colour, size, label in (((reference_x, reference_y), REFERENCE_COLOUR,
+                                         REFERENCE_MARKER_SIZE, "true locus"),
+                                        ((student_x, student_y), STUDENT_COLOUR,
+                                         STUDENT_MARKER_SIZE, your)):
         x, y = thinned(x, y, cell)
         if x.size:
             axes.plot(x, y, linestyle="none", marker="o", markersize=size, markeredgewidth=0,
@@ -123,6 +157,17 @@ def locus_png(picture: LocusPicture, *, dpi: int = 100) -> bytes:
     axes.grid(True, alpha=0.3)
     if drawn:
         axes.legend(loc="best", markerscale=1.5)
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png")
+    return buffer.getvalue()
+
+
+def _words(text: str, dpi: int) -> bytes:
+    """A figure that says ``text`` instead of drawing a locus."""
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=SIZE_INCHES, dpi=dpi)
+    figure.text(0.5, 0.5, text, ha="center", va="center")
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png")
     return buffer.getvalue()
