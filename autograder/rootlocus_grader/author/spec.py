@@ -347,4 +347,67 @@ def forms(spec: LessonSpec, references: Mapping[str, Mapping[str, Any]]) -> dict
     return out
 
 
-__all__ = ["FORMAT", "QUESTION_ID", "LessonSpec", "Question", "forms", "load_spec"]
+def rounding_error(figures: int) -> float:
+    """The largest relative error of a value rounded to ``figures`` significant figures
+    (half a unit in the last place of a mantissa of 1.000...: ``5 * 10**-figures``).
+
+    Examples
+    --------
+    >>> rounding_error(4)
+    0.0005
+    """
+    return 5.0 * 10.0 ** -figures
+
+
+def tolerance_admits_figures(check: Check, figures: int) -> bool:
+    """Whether ``check`` passes every answer rounded to ``figures`` significant figures.
+
+    For the relative tolerances (``number``, ``complex``, ``roots``, ``intervals``) ``rtol``
+    must cover :func:`rounding_error`; a polynomial is compared after dividing by its leading
+    coefficient, so two rounding errors add up; an angle in degrees up to 360 rounded to
+    ``figures`` figures is off by up to ``0.5 * 10**(3 - figures)`` degrees; a locus's
+    ``tolerance`` is relative like ``rtol``. An expression is compared exactly: always True.
+
+    Parameters
+    ----------
+    check
+        A built comparator (a spec question's ``check``).
+    figures
+        How many significant figures the exercise asks for (positive).
+
+    Raises
+    ------
+    ValueError
+        When ``figures`` is not a positive integer.
+
+    Examples
+    --------
+    >>> from rootlocus_grader.judge.registry import build
+    >>> tolerance_admits_figures(build("number", {"rtol": 1e-4}), 4)
+    False
+    >>> tolerance_admits_figures(build("number", {"rtol": 1e-3}), 4)
+    True
+    >>> tolerance_admits_figures(build("angles", {"tol_deg": 0.5}), 3)
+    True
+    >>> tolerance_admits_figures(build("polynomial", {"rtol": 1e-3}), 4)
+    True
+    """
+    if isinstance(figures, bool) or not isinstance(figures, int) or figures < 1:
+        raise ValueError(f"figures must be a positive whole number of significant figures, not "
+                         f"{figures!r}")
+    slack = 1.0 - 1e-9  # 5e-4 written in a spec is 5e-4, not a hair below it
+    error = rounding_error(figures)
+    kind = check.kind
+    if kind == "expression":
+        return True
+    if kind == "angles":
+        return float(getattr(check, "tol_deg")) >= 0.5 * 10.0 ** (3 - figures) * slack
+    if kind == "polynomial":
+        return float(getattr(check, "rtol")) >= 2 * error * slack
+    if kind == "locus":
+        return float(getattr(check, "tolerance")) >= error * slack
+    return float(getattr(check, "rtol")) >= error * slack
+
+
+__all__ = ["FORMAT", "QUESTION_ID", "LessonSpec", "Question", "forms", "load_spec",
+           "rounding_error", "tolerance_admits_figures"]

@@ -210,9 +210,7 @@ class _Decoder:
                 raise PayloadError("an int array may hold only integers within 64 bits")
             values = numpy.array(data, dtype=numpy.int64)
         elif dtype == "float":
-            values = numpy.array([x if type(x) is float and math.isfinite(x)
-                                  else self.real(x, "an array element") for x in data],
-                                 dtype=numpy.float64)
+            values = self.floats(numpy, data, "an array element")
         else:
             pairs = []
             for pair in data:
@@ -222,6 +220,16 @@ class _Decoder:
                                      self.real(pair[1], "an imaginary part")))
             values = numpy.array(pairs, dtype=numpy.complex128)
         return values.reshape(shape)
+
+    def floats(self, numpy: Any, data: list, where: str) -> Any:
+        """A float64 array of a list of JSON numbers and ``$float`` markers, in one numpy pass
+        when every item is a finite float (the usual case), item by item otherwise."""
+        if all(type(x) is float for x in data):
+            values = numpy.array(data, dtype=numpy.float64)
+            if numpy.isfinite(values).all():
+                return values
+        return numpy.array([x if type(x) is float and math.isfinite(x) else self.real(x, where)
+                            for x in data], dtype=numpy.float64)
 
     # -- sympy -----------------------------------------------------------------------------
     def sympy_tree(self, tree: Any, depth: int, scale: int) -> Any:
@@ -361,8 +369,7 @@ class _Decoder:
                     if not isinstance(data, list):
                         raise PayloadError(f"line {key} data must be a list of numbers")
                     self.count(len(data))
-                    column = numpy.array([self.real(v, f"a line's {key} value") for v in data],
-                                         dtype=numpy.float64)
+                    column = self.floats(numpy, data, f"a line's {key} value")
                     column.flags.writeable = False
                     columns.append(column)
                 if columns[0].shape != columns[1].shape:

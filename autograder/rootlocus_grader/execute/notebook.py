@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import asyncio
 import copy
+import dataclasses
 import functools
 import json
 import os
@@ -42,7 +43,7 @@ import sys
 import threading
 import time
 import uuid
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -60,6 +61,7 @@ from nbformat import NotebookNode
 from rootlocus_grader.sandbox.forkserver import ForkedKernel, ForkProvisioner, ForkServer, shared_server, spawn_request
 from rootlocus_grader.sandbox.limits import Cgroup, CgroupLimits, submission_cgroup
 from rootlocus_grader.keys import ANSWERS_MIME, FIGURES_DRAWN, GRADER_KEY
+from rootlocus_grader.prepare.sanitize import is_locked
 from rootlocus_grader.sandbox.plan import (
     KernelPlan,
     ResourceLimits,
@@ -84,6 +86,15 @@ IOPUB_READY_SECONDS = 0.5
 STARTUP_SECONDS = 60
 KERNEL_LOG_TAIL = 2_000
 
+LOCKED_CELL_FLOOR = 30.0
+"""Seconds a locked (instructor's) cell may take at least, whatever the solution took."""
+
+LOCKED_CELL_FACTOR = 10.0
+"""A locked cell may take this many times what it took in the solution's own run."""
+
+LOCKED_RETRY_FACTOR = 3.0
+"""A locked cell that timed out runs once more with this many times its limit."""
+
 
 @dataclass(frozen=True)
 class CellRun:
@@ -100,13 +111,18 @@ class CellRun:
     detail
         ``"ExceptionName: message"`` for errors, otherwise a sentence on what happened.
     cause
-        For ``not_run`` cells, why the notebook stopped: ``timeout`` or ``kernel_died``.
+        For ``not_run`` cells, why the notebook stopped: ``timeout`` or ``kernel_died``; for a
+        locked (instructor's) cell that timed out twice, ``host``: a fault of the grading
+        machine, never charged to the student.
+    seconds
+        How long the cell ran (0 for cells that did not run).
     """
 
     index: int
     status: CellStatus
     detail: str = ""
-    cause: Literal["", "timeout", "kernel_died"] = ""
+    cause: Literal["", "timeout", "kernel_died", "host"] = ""
+    seconds: float = 0.0
 
     @property
     def failed(self) -> bool:
@@ -358,9 +374,10 @@ async def _recovered(client: _GraderClient, km: _PlannedKernelManager) -> bool:
 
 
 async def _run_cells(client: _GraderClient, km: _PlannedKernelManager, nb: NotebookNode,
-                     limits: ResourceLimits, runs: list[CellRun], start: dict[str, Any]) -> None:
+                     limits: ResourceLimits, runs: list[CellRun], start: dict[str, Any],
+                     locked_limits: Mapping[str, float]) -> None:
     try:
-        await _run_cells_in_kernel(client, km, nb, limits, runs, start)
+        await _run_cells_in_kernel(client, km, nb, limits, runs, start, locked_limits)
     finally:
         await _kill(client, km)
 
@@ -378,9 +395,53 @@ async def _kill(client: _GraderClient, km: _PlannedKernelManager) -> None:
         client.kc = None
 
 
+def locked_cell_limit(cell: NotebookNode, limits: ResourceLimits,
+                      locked_limits: Mapping[str, float]) -> float | None:
+    """The time limit of a locked (instructor's) cell: the one derived from the solution's run
+    for its ``grade_id`` (see :func:`derived_cell_limit`), else the usual cell limit; None
+    for a cell that is not locked.
+
+    Examples
+    --------
+    >>> from nbformat.v4 import new_code_cell
+    >>> cell = new_code_cell("import rootlocus", metadata={"nbgrader": {
+    ...     "locked": True, "solution": False, "grade_id": "setup"}})
+    >>> locked_cell_limit(cell, ResourceLimits(), {"setup": 45.0})
+    45.0
+    >>> locked_cell_limit(new_code_cell("x = 1"), ResourceLimits(), {}) is None
+    True
+    """
+    if not is_locked(cell):
+        return None
+    grade_id = cell.metadata.get("nbgrader", {}).get("grade_id")
+    return float(locked_limits.get(grade_id, limits.cell_timeout)) \
+        if isinstance(grade_id, str) else float(limits.cell_timeout)
+
+
+def derived_cell_limit(seconds: float) -> float:
+    """A locked cell's default time limit from its run time in the solution notebook:
+    ``max(LOCKED_CELL_FLOOR, LOCKED_CELL_FACTOR * seconds)``.
+
+    Examples
+    --------
+    >>> derived_cell_limit(0.2), derived_cell_limit(7.5)
+    (30.0, 75.0)
+    """
+    return max(LOCKED_CELL_FLOOR, LOCKED_CELL_FACTOR * float(seconds))
+
+
+async def _execute_timed(client: _GraderClient, cell: NotebookNode, index: int,
+                         seconds: float) -> float:
+    """Run one cell with a time limit; the seconds it took (CellTimeoutError past the limit)."""
+    client.timeout = max(1, int(round(seconds)))
+    began = time.monotonic()
+    await client.async_execute_cell(cell, index, execution_count=client.code_cells_executed + 1)
+    return time.monotonic() - began
+
+
 async def _run_cells_in_kernel(client: _GraderClient, km: _PlannedKernelManager,
                                nb: NotebookNode, limits: ResourceLimits, runs: list[CellRun],
-                               start: dict[str, Any]) -> None:
+                               start: dict[str, Any], locked_limits: Mapping[str, float]) -> None:
     deadline = time.monotonic() + limits.notebook_timeout
     async with client.async_setup_kernel(**start):
         assert client.kc is not None
@@ -392,16 +453,26 @@ async def _run_cells_in_kernel(client: _GraderClient, km: _PlannedKernelManager,
             if cell.cell_type != "code" or not cell.source.strip():
                 runs.append(CellRun(index=index, status="skipped"))
                 continue
+            locked = locked_cell_limit(cell, limits, locked_limits)
+            if locked is not None:  # the instructor's cell: its time is not the student's
+                began = time.monotonic()
+                run = await _run_locked(client, km, cell, index, locked)
+                deadline += time.monotonic() - began
+                runs.append(run)
+                if run.status == "kernel_died":
+                    _stop(runs, nb, index + 1,
+                          f"the kernel died in the earlier cell {_first_line(cell)}",
+                          "kernel_died")
+                    return
+                continue
             remaining = deadline - time.monotonic()
             if remaining <= 0:
                 _stop(runs, nb, index, f"the notebook ran out of its {limits.notebook_timeout:g} s "
                                        "budget before this cell", "timeout")
                 return
             cell_budget = min(limits.cell_timeout, remaining)
-            client.timeout = max(1, int(round(cell_budget)))
             try:
-                await client.async_execute_cell(cell, index,
-                                                execution_count=client.code_cells_executed + 1)
+                took = await _execute_timed(client, cell, index, cell_budget)
             except CellTimeoutError:
                 whole = cell_budget < limits.cell_timeout
                 why = (f"the notebook's {limits.notebook_timeout:g} s budget ran out in this cell"
@@ -419,7 +490,34 @@ async def _run_cells_in_kernel(client: _GraderClient, km: _PlannedKernelManager,
                 _stop(runs, nb, index + 1,
                       f"the kernel died in the earlier cell {_first_line(cell)}", "kernel_died")
                 return
-            runs.append(_ended(index, client.replies.get(index)))
+            ended = _ended(index, client.replies.get(index))
+            runs.append(dataclasses.replace(ended, seconds=took))
+
+
+async def _run_locked(client: _GraderClient, km: _PlannedKernelManager, cell: NotebookNode,
+                      index: int, seconds: float) -> CellRun:
+    """Run a locked cell; past its limit, interrupt it and run it once more with
+    :data:`LOCKED_RETRY_FACTOR` times the limit. A second timeout is a fault of the host
+    (cause ``host``), never charged to the student."""
+    limit = seconds
+    for attempt in range(2):
+        try:
+            took = await _execute_timed(client, cell, index, limit)
+        except CellTimeoutError:
+            if attempt == 0 and await _recovered(client, km):
+                limit = seconds * LOCKED_RETRY_FACTOR
+                continue
+            return CellRun(index=index, status="timeout", cause="host",
+                           detail=f"the instructor's cell {_first_line(cell)} ran longer than "
+                                  f"{limit:g} s (it was run twice): the grading machine was "
+                                  "too slow, which is no fault of the notebook")
+        except DeadKernelError:
+            return CellRun(index=index, status="kernel_died",
+                           detail="the kernel died while this cell ran (it crashed, exited, or "
+                                  "used more memory or CPU time than allowed)")
+        ended = _ended(index, client.replies.get(index))
+        return dataclasses.replace(ended, seconds=took)
+    raise AssertionError("unreachable")  # pragma: no cover
 
 
 def _first_line(cell: NotebookNode) -> str:
@@ -500,7 +598,8 @@ class KernelLog:
 def execute_notebook(nb: NotebookNode, *, sandbox: SandboxMode, limits: ResourceLimits,
                      submission_name: str = "submission.ipynb",
                      probe_cells: frozenset[int] = frozenset(),
-                     backend: Backend = "fork", figures: bool = False) -> Execution:
+                     backend: Backend = "fork", figures: bool = False,
+                     locked_limits: Mapping[str, float] | None = None) -> Execution:
     """Run ``nb`` in a kernel of its own and record how every cell ended.
 
     Parameters
@@ -523,6 +622,12 @@ def execute_notebook(nb: NotebookNode, *, sandbox: SandboxMode, limits: Resource
         True to have the kernel draw the figures it displays as PNG images. By default it
         draws none (:func:`rootlocus_grader.sandbox.plan.kernel_arguments`: nothing is judged from
         a picture), and the executed notebook's metadata says so (:data:`FIGURES_DRAWN`).
+    locked_limits
+        ``grade_id`` -> seconds for the locked (instructor's) cells, derived from the solution's
+        own run (:func:`derived_cell_limit`); other locked cells get ``limits.cell_timeout``. A
+        locked cell past its limit is interrupted and run once more with
+        :data:`LOCKED_RETRY_FACTOR` times it, and its time does not count against the
+        notebook's budget: time the instructor's code takes is not the student's.
 
     Returns
     -------
@@ -545,7 +650,7 @@ def execute_notebook(nb: NotebookNode, *, sandbox: SandboxMode, limits: Resource
         with submission_cgroup(caps) as cgroup:  # every process of the kernel is born inside
             execution = _execute_in(work, nb, bwrap, limits, submission_name, probe_cells,
                                     began, cgroup, server, isolate=sandbox == "bwrap",
-                                    figures=figures)
+                                    figures=figures, locked_limits=locked_limits or {})
             return _explained(execution, cgroup.pressure() if cgroup is not None else "")
     finally:
         shutil.rmtree(work, ignore_errors=True)
@@ -564,7 +669,8 @@ def _explained(execution: Execution, pressure: str) -> Execution:
 def _execute_in(work: Path, nb: NotebookNode, bwrap: str | None, limits: ResourceLimits,
                 submission_name: str, probe_cells: frozenset[int], began: float,
                 cgroup: Cgroup | None = None, server: ForkServer | None = None,
-                isolate: bool = True, figures: bool = False) -> Execution:
+                isolate: bool = True, figures: bool = False,
+                locked_limits: Mapping[str, float] | None = None) -> Execution:
     scratch, runtime = work / "scratch", work / "run"
     scratch.mkdir()
     runtime.mkdir()
@@ -613,7 +719,7 @@ def _execute_in(work: Path, nb: NotebookNode, bwrap: str | None, limits: Resourc
             start["cwd"] = str(runtime)
             start["env"] = {"PATH": "/usr/bin:/bin"}
         try:
-            asyncio.run(_run_cells(client, km, nb, limits, runs, start))
+            asyncio.run(_run_cells(client, km, nb, limits, runs, start, locked_limits or {}))
         except (DeadKernelError, RuntimeError, OSError, TimeoutError) as error:
             if not runs:
                 last_words = log.tail()

@@ -269,14 +269,18 @@ def _true_locus(num: np.ndarray, den: np.ndarray, sign: int, tolerance: float,
                             int(sign), float(tolerance), float(reach))
 
 
-def _plane(points: np.ndarray) -> np.ndarray:
-    """Points as (x, y) rows, magnitudes beyond :data:`FAR` pulled in to it (a k-d tree of
-    values near the float maximum would overflow its distances)."""
-    with np.errstate(invalid="ignore"):
+def _pulled(points: np.ndarray) -> np.ndarray:
+    """Points with magnitudes beyond :data:`FAR` pulled in to it (a k-d tree of values near the
+    float maximum would overflow its distances)."""
+    with np.errstate(invalid="ignore", over="ignore"):
         size = np.abs(points)
         scale = np.where(size > FAR, FAR / np.maximum(size, FAR), 1.0)
-    pulled = points * scale
-    return np.column_stack([pulled.real, pulled.imag])
+    return points * scale
+
+
+def _plane(points: np.ndarray) -> np.ndarray:
+    """Complex points as (x, y) rows."""
+    return np.column_stack([points.real, points.imag])
 
 
 def _spacing(points: np.ndarray) -> np.ndarray:
@@ -289,10 +293,10 @@ def _spacing(points: np.ndarray) -> np.ndarray:
 
     if len(points) < 2:
         return np.full(len(points), np.inf)
-    distinct, inverse = np.unique(_plane(points), axis=0, return_inverse=True)
+    distinct, inverse = np.unique(_pulled(points), return_inverse=True)
     if len(distinct) < 2:
         return np.full(len(points), np.inf)
-    distance, _ = cKDTree(distinct).query(distinct, k=2)
+    distance, _ = cKDTree(_plane(distinct)).query(_plane(distinct), k=2)
     return distance[:, 1][np.ravel(inverse)]
 
 
@@ -347,9 +351,16 @@ def _nearest(points: np.ndarray, targets: np.ndarray) -> np.ndarray:
 
     if len(targets) == 0:
         return np.full(len(points), np.inf)
-    tree = cKDTree(np.unique(_plane(targets), axis=0))
-    distance, _ = tree.query(_plane(points))
-    return distance
+    tree = cKDTree(_plane(np.unique(_pulled(targets))))
+    distinct, inverse = np.unique(_pulled(points), return_inverse=True)
+    distance, _ = tree.query(_plane(distinct))
+    return distance[np.ravel(inverse)] if len(points) else distance
+
+
+def _far(points: np.ndarray) -> np.ndarray:
+    """Which points lie beyond :data:`FAR` (or have no finite magnitude): never on a locus."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return ~(np.abs(points) <= FAR)
 
 
 def _percent(share: float) -> str:
@@ -471,8 +482,11 @@ class _OnLocus(Check):
         s_floor, reach, points = want.true.s_floor, want.reach, got.points
         if got.on is None or got.on_other is None:
             allowed = _threshold(points, self.tolerance, s_floor)
-            on = _nearest(points, want.true.points) <= allowed
-            on_other = ~on & (_nearest(points, want.other.points) <= allowed)
+            far = _far(points)
+            on = ~far & (_nearest(points, want.true.points) <= allowed)
+            on_other = np.zeros(len(points), dtype=bool)
+            off = np.flatnonzero(~far & ~on)
+            on_other[off] = _nearest(points[off], want.other.points) <= allowed[off]
         else:
             on, on_other = got.on, got.on_other
         share_on = float(np.mean(on)) if len(on) else 0.0

@@ -47,7 +47,14 @@ from rootlocus_grader.errors import (
     ReleaseError,
     SubmissionPathError,
 )
-from rootlocus_grader.execute.notebook import Backend, CellRun, Execution, SandboxMode, execute_notebook
+from rootlocus_grader.execute.notebook import (
+    Backend,
+    CellRun,
+    Execution,
+    SandboxMode,
+    derived_cell_limit,
+    execute_notebook,
+)
 from rootlocus_grader.execute.extract import Snapshot, read_probe
 from rootlocus_grader.author.release import release_notebook
 from rootlocus_grader.judge.base import Problem
@@ -63,7 +70,15 @@ from rootlocus_grader.report.records import (
     SubmissionStatus,
 )
 from rootlocus_grader.sandbox.plan import ResourceLimits
-from rootlocus_grader.prepare.sanitize import Instrumented, Probe, Sanitized, instrument, read_submission, sanitize
+from rootlocus_grader.prepare.sanitize import (
+    Instrumented,
+    Probe,
+    Sanitized,
+    instrument,
+    is_locked,
+    read_submission,
+    sanitize,
+)
 
 CACHE_DIR = ".private"
 MISSING_PAYLOAD = {"$missing": True}
@@ -224,15 +239,19 @@ class References:
 
     encoded: Mapping[str, Mapping[str, Any]]
     values: Mapping[str, Mapping[str, Any]] = field(compare=False, repr=False)
+    cell_limits: Mapping[str, float] = field(default_factory=dict)
+    """``grade_id`` -> seconds allowed to each locked cell, derived from the solution's own run
+    (:func:`~rootlocus_grader.execute.notebook.derived_cell_limit`)."""
     read: dict[str, list[Any]] = field(default_factory=dict, compare=False, repr=False)
     """Question id -> its references as its comparator read them (filled on first use)."""
 
     @classmethod
-    def from_encoded(cls, encoded: Mapping[str, Mapping[str, Any]]) -> References:
+    def from_encoded(cls, encoded: Mapping[str, Mapping[str, Any]],
+                     cell_limits: Mapping[str, float] | None = None) -> References:
         """Decode ``encoded`` (raises ``PayloadError`` for anything off the codec's whitelist)."""
         values = {qid: {name: codec.decode(obj) for name, obj in answers.items()}
                   for qid, answers in encoded.items()}
-        return cls(encoded=encoded, values=values)
+        return cls(encoded=encoded, values=values, cell_limits=dict(cell_limits or {}))
 
 
 # ----------------------------------------------------------------------------- judging
@@ -323,6 +342,10 @@ def judge_question(question: Any, check: Any, probe: Probe | None, snapshot: Sna
     if probe is None or snapshot is None:
         return result("tampered", "the answer cell of this question is not in the notebook")
     by_index = {run.index: run for run in cells}
+    first_answer = min(probe.answer_indices, default=probe.cell_index)
+    host = next((run for run in cells if run.cause == "host" and run.index < first_answer), None)
+    if host is not None:
+        return result("error", f"not graded: {host.detail}; the instructor will grade it again")
     answer_runs = [by_index[i] for i in probe.answer_indices if i in by_index]
     for run in answer_runs:
         if run.status == "timeout":
@@ -404,14 +427,37 @@ def judge_run(lesson: Lesson, checks: Mapping[str, Any], instrumented: Instrumen
 # ----------------------------------------------------------------------------- references
 
 def _run(notebook: NotebookNode, names: Mapping[str, tuple[str, ...]], options: GradeOptions,
-         file_name: str) -> tuple[Instrumented, Execution]:
+         file_name: str, locked_limits: Mapping[str, float] | None = None,
+         ) -> tuple[Instrumented, Execution]:
     instrumented = instrument(notebook, names, nonce=secrets.token_hex(16))
     probe_cells = frozenset(p.cell_index for p in instrumented.probes)
     execution = execute_notebook(instrumented.notebook, sandbox=options.sandbox,
                                  backend=options.backend, figures=options.figures,
                                  limits=options.limits, submission_name=file_name,
-                                 probe_cells=probe_cells)
+                                 probe_cells=probe_cells, locked_limits=locked_limits)
     return instrumented, execution
+
+
+def measured_cell_limits(execution: Execution) -> dict[str, float]:
+    """``grade_id`` -> the time limit of each locked cell, derived from how long it ran here
+    (the solution's own run): ``max(30 s, 10 x)``, see
+    :func:`~rootlocus_grader.execute.notebook.derived_cell_limit`.
+
+    Examples
+    --------
+    >>> from nbformat.v4 import new_code_cell, new_notebook
+    >>> locked = {"nbgrader": {"locked": True, "solution": False, "grade_id": "setup"}}
+    >>> nb = new_notebook(cells=[new_code_cell("import rootlocus", metadata=locked)])
+    >>> measured_cell_limits(Execution(nb, (CellRun(0, "ok", seconds=4.2),), 5.0))
+    {'setup': 42.0}
+    """
+    out: dict[str, float] = {}
+    for run in execution.cells:
+        cell = execution.notebook.cells[run.index]
+        grade_id = cell.get("metadata", {}).get("nbgrader", {}).get("grade_id")
+        if is_locked(cell) and isinstance(grade_id, str):
+            out[grade_id] = derived_cell_limit(run.seconds)
+    return out
 
 
 def run_solution(lesson: Lesson, options: GradeOptions) -> tuple[References, SubmissionResult]:
@@ -434,7 +480,7 @@ def run_solution(lesson: Lesson, options: GradeOptions) -> tuple[References, Sub
         encoded[probe.question_id] = {name: snapshot.values.get(name, MISSING_PAYLOAD)
                                       for name in probe.names}
     try:
-        references = References.from_encoded(encoded)
+        references = References.from_encoded(encoded, measured_cell_limits(execution))
     except PayloadError as error:
         raise ReleaseError(f"a reference answer of the solution notebook cannot be read back: "
                            f"{error}") from None
@@ -480,7 +526,7 @@ def reference_answers(lesson: Lesson, options: GradeOptions, cache_dir: Path) ->
         try:
             stored = json.loads(cache.read_text())
             if stored.get("key") == key:
-                return References.from_encoded(stored["references"])
+                return References.from_encoded(stored["references"], stored["cell_limits"])
         except (ValueError, KeyError, TypeError):
             pass
     references, solution = run_solution(lesson, options)
@@ -488,7 +534,8 @@ def reference_answers(lesson: Lesson, options: GradeOptions, cache_dir: Path) ->
     cache.parent.mkdir(parents=True, exist_ok=True)
     os.chmod(cache.parent, 0o700)
     write_atomic(cache, json.dumps({"key": key, "lesson": str(lesson.path),
-                                    "references": references.encoded}))
+                                    "references": references.encoded,
+                                    "cell_limits": dict(references.cell_limits)}))
     os.chmod(cache, 0o600)
     return references
 
@@ -594,11 +641,14 @@ class RunPlan:
         Question id -> answer variables.
     options
         How to run notebooks.
+    locked_limits
+        ``grade_id`` -> seconds for each locked cell, derived from the solution's run.
     """
 
     released: NotebookNode = field(repr=False)
     answers: Mapping[str, tuple[str, ...]]
     options: GradeOptions
+    locked_limits: Mapping[str, float] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -614,7 +664,8 @@ class Batch:
     @property
     def plan(self) -> RunPlan:
         """The part of the batch that runs submissions (no reference value in it)."""
-        return RunPlan(released=self.released, answers=self.lesson.answers, options=self.options)
+        return RunPlan(released=self.released, answers=self.lesson.answers, options=self.options,
+                       locked_limits=self.references.cell_limits)
 
 
 def prepare_batch(lesson: Lesson, options: GradeOptions, out_dir: Path) -> Batch:
@@ -707,11 +758,12 @@ def execute_submission(plan: RunPlan, raw: bytes, *, name: str) -> Executed:
         return Executed(name=name, malformed=str(error), sanitized=None, instrumented=None,
                         execution=None, attempts=0, seconds=time.monotonic() - began)
     cleaned = sanitize(submission, plan.released)
-    instrumented, execution = _run(cleaned.notebook, plan.answers, plan.options, f"{name}.ipynb")
+    instrumented, execution = _run(cleaned.notebook, plan.answers, plan.options, f"{name}.ipynb",
+                                   plan.locked_limits)
     attempts = 1
     if kernel_died(execution):
         instrumented, execution = _run(cleaned.notebook, plan.answers, plan.options,
-                                       f"{name}.ipynb")
+                                       f"{name}.ipynb", plan.locked_limits)
         attempts = 2
     if not kernel_started(execution):
         detail = next((run.detail for run in execution.cells if run.status == "not_run"), "")
