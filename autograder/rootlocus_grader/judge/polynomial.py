@@ -2,7 +2,9 @@
 
 ``scale = "common"`` (the default) allows one nonzero factor common to all the polynomials of a
 question (d and n of a split, num and den of a closed loop): a numerator that lost the gain, or
-n(s) = -s where the answer is s (which swaps the loci of k > 0 and k < 0), does not pass.
+n(s) = -s where the answer is s (which swaps the loci of k > 0 and k < 0), does not pass. The
+factor is the one (read off a leading coefficient) that passes the most of them; of equals,
+the one nearest 1.
 ``"each"`` allows a factor per polynomial, ``"none"`` no factor at all. An answer equal to the
 reference is said to be equal.
 
@@ -215,6 +217,8 @@ class _SamePolynomial(Check):
                 if factor is not None:
                     candidates.append(factor)
         best: list[CheckResult] | None = None
+        # the most credit; of equals, the factor nearest 1 (as written beats rescaled)
+        candidates.sort(key=lambda factor: abs(factor - 1))
         for factor in candidates or [None]:
             results = [got if isinstance(got, CheckResult)
                        else self._verdict(got, want, factor, True, reveal)

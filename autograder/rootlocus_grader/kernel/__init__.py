@@ -20,7 +20,7 @@ Examples
 >>> check("q1", 0.124)
 q1: the form looks right (a single real number). Whether the value is right is for the grader to say.
 >>> check("q2", [-0.0084 + 0.124j, -0.0084 + 0.124j])
-q2: not yet: the complex roots do not come in conjugate pairs (a + bj together with a - bj)
+q2: the form looks right (2 roots; but look again: the complex roots do not come in conjugate pairs (a + bj together with a - bj), as the roots of a polynomial with real coefficients do). Whether the value is right is for the grader to say.
 >>> check("q9", 1)
 q9: there is no question 'q9' in this notebook; the questions are q1, q2
 """
@@ -192,12 +192,50 @@ def _tree_symbols(tree: Any) -> set[str]:
     return set().union(*(_tree_symbols(sub) for sub in _subtrees(tree)))
 
 
+def _tree_degree(tree: Any) -> int | None:
+    """The degree of an expression tree as a polynomial in its one symbol (an upper bound: terms
+    that cancel are not noticed), or None when it is not a polynomial (a negative or symbolic
+    power of the symbol, a function of it).
+
+    Examples
+    --------
+    >>> s = ["Symbol", "s"]
+    >>> _tree_degree(["Add", [["Pow", [s, ["Integer", "2"]]], ["Integer", "1"]]])
+    2
+    >>> _tree_degree(["Pow", [s, ["Integer", "-1"]]]) is None
+    True
+    """
+    if not isinstance(tree, list) or not tree:
+        return None
+    node = tree[0]
+    if node == "Symbol":
+        return 1
+    if not _tree_symbols(tree):
+        return 0
+    args = tree[1] if len(tree) == 2 and isinstance(tree[1], list) else []
+    if node in ("Add", "Mul"):
+        degrees = [_tree_degree(arg) for arg in args]
+        if any(d is None for d in degrees):
+            return None
+        return (max(degrees, default=0) if node == "Add" else sum(degrees))  # type: ignore[arg-type]
+    if node == "Pow" and len(args) == 2:
+        base, exponent = _tree_degree(args[0]), args[1]
+        if base is None or not (isinstance(exponent, list) and len(exponent) == 2
+                                and exponent[0] == "Integer" and isinstance(exponent[1], str)
+                                and exponent[1].isdigit()):
+            return None
+        return base * int(exponent[1])
+    return None
+
+
 def _number(encoded: Any) -> tuple[str, complex | None] | None:
     """("real" | "complex", value or None when symbolic) for a number, else None."""
     if isinstance(encoded, bool):
         return None
-    if isinstance(encoded, (int, float)):
+    if isinstance(encoded, float):
         return "real", complex(encoded)
+    if isinstance(encoded, int):
+        return "real", complex(encoded) if abs(encoded) < 2**1023 else None
     if not isinstance(encoded, dict) or len(encoded) != 1:
         return None
     key, body = next(iter(encoded.items()))
@@ -208,6 +246,9 @@ def _number(encoded: Any) -> tuple[str, complex | None] | None:
         return ("real" if parts[1] == 0 else "complex"), complex(parts[0], parts[1])
     if key == "$array" and isinstance(body, dict) and body.get("shape") == [] and \
             body.get("dtype") in ("int", "float", "complex"):
+        data = body.get("data")
+        if body.get("dtype") == "complex" and isinstance(data, list) and len(data) == 1:
+            return _number({"$complex": data[0]})
         return ("complex" if body.get("dtype") == "complex" else "real"), None
     if key == "$sympy":
         if _tree_symbols(body):
@@ -262,6 +303,36 @@ def _segments(encoded: Any) -> list[Any] | None:
     if isinstance(encoded, list) and all(_pair(item) for item in encoded):
         return list(encoded)
     return None
+
+
+def _end(encoded: Any) -> float | None:
+    """A segment end as a float, when it is a plain number (else None: its value is symbolic)."""
+    number = _number(encoded)
+    if number is None or number[1] is None:
+        if isinstance(encoded, dict) and encoded.get("$float") in ("inf", "-inf"):
+            return math.inf if encoded["$float"] == "inf" else -math.inf
+        if isinstance(encoded, dict) and encoded.get("$sympy") in (["oo"], ["-oo"]):
+            return math.inf if encoded["$sympy"] == ["oo"] else -math.inf
+        return None
+    return number[1].real
+
+
+def _merged_count(segments: list[Any]) -> int:
+    """How many segments remain once overlapping ones are merged, as the grader merges them
+    (the count as given when an end is symbolic)."""
+    pairs = []
+    for segment in segments:
+        ends = [_end(item) for item in (_items(segment) or [])]
+        if len(ends) != 2 or any(e is None or e != e for e in ends):
+            return len(segments)
+        pairs.append(sorted(ends))
+    merged: list[list[float]] = []
+    for lo, hi in sorted(pairs):
+        if merged and lo <= merged[-1][1]:
+            merged[-1][1] = max(merged[-1][1], hi)
+        else:
+            merged.append([lo, hi])
+    return len(merged)
 
 
 def _describe(encoded: Any) -> str:
@@ -333,8 +404,9 @@ def form_report(form: Mapping[str, Any], encoded: Any) -> tuple[bool, str]:
         if kind == "roots":
             values = [n[1] for n in numbers if n and n[1] is not None]
             if len(values) == len(items) and not _conjugate_pairs(values):
-                return False, ("the complex roots do not come in conjugate pairs (a + bj "
-                               "together with a - bj)")
+                return True, (f"{len(items)} roots; but look again: the complex roots do not "
+                              "come in conjugate pairs (a + bj together with a - bj), as the "
+                              "roots of a polynomial with real coefficients do")
             return True, f"{len(items)} roots" + (", in conjugate pairs" if any(
                 n[0] == "complex" for n in numbers if n) else "")
         return True, f"{len(items)} {noun}"
@@ -349,7 +421,9 @@ def form_report(form: Mapping[str, Any], encoded: Any) -> tuple[bool, str]:
             if len(names) > 1:
                 return False, (f"the expression has the symbols {', '.join(sorted(names)[:5])}; "
                                "a polynomial here has one variable, s, and numbers")
-            return True, "a sympy expression (it will be read as a polynomial)"
+            degree = _tree_degree(encoded["$sympy"])
+            if degree is None:
+                return False, "the expression is not a polynomial in its variable"
         else:
             items = _items(encoded)
             if items is None:
@@ -377,10 +451,11 @@ def form_report(form: Mapping[str, Any], encoded: Any) -> tuple[bool, str]:
         items = _segments(encoded)
         if items is None:
             return False, "give the segments as a list of [lo, hi] pairs of real numbers"
+        given = _merged_count(items)
         count = form.get("count")
-        if count is not None and len(items) != count:
-            return False, f"{len(items)} segments given; the answer has {count}"
-        return True, f"{len(items)} segments"
+        if count is not None and given != count:
+            return False, f"{given} segments given (after merging overlapping ones); the answer has {count}"
+        return True, f"{given} segments"
     if kind == "locus_roots":
         columns = form.get("columns")
         body = encoded.get("$array") if isinstance(encoded, dict) else None
