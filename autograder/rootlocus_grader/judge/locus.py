@@ -325,8 +325,9 @@ def _densify(branches: list[np.ndarray], tolerance: float, s_floor: float,
             continue
         spacing = _spacing(branch)
         a, b = branch[:-1], branch[1:]
-        joined = np.abs(b - a) <= LOCUS_GAP * np.maximum(spacing[:-1], spacing[1:])
-        joined &= _closest_to_origin(a, b) <= reach * (1 + tolerance)
+        with np.errstate(over="ignore", invalid="ignore"):  # steps near the float maximum
+            joined = np.abs(b - a) <= LOCUS_GAP * np.maximum(spacing[:-1], spacing[1:])
+            joined &= _closest_to_origin(a, b) <= reach * (1 + tolerance)
         starts.append(a[joined])
         ends.append(b[joined])
     count = sum(len(p) for p in pieces)

@@ -70,8 +70,10 @@ def thinned(x: np.ndarray, y: np.ndarray, cell: tuple[float, float]) -> tuple[np
     x, y = x[finite], y[finite]
     if x.size == 0:
         return x, y
-    column = np.floor((x - x.min()) / cell[0]).astype(np.int64)
-    row = np.floor((y - y.min()) / cell[1]).astype(np.int64)
+    tiny = np.finfo(float).tiny
+    with np.errstate(over="ignore", invalid="ignore"):
+        column = np.clip(np.floor((x - x.min()) / max(cell[0], tiny)), 0, 2**62).astype(np.int64)
+        row = np.clip(np.floor((y - y.min()) / max(cell[1], tiny)), 0, 2**62).astype(np.int64)
     _unique, first = np.unique(np.column_stack([column, row]), axis=0, return_index=True)
     keep = np.sort(first)
     return x[keep], y[keep]
