@@ -459,6 +459,9 @@ async def _run_cells_in_kernel(client: _GraderClient, km: _PlannedKernelManager,
                 run = await _run_locked(client, km, cell, index, locked)
                 deadline += time.monotonic() - began
                 runs.append(run)
+                if run.cause == "host" and run.detail.endswith("the kernel was stopped"):
+                    _stop(runs, nb, index + 1, run.detail, "host")
+                    return
                 if run.status == "kernel_died":
                     _stop(runs, nb, index + 1,
                           f"the kernel died in the earlier cell {_first_line(cell)}",
@@ -504,13 +507,15 @@ async def _run_locked(client: _GraderClient, km: _PlannedKernelManager, cell: No
         try:
             took = await _execute_timed(client, cell, index, limit)
         except CellTimeoutError:
-            if attempt == 0 and await _recovered(client, km):
+            recovered = await _recovered(client, km)
+            if attempt == 0 and recovered:
                 limit = seconds * LOCKED_RETRY_FACTOR
                 continue
             return CellRun(index=index, status="timeout", cause="host",
                            detail=f"the instructor's cell {_first_line(cell)} ran longer than "
-                                  f"{limit:g} s (it was run twice): the grading machine was "
-                                  "too slow, which is no fault of the notebook")
+                                  f"{limit:g} s{' (it was run twice)' if attempt else ''}: the "
+                                  "grading machine was too slow, which is no fault of the "
+                                  "notebook" + ("" if recovered else "; the kernel was stopped"))
         except DeadKernelError:
             return CellRun(index=index, status="kernel_died",
                            detail="the kernel died while this cell ran (it crashed, exited, or "
@@ -527,7 +532,7 @@ def _first_line(cell: NotebookNode) -> str:
 
 
 def _stop(runs: list[CellRun], nb: NotebookNode, first: int, why: str,
-          cause: Literal["timeout", "kernel_died"]) -> None:
+          cause: Literal["timeout", "kernel_died", "host"]) -> None:
     for index in range(first, len(nb.cells)):
         if nb.cells[index].cell_type == "code" and nb.cells[index].source.strip():
             runs.append(CellRun(index=index, status="not_run", detail=why, cause=cause))
