@@ -67,7 +67,8 @@ class _SameAngles(Check):
         if matched == len(want):
             return CheckResult.scored(1.0, f"all {matched} angles match (modulo 360 degrees)")
         parts = [f"{matched} of {len(want)} angles match (modulo 360 degrees)"]
-        degrees = np.degrees(got)
+        with np.errstate(over="ignore", invalid="ignore"):
+            degrees = np.degrees(got)
         if np.all(np.abs(got) <= 2 * math.pi + 1e-9) and \
                 match(_angle_distance(degrees, want), allowed)[2] > matched:
             parts.append("your angles look like radians; give them in degrees")

@@ -1,9 +1,10 @@
 """Judging one submission within a budget: every answer judged in a limited child, failures contained.
 
-The grader's own process never decodes or reads a student's answer: it sends the payload (JSON
-data), the comparator and the references (read once per batch) to the limited check server,
-whose child decodes and judges them (:func:`rootlocus_grader.judge.question.judge_encoded`)
-with a time limit and an address-space cap. A submission has :data:`JUDGE_SECONDS` and each
+The grader's own process decodes and reads no student answer beyond :data:`PLAIN_ELEMENTS` plain
+numbers (whose cost that size bounds): anything else it sends as the payload (JSON data), with
+the comparator and the references (read once per batch), to the limited check server, whose
+child decodes and judges it (:func:`rootlocus_grader.judge.question.judge_encoded`) with a time
+limit and an address-space cap. A submission has :data:`JUDGE_SECONDS` and each
 child :data:`JUDGE_MEMORY` in all; the questions take turns, each getting an equal share of
 what is left (what one question does not use goes to those after it), so one answer built to
 be slow costs at most its own share and never the marks of the others.
@@ -17,6 +18,8 @@ Examples
 >>> budget = Budget(seconds=10.0, questions=4)
 >>> budget.share()
 2.5
+>>> _plain_size([1.0, {"$complex": [1.0, 2.0]}]), _plain_size({"$sympy": ["pi"]}) is None
+(5, True)
 """
 
 from __future__ import annotations
@@ -27,9 +30,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from rootlocus_grader.errors import LimitedServerError
 from rootlocus_grader.judge.base import Check
 from rootlocus_grader.judge.limited import run_limited
+from rootlocus_grader.judge.question import judge_encoded
 
 JUDGE_SECONDS = 10.0
 """Seconds of judging one submission may take in all (decoding, reading, comparing)."""
@@ -122,6 +125,43 @@ def _verdict(result: Any, count: int) -> Verdict:
     return Verdict(fractions, messages, curves)
 
 
+PLAIN_ELEMENTS = 256
+"""An answer of at most this many plain numbers (JSON numbers, ``$float``, ``$complex``, numeric
+``$array``, lists of them) is judged in the grader's own process: decoding and comparing it
+costs microseconds, bounded by this size, and needs no sympy (a child would cost a fork)."""
+
+PLAIN_KINDS = ("number", "complex", "roots", "polynomial", "angles", "intervals")
+"""The comparators whose plain answers are judged in the grader's process."""
+
+
+def _plain_size(obj: Any, depth: int = 0) -> int | None:
+    """The number of elements of a payload made of plain numbers only, else None."""
+    kind = type(obj)
+    if kind in (int, float, bool):
+        return None if kind is int and abs(obj) >= 2**1023 else 1
+    if kind is list and depth < 3:
+        sizes = [_plain_size(item, depth + 1) for item in obj[:PLAIN_ELEMENTS + 1]]
+        return None if any(n is None for n in sizes) else sum(sizes, 1)  # type: ignore[arg-type]
+    if kind is dict and len(obj) == 1:
+        ((key, body),) = obj.items()
+        if key in ("$float", "$missing"):
+            return 1
+        if key == "$complex":
+            return _plain_size(body, depth + 1)
+        if key == "$array" and isinstance(body, dict) and body.get("dtype") in ("int", "float",
+                                                                                "complex"):
+            data = body.get("data")
+            return len(data) + 1 if isinstance(data, list) else None
+    return None
+
+
+def _plain(check: Check, encoded: Sequence[Any]) -> bool:
+    if getattr(check, "kind", None) not in PLAIN_KINDS:
+        return False
+    sizes = [_plain_size(obj) for obj in encoded]
+    return all(n is not None for n in sizes) and sum(sizes) <= PLAIN_ELEMENTS  # type: ignore[arg-type]
+
+
 def judge_bounded(check: Check, locus: bool, names: Sequence[str], encoded: Sequence[Any],
                   wants: Sequence[Any], *, reveal: bool, picture: bool, budget: Budget,
                   context: str) -> Verdict:
@@ -141,6 +181,13 @@ def judge_bounded(check: Check, locus: bool, names: Sequence[str], encoded: Sequ
     try:
         if seconds <= 0:
             return Verdict((), (), (), LIMITS_MESSAGE.format(seconds=0.0))
+        if not locus and _plain(check, encoded):
+            try:
+                plain = judge_encoded(check, locus, tuple(names), list(encoded), list(wants),
+                                      reveal, picture)
+            except Exception as error:  # noqa: BLE001 - a failure of ours on this answer only
+                return _failed(context, f"{type(error).__name__}: {error}")
+            return _verdict(plain, len(names))
         outcome, result = run_limited(
             "judge", (check, locus, tuple(names), list(encoded), list(wants), reveal, picture),
             seconds, memory=JUDGE_MEMORY)
@@ -153,7 +200,7 @@ def judge_bounded(check: Check, locus: bool, names: Sequence[str], encoded: Sequ
             return _failed(context, str(result))
         charged = min(float(result["seconds"]), seconds)
         return _verdict(result, 1 if locus else len(names))
-    except (LimitedServerError, KeyError, TypeError, ValueError, IndexError) as error:
+    except Exception as error:  # noqa: BLE001 - a failure of ours (LimitedServerError among them)
         return _failed(context, f"{type(error).__name__}: {error}")
     finally:
         budget.charge(charged)
