@@ -15,7 +15,8 @@ import nbformat
 import numpy as np
 import pytest
 
-from rootlocus_grader.codec import decode, encode
+from rootlocus_grader.codec import decode
+from rootlocus_grader.kernel.encode import encode
 from rootlocus_grader.author.spec import load_spec
 
 matplotlib.use("Agg")

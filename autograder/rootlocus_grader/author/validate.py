@@ -12,7 +12,7 @@ what to do:
 - a ``grade_id`` used twice; a locus question's ``system`` variables never
   assigned anywhere in the notebook;
 - a question whose text asks for N significant figures while its tolerance does not admit an
-  answer rounded to N figures (:func:`admits_figures`).
+  answer rounded to N figures (:func:`~rootlocus_grader.author.spec.tolerance_admits_figures`).
 
 ``rootlocus-grader validate LESSON`` prints the problems and exits 1 when there are any;
 ``rootlocus-grader release`` runs it first.
@@ -23,9 +23,6 @@ Examples
 4
 >>> figures_asked("The data were rounded to four significant figures.") is None
 True
->>> from rootlocus_grader.judge.checks import build
->>> admits_figures(build("number", {"rtol": 1e-3}), 4), admits_figures(build("number", {"rtol": 1e-4}), 4)
-(True, False)
 """
 
 from __future__ import annotations
@@ -39,6 +36,7 @@ from typing import Any
 
 from nbformat import NotebookNode
 
+from rootlocus_grader.author.spec import tolerance_admits_figures
 from rootlocus_grader.errors import LessonError
 from rootlocus_grader.prepare.sanitize import is_answer, nbgrader
 
@@ -77,20 +75,6 @@ def figures_asked(text: str) -> int | None:
         if figures:
             return figures
     return None
-
-
-def admits_figures(check: Any, figures: int) -> bool:
-    """True when ``check`` passes every answer rounded to ``figures`` significant figures.
-
-    Rounding a value to N significant figures moves it by at most half a unit in the N-th
-    figure, that is by at most ``5 * 10**-N`` of its size; a relative tolerance at least that
-    large admits every such answer. Checks without a relative tolerance (angles in degrees,
-    expressions, loci) are not judged here and pass.
-    """
-    rtol = getattr(check, "rtol", None)
-    if not isinstance(rtol, int | float):
-        return True
-    return float(rtol) >= 5.0 * 10.0 ** -figures
 
 
 def _assigned(source: str) -> set[str] | None:
@@ -276,7 +260,7 @@ def notebook_problems(notebook: NotebookNode, questions: Sequence[Any]) -> list[
         figures = figures_asked(_question_text(notebook.cells, question.id,
                                                answer_at[question.id]))
         if figures is not None and question.check is not None \
-                and not admits_figures(question.check, figures):
+                and not tolerance_admits_figures(question.check, figures):
             problems.append(Problem(
                 where, f"its text asks for {figures} significant figures, but its tolerance "
                        f"({question.check!r}) fails some answers rounded to {figures} figures; "
@@ -352,5 +336,5 @@ def require_valid(lesson_path: str | Path) -> None:
                           f"{'s' if len(problems) != 1 else ''}; nothing was run:\n{listed}")
 
 
-__all__ = ["Problem", "admits_figures", "figures_asked", "notebook_problems", "require_valid",
+__all__ = ["Problem", "figures_asked", "notebook_problems", "require_valid",
            "validate"]

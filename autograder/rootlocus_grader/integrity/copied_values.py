@@ -15,7 +15,7 @@ variant and not the other's. Findings are for the instructor's report only.
 
 Examples
 --------
->>> from rootlocus_grader.judge.checks import build
+>>> from rootlocus_grader.judge.registry import build
 >>> from types import SimpleNamespace
 >>> q1 = SimpleNamespace(id="q1", answers=("omega", "zeta"), kind="number",
 ...                      check=build("number", {"rtol": 1e-3}), system=None, sign=None)
@@ -37,7 +37,7 @@ from typing import Any, Protocol
 
 from rootlocus_grader import codec
 from rootlocus_grader.errors import IntegrityError
-from rootlocus_grader.execute.extract import Unreadable
+from rootlocus_grader.kernel.encode import encode
 
 #: Fewest discriminating answers that must fit another variant before a submission is reported.
 MIN_EVIDENCE = 2
@@ -222,14 +222,14 @@ def _reference(unit: _Unit, refs: Mapping[str, Mapping[str, Any]]) -> Any:
 
 def _key(unit: _Unit, refs: Mapping[str, Mapping[str, Any]]) -> str:
     """The reference of ``unit`` in ``refs`` as canonical JSON (equal keys: equal references)."""
-    return json.dumps(codec.encode(_reference(unit, refs)), sort_keys=True)
+    return json.dumps(encode(_reference(unit, refs)), sort_keys=True)
 
 
 def _judge(unit: _Unit, answers: Mapping[str, Mapping[str, Any]],
            refs: Mapping[str, Mapping[str, Any]]) -> tuple[float, str]:
     values = answers.get(unit.question.id, {})
     got = [values.get(name, codec.MISSING) for name in unit.names]
-    if any(value is codec.MISSING or isinstance(value, Unreadable) for value in got):
+    if any(value is codec.MISSING or isinstance(value, codec.Unsupported | codec.TooLarge) for value in got):
         return 0.0, "not answered"
     answer = got[0] if len(got) == 1 else {"gains": got[0], "roots": got[1]}
     outcome = unit.question.check(answer, _reference(unit, refs))
