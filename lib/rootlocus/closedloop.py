@@ -172,6 +172,30 @@ def _step_response(numerator: np.ndarray, closed: np.ndarray, times: np.ndarray)
     return states[:, :order] @ c[0] + d[0, 0]
 
 
+def real_gain(gain: Any) -> float:
+    """One gain as a finite float; strings and booleans are refused, never parsed.
+
+    Examples
+    --------
+    >>> real_gain(2), real_gain(np.float32(0.5))
+    (2.0, 0.5)
+    >>> real_gain("1")
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.InvalidGainsError: the gain is '1'; pass a real number (strings are never parsed)
+    """
+    if isinstance(gain, (bool, str, bytes)):
+        raise InvalidGainsError(f"the gain is {gain!r}; pass a real number (strings are never "
+                                "parsed)")
+    try:
+        k = float(gain)
+    except (TypeError, ValueError):
+        raise InvalidGainsError(f"the gain is {gain!r}; pass a finite real number") from None
+    if not np.isfinite(k):
+        raise InvalidGainsError(f"the gain is {k}; pass a finite real number")
+    return k
+
+
 def _gains(gains: Any) -> np.ndarray:
     try:
         array = np.asarray(gains, dtype=float).ravel()
@@ -194,4 +218,4 @@ def _times(times: Any) -> np.ndarray:
     return array
 
 
-__all__ = ["ClosedLoopResponses", "ResponseKind", "closed_loop_responses"]
+__all__ = ["ClosedLoopResponses", "ResponseKind", "closed_loop_responses", "real_gain"]

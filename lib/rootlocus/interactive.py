@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from .closedloop import closed_loop_responses
+from .closedloop import closed_loop_responses, real_gain
 from .errors import InvalidGainsError, LocusSignError
 from .evans import evans_rules
 from .openloop import OpenLoop
@@ -112,13 +112,7 @@ def slider_state(openloop: OpenLoop, gain: Any, times: Sequence[float] | np.ndar
     InvalidTimesError
         If ``times`` is not usable.
     """
-    if isinstance(gain, (bool, str, bytes)):
-        raise InvalidGainsError(f"the gain is {gain!r}; pass a real number (strings are never "
-                                "parsed)")
-    try:
-        k = float(gain)
-    except (TypeError, ValueError):
-        raise InvalidGainsError(f"the gain is {gain!r}; pass a finite real number") from None
+    k = real_gain(gain)
     responses = closed_loop_responses(openloop, [k], times, kind="initial")
     roots = responses.roots[0].astype(complex)
     roots = roots[np.lexsort((roots.imag, roots.real))]

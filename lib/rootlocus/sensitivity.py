@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InvalidGainsError
+from .closedloop import real_gain
 from .openloop import OpenLoop
 
 
@@ -75,15 +75,7 @@ def root_sensitivity(openloop: OpenLoop, gain: Any) -> RootSensitivity:
     >>> root_sensitivity(OpenLoop(num=1, den=s * (s + 2)), 1.0).derivatives
     array([inf+0.j, inf+0.j])
     """
-    if isinstance(gain, (bool, str, bytes)):
-        raise InvalidGainsError(f"the gain is {gain!r}; pass a real number (strings are never "
-                                "parsed)")
-    try:
-        k = float(gain)
-    except (TypeError, ValueError):
-        raise InvalidGainsError(f"the gain is {gain!r}; pass a finite real number") from None
-    if not np.isfinite(k):
-        raise InvalidGainsError(f"the gain is {k}; pass a finite real number")
+    k = real_gain(gain)
     den, num = openloop.den_array, openloop.num_array
     closed = np.polyadd(den, k * num)
     roots = np.roots(closed).astype(complex)
