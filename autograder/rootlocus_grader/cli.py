@@ -21,6 +21,7 @@ import argparse
 import json
 import sys
 import tempfile
+import threading
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, TextIO

@@ -27,7 +27,7 @@ def generated_class(tmp_path_factory):
     write_class(members, folder / "submissions")
     (folder / "submissions" / "broken.ipynb").write_text("not a notebook")
     out = folder / "report"
-    code = main([f"similarity", str(LESSON), str(folder / "submissions"), "--out", str(out)],
+    code = main(["similarity", str(LESSON), str(folder / "submissions"), "--out", str(out)],
                 stdout=open(folder / "stdout.txt", "w"), stderr=sys.stderr)
     assert code == 0
     return members, out, (folder / "stdout.txt").read_text()

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import cmath
 
 import numpy as np
 import pytest
@@ -11,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rootlocus import approx
-from rootlocus.approx import crootof_value, numeric, sympy_version_in_range
+from rootlocus.approx import numeric, sympy_version_in_range
 from rootlocus.errors import InvalidRootError, SymbolicCoefficientsError
 
 x = sympy.Symbol("x")
