@@ -402,7 +402,7 @@ def test_huge_and_deeply_nested_answers_are_refused_with_a_reason(batch):
 
 def test_sympy_expression_built_to_hang_is_cut_off(batch):
     hung = next(q for q in QUESTIONS if q["check"] in ("polynomial", "expression"))["id"]
-    _assert(batch, "30_sympy_hang", {**ALL, hung: (0.0, "failed")})
+    _assert(batch, "30_sympy_hang", {**ALL, hung: (0.0, "error")})
     assert "within" in _message(batch, "30_sympy_hang", hung)
 
 

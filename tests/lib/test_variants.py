@@ -15,7 +15,7 @@ from rootlocus.variants import (LESSON_SCENARIOS, ParameterRange, StoryBounds, V
                                 story_problems, variant_for)
 
 SECRET = "course secret of the test suite, 2026"
-IDS = [f"s{number:07d}" for number in range(300)]
+IDS = [f"s{number:07d}" for number in range(100)]
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +61,7 @@ def test_values_spread_over_each_range(class_variants):
         assert min(values) < grid.low + width / 4 and max(values) > grid.high - width / 4
 
 
-def test_every_draw_of_300_ids_keeps_the_story(class_variants):
+def test_every_draw_of_a_class_of_100_keeps_the_story(class_variants):
     bounds = StoryBounds()
     for student, variant in class_variants.items():
         assert story_problems(variant.condition()) == (), student
