@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+from dataclasses import dataclass
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -23,15 +24,25 @@ def png(figure: Figure) -> bytes:
     return buffer.getvalue()
 
 
-def square_view(ax: Axes, points: np.ndarray, margin: float = 0.2, aspect: float = 1.25) -> None:
-    """Equal-scale limits showing ``points`` (complex) and their mirror images, padded, in a box of
-    width / height ``aspect`` (so that the axes fill a figure of that shape)."""
-    points = np.asarray(points, dtype=complex).ravel()
-    points = points[np.isfinite(points)]
+@dataclass(frozen=True)
+class Box:
+    """An axes view: its limits in the s-plane."""
+
+    left: float
+    right: float
+    bottom: float
+    top: float
+
+    @property
+    def span(self) -> float:
+        return max(self.right - self.left, self.top - self.bottom)
+
+
+def box_around(points: np.ndarray, margin: float, minimum: float, aspect: float) -> Box:
+    """A box holding ``points`` and their mirror images, padded, of width/height ``aspect``."""
     real, imag = points.real, np.abs(points.imag)
     left, right, top = float(real.min()), float(real.max()), float(imag.max())
-    span = max(right - left, 2 * top, 1e-3 * max(1.0, float(np.abs(points).max())))
-    pad = margin * span
+    pad = margin * max(right - left, 2 * top, minimum)
     left, right, top = left - pad, right + pad, top + pad
     width, height = right - left, 2 * top
     if width < aspect * height:
@@ -39,9 +50,23 @@ def square_view(ax: Axes, points: np.ndarray, margin: float = 0.2, aspect: float
         left, right = left - grow, right + grow
     else:
         top = 0.5 * width / aspect
-    ax.set_xlim(left, right)
-    ax.set_ylim(-top, top)
+    return Box(left, right, -top, top)
+
+
+def set_limits(ax: Axes, box: Box) -> None:
+    """Set ``ax`` to show ``box`` at equal scale."""
+    ax.set_xlim(box.left, box.right)
+    ax.set_ylim(box.bottom, box.top)
     ax.set_aspect("equal", adjustable="box")
+
+
+def square_view(ax: Axes, points: np.ndarray, margin: float = 0.2, aspect: float = 1.25) -> None:
+    """Equal-scale limits showing ``points`` (complex) and their mirror images, padded, in a box of
+    width / height ``aspect`` (so that the axes fill a figure of that shape)."""
+    points = np.asarray(points, dtype=complex).ravel()
+    points = points[np.isfinite(points)]
+    minimum = 1e-3 * max(1.0, float(np.abs(points).max()))
+    set_limits(ax, box_around(points, margin, minimum, aspect))
 
 
 X_LABEL = "Real part, sigma (1/s)"

@@ -36,6 +36,7 @@ from ..errors import InvalidRootError, LocusSignError
 from ..evans import EvansRules, evans_rules
 from ..locus import LocusData, root_locus_map
 from ..openloop import OpenLoop
+from ._common import Box, box_around, set_limits
 
 #: Colour and line style of each locus: k > 0 solid blue, k < 0 dashed orange.
 STYLES: Mapping[int, Mapping[str, str]] = MappingProxyType({
@@ -206,7 +207,7 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
         _poles_and_zeros(inset, poles, zeros)
         inset.axhline(0.0, color="0.6", linewidth=0.6, zorder=0)
         inset.axvline(0.0, color="0.6", linewidth=0.6, zorder=0)
-        _limits(inset, slow)
+        set_limits(inset, slow)
         if inset in ax.child_axes:
             inset.tick_params(labelsize=7)
             inset.set_title("slow modes (magnified)", fontsize=8)
@@ -219,7 +220,7 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
 
     ax.axhline(0.0, color="0.6", linewidth=0.6, zorder=0)
     ax.axvline(0.0, color="0.6", linewidth=0.6, zorder=0)
-    _limits(ax, view)
+    set_limits(ax, view)
     ax.set_xlabel(_X_LABEL)
     ax.set_ylabel(_Y_LABEL)
     if title is not None:
@@ -271,33 +272,6 @@ def _event_points(rules: EvansRules, signs: tuple[int, ...]) -> tuple[_EventPoin
     return tuple(points)
 
 
-@dataclass(frozen=True)
-class _Box:
-    left: float
-    right: float
-    bottom: float
-    top: float
-
-    @property
-    def span(self) -> float:
-        return max(self.right - self.left, self.top - self.bottom)
-
-
-def _box_around(points: np.ndarray, margin: float, minimum: float, aspect: float) -> _Box:
-    """A box holding ``points`` and their mirror images, padded, of width/height ``aspect``."""
-    real, imag = points.real, np.abs(points.imag)
-    left, right, top = float(real.min()), float(real.max()), float(imag.max())
-    pad = margin * max(right - left, 2 * top, minimum)
-    left, right, top = left - pad, right + pad, top + pad
-    width, height = right - left, 2 * top
-    if width < aspect * height:
-        grow = 0.5 * (aspect * height - width)
-        left, right = left - grow, right + grow
-    else:
-        top = 0.5 * width / aspect
-    return _Box(left, right, -top, top)
-
-
 def _finite_points(include: Sequence[complex]) -> np.ndarray:
     """``include`` as a complex array, or a clear error naming the point that is not usable."""
     try:
@@ -314,7 +288,7 @@ def _finite_points(include: Sequence[complex]) -> np.ndarray:
 
 def _view(poles: np.ndarray, zeros: np.ndarray, points: tuple[_EventPoint, ...],
           rules: EvansRules, signs: tuple[int, ...], aspect: float,
-          include: np.ndarray) -> _Box:
+          include: np.ndarray) -> Box:
     """Limits that show poles, zeros, events, centroid, the origin and ``include`` (not the
     far branches)."""
     important = [poles, zeros, np.array([0.0 + 0j]), np.array([p.s for p in points]), include]
@@ -325,11 +299,11 @@ def _view(poles: np.ndarray, zeros: np.ndarray, points: tuple[_EventPoint, ...],
     everything = np.concatenate([np.asarray(a, dtype=complex).ravel() for a in important])
     everything = everything[np.isfinite(everything)]
     scale = float(np.abs(everything).max()) or 1.0
-    return _box_around(everything, margin=0.15, minimum=scale, aspect=aspect)
+    return box_around(everything, margin=0.15, minimum=scale, aspect=aspect)
 
 
 def _slow_region(poles: np.ndarray, zeros: np.ndarray, points: tuple[_EventPoint, ...],
-                 aspect: float) -> _Box | None:
+                 aspect: float) -> Box | None:
     singular = np.concatenate([poles, zeros])
     magnitudes = np.abs(singular)
     largest = float(magnitudes.max()) if magnitudes.size else 0.0
@@ -343,10 +317,10 @@ def _slow_region(poles: np.ndarray, zeros: np.ndarray, points: tuple[_EventPoint
                      dtype=complex)
     region = np.concatenate([slow, extra, [0j]])
     radius = float(np.abs(region).max())
-    return _box_around(region, margin=0.2, minimum=2.0 * radius, aspect=aspect)
+    return box_around(region, margin=0.2, minimum=2.0 * radius, aspect=aspect)
 
 
-def _inset_position(poles: np.ndarray, zeros: np.ndarray, view: _Box) -> list[float]:
+def _inset_position(poles: np.ndarray, zeros: np.ndarray, view: Box) -> list[float]:
     """Upper-left or upper-right corner, whichever holds fewer poles and zeros."""
     singular = np.concatenate([poles, zeros])
     x = (singular.real - view.left) / (view.right - view.left)
@@ -356,17 +330,11 @@ def _inset_position(poles: np.ndarray, zeros: np.ndarray, view: _Box) -> list[fl
     return [0.02, 0.56, 0.42, 0.42] if left_count <= right_count else [0.56, 0.56, 0.42, 0.42]
 
 
-def _mark_zoom(ax: Axes, box: _Box) -> None:
+def _mark_zoom(ax: Axes, box: Box) -> None:
     """Outline on ``ax`` the region shown magnified in the second panel."""
     ax.plot([box.left, box.right, box.right, box.left, box.left],
             [box.bottom, box.bottom, box.top, box.top, box.bottom], color="0.4",
             linewidth=0.8, zorder=4)
-
-
-def _limits(ax: Axes, box: _Box) -> None:
-    ax.set_xlim(box.left, box.right)
-    ax.set_ylim(box.bottom, box.top)
-    ax.set_aspect("equal", adjustable="box")
 
 
 def _branches(ax: Axes, data: LocusData) -> tuple[Line2D, ...]:
@@ -389,7 +357,7 @@ def _poles_and_zeros(ax: Axes, poles: np.ndarray, zeros: np.ndarray) -> tuple[Li
     return pole_line, zero_line
 
 
-def _real_axis_segments(ax: Axes, rules: EvansRules, sign: int, box: _Box) -> tuple[Line2D, ...]:
+def _real_axis_segments(ax: Axes, rules: EvansRules, sign: int, box: Box) -> tuple[Line2D, ...]:
     style = STYLES[sign]
     width = 2.0 * (box.right - box.left)
     lines = []
@@ -402,7 +370,7 @@ def _real_axis_segments(ax: Axes, rules: EvansRules, sign: int, box: _Box) -> tu
     return tuple(lines)
 
 
-def _asymptotes(ax: Axes, rules: EvansRules, sign: int, box: _Box) -> tuple[Line2D, ...]:
+def _asymptotes(ax: Axes, rules: EvansRules, sign: int, box: Box) -> tuple[Line2D, ...]:
     asymptotes = rules.asymptotes(sign)
     if asymptotes.centroid is None:
         return ()
@@ -418,12 +386,12 @@ def _asymptotes(ax: Axes, rules: EvansRules, sign: int, box: _Box) -> tuple[Line
     return tuple(lines)
 
 
-def _inside(box: _Box | None, point: complex) -> bool:
+def _inside(box: Box | None, point: complex) -> bool:
     return box is not None and box.left <= point.real <= box.right \
         and box.bottom <= point.imag <= box.top
 
 
-def _events(ax: Axes, inset: Axes | None, slow: _Box | None,
+def _events(ax: Axes, inset: Axes | None, slow: Box | None,
             points: tuple[_EventPoint, ...]) -> tuple[list[Line2D], list[Text]]:
     markers: list[Line2D] = []
     labels: list[Text] = []
@@ -450,7 +418,7 @@ def _events(ax: Axes, inset: Axes | None, slow: _Box | None,
     return markers, labels
 
 
-def _damping_grid(ax: Axes, box: _Box) -> None:
+def _damping_grid(ax: Axes, box: Box) -> None:
     radius = np.hypot(max(abs(box.left), abs(box.right)), max(abs(box.bottom), abs(box.top)))
     for zeta in (0.1, 0.3, 0.5, 0.7, 0.9):
         theta = np.arccos(zeta)
