@@ -133,3 +133,8 @@ class IntegrityError(GraderError):
     """The inputs of an integrity report (copied values, similarity of answer cells) are
     unusable: a lesson without answer cells, a submissions folder without notebooks, a student
     without references; the message says what is missing and what to give instead."""
+
+
+class SecretError(GraderError):
+    """The course secret cannot be used: its file is missing, empty, too short, readable by
+    other users, or would be overwritten; the message says what to do."""

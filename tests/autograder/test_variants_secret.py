@@ -1,0 +1,130 @@
+"""The course secret, the variant cell of a lesson, a class's draws, and what the commands refuse."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import nbformat
+import pytest
+import sympy
+from nbformat.v4 import new_code_cell, new_notebook
+
+from rootlocus.variants import VariantFamily, ParameterRange, variant_for
+from rootlocus.aircraft import V_N
+from rootlocus_grader.author.secret import make_secret, read_secret
+from rootlocus_grader.author.variants import (VARIANT_CELL_ID, class_variants, variant_key,
+                                              variant_source, with_variant)
+from rootlocus_grader.cli import main
+from rootlocus_grader.errors import LessonError, SecretError
+from rootlocus_grader.prepare.sanitize import sanitize
+
+ROOT = Path(__file__).resolve().parents[2]
+SECRET = "the instructor's secret for these tests"
+LOCKED = {"nbgrader": {"locked": True, "solution": False, "grade": False,
+                       "grade_id": VARIANT_CELL_ID, "schema_version": 3}}
+
+
+def test_a_new_secret_is_private_and_never_overwritten(tmp_path):
+    path = make_secret(tmp_path / "course.secret")
+    assert path.stat().st_mode & 0o777 == 0o600
+    first = read_secret(path)
+    assert len(first) == 64 and int(first, 16) >= 0
+    with pytest.raises(SecretError, match="exists already"):
+        make_secret(path)
+    assert read_secret(path) == first
+
+
+def test_a_new_secret_is_private_whatever_the_umask(tmp_path):
+    old = os.umask(0)
+    try:
+        path = make_secret(tmp_path / "course.secret")
+    finally:
+        os.umask(old)
+    assert path.stat().st_mode & 0o777 == 0o600
+
+
+@pytest.mark.parametrize("content, mode, message", [
+    (None, 0o600, "does not exist"),
+    ("", 0o600, "is empty"),
+    ("  \n", 0o600, "is empty"),
+    ("short", 0o600, "fewer than 16"),
+    ("0123456789abcdef0123", 0o644, "readable or writable by every user"),
+    ("0123456789abcdef0123", 0o602, "readable or writable by every user"),
+])
+def test_unusable_secret_files_are_refused_with_the_fix(tmp_path, content, mode, message):
+    path = tmp_path / "course.secret"
+    if content is not None:
+        path.write_text(content)
+        path.chmod(mode)
+    with pytest.raises(SecretError, match=message) as caught:
+        read_secret(path)
+    assert "course.secret" in str(caught.value)
+
+
+def test_the_secret_command_writes_a_file_and_refuses_to_overwrite(tmp_path, capsys):
+    target = tmp_path / "course.secret"
+    assert main(["secret", "--out", str(target)]) == 0
+    assert target.stat().st_mode & 0o777 == 0o600
+    before = target.read_text()
+    assert main(["secret", "--out", str(target)]) == 1
+    assert "exists already" in capsys.readouterr().err
+    assert target.read_text() == before
+
+
+def _lesson_like(*cells):
+    return new_notebook(cells=[new_code_cell("import rootlocus as rl", metadata={
+        "nbgrader": {"locked": True, "grade_id": "setup"}}), *cells])
+
+
+def test_with_variant_replaces_the_flight_condition_cell_and_keeps_it_locked():
+    given = new_code_cell("condition = rl.example_flight_condition()", metadata=LOCKED)
+    notebook = _lesson_like(given, new_code_cell("x = condition"))
+    variant = variant_for("ann", SECRET)
+    done = with_variant(notebook, variant)
+    assert len(done.cells) == 3
+    assert done.cells[1].source == variant_source(variant)
+    assert done.cells[1].metadata == given.metadata
+    assert notebook.cells[1].source == "condition = rl.example_flight_condition()"   # unchanged
+    namespace: dict = {}
+    exec(done.cells[1].source, namespace)                 # noqa: S102 - our own source
+    assert dict(namespace["condition"]) == dict(variant.condition())
+
+
+@pytest.mark.parametrize("cells, message", [
+    ([new_code_cell("x = 1")], "no cell with the nbgrader grade_id 'flight-condition'"),
+    ([new_code_cell("a", metadata=LOCKED), new_code_cell("b", metadata=LOCKED)],
+     "2 cells with the nbgrader grade_id"),
+    ([new_code_cell("condition = 1", metadata={"nbgrader": {"grade_id": VARIANT_CELL_ID}})],
+     "must be a locked code cell"),
+])
+def test_a_lesson_without_one_locked_flight_condition_cell_is_refused(cells, message):
+    with pytest.raises(LessonError, match=message):
+        with_variant(_lesson_like(*cells), variant_for("ann", SECRET))
+
+
+def test_an_edited_variant_cell_is_restored_and_said_to_be_the_airplane():
+    given = new_code_cell("condition = rl.example_flight_condition()", metadata=LOCKED)
+    released = with_variant(_lesson_like(given), variant_for("ann", SECRET))
+    edited = nbformat.reads(nbformat.writes(released), as_version=4)
+    edited.cells[1].source = "condition = rl.example_flight_condition()"
+    done = sanitize(edited, released)
+    assert done.notebook.cells[1].source == released.cells[1].source
+    assert len(done.altered) == 1
+    assert "the cell giving your airplane ('flight-condition', cell 2" in done.altered[0]
+    assert "with your own flight condition" in done.altered[0]
+
+
+def test_class_draws_are_those_of_variant_for_each_student():
+    family = VariantFamily(ranges=(ParameterRange(V_N, "99", "101", "1"),))
+    students = [f"s{i:02d}" for i in range(12)]
+    drawn = class_variants(students, SECRET, family)
+    assert drawn == {s: variant_for(s, SECRET, family) for s in students}
+    assert len({variant_key(v) for v in drawn.values()}) <= 3
+
+
+def test_variant_keys_tell_airplanes_apart():
+    a, b = variant_for("ann", SECRET), variant_for("bob", SECRET)
+    assert variant_key(a) == variant_key(variant_for("ann", SECRET))
+    assert (variant_key(a) == variant_key(b)) == (a.values == b.values)
+    assert all(isinstance(value, sympy.Rational) for _, value in a.values)
