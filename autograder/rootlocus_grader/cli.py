@@ -1,5 +1,5 @@
-"""The ``rootlocus-grader`` command: release, validate, questions, grade, override, export,
-gradescope, similarity, demo.
+"""The ``rootlocus-grader`` command: release, secret, validate, questions, grade, override,
+export, gradescope, similarity, demo.
 
 Exit status 0 when the job ran (whatever the submissions did), 1 for an instructor's mistake
 (unknown lesson, missing submission path, no sandbox, a solution that does not score full
@@ -85,6 +85,12 @@ def _percent(text: str) -> float:
     return value
 
 
+def _add_secret_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--secret", type=Path, default=None, metavar="FILE",
+                        help="the course secret file (made by rootlocus-grader secret), for "
+                             "lessons whose airplane differs from student to student")
+
+
 def _add_class_options(grade: argparse.ArgumentParser) -> None:
     grade.add_argument("--roster", type=Path, default=None, metavar="ROSTER.csv",
                        help="the class roster (CSV with columns student_id, name, email, "
@@ -96,6 +102,7 @@ def _add_class_options(grade: argparse.ArgumentParser) -> None:
                             "Canvas's LATE marker, tell when they were handed in)")
     grade.add_argument("--late-penalty", type=_percent, default=None, metavar="PERCENT",
                        help="percent of the points lost per started day late (needs --due)")
+    _add_secret_option(grade)
 
 
 def _add_override_command(commands: Any) -> None:
@@ -145,8 +152,24 @@ def build_parser() -> argparse.ArgumentParser:
     release = commands.add_parser("release", help="write the student notebook of lessons")
     release.add_argument("lessons", type=Path, nargs="+", help="the instructor's LESSON.ipynb")
     release.add_argument("--out", type=Path, required=True, help="directory for the student copy")
+    release.add_argument("--roster", type=Path, default=None, metavar="ROSTER.csv",
+                         help="for a lesson whose airplane differs from student to student "
+                              "([variants] in its check spec): write one notebook per roster "
+                              "student, OUT/LESSON/STUDENT.ipynb (needs --secret)")
+    _add_secret_option(release)
+    release.add_argument("--cache", type=Path, default=None, metavar="GRADE_OUT",
+                         help="the --out directory grade will use: the references computed "
+                              "for each airplane are kept in its private cache, so grading "
+                              "does not compute them again (never the release directory)")
+    release.add_argument("--jobs", type=_positive_int, default=1, metavar="N",
+                         help="solutions run at a time, one per airplane (default 1)")
     _add_run_options(release, cell=_DEFAULT_LIMITS["cell_timeout"],
                      notebook=_DEFAULT_LIMITS["notebook_timeout"])
+    secret = commands.add_parser("secret", help="make a new course secret (the key every "
+                                                "student's airplane is drawn from)")
+    secret.add_argument("--out", type=Path, required=True, metavar="FILE",
+                        help="the file to write (mode 0600; an existing file is never "
+                             "overwritten), e.g. course.secret; keep it from students")
 
     _add_validate_parser(commands)
     _add_gradescope_parser(commands)
@@ -313,7 +336,7 @@ def _policy(due: str | None, penalty: float | None):  # type: ignore[no-untyped-
 def _grade(lesson_path: Path, submissions: Sequence[Path], out: Path,  # type: ignore[no-untyped-def]
            options, stdout: TextIO, stderr: TextIO, *, jobs: int = 1, dask: str | None = None,
            roster_path: Path | None = None, due: str | None = None,
-           late_penalty: float | None = None):
+           late_penalty: float | None = None, secret_path: Path | None = None):
     from rootlocus_grader.report.gradebook import summary_line
     from rootlocus_grader.run.batch import local_runner, run_batch
     from rootlocus_grader.run.layouts import collect
@@ -321,8 +344,11 @@ def _grade(lesson_path: Path, submissions: Sequence[Path], out: Path,  # type: i
     from rootlocus_grader.run.pipeline import load_lesson
     from rootlocus_grader.run.roster import read_roster
 
+    from rootlocus_grader.author.secret import read_secret
+
     lesson = load_lesson(lesson_path)
     roster = read_roster(roster_path) if roster_path is not None else None
+    secret = read_secret(secret_path) if secret_path is not None else None
     policy = _policy(due, late_penalty)
     found = collect(submissions)
     if not found:
@@ -339,7 +365,8 @@ def _grade(lesson_path: Path, submissions: Sequence[Path], out: Path,  # type: i
     try:
         outcome = run_batch(lesson, entries, out, options, runner=runner, policy=policy,
                             roster=roster, on_done=lambda result: progress.step(result.name),
-                            on_plan=progress.start)
+                            on_plan=progress.start, secret=secret,
+                            reference_jobs=jobs if dask is None else 1)
     finally:
         progress.close()
     print(f"{summary_line(outcome.rows, reused=outcome.reused)}; reports in {out}", file=stdout)
@@ -354,6 +381,15 @@ def _grade(lesson_path: Path, submissions: Sequence[Path], out: Path,  # type: i
             line += (f"; nothing handed in by {', '.join(absent[:5])}"
                      + (f" and {len(absent) - 5} more" if len(absent) > 5 else ""))
         print(line, file=stdout)
+    if secret is not None and (out / "integrity.html").is_file():
+        from rootlocus_grader.run.variants import INTEGRITY_PAGE
+
+        print(f"copied values: {len(outcome.copied)} submission"
+              f"{'s' if len(outcome.copied) != 1 else ''} fit another student's airplane better "
+              f"than their own (for the instructor only: {out / INTEGRITY_PAGE})", file=stdout)
+        for finding in outcome.copied[:5]:
+            print(f"  {finding.student} fits the airplane of {finding.source} "
+                  f"({finding.fits_source} of {finding.compared} answers)", file=stdout)
     for path, other in outcome.other_lessons[:5]:
         print(f"another lesson's notebook: {path} is lesson {other!r}, not {lesson.name!r}; "
               "not graded", file=stdout)
@@ -481,6 +517,16 @@ def _release(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     for path in args.lessons:
         require_valid(path)
     options = _options(args)
+    if args.roster is not None or args.secret is not None:
+        return _release_class(args, options, stdout, stderr)
+    from rootlocus_grader.author.variants import load_variants
+
+    for path in args.lessons:
+        lesson = load_lesson(path)
+        if load_variants(lesson.spec_path) is not None:
+            raise GraderError(f"lesson {lesson.name!r} gives every student an airplane of their "
+                              "own ([variants] in its check spec): release it with --roster "
+                              "ROSTER.csv --secret FILE, one notebook per student")
     bar = tqdm(total=len(args.lessons), desc="release", unit="lesson", file=stderr,
                disable=not stderr.isatty(), bar_format="{desc}: {n}/{total} lessons |{bar}| "
                "{elapsed}<{remaining} {postfix}")
@@ -505,15 +551,64 @@ def _release(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     return 0
 
 
+def _release_class(args: argparse.Namespace, options: Any, stdout: TextIO,
+                   stderr: TextIO) -> int:
+    """``release --roster --secret``: one notebook per student for lessons with variants, one
+    notebook (with a line saying so) for the others."""
+    from tqdm import tqdm
+
+    from rootlocus_grader.author.secret import read_secret
+    from rootlocus_grader.author.variants import load_variants
+    from rootlocus_grader.run.pipeline import BLANK_SAMPLE, load_lesson, release_class, \
+        release_lesson
+    from rootlocus_grader.run.roster import read_roster
+
+    if args.roster is None or args.secret is None:
+        raise GraderError("--roster and --secret go together: give both (a release per student "
+                          "draws each roster student's airplane from the course secret)")
+    roster = read_roster(args.roster)
+    secret = read_secret(args.secret)
+    for path in args.lessons:
+        lesson = load_lesson(path)
+        if load_variants(lesson.spec_path) is None:
+            written = release_lesson(lesson, args.out, options, cache_dir=args.cache)
+            print(f"{lesson.name}: no [variants] table in its check spec, so every student gets "
+                  f"the same notebook; released one notebook {written} (the roster is not "
+                  "needed for it)", file=stdout)
+            continue
+        bar = tqdm(desc=f"{lesson.name}: references", unit="airplane", file=stderr,
+                   disable=not stderr.isatty())
+        try:
+            done = release_class(lesson, roster, secret, args.out, options,
+                                 cache_dir=args.cache, jobs=args.jobs,
+                                 on_reference=lambda: bar.update(1))
+        finally:
+            bar.close()
+        folder = args.out / lesson.name
+        print(f"{lesson.name}: released {len(done.notebooks)} notebooks, one per roster student, "
+              f"in {folder} ({done.variants} distinct airplanes, the solution scoring full marks "
+              f"for each; the blank notebook executed clean for {done.blanks_run} of them, "
+              f"at most {BLANK_SAMPLE}: the blanks differ from the solutions, which ran for "
+              "every airplane, only in the answer stubs)", file=stdout)
+    return 0
+
+
 def _gradescope(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     """``gradescope``: write the Gradescope autograder bundle of a lesson."""
     from rootlocus_grader.author.bundle import write_bundle
     from rootlocus_grader.author.validate import require_valid
     from rootlocus_grader.run.pipeline import load_lesson
 
+    from rootlocus_grader.author.variants import load_variants
+
     require_valid(args.lesson)
-    written = write_bundle(load_lesson(args.lesson), args.out, _options(args),
-                           progress=stderr)
+    lesson = load_lesson(args.lesson)
+    if load_variants(lesson.spec_path) is not None:
+        raise GraderError(f"lesson {lesson.name!r} gives every student an airplane of their own "
+                          "([variants] in its check spec), and the Gradescope bundle grades "
+                          "every submission against one set of references; grade this lesson "
+                          "with rootlocus-grader grade --roster --secret instead")
+    written = write_bundle(lesson, args.out, _options(args), progress=stderr)
     print(f"wrote {written}: upload it as the assignment's autograder on Gradescope",
           file=stdout)
     return 0
@@ -549,6 +644,14 @@ def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None,
             return 0
         if args.command == "release":
             return _release(args, stdout, stderr)
+        if args.command == "secret":
+            from rootlocus_grader.author.secret import make_secret
+
+            written = make_secret(args.out)
+            print(f"wrote the course secret {written} (mode 0600): give it to release and grade "
+                  "with --secret, keep it from students, and keep it for the whole course (every "
+                  "student's airplane is drawn from it)", file=stdout)
+            return 0
         if args.command == "validate":
             return _validate(args, stdout, stderr)
         if args.command == "gradescope":
@@ -560,7 +663,7 @@ def main(argv: Sequence[str] | None = None, *, stdout: TextIO | None = None,
         if args.command == "grade":
             _grade(args.lesson, args.submissions, args.out, _options(args), stdout, stderr,
                    jobs=args.jobs, dask=args.dask, roster_path=args.roster, due=args.due,
-                   late_penalty=args.late_penalty)
+                   late_penalty=args.late_penalty, secret_path=args.secret)
             return 0
         if args.command == "override":
             return _override(args, stdout)

@@ -98,36 +98,40 @@ def test_the_given_cell_defines_the_students_condition():
     assert set(condition) == set(example_flight_condition())
 
 
-def test_the_given_cell_goes_after_the_setup_cell_and_is_locked():
+def _given(notebook: nbformat.NotebookNode) -> nbformat.NotebookNode:
+    (cell,) = [c for c in notebook.cells
+               if c.metadata.get("nbgrader", {}).get("grade_id") == VARIANT_CELL_ID]
+    return cell
+
+
+def test_the_given_cell_of_the_release_takes_the_students_airplane_and_stays_locked():
     released = release_notebook(_lesson(), _answers(), {}, name="lesson", title="A lesson")
     variant = variant_for("s8", SECRET)
     before = copy.deepcopy(released)
     student = with_variant(released, variant)
     assert released == before                                     # pure
-    assert len(student.cells) == len(released.cells) + 1
-    position = next(i for i, cell in enumerate(student.cells) if cell.get("id") == VARIANT_CELL_ID)
-    setup = student.cells[position - 1]
-    assert setup.cell_type == "code" and "import rootlocus" in setup.source and is_locked(setup)
-    cell = student.cells[position]
+    assert len(student.cells) == len(released.cells)
+    cell = _given(student)
+    assert cell.source == variant_source(variant)
     assert is_locked(cell) and cell.metadata["editable"] is False and cell.metadata["deletable"] is False
-    assert cell.metadata["nbgrader"]["grade_id"] == VARIANT_CELL_ID
     for name, _ in variant.values:
         assert f'aircraft.{name}: sympy.Rational("{variant.decimal(name)}")' in cell.source
+    changed = [i for i, (a, b) in enumerate(zip(released.cells, student.cells)) if a != b]
+    assert changed == [student.cells.index(cell)]
     nbformat.validate(student)
 
 
 def test_an_edited_given_cell_is_restored_by_sanitize_and_flagged():
     student = with_variant(release_notebook(_lesson(), _answers(), {}, name="lesson", title="A lesson"), variant_for("s9", SECRET))
     edited = copy.deepcopy(student)
-    cell = next(c for c in edited.cells if c.get("id") == VARIANT_CELL_ID)
+    cell = _given(edited)
     cell.source = cell.source.replace("aircraft.V_N: sympy.Rational(", "aircraft.V_N: 1 + sympy.Rational(")
     cleaned = sanitize(edited, student)
-    restored = next(c for c in cleaned.notebook.cells if c.get("id") == VARIANT_CELL_ID)
-    assert restored.source == next(c for c in student.cells if c.get("id") == VARIANT_CELL_ID).source
+    assert _given(cleaned.notebook).source == _given(student).source
     assert any(VARIANT_CELL_ID in message for message in cleaned.altered)
 
 
-def test_a_variant_is_written_once():
-    student = with_variant(release_notebook(_lesson(), _answers(), {}, name="lesson", title="A lesson"), variant_for("s9", SECRET))
-    with pytest.raises(LessonError, match="already has a cell"):
-        with_variant(student, variant_for("s9", SECRET))
+def test_a_variant_written_twice_is_the_last_one():
+    released = release_notebook(_lesson(), _answers(), {}, name="lesson", title="A lesson")
+    twice = with_variant(with_variant(released, variant_for("s9", SECRET)), variant_for("s1", SECRET))
+    assert twice == with_variant(released, variant_for("s1", SECRET))

@@ -13,9 +13,10 @@ are accepted too (a float as the shortest decimal that prints it). :func:`parse_
 validates such a table into a :class:`rootlocus.variants.VariantFamily`; :func:`load_variants`
 reads it from a spec file.
 
-:func:`with_variant` writes one student's variant into the student notebook as a single locked
-"given" code cell that defines ``condition``, the flight condition of that student's airplane,
-marked read-only like every other locked cell of a release.
+:func:`with_variant` writes one student's variant into a lesson's one locked "given" code cell
+with the grade_id ``flight-condition``, the cell that defines ``condition``, the flight condition
+of that student's airplane: into the solution notebook for that variant's references, into the
+student notebook for the student's release. :func:`class_variants` draws a whole class.
 
 Examples
 --------
@@ -31,22 +32,21 @@ rootlocus_grader.errors.VariantSpecError: lesson: [variants] key 'M_x': M_x is n
 from __future__ import annotations
 
 import copy
+import json
 import math
 import tomllib
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import nbformat
 from nbformat import NotebookNode
 
 from rootlocus.aircraft import example_flight_condition
 from rootlocus.errors import VariantError
-from rootlocus.variants import ParameterRange, Variant, VariantFamily, decimal_text
+from rootlocus.variants import (ParameterRange, Variant, VariantFamily, decimal_text, draw,
+                                story_problems, variant_for)
 from rootlocus_grader.errors import LessonError, VariantSpecError
-from rootlocus_grader.prepare.sanitize import nbgrader
-
-#: The grade_id (and cell id) of the given cell holding a student's flight condition.
-VARIANT_CELL_ID = "flight-condition-variant"
+from rootlocus_grader.prepare.sanitize import VARIANT_CELL_ID, nbgrader
 
 _OPTIONS = ("max_tries",)
 _RANGE_KEYS = ("low", "high", "step")
@@ -154,44 +154,93 @@ def variant_source(variant: Variant) -> str:
 
 
 def with_variant(notebook: NotebookNode, variant: Variant) -> NotebookNode:
-    """A copy of a student notebook with the variant's given cell inserted (the input is unchanged).
+    """A copy of a lesson or student notebook whose airplane is ``variant`` (the input is unchanged).
 
-    The cell goes right after the first locked code cell that imports ``rootlocus`` (the
-    setup cell), or first when there is none. It is marked locked like every locked cell of
-    a release (nbgrader ``locked``, JupyterLab ``editable`` and ``deletable`` false), with the
-    grade_id and cell id :data:`VARIANT_CELL_ID`.
+    A lesson whose answers depend on the airplane has exactly one locked code cell with the
+    nbgrader grade_id :data:`VARIANT_CELL_ID` that defines ``condition``; its source is replaced
+    by :func:`variant_source` and its metadata kept, so it stays locked (and
+    :func:`~rootlocus_grader.prepare.sanitize.sanitize` restores it from the student's release
+    when it is edited).
 
     Raises
     ------
     LessonError
-        If the notebook already has a cell with that grade_id or id (a variant was written
-        into it before).
+        If the notebook has no such cell, more than one, or one that is not a locked code cell.
 
     Examples
     --------
     >>> import sympy
     >>> from nbformat.v4 import new_notebook, new_code_cell
-    >>> setup = new_code_cell("import rootlocus as rl", metadata={"nbgrader": {"locked": True}})
+    >>> given = new_code_cell("condition = rl.example_flight_condition()", metadata={
+    ...     "nbgrader": {"locked": True, "grade_id": "flight-condition"}})
     >>> variant = Variant(values=(("V_N", sympy.Integer(97)),), attempt=0)
-    >>> done = with_variant(new_notebook(cells=[setup, new_code_cell("x = 1")]), variant)
-    >>> [cell.get("id") for cell in done.cells][1], done.cells[1].metadata["nbgrader"]["locked"]
-    ('flight-condition-variant', True)
+    >>> done = with_variant(new_notebook(cells=[given, new_code_cell("x = 1")]), variant)
+    >>> done.cells[0].source.splitlines()[-2], done.cells[0].metadata["nbgrader"]["locked"]
+    ('    aircraft.V_N: sympy.Rational("97"),', True)
+    >>> with_variant(new_notebook(cells=[new_code_cell("x = 1")]), variant)
+    Traceback (most recent call last):
+    ...
+    rootlocus_grader.errors.LessonError: the notebook has no cell with the nbgrader grade_id 'flight-condition', so no student's airplane can be written into it; give the lesson one locked code cell with that grade_id that defines condition
     """
-    for cell in notebook.cells:
-        if cell.get("id") == VARIANT_CELL_ID or nbgrader(cell).get("grade_id") == VARIANT_CELL_ID:
-            raise LessonError(f"the notebook already has a cell {VARIANT_CELL_ID!r}; write a "
-                              "variant into the blank student notebook, once")
+    found = [i for i, cell in enumerate(notebook.cells)
+             if nbgrader(cell).get("grade_id") == VARIANT_CELL_ID]
+    if not found:
+        raise LessonError(f"the notebook has no cell with the nbgrader grade_id "
+                          f"{VARIANT_CELL_ID!r}, so no student's airplane can be written into it; "
+                          "give the lesson one locked code cell with that grade_id that defines "
+                          "condition")
+    if len(found) > 1:
+        raise LessonError(f"the notebook has {len(found)} cells with the nbgrader grade_id "
+                          f"{VARIANT_CELL_ID!r} (cells {', '.join(str(i + 1) for i in found)}); "
+                          "keep exactly one, the locked cell that defines condition")
+    (position,) = found
+    cell = notebook.cells[position]
+    if cell.cell_type != "code" or nbgrader(cell).get("locked") is not True:
+        raise LessonError(f"cell {position + 1} (grade_id {VARIANT_CELL_ID!r}) must be a locked "
+                          "code cell (nbgrader \"locked\": true) that defines condition")
     result = copy.deepcopy(notebook)
-    cell = nbformat.v4.new_code_cell(variant_source(variant), metadata={
-        "nbgrader": {"locked": True, "solution": False, "grade": False,
-                     "grade_id": VARIANT_CELL_ID, "schema_version": 3},
-        "editable": False, "deletable": False})
-    cell["id"] = VARIANT_CELL_ID
-    position = next((i + 1 for i, c in enumerate(result.cells)
-                     if c.cell_type == "code" and nbgrader(c).get("locked") is True
-                     and "rootlocus" in c.source), 0)
-    result.cells.insert(position, cell)
+    result.cells[position].source = variant_source(variant)
+    result.cells[position].outputs = []
+    result.cells[position].execution_count = None
     return result
+
+
+def variant_key(variant: Variant) -> str:
+    """The canonical text of a variant's values: equal keys, equal airplanes.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> variant_key(Variant(values=(("V_N", sympy.Integer(97)), ("M_q", sympy.Rational(-13, 10))),
+    ...                     attempt=2))
+    '[["V_N", "97"], ["M_q", "-1.3"]]'
+    """
+    return json.dumps([[name, decimal_text(value)] for name, value in variant.values])
+
+
+def class_variants(student_ids: Sequence[str], secret: str,
+                   family: VariantFamily) -> dict[str, Variant]:
+    """Every student's variant (:func:`rootlocus.variants.variant_for`), the story of each
+    distinct first draw checked once.
+
+    Students whose first draws are the same airplane share one story check; a student whose
+    first draw does not keep the story gets :func:`~rootlocus.variants.variant_for`'s answer
+    (which draws on). The result is the same as calling ``variant_for`` for each student.
+
+    Raises
+    ------
+    VariantError, VariantFamilyTooTightError
+        As :func:`~rootlocus.variants.variant_for` does.
+    """
+    firsts = {student: draw(student, secret, family, 0) for student in student_ids}
+    kept: dict[str, bool] = {}
+    out: dict[str, Variant] = {}
+    for student, first in firsts.items():
+        key = variant_key(first)
+        if key not in kept:
+            kept[key] = not story_problems(first.condition(), family.bounds, family.scenarios)
+        out[student] = first if kept[key] else variant_for(student, secret, family)
+    return out
 
 
 def _range(symbol: Any, value: Any, label: str) -> ParameterRange:
@@ -223,5 +272,6 @@ def _decimal(value: Any, label: str) -> str | int:
                            "\"-1.6\"")
 
 
-__all__ = ["VARIANT_CELL_ID", "parse_variants", "load_variants", "variant_source", "with_variant"]
+__all__ = ["VARIANT_CELL_ID", "parse_variants", "load_variants", "variant_source", "with_variant",
+           "variant_key", "class_variants"]
 

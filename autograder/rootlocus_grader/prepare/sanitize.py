@@ -50,6 +50,8 @@ MAX_SUBMISSION_BYTES = 50 * 1024 * 1024
 MAX_CELLS = 5_000
 _CELL_ID = re.compile(r"^[a-zA-Z0-9-_]{1,64}$")
 _LISTED = 8
+#: The grade_id of a lesson's one locked cell that defines ``condition``, the student's airplane.
+VARIANT_CELL_ID = "flight-condition"
 _READ_ONLY = ("the grader ran the released version of it instead, and your points come from "
               "that run; leave cells marked read-only as they are")
 
@@ -437,6 +439,8 @@ def _restore(cells: list[NotebookNode], released: NotebookNode, notes: list[str]
             else:
                 result.extend(mine)
         result.extend(followers.get(grade_id, []))
+    airplane = [item for item in changed if item[0] == VARIANT_CELL_ID]
+    changed = [item for item in changed if item[0] != VARIANT_CELL_ID]
     if len(changed) == 1:
         (grade_id, position), = changed
         altered.insert(0, f"the locked cell {grade_id!r} (cell {position} of your notebook) "
@@ -446,6 +450,11 @@ def _restore(cells: list[NotebookNode], released: NotebookNode, notes: list[str]
         altered.insert(0, f"the locked cells {_listed(named)} of your notebook were changed; "
                           "the grader ran the released version of each instead, and your points "
                           "come from that run; leave cells marked read-only as they are")
+    for grade_id, position in airplane:
+        altered.insert(0, f"the cell giving your airplane ({grade_id!r}, cell {position} of your "
+                          "notebook) was changed; the grader ran it as released to you, with "
+                          "your own flight condition, and judged your answers for that airplane; "
+                          "leave cells marked read-only as they are")
     for grade_id, positions in locked_at.items():
         if len(positions) > 1:
             altered.append(f"the locked cell {grade_id!r} appears {len(positions)} times "

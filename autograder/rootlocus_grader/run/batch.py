@@ -92,11 +92,19 @@ from rootlocus_grader.run.pipeline import (
     Executed,
     GradeOptions,
     Lesson,
+    encoded_answers,
     execute_submission,
     judge_submission,
     prepare_batch,
+    prepare_variant_batch,
 )
 from rootlocus_grader.run.roster import Roster
+from rootlocus_grader.run.variants import (
+    class_variants_of,
+    copied_values_report,
+    keep_answers,
+)
+from rootlocus_grader.integrity.copied_values import CopiedValues
 from rootlocus_grader.sandbox.limits import sweep_stale_cgroups
 from rootlocus_grader.sandbox.workdirs import sweep_stale_work_directories
 
@@ -136,6 +144,24 @@ def grading_fingerprint(lesson: Lesson, options: GradeOptions) -> str:
         data = part.encode()
         digest.update(len(data).to_bytes(8, "big"))
         digest.update(data)
+    return digest.hexdigest()
+
+
+def student_fingerprint(fingerprint: str, variant: str) -> str:
+    """The fingerprint of one student's grading: the batch's, and the key of the student's
+    airplane for a lesson with variants (``variant`` is ``""`` for every other lesson, and the
+    batch's fingerprint is kept as it is).
+
+    Examples
+    --------
+    >>> student_fingerprint("f00d", "") == "f00d" != student_fingerprint("f00d", '[["V_N", "97"]]')
+    True
+    """
+    if not variant:
+        return fingerprint
+    digest = hashlib.sha256()
+    for part in (fingerprint, variant):
+        digest.update(part.encode() + b"\0")
     return digest.hexdigest()
 
 
@@ -192,11 +218,14 @@ class Job:
 
 @dataclass(frozen=True)
 class Done:
-    """A graded submission: its job, the key it was graded under, its result."""
+    """A graded submission: its job, the key it was graded under, its result, and its answers
+    as the kernel encoded them (question id -> variable -> payload; empty when none were
+    read), kept privately for the copied-values report."""
 
     job: Job
     key: str
     result: SubmissionResult
+    answers: Mapping[str, Mapping[str, object]] = dataclasses.field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -230,6 +259,8 @@ class BatchOutcome:
     state: GradebookState
     statuses: Mapping[str, str]
     other_lessons: tuple[tuple[str, str], ...] = ()
+    copied: tuple[CopiedValues, ...] = ()
+    """Copied-values findings over the class (lessons with variants; for the instructor)."""
 
 
 def _iso(mtime: float) -> str:
@@ -328,13 +359,16 @@ def settle(batch: Batch, job: Job, key: str, executed: Callable[[], Executed]) -
     """Judge what ``executed()`` returns (the running half's result, wherever it ran); an
     error of the grader's own making becomes the submission's result, a host fault
     (:func:`is_host_fault`) is raised."""
+    answers: Mapping[str, Mapping[str, object]] = {}
     try:
-        result = judge_submission(batch, executed(), source=str(job.path))
+        run = executed()
+        result = judge_submission(batch, run, source=str(job.path))
+        answers = encoded_answers(run)
     except Exception as error:  # noqa: BLE001 - one submission must never stop the batch
         if is_host_fault(error):
             raise
         result = unprocessable(batch, job, error)
-    return Done(job=job, key=key, result=result)
+    return Done(job=job, key=key, result=result, answers=answers)
 
 
 def grade_job(batch: Batch, job: Job, fingerprint: str,
@@ -351,7 +385,8 @@ def grade_job(batch: Batch, job: Job, fingerprint: str,
         raw = read_submission_file(job.path)
     except OSError as error:
         return Done(job=job, key="", result=unreadable(batch, job, error))
-    return settle(batch, job, submission_key(raw, fingerprint), functools.partial(execute, raw))
+    key = submission_key(raw, student_fingerprint(fingerprint, batch.variant))
+    return settle(batch, job, key, functools.partial(execute, raw))
 
 
 def local_runner(jobs: int) -> Runner:
@@ -359,12 +394,14 @@ def local_runner(jobs: int) -> Runner:
     one kernel)."""
 
     def run(batch: Batch, pending: Sequence[Job], fingerprint: str) -> Iterator[Done]:
-        plan = batch.plan
         pool = concurrent.futures.ThreadPoolExecutor(max_workers=max(1, jobs))
         try:
-            futures = [pool.submit(grade_job, batch, job, fingerprint,
-                                   functools.partial(execute_submission, plan, name=job.name))
-                       for job in pending]
+            futures = []
+            for job in pending:
+                own = batch.for_student(job.student_id)
+                futures.append(pool.submit(
+                    grade_job, own, job, fingerprint,
+                    functools.partial(execute_submission, own.plan, name=job.name)))
             for future in concurrent.futures.as_completed(futures):
                 yield future.result()
         finally:
@@ -412,7 +449,8 @@ def lesson_state(lesson: Lesson, policy: LatePolicy | None) -> GradebookState:
 def run_batch(lesson: Lesson, entries: Sequence[Entry], out_dir: Path, options: GradeOptions, *,
               runner: Runner, policy: LatePolicy | None = None, roster: Roster | None = None,
               on_done: Callable[[SubmissionResult], None] | None = None,
-              on_plan: Callable[[int, int], None] | None = None) -> BatchOutcome:
+              on_plan: Callable[[int, int], None] | None = None, secret: str | None = None,
+              reference_jobs: int = 1) -> BatchOutcome:
     """Grade the submissions among ``entries`` into ``out_dir``, resuming an earlier run and
     merging into the gradebook there; write ``manifest.csv`` accounting for every entry.
 
@@ -437,6 +475,12 @@ def run_batch(lesson: Lesson, entries: Sequence[Entry], out_dir: Path, options: 
         Called with each result finished in this run, once its reports are written.
     on_plan
         Called once before grading with (submissions to grade, submissions reused).
+    secret
+        The course secret (:mod:`rootlocus_grader.author.secret`), needed with ``roster`` for
+        a lesson whose spec has a ``[variants]`` table: each submission is then graded for its
+        student's own airplane, and copied values are looked for over the class.
+    reference_jobs
+        Variants whose references are computed at a time.
 
     Returns
     -------
@@ -454,6 +498,10 @@ def run_batch(lesson: Lesson, entries: Sequence[Entry], out_dir: Path, options: 
     """
     fingerprint = grading_fingerprint(lesson, options)
     jobs = jobs_of(entries)
+    variants = class_variants_of(lesson, roster, secret, [job.student_id for job in jobs])
+    fingerprints = {job.index: student_fingerprint(
+        fingerprint, variants.keys[job.student_id] if variants is not None else "")
+        for job in jobs}
     with output_directory(out_dir):
         state = claim_for_lesson(out_dir, lesson_state(lesson, policy),
                                  policy_given=policy is not None)
@@ -473,7 +521,7 @@ def run_batch(lesson: Lesson, entries: Sequence[Entry], out_dir: Path, options: 
                 other = None
             if other is not None:
                 others[job.index] = other
-        keys = {job.index: _read_key(job.path, fingerprint) for job in jobs}
+        keys = {job.index: _read_key(job.path, fingerprints[job.index]) for job in jobs}
         kept: dict[int, SubmissionResult] = {}
         for job in jobs:
             earlier = finished_result(out_dir, job.name, keys[job.index])
@@ -500,6 +548,8 @@ def run_batch(lesson: Lesson, entries: Sequence[Entry], out_dir: Path, options: 
             except OSError as error:
                 raise _host_stop(out_dir, done.job, error, finished, len(jobs)) from None
             kept[done.job.index] = written
+            if variants is not None:
+                keep_answers(out_dir, done.job.name, done.answers)
             finished += 1
             if on_done is not None:
                 on_done(written)
@@ -510,9 +560,14 @@ def run_batch(lesson: Lesson, entries: Sequence[Entry], out_dir: Path, options: 
                 write(_wrong_lesson(lesson, job, others[job.index], keys[job.index] or ""))
             else:
                 to_run.append(job)
-        if to_run:
+        batch = None
+        if to_run or variants is not None:
             try:
-                batch = prepare_batch(lesson, options, out_dir)
+                if variants is not None:
+                    batch = prepare_variant_batch(lesson, options, out_dir, variants.by_student,
+                                                  jobs=reference_jobs)
+                else:
+                    batch = prepare_batch(lesson, options, out_dir)
             except OSError as error:
                 if not is_host_fault(error):
                     raise
@@ -522,11 +577,15 @@ def run_batch(lesson: Lesson, entries: Sequence[Entry], out_dir: Path, options: 
                 raise KernelStartError(f"the lesson's solution notebook could not be run to get "
                                        f"its reference answers ({error}); check the machine's "
                                        "temporary directory and memory") from None
+        if to_run:
             with contextlib.closing(runner(batch, to_run, fingerprint)) as done_jobs:
                 for done in done_jobs:
                     write(done)
         statuses = {job.name: kept[job.index].status for job in jobs}
+        copied: tuple[CopiedValues, ...] = ()
         try:
+            if variants is not None and batch is not None:
+                copied = copied_values_report(out_dir, lesson, batch, roster, jobs, statuses)
             rows = refresh(out_dir, state)
             write_atomic(out_dir / MANIFEST_FILE, manifest_csv(entries, statuses))
         except OSError as error:
@@ -538,4 +597,4 @@ def run_batch(lesson: Lesson, entries: Sequence[Entry], out_dir: Path, options: 
     return BatchOutcome(results=results, rows=rows, graded=len(pending),
                         reused=len(jobs) - len(pending), state=state, statuses=statuses,
                         other_lessons=tuple((str(job.path), others[job.index]) for job in jobs
-                                            if job.index in others))
+                                            if job.index in others), copied=copied)

@@ -23,7 +23,8 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
-from rootlocus_grader.run.batch import Done, Job, Runner, settle, submission_key, unreadable
+from rootlocus_grader.run.batch import (Done, Job, Runner, settle, student_fingerprint,
+                                        submission_key, unreadable)
 from rootlocus_grader.errors import ClusterError
 from rootlocus_grader.run.pipeline import Batch, Executed, RunPlan, execute_submission
 from rootlocus_grader.run.layouts import read_submission_file
@@ -70,20 +71,24 @@ def dask_runner(address: str) -> Runner:
                 "machine) or check the address") from None
         futures: dict[Any, tuple[Job, str]] = {}
         try:
-            plan = client.scatter(batch.plan, broadcast=True, hash=False)
+            plans: dict[str, Any] = {}         # one scattered plan per airplane
             for job in pending:
+                own = batch.for_student(job.student_id)
                 try:
                     raw = read_submission_file(job.path)
                 except OSError as error:
-                    yield Done(job=job, key="", result=unreadable(batch, job, error))
+                    yield Done(job=job, key="", result=unreadable(own, job, error))
                     continue
-                key = submission_key(raw, fingerprint)
-                future = client.submit(run_remote, plan, raw, job.name, pure=False,
+                if own.variant not in plans:
+                    plans[own.variant] = client.scatter(own.plan, broadcast=True, hash=False)
+                key = submission_key(raw, student_fingerprint(fingerprint, own.variant))
+                future = client.submit(run_remote, plans[own.variant], raw, job.name, pure=False,
                                        key=f"rootlocus-grade-{job.name}-{key[:12]}")
                 futures[future] = (job, key)
             for future in distributed.as_completed(list(futures), loop=client.loop):
                 job, key = futures[future]
-                yield settle(batch, job, key, _outcome(distributed, job, future))
+                yield settle(batch.for_student(job.student_id), job, key,
+                             _outcome(distributed, job, future))
         finally:
             if futures:
                 client.cancel(list(futures), force=True)

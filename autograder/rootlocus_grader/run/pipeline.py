@@ -29,10 +29,10 @@ import importlib.metadata
 import json
 import os
 import secrets
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from nbformat import NotebookNode
@@ -84,6 +84,9 @@ from rootlocus_grader.prepare.sanitize import (
     read_submission,
     sanitize,
 )
+
+if TYPE_CHECKING:
+    from rootlocus.variants import Variant
 
 CACHE_DIR = ".private"
 MISSING_PAYLOAD = {"$missing": True}
@@ -498,7 +501,8 @@ def run_solution(lesson: Lesson, options: GradeOptions) -> tuple[References, Sub
     return references, result
 
 
-def require_full_marks(lesson: Lesson, solution: SubmissionResult) -> None:
+def require_full_marks(lesson: Lesson, solution: SubmissionResult,
+                       variant: Variant | None = None) -> None:
     """Raise :class:`ReleaseError` unless the solution's grade is full marks.
 
     Examples
@@ -517,16 +521,36 @@ def require_full_marks(lesson: Lesson, solution: SubmissionResult) -> None:
 
     short = [f"{q.question_id} ({q.status}: {q.message})" for q in solution.questions
              if q.points < q.max_points]
+    airplane = ""
+    if variant is not None:
+        from rootlocus.variants import decimal_text
+
+        airplane = (" with the airplane " + ", ".join(f"{name} = {decimal_text(value)}"
+                                                       for name, value in variant.values))
     raise ReleaseError(
-        f"the solution notebook {solution.source} scores {_number(solution.total)} of "
+        f"the solution notebook {solution.source}{airplane} scores {_number(solution.total)} of "
         f"{_number(solution.max_points)} points through the grading path, so nothing was "
         f"released; fix these questions: {'; '.join(short)}")
 
 
-def reference_answers(lesson: Lesson, options: GradeOptions, cache_dir: Path) -> References:
+def reference_answers(lesson: Lesson, options: GradeOptions, cache_dir: Path,
+                      variant: Variant | None = None) -> References:
     """The lesson's references, from the private cache in ``cache_dir`` or by running the
-    solution notebook (which must score full marks)."""
+    solution notebook (which must score full marks).
+
+    With ``variant``, the solution is run with that airplane in its ``flight-condition`` cell
+    (:func:`~rootlocus_grader.author.variants.with_variant`), and cached under a hash of the
+    lesson and the variant's values.
+    """
     key = lesson.fingerprint()
+    if variant is not None:
+        from rootlocus_grader.author.variants import variant_key, with_variant
+
+        digest = hashlib.sha256()
+        for part in (key, variant_key(variant)):
+            digest.update(part.encode() + b"\0")
+        key = digest.hexdigest()
+        lesson = replace(lesson, notebook=with_variant(lesson.notebook, variant))
     cache = cache_dir / CACHE_DIR / f"references-{key[:32]}.json"
     if cache.is_file():
         try:
@@ -536,13 +560,48 @@ def reference_answers(lesson: Lesson, options: GradeOptions, cache_dir: Path) ->
         except (ValueError, KeyError, TypeError):
             pass
     references, solution = run_solution(lesson, options)
-    require_full_marks(lesson, solution)
+    require_full_marks(lesson, solution, variant)
     cache.parent.mkdir(parents=True, exist_ok=True)
     os.chmod(cache.parent, 0o700)
     write_atomic(cache, json.dumps({"key": key, "lesson": str(lesson.path),
                                     "references": references.encoded,
                                     "cell_limits": dict(references.cell_limits)}), private=True)
     return references
+
+
+def variant_references(lesson: Lesson, variants: Sequence[Variant], options: GradeOptions,
+                       cache_dir: Path, *, jobs: int = 1,
+                       on_done: Callable[[], None] | None = None) -> dict[str, References]:
+    """The references of every distinct variant among ``variants``, by variant key
+    (:func:`~rootlocus_grader.author.variants.variant_key`): each from the private cache in
+    ``cache_dir`` or by running the solution with that airplane, ``jobs`` at a time (each
+    run is a kernel of the fork server, as a batch's submissions are).
+
+    Raises
+    ------
+    ReleaseError
+        When the solution does not score full marks for some variant (the message names it);
+        references already computed stay cached.
+    """
+    import concurrent.futures
+
+    from rootlocus_grader.author.variants import variant_key
+
+    distinct = {variant_key(v): v for v in variants}
+    out: dict[str, References] = {}
+    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+        futures = {pool.submit(reference_answers, lesson, options, cache_dir, variant): key
+                   for key, variant in distinct.items()}
+        try:
+            for future in concurrent.futures.as_completed(futures):
+                out[futures[future]] = future.result()
+                if on_done is not None:
+                    on_done()
+        except BaseException:
+            for future in futures:
+                future.cancel()
+            raise
+    return out
 
 
 def released_notebook(lesson: Lesson, references: References) -> NotebookNode:
@@ -587,6 +646,149 @@ def release_lesson(lesson: Lesson, out_dir: Path, options: GradeOptions,
     return target
 
 
+#: Distinct variants whose blank release is executed before a class release (see
+#: :func:`require_clean_blanks`).
+BLANK_SAMPLE = 3
+
+
+def require_clean_blanks(lesson: Lesson, releases: Mapping[str, StudentRelease],
+                         options: GradeOptions, *, sample: int = BLANK_SAMPLE,
+                         jobs: int = 1) -> int:
+    """Execute the blank student notebook of up to ``sample`` distinct variants (the smallest
+    and largest airplanes by their values first) and raise unless every cell runs clean.
+
+    Why a sample is enough: a variant's blank notebook differs from its solution notebook
+    only in the answer cells (stubs instead of solutions), and every cell of the solution
+    already ran with that variant's airplane when its references were computed (scoring full
+    marks). What only the blank runs is the stubs and the cells after them that read an
+    answer still ``...``; those do the same for every airplane.
+
+    Returns
+    -------
+    int
+        How many blank notebooks were executed.
+
+    Raises
+    ------
+    ReleaseError
+        Naming the variant, the cell and its error.
+    """
+    import concurrent.futures
+
+    from rootlocus_grader.author.variants import variant_key
+
+    distinct: dict[str, StudentRelease] = {}
+    for release in releases.values():
+        distinct.setdefault(variant_key(release.variant), release)
+    ordered = sorted(distinct.values(), key=lambda r: [float(v) for _, v in r.variant.values])
+    chosen: list[StudentRelease] = []
+    for release in (item for pair in zip(ordered, reversed(ordered)) for item in pair):
+        if len(chosen) < sample and all(release is not other for other in chosen):
+            chosen.append(release)
+
+    def run(release: StudentRelease) -> None:
+        _, execution = _run(release.released, lesson.answers, options,
+                            f"{lesson.name}-blank.ipynb", release.references.cell_limits)
+        failed = [cell for cell in execution.cells if cell.status != "ok"]
+        if failed:
+            from rootlocus.variants import decimal_text
+
+            airplane = ", ".join(f"{n} = {decimal_text(v)}" for n, v in release.variant.values)
+            raise ReleaseError(f"the blank student notebook of {lesson.name!r} with the airplane "
+                               f"{airplane} does not run clean: cell {failed[0].index + 1} "
+                               f"{failed[0].status} ({failed[0].detail}); nothing was released. "
+                               "A cell after an answer must work while the answer is still ...")
+
+    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+        for future in [pool.submit(run, release) for release in chosen]:
+            future.result()
+    return len(chosen)
+
+
+@dataclass(frozen=True)
+class ClassRelease:
+    """What a release per student wrote.
+
+    Attributes
+    ----------
+    notebooks
+        Student id -> the path of their notebook.
+    variants
+        How many distinct airplanes the class has.
+    blanks_run
+        How many distinct variants' blank notebooks were executed.
+    """
+
+    notebooks: Mapping[str, Path]
+    variants: int
+    blanks_run: int
+
+
+def release_class(lesson: Lesson, roster: Any, secret: str, out_dir: Path,
+                  options: GradeOptions, *, cache_dir: Path | None = None, jobs: int = 1,
+                  on_reference: Callable[[], None] | None = None) -> ClassRelease:
+    """Write one student notebook per roster student, each with the student's airplane, to
+    ``out_dir/LESSON/ID.ipynb`` (``ID`` the student's report name,
+    :func:`~rootlocus_grader.report.files.file_name` of the roster id).
+
+    Nothing is written unless the solution scores full marks for every distinct airplane of
+    the class (:func:`student_releases`) and the blank notebooks run clean
+    (:func:`require_clean_blanks`).
+
+    Parameters
+    ----------
+    lesson
+        A lesson whose check spec has a ``[variants]`` table.
+    roster
+        The class roster (:class:`~rootlocus_grader.run.roster.Roster`).
+    secret
+        The course secret (:func:`~rootlocus_grader.author.secret.read_secret`).
+    out_dir
+        Where the student notebooks go (nothing else is written there).
+    options
+        How to run notebooks.
+    cache_dir
+        A grading output directory whose private reference cache may be used and filled
+        (never ``out_dir``); ``None`` computes the references in a temporary directory.
+    jobs
+        Solutions run at a time.
+    on_reference
+        Called as each variant's references are ready.
+
+    Raises
+    ------
+    LessonError
+        If the lesson has no ``[variants]`` table or no ``flight-condition`` cell.
+    ReleaseError
+        When a variant's solution does not score full marks, or a blank does not run clean.
+    """
+    import tempfile
+
+    import nbformat
+
+    from rootlocus_grader.author.variants import class_variants, load_variants, variant_key
+    from rootlocus_grader.report.files import file_name
+
+    family = load_variants(lesson.spec_path)
+    if family is None:
+        raise LessonError(f"lesson {lesson.name!r} has no [variants] table in its check spec, "
+                          "so every student gets the same notebook; release it without --roster")
+    variants = class_variants([s.student_id for s in roster.students], secret, family)
+    with tempfile.TemporaryDirectory(prefix="rootlocus-release-") as scratch:
+        cache = cache_dir if cache_dir is not None else Path(scratch)
+        releases = student_releases(lesson, variants, options, cache, jobs=jobs,
+                                    on_done=on_reference)
+        blanks = require_clean_blanks(lesson, releases, options, jobs=jobs)
+    written = {}
+    for student, release in releases.items():
+        target = out_dir / lesson.name / f"{file_name(student)}.ipynb"
+        write_atomic(target, nbformat.writes(release.released))
+        written[student] = target
+    return ClassRelease(notebooks=written,
+                        variants=len({variant_key(v) for v in variants.values()}),
+                        blanks_run=blanks)
+
+
 # ----------------------------------------------------------------------------- submissions
 
 @dataclass(frozen=True)
@@ -614,18 +816,69 @@ class RunPlan:
 
 
 @dataclass(frozen=True)
-class Batch:
-    """What grading a batch needs, prepared once: lesson, its checks, release and references."""
+class StudentRelease:
+    """One student's own release of a lesson whose airplane differs from student to student.
 
-    lesson: Lesson
+    Attributes
+    ----------
+    variant
+        The student's variant.
+    released
+        The student notebook with the student's ``flight-condition`` cell, as released to them.
+    references
+        The references of that variant.
+    """
+
+    variant: Variant
     released: NotebookNode = field(repr=False)
     references: References = field(repr=False)
+
+
+@dataclass(frozen=True)
+class Batch:
+    """What grading a batch needs, prepared once: lesson, its checks, release and references.
+
+    For a lesson with a ``[variants]`` table, ``released`` and ``references`` are None and
+    ``students`` holds each student's own release; :meth:`for_student` gives the batch of one
+    student. No submission of such a lesson is ever judged against the nominal airplane.
+    """
+
+    lesson: Lesson
+    released: NotebookNode | None = field(repr=False)
+    references: References | None = field(repr=False)
     options: GradeOptions
     checks: Mapping[str, Any] = field(repr=False)
+    students: Mapping[str, StudentRelease] = field(default_factory=dict, repr=False)
+    variant: str = ""
+    """The variant key of the student this batch is for (``""`` when all share one release)."""
+
+    def for_student(self, student_id: str) -> Batch:
+        """The batch of one student: their own release and references for a variant lesson,
+        this batch for any other.
+
+        Raises
+        ------
+        LessonError
+            For a variant lesson and a student without a release (not on the roster).
+        """
+        if not self.students:
+            return self
+        own = self.students.get(student_id)
+        if own is None:
+            raise LessonError(f"{student_id!r} has no airplane of their own in lesson "
+                              f"{self.lesson.name!r} (not on the roster); a submission of a "
+                              "lesson with variants is graded only for its student's airplane")
+        from rootlocus_grader.author.variants import variant_key
+
+        return replace(self, released=own.released, references=own.references, students={},
+                       variant=variant_key(own.variant))
 
     @property
     def plan(self) -> RunPlan:
         """The part of the batch that runs submissions (no reference value in it)."""
+        if self.released is None or self.references is None:
+            raise LessonError(f"lesson {self.lesson.name!r} gives every student an airplane of "
+                              "their own; run each submission with for_student(student id)")
         return RunPlan(released=self.released, answers=self.lesson.answers, options=self.options,
                        locked_limits=self.references.cell_limits)
 
@@ -635,6 +888,35 @@ def prepare_batch(lesson: Lesson, options: GradeOptions, out_dir: Path) -> Batch
     references = reference_answers(lesson, options, out_dir)
     return Batch(lesson=lesson, released=released_notebook(lesson, references),
                  references=references, options=options, checks=_checks(lesson))
+
+
+def student_releases(lesson: Lesson, variants: Mapping[str, Variant], options: GradeOptions,
+                     cache_dir: Path, *, jobs: int = 1,
+                     on_done: Callable[[], None] | None = None) -> dict[str, StudentRelease]:
+    """Each student's own release and references (student id -> :class:`StudentRelease`);
+    the solution runs once per distinct variant (:func:`variant_references`) and must score
+    full marks for each."""
+    from rootlocus_grader.author.variants import variant_key, with_variant
+
+    references = variant_references(lesson, list(variants.values()), options, cache_dir,
+                                    jobs=jobs, on_done=on_done)
+    blanks: dict[str, NotebookNode] = {}
+    out = {}
+    for student, variant in variants.items():
+        key = variant_key(variant)
+        if key not in blanks:
+            blanks[key] = with_variant(released_notebook(lesson, references[key]), variant)
+        out[student] = StudentRelease(variant=variant, released=blanks[key],
+                                      references=references[key])
+    return out
+
+
+def prepare_variant_batch(lesson: Lesson, options: GradeOptions, out_dir: Path,
+                          variants: Mapping[str, Variant], *, jobs: int = 1) -> Batch:
+    """The batch of a lesson with variants: every student's own release and references."""
+    return Batch(lesson=lesson, released=None, references=None, options=options,
+                 checks=_checks(lesson),
+                 students=student_releases(lesson, variants, options, out_dir, jobs=jobs))
 
 
 @dataclass(frozen=True)
@@ -803,6 +1085,20 @@ def judge_submission(batch: Batch, executed: Executed, *, source: str) -> Submis
                             executed=_without_probes(executed.execution.notebook,
                                                      executed.instrumented),
                             attempts=executed.attempts, limits=executed.execution.limits)
+
+
+def encoded_answers(executed: Executed) -> dict[str, dict[str, Any]]:
+    """A run submission's answers as its kernel encoded them: question id -> variable ->
+    payload, for each question whose grader cell reported (nothing decoded or judged here)."""
+    if executed.instrumented is None or executed.execution is None:
+        return {}
+    out: dict[str, dict[str, Any]] = {}
+    for probe in executed.instrumented.probes:
+        snapshot = read_probe(executed.execution.notebook, probe, executed.instrumented.nonce)
+        if not snapshot.problem:
+            out[probe.question_id] = {name: snapshot.values.get(name, MISSING_PAYLOAD)
+                                      for name in probe.names}
+    return out
 
 
 def grade_notebook(batch: Batch, raw: bytes, *, name: str, source: str) -> SubmissionResult:
