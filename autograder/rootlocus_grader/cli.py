@@ -228,12 +228,19 @@ def _add_similarity(commands) -> None:  # type: ignore[no-untyped-def]
                             help="directory for similarity.html and similarity.json")
     similarity.add_argument("--threshold", type=_share, default=THRESHOLD, metavar="SCORE",
                             help=f"flag pairs scoring at least this (default {THRESHOLD:g})")
+    similarity.add_argument("--roster", type=Path, default=None, metavar="ROSTER.csv",
+                            help="name students by the class roster, as grade finds them "
+                                 "(files of anyone not on it are skipped)")
 
 
 def _similarity(args: argparse.Namespace, stdout: TextIO) -> int:
     from rootlocus_grader.integrity.classroom import similarity_job
 
-    job = similarity_job(args.lesson, args.submissions, args.out, threshold=args.threshold)
+    from rootlocus_grader.run.roster import read_roster
+
+    roster = read_roster(args.roster) if args.roster is not None else None
+    job = similarity_job(args.lesson, args.submissions, args.out, threshold=args.threshold,
+                         roster=roster)
     flagged = job.report.flagged
     print(f"compared {len(job.report.documents)} submissions ({len(job.skipped)} skipped); "
           f"{len(flagged)} of {len(job.report.pairs)} pairs score {args.threshold:g} or more",

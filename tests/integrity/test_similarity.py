@@ -110,3 +110,22 @@ def test_bad_inputs_get_clear_errors(tmp_path):
                 stdout=sys.stdout, stderr=err) == 1
     err.close()
     assert "holds 0 readable notebook(s)" in (tmp_path / "err.txt").read_text()
+
+
+def test_the_roster_names_the_students_and_leaves_out_anyone_else(generated_class, tmp_path):
+    members, out, _ = generated_class
+    submissions = out.parent / "submissions"
+    kept = [m.name for m in members][1:]
+    roster = tmp_path / "roster.csv"
+    roster.write_text("student_id,name,email,section\n"
+                      + "".join(f"{name},Ms {name.title()},,A\n" for name in kept))
+    report_dir = tmp_path / "report"
+    assert main(["similarity", str(LESSON), str(submissions), "--out", str(report_dir),
+                 "--roster", str(roster)], stdout=open(tmp_path / "out.txt", "w"),
+                stderr=sys.stderr) == 0
+    report = json.loads((report_dir / "similarity.json").read_text())
+    names = {p["first"] for p in report["pairs"]} | {p["second"] for p in report["pairs"]}
+    assert names == {f"Ms {name.title()} ({name})" for name in kept}
+    skipped = {s["path"]: s["reason"] for s in report["skipped"]}
+    assert set(skipped) == {f"{members[0].name}.ipynb", "broken.ipynb"}
+    assert skipped[f"{members[0].name}.ipynb"].startswith("not on the roster")

@@ -18,6 +18,7 @@ from rootlocus_grader.integrity.page import integrity_page
 from rootlocus_grader.integrity.similarity import (THRESHOLD, SimilarityReport, answer_document,
                                                    similarity_report, starter_document)
 from rootlocus_grader.prepare.sanitize import read_submission
+from rootlocus_grader.run.roster import Roster
 
 #: Largest submission read, in bytes (a notebook's answer code is small; outputs may not be).
 MAX_BYTES = 50 * 1024 * 1024
@@ -43,8 +44,33 @@ class SimilarityJob:
     json: Path
 
 
+def roster_labels(submissions: Path, roster: Roster, lesson_file: str
+                  ) -> tuple[dict[Path, str], dict[Path, str]]:
+    """Who each notebook under ``submissions`` belongs to, by the roster (as ``grade`` finds
+    it, :func:`rootlocus_grader.run.manifest.assign`).
+
+    Returns
+    -------
+    (labels, reasons)
+        Resolved path -> ``"Name (student id)"`` for each student's graded notebook, and
+        resolved path -> why any other notebook is left out (not on the roster, a duplicate).
+    """
+    from rootlocus_grader.run.layouts import collect
+    from rootlocus_grader.run.manifest import TO_GRADE, assign
+
+    labels: dict[Path, str] = {}
+    reasons: dict[Path, str] = {}
+    for entry in assign(collect([submissions]), roster, lesson_file):
+        where = entry.found.path.resolve()
+        if entry.status == TO_GRADE:
+            labels[where] = f"{entry.student_name} ({entry.student_id})"
+        else:
+            reasons[where] = entry.reason
+    return labels, reasons
+
+
 def similarity_job(lesson_path: Path, submissions: Path, out: Path, *,
-                   threshold: float = THRESHOLD) -> SimilarityJob:
+                   threshold: float = THRESHOLD, roster: Roster | None = None) -> SimilarityJob:
     """Rank a class's submissions by similar answer code and write the instructor's report.
 
     Parameters
@@ -58,6 +84,9 @@ def similarity_job(lesson_path: Path, submissions: Path, out: Path, *,
         The folder for ``similarity.html`` and ``similarity.json`` (created if needed).
     threshold
         The score from which a pair is flagged.
+    roster
+        The class roster: students are then named ``"Name (student id)"`` as ``grade`` finds
+        them (:func:`roster_labels`), and notebooks of anyone not on it are skipped.
 
     Raises
     ------
@@ -75,6 +104,8 @@ def similarity_job(lesson_path: Path, submissions: Path, out: Path, *,
     question_ids = list(lesson.question_ids)
     documents: dict[str, str] = {}
     skipped: list[tuple[str, str]] = []
+    labels, reasons = (roster_labels(submissions, roster, lesson.path.name) if roster is not None
+                       else ({}, {}))
     for path in sorted(submissions.rglob("*.ipynb")):
         relative = path.relative_to(submissions).as_posix()
         if any(part.startswith(".") for part in path.relative_to(submissions).parts):
@@ -93,7 +124,11 @@ def similarity_job(lesson_path: Path, submissions: Path, out: Path, *,
         except MalformedSubmissionError as error:
             skipped.append((relative, str(error)))
             continue
-        documents[relative.removesuffix(".ipynb")] = answer_document(notebook, question_ids)
+        if roster is not None and path.resolve() not in labels:
+            skipped.append((relative, reasons.get(path.resolve(), "not on the roster")))
+            continue
+        name = labels[path.resolve()] if roster is not None else relative.removesuffix(".ipynb")
+        documents[name] = answer_document(notebook, question_ids)
     if len(documents) < 2:
         raise IntegrityError(f"{str(submissions)!r} holds {len(documents)} readable notebook(s); "
                              "a similarity report compares at least two")

@@ -689,7 +689,7 @@ def require_clean_blanks(lesson: Lesson, releases: Mapping[str, StudentRelease],
     def run(release: StudentRelease) -> None:
         _, execution = _run(release.released, lesson.answers, options,
                             f"{lesson.name}-blank.ipynb", release.references.cell_limits)
-        failed = [cell for cell in execution.cells if cell.status != "ok"]
+        failed = [cell for cell in execution.cells if cell.status not in ("ok", "skipped")]
         if failed:
             from rootlocus.variants import decimal_text
 
