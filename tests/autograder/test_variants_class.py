@@ -265,10 +265,10 @@ def test_an_edited_airplane_is_restored_flagged_and_graded_for_the_students_own(
         result, row = graded["results"][student], graded["grades"][student]
         assert result["status"] == "tampered" and row["status"] == "tampered"
         assert result["total"] == result["max"]
-        assert "the cell giving your airplane ('flight-condition'" in result["message"]
-        assert "the cell giving your airplane" in row["message"]
+        assert "cell giving your airplane ('flight-condition'" in result["message"]
+        assert "cell giving your airplane" in row["message"]
         feedback = (graded["out"] / "feedback" / f"{student}.html").read_text()
-        assert "the cell giving your airplane" in feedback
+        assert "cell giving your airplane" in feedback
 
 
 def test_blank_and_wrong_lesson_notebooks(graded):
