@@ -101,6 +101,9 @@ def _value(symbolic) -> float:
 
 
 CLAIMS = [
+    # Lessons 1 and 3 to 6 fly the student's own airplane: the numbers of that airplane are printed by
+    # given cells, not typed, and tests/lessons/test_variants.py checks the printed ones for three
+    # airplanes. What stays typed is the lecture's: its quartic (lesson 2 works on it) and its tables.
     # lesson 1
     Claim("01", r"$\zeta_P = 0.0692$", "0.0692", lambda: _lecture_modes().phugoid.damping_ratio),
     Claim("01", r"$\omega_{n_P} = 0.1228$", "0.1228", lambda: _lecture_modes().phugoid.natural_frequency),
@@ -112,9 +115,6 @@ CLAIMS = [
           lambda: 100 * abs(0.0678 / _lecture_modes().phugoid.damping_ratio - 1)),
     Claim("01", "are 2 % and 1 % away", "1",
           lambda: 100 * abs(0.124 / _lecture_modes().phugoid.natural_frequency - 1)),
-    Claim("01", "differ in speed by a factor of about 25", "25",
-          lambda: (_example_modes().short_period.natural_frequency
-                   / _example_modes().phugoid.natural_frequency), slack=1.0),
     # lesson 2
     Claim("02", r"all from $\sigma_c = -2.57/4 = -0.6425$", "-0.6425",
           lambda: float(rl.evans_rules(_quartic_loop(0)).centroid)),
@@ -127,44 +127,12 @@ CLAIMS = [
     Claim("02", r"a very large $a_1 \approx 24.8$", "24.8", lambda: _crossing_gains(_quartic_loop(1))[-1]),
     Claim("02", r"at $a_1 \approx 2.33$ it becomes", "2.33", lambda: _breakaway(_quartic_loop(1), +1)[1]),
     Claim("02", r"(the break-in at $-0.126$)", "-0.126", lambda: _breakaway(_quartic_loop(1), +1)[0]),
-    # lesson 3
-    Claim("03", r"two real roots, at $M_q = -1.301$", "-1.301", lambda: float(_condition()[M_q])),
-    Claim("03", r"and at $-1.236$", "-1.236",
-          lambda: sorted(np.roots(_numeric_loop(_delta(), M_alpha).den_array).real)[1]),
-    Claim("03", r"close to $-L_\alpha/V_N = -1.25$", "-1.25", lambda: _value(-L_alpha / V_N)),
-    Claim("03", r"$(M_q - L_\alpha/V_N)/2 = -1.2755$", "-1.2755",
-          lambda: float(rl.evans_rules(_numeric_loop(_delta(), M_alpha)).centroid)),
-    Claim("03", r"the slow roots are real ($0$ and $-0.033$)", "-0.033",
-          lambda: sorted(np.roots(_numeric_loop(_delta(), M_alpha).den_array).real)[2]),
-    Claim("03", r"$M_\alpha = -M_q L_\alpha/V_N \approx +1.63$ instead", "+1.63",
-          lambda: _value(-M_q * L_alpha / V_N)),
-    Claim("03", r"(the break-in at $M_q \approx -6.9$)", "-6.9",
-          lambda: _breakaway(_numeric_loop(_delta(), M_q), -1, left_of=-1.0)[1]),
-    Claim("03", r"actual airplane, $k = M_\alpha = -7.988$", "-7.988", lambda: float(_condition()[M_alpha])),
     # lesson 4
-    Claim("04", r"$-D_V/2 = -0.0093$", "-0.0093", lambda: _value(-D_V / 2)),
-    Claim("04", "Here the approximation is excellent (0.03 % in frequency)", "0.03",
-          lambda: 100 * abs(_value(rl.second_order_parameters(rl.short_period_polynomial())[0])
-                            / _example_modes().short_period.natural_frequency - 1)),
-    Claim("04", "both the frequency and the decay rate $\\zeta\\omega_n$ are about 10 % too high", "10",
-          lambda: 100 * (_value(sp.sqrt(rl.phugoid_polynomial().all_coeffs()[-1]))
-                         / _example_modes().phugoid.natural_frequency - 1), slack=1.0),
-    Claim("04", "decay rate $\\zeta\\omega_n$ are about 10 % too high", "10",
-          lambda: 100 * (_value(D_V / 2) / (_example_modes().phugoid.damping_ratio
-                                            * _example_modes().phugoid.natural_frequency) - 1), slack=1.0),
-    Claim("04", r"leaves the real axis at $M_\alpha \approx -0.00065$", "-0.00065",
-          lambda: _breakaway(_numeric_loop(rl.short_period_polynomial(), M_alpha), -1)[1]),
-    Claim("04", r"$M_\alpha = -M_q L_\alpha/V_N \approx +1.63$ 1/s²: in the", "+1.63",
-          lambda: _value(-M_q * L_alpha / V_N)),
-    Claim("04", r"reach the real axis at $M_q \approx -6.9$ 1/s", "-6.9",
-          lambda: _breakaway(_numeric_loop(rl.short_period_polynomial(), M_q), -1)[1]),
     Claim("04", r"with $\zeta \approx 0.3$ the two differ by 5 %", "5",
           lambda: 100 * (1 / math.sqrt(1 - 0.3**2) - 1)),
     Claim("04", r"with $\zeta = 0.44$ by 11 %", "11", lambda: 100 * (1 / math.sqrt(1 - 0.44**2) - 1)),
     Claim("04", r"(the inertia rows: $2.3\sqrt2 \approx 3.25$)", "3.25", lambda: 2.3 * math.sqrt(2)),
     # lesson 5
-    Claim("05", "its zero sits at $-1.09$", "-1.09",
-          lambda: float(np.roots(rl.pitch_rate_loop().subs(_condition()).num_array)[0].real)),
     Claim("05", "(about 5 % in a second-order step response)", "5",
           lambda: 100 * math.exp(-math.pi * 0.7 / math.sqrt(1 - 0.7**2))),
 ]
@@ -213,13 +181,13 @@ def test_lesson_4_q1_periods_differ_by_less_than_a_tenth_of_a_percent_but_more_t
     assert 1e-4 < ratio < 1e-3                        # rtol 1e-4 tells them apart
 
 
-def test_lesson_5_full_model_gain_differs_from_the_design_gain_in_the_fourth_figure():
+def test_lesson_5_full_model_gain_differs_from_the_design_gain_by_well_under_a_percent():
     from scipy.optimize import brentq
 
     from rootlocus.aircraft import L_dE, M_dE
     from rootlocus.feedback import siso_transfer_function
 
-    assert "`K_full` differs from `K_design` only in the fourth" in _markdown("05")
+    assert "`K_full` differs from `K_design` by well under one per cent" in _markdown("05")
     loop = rl.pitch_rate_loop().subs(_condition())
     gain = sp.Symbol("K")
     _, b1, b0 = loop.closed_loop_polynomial(gain).all_coeffs()
@@ -234,4 +202,4 @@ def test_lesson_5_full_model_gain_differs_from_the_design_gain_in_the_fourth_fig
 
     k_full = brentq(lambda k: zeta_sp(k) - 0.7, -0.8, 0.0, xtol=1e-12)
     (k_design,) = design
-    assert f"{k_full:.3g}" == f"{k_design:.3g}" and f"{k_full:.4g}" != f"{k_design:.4g}"
+    assert abs(k_full / k_design - 1) < 0.005          # for three other airplanes: test_variants.py
