@@ -22,7 +22,7 @@ import sympy as sp
 
 import rootlocus as rl
 from rootlocus import OpenLoop, s
-from rootlocus.aircraft import D_V, L_alpha, M_alpha, M_q, V_N
+from rootlocus.aircraft import D_V, L_alpha, V_N
 from rootlocus.routh import stable_gain_range
 
 LESSONS = Path(__file__).resolve().parents[2] / "lessons"
@@ -53,26 +53,9 @@ def _condition():
     return rl.example_flight_condition()
 
 
-def _numeric_loop(poly, k) -> OpenLoop:
-    d, n = rl.split(poly, k)
-    others = {x: v for x, v in _condition().items() if x != k}
-    exact = OpenLoop(num=n, den=d).subs(others)
-    return OpenLoop.from_coeffs(num=exact.num_array, den=exact.den_array)
-
-
-@cache
-def _delta():
-    return rl.characteristic_polynomial(rl.longitudinal_matrix())
-
-
 @cache
 def _lecture_modes():
     return rl.longitudinal_modes(rl.example_quartic())
-
-
-@cache
-def _example_modes():
-    return rl.longitudinal_modes(rl.characteristic_polynomial(rl.longitudinal_matrix().subs(_condition())))
 
 
 def _quartic_loop(coefficient: int) -> OpenLoop:
@@ -127,6 +110,8 @@ CLAIMS = [
     Claim("02", r"a very large $a_1 \approx 24.8$", "24.8", lambda: _crossing_gains(_quartic_loop(1))[-1]),
     Claim("02", r"at $a_1 \approx 2.33$ it becomes", "2.33", lambda: _breakaway(_quartic_loop(1), +1)[1]),
     Claim("02", r"(the break-in at $-0.126$)", "-0.126", lambda: _breakaway(_quartic_loop(1), +1)[0]),
+    # lesson 3
+    Claim("03", "the constant term comes out near 0.148 instead of 0.145", "0.148", lambda: 0.124**2 * 3.1**2),
     # lesson 4
     Claim("04", r"with $\zeta \approx 0.3$ the two differ by 5 %", "5",
           lambda: 100 * (1 / math.sqrt(1 - 0.3**2) - 1)),

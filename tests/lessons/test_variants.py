@@ -21,7 +21,6 @@ from pathlib import Path
 import nbformat
 import numpy as np
 import pytest
-import sympy as sp
 from nbclient import NotebookClient
 
 import rootlocus as rl
