@@ -388,6 +388,13 @@ def _grade(lesson_path: Path, submissions: Sequence[Path], out: Path,  # type: i
             line += (f"; nothing handed in by {', '.join(absent[:5])}"
                      + (f" and {len(absent) - 5} more" if len(absent) > 5 else ""))
         print(line, file=stdout)
+    if secret is None and roster is None:
+        from rootlocus_grader.author.variants import load_variants
+
+        if load_variants(lesson.spec_path) is not None:
+            print(f"{lesson.name} has a [variants] table, but no --roster and --secret were "
+                  "given: graded for the nominal airplane, as released without a roster",
+                  file=stdout)
     if secret is not None and (out / "integrity.html").is_file():
         from rootlocus_grader.run.variants import INTEGRITY_PAGE
 
@@ -531,9 +538,10 @@ def _release(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     for path in args.lessons:
         lesson = load_lesson(path)
         if load_variants(lesson.spec_path) is not None:
-            raise GraderError(f"lesson {lesson.name!r} gives every student an airplane of their "
-                              "own ([variants] in its check spec): release it with --roster "
-                              "ROSTER.csv --secret FILE, one notebook per student")
+            print(f"{lesson.name}: its check spec has a [variants] table, but no --roster and "
+                  "--secret were given, so this is one notebook of the nominal airplane (for "
+                  "practice); release with --roster ROSTER.csv --secret FILE to give every "
+                  "student an airplane of their own", file=stdout)
     bar = tqdm(total=len(args.lessons), desc="release", unit="lesson", file=stderr,
                disable=not stderr.isatty(), bar_format="{desc}: {n}/{total} lessons |{bar}| "
                "{elapsed}<{remaining} {postfix}")

@@ -1,6 +1,6 @@
 """A class of 50 with an airplane each, end to end: release, hand in, grade, copied values.
 
-The lesson is a copy of lesson 1 whose check spec varies only the airspeed, over two values,
+The lesson is lesson 1 with a check spec that varies only the airspeed, over two values,
 so the 50 students share two airplanes and the reference cache by variant is exercised; one
 batch is graded once (module-scoped) and every assertion reads it.
 """
@@ -10,7 +10,6 @@ from __future__ import annotations
 import copy
 import csv
 import json
-import shutil
 from pathlib import Path
 
 import nbformat
@@ -31,27 +30,20 @@ SECRET = "the instructor's secret for the class tests"
 FAMILY = VariantFamily(ranges=(ParameterRange(V_N, "100", "101", "1"),))
 VARIANTS = '\n[variants]\nV_N = { low = "100", high = "101", step = "1" }\n'
 STUDENTS = [f"s{i:02d}" for i in range(1, 51)]
-SPLIT = "\n\nF_sym = rl.longitudinal_matrix()"
 
 
 def build_lesson(folder: Path) -> Path:
-    """Lesson 1 with a [variants] table, its flight-condition cell defining only condition."""
+    """Lesson 1 whose [variants] table varies the airspeed only, over two values."""
     notebook = nbformat.read(str(SOURCE), as_version=4)
-    (position,) = [i for i, cell in enumerate(notebook.cells)
-                   if nbgrader(cell).get("grade_id") == VARIANT_CELL_ID]
-    given = notebook.cells[position]
-    head, tail = given.source.split(SPLIT)
-    given.source = head.split("\n")[0]                     # condition = rl.example_flight_condition()
-    rest = copy.deepcopy(given)
-    rest.source = SPLIT.strip() + tail
-    rest.metadata["nbgrader"]["grade_id"] = "flight-matrices"
-    rest["id"] = "flight-matrices"
-    notebook.cells.insert(position + 1, rest)
+    (given,) = [cell for cell in notebook.cells
+                if nbgrader(cell).get("grade_id") == VARIANT_CELL_ID]
+    assert given.source.strip().endswith("condition = rl.example_flight_condition()")
     folder.mkdir(parents=True, exist_ok=True)
     target = folder / SOURCE.name
     nbformat.write(notebook, str(target))
-    spec = SOURCE.with_name(SOURCE.name.replace(".ipynb", ".checks.toml"))
-    (folder / spec.name).write_text(spec.read_text() + VARIANTS)
+    spec = SOURCE.with_name(SOURCE.name.replace(".ipynb", ".checks.toml")).read_text()
+    head, _, _ = spec.partition("\n[variants]\n")         # the table is the spec's last
+    (folder / target.name.replace(".ipynb", ".checks.toml")).write_text(head + VARIANTS)
     return target
 
 

@@ -1,9 +1,11 @@
 """A class's airplanes in a batch: each student's variant, their answers kept privately, and the
 instructor's copied-values report.
 
-For a lesson whose check spec has a ``[variants]`` table, :func:`class_variants_of` draws every
-student's airplane from the roster id and the course secret (a lesson with variants is never
-graded without both, nor against the nominal airplane). While the batch runs, each submission's
+For a lesson whose check spec has a ``[variants]`` table, graded with the roster and the course
+secret, :func:`class_variants_of` draws every student's airplane from the roster id and the
+secret; no submission is then judged against the nominal airplane (a file of anyone not on the
+roster is skipped). Graded with neither, such a lesson is graded for its nominal airplane, as
+released without a roster (for practice). While the batch runs, each submission's
 answers, as its kernel encoded them, are kept in ``OUT/.private/answers/`` (0600, like the
 reference cache). Once the batch is done, :func:`copied_values_report` looks over the class for
 submissions whose answers fit another student's airplane better than their own
@@ -71,17 +73,20 @@ class ClassVariants:
 
 def class_variants_of(lesson: Lesson, roster: Roster | None, secret: str | None,
                       student_ids: Sequence[str]) -> ClassVariants | None:
-    """The students' airplanes for a lesson with a ``[variants]`` table, None for any other.
+    """The students' airplanes for a lesson with a ``[variants]`` table graded with a roster
+    and the course secret; None for any other lesson, and for a lesson with variants graded
+    with neither (then every submission is graded for the nominal airplane, as the notebook
+    released without a roster has it).
 
     Raises
     ------
     RosterError, SecretError
-        For a lesson with variants graded without a roster or without the course secret.
+        For a lesson with variants graded with only one of the roster and the secret.
     VariantSpecError
         For an invalid ``[variants]`` table.
     """
     family = load_variants(lesson.spec_path)
-    if family is None:
+    if family is None or (roster is None and secret is None):
         return None
     if roster is None:
         raise RosterError(f"lesson {lesson.name!r} gives every student an airplane of their own "
