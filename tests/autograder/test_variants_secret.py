@@ -128,3 +128,75 @@ def test_variant_keys_tell_airplanes_apart():
     assert variant_key(a) == variant_key(variant_for("ann", SECRET))
     assert (variant_key(a) == variant_key(b)) == (a.values == b.values)
     assert all(isinstance(value, sympy.Rational) for _, value in a.values)
+
+
+LESSON_1 = ROOT / "lessons" / "01_modes_of_motion.ipynb"
+
+
+def _roster(tmp_path: Path) -> Path:
+    roster = tmp_path / "roster.csv"
+    roster.write_text("student_id,name,email,section\nann,Ann A,ann@uni.example,A\n")
+    return roster
+
+
+def _secret(tmp_path: Path) -> Path:
+    secret = tmp_path / "course.secret"
+    secret.write_text(SECRET)
+    secret.chmod(0o600)
+    return secret
+
+
+def test_lesson_one_declares_variants_and_has_its_flight_condition_cell():
+    from rootlocus_grader.author.variants import load_variants
+
+    assert load_variants(LESSON_1.with_name("01_modes_of_motion.checks.toml")) is not None
+    lesson = nbformat.read(str(LESSON_1), as_version=4)
+    done = with_variant(lesson, variant_for("ann", SECRET))
+    assert sum(cell.source == variant_source(variant_for("ann", SECRET))
+               for cell in done.cells) == 1
+
+
+def test_grading_a_variant_lesson_with_a_roster_but_no_secret_is_refused(tmp_path, capsys):
+    submissions = tmp_path / "subs"
+    submissions.mkdir()
+    nbformat.write(nbformat.read(str(LESSON_1), as_version=4), str(submissions / "ann.ipynb"))
+    code = main(["grade", str(LESSON_1), str(submissions), "--out", str(tmp_path / "out"),
+                 "--roster", str(_roster(tmp_path)), "--sandbox", "none"])
+    assert code == 1
+    assert "drawn from the course secret: give --secret FILE" in capsys.readouterr().err
+    assert not (tmp_path / "out" / "results").exists()
+
+
+def test_grading_a_variant_lesson_with_a_secret_but_no_roster_is_refused(tmp_path, capsys):
+    submissions = tmp_path / "subs"
+    submissions.mkdir()
+    nbformat.write(nbformat.read(str(LESSON_1), as_version=4), str(submissions / "ann.ipynb"))
+    code = main(["grade", str(LESSON_1), str(submissions), "--out", str(tmp_path / "out"),
+                 "--secret", str(_secret(tmp_path)), "--sandbox", "none"])
+    assert code == 1
+    assert "graded only with the class roster" in capsys.readouterr().err
+
+
+def test_a_release_per_student_needs_both_roster_and_secret(tmp_path, capsys):
+    code = main(["release", str(LESSON_1), "--out", str(tmp_path / "r"),
+                 "--roster", str(_roster(tmp_path)), "--sandbox", "none"])
+    assert code == 1
+    assert "--roster and --secret go together" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()
+
+
+def test_a_world_readable_secret_stops_a_release_before_anything_runs(tmp_path, capsys):
+    secret = _secret(tmp_path)
+    secret.chmod(0o644)
+    code = main(["release", str(LESSON_1), "--out", str(tmp_path / "r"), "--roster",
+                 str(_roster(tmp_path)), "--secret", str(secret), "--sandbox", "none"])
+    assert code == 1
+    assert "chmod 600" in capsys.readouterr().err
+
+
+def test_the_gradescope_bundle_refuses_a_lesson_with_variants(tmp_path, capsys):
+    code = main(["gradescope", str(LESSON_1), "--out", str(tmp_path / "a.zip"),
+                 "--sandbox", "none"])
+    assert code == 1
+    assert "grade --roster --secret instead" in capsys.readouterr().err
+    assert not (tmp_path / "a.zip").exists()
