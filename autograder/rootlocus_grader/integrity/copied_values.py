@@ -140,18 +140,34 @@ def copied_values(student: str, answers: Mapping[str, Mapping[str, Any]],
     IntegrityError
         If the student has no references in ``class_references`` or ``min_evidence`` < 1.
     """
+    _require(student, class_references, min_evidence)
+    units = _units(questions)
+    keys = {other: [_key(unit, refs) for unit in units]
+            for other, refs in class_references.items()}
+    return _copied(student, answers, class_references, units, keys, min_evidence)
+
+
+def _require(student: str, class_references: Mapping[str, Any], min_evidence: Any) -> None:
     if student not in class_references:
         raise IntegrityError(f"there are no references for student {student!r}; give the "
                              "references of every variant of the class, keyed by student id")
     if isinstance(min_evidence, bool) or not isinstance(min_evidence, int) or min_evidence < 1:
         raise IntegrityError(f"min_evidence is {min_evidence!r}; give a positive integer")
-    units = _units(questions)
+
+
+def _copied(student: str, answers: Mapping[str, Mapping[str, Any]],
+            class_references: Mapping[str, Mapping[str, Mapping[str, Any]]],
+            units: Sequence[_Unit], keys: Mapping[str, Sequence[str]],
+            min_evidence: int) -> CopiedValues | None:
     own_refs = class_references[student]
-    own_keys = [_key(unit, own_refs) for unit in units]
+    own_keys = keys[student]
+    own = [_judge(unit, answers, own_refs) for unit in units]
+    if sum(fraction < 1.0 for fraction, _ in own) < min_evidence:
+        return None              # too few answers wrong for the own airplane to be evidence
     verdicts: dict[tuple[int, str], tuple[float, str]] = {}
 
-    def verdict(index: int, refs: Mapping[str, Mapping[str, Any]]) -> tuple[float, str]:
-        memo = (index, _key(units[index], refs))
+    def verdict(index: int, refs: Mapping[str, Mapping[str, Any]], key: str) -> tuple[float, str]:
+        memo = (index, key)
         if memo not in verdicts:
             verdicts[memo] = _judge(units[index], answers, refs)
         return verdicts[memo]
@@ -164,11 +180,12 @@ def copied_values(student: str, answers: Mapping[str, Mapping[str, Any]],
         fits_source: list[Evidence] = []
         fits_own = compared = 0
         for index, unit in enumerate(units):
-            if _key(unit, refs) == own_keys[index]:
+            key = keys[other][index]
+            if key == own_keys[index]:
                 continue
             compared += 1
-            own_fraction, own_text = verdict(index, own_refs)
-            other_fraction, other_text = verdict(index, refs)
+            own_fraction, own_text = own[index]
+            other_fraction, other_text = verdict(index, refs, key)
             if other_fraction >= 1.0 and own_fraction < 1.0:
                 fits_source.append(Evidence(unit.question.id, unit.name, own_text, other_text))
             elif own_fraction >= 1.0 and other_fraction < 1.0:
@@ -194,8 +211,12 @@ def class_copied_values(class_answers: Mapping[str, Mapping[str, Mapping[str, An
     IntegrityError
         If a submission's student has no references.
     """
-    findings = (copied_values(student, answers, class_references, questions,
-                              min_evidence=min_evidence)
+    for student in class_answers:
+        _require(student, class_references, min_evidence)
+    units = _units(questions)
+    keys = {other: [_key(unit, refs) for unit in units]
+            for other, refs in class_references.items()}
+    findings = (_copied(student, answers, class_references, units, keys, min_evidence)
                 for student, answers in sorted(class_answers.items()))
     return tuple(finding for finding in findings if finding is not None)
 
