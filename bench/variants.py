@@ -8,7 +8,8 @@ no table yet) in a temporary directory and measures, in one run:
 1. drawing every student's airplane (:func:`rootlocus_grader.author.variants.class_variants`,
    the story checked once per distinct draw);
 2. the peer: one reference run of the lesson's nominal airplane, the single-variant release's
-   own cost (:func:`rootlocus_grader.run.pipeline.reference_answers`);
+   own cost (:func:`rootlocus_grader.run.pipeline.reference_answers`), timed on its second run
+   (the first also starts the fork server);
 3. the references of ``--sample`` distinct variants (all of them by default), ``--jobs`` at a
    time through the fork server (:func:`rootlocus_grader.run.pipeline.variant_references`);
 4. the blank notebooks executed before release
@@ -99,10 +100,14 @@ def main() -> None:
         print(f"1. airplanes of {len(students)} students: {draws:.1f} s "
               f"({draws / len(students):.3f} s each), {len(distinct)} distinct")
 
-        began = time.perf_counter()
-        reference_answers(lesson, options, root / "peer")
-        peer = time.perf_counter() - began
-        print(f"2. peer, one reference run of the nominal airplane: {peer:.1f} s")
+        runs = []
+        for attempt in range(2):          # the first run also starts the fork server
+            began = time.perf_counter()
+            reference_answers(lesson, options, root / f"peer{attempt}")
+            runs.append(time.perf_counter() - began)
+        peer = runs[1]
+        print(f"2. peer, one reference run of the nominal airplane: {peer:.1f} s "
+              f"(the first, starting the fork server: {runs[0]:.1f} s)")
 
         sample = list(distinct.values())[:args.sample or len(distinct)]
         began = time.perf_counter()
