@@ -200,3 +200,24 @@ def test_the_gradescope_bundle_refuses_a_lesson_with_variants(tmp_path, capsys):
     assert code == 1
     assert "grade --roster --secret instead" in capsys.readouterr().err
     assert not (tmp_path / "a.zip").exists()
+
+
+def test_a_solution_cell_that_fails_for_an_airplane_stops_the_release():
+    from nbformat.v4 import new_output
+
+    from rootlocus_grader.errors import ReleaseError
+    from rootlocus_grader.report.records import SubmissionResult
+    from rootlocus_grader.run.pipeline import load_lesson, require_clean_run
+
+    lesson = load_lesson(LESSON_1)
+    broken = new_code_cell("assert zeta < 0.1", outputs=[new_output(
+        "error", ename="AssertionError", evalue="the phugoid is too damped", traceback=[])])
+    executed = new_notebook(cells=[new_code_cell("x = 1"), broken])
+    solution = SubmissionResult("solution", str(LESSON_1), "graded", "", (), (), 1.0, 17.0,
+                                executed=executed)
+    variant = variant_for("ann", SECRET)
+    with pytest.raises(ReleaseError, match=r"with the airplane V_N = \d+.* cell 2 raised "
+                                           "AssertionError: the phugoid is too damped"):
+        require_clean_run(lesson, solution, variant)
+    executed.cells.pop()
+    require_clean_run(lesson, solution, variant)

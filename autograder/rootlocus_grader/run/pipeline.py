@@ -521,16 +521,33 @@ def require_full_marks(lesson: Lesson, solution: SubmissionResult,
 
     short = [f"{q.question_id} ({q.status}: {q.message})" for q in solution.questions
              if q.points < q.max_points]
-    airplane = ""
-    if variant is not None:
-        from rootlocus.variants import decimal_text
-
-        airplane = (" with the airplane " + ", ".join(f"{name} = {decimal_text(value)}"
-                                                       for name, value in variant.values))
+    airplane = f" with the airplane {_airplane(variant)}" if variant is not None else ""
     raise ReleaseError(
         f"the solution notebook {solution.source}{airplane} scores {_number(solution.total)} of "
         f"{_number(solution.max_points)} points through the grading path, so nothing was "
         f"released; fix these questions: {'; '.join(short)}")
+
+
+def _airplane(variant: Variant) -> str:
+    from rootlocus.variants import decimal_text
+
+    return ", ".join(f"{name} = {decimal_text(value)}" for name, value in variant.values)
+
+
+def require_clean_run(lesson: Lesson, solution: SubmissionResult, variant: Variant) -> None:
+    """Raise :class:`ReleaseError` when a cell of the solution's run for ``variant`` raised
+    (a lesson's own assert or figure may hold for the nominal airplane and not for another);
+    the nominal solution's clean run is the lesson tests' business."""
+    executed = solution.executed
+    cells = executed.cells if executed is not None else []
+    for position, cell in enumerate(cells):
+        errors = [o for o in cell.get("outputs", []) if o.get("output_type") == "error"]
+        if errors:
+            raise ReleaseError(
+                f"the solution notebook {lesson.path} with the airplane {_airplane(variant)} "
+                f"does not run clean: cell {position + 1} raised {errors[0].get('ename', '')}: "
+                f"{str(errors[0].get('evalue', ''))[:200]}; nothing was released. Make the "
+                "cell hold for every airplane of the [variants] family, or narrow the family")
 
 
 def reference_answers(lesson: Lesson, options: GradeOptions, cache_dir: Path,
@@ -561,6 +578,8 @@ def reference_answers(lesson: Lesson, options: GradeOptions, cache_dir: Path,
             pass
     references, solution = run_solution(lesson, options)
     require_full_marks(lesson, solution, variant)
+    if variant is not None:
+        require_clean_run(lesson, solution, variant)
     cache.parent.mkdir(parents=True, exist_ok=True)
     os.chmod(cache.parent, 0o700)
     write_atomic(cache, json.dumps({"key": key, "lesson": str(lesson.path),
@@ -659,9 +678,9 @@ def require_clean_blanks(lesson: Lesson, releases: Mapping[str, StudentRelease],
 
     Why a sample is enough: a variant's blank notebook differs from its solution notebook
     only in the answer cells (stubs instead of solutions), and every cell of the solution
-    already ran with that variant's airplane when its references were computed (scoring full
-    marks). What only the blank runs is the stubs and the cells after them that read an
-    answer still ``...``; those do the same for every airplane.
+    already ran clean with that variant's airplane when its references were computed
+    (:func:`require_clean_run`, and full marks). What only the blank runs is the stubs and the
+    cells after them that read an answer still ``...``; those do the same for every airplane.
 
     Returns
     -------
@@ -691,11 +710,8 @@ def require_clean_blanks(lesson: Lesson, releases: Mapping[str, StudentRelease],
                             f"{lesson.name}-blank.ipynb", release.references.cell_limits)
         failed = [cell for cell in execution.cells if cell.status not in ("ok", "skipped")]
         if failed:
-            from rootlocus.variants import decimal_text
-
-            airplane = ", ".join(f"{n} = {decimal_text(v)}" for n, v in release.variant.values)
             raise ReleaseError(f"the blank student notebook of {lesson.name!r} with the airplane "
-                               f"{airplane} does not run clean: cell {failed[0].index + 1} "
+                               f"{_airplane(release.variant)} does not run clean: cell {failed[0].index + 1} "
                                f"{failed[0].status} ({failed[0].detail}); nothing was released. "
                                "A cell after an answer must work while the answer is still ...")
 
