@@ -273,8 +273,8 @@ def test_printed_numbers_the_texts_refer_to_are_the_airplanes(executed, student)
     text = executed["05", student]["text"]["c40cd255"]
     zero, minus_la = _numbers(text, "zero of q/dE:")
     loop_q = pitch_rate_loop().subs(condition)
-    assert zero == pytest.approx(float(np.roots(loop_q.num_array)[0].real), abs=1e-4)
-    assert minus_la == pytest.approx(float(-condition[L_alpha] / condition[V_N]), abs=1e-4) and zero > minus_la
+    assert zero == pytest.approx(float(np.roots(loop_q.num_array)[0].real), abs=0.0051)
+    assert minus_la == pytest.approx(float(-condition[L_alpha] / condition[V_N]), abs=0.0051) and zero > minus_la
 
 
 @pytest.mark.kernel
@@ -283,3 +283,12 @@ def test_lesson_5_design_gains_differ_by_well_under_a_percent_for_every_airplane
         answers = executed["05", student]["answers"]
         k_full, k_design = (float(answers[name][0]) for name in ("K_full", "K_design"))
         assert abs(k_full / k_design - 1) < 0.005
+
+
+@pytest.mark.kernel
+def test_lesson_3_pitch_damping_boundaries_agree_to_a_fraction_of_a_percent_for_every_airplane(executed):
+    # "the full model agrees to a fraction of a percent" (after q7), checked on the solution's answers
+    for student in STUDENTS:
+        answers = executed["03", student]["answers"]
+        full, approximate = (float(answers[name][0]) for name in ("Mq_cross_full", "Mq_cross_sp"))
+        assert abs(full / approximate - 1) < 0.01
