@@ -4,10 +4,12 @@ The grader's own process decodes and reads no student answer beyond :data:`PLAIN
 numbers (whose cost that size bounds): anything else it sends as the payload (JSON data), with
 the comparator and the references (read once per batch), to the limited check server, whose
 child decodes and judges it (:func:`rootlocus_grader.judge.question.judge_encoded`) with a time
-limit and an address-space cap. A submission has :data:`JUDGE_SECONDS` and each
-child :data:`JUDGE_MEMORY` in all; the questions take turns, each getting an equal share of
-what is left (what one question does not use goes to those after it), so one answer built to
-be slow costs at most its own share and never the marks of the others.
+limit and an address-space cap. A submission has one deadline, :data:`JUDGE_SECONDS` of
+judging in all, and each child :data:`JUDGE_MEMORY`; the questions take turns, and each may use
+what is left of the submission's time minus :data:`RESERVE_SECONDS` kept for every question
+still to judge after it (never less than an equal share of what is left). So an honest but
+slow answer to an early question gets most of the 10 s, and one answer built to hang costs
+the others nothing: each of them still has its reserve, and most answers take milliseconds.
 
 Over its share a question is ``error``, with :data:`LIMITS_MESSAGE`; any failure of the
 grader's own code while judging it is ``error`` with :data:`FAILED_MESSAGE`, logged (logger
@@ -16,8 +18,11 @@ grader's own code while judging it is ``error`` with :data:`FAILED_MESSAGE`, log
 Examples
 --------
 >>> budget = Budget(seconds=10.0, questions=4)
+>>> budget.share()            # 10 s less a reserve of 0.25 s for each of the 3 after it
+9.25
+>>> budget.charge(0.05)
 >>> budget.share()
-2.5
+9.45
 >>> _plain_size([1.0, {"$complex": [1.0, 2.0]}]), _plain_size({"$sympy": ["pi"]}) is None
 (5, True)
 """
@@ -36,6 +41,11 @@ from rootlocus_grader.judge.question import judge_encoded
 
 JUDGE_SECONDS = 10.0
 """Seconds of judging one submission may take in all (decoding, reading, comparing)."""
+
+RESERVE_SECONDS = 0.25
+"""Seconds of a submission's judging time kept back for each question still to judge after
+the one being judged (the plain answers of most questions take well under a millisecond; a
+symbolic one, judged in a child of the check server, about a tenth of a second)."""
 
 JUDGE_MEMORY = 512 * 2**20
 """Bytes of address space the child judging one question may add to the check server's."""
@@ -67,9 +77,12 @@ class Budget:
     _spent: float = field(default=0.0, repr=False)
 
     def share(self) -> float:
-        """The time the next question may take: an equal share of what is left."""
+        """The time the next question may take: what is left less :data:`RESERVE_SECONDS`
+        for each question after it, and never less than an equal share of what is left
+        (a lesson of very many questions)."""
         left = max(self.seconds - self._spent, 0.0)
-        return left / max(self.questions, 1)
+        after = max(self.questions - 1, 0)
+        return max(left - RESERVE_SECONDS * after, left / (after + 1))
 
     def charge(self, seconds: float) -> None:
         """Count ``seconds`` spent by one question (which no longer draws on the budget): the
@@ -206,5 +219,5 @@ def judge_bounded(check: Check, locus: bool, names: Sequence[str], encoded: Sequ
         budget.charge(charged)
 
 
-__all__ = ["FAILED_MESSAGE", "JUDGE_MEMORY", "JUDGE_SECONDS", "LIMITS_MESSAGE", "Budget",
-           "Verdict", "judge_bounded"]
+__all__ = ["FAILED_MESSAGE", "JUDGE_MEMORY", "JUDGE_SECONDS", "LIMITS_MESSAGE", "RESERVE_SECONDS",
+           "Budget", "Verdict", "judge_bounded"]
