@@ -14,7 +14,6 @@ import scipy.spatial
 import sympy
 
 from rootlocus_grader.codec import decode
-from rootlocus_grader.judge import locus as locus_module
 from rootlocus_grader.judge.bounded import FAILED_MESSAGE, Budget, judge_bounded
 from rootlocus_grader.judge.question import judge_encoded
 from rootlocus_grader.judge.registry import build
@@ -91,8 +90,6 @@ def test_figures_of_many_equal_points_build_their_trees_on_the_distinct_ones(mon
     student_trees = [n for n in sizes if n not in (len(np.unique(want.true.points)),
                                                    len(np.unique(want.other.points)))]
     assert student_trees and max(student_trees) <= 2
-    spacing = locus_module._spacing(points)
-    assert spacing.shape == points.shape and np.all(np.isinf(spacing))
 
 
 # -- extreme and non-finite numbers ----------------------------------------------------------

@@ -505,13 +505,15 @@ def test_locus_of_the_wrong_sign_fails():
     assert result.status == "failed"
 
 
-def test_locus_partial_when_only_part_is_covered():
+@pytest.mark.parametrize("top", [0.05, 1.0])
+def test_locus_drawn_only_near_its_poles_earns_nothing(top):
+    """Every point on the locus, but no branch drawn out to the reach: no credit."""
     answer = _library_locus(LOCUS["num"], LOCUS["den"], 1)
-    keep = answer["gains"] <= 0.05
+    keep = answer["gains"] <= top
     result = build("locus", {})({"gains": answer["gains"][keep], "roots": answer["roots"][keep]},
                                 LOCUS)
-    assert result.status == "partial" and result.fraction == 0.5
-    assert "missing" in result.message
+    assert result.fraction == 0.0 and result.message.startswith("100% of your")
+    assert "draw 0 of its 4 branches" in result.message and "missing" in result.message
 
 
 def test_locus_every_point_is_judged_at_its_own_gain():
@@ -582,7 +584,7 @@ def _mq_geometry() -> dict[str, float]:
 def _coverage_share(result: CheckResult) -> float:
     import re
 
-    match = re.search(r"they cover (\d+)% of the locus", result.message)
+    match = re.search(r"and cover (\d+)% of the locus", result.message)
     assert match, result.message
     return int(match.group(1)) / 100
 
@@ -666,7 +668,10 @@ def test_coverage_weighs_the_slow_roots_by_their_own_scale():
     assert full.status == "passed", full.message
     fast_only = [b[np.abs(b) > 0.5] for b in branches]
     result = build("locus", {})(_figure(fast_only), reference)
-    assert result.fraction == 0.5 and _coverage_share(result) < 0.8, result.message
+    # the branch from -3 is drawn; the two of the slow roots are not: 1 of 3 branches
+    assert result.fraction == pytest.approx(1 / 3) and _coverage_share(result) < 0.8, \
+        result.message
+    assert "draw 1 of its 3 branches" in result.message
     true = locus_module._true_locus(np.array(num), np.array(den), 1, 0.02,
                               locus_module._reach(np.array(num), np.array(den)))
     # each sample stands for the same length relative to |s|, so for an absolute length
@@ -695,19 +700,25 @@ def test_a_scatter_hopping_between_branches_covers_only_its_points():
     assert right_sign.status == "passed", right_sign.message
 
 
-def test_a_line_does_not_cover_a_gap_much_wider_than_its_spacing():
+def test_a_step_covers_the_locus_where_it_follows_it_and_is_a_gap_where_it_leaves_it():
     # k / (s (s + 3)): one line, densely along [-3, -2.5] and [-0.5, 0] of the real-axis
-    # segment, with a single step between the two runs: that step is a gap, not covered
+    # segment with a single step between the two runs: that step runs along the locus (the
+    # real axis is on it), so the whole segment is drawn, as by 20 evenly spaced points
     reference = {"num": [1.0], "den": [1.0, 3.0, 0.0], "sign": 1}
     runs = [np.linspace(-3.0, -2.5, 60), np.linspace(-0.5, 0.0, 60)]
-    s_floor = locus_module.LOCUS_S_FLOOR * 3.0
-    _, total = _s_s3_lengths(0.0)
-    gap = _coverage_share(build("locus", {})(_figure([np.concatenate(runs) + 0j]), reference))
-    assert gap == pytest.approx((math.log(3.0 / 2.5) + 1.0 + math.log(0.5 / s_floor)) / total,
-                                abs=0.02)
-    steady = np.linspace(-3.0, 0.0, 20) + 0j            # the same segment, evenly spaced
+    covered, total = _s_s3_lengths(0.0)
+    along = _coverage_share(build("locus", {})(_figure([np.concatenate(runs) + 0j]), reference))
+    assert along == pytest.approx(covered / total, abs=0.02)
+    steady = np.linspace(-3.0, 0.0, 20) + 0j
     assert _coverage_share(build("locus", {})(_figure([steady]), reference)) == pytest.approx(
-        _s_s3_lengths(0.0)[0] / total, abs=0.02)
+        covered / total, abs=0.02)
+    # densely along [-3, -2.5], then one step across the corner to -1.5 + 1j and densely up
+    # the line Re s = -1.5 to -1.5 + 2j: the step leaves the locus, a gap covering its ends
+    corner = [np.linspace(-3.0, -2.5, 60) + 0j, -1.5 + 1j * np.linspace(1.0, 2.0, 60)]
+    result = build("locus", {})(_figure([np.concatenate(corner)]), reference)
+    drawn = math.log(3.0 / 2.5) + math.asinh(2.0 / 1.5) - math.asinh(1.0 / 1.5)
+    assert _coverage_share(result) == pytest.approx(drawn / total, abs=0.02)
+    assert result.fraction == 0.0          # no branch drawn out to the reach
 
 
 def test_the_reference_locus_is_computed_once_per_system():

@@ -1,5 +1,19 @@
 """``locus``: a sampled root locus that lies on the true locus and covers it, on every scale.
 
+The credit rule, in two tests (:func:`on_locus` gives the details):
+
+* precision: at least :data:`LOCUS_SHARE` (95 %) of the points drawn lie on the locus asked
+  for, else no credit at all (a few points, a figure cluttered with guides, the other sign's
+  locus);
+* coverage, branch by branch: each of the n branches of the locus (one per open-loop pole)
+  earns 1/n of the credit when the student's locus starts at its pole and covers 95 % of its
+  length within the reach R, measured relative to |s| so that the slow roots near the origin
+  count as much as the fast ones. Half the branches drawn earn half the credit; every branch
+  of both modes, out to the reach, full credit.
+
+Coverage grows with honest effort: a step between consecutive points is joined only where it
+lies on the locus (see :data:`LOCUS_PROBES`), so sampling more densely never loses coverage.
+
 The closed-loop roots and the branch matching come from the course library
 (:mod:`rootlocus.geometry`), the one implementation the tracer uses too. A figure is judged for
 the sign of k its question asks for: points that lie on the locus of the other sign are off
@@ -10,7 +24,7 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -37,11 +51,15 @@ branch that leaves or ends at the origin (or passes through it) has a length gro
 ``log(1 / LOCUS_S_FLOOR)`` there, and that approach, below a tenth of the slowest pole or
 zero, must not outweigh the slow mode itself."""
 
-LOCUS_GAP = 3.0
+LOCUS_PROBES = (0.25, 0.5, 0.75)
 """For coverage, consecutive points of a student's line or branch are joined by the segment
-between them unless it is longer than ``LOCUS_GAP`` times the spacing of the points at both
-its ends (the distance from a point to the nearest other point of the same line): such a step
-is a gap, so a scatter whose consecutive points hop between branches covers only its points."""
+between them where that segment lies on the locus: a step is tested at these fractions of its
+length, and joined (then halved, and each half tested again, down to the resolution of the
+coverage test) only when every probe lies within ``tolerance`` of the true locus, as a drawn
+point must. A step that leaves the locus (a scatter hopping from one branch to another, a
+chord across a loop, a jump over a stretch not sampled) is a gap and covers only its ends;
+a step along a straight piece of the locus (the real axis) is drawn. Denser sampling makes
+steps shorter and closer to the locus, so it never loses coverage."""
 
 LOCUS_COVER_SAMPLES = 2000
 """Points along the true locus within the reach at which coverage is measured, evenly spaced by
@@ -62,7 +80,8 @@ LOCUS_MAX_GAINS = 40_000
 
 LOCUS_MAX_FILL = 2_000_000
 """Filling in a student's lines for the coverage test stops once they hold this many points
-(the steps still too long then count only by their ends)."""
+(the steps still too long then count only by their ends). Only steps that follow the locus
+are filled, so an honest figure needs a few thousand."""
 
 
 FAR = 1e100
@@ -160,13 +179,17 @@ class _TrueLocus:
     ``points`` are the vertices of every branch (any ``|s|``), spaced at most about a third
     of the allowed distance at them, and the zeros: the on-locus test of plotted points measures
     distances to them. ``cover`` holds :data:`LOCUS_COVER_SAMPLES` points evenly spaced by
-    relative arc length along the locus within the reach: the share of them near the student's
-    curve is the share of the locus it covers. ``s_floor`` is the floor of every relative
+    relative arc length along the locus within the reach, and ``branch`` the branch each of
+    them lies on (0 to ``len(starts) - 1``): the share of them near the student's curve is the
+    share of the locus it covers, branch by branch. ``starts`` are the open-loop poles, one per
+    branch, where each branch starts at k = 0. ``s_floor`` is the floor of every relative
     distance (see :data:`LOCUS_S_FLOOR`).
     """
 
     points: np.ndarray
     cover: np.ndarray
+    branch: np.ndarray
+    starts: np.ndarray
     s_floor: float
 
 
@@ -215,15 +238,16 @@ def _thinned(branch: np.ndarray, tolerance: float, s_floor: float) -> np.ndarray
 
 
 def _even_samples(branches: list[np.ndarray], tolerance: float, s_floor: float, reach: float,
-                  count: int) -> np.ndarray:
-    """``count`` points evenly spaced by relative arc length along the branches, |s| <= reach.
+                  count: int) -> tuple[np.ndarray, np.ndarray]:
+    """``count`` points evenly spaced by relative arc length along the branches, |s| <= reach,
+    and the index of the branch each lies on.
 
     The relative length of a step from a to b is ``|b - a| / max(|m|, s_floor)``, m its
     middle (the steps are a small fraction of ``|m|``). A step longer than the allowed distance
     is not a piece of the locus (a row of roots missing between them) and is left out.
     """
-    starts, steps, weights = [], [], []
-    for branch in branches:
+    starts, steps, weights, labels = [], [], [], []
+    for index, branch in enumerate(branches):
         a, b = branch[:-1], branch[1:]
         good = np.isfinite(a) & np.isfinite(b)
         a, b = a[good], b[good]
@@ -233,16 +257,18 @@ def _even_samples(branches: list[np.ndarray], tolerance: float, s_floor: float, 
         starts.append(a[keep])
         steps.append(b[keep] - a[keep])
         weights.append(np.maximum(np.abs(middle[keep]), s_floor))
+        labels.append(np.full(int(np.sum(keep)), index))
     start, step = np.concatenate(starts), np.concatenate(steps)
+    label = np.concatenate(labels)
     length = np.abs(step) / np.concatenate(weights)
     total = float(np.sum(length))
     if total == 0:
-        return np.array([], dtype=complex)
+        return np.array([], dtype=complex), np.array([], dtype=int)
     ends = np.cumsum(length)
     positions = (np.arange(count) + 0.5) * (total / count)
     index = np.minimum(np.searchsorted(ends, positions, side="right"), len(ends) - 1)
     into = (positions - (ends[index] - length[index])) / np.maximum(length[index], 1e-300)
-    return start[index] + np.clip(into, 0.0, 1.0) * step[index]
+    return start[index] + np.clip(into, 0.0, 1.0) * step[index], label[index]
 
 
 @functools.lru_cache(maxsize=64)
@@ -256,10 +282,11 @@ def _reference_locus(num: tuple[float, ...], den: tuple[float, ...], sign: int,
     _, zeros = _poles_and_zeros(num_array, den_array)
     points = np.concatenate([_thinned(b, tolerance, s_floor) for b in branches]
                             + [zeros.astype(complex)])
-    cover = _even_samples(branches, tolerance, s_floor, reach, LOCUS_COVER_SAMPLES)
-    points.setflags(write=False)
-    cover.setflags(write=False)
-    return _TrueLocus(points=points, cover=cover, s_floor=s_floor)
+    cover, branch = _even_samples(branches, tolerance, s_floor, reach, LOCUS_COVER_SAMPLES)
+    starts = tracked[0].copy()
+    for array in (points, cover, branch, starts):
+        array.setflags(write=False)
+    return _TrueLocus(points=points, cover=cover, branch=branch, starts=starts, s_floor=s_floor)
 
 
 def _true_locus(num: np.ndarray, den: np.ndarray, sign: int, tolerance: float,
@@ -283,23 +310,6 @@ def _plane(points: np.ndarray) -> np.ndarray:
     return np.column_stack([points.real, points.imag])
 
 
-def _spacing(points: np.ndarray) -> np.ndarray:
-    """For each point, the distance to the nearest other (distinct) point of the same set.
-
-    Duplicates are merged first (a k-d tree of many equal points degenerates), so this costs
-    O(n log n) whatever the points are.
-    """
-    from scipy.spatial import cKDTree
-
-    if len(points) < 2:
-        return np.full(len(points), np.inf)
-    distinct, inverse = np.unique(_pulled(points), return_inverse=True)
-    if len(distinct) < 2:
-        return np.full(len(points), np.inf)
-    distance, _ = cKDTree(_plane(distinct)).query(_plane(distinct), k=2)
-    return distance[:, 1][np.ravel(inverse)]
-
-
 def _closest_to_origin(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The smallest ``|s|`` on each segment from ``a`` to ``b``."""
     step = b - a
@@ -308,54 +318,72 @@ def _closest_to_origin(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.abs(a + np.nan_to_num(t) * step)
 
 
-def _densify(branches: list[np.ndarray], tolerance: float, s_floor: float,
-             reach: float) -> np.ndarray:
-    """The student's locus as points: each branch or line, its steps filled in but for gaps.
+def _densify(branches: list[np.ndarray], tolerance: float, s_floor: float, reach: float,
+             on_locus: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
+    """The student's locus as points: each branch or line, its steps filled in where they lie
+    on the locus.
 
-    A step between consecutive points is a gap (see :data:`LOCUS_GAP`) or is halved until
-    its pieces are at most half the allowed distance ``tolerance * max(|s|, s_floor)`` long
-    at their point nearest the origin; steps wholly beyond the reach (where no coverage is
-    measured) are not filled in, and filling stops at :data:`LOCUS_MAX_FILL` points.
+    A step between consecutive points that is longer than half the allowed distance
+    ``tolerance * max(|s|, s_floor)`` at its point nearest the origin is probed at
+    :data:`LOCUS_PROBES`; when every probe is on the locus (``on_locus``) the step is joined,
+    its middle added, and both halves are treated alike; otherwise it is a gap. Steps wholly
+    beyond the reach (where no coverage is measured) are not filled in, and filling stops at
+    :data:`LOCUS_MAX_FILL` points.
     """
     pieces, starts, ends = [], [], []
     for branch in branches:
         branch = branch[np.isfinite(branch)]
         pieces.append(branch)
-        if len(branch) < 2:
-            continue
-        spacing = _spacing(branch)
-        a, b = branch[:-1], branch[1:]
-        with np.errstate(over="ignore", invalid="ignore"):  # steps near the float maximum
-            joined = np.abs(b - a) <= LOCUS_GAP * np.maximum(spacing[:-1], spacing[1:])
-            joined &= _closest_to_origin(a, b) <= reach * (1 + tolerance)
-        starts.append(a[joined])
-        ends.append(b[joined])
+        if len(branch) >= 2:
+            starts.append(branch[:-1])
+            ends.append(branch[1:])
     count = sum(len(p) for p in pieces)
     a = np.concatenate(starts) if starts else np.array([], dtype=complex)
     b = np.concatenate(ends) if ends else np.array([], dtype=complex)
     for _ in range(64):
-        allowed = _threshold(_closest_to_origin(a, b), tolerance, s_floor) / 2
-        long = np.abs(b - a) > allowed
-        if not np.any(long) or count + int(np.sum(long)) > LOCUS_MAX_FILL:
+        with np.errstate(over="ignore", invalid="ignore"):  # steps near the float maximum
+            nearest = _closest_to_origin(a, b)
+            long = (np.abs(b - a) > _threshold(nearest, tolerance, s_floor) / 2) \
+                & (nearest <= reach * (1 + tolerance))
+        a, b = a[long], b[long]
+        if len(a) == 0:
             break
-        middle = (a[long] + b[long]) / 2
+        joined = np.ones(len(a), dtype=bool)
+        for fraction in LOCUS_PROBES:
+            joined &= on_locus(a + fraction * (b - a))
+        a, b = a[joined], b[joined]
+        middle = (a + b) / 2
+        if len(middle) == 0 or count + len(middle) > LOCUS_MAX_FILL:
+            break
         pieces.append(middle)
         count += len(middle)
-        a = np.concatenate([a[long], middle])
-        b = np.concatenate([middle, b[long]])
+        a, b = np.concatenate([a, middle]), np.concatenate([middle, b])
     return np.concatenate(pieces) if pieces else np.array([], dtype=complex)
+
+
+class _Targets:
+    """A set of points (deduplicated, pulled in from the float maximum) and a k-d tree of
+    them, asked for the distance from other points to the nearest of them."""
+
+    def __init__(self, targets: np.ndarray) -> None:
+        from scipy.spatial import cKDTree
+
+        distinct = np.unique(_pulled(targets))
+        self._tree = cKDTree(_plane(distinct)) if len(distinct) else None
+
+    def distance(self, points: np.ndarray) -> np.ndarray:
+        """For each point, the distance to the nearest target (inf when there is none);
+        duplicates among ``points`` are queried once."""
+        if self._tree is None:
+            return np.full(len(points), np.inf)
+        distinct, inverse = np.unique(_pulled(points), return_inverse=True)
+        distance, _ = self._tree.query(_plane(distinct))
+        return distance[np.ravel(inverse)] if len(points) else distance
 
 
 def _nearest(points: np.ndarray, targets: np.ndarray) -> np.ndarray:
     """For each point, the distance to the nearest target (targets deduplicated first)."""
-    from scipy.spatial import cKDTree
-
-    if len(targets) == 0:
-        return np.full(len(points), np.inf)
-    tree = cKDTree(_plane(np.unique(_pulled(targets))))
-    distinct, inverse = np.unique(_pulled(points), return_inverse=True)
-    distance, _ = tree.query(_plane(distinct))
-    return distance[np.ravel(inverse)] if len(points) else distance
+    return _Targets(targets).distance(points)
 
 
 def _far(points: np.ndarray) -> np.ndarray:
@@ -367,6 +395,32 @@ def _far(points: np.ndarray) -> np.ndarray:
 def _percent(share: float) -> str:
     """A share in whole percent, rounded down (so 94.9 % reads 94 %, short of a 95 % bar)."""
     return f"{math.floor(share * 100 + 1e-9)}%"
+
+
+@dataclass(frozen=True)
+class _Coverage:
+    """How a student's locus covers the true one: the share of all of it, and per branch
+    whether it starts at its pole and whether it is drawn (started, and covered to
+    :data:`LOCUS_SHARE` of its length)."""
+
+    share: float
+    started: np.ndarray
+    drawn: np.ndarray
+
+
+def _coverage(covering: np.ndarray, true: _TrueLocus, near: float) -> _Coverage:
+    """The coverage of ``true`` by the points ``covering``: a sample of the true locus is
+    covered when a point lies within ``near`` of it, relative to ``max(|s|, s_floor)``."""
+    targets = _Targets(covering)
+    hit = targets.distance(true.cover) <= _threshold(true.cover, near, true.s_floor)
+    started = targets.distance(true.starts) <= _threshold(true.starts, near, true.s_floor)
+    drawn = np.zeros(len(true.starts), dtype=bool)
+    for j in range(len(true.starts)):
+        mine = true.branch == j
+        share = float(np.mean(hit[mine])) if np.any(mine) else 1.0
+        drawn[j] = bool(started[j]) and share >= LOCUS_SHARE
+    return _Coverage(share=float(np.mean(hit)) if len(hit) else 1.0, started=started,
+                     drawn=drawn)
 
 
 @dataclass(frozen=True, eq=False)
@@ -481,53 +535,53 @@ class _OnLocus(Check):
 
     def compare(self, got: _Drawn, want: LocusReference, *, reveal: bool) -> CheckResult:
         s_floor, reach, points = want.true.s_floor, want.reach, got.points
+        true_points = _Targets(want.true.points)
+
+        def on_true(p: np.ndarray) -> np.ndarray:
+            with np.errstate(over="ignore", invalid="ignore"):
+                return ~_far(p) & (true_points.distance(p)
+                                   <= _threshold(p, self.tolerance, s_floor))
+
         if got.on is None or got.on_other is None:
-            allowed = _threshold(points, self.tolerance, s_floor)
-            far = _far(points)
-            on = ~far & (_nearest(points, want.true.points) <= allowed)
+            on = on_true(points)
             on_other = np.zeros(len(points), dtype=bool)
-            off = np.flatnonzero(~far & ~on)
-            on_other[off] = _nearest(points[off], want.other.points) <= allowed[off]
+            off = np.flatnonzero(~_far(points) & ~on)
+            on_other[off] = (_nearest(points[off], want.other.points)
+                             <= _threshold(points[off], self.tolerance, s_floor))
         else:
             on, on_other = got.on, got.on_other
         share_on = float(np.mean(on)) if len(on) else 0.0
         share_other = float(np.mean(on_other)) if len(on_other) else 0.0
-        inside = want.true.cover
-        covering = _densify(got.branches, self.tolerance, s_floor, reach)
-        near = LOCUS_COVER_FACTOR * self.tolerance
-        if len(covering) == 0:
-            share_cover, started = (0.0 if len(inside) else 1.0), 0
-        else:
-            share_cover = (float(np.mean(_nearest(inside, covering)
-                                         <= _threshold(inside, near, s_floor)))
-                           if len(inside) else 1.0)
-            started = int(np.sum(_nearest(want.poles, covering)
-                                 <= _threshold(want.poles, near, s_floor)))
-        poles = len(want.poles)
+        covering = _densify(got.branches, self.tolerance, s_floor, reach, on_true)
+        cover = _coverage(covering, want.true, LOCUS_COVER_FACTOR * self.tolerance)
+        count = len(cover.drawn)
+        drawn = int(np.sum(cover.drawn))
         good_on = share_on >= LOCUS_SHARE
-        good_cover = share_cover >= LOCUS_SHARE and started == poles
         text = (f"{_percent(share_on)} of your {on.size} points lie on the root locus"
-                f"{' at their gains' if not got.figure else ''}; they cover "
-                f"{_percent(share_cover)} of the locus within |s| <= {reach:.3g}, its length "
-                f"measured relative to |s| (so the slow roots near the origin count as much as "
-                f"the fast ones), and {started} of the {poles} open-loop poles where it "
-                f"starts")
-        if good_on and good_cover:
+                f"{' at their gains' if not got.figure else ''}; they draw {drawn} of its "
+                f"{count} branches (a branch is drawn when it starts at its open-loop pole and "
+                f"{LOCUS_SHARE:.0%} of its length within |s| <= {reach:.3g} is covered, the "
+                f"length measured relative to |s|, so that the slow roots near the origin count "
+                f"as much as the fast ones) and cover {_percent(cover.share)} of the locus")
+        if good_on and drawn == count:
             return CheckResult.scored(1.0, "correct: " + text + got.note)
         if not good_on and share_other > 1 - LOCUS_SHARE and share_other >= (1 - share_on) / 2:
             return CheckResult.failed(
                 f"{text}; {_percent(share_other)} of your points lie on the locus for "
                 f"{_sign_words(-want.sign)}, but this question asks for the locus for "
                 f"{_sign_words(want.sign)} only: draw that one alone{got.note}")
-        wrong = [] if good_on else [f"need {LOCUS_SHARE:.0%} of the points on the locus"]
-        if share_cover < LOCUS_SHARE:
-            wrong.append("part of the locus is missing or too sparsely sampled (use more gains, "
-                         "spaced logarithmically, so that the roots near the origin are resolved "
-                         "as well as the far ones)")
-        if started < poles:
+        wrong = []
+        if not good_on:
+            wrong.append(f"need {LOCUS_SHARE:.0%} of the points on the locus for any credit")
+        if drawn < count:
+            wrong.append(f"each branch drawn earns 1/{count} of the credit, and part of the "
+                         "locus is missing or too sparsely sampled (use more gains, spaced "
+                         "logarithmically, so that the roots near the origin are resolved as "
+                         "well as the far ones)")
+        if not np.all(cover.started):
             wrong.append("the locus must start at every open-loop pole (include the gain 0, "
                          "and check the open loop d(s) you used)")
-        return CheckResult.scored(0.5 if (good_on or good_cover) else 0.0,
+        return CheckResult.scored(drawn / count if good_on else 0.0,
                                   text + "; " + "; ".join(wrong) + got.note)
 
     def form_of(self, want: LocusReference) -> dict[str, Any]:
@@ -551,26 +605,30 @@ def on_locus(tolerance: float = 0.02) -> Check:
     |s| ~ 0.1) are judged as strictly as the fast ones (the short period, |s| ~ 3). With
     R = 2 max(|poles|, |zeros|, |centroid of the asymptotes|) the reach of the locus:
 
-    a. on the locus: at least 95 % of the student's points lie on the true locus, within
-       ``tolerance``. For gains and roots each row is matched (optimal assignment, by relative
-       distance) to the roots of d + k n at the student's own gain (a gain of the wrong sign
-       puts its row off the locus); for a figure each point's distance to a dense sampling of
-       the true locus is used.
-    b. coverage: the student's locus passes within ``LOCUS_COVER_FACTOR * tolerance`` (see
-       :data:`LOCUS_COVER_FACTOR`) of every open-loop pole, where the locus starts at k = 0,
-       and of at least 95 % of the true locus within |s| <= R, its length measured relative to
-       |s| (``|ds| / max(|s|, s_floor)``, the length in the log-polar plane, so that the small
-       loop of the slow roots weighs as much as the large one of the fast roots). The locus is
-       sampled at :data:`LOCUS_COVER_SAMPLES` points evenly spaced by that length, branch by
-       branch, and each counts when it is near the student's points joined branch by branch
-       (or the plotted lines); a step much longer than the spacing of the student's points
-       there is a gap, not joined (see :data:`LOCUS_GAP`). A locus that steps over the slow
-       loop, or one of another open loop that shares its fast part, fails this test.
+    a. precision: at least 95 % of the student's points lie on the true locus, within
+       ``tolerance``, or the answer earns nothing. For gains and roots each row is matched
+       (optimal assignment, by relative distance) to the roots of d + k n at the student's own
+       gain (a gain of the wrong sign puts its row off the locus); for a figure each point's
+       distance to a dense sampling of the true locus is used.
+    b. coverage, branch by branch: the true locus within |s| <= R is sampled at
+       :data:`LOCUS_COVER_SAMPLES` points evenly spaced by its length relative to |s|
+       (``|ds| / max(|s|, s_floor)``, the length in the log-polar plane, so that the small
+       loop of the slow roots weighs as much as the large one of the fast roots), each sample
+       belonging to one branch (a branch starts at an open-loop pole at k = 0). A sample is
+       covered when the student's locus passes within ``LOCUS_COVER_FACTOR * tolerance`` of
+       it (see :data:`LOCUS_COVER_FACTOR`): the student's points, and the steps between
+       consecutive points of a branch or line where those steps lie on the locus (see
+       :data:`LOCUS_PROBES`; a step that leaves the locus is a gap). A branch is drawn when
+       the student's locus passes as near its open-loop pole and covers at least 95 % of its
+       samples. A locus that steps over the slow loop, or one of another open loop that
+       shares its fast part, does not draw the slow branches.
+
+    With the precision met, the credit is the share of the n branches drawn (1/n each): all
+    of them give full credit, half of them half. The message says how many are drawn and what
+    share of the whole locus is covered.
 
     The sampled true locus is cached per system, sign, tolerance and reach (one grader
     process computes it once for a whole batch).
-
-    Both give full credit, one of them half, none zero.
 
     Examples
     --------
@@ -581,11 +639,17 @@ def on_locus(tolerance: float = 0.02) -> Check:
     >>> reference = {"num": num, "den": den, "sign": 1}
     >>> on_locus()({"gains": gains, "roots": roots}, reference).status
     'passed'
-    >>> on_locus()({"gains": gains[:100], "roots": roots[:100]}, reference).status
-    'partial'
+    >>> on_locus()({"gains": gains[::80], "roots": roots[::80]}, reference).fraction   # 6 gains
+    0.0
+    >>> from rootlocus_grader.codec import AxesData, FigureData, LineData
+    >>> upper = roots[roots.imag >= 0]             # the branch that leaves upwards, not the other
+    >>> line = LineData(x=upper.real, y=upper.imag, label="")
+    >>> on_locus()(FigureData(axes=(AxesData(lines=(line,), xlabel="", ylabel=""),)),
+    ...            reference).fraction
+    0.5
     """
     return _OnLocus(tolerance=tolerance)
 
 
-__all__ = ["LOCUS_COVER_FACTOR", "LOCUS_COVER_SAMPLES", "LOCUS_GAP", "LOCUS_MAX_FILL",
-           "LOCUS_MAX_GAINS", "LOCUS_SHARE", "LOCUS_S_FLOOR", "LocusReference", "on_locus"]
+__all__ = ["LOCUS_COVER_FACTOR", "LOCUS_COVER_SAMPLES", "LOCUS_MAX_FILL", "LOCUS_MAX_GAINS",
+           "LOCUS_PROBES", "LOCUS_SHARE", "LOCUS_S_FLOOR", "LocusReference", "on_locus"]
