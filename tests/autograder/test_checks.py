@@ -58,8 +58,8 @@ def test_registry_covers_the_contract_kinds():
 
 
 @pytest.mark.parametrize("kind, params, text", [
-    ("number", {}, "close_to(rtol=0.001, atol=0)"),
-    ("complex", {"atol": 1e-6}, "complex_close_to(rtol=0.001, atol=1e-06)"),
+    ("number", {}, "close_to(rtol=0.001, atol=0, singleton=False)"),
+    ("complex", {"atol": 1e-6}, "complex_close_to(rtol=0.001, atol=1e-06, singleton=False)"),
     ("roots", {"rtol": 0.01}, "same_roots(rtol=0.01, atol=0)"),
     ("polynomial", {}, "same_polynomial(rtol=0.001, scale='common')"),
     ("expression", {}, "equivalent_expression(symbols=None, rtol=1e-06, timeout=5.0)"),

@@ -41,7 +41,7 @@ Examples
 ... ''')
 >>> spec = load_spec(path)
 >>> spec.questions[0].check
-close_to(rtol=0.01, atol=0)
+close_to(rtol=0.01, atol=0, singleton=False)
 >>> forms(spec, {"q1": {"omega_ph": 0.124}})
 {'q1': {'omega_ph': {'kind': 'number'}}}
 """
@@ -70,6 +70,10 @@ QUESTION_ID = re.compile(r"[a-z0-9_-]+")
 _QUESTION_KEYS = ("id", "points", "answers", "check", "hint", "reveal", "system", "sign",
                   "visibility")
 _TOP_KEYS = ("format", "title", "questions", "variants")
+
+SINGLETON_KINDS = ("number", "complex")
+"""The kinds whose questions may set ``singleton = true``: the text allows a one-element list
+or 1-d array for the single number asked (angles, roots and the other kinds take lists)."""
 
 VISIBILITIES = ("visible", "hidden", "after_due_date", "after_published")
 """What a question's ``visibility`` may be: when Gradescope shows its result to the student."""
@@ -257,6 +261,11 @@ def _question(table: Any, where: str) -> Question:
                         f"{', '.join(VISIBILITIES)}")
     system, sign = _locus_keys(table, kind, answers, where)
     params = {key: value for key, value in table.items() if key not in _QUESTION_KEYS}
+    if "singleton" in params and kind not in SINGLETON_KINDS:
+        raise SpecError(f"{where}: key 'singleton': only a question of kind "
+                        f"{' or '.join(SINGLETON_KINDS)} (a single number) may read a "
+                        f"one-element list as its answer; a {kind!r} answer is read as it is "
+                        "given: remove the key")
     try:
         check = build(kind, params)
     except SpecError as error:
@@ -395,7 +404,7 @@ def spec_problems(path: str | Path) -> tuple[LessonSpec | None, list[str]]:
     >>> spec is None, len(problems)
     (True, 2)
     >>> print(problems[1].split(": ", 1)[1])
-    question 'q2': key 'rtl': check 'number' has no parameter 'rtl'; its parameters are: rtol, atol
+    question 'q2': key 'rtl': check 'number' has no parameter 'rtl'; its parameters are: rtol, atol, singleton
     """
     try:
         return load_spec(path), []
@@ -479,5 +488,5 @@ def tolerance_admits_figures(check: Check, figures: int) -> bool:
     return float(getattr(check, "rtol")) >= error * slack
 
 
-__all__ = ["FORMAT", "QUESTION_ID", "VISIBILITIES", "LessonSpec", "Question", "forms",
+__all__ = ["FORMAT", "QUESTION_ID", "SINGLETON_KINDS", "VISIBILITIES", "LessonSpec", "Question", "forms",
            "load_spec", "rounding_error", "spec_problems", "tolerance_admits_figures"]

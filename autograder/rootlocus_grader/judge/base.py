@@ -132,6 +132,19 @@ def tolerance(name: str, value: Any, *, positive: bool = False) -> float:
     return value
 
 
+def flag(name: str, value: Any) -> bool:
+    """Validate a true/false parameter of a spec.
+
+    Raises
+    ------
+    SpecError
+        Naming the parameter, for anything but a bool.
+    """
+    if type(value) is not bool:
+        raise SpecError(f"parameter {name!r} must be true or false, not {value!r}")
+    return value
+
+
 def symbol_names(value: Any) -> tuple[str, ...] | None:
     """Validate the ``symbols`` parameter (None or a list of symbol names).
 
@@ -173,4 +186,5 @@ def within(distance: float, allowed: float) -> bool:
     return math.isfinite(distance) and distance <= allowed
 
 
-__all__ = ["Check", "Problem", "RelativeAbsoluteCheck", "symbol_names", "tolerance", "within"]
+__all__ = ["Check", "Problem", "RelativeAbsoluteCheck", "flag", "symbol_names", "tolerance",
+           "within"]

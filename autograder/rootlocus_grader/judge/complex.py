@@ -16,8 +16,8 @@ import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from rootlocus_grader.judge.base import Check, RelativeAbsoluteCheck, within
-from rootlocus_grader.judge.read import scalar
+from rootlocus_grader.judge.base import Check, RelativeAbsoluteCheck, flag, within
+from rootlocus_grader.judge.read import scalar, unwrapped
 from rootlocus_grader.judge.result import CheckResult
 from rootlocus_grader.judge.text import limits_text, number_text
 
@@ -32,9 +32,14 @@ def _distance(a: complex, b: complex) -> float:
 class _ComplexCloseTo(RelativeAbsoluteCheck):
     factory: ClassVar[str] = "complex_close_to"
     kind: ClassVar[str] = "complex"
+    singleton: bool = False
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        flag("singleton", self.singleton)
 
     def read_answer(self, answer: Any, want: Any) -> complex:
-        return scalar(answer, "a single complex number")
+        return scalar(unwrapped(answer) if self.singleton else answer, "a single complex number")
 
     def compare(self, got: complex, want: complex, *, reveal: bool) -> CheckResult:
         if not (math.isfinite(got.real) and math.isfinite(got.imag)):
@@ -51,16 +56,16 @@ class _ComplexCloseTo(RelativeAbsoluteCheck):
                                   f"value{hint}{detail}")
 
     def form_of(self, want: complex) -> dict[str, Any]:
-        return {"kind": "complex"}
+        return {"kind": "complex", "singleton": True} if self.singleton else {"kind": "complex"}
 
 
-def complex_close_to(rtol: float = 1e-3, atol: float = 0) -> Check:
+def complex_close_to(rtol: float = 1e-3, atol: float = 0, singleton: bool = False) -> Check:
     """A complex number within ``atol + rtol * |reference|`` of the reference (a real one is fine).
 
     Read like :func:`rootlocus_grader.judge.number.close_to`'s answers; non-finite parts never
-    pass, and distances that overflow count as infinite.
+    pass, and distances that overflow count as infinite. ``singleton`` as for ``close_to``.
     """
-    return _ComplexCloseTo(rtol=rtol, atol=atol)
+    return _ComplexCloseTo(rtol=rtol, atol=atol, singleton=singleton)
 
 
 __all__ = ["complex_close_to"]

@@ -10,6 +10,8 @@ CheckResult(fraction=1.0, status='passed', message='correct')
 '3.2 is not within the tolerance (rtol=0.001, atol=0) of the expected value; the expected value is 3.1'
 >>> close_to()([0.124], 0.124).message
 'the answer is a list of 1 item, but this question wants a single real number'
+>>> close_to(singleton=True)([0.124], 0.124).message
+'correct'
 >>> close_to()(float("nan"), 0.124).message
 'the answer is not a finite number (it is nan or infinite, or beyond the range of a float)'
 >>> close_to()(10**400, 1e300).status
@@ -22,8 +24,8 @@ import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from rootlocus_grader.judge.base import Check, RelativeAbsoluteCheck, within
-from rootlocus_grader.judge.read import is_sympy_number, scalar
+from rootlocus_grader.judge.base import Check, RelativeAbsoluteCheck, flag, within
+from rootlocus_grader.judge.read import is_sympy_number, scalar, unwrapped
 from rootlocus_grader.judge.result import CheckResult
 from rootlocus_grader.judge.text import limits_text, number_text
 
@@ -38,8 +40,15 @@ class _Read:
 class _CloseTo(RelativeAbsoluteCheck):
     factory: ClassVar[str] = "close_to"
     kind: ClassVar[str] = "number"
+    singleton: bool = False
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        flag("singleton", self.singleton)
 
     def read_answer(self, answer: Any, want: Any) -> _Read:
+        if self.singleton:
+            answer = unwrapped(answer)
         return _Read(scalar(answer, "a single real number"), is_sympy_number(answer))
 
     def compare(self, got: _Read, want: _Read, *, reveal: bool) -> CheckResult:
@@ -63,10 +72,10 @@ class _CloseTo(RelativeAbsoluteCheck):
                                   f"value{detail}{note}")
 
     def form_of(self, want: _Read) -> dict[str, Any]:
-        return {"kind": "number"}
+        return {"kind": "number", "singleton": True} if self.singleton else {"kind": "number"}
 
 
-def close_to(rtol: float = 1e-3, atol: float = 0) -> Check:
+def close_to(rtol: float = 1e-3, atol: float = 0, singleton: bool = False) -> Check:
     """A real number within ``atol + rtol * |reference|`` of the reference.
 
     Python numbers, numpy 0-d arrays and scalars, and sympy numbers (evaluated, under a time
@@ -74,8 +83,12 @@ def close_to(rtol: float = 1e-3, atol: float = 0) -> Check:
     same tolerance of 0. NaN, infinities and integers beyond the float range never pass. A
     single number has no scale to borrow: for a reference of exactly 0 only ``atol`` gives
     room, so set ``atol`` in the spec wherever the reference may be 0.
+
+    A one-element list or 1-d array is a list, not a number, unless ``singleton`` is true
+    (for a question whose text allows it, such as the one root ``numpy.roots`` leaves of a
+    linear polynomial): then its element is read as the answer.
     """
-    return _CloseTo(rtol=rtol, atol=atol)
+    return _CloseTo(rtol=rtol, atol=atol, singleton=singleton)
 
 
 __all__ = ["close_to"]

@@ -157,6 +157,22 @@ def sympy_numbers(values: Sequence[Any], wanted: str) -> list[complex]:
     return [complex(re, im) for re, im in result]
 
 
+def unwrapped(value: Any) -> Any:
+    """The element of a one-element list or 1-d array, else the value itself: how a number
+    question with ``singleton = true`` reads its answer (the self-check reads it alike).
+
+    Examples
+    --------
+    >>> unwrapped([0.5]), unwrapped(np.array([2.0])).shape, unwrapped([1.0, 2.0])
+    (0.5, (), [1.0, 2.0])
+    """
+    if isinstance(value, list) and len(value) == 1:
+        return value[0]
+    if isinstance(value, np.ndarray) and value.shape == (1,):
+        return value.reshape(())
+    return value
+
+
 def scalar(value: Any, wanted: str) -> complex:
     """One number (int, float, complex, 0-d array, sympy number) as a complex."""
     import sympy
@@ -207,4 +223,4 @@ def real_vector(value: Any, wanted: str) -> np.ndarray:
 
 __all__ = ["SYMPY_TIMEOUT", "describe", "is_scalar", "is_sympy_number", "marker_problem",
            "numbers_task", "plain_number", "real_of_int", "real_vector", "scalar",
-           "sympy_numbers", "vector", "wrong_type"]
+           "sympy_numbers", "unwrapped", "vector", "wrong_type"]

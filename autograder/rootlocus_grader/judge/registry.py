@@ -3,8 +3,8 @@
 =============  ======================================  ==========================================
 kind           factory                                 answer
 =============  ======================================  ==========================================
-number         ``close_to(rtol, atol)``                a real number
-complex        ``complex_close_to(rtol, atol)``        a complex (or real) number
+number         ``close_to(rtol, atol, singleton)``     a real number
+complex        ``complex_close_to(rtol, atol, ...)``   a complex (or real) number
 roots          ``same_roots(rtol, atol)``              a list/array of roots, order-free
 polynomial     ``same_polynomial(rtol, scale)``        coefficients (highest first), Poly or expr
 expression     ``equivalent_expression(symbols, ...)`` a sympy expression
@@ -32,7 +32,7 @@ rootlocus_grader.errors.SpecError: unknown check kind 'numbr'; use one of: numbe
 >>> build("number", {"rtl": 1e-3})
 Traceback (most recent call last):
 ...
-rootlocus_grader.errors.SpecError: check 'number' has no parameter 'rtl'; its parameters are: rtol, atol
+rootlocus_grader.errors.SpecError: check 'number' has no parameter 'rtl'; its parameters are: rtol, atol, singleton
 """
 
 from __future__ import annotations

@@ -341,7 +341,7 @@ def _describe(encoded: Any) -> str:
     if isinstance(encoded, str):
         return "a string"
     if isinstance(encoded, list):
-        return f"a list of {len(encoded)} items"
+        return f"a list of {len(encoded)} item{'' if len(encoded) == 1 else 's'}"
     if isinstance(encoded, dict) and len(encoded) == 1:
         key, body = next(iter(encoded.items()))
         if key == "$array" and isinstance(body, dict):
@@ -371,6 +371,8 @@ def form_report(form: Mapping[str, Any], encoded: Any) -> tuple[bool, str]:
     --------
     >>> form_report({"kind": "number"}, {"$complex": [1.0, 2.0]})
     (False, 'a complex number was given; this question wants a real number')
+    >>> form_report({"kind": "number"}, [0.5]), form_report({"kind": "number", "singleton": True}, [0.5])
+    ((False, 'a list of 1 item was given; this question wants a single number'), (True, 'a single real number'))
     >>> form_report({"kind": "locus_roots", "columns": 4},
     ...             {"$array": {"dtype": "complex", "shape": [50, 4], "data": []}})
     (True, '50 rows of 4 roots')
@@ -380,6 +382,9 @@ def form_report(form: Mapping[str, Any], encoded: Any) -> tuple[bool, str]:
         return False, problem
     kind = form.get("kind")
     if kind in ("number", "complex"):
+        items = _items(encoded) if form.get("singleton") else None
+        if items is not None and len(items) == 1:   # the text allows a one-element list
+            encoded = items[0]
         number = _number(encoded)
         if number is None:
             return False, f"{_describe(encoded)} was given; this question wants a single number"

@@ -19,6 +19,7 @@ from rootlocus_grader.kernel.encode import encode
 
 REFERENCES = {
     "number": 0.124,
+    "complex": -1.0 + 2.0j,
     "angles": [45.0, 135.0],
     "roots": [-1.0 + 2.0j, -1.0 - 2.0j],
     "intervals": [[-math.inf, -2.0], [-1.0, 0.0]],
@@ -71,14 +72,24 @@ values = st.one_of(
 )
 
 
-def _judge_reads(kind: str, value) -> bool:
+PARAMS = {"": {}, "singleton": {"singleton": True}}
+"""Spec options that change how an answer is read (for the kinds that have them)."""
+
+
+def _params(kind: str, option: str) -> dict:
+    return PARAMS[option] if kind in ("number", "complex") else {}
+
+
+def _judge_reads(kind: str, value, option: str = "") -> bool:
     """True when the judge reads ``value`` as an answer of the reference's form."""
-    check = build(kind, {})
+    check = build(kind, _params(kind, option))
     want = check.read_reference(REFERENCES[kind])
     try:
         got = check.read_answer(decode(encode(value)), want)
     except (Problem, PayloadError):
         return False
+    if kind == "complex":
+        return True
     if kind == "number":
         value = got.value
         return value.imag == 0 or within(abs(value.imag), check.atol + check.rtol * abs(value.real))
@@ -87,12 +98,14 @@ def _judge_reads(kind: str, value) -> bool:
     return check.form_of(got)["count"] == check.form(REFERENCES[kind])["count"]
 
 
-def _form_says(kind: str, value) -> bool:
-    form = build(kind, {}).form(REFERENCES[kind])
+def _form_says(kind: str, value, option: str = "") -> bool:
+    form = build(kind, _params(kind, option)).form(REFERENCES[kind])
     return form_report(form, encode(value))[0]
 
 
 @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(kind=st.sampled_from(sorted(REFERENCES)), value=values)
-def test_the_self_check_and_the_judge_agree_on_the_form(kind, value):
-    assert _form_says(kind, value) == _judge_reads(kind, value), (kind, value, encode(value))
+@given(kind=st.sampled_from(sorted(REFERENCES)), option=st.sampled_from(sorted(PARAMS)),
+       value=values)
+def test_the_self_check_and_the_judge_agree_on_the_form(kind, option, value):
+    assert _form_says(kind, value, option) == _judge_reads(kind, value, option), \
+        (kind, option, value, encode(value))
