@@ -133,3 +133,10 @@ class IntegrityError(GraderError):
     """The inputs of an integrity report (copied values, similarity of answer cells) are
     unusable: a lesson without answer cells, a submissions folder without notebooks, a student
     without references; the message says what is missing and what to give instead."""
+
+
+class LimitError(PayloadError):
+    """An answer is over one of the codec's size limits (elements, depth, a string's length, an
+    integer's digits): raised by the one bounded count that the encoder (in the student kernel,
+    which sends ``{"$too_large": message}`` instead) and the decoder share
+    (:class:`rootlocus_grader.codec.bounds.Tally`); the message names the limit."""

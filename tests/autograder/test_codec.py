@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import json
 import math
 
@@ -25,7 +26,7 @@ from rootlocus_grader.codec import (  # noqa: E402
     Unsupported,
     decode,
 )
-from rootlocus_grader.errors import PayloadError  # noqa: E402
+from rootlocus_grader.errors import LimitError, PayloadError  # noqa: E402
 from rootlocus_grader.kernel.encode import encode  # noqa: E402
 
 
@@ -317,9 +318,9 @@ def test_deep_payloads_fail_fast():
 
 def test_huge_arrays_fail_fast():
     data = [0.0] * 10**7
-    with pytest.raises(PayloadError, match="over the limit"):
+    with pytest.raises(LimitError, match=r"an array of \d+ elements \(limit 2000000\)"):
         decode({"$array": {"dtype": "float", "shape": [10**7], "data": data}})
-    with pytest.raises(PayloadError, match="over the limit"):
+    with pytest.raises(LimitError, match=r"an array of \d+ elements \(limit 2000000\)"):
         decode({"$array": {"dtype": "float", "shape": [10**4, 10**4, 10**4], "data": []}})
     with pytest.raises(PayloadError, match="elements"):
         decode(data)
@@ -335,3 +336,45 @@ def test_decoder_limits_are_its_own():
 def test_exponents_within_the_limit_are_kept_unevaluated():
     big = decode({"$sympy": ["Pow", [["Integer", "10"], ["Integer", "1000"]]]})
     assert isinstance(big, sympy.Pow) and big.exp == 1000
+
+
+# -- one count of sizes, both ways ------------------------------------------------------------
+
+LIMIT_CASES = {
+    "elements": (list(range(11)), Limits(max_elements=10), "more than 10 elements"),
+    "array": (np.zeros(11), Limits(max_elements=10), "an array of 11 elements (limit 10)"),
+    "depth": ([[[[1.0]]]], Limits(max_depth=2), "nesting deeper than 2 levels"),
+    "string": ("x" * 11, Limits(max_string=10), "a string of 11 characters (limit 10)"),
+    "integer": (10**5, Limits(max_int_digits=5), "an integer of more than 5 digits"),
+    "sympy integer": (sympy.Integer(10**5) * s, Limits(max_int_digits=5),
+                      "an integer of more than 5 digits"),
+}
+
+
+@pytest.mark.parametrize("value, limits, message", LIMIT_CASES.values(), ids=LIMIT_CASES.keys())
+def test_encoder_and_decoder_refuse_each_limit_with_the_same_message(value, limits, message):
+    assert encode(value, limits=limits) == {"$too_large": message}
+    with pytest.raises(LimitError) as refused:
+        decode(encode(value), limits=limits)
+    assert str(refused.value) == message
+
+
+def test_values_just_under_the_limits_pass_both_ways():
+    limits = Limits(max_elements=19, max_depth=3, max_string=10, max_int_digits=5)
+    for value in (list(range(9)), [[[1.0]]], "x" * 10, 99_999, -99_999):     # a list of 9: 19
+        assert decode(encode(value, limits=limits), limits=limits) == value
+    assert decode(encode(np.zeros(18), limits=limits), limits=limits).shape == (18,)
+
+
+@pytest.mark.parametrize("value", [
+    list(range(40)), [[1.0, 2.0]] * 10, {"a": [1, 2], "b": 3.0}, np.arange(30.0),
+    s**2 + 2 * M_q * s + 1, sympy.Poly([1, 2, 3], s),
+    sympy.Union(sympy.Interval(-sympy.oo, -2), sympy.Interval(-1, 0)), sympy.FiniteSet(1, 2, 3),
+])
+def test_the_encoder_never_counts_less_than_the_decoder(value):
+    """An answer the encoder sends within a limit never fails that limit in the decoder."""
+    decoder = importlib.import_module("rootlocus_grader.codec.decode")._Decoder(Limits())
+    decoder.value(encode(value), 0)
+    encoder = importlib.import_module("rootlocus_grader.kernel.encode")._Encoder(Limits())
+    encoder.value(value, 0)
+    assert encoder.tally.elements >= decoder.tally.elements > 0

@@ -102,7 +102,7 @@ def forms():
 
 @pytest.mark.parametrize("question, value, words", [
     ("q1", 0.124, "looks right (a single real number)"),
-    ("q1", [0.124], "not yet: a list of 1 items was given"),
+    ("q1", [0.124], "not yet: a list of 1 item was given"),
     ("q1", 1 + 2j, "not yet: a complex number"),
     ("q1", ..., "not yet: no answer yet"),
     ("q1", {1, 2}, "cannot read a value of type builtins.set"),

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from rootlocus_grader.codec.bounds import Tally
 from rootlocus_grader.codec.schema import (
     ARRAY_DTYPES,
     CONSTANTS,
@@ -72,35 +73,24 @@ def decode(obj: Any, *, limits: Limits = DEFAULT_LIMITS) -> Any:
 
 
 class _Decoder:
-    """Decodes one payload; counts elements against the limits."""
+    """Decodes one payload; its sizes are counted by one :class:`~rootlocus_grader.codec.bounds.Tally`
+    (raising :class:`~rootlocus_grader.errors.LimitError`, a ``PayloadError``)."""
 
     def __init__(self, limits: Limits) -> None:
         self.limits = limits
-        self.elements = 0
-
-    def count(self, n: int) -> None:
-        self.elements += n
-        if self.elements > self.limits.max_elements:
-            raise PayloadError(f"the payload has more than {self.limits.max_elements} elements")
-
-    def depth(self, depth: int) -> None:
-        if depth > self.limits.max_depth:
-            raise PayloadError(f"the payload is nested deeper than {self.limits.max_depth} levels")
+        self.tally = Tally(limits)
+        self.count = self.tally.count
+        self.depth = self.tally.depth
 
     def integer(self, value: Any, where: str) -> int:
         if type(value) is not int:
             raise PayloadError(f"{where} must be an integer, not {type(value).__name__}")
-        if value.bit_length() > self.limits.max_int_digits * 3.33 + 4:
-            raise PayloadError(f"{where} has more than {self.limits.max_int_digits} digits")
-        return value
+        return self.tally.integer(value)
 
     def string(self, value: Any, where: str) -> str:
         if type(value) is not str:
             raise PayloadError(f"{where} must be a string, not {type(value).__name__}")
-        if len(value) > self.limits.max_string:
-            raise PayloadError(f"{where} is a string of {len(value)} characters "
-                               f"(limit {self.limits.max_string})")
-        return value
+        return self.tally.string(value)
 
     def real(self, value: Any, where: str) -> float:
         """A float from a JSON number or a ``$float`` marker."""
@@ -191,13 +181,9 @@ class _Decoder:
         for n in shape:
             if type(n) is not int or n < 0:
                 raise PayloadError("array shape must hold non-negative integers")
-            if n > self.limits.max_elements:
-                raise PayloadError(f"an array of at least {n} elements is over the limit "
-                                   f"({self.limits.max_elements})")
+            self.tally.room(n)            # each size bounded, so the product stays small
             size *= n
-        if size > self.limits.max_elements - self.elements:
-            raise PayloadError(f"an array of {size} elements is over the limit "
-                               f"({self.limits.max_elements})")
+        self.tally.room(size)
         if not isinstance(data, list) or len(data) != size:
             raise PayloadError(f"array data must be a flat list of {size} items for shape {shape}")
         self.count(size)
@@ -318,9 +304,9 @@ class _Decoder:
         return self.string(rest[0], f"the text of a sympy {node}")
 
     def digits(self, text: str, scale: int) -> int:
-        if len(text) > self.limits.max_int_digits + 1 or not INT_TEXT.fullmatch(text):
-            raise PayloadError(f"a sympy integer must be at most {self.limits.max_int_digits} "
-                               "decimal digits")
+        self.tally.digits(text)
+        if not INT_TEXT.fullmatch(text):
+            raise PayloadError("a sympy integer must be written in decimal digits")
         return int(text)
 
     def poly(self, body: Any, depth: int) -> Any:

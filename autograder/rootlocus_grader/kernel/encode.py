@@ -7,15 +7,13 @@ import math
 import sys
 from typing import Any
 
+from rootlocus_grader.codec.bounds import Tally
 from rootlocus_grader.codec.schema import DEFAULT_LIMITS, INT64, SYMBOL_NAME, SYMPY_FUNCTIONS, Limits
+from rootlocus_grader.errors import LimitError
 
 EVALUATION_DIGITS = 30
 """Digits to which a sympy number off the codec's whitelist is worked out before it is sent as
 a double (so its double is correctly rounded)."""
-
-
-class _Over(Exception):
-    """Internal: a limit was exceeded while encoding (turned into ``$too_large``)."""
 
 
 class _Cannot(Exception):
@@ -73,7 +71,7 @@ def encode(value: Any, *, limits: Limits = DEFAULT_LIMITS) -> Any:
     encoder = _Encoder(limits)
     try:
         result = encoder.value(value, 0)
-    except _Over as over:
+    except LimitError as over:
         return {"$too_large": str(over)}
     except _Cannot as cannot:
         return {"$unsupported": str(cannot)}
@@ -89,30 +87,18 @@ def encode(value: Any, *, limits: Limits = DEFAULT_LIMITS) -> Any:
 
 
 class _Encoder:
-    """Walks one answer; counts elements against the limits."""
+    """Walks one answer; its sizes are counted by one :class:`~rootlocus_grader.codec.bounds.Tally`,
+    the decoder's (its :class:`~rootlocus_grader.errors.LimitError` becomes ``$too_large``)."""
 
     def __init__(self, limits: Limits) -> None:
         self.limits = limits
-        self.elements = 0
-
-    def count(self, n: int) -> None:
-        self.elements += n
-        if self.elements > self.limits.max_elements:
-            raise _Over(f"more than {self.limits.max_elements} elements")
-
-    def depth(self, depth: int) -> None:
-        if depth > self.limits.max_depth:
-            raise _Over(f"nesting deeper than {self.limits.max_depth} levels")
+        self.tally = Tally(limits)
+        self.count = self.tally.count
+        self.depth = self.tally.depth
 
     # -- scalars ---------------------------------------------------------------------------
     def integer(self, value: int) -> int:
-        exact = int.__int__(value)  # the base value, whatever the subclass claims
-        if exact.bit_length() > self.limits.max_int_digits * 3.33 + 4:
-            raise _Over(f"an integer of about {int(exact.bit_length() * 0.30103)} digits "
-                        f"(limit {self.limits.max_int_digits})")
-        if len(str(abs(exact))) > self.limits.max_int_digits:
-            raise _Over(f"an integer of more than {self.limits.max_int_digits} digits")
-        return exact
+        return self.tally.integer(int.__int__(value))  # the base value, whatever the subclass claims
 
     @staticmethod
     def real(value: float) -> Any:
@@ -122,10 +108,7 @@ class _Encoder:
         return {"$float": "nan" if exact != exact else ("inf" if exact > 0 else "-inf")}
 
     def string(self, value: str) -> str:
-        exact = str.__str__(value)
-        if len(exact) > self.limits.max_string:
-            raise _Over(f"a string of {len(exact)} characters (limit {self.limits.max_string})")
-        return exact
+        return self.tally.string(str.__str__(value))
 
     # -- dispatch --------------------------------------------------------------------------
     def value(self, value: Any, depth: int) -> Any:
@@ -151,9 +134,11 @@ class _Encoder:
         if isinstance(value, str):
             return self.string(value)
         if isinstance(value, list):
+            self.count(list.__len__(value))             # as the decoder counts a list
             return [self.value(list.__getitem__(value, i), depth + 1)
                     for i in range(list.__len__(value))]
         if isinstance(value, tuple):
+            self.count(tuple.__len__(value))
             return [self.value(tuple.__getitem__(value, i), depth + 1)
                     for i in range(tuple.__len__(value))]
         if isinstance(value, dict):
@@ -199,8 +184,7 @@ class _Encoder:
         numpy = sys.modules["numpy"]
         shape = [int(n) for n in array.shape]
         size = int(array.size)
-        if size > self.limits.max_elements - self.elements:
-            raise _Over(f"an array of {size} elements (limit {self.limits.max_elements})")
+        self.tally.room(size)
         kind = array.dtype.kind
         if kind == "O":
             return self.value(array.tolist(), depth + 1) if shape else self.value(array.item(), depth)
@@ -275,6 +259,7 @@ class _Encoder:
         args = node.args
         if type(args) is not tuple:
             raise _Cannot(f"a sympy {name} with malformed arguments")
+        self.count(len(args))
         return [name, [self.tree(arg, sympy, depth + 1) for arg in args]]
 
     @staticmethod
@@ -301,17 +286,18 @@ class _Encoder:
         as ``[]``, a FiniteSet as the list of its elements (its order)."""
         kind = type(value)
         if kind is sympy.Interval:
+            self.count(2)
             return [self.value(value.start, depth + 1), self.value(value.end, depth + 1)]
         if kind is sympy.Union:
             parts = list(value.args)
             if not all(type(part) is sympy.Interval for part in parts):
                 raise _Cannot("a sympy Union of sets other than intervals")
-            self.count(len(parts))
+            self.count(2 * len(parts))                # each part: a list node and its length
             return [self.sympy_set(part, sympy, depth + 1) for part in parts]
         if kind is type(sympy.S.EmptySet):
             return []
         if kind is sympy.FiniteSet:
-            self.count(len(value.args))
+            self.count(2 * len(value.args))
             return [self.value(item, depth + 1) for item in value.args]
         raise _Cannot(f"a sympy {kind.__name__} (use an Interval, a Union of them or a list)")
 
@@ -321,7 +307,9 @@ class _Encoder:
         lines_module = sys.modules.get("matplotlib.lines")
         collections = sys.modules.get("matplotlib.collections")
         axes_out = []
-        for ax in list(figure.Figure.get_axes(fig)):
+        all_axes = list(figure.Figure.get_axes(fig))
+        self.count(len(all_axes))                     # as the decoder counts a figure
+        for ax in all_axes:
             lines = []
             for artist in list(ax.get_children()):
                 if lines_module is not None and isinstance(artist, lines_module.Line2D):
@@ -336,6 +324,7 @@ class _Encoder:
                     label = collections.PathCollection.get_label(artist)
                 else:
                     continue
+                self.count(1)
                 lines.append({"x": self.floats(x), "y": self.floats(y),
                               "label": self.string(str(label))})
             axes_out.append({"lines": lines, "xlabel": self.string(str(ax.get_xlabel())),
