@@ -702,14 +702,17 @@ def test_a_scatter_hopping_between_branches_covers_only_its_points():
 
 def test_a_step_covers_the_locus_where_it_follows_it_and_is_a_gap_where_it_leaves_it():
     # k / (s (s + 3)): one line, densely along [-3, -2.5] and [-0.5, 0] of the real-axis
-    # segment with a single step between the two runs: that step runs along the locus (the
-    # real axis is on it), so the whole segment is drawn, as by 20 evenly spaced points
+    # segment with a single step between the two runs: that step is longer than LOCUS_JOIN
+    # of |s|, a gap covering its ends only
     reference = {"num": [1.0], "den": [1.0, 3.0, 0.0], "sign": 1}
     runs = [np.linspace(-3.0, -2.5, 60), np.linspace(-0.5, 0.0, 60)]
+    s_floor = locus_module.LOCUS_S_FLOOR * 3.0
     covered, total = _s_s3_lengths(0.0)
-    along = _coverage_share(build("locus", {})(_figure([np.concatenate(runs) + 0j]), reference))
-    assert along == pytest.approx(covered / total, abs=0.02)
-    steady = np.linspace(-3.0, 0.0, 20) + 0j
+    gap = _coverage_share(build("locus", {})(_figure([np.concatenate(runs) + 0j]), reference))
+    assert gap == pytest.approx((math.log(3.0 / 2.5) + 1.0 + math.log(0.5 / s_floor)) / total,
+                                abs=0.02)
+    # 30 evenly spaced points: steps along the real axis, which is on the locus, are drawn
+    steady = np.linspace(-3.0, 0.0, 30) + 0j
     assert _coverage_share(build("locus", {})(_figure([steady]), reference)) == pytest.approx(
         covered / total, abs=0.02)
     # densely along [-3, -2.5], then one step across the corner to -1.5 + 1j and densely up

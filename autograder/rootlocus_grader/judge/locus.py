@@ -61,6 +61,15 @@ chord across a loop, a jump over a stretch not sampled) is a gap and covers only
 a step along a straight piece of the locus (the real axis) is drawn. Denser sampling makes
 steps shorter and closer to the locus, so it never loses coverage."""
 
+LOCUS_JOIN = 0.5
+"""A step longer than this share of the larger ``max(|s|, s_floor)`` at its ends is never
+joined (it covers only its ends): an honest sampling steps a few percent of |s| at a time,
+while a scatter whose consecutive points hop between branches, or along the real axis from
+one root to another, takes long steps. It bounds the filling of one step to at most about
+``4 * LOCUS_JOIN / tolerance`` points (a hundred at the default tolerance), so the coverage
+test costs time linear in the points drawn; and as denser sampling only shortens steps, it
+keeps coverage monotone."""
+
 LOCUS_COVER_SAMPLES = 2000
 """Points along the true locus within the reach at which coverage is measured, evenly spaced by
 relative arc length (``|ds| / max(|s|, s_floor)``, a length in the log-polar plane): the share
@@ -323,7 +332,8 @@ def _densify(branches: list[np.ndarray], tolerance: float, s_floor: float, reach
     """The student's locus as points: each branch or line, its steps filled in where they lie
     on the locus.
 
-    A step between consecutive points that is longer than half the allowed distance
+    A step longer than :data:`LOCUS_JOIN` of |s| at its ends is a gap. A step between
+    consecutive points that is longer than half the allowed distance
     ``tolerance * max(|s|, s_floor)`` at its point nearest the origin is probed at
     :data:`LOCUS_PROBES`; when every probe is on the locus (``on_locus``) the step is joined,
     its middle added, and both halves are treated alike; otherwise it is a gap. Steps wholly
@@ -340,6 +350,10 @@ def _densify(branches: list[np.ndarray], tolerance: float, s_floor: float, reach
     count = sum(len(p) for p in pieces)
     a = np.concatenate(starts) if starts else np.array([], dtype=complex)
     b = np.concatenate(ends) if ends else np.array([], dtype=complex)
+    with np.errstate(over="ignore", invalid="ignore"):
+        short = np.abs(b - a) <= LOCUS_JOIN * np.maximum(np.maximum(np.abs(a), np.abs(b)),
+                                                         s_floor)
+    a, b = a[short], b[short]
     for _ in range(64):
         with np.errstate(over="ignore", invalid="ignore"):  # steps near the float maximum
             nearest = _closest_to_origin(a, b)
@@ -618,7 +632,8 @@ def on_locus(tolerance: float = 0.02) -> Check:
        covered when the student's locus passes within ``LOCUS_COVER_FACTOR * tolerance`` of
        it (see :data:`LOCUS_COVER_FACTOR`): the student's points, and the steps between
        consecutive points of a branch or line where those steps lie on the locus (see
-       :data:`LOCUS_PROBES`; a step that leaves the locus is a gap). A branch is drawn when
+       :data:`LOCUS_PROBES`; a step that leaves the locus, or is longer than
+       :data:`LOCUS_JOIN` of |s|, is a gap). A branch is drawn when
        the student's locus passes as near its open-loop pole and covers at least 95 % of its
        samples. A locus that steps over the slow loop, or one of another open loop that
        shares its fast part, does not draw the slow branches.
@@ -651,5 +666,5 @@ def on_locus(tolerance: float = 0.02) -> Check:
     return _OnLocus(tolerance=tolerance)
 
 
-__all__ = ["LOCUS_COVER_FACTOR", "LOCUS_COVER_SAMPLES", "LOCUS_MAX_FILL", "LOCUS_MAX_GAINS",
-           "LOCUS_PROBES", "LOCUS_SHARE", "LOCUS_S_FLOOR", "LocusReference", "on_locus"]
+__all__ = ["LOCUS_COVER_FACTOR", "LOCUS_COVER_SAMPLES", "LOCUS_JOIN", "LOCUS_MAX_FILL",
+           "LOCUS_MAX_GAINS", "LOCUS_PROBES", "LOCUS_SHARE", "LOCUS_S_FLOOR", "LocusReference", "on_locus"]
