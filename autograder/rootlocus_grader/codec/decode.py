@@ -123,8 +123,14 @@ class _Decoder:
         if kind is str:
             return self.string(obj, "a string answer")
         if isinstance(obj, list):  # list or a JSON reader's subclass of it
-            self.count(list.__len__(obj))
-            return [self.value(item, depth + 1) for item in list.__iter__(obj)]
+            items = list(list.__iter__(obj))
+            self.count(len(items))
+            if items and all(type(item) is float for item in items):   # a list of numbers:
+                self.depth(depth + 1)                                     # counted, checked and
+                self.count(len(items))                                    # kept in one pass
+                if all(map(math.isfinite, items)):
+                    return items
+            return [self.value(item, depth + 1) for item in items]
         if not isinstance(obj, dict):
             raise PayloadError(f"a payload may hold only JSON types, not {kind.__name__}")
         obj = dict(dict.items(obj))

@@ -195,6 +195,8 @@ def vector(value: Any, wanted: str) -> np.ndarray:
         return value.astype(complex)
     if not isinstance(value, list):
         raise wrong_type(value, wanted)
+    if value and all(type(item) is float for item in value):   # plain floats: one numpy pass
+        return np.array(value, dtype=float).astype(complex)
     out = np.empty(len(value), dtype=complex)
     symbolic = []
     for i, item in enumerate(value):
