@@ -138,3 +138,10 @@ class IntegrityError(GraderError):
 class SecretError(GraderError):
     """The course secret cannot be used: its file is missing, empty, too short, readable by
     other users, or would be overwritten; the message says what to do."""
+
+
+class LimitError(PayloadError):
+    """An answer is over one of the codec's size limits (elements, depth, a string's length, an
+    integer's digits): raised by the one bounded count that the encoder (in the student kernel,
+    which sends ``{"$too_large": message}`` instead) and the decoder share
+    (:class:`rootlocus_grader.codec.bounds.Tally`); the message names the limit."""
