@@ -26,7 +26,6 @@ Examples
 from __future__ import annotations
 
 import cmath
-import functools
 import math
 import numbers
 from typing import Any
@@ -35,12 +34,7 @@ import numpy as np
 import sympy
 
 from .errors import InvalidRootError, SymbolicCoefficientsError
-
-#: Versions of sympy (major, minor) whose ``CRootOf._get_interval()`` returns the isolating
-#: interval or rectangle with ``a``, ``b`` (real) or ``ax``, ``ay``, ``bx``, ``by`` (complex)
-#: bounds, as this module reads it; outside this range the public ``eval_rational`` is used.
-SYMPY_INTERVAL_VERSIONS: tuple[tuple[int, int], tuple[int, int]] = ((1, 12), (1, 14))
-
+from .exactroots import crootof_value
 
 def numeric(value: Any) -> float | complex:
     """The value of an exact number to double precision: ``float`` if real, else ``complex``.
@@ -127,96 +121,4 @@ def _evaluate(expr: sympy.Expr) -> complex:
     return complex(expr.evalf(17))  # pi, E, functions: rare here, and sympy is fast for them
 
 
-def crootof_value(root: sympy.CRootOf) -> complex:
-    """The value of one ``CRootOf`` from the polished numpy roots of its polynomial.
-
-    Examples
-    --------
-    >>> import sympy
-    >>> x = sympy.Symbol("x")
-    >>> crootof_value(sympy.CRootOf(x**3 - 2, 0))
-    (1.2599210498948...+0j)
-    """
-    return _crootof_value(root, _use_private_interval())
-
-
-@functools.lru_cache(maxsize=4096)
-def _crootof_value(root: sympy.CRootOf, private: bool) -> complex:
-    reals, complexes = _factor_roots(root.poly)
-    if root.is_real:
-        return complex(reals[root.index])
-    low, high = _isolating_box(root, complexes, private)
-    centre = (low + high) / 2
-    inside = [z for z in complexes
-              if low.real <= z.real <= high.real and low.imag <= z.imag <= high.imag]
-    return min(inside or complexes, key=lambda z: abs(z - centre))
-
-
-@functools.lru_cache(maxsize=1024)
-def _factor_roots(poly: sympy.Poly) -> tuple[tuple[float, ...], tuple[complex, ...]]:
-    """Real roots (increasing) and complex roots of a square-free rational polynomial."""
-    coefficients = np.array([float(c) for c in poly.all_coeffs()])
-    raw = _polished(coefficients, np.roots(coefficients).astype(complex))
-    real_count = int(poly.count_roots())
-    by_imag = np.argsort(np.abs(raw.imag), kind="stable")
-    reals = np.sort(raw[by_imag[:real_count]].real)
-    reals = _polished(coefficients, reals.astype(complex)).real
-    return tuple(float(r) for r in np.sort(reals)), tuple(complex(z) for z in raw[by_imag[real_count:]])
-
-
-def _polished(coefficients: np.ndarray, roots: np.ndarray, steps: int = 2) -> np.ndarray:
-    """Newton steps on simple roots, each kept only where it lowers |p|."""
-    derivative = np.polyder(coefficients)
-    for _ in range(steps):
-        value = np.polyval(coefficients, roots)
-        slope = np.polyval(derivative, roots)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            better = roots - value / slope
-        keep = np.isfinite(better) & (np.abs(np.polyval(coefficients, better)) < np.abs(value))
-        roots = np.where(keep, better, roots)
-    return roots
-
-
-def _use_private_interval() -> bool:
-    """True when sympy's ``CRootOf._get_interval()`` is known to behave as read here."""
-    return sympy_version_in_range(sympy.__version__) and hasattr(sympy.CRootOf, "_get_interval")
-
-
-def sympy_version_in_range(version: str) -> bool:
-    """True when ``version`` is within :data:`SYMPY_INTERVAL_VERSIONS` (inclusive).
-
-    Examples
-    --------
-    >>> sympy_version_in_range("1.14.0"), sympy_version_in_range("1.15.0rc1")
-    (True, False)
-    """
-    parts = version.split(".")
-    try:
-        key = (int(parts[0]), int("".join(ch for ch in parts[1] if ch.isdigit()) or "0"))
-    except (IndexError, ValueError):
-        return False
-    low, high = SYMPY_INTERVAL_VERSIONS
-    return low <= key <= high
-
-
-def _isolating_box(root: sympy.CRootOf, complexes: tuple[complex, ...],
-                   private: bool) -> tuple[complex, complex]:
-    """A rectangle (lower-left, upper-right corners) holding ``root`` and no other root.
-
-    With ``private`` it is the rectangle sympy isolated the root in already; otherwise the
-    public ``eval_rational`` refines it to a quarter of the smallest distance between the
-    polynomial's complex roots, which is enough to tell them apart.
-    """
-    if private:
-        box = root._get_interval()
-        return complex(float(box.ax), float(box.ay)), complex(float(box.bx), float(box.by))
-    points = np.array(complexes)
-    gaps = np.abs(points[:, None] - points[None, :]) + np.diag(np.full(points.size, np.inf))
-    width = sympy.Rational(max(float(gaps.min()) / 4, 1e-300))
-    centre = root.eval_rational(dx=width, dy=width)
-    middle = complex(float(sympy.re(centre)), float(sympy.im(centre)))
-    half = complex(float(width), float(width))
-    return middle - half, middle + half
-
-
-__all__ = ["SYMPY_INTERVAL_VERSIONS", "crootof_value", "numeric", "sympy_version_in_range"]
+__all__ = ["numeric"]

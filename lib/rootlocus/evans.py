@@ -53,6 +53,7 @@ from fractions import Fraction
 from functools import cached_property
 from typing import Any
 
+import flint
 import numpy as np
 import sympy
 
@@ -65,13 +66,13 @@ from .errors import (
     SymbolicCoefficientsError,
     UndefinedGainError,
 )
+from .exactroots import ExactRoot, is_real_root, polynomial_roots
 from .openloop import OpenLoop
 from .symbols import s
 
 #: The frequency variable of the imaginary-axis polynomial, s = j omega.
 omega: sympy.Symbol = sympy.Symbol("omega", real=True)
 
-_K = sympy.Symbol("K")
 _EPS = float(np.finfo(float).eps)
 _REAL_RTOL = 1e-7        # |Im r| below this (relative) makes a numeric root real
 _GAIN_IMAG_RTOL = 1e-6   # |Im K| below this (relative) makes a numeric gain real
@@ -773,11 +774,11 @@ class EvansRules:
 # ====================================================================== exact backend
 @dataclass(frozen=True)
 class _ExactLoop:
-    """The root-dependent rules of a loop with rational coefficients, computed by sympy.
+    """The root-dependent rules of a loop with rational coefficients, as exact sympy numbers.
 
-    Every polynomial is factored and its roots isolated once; their double-precision values
-    (for sorting and for the numeric parts of the rules) come from :func:`numeric`, never
-    from sympy's refinement.
+    Roots come from :func:`rootlocus.exactroots.polynomial_roots` (FLINT factors and isolates
+    them; each root carries its double value), gains at rational and quadratic roots are
+    computed in exact field arithmetic, and sympy builds only the numbers handed out.
     """
 
     poles: tuple[sympy.Expr, ...]
@@ -802,20 +803,22 @@ class _ExactLoop:
             den1, num1 = den, num
             poles, zeros, fixed = _exact_roots(den), _exact_roots(num), ()
             moving_pole_roots, moving_zero_roots = poles, zeros
-        moving_poles, moving_zeros = _grouped(moving_pole_roots), _grouped(moving_zero_roots)
-        real_points = sorted(((r, m) for r, m in moving_poles + moving_zeros if r.is_real),
-                             key=lambda item: numeric(item[0]))
+        moving = _grouped(moving_pole_roots) + _grouped(moving_zero_roots)
+        real_points = sorted(((r, m) for r, m in moving if r.is_real), key=lambda item: item[0].value.real)
         merged: list[tuple[sympy.Expr, int]] = []
         for root, multiplicity in real_points:
-            if merged and merged[-1][0] == root:
-                merged[-1] = (root, merged[-1][1] + multiplicity)
+            if merged and merged[-1][0] == root.expr:
+                merged[-1] = (root.expr, merged[-1][1] + multiplicity)
             else:
-                merged.append((root, multiplicity))
-        breakaways = _exact_breakaways(den1, num1)
-        crossings = _exact_crossings(den1, num1)
+                merged.append((root.expr, multiplicity))
+        den_coeffs, num_coeffs = _fractions(den1), _fractions(num1)
+        breakaways = _exact_breakaways(den1, num1, den_coeffs, num_coeffs)
+        crossings = _exact_crossings(den_coeffs, num_coeffs)
         return cls(
-            poles=poles, zeros=zeros, fixed=fixed,
-            moving_poles=moving_poles, moving_zeros=moving_zeros, real_critical_points=merged,
+            poles=_exprs(poles), zeros=_exprs(zeros), fixed=_exprs(fixed),
+            moving_poles=[(r.expr, m) for r, m in _grouped(moving_pole_roots)],
+            moving_zeros=[(r.expr, m) for r, m in _grouped(moving_zero_roots)],
+            real_critical_points=merged,
             breakaway_points=tuple(p for p, _ in breakaways),
             crossings=tuple(c for c, _ in crossings),
             breakaway_gains=tuple(g for _, g in breakaways),
@@ -823,15 +826,20 @@ class _ExactLoop:
         )
 
 
-def _exact_roots(poly: sympy.Poly) -> tuple[sympy.Expr, ...]:
+def _fractions(poly: sympy.Poly) -> list[Fraction]:
+    """The coefficients of a rational polynomial, highest power first, as Fractions."""
+    return [Fraction(int(c.p), int(c.q)) for c in poly.all_coeffs()]
+
+
+def _exact_roots(poly: sympy.Poly) -> tuple[ExactRoot, ...]:
     """All roots of a rational polynomial, repeated by multiplicity; real first, increasing."""
     if poly.degree() <= 0:
         return ()
-    roots = poly.all_roots()
-    real = [r for r in roots if r.is_real]
-    complex_ = sorted((r for r in roots if not r.is_real),
-                      key=lambda r: (_approx(r).real, _approx(r).imag))
-    return tuple(real + complex_)
+    return polynomial_roots(_fractions(poly))
+
+
+def _exprs(roots: Sequence[ExactRoot]) -> tuple[sympy.Expr, ...]:
+    return tuple(r.expr for r in roots)
 
 
 def _approx(value: Root) -> complex:
@@ -841,7 +849,7 @@ def _approx(value: Root) -> complex:
     return complex(numeric(value))
 
 
-def _grouped(roots: Sequence[Root]) -> list[tuple[Any, int]]:
+def _grouped(roots: Sequence[Any]) -> list[tuple[Any, int]]:
     groups: list[tuple[Any, int]] = []
     for root in roots:
         if groups and groups[-1][0] == root:
@@ -851,14 +859,98 @@ def _grouped(roots: Sequence[Root]) -> list[tuple[Any, int]]:
     return groups
 
 
-def _tidy(value: sympy.Expr) -> sympy.Expr:
-    """Simplify an exact number unless it holds CRootOf (then leave it as it is)."""
-    if value.has(sympy.CRootOf):
-        return value
-    return sympy.radsimp(sympy.expand(value))
+def _horner(coefficients: Sequence[Fraction], point: Any) -> Any:
+    value = coefficients[0] * 0
+    for c in coefficients:
+        value = value * point + c
+    return value
 
 
-def _exact_breakaways(den: sympy.Poly, num: sympy.Poly) -> list[tuple[BreakawayPoint, float]]:
+def _quadratic_parts(root: ExactRoot) -> tuple[Fraction, Fraction, int]:
+    """(p, q, D), D square-free, with root = p + q sqrt(D), for a root of an irreducible quadratic."""
+    a, b, c = root.factor
+    lower = root.index == 0  # sympy's index 0 is the smaller real root or the one below the axis
+    square, free = _square_free(b * b - 4 * a * c)
+    sign = -1 if lower else 1
+    return Fraction(-b * root.scale, 2 * a), Fraction(sign * square * root.scale, 2 * a), free
+
+
+def _square_free(value: int) -> tuple[int, int]:
+    """(k, f) with value = k**2 f and f square-free (the sign stays with f)."""
+    k, rest, p = 1, abs(value), 2
+    while p * p <= rest:
+        while rest % (p * p) == 0:
+            rest //= p * p
+            k *= p
+        p += 1 if p == 2 else 2
+    return k, rest if value > 0 else -rest
+
+
+def _quadratic_ratio(top: Sequence[Fraction], bottom: Sequence[Fraction], p: Fraction, q: Fraction,
+                     d: int) -> tuple[Fraction, Fraction]:
+    """top(r)/bottom(r) = P + Q sqrt(d) for r = p + q sqrt(d), in the field Q(sqrt(d))."""
+    def horner(coefficients: Sequence[Fraction]) -> tuple[Fraction, Fraction]:
+        u, v = Fraction(0), Fraction(0)
+        for c in coefficients:
+            u, v = u * p + v * q * d + c, u * q + v * p
+        return u, v
+
+    (u, v), (w, z) = horner(top), horner(bottom)
+    norm = w * w - z * z * d
+    return (u * w - v * z * d) / norm, (v * w - u * z) / norm
+
+
+def _rational(value: Fraction) -> sympy.Rational:
+    return sympy.Rational(value.numerator, value.denominator)
+
+
+def _gain_at(root: ExactRoot, top: Sequence[Fraction], bottom: Sequence[Fraction]) -> sympy.Expr:
+    """-top(r)/bottom(r) at a real root r, as an exact sympy number.
+
+    Rational and quadratic roots give P + Q sqrt(D) from exact field arithmetic; other roots
+    give the root of the gain's minimal polynomial (see :func:`_algebraic_gain`).
+    """
+    if root.degree == 1:
+        point = Fraction(-root.factor[1] * root.scale, root.factor[0])
+        return _rational(-_horner(top, point) / _horner(bottom, point))
+    if root.degree == 2:
+        p, q, d = _quadratic_parts(root)
+        big_p, big_q = _quadratic_ratio(top, bottom, p, q, d)
+        return -_rational(big_p) - _rational(big_q) * sympy.sqrt(sympy.Integer(d))
+    point = root.value
+    value = -_horner([float(c) for c in top], point) / _horner([float(c) for c in bottom], point)
+    return _algebraic_gain(root, top, bottom, complex(value).real)
+
+
+def _algebraic_gain(root: ExactRoot, top: Sequence[Fraction], bottom: Sequence[Fraction],
+                    value: float) -> sympy.Expr:
+    """-top(r)/bottom(r), a real number, as the root of its minimal polynomial nearest ``value``.
+
+    With r = scale rho and f(rho) = 0 (f irreducible), the gain is h(rho) for the polynomial
+    h = -top(scale y) bottom(scale y)**-1 mod f; its minimal polynomial is that of the matrix
+    of multiplication by h in Q[y]/f. ``value`` is the gain to double precision.
+    """
+    f = flint.fmpq_poly(list(root.factor[::-1]))
+    degree = f.degree()
+
+    def scaled(coefficients: Sequence[Fraction]) -> flint.fmpq_poly:
+        return _fmpq_poly([c * root.scale**k for k, c in enumerate(reversed(coefficients))])
+
+    _, inverse, _ = scaled(bottom).xgcd(f)
+    h = (-scaled(top) * inverse) % f
+    columns, power = [], flint.fmpq_poly([1])
+    for _ in range(degree):
+        coefficients = ((h * power) % f).coeffs()
+        columns.append(coefficients + [flint.fmpq(0)] * (degree - len(coefficients)))
+        power = (power * flint.fmpq_poly([0, 1])) % f
+    matrix = flint.fmpq_mat(degree, degree, [columns[j][i] for i in range(degree)
+                                              for j in range(degree)])
+    candidates = [g for g in polynomial_roots(_from_fmpq(matrix.minpoly())) if g.is_real]
+    return min(candidates, key=lambda g: abs(g.value.real - value)).expr
+
+
+def _exact_breakaways(den: sympy.Poly, num: sympy.Poly, den_coeffs: list[Fraction],
+                      num_coeffs: list[Fraction]) -> list[tuple[BreakawayPoint, float]]:
     """Breakaway points with the double-precision value of each gain, sorted by gain."""
     candidate = num * den.diff(s) - num.diff(s) * den
     if candidate.is_zero:
@@ -870,8 +962,8 @@ def _exact_breakaways(den: sympy.Poly, num: sympy.Poly) -> list[tuple[BreakawayP
             break
         candidate = candidate.quo(shared)
     found: list[tuple[BreakawayPoint, float, tuple[int, float, float]]] = []
-    den_array = np.array([float(c) for c in den.all_coeffs()])
-    num_array = np.array([float(c) for c in num.all_coeffs()])
+    den_array = np.array([float(c) for c in den_coeffs])
+    num_array = np.array([float(c) for c in num_coeffs])
 
     def real_gain(point: complex) -> complex | None:
         value = complex(-np.polyval(den_array, point) / np.polyval(num_array, point))
@@ -881,39 +973,22 @@ def _exact_breakaways(den: sympy.Poly, num: sympy.Poly) -> list[tuple[BreakawayP
     for factor, order in factors:
         if factor.degree() <= 0:
             continue
-        real_roots = factor.real_roots()
-        complex_count = factor.degree() - len(real_roots)
-        # Complex roots are isolated exactly only if one of them has a real gain (rare).
-        coefficients = np.array([float(c) for c in factor.all_coeffs()])
-        estimates = np.roots(coefficients)
-        by_imag = np.argsort(np.abs(estimates.imag), kind="stable")
-        complex_estimates = estimates[by_imag[len(real_roots):]] if complex_count else []
-        roots = list(real_roots)
-        if any(real_gain(complex(z)) is not None for z in complex_estimates):
-            roots += [r for r in factor.all_roots() if not r.is_real]
+        roots = polynomial_roots(_fractions(factor))
+        # Complex roots count only if one of them has a real gain (rare).
+        if not any(real_gain(r.value) is not None for r in roots if not r.is_real):
+            roots = tuple(r for r in roots if r.is_real)
         for root in roots:
-            point = _approx(root)
-            value = real_gain(point)
+            value = real_gain(root.value)
             if value is None:
                 continue
             if root.is_real:
-                gain = _tidy(-den.as_expr().subs(s, root) / num.as_expr().subs(s, root))
+                gain = _gain_at(root, den_coeffs, num_coeffs)
             else:
-                gain = _nearest_real_root(_breakaway_gain_polynomial(factor, den, num), value.real)
-            point_key = _root_key(root)
-            found.append((BreakawayPoint(s=root, gain=gain, multiplicity=order + 1), value.real,
-                          point_key))
+                gain = _algebraic_gain(root, den_coeffs, num_coeffs, value.real)
+            found.append((BreakawayPoint(s=root.expr, gain=gain, multiplicity=order + 1),
+                          value.real, _value_key(root.value, root.is_real)))
     found.sort(key=lambda item: (item[1], *item[2]))
     return [(point, gain) for point, gain, _ in found]
-
-
-def _breakaway_gain_polynomial(factor: sympy.Poly, den: sympy.Poly, num: sympy.Poly) -> sympy.Poly:
-    """The polynomial in K whose roots are the gains d + K n = 0 at the roots of ``factor``."""
-    return sympy.Poly(sympy.resultant(factor.as_expr(), (den + _K * num).as_expr(), s), _K)
-
-
-def _nearest_real_root(poly: sympy.Poly, value: float) -> sympy.Expr:
-    return min(poly.real_roots(), key=lambda g: abs(numeric(g) - value))
 
 
 def _jw_parts(poly: sympy.Poly) -> tuple[sympy.Poly, sympy.Poly]:
@@ -934,53 +1009,88 @@ def _jw_parts(poly: sympy.Poly) -> tuple[sympy.Poly, sympy.Poly]:
     return sympy.Poly(real, omega), sympy.Poly(imag, omega)
 
 
-def _exact_crossings(den: sympy.Poly, num: sympy.Poly) -> list[tuple[AxisCrossing, float]]:
-    """Imaginary-axis crossings with the double-precision value of each gain."""
-    crossings: list[tuple[AxisCrossing, float, float]] = []
-    d0, n0 = den.eval(0), num.eval(0)
-    if den.degree() > 0 and d0 != 0 and n0 != 0:
-        gain = sympy.cancel(-d0 / n0)
-        crossings.append((AxisCrossing(omega=sympy.Integer(0), gain=gain), numeric(gain), 0.0))
-    d_re, d_im = _jw_parts(den)
-    n_re, n_im = _jw_parts(num)
-    x = sympy.Symbol("x")
+def _even_odd(coefficients: Sequence[Fraction]) -> tuple[flint.fmpq_poly, flint.fmpq_poly]:
+    """E, O with p(j omega) = E(omega**2) + j omega O(omega**2), for p highest power first."""
+    even: list[Fraction] = []
+    odd: list[Fraction] = []
+    for power, c in enumerate(reversed(coefficients)):
+        sign = 1 if power % 4 in (0, 1) else -1
+        (even if power % 2 == 0 else odd).append(sign * c)
+    return _fmpq_poly(even), _fmpq_poly(odd)
 
-    def in_x(poly: sympy.Poly, shift: int = 0) -> sympy.Poly:
-        """The even (shift 0) or odd (shift 1, divided by omega) polynomial in x = omega**2."""
-        terms = [c * x ** ((power - shift) // 2) for (power,), c in poly.terms()
-                 if power % 2 == shift]
-        return sympy.Poly(sum(terms, sympy.Integer(0)), x)
+
+def _fmpq_poly(low_first: Sequence[Fraction]) -> flint.fmpq_poly:
+    return flint.fmpq_poly([flint.fmpq(c.numerator, c.denominator) for c in low_first] or [0])
+
+
+def _from_fmpq(poly: flint.fmpq_poly) -> list[Fraction]:
+    """Highest power first, as Fractions."""
+    return [Fraction(int(c.p), int(c.q)) for c in poly.coeffs()][::-1]
+
+
+def _exact_crossings(den: Sequence[Fraction], num: Sequence[Fraction]) -> list[tuple[AxisCrossing, float]]:
+    """Imaginary-axis crossings with the double-precision value of each gain.
+
+    With d(j w) = Ed(w**2) + j w Od(w**2) and likewise for n, a crossing at w > 0 is a root
+    x = w**2 of Od En - Ed On (once the roots of n(j w) and d(j w) are divided out), at the gain
+    -(Ed En + x Od On)/(En**2 + x On**2).
+    """
+    crossings: list[tuple[AxisCrossing, float, float]] = []
+    d0, n0 = den[-1], num[-1]
+    if len(den) > 1 and d0 != 0 and n0 != 0:
+        gain = _rational(-d0 / n0)
+        crossings.append((AxisCrossing(omega=sympy.Integer(0), gain=gain), float(-d0 / n0), 0.0))
 
     def finish() -> list[tuple[AxisCrossing, float]]:
         crossings.sort(key=lambda item: (item[2], item[1]))
         return [(crossing, gain) for crossing, gain, _ in crossings]
 
-    crossing = d_im * n_re - d_re * n_im
-    if crossing.is_zero:
+    d_even, d_odd = _even_odd(den)
+    n_even, n_odd = _even_odd(num)
+    shift = flint.fmpq_poly([0, 1])
+    reduced = d_odd * n_even - d_even * n_odd
+    if reduced == 0:
         return finish()
-    reduced = in_x(crossing, shift=1)
-    gain_num = in_x(d_re * n_re + d_im * n_im)
-    gain_den = in_x(n_re**2 + n_im**2)
-    excluded = gain_den * in_x(d_re**2 + d_im**2)
+    gain_num = d_even * n_even + shift * d_odd * n_odd
+    gain_den = n_even * n_even + shift * n_odd * n_odd
+    excluded = gain_den * (d_even * d_even + shift * d_odd * d_odd)
     while reduced.degree() > 0:  # drop omegas where n(j omega) = 0 or d(j omega) = 0
-        shared = sympy.gcd(reduced, excluded)
+        shared = reduced.gcd(excluded)
         if shared.degree() <= 0:
             break
-        reduced = reduced.quo(shared)
+        reduced = reduced // shared
     if reduced.degree() <= 0:
         return finish()
-    gain_num_array = np.array([float(c) for c in gain_num.all_coeffs()])
-    gain_den_array = np.array([float(c) for c in gain_den.all_coeffs()])
-    for root in dict.fromkeys(reduced.real_roots()):  # increasing, without repeats
-        value = numeric(root)
-        if not (root.is_positive if root.is_Rational else value > 0):
+    top, bottom = _from_fmpq(gain_num), _from_fmpq(gain_den)
+    top_array = np.array([float(c) for c in top])
+    bottom_array = np.array([float(c) for c in bottom])
+    seen: set[tuple[tuple[int, ...], int, int]] = set()
+    for root in polynomial_roots(_from_fmpq(reduced)):
+        key = (root.factor, root.index, root.scale)
+        if not root.is_real or key in seen or root.value.real <= 0:
             continue
-        gain = _tidy(-gain_num.as_expr().subs(x, root) / gain_den.as_expr().subs(x, root))
-        gain_value = float(-np.polyval(gain_num_array, value) / np.polyval(gain_den_array, value))
-        crossings.append((AxisCrossing(omega=_tidy(sympy.sqrt(root)), gain=gain), gain_value,
+        seen.add(key)
+        value = root.value.real
+        gain = _gain_at(root, top, bottom)
+        gain_value = float(-np.polyval(top_array, value) / np.polyval(bottom_array, value))
+        crossings.append((AxisCrossing(omega=_exact_sqrt(root), gain=gain), gain_value,
                           math.sqrt(value)))
     return finish()
 
+
+def _exact_sqrt(root: ExactRoot) -> sympy.Expr:
+    """The square root of a positive root, written as ``radsimp`` writes it.
+
+    For p + q sqrt(D) whose rational parts share the denominator L > 1 that is
+    sqrt(L) sqrt(L p + L q sqrt(D)) / L; otherwise sqrt(root).
+    """
+    if root.degree == 2:
+        p, q, d = _quadratic_parts(root)
+        common = math.lcm(p.denominator, q.denominator)
+        if common > 1:
+            inner = sympy.Integer(int(p * common)) + sympy.Integer(int(q * common)) * sympy.sqrt(d)
+            return sympy.sqrt(common) * sympy.sqrt(inner) / common
+    return sympy.sqrt(root.expr)
 
 # ====================================================================== float backend
 @dataclass(frozen=True)
@@ -1174,9 +1284,13 @@ def _expand(groups: Sequence[tuple[Root, int]]) -> tuple[Root, ...]:
 
 
 def _root_key(root: Root) -> tuple[int, float, float]:
-    value = _approx(root)
-    is_complex = 0 if (isinstance(root, float) or (isinstance(root, sympy.Expr) and root.is_real)) else 1
-    return (is_complex, value.real, value.imag)
+    real = isinstance(root, float) or (isinstance(root, sympy.Expr) and is_real_root(root))
+    return _value_key(_approx(root), real)
+
+
+def _value_key(value: complex, real: bool) -> tuple[int, float, float]:
+    """Real roots first, then by real part and imaginary part."""
+    return (0 if real else 1, value.real, value.imag)
 
 
 # ====================================================================== shared helpers

@@ -1,4 +1,4 @@
-"""Double-precision values of exact roots: against sympy's own refinement, and its fallback."""
+"""Double-precision values of exact roots, against sympy's own refinement."""
 
 from __future__ import annotations
 
@@ -9,8 +9,7 @@ import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rootlocus import approx
-from rootlocus.approx import numeric, sympy_version_in_range
+from rootlocus.approx import numeric
 from rootlocus.errors import InvalidRootError, SymbolicCoefficientsError
 
 x = sympy.Symbol("x")
@@ -25,21 +24,12 @@ def test_every_crootof_matches_sympy_evalf() -> None:
         assert abs(complex(numeric(root)) - expected) <= 1e-13 * max(1.0, abs(expected))
 
 
-@pytest.mark.parametrize("private", [True, False])
-def test_public_fallback_identifies_the_same_roots(private: bool) -> None:
+def test_each_crootof_is_the_root_sympy_means_by_its_index() -> None:
     for polynomial in POLYNOMIALS:
         for root in sympy.Poly(polynomial, x).all_roots():
             if isinstance(root, sympy.CRootOf):
-                expected = approx._crootof_value(root, not private)
-                value = approx._crootof_value(root, private)
-                assert abs(value - expected) <= 1e-12 * max(1.0, abs(expected))
-
-
-def test_private_interval_is_used_only_in_the_tested_sympy_range() -> None:
-    assert sympy_version_in_range("1.12.1") and sympy_version_in_range("1.14.0")
-    assert not sympy_version_in_range("1.11.1") and not sympy_version_in_range("1.15.0")
-    assert not sympy_version_in_range("2.0") and not sympy_version_in_range("nonsense")
-    assert approx._use_private_interval() == sympy_version_in_range(sympy.__version__)
+                expected = complex(root.evalf(20))
+                assert abs(complex(numeric(root)) - expected) <= 1e-13 * max(1.0, abs(expected))
 
 
 def test_types_follow_the_value() -> None:
@@ -72,7 +62,7 @@ def test_symbols_and_infinities_are_refused() -> None:
 
 @settings(max_examples=15, deadline=None)
 @given(st.lists(st.integers(-9, 9), min_size=3, max_size=8).filter(lambda c: c[0] != 0))
-def test_random_polynomials_agree_with_nroots_and_the_fallback(coefficients: list[int]) -> None:
+def test_random_polynomials_agree_with_nroots(coefficients: list[int]) -> None:
     poly = sympy.Poly(coefficients, x).sqf_part()
     ours = [complex(numeric(root)) for root in poly.all_roots()]
     expected = [complex(r) for r in poly.nroots(n=20, maxsteps=200)]
@@ -81,7 +71,3 @@ def test_random_polynomials_agree_with_nroots_and_the_fallback(coefficients: lis
         nearest = int(np.argmin(distances))
         assert distances[nearest] <= 1e-9 * max(1.0, abs(value))
         expected.pop(nearest)
-    for root in poly.all_roots():  # two independent ways of telling the roots apart agree
-        if isinstance(root, sympy.CRootOf):
-            assert approx._crootof_value(root, True) == pytest.approx(
-                approx._crootof_value(root, False), rel=1e-12, abs=1e-14)

@@ -1,0 +1,402 @@
+"""Exact roots of rational polynomials, as sympy gives them, isolated with FLINT.
+
+``sympy.Poly.all_roots()`` returns rationals, radicals (quadratic and binomial factors) and
+``CRootOf(f, i)`` objects, where ``f`` is an irreducible factor and ``i`` the root's index in
+sympy's order: the real roots of ``f`` increasing, then its complex roots as sympy's
+Collins-Krandick isolation finds them (upper half-plane roots by the lower-left corner of
+their first isolating rectangle, each preceded by its conjugate). sympy isolates those roots
+in exact rational arithmetic, which takes tens to hundreds of milliseconds a polynomial.
+
+:func:`polynomial_roots` gives the same sympy numbers from FLINT instead (python-flint): the
+polynomial is scaled as sympy scales it (``preprocess_roots``), factored over the integers
+(``fmpz_poly.factor``), the roots of each factor are enclosed in certified balls
+(``fmpz_poly.complex_roots``), and sympy's index of each complex root follows from replaying
+sympy's bisection of its isolating rectangle on those balls. When a ball touches one of the
+bisection lines (a root exactly on it, such as a root on the imaginary axis), the replay
+cannot tell which side sympy puts it on, and sympy's own public ``CRootOf`` decides instead.
+Each root also carries its double-precision value (the ball's centre), so nothing has to ask
+sympy for decimals.
+
+Examples
+--------
+>>> roots = polynomial_roots([1, 0, 1, 1])           # x**3 + x + 1
+>>> [r.expr for r in roots]
+[CRootOf(x**3 + x + 1, 0), CRootOf(x**3 + x + 1, 1), CRootOf(x**3 + x + 1, 2)]
+>>> [r.is_real for r in roots]
+[True, False, False]
+>>> roots[0].value
+-0.68232780382801...
+>>> [r.expr for r in polynomial_roots([2, 0, -4])]   # 2 x**2 - 4
+[-sqrt(2), sqrt(2)]
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from fractions import Fraction
+from functools import cached_property
+
+import flint
+import sympy
+from sympy.polys.polyroots import roots_binomial
+from sympy.polys.rootisolation import dup_isolate_complex_roots_sqf
+
+from .errors import InvalidRootError
+
+#: The variable of sympy's root objects (``CRootOf(x**3 + x + 1, 0)``).
+x: sympy.Symbol = sympy.Symbol("x")
+
+#: Versions of sympy (major, minor) whose private ``CRootOf._new(poly, index)`` builds the root
+#: without isolating anything, as used here; outside this range the public ``CRootOf(f, i)``
+#: (which factors f once more) is used. Both give the same object.
+SYMPY_NEW_VERSIONS: tuple[tuple[int, int], tuple[int, int]] = ((1, 12), (1, 14))
+
+_MAX_DEPTH = 400  # bisections of sympy's rectangle before the replay gives up
+
+
+@dataclass(frozen=True)
+class ExactRoot:
+    """One root of a rational polynomial: which root it is, and its double value.
+
+    The root is ``scale`` times root number ``index`` (sympy's ``CRootOf`` index) of the
+    irreducible integer polynomial ``factor``.
+
+    Attributes
+    ----------
+    factor : tuple of int
+        The irreducible factor, highest power first, primitive, positive leading coefficient.
+    index : int
+        sympy's index of the root among the roots of ``factor``.
+    scale : int
+        The integer sympy scaled the polynomial's variable by before factoring it.
+    value : complex
+        The root to double precision.
+    is_real : bool
+        Whether the root is real (certified, not a tolerance).
+
+    Examples
+    --------
+    >>> root = ExactRoot(factor=(1, 0, -2), index=1, scale=1, value=1.4142135623730951 + 0j,
+    ...                  is_real=True)
+    >>> root.expr
+    sqrt(2)
+    """
+
+    factor: tuple[int, ...]
+    index: int
+    scale: int
+    value: complex
+    is_real: bool
+
+    @cached_property
+    def expr(self) -> sympy.Expr:
+        """The root as the sympy number ``Poly.all_roots()`` gives for it."""
+        root = _factor_root_expr(self.factor, self.index)
+        return root if self.scale == 1 else sympy.Integer(self.scale) * root
+
+    @property
+    def degree(self) -> int:
+        """The degree of the root's irreducible factor (1 rational, 2 quadratic irrational)."""
+        return len(self.factor) - 1
+
+
+def polynomial_roots(coefficients: Sequence[int | Fraction]) -> tuple[ExactRoot, ...]:
+    """All roots of a rational polynomial, repeated by multiplicity.
+
+    Real roots come first, increasing, then complex roots by real part, then imaginary part.
+    The ``expr`` of each root is the sympy number that ``Poly(coefficients, x).all_roots()``
+    holds for it.
+
+    Parameters
+    ----------
+    coefficients
+        Rational coefficients, highest power first; the leading one nonzero.
+
+    Returns
+    -------
+    tuple of ExactRoot
+
+    Raises
+    ------
+    InvalidRootError
+        If a coefficient is not rational or the leading one is zero.
+
+    Examples
+    --------
+    >>> [(r.expr, r.value) for r in polynomial_roots([1, 2, 5, 0])]
+    [(0, 0.0), (-1 - 2*I, (-1-2j)), (-1 + 2*I, (-1+2j))]
+    """
+    integers = _primitive_integers(coefficients)
+    scale, scaled = _integer_basis_scaled(integers)
+    real: list[ExactRoot] = []
+    other: list[ExactRoot] = []
+    for factor, multiplicity in _factor(scaled):
+        for root in _isolated(factor):
+            scaled_root = root if scale == 1 else ExactRoot(
+                factor=root.factor, index=root.index, scale=scale, value=scale * root.value,
+                is_real=root.is_real)
+            (real if root.is_real else other).extend([scaled_root] * multiplicity)
+    real.sort(key=lambda r: r.value.real)
+    other.sort(key=lambda r: (r.value.real, r.value.imag))
+    return tuple(real + other)
+
+
+def crootof_value(root: sympy.CRootOf) -> complex:
+    """The double value of a sympy ``CRootOf``, from FLINT's enclosures of its polynomial's roots.
+
+    Examples
+    --------
+    >>> crootof_value(sympy.CRootOf(x**3 - x - 1, 1))
+    (-0.662358978622373...-0.562279512062301...j)
+    """
+    factor = tuple(int(c) for c in root.poly.all_coeffs())
+    return _isolated(factor)[root.index].value
+
+
+def is_real_root(root: sympy.Expr) -> bool:
+    """Whether an exact root (rational, radical or ``CRootOf``) is real, without sympy isolating it.
+
+    Examples
+    --------
+    >>> is_real_root(sympy.CRootOf(x**3 - x - 1, 0)), is_real_root(1 + sympy.I)
+    (True, False)
+    """
+    if isinstance(root, sympy.CRootOf):
+        factor = tuple(int(c) for c in root.poly.all_coeffs())
+        return _isolated(factor)[root.index].is_real
+    found = [c for c in root.atoms(sympy.CRootOf)]
+    if not found:
+        return bool(root.is_real)
+    if root.func is sympy.Mul and len(root.args) == 2 and root.args[0].is_Rational:
+        return is_real_root(root.args[1])
+    return bool(root.is_real)
+
+
+def sympy_version_in_range(version: str) -> bool:
+    """True when ``version`` is within :data:`SYMPY_NEW_VERSIONS` (inclusive).
+
+    Examples
+    --------
+    >>> sympy_version_in_range("1.14.0"), sympy_version_in_range("1.15.0rc1")
+    (True, False)
+    """
+    parts = version.split(".")
+    try:
+        key = (int(parts[0]), int("".join(ch for ch in parts[1] if ch.isdigit()) or "0"))
+    except (IndexError, ValueError):
+        return False
+    low, high = SYMPY_NEW_VERSIONS
+    return low <= key <= high
+
+
+# ---------------------------------------------------------------------- sympy's preprocessing
+def _primitive_integers(coefficients: Sequence[int | Fraction]) -> list[int]:
+    """Integer coefficients, denominators cleared and content divided out (sign kept)."""
+    values: list[Fraction] = []
+    for c in coefficients:
+        if isinstance(c, sympy.Basic):
+            if not c.is_Rational:
+                raise InvalidRootError(f"the coefficient {c} is not rational; exact roots need "
+                                       "rational coefficients")
+            values.append(Fraction(int(c.p), int(c.q)))
+        elif isinstance(c, (int, Fraction)) and not isinstance(c, bool):
+            values.append(Fraction(c))
+        else:
+            raise InvalidRootError(f"the coefficient {c!r} is not rational; exact roots need "
+                                   "int, Fraction or sympy.Rational coefficients")
+    if not values or values[0] == 0:
+        raise InvalidRootError("the leading coefficient is zero or missing; give the polynomial "
+                               "highest power first, with a nonzero leading coefficient")
+    denominator = math.lcm(*(v.denominator for v in values))
+    integers = [int(v * denominator) for v in values]
+    content = math.gcd(*integers)
+    return [c // content for c in integers]
+
+
+def _integer_basis_scaled(coefficients: list[int]) -> tuple[int, list[int]]:
+    """sympy's ``_integer_basis``: the b with p(b y) = m q(y), q of smaller coefficients.
+
+    Returns b (1 when there is none) and q, as ``preprocess_roots`` computes them.
+    """
+    n = len(coefficients) - 1
+    terms = [(n - i, c) for i, c in enumerate(coefficients) if c != 0]
+    monoms = [m for m, _ in terms]
+    magnitudes = [abs(c) for _, c in terms]
+    basis = None
+    if magnitudes[0] < magnitudes[-1]:
+        magnitudes = list(reversed(magnitudes))
+        top = monoms[0]
+        monoms = [top - m for m in reversed(monoms)]
+        monoms, magnitudes = monoms[:-1], magnitudes[:-1]
+        if len(monoms) == 1:
+            root = _integer_root(magnitudes[0], monoms[0])
+            basis = root
+        else:
+            for div in reversed(_divisors(math.gcd(*magnitudes))[1:]):
+                if all(c % div**m == 0 for m, c in zip(monoms, magnitudes)):
+                    basis = div
+                    break
+    if basis is None:
+        return 1, coefficients
+    return basis, [c // basis**i for i, c in enumerate(coefficients)]
+
+
+def _integer_root(value: int, degree: int) -> int | None:
+    """The integer r >= 0 with r**degree == value, or None."""
+    if degree <= 0:
+        return None
+    guess = round(value ** (1.0 / degree))
+    for candidate in (guess - 1, guess, guess + 1):
+        if candidate >= 0 and candidate**degree == value:
+            return candidate
+    return None
+
+
+def _divisors(n: int) -> list[int]:
+    """The positive divisors of n >= 1, increasing."""
+    small, large = [], []
+    d = 1
+    while d * d <= n:
+        if n % d == 0:
+            small.append(d)
+            if d * d != n:
+                large.append(n // d)
+        d += 1
+    return small + large[::-1]
+
+
+def _factor(coefficients: list[int]) -> list[tuple[tuple[int, ...], int]]:
+    """Irreducible factors over Z (primitive, positive leading coefficient) and multiplicities."""
+    if len(coefficients) == 1:
+        return []
+    _, factors = flint.fmpz_poly(coefficients[::-1]).factor()
+    result = []
+    for factor, multiplicity in factors:
+        values = [int(c) for c in factor.coeffs()][::-1]
+        if values[0] < 0:
+            values = [-c for c in values]
+        result.append((tuple(values), int(multiplicity)))
+    return result
+
+
+# ---------------------------------------------------------------------- isolation
+@functools.lru_cache(maxsize=4096)
+def _isolated(factor: tuple[int, ...]) -> tuple[ExactRoot, ...]:
+    """The roots of an irreducible integer polynomial in sympy's index order."""
+    balls = [ball for ball, _ in flint.fmpz_poly(list(factor[::-1])).complex_roots()]
+    reals = sorted((b for b in balls if b.imag.is_zero()), key=lambda b: float(b.real.mid()))
+    uppers = [b for b in balls if b.imag > 0]
+    upper_values = [complex(float(b.real.mid()), float(b.imag.mid())) for b in uppers]
+    order = _replayed_order(factor, uppers, _on_imaginary_axis(factor, uppers))
+    if order is None:
+        upper_values = _sympy_ordered_uppers(factor, upper_values)
+    else:
+        upper_values = [upper_values[i] for i in order]
+    values: list[tuple[complex, bool]] = [(complex(float(b.real.mid()), 0.0), True) for b in reals]
+    for value in upper_values:
+        values += [(value.conjugate(), False), (value, False)]
+    return tuple(ExactRoot(factor=factor, index=i, scale=1, value=v, is_real=real)
+                 for i, (v, real) in enumerate(values))
+
+
+def _on_imaginary_axis(factor: tuple[int, ...], uppers: list[flint.acb]) -> frozenset[int]:
+    """The upper roots that are certainly on the imaginary axis.
+
+    An irreducible polynomial with a root j y is even, f(x) = g(x**2), and then its roots on
+    the axis are the square roots of the negative real roots of g: as many in the upper
+    half-plane as g has negative real roots. Those are the roots whose real part's ball holds 0
+    when the counts agree; otherwise none is certain.
+    """
+    if any(c for c in factor[1::2]):
+        return frozenset()
+    g = flint.fmpz_poly(list(factor[::-2]))
+    negative = sum(1 for root, _ in g.complex_roots() if root.imag.is_zero() and root.real < 0)
+    touching = frozenset(i for i, b in enumerate(uppers) if b.real.contains(0))
+    return touching if len(touching) == negative else frozenset()
+
+
+def _replayed_order(factor: tuple[int, ...], uppers: list[flint.acb],
+                    on_axis: frozenset[int]) -> list[int] | None:
+    """Positions of the upper half-plane roots in sympy's order, or None if undecidable.
+
+    sympy isolates them in the rectangle [-B, B] x [0, B], B = 2 max |c_i / lc|, halving a
+    rectangle across its longer side (vertically when wider than tall) until each holds one
+    root, and orders the roots by the lower-left corners of those rectangles. A root on the
+    imaginary axis (the first vertical line) goes to the right half, as sympy puts it.
+    """
+    lc = abs(factor[0])
+    bound = 2 * max(Fraction(abs(c), lc) for c in factor)
+    leaves: list[tuple[tuple[Fraction, Fraction], int]] = []
+    stack = [(-bound, Fraction(0), bound, bound, list(range(len(uppers))), 0)]
+    while stack:
+        u, v, s, t, members, depth = stack.pop()
+        if len(members) == 1:
+            leaves.append(((u, v), members[0]))
+            continue
+        if depth > _MAX_DEPTH:
+            return None
+        vertical = s - u > t - v
+        middle = (u + s) / 2 if vertical else (v + t) / 2
+        line = flint.arb(flint.fmpq(middle.numerator, middle.denominator))
+        low, high = [], []
+        for i in members:
+            part = uppers[i].real if vertical else uppers[i].imag
+            if vertical and middle == 0 and i in on_axis:
+                high.append(i)
+            elif part < line:
+                low.append(i)
+            elif part > line:
+                high.append(i)
+            else:
+                return None
+        if vertical:
+            children = [(u, v, middle, t, low), (middle, v, s, t, high)]
+        else:
+            children = [(u, v, s, middle, low), (u, middle, s, t, high)]
+        stack.extend((*child, depth + 1) for child in children if child[4])
+    leaves.sort(key=lambda leaf: leaf[0])
+    return [i for _, i in leaves]
+
+
+def _sympy_ordered_uppers(factor: tuple[int, ...], uppers: list[complex]) -> list[complex]:
+    """The upper half-plane roots in sympy's order, from sympy's own isolating rectangles."""
+    rectangles = [box for box in dup_isolate_complex_roots_sqf(list(factor), sympy.ZZ, blackbox=True)
+                  if not box.conj]
+    ordered = []
+    for box in rectangles:
+        centre = complex(float(box.ax + box.bx) / 2, float(box.ay + box.by) / 2)
+        ordered.append(min(uppers, key=lambda z: abs(z - centre)))
+    return ordered
+
+
+# ---------------------------------------------------------------------- sympy numbers
+def _factor_root_expr(factor: tuple[int, ...], index: int) -> sympy.Expr:
+    """Root ``index`` of an irreducible factor as sympy's ``_postprocess_root`` writes it."""
+    degree = len(factor) - 1
+    if degree == 1:
+        return sympy.Rational(-factor[1], factor[0])
+    if degree == 2:
+        a, b, c = factor
+        if b == 0:
+            half = sympy.sqrt(sympy.Rational(-c, a))
+            return (-half, half)[index]
+        shift = sympy.Rational(-b, 2 * a)
+        half = sympy.factor_terms(sympy.sqrt(sympy.Integer(b * b - 4 * a * c)) / (2 * a))
+        return (shift - half, shift + half)[index]
+    poly = sympy.PurePoly.from_list(list(factor), x)
+    if sum(1 for c in factor if c) == 2 and factor[-1] != 0:
+        return roots_binomial(poly)[index]
+    if _private_new_known():
+        return sympy.CRootOf._new(poly, index)
+    return sympy.CRootOf(poly.as_expr(), index)  # pragma: no cover - other sympy versions
+
+
+def _private_new_known() -> bool:
+    return sympy_version_in_range(sympy.__version__) and hasattr(sympy.CRootOf, "_new")
+
+
+__all__ = ["ExactRoot", "SYMPY_NEW_VERSIONS", "crootof_value", "is_real_root", "polynomial_roots",
+           "sympy_version_in_range", "x"]
