@@ -5,17 +5,22 @@ degrees 2 to 6 of d(s), small integer coefficients, deg n < deg d), and for each
 every rule that needs roots (poles, zeros, breakaway points, imaginary-axis crossings,
 departure and arrival angles, event gains of both signs) and the conversion of every root to a
 complex number, once on the exact loop and once on the same loop with float coefficients.
-sympy's cache is cleared before each exact loop, so no loop profits from an earlier one. It
-prints, per degree, the median and the worst ratio exact/float, and the loop that was worst.
+sympy's cache and the cache of isolated roots (:func:`rootlocus.exactroots.clear_cache`) are
+cleared before each exact loop, so no loop profits from an earlier one. Times are the CPU time
+of this process (``time.process_time``), so that other work on a shared machine does not count,
+with the garbage collector off while timing, as ``timeit`` does.
+It prints, per degree, the median and the worst ratio exact/float, and the loop that was worst.
 It measures, it asserts nothing.
 """
 
 from __future__ import annotations
 
+import gc
 import random
 import statistics
 import time
 
+import flint
 import sympy
 from sympy.core.cache import clear_cache
 
@@ -23,6 +28,7 @@ import rootlocus
 from rootlocus import OpenLoop
 from rootlocus.approx import numeric
 from rootlocus.evans import evans_rules
+from rootlocus.exactroots import clear_cache as clear_root_cache
 
 SEED = 14
 LOOPS_PER_DEGREE = 24
@@ -61,15 +67,21 @@ def work(loop: OpenLoop) -> None:
 def seconds(loop: OpenLoop, exact: bool) -> float:
     if exact:
         clear_cache()
-    start = time.perf_counter()
-    work(loop)
-    return time.perf_counter() - start
+        clear_root_cache()
+    gc.disable()  # as timeit does: a collection triggered by earlier garbage is not this loop's
+    try:
+        start = time.process_time()
+        work(loop)
+        return time.process_time() - start
+    finally:
+        gc.enable()
 
 
 def main() -> None:
     rng = random.Random(SEED)
     print(f"Evans' rules, exact / float, {LOOPS_PER_DEGREE} random loops per degree (seed {SEED}), "
-          f"sympy {sympy.__version__}, sympy cache cleared before every exact loop")
+          f"sympy {sympy.__version__}, python-flint {flint.__version__}, caches cleared before "
+          "every exact loop, CPU time")
     print(f"{'deg d':>5} {'exact median ms':>16} {'float median ms':>16} {'median ratio':>13} "
           f"{'worst ratio':>12} {'worst exact ms':>15}  worst loop")
     for degree in DEGREES:

@@ -1082,8 +1082,13 @@ def _exact_sqrt(root: ExactRoot) -> sympy.Expr:
     """The square root of a positive root, written as ``radsimp`` writes it.
 
     For p + q sqrt(D) whose rational parts share the denominator L > 1 that is
-    sqrt(L) sqrt(L p + L q sqrt(D)) / L; otherwise sqrt(root).
+    sqrt(L) sqrt(L p + L q sqrt(D)) / L; for c times a positive ``CRootOf`` r it is
+    sqrt(c) sqrt(r), built without sympy asking the root's sign (which would refine it);
+    otherwise sqrt(root).
     """
+    if isinstance(root.factor_root, sympy.CRootOf):
+        half = sympy.Pow(root.factor_root, sympy.S.Half)
+        return half if root.scale == 1 else sympy.sqrt(sympy.Integer(root.scale)) * half
     if root.degree == 2:
         p, q, d = _quadratic_parts(root)
         common = math.lcm(p.denominator, q.denominator)
@@ -1337,11 +1342,13 @@ def _branch_angles(poles: list[tuple[Root, int]], zeros: list[tuple[Root, int]],
     target = math.pi if effective > 0 else 0.0
     own, other = (poles, zeros) if departing else (zeros, poles)
     result: dict[Root, tuple[float, ...]] = {}
-    values = {r: _approx(r) for r, _ in own + other}
-    for root, multiplicity in own:
-        point = values[root]
-        same = sum(m * cmath.phase(point - values[r]) for r, m in own if r != root)
-        opposite = sum(m * cmath.phase(point - values[r]) for r, m in other)
+    own_values = [_approx(r) for r, _ in own]
+    other_values = [_approx(r) for r, _ in other]
+    for index, (root, multiplicity) in enumerate(own):
+        point = own_values[index]
+        same = sum(m * cmath.phase(point - own_values[i])
+                   for i, (_, m) in enumerate(own) if i != index)
+        opposite = sum(m * cmath.phase(point - value) for (_, m), value in zip(other, other_values))
         if departing:
             total = opposite - same - target
         else:

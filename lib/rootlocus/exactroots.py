@@ -41,6 +41,7 @@ from functools import cached_property
 
 import flint
 import sympy
+from sympy.polys.polyclasses import DMP
 from sympy.polys.polyroots import roots_binomial
 from sympy.polys.rootisolation import dup_isolate_complex_roots_sqf
 
@@ -92,9 +93,14 @@ class ExactRoot:
     is_real: bool
 
     @cached_property
+    def factor_root(self) -> sympy.Expr:
+        """Root ``index`` of ``factor`` itself (before scaling), as sympy writes it."""
+        return _factor_root_expr(self.factor, self.index)
+
+    @cached_property
     def expr(self) -> sympy.Expr:
         """The root as the sympy number ``Poly.all_roots()`` gives for it."""
-        root = _factor_root_expr(self.factor, self.index)
+        root = self.factor_root
         return root if self.scale == 1 else sympy.Integer(self.scale) * root
 
     @property
@@ -152,8 +158,13 @@ def crootof_value(root: sympy.CRootOf) -> complex:
     >>> crootof_value(sympy.CRootOf(x**3 - x - 1, 1))
     (-0.662358978622373...-0.562279512062301...j)
     """
-    factor = tuple(int(c) for c in root.poly.all_coeffs())
-    return _isolated(factor)[root.index].value
+    return _crootof_root(root).value
+
+
+@functools.lru_cache(maxsize=8192)
+def _crootof_root(root: sympy.CRootOf) -> ExactRoot:
+    factor = tuple(int(c) for c in root.poly.rep.to_list())
+    return _isolated(factor)[root.index]
 
 
 def is_real_root(root: sympy.Expr) -> bool:
@@ -165,14 +176,25 @@ def is_real_root(root: sympy.Expr) -> bool:
     (True, False)
     """
     if isinstance(root, sympy.CRootOf):
-        factor = tuple(int(c) for c in root.poly.all_coeffs())
-        return _isolated(factor)[root.index].is_real
+        return _crootof_root(root).is_real
     found = [c for c in root.atoms(sympy.CRootOf)]
     if not found:
         return bool(root.is_real)
     if root.func is sympy.Mul and len(root.args) == 2 and root.args[0].is_Rational:
         return is_real_root(root.args[1])
     return bool(root.is_real)
+
+
+def clear_cache() -> None:
+    """Forget every isolated polynomial (for benchmarks that must start cold).
+
+    Examples
+    --------
+    >>> clear_cache()
+    """
+    _isolated.cache_clear()
+    _crootof_root.cache_clear()
+    _pure_poly.cache_clear()
 
 
 def sympy_version_in_range(version: str) -> bool:
@@ -328,9 +350,9 @@ def _replayed_order(factor: tuple[int, ...], uppers: list[flint.acb],
     imaginary axis (the first vertical line) goes to the right half, as sympy puts it.
     """
     lc = abs(factor[0])
-    bound = 2 * max(Fraction(abs(c), lc) for c in factor)
-    leaves: list[tuple[tuple[Fraction, Fraction], int]] = []
-    stack = [(-bound, Fraction(0), bound, bound, list(range(len(uppers))), 0)]
+    bound = 2 * max(flint.fmpq(abs(c), lc) for c in factor)
+    leaves: list[tuple[tuple[flint.fmpq, flint.fmpq], int]] = []
+    stack = [(-bound, flint.fmpq(0), bound, bound, list(range(len(uppers))), 0)]
     while stack:
         u, v, s, t, members, depth = stack.pop()
         if len(members) == 1:
@@ -340,7 +362,7 @@ def _replayed_order(factor: tuple[int, ...], uppers: list[flint.acb],
             return None
         vertical = s - u > t - v
         middle = (u + s) / 2 if vertical else (v + t) / 2
-        line = flint.arb(flint.fmpq(middle.numerator, middle.denominator))
+        line = flint.arb(middle)
         low, high = [], []
         for i in members:
             part = uppers[i].real if vertical else uppers[i].imag
@@ -384,9 +406,9 @@ def _factor_root_expr(factor: tuple[int, ...], index: int) -> sympy.Expr:
             half = sympy.sqrt(sympy.Rational(-c, a))
             return (-half, half)[index]
         shift = sympy.Rational(-b, 2 * a)
-        half = sympy.factor_terms(sympy.sqrt(sympy.Integer(b * b - 4 * a * c)) / (2 * a))
+        half = sympy.sqrt(sympy.Integer(b * b - 4 * a * c)) / (2 * a)  # factor_terms of it is itself
         return (shift - half, shift + half)[index]
-    poly = sympy.PurePoly.from_list(list(factor), x)
+    poly = _pure_poly(factor)
     if sum(1 for c in factor if c) == 2 and factor[-1] != 0:
         return roots_binomial(poly)[index]
     if _private_new_known():
@@ -394,9 +416,15 @@ def _factor_root_expr(factor: tuple[int, ...], index: int) -> sympy.Expr:
     return sympy.CRootOf(poly.as_expr(), index)  # pragma: no cover - other sympy versions
 
 
+@functools.lru_cache(maxsize=1024)
+def _pure_poly(factor: tuple[int, ...]) -> sympy.PurePoly:
+    """The factor as sympy's ``PurePoly`` over ZZ in :data:`x`, built from its raw coefficients."""
+    return sympy.PurePoly.new(DMP.from_list(list(factor), 0, sympy.ZZ), x)
+
+
 def _private_new_known() -> bool:
     return sympy_version_in_range(sympy.__version__) and hasattr(sympy.CRootOf, "_new")
 
 
-__all__ = ["ExactRoot", "SYMPY_NEW_VERSIONS", "crootof_value", "is_real_root", "polynomial_roots",
+__all__ = ["ExactRoot", "SYMPY_NEW_VERSIONS", "clear_cache", "crootof_value", "is_real_root", "polynomial_roots",
            "sympy_version_in_range", "x"]
