@@ -388,9 +388,12 @@ def _sympy_ordered_uppers(factor: tuple[int, ...], uppers: list[complex]) -> lis
     rectangles = [box for box in dup_isolate_complex_roots_sqf(list(factor), sympy.ZZ, blackbox=True)
                   if not box.conj]
     ordered = []
-    for box in rectangles:
-        centre = complex(float(box.ax + box.bx) / 2, float(box.ay + box.by) / 2)
-        ordered.append(min(uppers, key=lambda z: abs(z - centre)))
+    for box in rectangles:  # each rectangle holds exactly one of the roots
+        low, high = complex(float(box.ax), float(box.ay)), complex(float(box.bx), float(box.by))
+        centre = (low + high) / 2
+        inside = [z for z in uppers
+                  if low.real <= z.real <= high.real and low.imag <= z.imag <= high.imag]
+        ordered.append(min(inside or uppers, key=lambda z: abs(z - centre)))
     return ordered
 
 
@@ -413,7 +416,7 @@ def _factor_root_expr(factor: tuple[int, ...], index: int) -> sympy.Expr:
         return roots_binomial(poly)[index]
     if _private_new_known():
         return sympy.CRootOf._new(poly, index)
-    return sympy.CRootOf(poly.as_expr(), index)  # pragma: no cover - other sympy versions
+    return sympy.CRootOf(poly.as_expr(), index)
 
 
 @functools.lru_cache(maxsize=1024)

@@ -1,0 +1,98 @@
+"""Exact roots from FLINT are the very sympy numbers that ``Poly.all_roots()`` gives."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import pytest
+import sympy
+from sympy.polys.polyroots import preprocess_roots
+
+from rootlocus import exactroots
+from rootlocus.errors import InvalidRootError
+from rootlocus.exactroots import is_real_root, polynomial_roots, x
+
+POLYNOMIALS = [
+    x**3 + x + 1,
+    x**5 - x - 1,
+    x**6 + 6 * x**4 + 4 * x**3 + 3 * x**2 - x - 1,
+    x**6 - 7 * x**5 + 8 * x**4 - 5 * x**3 + 9 * x**2 - 5 * x + 4,   # no real root
+    x**4 + 5 * x**2 + 5,                                           # all roots on the j axis
+    x**4 + 3 * x**2 + 1,                                           # reducible, on the axis
+    x**6 + 3 * x**4 + 3 * x**2 + 2,                                # even, mixed
+    x**4 - 2 * x**2 + 9,                                           # roots +-sqrt(2) +- j
+    x**3 - 2,                                                      # a binomial
+    x**4 + 2,                                                      # a binomial, no real root
+    x**3 + 8 * x + 16,                                             # sympy scales x = 2 y
+    x**5 + 512 * x + 1024,                                         # sympy scales x = 4 y
+    (x**2 + 1)**2 * (x - 3) * (2 * x + 1),                         # repeated, rational
+    (x**3 + x + 1)**2 * (x**2 - 2),                                # repeated, irrational
+    3 * x**2 - 12 * x + 7,                                         # quadratic, real
+    5 * x**2 + 2 * x + 3,                                          # quadratic, complex
+    x**2 + 2,
+    sympy.Rational(1, 3) * x**3 - sympy.Rational(1, 2) * x + 2,    # rational coefficients
+    -x**4 + 4 * x**3 - 6 * x + 1,                                  # negative leading coefficient
+]
+
+
+def coefficients(polynomial: sympy.Expr) -> list[Fraction]:
+    return [Fraction(int(c.p), int(c.q)) for c in sympy.Poly(polynomial, x).all_coeffs()]
+
+
+@pytest.mark.parametrize("polynomial", POLYNOMIALS, ids=str)
+def test_roots_are_sympys_own_numbers(polynomial: sympy.Expr) -> None:
+    ours = polynomial_roots(coefficients(polynomial))
+    theirs = sympy.Poly(polynomial, x).all_roots()
+    assert sorted(map(sympy.srepr, (r.expr for r in ours))) == sorted(map(sympy.srepr, theirs))
+    for root in ours:
+        expected = complex(root.expr.evalf(30))
+        assert abs(root.value - expected) <= 1e-13 * max(1.0, abs(expected))
+        assert root.is_real == bool(root.expr.is_real) == is_real_root(root.expr)
+
+
+@pytest.mark.parametrize("polynomial", POLYNOMIALS[2:5], ids=str)
+def test_sympys_isolation_orders_the_upper_roots_as_the_replay(polynomial: sympy.Expr) -> None:
+    for factor, _ in sympy.factor_list(sympy.Poly(polynomial, x))[1]:
+        values = tuple(int(c) for c in factor.all_coeffs())
+        if len(values) < 4:
+            continue
+        roots = exactroots._isolated(values)
+        uppers = [r.value for r in roots if r.value.imag > 0]
+        assert exactroots._sympy_ordered_uppers(values, uppers) == uppers
+
+
+def test_order_is_real_increasing_then_complex_by_real_part() -> None:
+    roots = polynomial_roots(coefficients((x**2 + 2 * x + 5) * (x**2 + 1) * (x - 1) * (x + 4)))
+    assert [r.expr for r in roots] == [-4, 1, -1 - 2 * sympy.I, -1 + 2 * sympy.I, -sympy.I, sympy.I]
+
+
+@pytest.mark.parametrize("polynomial", POLYNOMIALS, ids=str)
+def test_scaling_is_sympys(polynomial: sympy.Expr) -> None:
+    integers = exactroots._primitive_integers(coefficients(polynomial))
+    scale, scaled = exactroots._integer_basis_scaled(integers)
+    coeff, poly = preprocess_roots(sympy.Poly(integers, x))
+    assert scale == coeff and [abs(c) for c in scaled] == [abs(int(c)) for c in poly.all_coeffs()]
+
+
+def test_crootof_values_come_without_sympy_refining() -> None:
+    root = sympy.CRootOf(x**5 - x - 1, 3)
+    assert exactroots.crootof_value(root) == pytest.approx(complex(root.evalf(20)), rel=1e-14)
+
+
+@pytest.mark.parametrize("bad", [[0, 1], [], [1.5, 1], [sympy.sqrt(2), 1], ["1", 2], [True, 1]])
+def test_non_rational_or_missing_leading_coefficients_are_refused(bad: list[object]) -> None:
+    with pytest.raises(InvalidRootError, match="leading coefficient|not rational"):
+        polynomial_roots(bad)
+
+
+def test_private_constructor_is_used_only_in_the_tested_sympy_range() -> None:
+    assert exactroots.sympy_version_in_range("1.12.1") and exactroots.sympy_version_in_range("1.14.0")
+    assert not exactroots.sympy_version_in_range("1.15.0")
+    assert not exactroots.sympy_version_in_range("nonsense")
+    assert exactroots._private_new_known() == exactroots.sympy_version_in_range(sympy.__version__)
+
+
+def test_public_constructor_builds_the_same_root(monkeypatch: pytest.MonkeyPatch) -> None:
+    private = exactroots._factor_root_expr((1, 0, 1, 1), 2)
+    monkeypatch.setattr(exactroots, "_private_new_known", lambda: False)
+    assert exactroots._factor_root_expr((1, 0, 1, 1), 2) == private
