@@ -804,7 +804,8 @@ class _ExactLoop:
             poles, zeros, fixed = _exact_roots(den), _exact_roots(num), ()
             moving_pole_roots, moving_zero_roots = poles, zeros
         moving = _grouped(moving_pole_roots) + _grouped(moving_zero_roots)
-        real_points = sorted(((r, m) for r, m in moving if r.is_real), key=lambda item: item[0].value.real)
+        real_points = sorted(((r, m) for r, m in moving if r.is_real),
+                             key=lambda item: item[0].value.real)
         merged: list[tuple[sympy.Expr, int]] = []
         for root, multiplicity in real_points:
             if merged and merged[-1][0] == root.expr:
@@ -867,7 +868,7 @@ def _horner(coefficients: Sequence[Fraction], point: Any) -> Any:
 
 
 def _quadratic_parts(root: ExactRoot) -> tuple[Fraction, Fraction, int]:
-    """(p, q, D), D square-free, with root = p + q sqrt(D), for a root of an irreducible quadratic."""
+    """(p, q, D), D square-free, with root = p + q sqrt(D) (a root of an irreducible quadratic)."""
     a, b, c = root.factor
     lower = root.index == 0  # sympy's index 0 is the smaller real root or the one below the axis
     square, free = _square_free(b * b - 4 * a * c)
@@ -1028,7 +1029,8 @@ def _from_fmpq(poly: flint.fmpq_poly) -> list[Fraction]:
     return [Fraction(int(c.p), int(c.q)) for c in poly.coeffs()][::-1]
 
 
-def _exact_crossings(den: Sequence[Fraction], num: Sequence[Fraction]) -> list[tuple[AxisCrossing, float]]:
+def _exact_crossings(den: Sequence[Fraction],
+                     num: Sequence[Fraction]) -> list[tuple[AxisCrossing, float]]:
     """Imaginary-axis crossings with the double-precision value of each gain.
 
     With d(j w) = Ed(w**2) + j w Od(w**2) and likewise for n, a crossing at w > 0 is a root

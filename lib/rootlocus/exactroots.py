@@ -385,8 +385,8 @@ def _replayed_order(factor: tuple[int, ...], uppers: list[flint.acb],
 
 def _sympy_ordered_uppers(factor: tuple[int, ...], uppers: list[complex]) -> list[complex]:
     """The upper half-plane roots in sympy's order, from sympy's own isolating rectangles."""
-    rectangles = [box for box in dup_isolate_complex_roots_sqf(list(factor), sympy.ZZ, blackbox=True)
-                  if not box.conj]
+    boxes = dup_isolate_complex_roots_sqf(list(factor), sympy.ZZ, blackbox=True)
+    rectangles = [box for box in boxes if not box.conj]
     ordered = []
     for box in rectangles:  # each rectangle holds exactly one of the roots
         low, high = complex(float(box.ax), float(box.ay)), complex(float(box.bx), float(box.by))
@@ -409,7 +409,8 @@ def _factor_root_expr(factor: tuple[int, ...], index: int) -> sympy.Expr:
             half = sympy.sqrt(sympy.Rational(-c, a))
             return (-half, half)[index]
         shift = sympy.Rational(-b, 2 * a)
-        half = sympy.sqrt(sympy.Integer(b * b - 4 * a * c)) / (2 * a)  # factor_terms of it is itself
+        # sympy applies factor_terms to this, which leaves a rational times a square root as it is
+        half = sympy.sqrt(sympy.Integer(b * b - 4 * a * c)) / (2 * a)
         return (shift - half, shift + half)[index]
     poly = _pure_poly(factor)
     if sum(1 for c in factor if c) == 2 and factor[-1] != 0:
@@ -429,5 +430,5 @@ def _private_new_known() -> bool:
     return sympy_version_in_range(sympy.__version__) and hasattr(sympy.CRootOf, "_new")
 
 
-__all__ = ["ExactRoot", "SYMPY_NEW_VERSIONS", "clear_cache", "crootof_value", "is_real_root", "polynomial_roots",
-           "sympy_version_in_range", "x"]
+__all__ = ["ExactRoot", "SYMPY_NEW_VERSIONS", "clear_cache", "crootof_value", "is_real_root",
+           "polynomial_roots", "sympy_version_in_range", "x"]
