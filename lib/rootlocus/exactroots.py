@@ -25,7 +25,7 @@ Examples
 >>> [r.is_real for r in roots]
 [True, False, False]
 >>> roots[0].value
--0.68232780382801...
+(-0.68232780382801...+0j)
 >>> [r.expr for r in polynomial_roots([2, 0, -4])]   # 2 x**2 - 4
 [-sqrt(2), sqrt(2)]
 """
@@ -133,7 +133,7 @@ def polynomial_roots(coefficients: Sequence[int | Fraction]) -> tuple[ExactRoot,
     Examples
     --------
     >>> [(r.expr, r.value) for r in polynomial_roots([1, 2, 5, 0])]
-    [(0, 0.0), (-1 - 2*I, (-1-2j)), (-1 + 2*I, (-1+2j))]
+    [(0, 0j), (-1 - 2*I, (-1-2j)), (-1 + 2*I, (-1+2j))]
     """
     integers = _primitive_integers(coefficients)
     scale, scaled = _integer_basis_scaled(integers)

@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from .approx import numeric
 from .errors import InvalidGainsError
 from .evans import evans_rules
 from .openloop import OpenLoop
@@ -184,8 +185,9 @@ def real_axis_gain(openloop: OpenLoop, sigma: Any = None) -> RealAxisGain:
     True
     """
     rules = evans_rules(openloop)
-    breakaways = [RealAxisBreakaway(sigma=float(complex(p.s).real), gain=float(p.gain))
-                  for p in rules.breakaway_points if abs(complex(p.s).imag) == 0.0]
+    points = [(complex(numeric(p.s)), complex(numeric(p.gain))) for p in rules.breakaway_points]
+    breakaways = [RealAxisBreakaway(sigma=point.real, gain=gain.real)
+                  for point, gain in points if point.imag == 0.0]
     poles, zeros = _real_roots(openloop.den_array), _real_roots(openloop.num_array)
     if sigma is None:
         marks = np.array([*poles, *zeros, *(b.sigma for b in breakaways), 0.0])
