@@ -15,7 +15,7 @@ from rootlocus.variants import variant_for
 from rootlocus_grader.author.release import release_notebook
 from rootlocus_grader.author.variants import (VARIANT_CELL_ID, load_variants, parse_variants,
                                               variant_source, with_variant)
-from rootlocus_grader.errors import LessonError, VariantSpecError
+from rootlocus_grader.errors import VariantSpecError
 from rootlocus_grader.prepare.sanitize import is_locked, sanitize
 
 ROOT = Path(__file__).resolve().parents[2]
