@@ -33,6 +33,10 @@ nbformat`` builds a grammar at import time and costs the grader seconds at every
 
 PYTEST_NO_TESTS_COLLECTED = 5
 
+INSTALLER = "uv>=0.5,<1"
+"""The installer each environment gets from pip first: it fills the environment from its own
+cache (kept per user, like pip's) in a fraction of pip's time."""
+
 
 def _install_fingerprint(extras: tuple[str, ...]) -> str:
     digest = hashlib.sha256((ROOT / "pyproject.toml").read_bytes())
@@ -42,7 +46,12 @@ def _install_fingerprint(extras: tuple[str, ...]) -> str:
 
 def ensure_environment(extras: tuple[str, ...], where: Path = VENV) -> None:
     """Create the environment ``where`` (``.venv`` by default) and install the kit with
-    ``extras`` into it unless already done."""
+    ``extras`` into it unless already done.
+
+    The kit goes in with uv (installed into the environment by pip), compiled to bytecode
+    at install time: a kernel that compiles what it imports keeps nothing in a read-only
+    sandbox or under ``PYTHONDONTWRITEBYTECODE``, and pays for it at every start.
+    """
     if sys.version_info < (3, 11):
         sys.exit(f"rootlocus-kit needs Python >= 3.11; this is {sys.version.split()[0]}.")
     python = where / "bin" / "python"
@@ -57,13 +66,15 @@ def ensure_environment(extras: tuple[str, ...], where: Path = VENV) -> None:
     print(f"kit: installing rootlocus-kit{target[1:]} into {where.relative_to(ROOT)} ...",
           flush=True)
     _run([str(python), "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
-          "--editable", target])
+          INSTALLER])
+    _run([str(python), "-m", "uv", "pip", "install", "--quiet", "--python", str(python),
+          "--compile-bytecode", "--editable", target])
     stamp.write_text(wanted + "\n")
 
 
 def _run(command: list[str], env: dict[str, str] | None = None) -> int:
     completed = subprocess.run(command, cwd=ROOT, env=env)
-    if completed.returncode != 0 and command[1:3] == ["-m", "pip"]:
+    if completed.returncode != 0 and command[1:3] in (["-m", "pip"], ["-m", "uv"]):
         sys.exit(f"kit: '{' '.join(command)}' failed with exit code {completed.returncode}.")
     return completed.returncode
 
@@ -86,15 +97,42 @@ def demo(args: list[str]) -> int:  # noqa: ARG001 - the demo takes no arguments
                 env=_job_env())
 
 
+PARALLEL = ["-n", "2", "--dist", "loadgroup"]
+"""How the whole suite runs: on two pytest-xdist workers, the tests grouped as
+``tests/support.py`` says (``parallel_group``)."""
+
+
+def pytest_arguments(args: list[str]) -> list[str]:
+    """pytest's arguments for ``kit.py test ARGS``: :data:`PARALLEL` added when the whole suite
+    runs (no test file or directory named, no worker count, collection or xdist switch given),
+    so that a run of one file starts no workers.
+
+    Examples
+    --------
+    >>> pytest_arguments(["-q"])
+    ['-n', '2', '--dist', 'loadgroup', '-q']
+    >>> pytest_arguments(["tests/lib", "-k", "plot"])
+    ['tests/lib', '-k', 'plot']
+    >>> pytest_arguments(["-n", "0"])
+    ['-n', '0']
+    """
+    named = any((ROOT / arg.split("::")[0]).exists() for arg in args if not arg.startswith("-"))
+    chosen = any(arg in ("--co", "--collect-only", "no:xdist")
+                 or (arg.startswith("-n") and not arg.startswith("--"))
+                 or arg.startswith(("--numprocesses", "--dist")) for arg in args)
+    return args if named or chosen else [*PARALLEL, *args]
+
+
 def test(args: list[str]) -> int:
-    """Run the test suite; where Chromium is installed (or in CI) JupyterLab's environment is
-    set up too, for the browser tests, which find it through ``ROOTLOCUS_LAB_PYTHON``."""
+    """Run the test suite (the whole suite on two workers, see :func:`pytest_arguments`);
+    where Chromium is installed (or in CI) JupyterLab's environment is set up too, for the
+    browser tests, which find it through ``ROOTLOCUS_LAB_PYTHON``."""
     ensure_environment(("test",))
     env = _job_env()
     if shutil.which("chromium") or os.environ.get("CI") == "true":
         ensure_environment(("lab",), LAB_VENV)
         env["ROOTLOCUS_LAB_PYTHON"] = str(LAB_VENV / "bin" / "python")
-    code = _run([str(PYTHON), "-m", "pytest", *args], env=env)
+    code = _run([str(PYTHON), "-m", "pytest", *pytest_arguments(args)], env=env)
     if code == PYTEST_NO_TESTS_COLLECTED:
         print("kit: pytest collected no tests; a test run that tests nothing is a failure.",
               file=sys.stderr)
