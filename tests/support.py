@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import os
 import shutil
-from pathlib import PurePosixPath
 
 import pytest
 
@@ -67,7 +66,10 @@ def require_marked(markers: set[str]) -> None:
 HOST_GROUP = "host"
 """The pytest-xdist group of the tests that share the host's state; one worker runs them."""
 
-HOST_STATE = ("tests/adversarial", "tests/autograder/test_faults.py",
+HOST_STATE = ("tests/adversarial/test_attacks.py", "tests/adversarial/test_container.py",
+              "tests/adversarial/test_disk.py", "tests/adversarial/test_ipc.py",
+              "tests/adversarial/test_limits.py", "tests/adversarial/test_unprivileged.py",
+              "tests/autograder/test_faults.py",
               "tests/autograder/test_gradebook.py", "tests/autograder/test_identity.py",
               "tests/autograder/test_resume.py")
 """Where the tests are that create users, cgroups or stale work directories, grade batches
@@ -79,11 +81,6 @@ SWEPT = ("tests/adversarial/test_limits.py", "tests/autograder/test_resume.py")
 of the other worker may run (and sweep them first) while one of them runs."""
 
 
-def _under(path: str, places: tuple[str, ...]) -> bool:
-    parts = PurePosixPath(path).parts
-    return any(parts[:len(PurePosixPath(p).parts)] == PurePosixPath(p).parts for p in places)
-
-
 def parallel_group(path: str, markers: set[str]) -> str:
     """The pytest-xdist group of the tests in the file ``path`` (relative to the repository,
     with ``/``) whose tests carry ``markers`` between them.
@@ -92,6 +89,8 @@ def parallel_group(path: str, markers: set[str]) -> str:
     --------
     >>> parallel_group("tests/adversarial/test_ipc.py", {"kernel", "sandbox"})
     'host'
+    >>> parallel_group("tests/adversarial/test_hostile_judge.py", set())
+    'tests/adversarial/test_hostile_judge.py'
     >>> parallel_group("tests/autograder/test_interactive_browser.py", {"browser", "kernel"})
     'host'
     >>> parallel_group("tests/lessons/test_lessons.py", {"kernel", "sandbox"})
@@ -99,7 +98,7 @@ def parallel_group(path: str, markers: set[str]) -> str:
     >>> parallel_group("lib/rootlocus/routh.py", set())
     'lib/rootlocus/routh.py'
     """
-    if _under(path, HOST_STATE) or "browser" in markers:
+    if path in HOST_STATE or "browser" in markers:
         return HOST_GROUP
     return path
 
@@ -120,7 +119,7 @@ def lock_mode(path: str, markers: set[str]) -> str:
     >>> lock_mode("tests/lib/test_routh.py", set())
     ''
     """
-    if _under(path, SWEPT):
+    if path in SWEPT:
         return "exclusive"
     if parallel_group(path, markers) != HOST_GROUP and markers & {"kernel", "sandbox"}:
         return "shared"
