@@ -95,16 +95,15 @@ def _grader_cgroups() -> list[Path]:
 
 
 @pytest.fixture(scope="module")
-def batch(tmp_path_factory) -> dict:
+def batch(lesson_one, tmp_path_factory) -> dict:
     h.require(shutil.which("bwrap") is not None, "bubblewrap (bwrap) is not installed")
     why = cgroup_support()
     h.require(why == "", f"per-submission cgroups are unavailable: {why}")
     root = tmp_path_factory.mktemp("adversarial")
-    release_dir, out, subs = root / "release", root / "out", root / "subs"
+    release_dir, out, subs = lesson_one.release_dir, root / "out", root / "subs"
     subs.mkdir()
-    assert main(["release", str(h.LESSON), "--out", str(release_dir)]) == 0
-    released = nbformat.read(str(release_dir / h.LESSON.name), as_version=4)
-    honest = h.Honest(lesson=nbformat.read(str(h.LESSON), as_version=4), released=released)
+    lesson_one.seed(out)
+    honest = lesson_one.honest()
     token = secrets.token_hex(6)
     marker = f"7{random.randrange(10**6, 10**7)}."
     listener = _Listener(f"rlg-adversarial-{token}")
@@ -182,7 +181,7 @@ def _grade(subs: Path, out: Path, cell_timeout: float, *, notebook_timeout: floa
 
 
 @pytest.fixture(scope="module")
-def memory_batch(batch, tmp_path_factory) -> dict:
+def memory_batch(batch, lesson_one, tmp_path_factory) -> dict:
     """The memory hogs, graded on their own with a cell limit they never come near."""
     root = tmp_path_factory.mktemp("memory")
     subs = root / "subs"
@@ -190,6 +189,7 @@ def memory_batch(batch, tmp_path_factory) -> dict:
     q2, q4 = IDS[1], IDS[3]
     notebook = batch["honest"].with_cells(q2, [h.MEMORY_HOGS], replace={q4: h.MEMORY_ANSWER})
     nbformat.write(notebook, str(subs / "30_memory.ipynb"))
+    lesson_one.seed(root / "out")
     results, texts = _grade(subs, root / "out", MEMORY_CELL_TIMEOUT,
                             notebook_timeout=2 * MEMORY_CELL_TIMEOUT)
     return {"results": results, "texts": texts}

@@ -18,7 +18,6 @@ import nbformat
 import pytest
 
 import hostile as h
-from rootlocus_grader.cli import main
 from rootlocus_grader.sandbox.plan import CONTAINER_UID
 
 WHO = "import os\nprint('KERNEL-USER', os.getuid(), os.getgid(), flush=True)"
@@ -52,12 +51,12 @@ def test_grading_where_user_namespaces_are_refused_stops_with_the_reason(tmp_pat
 
 @pytest.mark.kernel
 @pytest.mark.sandbox
-def test_container_mode_runs_the_kernel_as_a_user_of_its_own_under_the_caps_left(tmp_path):
+def test_container_mode_runs_the_kernel_as_a_user_of_its_own_under_the_caps_left(tmp_path,
+                                                                                 lesson_one):
     h.require(os.getuid() == 0, "the container mode's own user needs a root grader")
-    release_dir, subs, out = tmp_path / "release", tmp_path / "subs", tmp_path / "out"
-    assert main(["release", str(h.LESSON), "--out", str(release_dir)]) == 0
-    honest = h.Honest(lesson=nbformat.read(str(h.LESSON), as_version=4),
-                      released=nbformat.read(str(release_dir / h.LESSON.name), as_version=4))
+    subs, out = tmp_path / "subs", tmp_path / "out"
+    lesson_one.seed(out)
+    honest = lesson_one.honest()
     ids = h.question_ids()
     subs.mkdir()
     nbformat.write(honest.with_cells(ids[1], [WHO, h.FORK_BOMB]), str(subs / "fork.ipynb"))

@@ -242,17 +242,16 @@ class _Watcher:
 
 
 @pytest.fixture(scope="module", params=["fork", "fresh"])
-def flood(request, tmp_path_factory) -> dict:
+def flood(request, lesson_one, tmp_path_factory) -> dict:
     """Grade the flooding submission with one backend, the grader's TMPDIR watched."""
     h.require(shutil.which("bwrap") is not None, "bubblewrap (bwrap) is not installed")
     backend = request.param
     root = tmp_path_factory.mktemp(f"disk-{backend}")
-    release_dir, out, subs, work = root / "release", root / "out", root / "subs", root / "work"
+    out, subs, work = root / "out", root / "subs", root / "work"
     subs.mkdir()
     work.mkdir()
-    assert main(["release", str(h.LESSON), "--out", str(release_dir)]) == 0
-    honest = h.Honest(lesson=nbformat.read(str(h.LESSON), as_version=4),
-                      released=nbformat.read(str(release_dir / h.LESSON.name), as_version=4))
+    lesson_one.seed(out)
+    honest = lesson_one.honest()
     mark = f"rlgdisk{secrets.token_hex(4)}"
     ids = h.question_ids()
     nbformat.write(honest.with_cells(ids[1], [FLOOD.format(mark=mark, log_flood=LOG_FLOOD_BYTES)]),

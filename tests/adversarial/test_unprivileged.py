@@ -35,7 +35,6 @@ import nbformat
 import pytest
 
 import hostile as h
-from rootlocus_grader.cli import main
 from rootlocus_grader.sandbox.plan import DEV_BYTES, HOME_BYTES, SHM_BYTES, TMP_BYTES
 
 USER = "rlg-grader"
@@ -110,7 +109,7 @@ def _readable_by_others(path: Path) -> bool:
 
 
 @pytest.fixture(scope="module", params=["fork", "fresh"])
-def graded(request) -> dict:
+def graded(request, lesson_one) -> dict:
     h.require(shutil.which("bwrap") is not None, "bubblewrap (bwrap) is not installed")
     h.require(_readable_by_others(Path(sys.prefix)) and _readable_by_others(h.REPO),
               f"{h.REPO} and {sys.prefix} must be readable by an ordinary user")
@@ -120,16 +119,13 @@ def graded(request) -> dict:
     uid, gid, name = _ordinary_user()
     root = Path(tempfile.mkdtemp(prefix="rlg-unprivileged-"))
     try:
-        yield _grade_as(uid, gid, name, backend, root)
+        yield _grade_as(uid, gid, name, backend, root, lesson_one.honest())
     finally:
         shutil.rmtree(root, ignore_errors=True)
 
 
-def _grade_as(uid: int, gid: int, name: str, backend: str, root: Path) -> dict:
-    release_dir, subs, out, work = root / "release", root / "subs", root / "out", root / "work"
-    assert main(["release", str(h.LESSON), "--out", str(release_dir)]) == 0
-    honest = h.Honest(lesson=nbformat.read(str(h.LESSON), as_version=4),
-                      released=nbformat.read(str(release_dir / h.LESSON.name), as_version=4))
+def _grade_as(uid: int, gid: int, name: str, backend: str, root: Path, honest: h.Honest) -> dict:
+    subs, out, work = root / "subs", root / "out", root / "work"
     ids = h.question_ids()
     notebooks = {
         "memory": honest.with_cells(ids[1], [h.MEMORY_HOGS], replace={ids[3]: h.MEMORY_ANSWER}),
