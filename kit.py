@@ -97,42 +97,15 @@ def demo(args: list[str]) -> int:  # noqa: ARG001 - the demo takes no arguments
                 env=_job_env())
 
 
-PARALLEL = ["-n", "2", "--dist", "loadgroup"]
-"""How the whole suite runs: on two pytest-xdist workers, the tests grouped as
-``tests/support.py`` says (``parallel_group``)."""
-
-
-def pytest_arguments(args: list[str]) -> list[str]:
-    """pytest's arguments for ``kit.py test ARGS``: :data:`PARALLEL` added when the whole suite
-    runs (no test file or directory named, no worker count, collection or xdist switch given),
-    so that a run of one file starts no workers.
-
-    Examples
-    --------
-    >>> pytest_arguments(["-q"])
-    ['-n', '2', '--dist', 'loadgroup', '-q']
-    >>> pytest_arguments(["tests/lib", "-k", "plot"])
-    ['tests/lib', '-k', 'plot']
-    >>> pytest_arguments(["-n", "0"])
-    ['-n', '0']
-    """
-    named = any((ROOT / arg.split("::")[0]).exists() for arg in args if not arg.startswith("-"))
-    chosen = any(arg in ("--co", "--collect-only", "no:xdist")
-                 or (arg.startswith("-n") and not arg.startswith("--"))
-                 or arg.startswith(("--numprocesses", "--dist")) for arg in args)
-    return args if named or chosen else [*PARALLEL, *args]
-
-
 def test(args: list[str]) -> int:
-    """Run the test suite (the whole suite on two workers, see :func:`pytest_arguments`);
-    where Chromium is installed (or in CI) JupyterLab's environment is set up too, for the
-    browser tests, which find it through ``ROOTLOCUS_LAB_PYTHON``."""
+    """Run the test suite; where Chromium is installed (or in CI) JupyterLab's environment is
+    set up too, for the browser tests, which find it through ``ROOTLOCUS_LAB_PYTHON``."""
     ensure_environment(("test",))
     env = _job_env()
     if shutil.which("chromium") or os.environ.get("CI") == "true":
         ensure_environment(("lab",), LAB_VENV)
         env["ROOTLOCUS_LAB_PYTHON"] = str(LAB_VENV / "bin" / "python")
-    code = _run([str(PYTHON), "-m", "pytest", *pytest_arguments(args)], env=env)
+    code = _run([str(PYTHON), "-m", "pytest", *args], env=env)
     if code == PYTEST_NO_TESTS_COLLECTED:
         print("kit: pytest collected no tests; a test run that tests nothing is a failure.",
               file=sys.stderr)

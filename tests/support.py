@@ -5,7 +5,7 @@ is skipped with the reason; in CI (``CI=true``), which installs all of it, the s
 so that CI never passes by testing less. Tests marked ``sandbox`` or ``browser`` get the rule
 from ``conftest.py``; a test that needs something else calls :func:`require` itself.
 
-The whole suite runs on two pytest-xdist workers (``kit.py test`` asks for it): the tests of
+Run on two pytest-xdist workers (``kit.py test -n 2 --dist loadgroup``), the tests of
 one file always run on one worker (its module fixtures are set up once), and the tests that
 share the host's state with each other (created users, cgroups, ``/dev/shm``, the work
 directories a grader sweeps) all run on one worker, one after another: :func:`parallel_group`.

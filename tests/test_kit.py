@@ -41,13 +41,3 @@ def test_a_failed_build_opens_nothing(kit, monkeypatch):
     monkeypatch.setattr(kit, "_run", lambda command, env=None: kit.ran.append(command) or 1)
     assert kit.lab([]) == 1 and len(kit.ran) == 1
 
-
-def test_the_whole_suite_runs_on_two_workers_and_a_named_file_in_one_process(kit):
-    parallel = ["-n", "2", "--dist", "loadgroup"]
-    assert kit.pytest_arguments([]) == parallel
-    assert kit.pytest_arguments(["-q", "-m", "not kernel", "--color=no"]) == \
-        [*parallel, "-q", "-m", "not kernel", "--color=no"]
-    for own in (["tests/lib", "-k", "plot"], ["tests/test_kit.py::test_lab_for_the_instructor"],
-                ["-n", "0"], ["-n4"], ["--numprocesses=3"], ["-p", "no:xdist"],
-                ["--collect-only", "-q"]):
-        assert kit.pytest_arguments(own) == own, own
