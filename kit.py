@@ -33,6 +33,10 @@ nbformat`` builds a grammar at import time and costs the grader seconds at every
 
 PYTEST_NO_TESTS_COLLECTED = 5
 
+INSTALLER = "uv>=0.5,<1"
+"""The installer each environment gets from pip first: it fills the environment from its own
+cache (kept per user, like pip's) in a fraction of pip's time."""
+
 
 def _install_fingerprint(extras: tuple[str, ...]) -> str:
     digest = hashlib.sha256((ROOT / "pyproject.toml").read_bytes())
@@ -42,7 +46,12 @@ def _install_fingerprint(extras: tuple[str, ...]) -> str:
 
 def ensure_environment(extras: tuple[str, ...], where: Path = VENV) -> None:
     """Create the environment ``where`` (``.venv`` by default) and install the kit with
-    ``extras`` into it unless already done."""
+    ``extras`` into it unless already done.
+
+    The kit goes in with uv (installed into the environment by pip), compiled to bytecode
+    at install time: a kernel that compiles what it imports keeps nothing in a read-only
+    sandbox or under ``PYTHONDONTWRITEBYTECODE``, and pays for it at every start.
+    """
     if sys.version_info < (3, 11):
         sys.exit(f"rootlocus-kit needs Python >= 3.11; this is {sys.version.split()[0]}.")
     python = where / "bin" / "python"
@@ -57,13 +66,15 @@ def ensure_environment(extras: tuple[str, ...], where: Path = VENV) -> None:
     print(f"kit: installing rootlocus-kit{target[1:]} into {where.relative_to(ROOT)} ...",
           flush=True)
     _run([str(python), "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
-          "--editable", target])
+          INSTALLER])
+    _run([str(python), "-m", "uv", "pip", "install", "--quiet", "--python", str(python),
+          "--compile-bytecode", "--editable", target])
     stamp.write_text(wanted + "\n")
 
 
 def _run(command: list[str], env: dict[str, str] | None = None) -> int:
     completed = subprocess.run(command, cwd=ROOT, env=env)
-    if completed.returncode != 0 and command[1:3] == ["-m", "pip"]:
+    if completed.returncode != 0 and command[1:3] in (["-m", "pip"], ["-m", "uv"]):
         sys.exit(f"kit: '{' '.join(command)}' failed with exit code {completed.returncode}.")
     return completed.returncode
 

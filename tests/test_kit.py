@@ -40,3 +40,4 @@ def test_lab_for_the_instructor_opens_the_lessons(kit):
 def test_a_failed_build_opens_nothing(kit, monkeypatch):
     monkeypatch.setattr(kit, "_run", lambda command, env=None: kit.ran.append(command) or 1)
     assert kit.lab([]) == 1 and len(kit.ran) == 1
+
