@@ -27,7 +27,7 @@ repo=$(cd "$(dirname "$0")/../.." && pwd)
 vm=${1:-/var/tmp/rlg-vm}
 python_home=$(sed -n 's/^home = //p' "$repo/.venv/pyvenv.cfg")
 python_base=$(dirname "$python_home")
-[ -e /dev/kvm ] || { echo "cgroup2_vm: /dev/kvm is missing"; exit 1; }
+[ "${RLG_VM_ACCEL:-kvm}" != kvm ] || [ -e /dev/kvm ] || { echo "cgroup2_vm: /dev/kvm is missing (RLG_VM_ACCEL=tcg emulates)"; exit 1; }
 [ -x "$repo/.venv/bin/python" ] || { echo "cgroup2_vm: run 'python3 kit.py test' once first"; exit 1; }
 for tool in qemu-system-x86_64 mmdebstrap mkfs.ext4; do
     command -v "$tool" >/dev/null || { echo "cgroup2_vm: $tool is missing"; exit 1; }
@@ -57,29 +57,42 @@ mkdir -p "$root/var/lib/systemd/linger" && touch "$root/var/lib/systemd/linger/s
 
 cat > "$root/usr/local/sbin/rlg-tests" <<EOF
 #!/bin/bash
-# the VM's one job: run the resource tests as root and as an ordinary user, then power off
+# the VM's one job: report the host, run the cgroup tests, grade the batch, then power off
 cd $repo
 export PYTHONDONTWRITEBYTECODE=1
 limits=tests/adversarial/test_limits.py
-graded=\$(for t in every_submission_is_graded_and_says_which_limits_held memory_is_capped_per_process_without_a_cgroup a_fork_bomb_stops_at_the_process_cap shared_memory_stops_at_its_tmpfs_cap_and_the_host_never_sees_it home_and_tmp_stop_at_their_tmpfs_caps; do echo "tests/adversarial/test_unprivileged.py::test_\${t}[\$RLG_BACKEND]"; done)
+lesson=$repo/lessons/01_modes_of_motion.ipynb
 pytest=(.venv/bin/python -m pytest -p no:cacheprovider -q -rA -o timeout=3600 --basetemp)
-as_user=(systemd-run --quiet --uid=1001 --gid=1001 -p Delegate=yes --pipe --wait --collect -p WorkingDirectory=$repo -E PYTHONDONTWRITEBYTECODE=1 -E HOME=/home/student)
-echo "=== kernel \$(uname -r); cgroup2 mounts: \$(grep -c ' - cgroup2 ' /proc/self/mountinfo), cgroup v1 mounts: \$(grep -c ' - cgroup ' /proc/self/mountinfo); root controllers: \$(cat /sys/fs/cgroup/cgroup.controllers)"
+as_user=(systemd-run --quiet --uid=1001 --gid=1001 -p Delegate=yes --pipe --wait --collect -p WorkingDirectory=$repo -E PYTHONDONTWRITEBYTECODE=1 -E HOME=/home/student -E LANG=C.UTF-8)
+plain=(setpriv --reuid=1001 --regid=1001 --clear-groups env HOME=/home/student LANG=C.UTF-8)
+grade() {   # grade WHO [PREFIX...]: the whole batch into /srv/rlg/out-WHO, watched, then summed up
+    local who=\$1; shift
+    echo "=== \$(date -u +%T) grading the batch as \$who (\$RLG_BACKEND backend)"
+    "\$@" .venv/bin/python tests/hosts/watch.py -- .venv/bin/rootlocus-grader grade \$lesson /srv/rlg/subs --out /srv/rlg/out-\$who --backend \$RLG_BACKEND --jobs 1 --cell-timeout \$RLG_VM_CELL_TIMEOUT --notebook-timeout \$RLG_VM_NOTEBOOK_TIMEOUT 2>&1 | cat
+    echo "=== \$(date -u +%T) what the grader wrote for \$who"
+    .venv/bin/python tests/hosts/summary.py /srv/rlg/out-\$who 2>&1 | cat
+}
+echo "=== \$(date -u +%T) kernel \$(uname -r); cgroup2 mounts: \$(grep -c ' - cgroup2 ' /proc/self/mountinfo), cgroup v1 mounts: \$(grep -c ' - cgroup ' /proc/self/mountinfo); root controllers: \$(cat /sys/fs/cgroup/cgroup.controllers)"
 echo "=== doctor as root in \$(cat /proc/self/cgroup)"
 .venv/bin/rootlocus-grader doctor
-echo "=== cgroup tests as root (CI=true: a missing cgroup fails)"
-CI=true "\${pytest[@]}" /tmp/rlg-root \$limits 2>&1 | tail -15
 echo "=== doctor as uid 1001 in a delegated cgroup"
 "\${as_user[@]}" .venv/bin/rootlocus-grader doctor
-echo "=== cgroup tests as uid 1001 in a delegated cgroup (CI=true)"
-"\${as_user[@]}" -E CI=true "\${pytest[@]}" /tmp/rlg-user \$limits 2>&1 | tail -15
-echo "=== hostile submissions graded by uid 1001 in a delegated cgroup (\$RLG_BACKEND backend)"
-"\${as_user[@]}" "\${pytest[@]}" /tmp/rlg-user-graded \$graded 2>&1 | tail -15
 echo "=== doctor as an ordinary user without delegation"
-setpriv --reuid=1001 --regid=1001 --clear-groups env HOME=/home/student .venv/bin/rootlocus-grader doctor
-echo "=== hostile submissions graded by an ordinary user without delegation (\$RLG_BACKEND backend)"
-"\${pytest[@]}" /tmp/rlg-plain \$graded 2>&1 | tail -15
-echo "=== done"
+"\${plain[@]}" .venv/bin/rootlocus-grader doctor
+if [ "\$RLG_VM_LIMIT_TESTS" = 1 ]; then
+    echo "=== \$(date -u +%T) cgroup tests as root (CI=true: a missing cgroup fails)"
+    CI=true "\${pytest[@]}" /tmp/rlg-root \$limits 2>&1 | tail -15
+    echo "=== \$(date -u +%T) cgroup tests as uid 1001 in a delegated cgroup (CI=true)"
+    "\${as_user[@]}" -E CI=true "\${pytest[@]}" /tmp/rlg-user \$limits 2>&1 | tail -15
+fi
+for who in \$RLG_VM_GRADERS; do
+    case \$who in
+        root) grade root ;;
+        delegated) grade delegated "\${as_user[@]}" ;;
+        plain) grade plain "\${plain[@]}" ;;
+    esac
+done
+echo "=== \$(date -u +%T) done"
 systemctl poweroff
 EOF
 chmod 0755 "$root/usr/local/sbin/rlg-tests"
@@ -90,7 +103,9 @@ After=local-fs.target user@1001.service
 Wants=user@1001.service
 [Service]
 Type=oneshot
-Environment=RLG_BACKEND=${RLG_BACKEND:-fork}
+Environment=RLG_BACKEND=${RLG_BACKEND:-fork} RLG_VM_LIMIT_TESTS=${RLG_VM_LIMIT_TESTS:-1}
+Environment="RLG_VM_GRADERS=${RLG_VM_GRADERS:-root delegated plain}"
+Environment=RLG_VM_CELL_TIMEOUT=${RLG_VM_CELL_TIMEOUT:-600} RLG_VM_NOTEBOOK_TIMEOUT=${RLG_VM_NOTEBOOK_TIMEOUT:-3600}
 ExecStart=/usr/local/sbin/rlg-tests
 StandardOutput=tty
 StandardError=tty
@@ -101,6 +116,19 @@ WantedBy=multi-user.target
 EOF
 chroot "$root" systemctl enable rlg-tests.service >/dev/null 2>&1
 chroot "$root" systemctl mask getty@tty1.service serial-getty@ttyS0.service >/dev/null 2>&1
+
+# the batch is released and its references computed here, on this host; the VM only grades
+echo "cgroup2_vm: building the batch on this host (log: $vm/batch.log)"
+"$repo/.venv/bin/python" "$repo/tests/hosts/hostile_batch.py" "$vm/batch" > "$vm/batch.log" 2>&1 \
+    || { tail -20 "$vm/batch.log"; echo "cgroup2_vm: building the batch failed"; exit 1; }
+rm -rf "$root/srv/rlg"
+mkdir -p "$root/srv/rlg"
+cp -r "$vm/batch/subs" "$root/srv/rlg/subs"
+for who in root delegated plain; do
+    mkdir -p "$root/srv/rlg/out-$who"
+    cp -a "$vm/batch/seed/.private" "$root/srv/rlg/out-$who/.private"
+done
+chown -R 1001:1001 "$root/srv/rlg/subs" "$root/srv/rlg/out-delegated" "$root/srv/rlg/out-plain"
 
 kernel=$(ls "$root"/boot/vmlinuz-* | sort | tail -1)
 initrd=$(ls "$root"/boot/initrd.img-* | sort | tail -1)
