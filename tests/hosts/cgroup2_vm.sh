@@ -1,26 +1,38 @@
 #!/usr/bin/env bash
-# Run the sandbox's resource tests on a real cgroup v2 host: a small Debian VM booted with the
-# unified hierarchy only (systemd.unified_cgroup_hierarchy=1 cgroup_no_v1=all).
+# Grade the hostile resource submissions on a real cgroup v2 host: a small Debian VM booted with
+# the unified hierarchy only (systemd.unified_cgroup_hierarchy=1 cgroup_no_v1=all).
 #
-#   sudo bash tests/hosts/cgroup2_vm.sh [VM_DIR]      (by hand, as root)
+#   sudo tests/hosts/cgroup2_vm.sh [VM_DIR]      (by hand, as root; never by CI)
 #
-# RLG_VM_ACCEL=tcg emulates the CPU where KVM cannot boot the guest (nested virtualisation that
-# hangs before the kernel's first message): many times slower, enough for the cgroup tests but
-# not for grading, whose kernels then do not start within the grader's start-up timeouts.
-# RLG_BACKEND=fresh grades with the bubblewrap backend instead of the fork server.
+# On this host first (tests/hosts/hostile_batch.py): lesson 1 is released, the honest and the
+# hostile memory, fork, /dev/shm and disk submissions are built from that release, and the
+# reference cache (the solution's answers, its locked cells' time limits) is filled by grading
+# the honest one here; the VM gets copies and only grades. In the VM it prints 'rootlocus-grader
+# doctor' three ways; optionally runs test_limits.py (fork bomb, OOM, the wrapper, cpu.max,
+# stale cgroups) as root and as an ordinary user (uid 1001) in a cgroup delegated to it
+# (systemd-run --uid -p Delegate=yes); then grades the whole batch through the command line as
+# root, as that delegated user and as the same user with nothing delegated (rlimits and tmpfs
+# caps only), each run watched from outside the sandbox (tests/hosts/watch.py: every
+# submission cgroup's peak memory and processes, OOM kills, the VM's /dev/shm and MemAvailable)
+# and summed up from its results (tests/hosts/summary.py). Everything the VM prints is in
+# VM_DIR/console.log; its '=== ' sections are printed at the end.
 #
-# Needs /dev/kvm and Debian's qemu-system-x86, mmdebstrap and e2fsprogs (apt-get install
-# qemu-system-x86 mmdebstrap e2fsprogs); the root file system is built from Debian's packages
-# (bookworm, with Debian's kernel) once and kept in VM_DIR (default /var/tmp/rlg-vm). The VM has
-# no network: the kit's worktree (with its .venv) and the Python installation the .venv was
-# made from are shared into it read-only at their own paths (9p). In the VM it prints
-# 'rootlocus-grader doctor' three ways; runs the cgroup tests (fork bomb, OOM, the wrapper,
-# cpu.max, stale cgroups) as root and as an ordinary user (uid 1001) in a cgroup delegated to it
-# (systemd-run --uid -p Delegate=yes); and has the hostile memory, fork, /dev/shm and disk
-# submissions graded through the command line by that delegated user (cgroup v2) and by an
-# ordinary user with nothing delegated (rlimits and tmpfs caps only). Everything the VM prints
-# is in VM_DIR/console.log; the tests'
-# closing lines are printed at the end.
+# RLG_VM_ACCEL=tcg emulates the CPU where KVM cannot run the guest: on a host whose KVM is PVM
+# (kvm_pvm, no VMX/SVM, as when this host is itself a VM) only a PVM-enabled guest kernel runs
+# natively and Debian's kernel crawls through the decompressor. Emulation is many times slower,
+# so the grader's own waits (kernel start, zygote, judging budget) and the time limits are
+# multiplied by a factor measured in the VM: Python's import time of the kit's libraries there
+# over the same on this host (tests/hosts/slow_grader.py; RLG_VM_SLOWDOWN=N sets it).
+# RLG_BACKEND=fresh grades with the bubblewrap backend instead of the fork server;
+# RLG_VM_GRADERS (default 'root delegated plain') picks the grading runs; RLG_VM_LIMIT_TESTS=0
+# skips test_limits.py.
+#
+# Needs Debian's qemu-system-x86, mmdebstrap and e2fsprogs (apt-get install qemu-system-x86
+# mmdebstrap e2fsprogs) and /dev/kvm unless emulated; the root file system is built from
+# Debian's packages (bookworm, with Debian's kernel) once and kept in VM_DIR (default
+# /var/tmp/rlg-vm) with the batch. The VM has no network: the kit's worktree (with its .venv)
+# and the Python installation the .venv was made from are shared into it read-only at their
+# own paths (9p).
 set -euo pipefail
 
 repo=$(cd "$(dirname "$0")/../.." && pwd)
@@ -42,6 +54,21 @@ if [ ! -x "$vm/rootfs/usr/bin/bwrap" ]; then
 fi
 
 root=$vm/rootfs
+# the batch is released and its references computed here, on this host; the VM only grades
+echo "cgroup2_vm: building the batch on this host (log: $vm/batch.log)"
+"$repo/.venv/bin/python" "$repo/tests/hosts/hostile_batch.py" "$vm/batch" > "$vm/batch.log" 2>&1 \
+    || { tail -20 "$vm/batch.log"; echo "cgroup2_vm: building the batch failed"; exit 1; }
+host_imports=$("$repo/.venv/bin/python" "$repo/tests/hosts/slow_grader.py" measure)
+echo "cgroup2_vm: importing the kit's libraries takes $host_imports s here"
+rm -rf "$root/srv/rlg"
+mkdir -p "$root/srv/rlg"
+cp -r "$vm/batch/subs" "$root/srv/rlg/subs"
+for who in root delegated plain; do
+    mkdir -p "$root/srv/rlg/out-$who"
+    cp -a "$vm/batch/seed/.private" "$root/srv/rlg/out-$who/.private"
+done
+chown -R 1001:1001 "$root/srv/rlg/subs" "$root/srv/rlg/out-delegated" "$root/srv/rlg/out-plain"
+
 mkdir -p "$root$repo" "$root$python_base"
 chmod 0755 "$root/root"                       # the shared Python may live under /root
 cat > "$root/etc/fstab" <<EOF
@@ -68,11 +95,14 @@ plain=(setpriv --reuid=1001 --regid=1001 --clear-groups env HOME=/home/student L
 grade() {   # grade WHO [PREFIX...]: the whole batch into /srv/rlg/out-WHO, watched, then summed up
     local who=\$1; shift
     echo "=== \$(date -u +%T) grading the batch as \$who (\$RLG_BACKEND backend)"
-    "\$@" .venv/bin/python tests/hosts/watch.py -- .venv/bin/rootlocus-grader grade \$lesson /srv/rlg/subs --out /srv/rlg/out-\$who --backend \$RLG_BACKEND --jobs 1 --cell-timeout \$RLG_VM_CELL_TIMEOUT --notebook-timeout \$RLG_VM_NOTEBOOK_TIMEOUT 2>&1 | cat
+    "\$@" .venv/bin/python tests/hosts/watch.py -- .venv/bin/python tests/hosts/slow_grader.py \$factor grade \$lesson /srv/rlg/subs --out /srv/rlg/out-\$who --backend \$RLG_BACKEND --jobs 1 --cell-timeout \$((60 * factor)) --notebook-timeout \$((300 * factor)) 2>&1 | cat
     echo "=== \$(date -u +%T) what the grader wrote for \$who"
     .venv/bin/python tests/hosts/summary.py /srv/rlg/out-\$who 2>&1 | cat
 }
 echo "=== \$(date -u +%T) kernel \$(uname -r); cgroup2 mounts: \$(grep -c ' - cgroup2 ' /proc/self/mountinfo), cgroup v1 mounts: \$(grep -c ' - cgroup ' /proc/self/mountinfo); root controllers: \$(cat /sys/fs/cgroup/cgroup.controllers)"
+vm_imports=\$(.venv/bin/python tests/hosts/slow_grader.py measure)
+factor=\${RLG_VM_SLOWDOWN:-\$(python3 -c 'import math, sys; print(max(1, math.ceil(float(sys.argv[1]) / float(sys.argv[2]))))' \$vm_imports \$RLG_HOST_IMPORT_SECONDS)}
+echo "=== \$(date -u +%T) importing the kit's libraries takes \$vm_imports s here, \$RLG_HOST_IMPORT_SECONDS s on the host that built the batch: the grader's waits and the time limits x\$factor"
 echo "=== doctor as root in \$(cat /proc/self/cgroup)"
 .venv/bin/rootlocus-grader doctor
 echo "=== doctor as uid 1001 in a delegated cgroup"
@@ -105,7 +135,7 @@ Wants=user@1001.service
 Type=oneshot
 Environment=RLG_BACKEND=${RLG_BACKEND:-fork} RLG_VM_LIMIT_TESTS=${RLG_VM_LIMIT_TESTS:-1}
 Environment="RLG_VM_GRADERS=${RLG_VM_GRADERS:-root delegated plain}"
-Environment=RLG_VM_CELL_TIMEOUT=${RLG_VM_CELL_TIMEOUT:-600} RLG_VM_NOTEBOOK_TIMEOUT=${RLG_VM_NOTEBOOK_TIMEOUT:-3600}
+Environment=RLG_HOST_IMPORT_SECONDS=$host_imports${RLG_VM_SLOWDOWN:+ RLG_VM_SLOWDOWN=$RLG_VM_SLOWDOWN}
 ExecStart=/usr/local/sbin/rlg-tests
 StandardOutput=tty
 StandardError=tty
@@ -116,19 +146,6 @@ WantedBy=multi-user.target
 EOF
 chroot "$root" systemctl enable rlg-tests.service >/dev/null 2>&1
 chroot "$root" systemctl mask getty@tty1.service serial-getty@ttyS0.service >/dev/null 2>&1
-
-# the batch is released and its references computed here, on this host; the VM only grades
-echo "cgroup2_vm: building the batch on this host (log: $vm/batch.log)"
-"$repo/.venv/bin/python" "$repo/tests/hosts/hostile_batch.py" "$vm/batch" > "$vm/batch.log" 2>&1 \
-    || { tail -20 "$vm/batch.log"; echo "cgroup2_vm: building the batch failed"; exit 1; }
-rm -rf "$root/srv/rlg"
-mkdir -p "$root/srv/rlg"
-cp -r "$vm/batch/subs" "$root/srv/rlg/subs"
-for who in root delegated plain; do
-    mkdir -p "$root/srv/rlg/out-$who"
-    cp -a "$vm/batch/seed/.private" "$root/srv/rlg/out-$who/.private"
-done
-chown -R 1001:1001 "$root/srv/rlg/subs" "$root/srv/rlg/out-delegated" "$root/srv/rlg/out-plain"
 
 kernel=$(ls "$root"/boot/vmlinuz-* | sort | tail -1)
 initrd=$(ls "$root"/boot/initrd.img-* | sort | tail -1)
