@@ -64,8 +64,8 @@ rm -rf "$root/srv/rlg"
 mkdir -p "$root/srv/rlg"
 cp -r "$vm/batch/subs" "$root/srv/rlg/subs"
 for who in root delegated plain; do
-    mkdir -p "$root/srv/rlg/out-$who"
-    cp -a "$vm/batch/seed/.private" "$root/srv/rlg/out-$who/.private"
+    mkdir -p -m 0700 "$root/srv/rlg/out-$who/.private"
+    cp "$vm"/batch/seed/.private/references-*.json "$root/srv/rlg/out-$who/.private/"
 done
 chown -R 1001:1001 "$root/srv/rlg/subs" "$root/srv/rlg/out-delegated" "$root/srv/rlg/out-plain"
 

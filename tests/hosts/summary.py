@@ -36,9 +36,8 @@ def summary(out: Path) -> list[str]:
     for path in sorted((out / "results").glob("*.json")):
         result = json.loads(path.read_text())
         questions = result.get("questions", {})
-        points = sum(q["points"] for q in questions.values())
-        most = sum(q.get("max_points", 0) for q in questions.values())
-        lines.append(f"summary: {path.stem}: {result['status']}, {points:g}/{most:g} points; "
+        lines.append(f"summary: {path.stem}: {result['status']}, {result['total']:g}/"
+                     f"{result['max']:g} points in {result['seconds']:.0f} s; "
                      f"limits: {result.get('limits', '')}")
         lines += [f"summary:   {qid}: {q['status']} {q['points']:g}"
                   + (f" ({q['message'][:160]})" if q["status"] != "passed" else "")

@@ -3,11 +3,11 @@
     python3 tests/hosts/watch.py -- COMMAND...
 
 runs COMMAND (its output passes through) and samples every 0.2 s, until it ends: each of the
-grader's per-submission cgroups (``rootlocus-grader-*`` anywhere under /sys/fs/cgroup; v2 or
-the v1 memory and pids hierarchies) with its peak ``memory.current`` and ``pids.current``
-and its OOM kills, the host's ``/dev/shm`` use and the lowest ``MemAvailable``. It then prints
-one ``watch:`` line per cgroup and a ``watch: host`` line, and exits with COMMAND's status.
-Only this machine's own files are read; nothing the submissions wrote is.
+grader's per-submission cgroups (``rootlocus-grader-PID-*``, PID being COMMAND's own process,
+anywhere under /sys/fs/cgroup: v2, or the v1 memory and pids hierarchies) with its peak memory
+and processes and its OOM kills, the host's ``/dev/shm`` use and the lowest ``MemAvailable``.
+It then prints one ``watch:`` line per cgroup and a ``watch: host`` line, and exits with
+COMMAND's status. Only this machine's own files are read; nothing the submissions wrote is.
 """
 
 from __future__ import annotations
@@ -45,17 +45,17 @@ def _number(path: Path, key: str | None = None) -> int | None:
         word = text.split()[0] if text.split() else ""
         return int(word) if word.isdigit() else None
     for line in text.splitlines():
-        name, _, value = line.partition(" ")
-        if name == key and value.strip().isdigit():
-            return int(value)
+        words = line.split()
+        if len(words) >= 2 and words[0] == key and words[1].isdigit():
+            return int(words[1])
     return None
 
 
-def _cgroups() -> list[Path]:
+def _cgroups(prefix: str) -> list[Path]:
     found = []
     for top, dirs, _files in os.walk(ROOT):
         for name in dirs:
-            if name.startswith(PREFIX):
+            if name.startswith(prefix):
                 found.append(Path(top) / name)
     return found
 
@@ -72,7 +72,8 @@ def _available() -> int:
 class Watcher:
     """Samples the cgroups and the host until :meth:`stop`."""
 
-    def __init__(self) -> None:
+    def __init__(self, grader: int) -> None:
+        self.prefix = f"{PREFIX}{grader}-"
         self.peaks: dict[str, Peak] = {}
         self.shm_base = self.shm_peak = _shm_used()
         self.available_base = self.available_low = _available()
@@ -81,13 +82,14 @@ class Watcher:
         self._thread.start()
 
     def _sample(self) -> None:
-        for directory in _cgroups():
+        for directory in _cgroups(self.prefix):
             key = directory.name
             peak = self.peaks.setdefault(key, Peak())
             memory = _number(directory / "memory.current") or _number(
                 directory / "memory.usage_in_bytes")
             pids = _number(directory / "pids.current")
-            ooms = _number(directory / "memory.events", "oom_kill")
+            ooms = _number(directory / "memory.events", "oom_kill") or _number(
+                directory / "memory.oom_control", "oom_kill")
             peak.memory = max(peak.memory, memory or 0)
             peak.pids = max(peak.pids, pids or 0)
             peak.oom_kills = max(peak.oom_kills, ooms or 0)
@@ -118,10 +120,11 @@ def main(argv: list[str]) -> int:
     if argv[:1] != ["--"] or len(argv) < 2:
         print("usage: watch.py -- COMMAND...", file=sys.stderr)
         return 2
-    watcher = Watcher()
     began = time.monotonic()
+    grader = subprocess.Popen(argv[1:])
+    watcher = Watcher(grader.pid)
     try:
-        status = subprocess.run(argv[1:]).returncode
+        status = grader.wait()
     finally:
         watcher.stop()
     for line in watcher.lines():
