@@ -100,7 +100,7 @@ grade() {   # grade WHO [PREFIX...]: the whole batch into /srv/rlg/out-WHO, watc
     .venv/bin/python tests/hosts/summary.py /srv/rlg/out-\$who 2>&1 | cat
 }
 echo "=== \$(date -u +%T) kernel \$(uname -r); cgroup2 mounts: \$(grep -c ' - cgroup2 ' /proc/self/mountinfo), cgroup v1 mounts: \$(grep -c ' - cgroup ' /proc/self/mountinfo); root controllers: \$(cat /sys/fs/cgroup/cgroup.controllers)"
-vm_imports=\$(.venv/bin/python tests/hosts/slow_grader.py measure)
+vm_imports=\$(.venv/bin/python tests/hosts/slow_grader.py measure 1)    # one run: each takes minutes emulated
 factor=\${RLG_VM_SLOWDOWN:-\$(python3 -c 'import math, sys; print(max(1, math.ceil(float(sys.argv[1]) / float(sys.argv[2]))))' \$vm_imports \$RLG_HOST_IMPORT_SECONDS)}
 echo "=== \$(date -u +%T) importing the kit's libraries takes \$vm_imports s here, \$RLG_HOST_IMPORT_SECONDS s on the host that built the batch: the grader's waits and the time limits x\$factor"
 echo "=== doctor as root in \$(cat /proc/self/cgroup)"

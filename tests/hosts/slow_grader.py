@@ -1,7 +1,7 @@
 """``rootlocus-grader`` for an emulated test host: its fixed waits stretched by a measured factor.
 
     python3 tests/hosts/slow_grader.py FACTOR grade ...
-    python3 tests/hosts/slow_grader.py measure        (prints the import time in seconds)
+    python3 tests/hosts/slow_grader.py measure [RUNS] (the shortest import time of RUNS, in s)
 
 runs the grader's command line with every wait the grader process itself keeps (a kernel's
 start-up and its first reply, the fork server's zygote start and each fork, a kernel's IPC
@@ -55,8 +55,13 @@ def stretch(factor: float) -> list[str]:
 
 
 def main(argv: list[str]) -> int:
-    if argv == ["measure"]:
-        print(f"{import_seconds():.3f}")
+    if argv[:1] == ["measure"] and len(argv) <= 2:
+        runs = int(argv[1]) if argv[1:] and argv[1].isdigit() and int(argv[1]) > 0 else 0
+        if argv[1:] and not runs:
+            print(f"slow_grader: RUNS must be a positive whole number, not {argv[1]!r}",
+                  file=sys.stderr)
+            return 2
+        print(f"{import_seconds(runs or 3):.3f}")
         return 0
     if len(argv) < 2:
         print("usage: slow_grader.py FACTOR COMMAND [ARGS...]", file=sys.stderr)
