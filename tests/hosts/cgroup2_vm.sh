@@ -73,8 +73,8 @@ mkdir -p "$root$repo" "$root$python_base"
 chmod 0755 "$root/root"                       # the shared Python may live under /root
 cat > "$root/etc/fstab" <<EOF
 /dev/vda / ext4 rw 0 1
-repo $repo 9p trans=virtio,version=9p2000.L,ro,msize=262144 0 0
-python $python_base 9p trans=virtio,version=9p2000.L,ro,msize=262144 0 0
+repo $repo 9p trans=virtio,version=9p2000.L,ro,msize=262144,cache=loose 0 0
+python $python_base 9p trans=virtio,version=9p2000.L,ro,msize=262144,cache=loose 0 0
 EOF
 printf '9p\n9pnet\n9pnet_virtio\n' > "$root/etc/modules-load.d/9p.conf"
 echo rlg-vm > "$root/etc/hostname"
