@@ -93,9 +93,9 @@ pytest=(.venv/bin/python -m pytest -p no:cacheprovider -q -rA -o timeout=3600 --
 as_user=(systemd-run --quiet --uid=1001 --gid=1001 -p Delegate=yes --pipe --wait --collect -p WorkingDirectory=$repo -E PYTHONDONTWRITEBYTECODE=1 -E HOME=/home/student -E LANG=C.UTF-8)
 plain=(setpriv --reuid=1001 --regid=1001 --clear-groups env HOME=/home/student LANG=C.UTF-8)
 grade() {   # grade WHO [PREFIX...]: the whole batch into /srv/rlg/out-WHO, watched, then summed up
-    local who=\$1; shift
+    local who=\$1; shift    # the watcher stays outside the grader's cgroup: v2 delegates only a cgroup the grader has to itself
     echo "=== \$(date -u +%T) grading the batch as \$who (\$RLG_BACKEND backend)"
-    "\$@" .venv/bin/python tests/hosts/watch.py -- .venv/bin/python tests/hosts/slow_grader.py \$factor grade \$lesson /srv/rlg/subs --out /srv/rlg/out-\$who --backend \$RLG_BACKEND --jobs 1 --cell-timeout \$((60 * factor)) --notebook-timeout \$((300 * factor)) 2>&1 | cat
+    .venv/bin/python tests/hosts/watch.py --all -- "\$@" .venv/bin/python tests/hosts/slow_grader.py \$factor grade \$lesson /srv/rlg/subs --out /srv/rlg/out-\$who --backend \$RLG_BACKEND --jobs 1 --cell-timeout \$((60 * factor)) --notebook-timeout \$((300 * factor)) 2>&1 | cat
     echo "=== \$(date -u +%T) what the grader wrote for \$who"
     .venv/bin/python tests/hosts/summary.py /srv/rlg/out-\$who 2>&1 | cat
 }

@@ -1,13 +1,15 @@
 """Watch, from outside the sandbox, what a grading run takes from its host.
 
-    python3 tests/hosts/watch.py -- COMMAND...
+    python3 tests/hosts/watch.py [--all] -- COMMAND...
 
 runs COMMAND (its output passes through) and samples every 0.2 s, until it ends: each of the
 grader's per-submission cgroups (``rootlocus-grader-PID-*``, PID being COMMAND's own process,
 anywhere under /sys/fs/cgroup: v2, or the v1 memory and pids hierarchies) with its peak memory
 and processes and its OOM kills, the host's ``/dev/shm`` use and the lowest ``MemAvailable``.
 It then prints one ``watch:`` line per cgroup and a ``watch: host`` line, and exits with
-COMMAND's status. Only this machine's own files are read; nothing the submissions wrote is.
+COMMAND's status. With ``--all`` every ``rootlocus-grader-*`` cgroup is watched: for a
+COMMAND that starts the grader elsewhere (``systemd-run``), on a machine no other grader uses;
+the grader must not share its delegated cgroup with this watcher. Only this machine's own files are read; nothing the submissions wrote is.
 """
 
 from __future__ import annotations
@@ -72,8 +74,8 @@ def _available() -> int:
 class Watcher:
     """Samples the cgroups and the host until :meth:`stop`."""
 
-    def __init__(self, grader: int) -> None:
-        self.prefix = f"{PREFIX}{grader}-"
+    def __init__(self, grader: int | None) -> None:
+        self.prefix = PREFIX if grader is None else f"{PREFIX}{grader}-"
         self.peaks: dict[str, Peak] = {}
         self.shm_base = self.shm_peak = _shm_used()
         self.available_base = self.available_low = _available()
@@ -117,12 +119,14 @@ class Watcher:
 
 
 def main(argv: list[str]) -> int:
+    every = argv[:1] == ["--all"]
+    argv = argv[1:] if every else argv
     if argv[:1] != ["--"] or len(argv) < 2:
-        print("usage: watch.py -- COMMAND...", file=sys.stderr)
+        print("usage: watch.py [--all] -- COMMAND...", file=sys.stderr)
         return 2
     began = time.monotonic()
     grader = subprocess.Popen(argv[1:])
-    watcher = Watcher(grader.pid)
+    watcher = Watcher(None if every else grader.pid)
     try:
         status = grader.wait()
     finally:
