@@ -28,20 +28,98 @@ from .errors import DegenerateLocusError
 DEGREE_DROP: float = 16 * np.finfo(float).eps
 
 
-def closed_loop_roots(num: np.ndarray, den: np.ndarray, gains: np.ndarray) -> np.ndarray:
+def closed_loop_roots(num: np.ndarray, den: np.ndarray, gains: np.ndarray,
+                      near: np.ndarray | None = None) -> np.ndarray:
     """Roots of d(s) + K n(s) for every K, shape (m, n), in no particular order.
 
     A batch of companion matrices goes to numpy.linalg.eigvals at once. Where leading
     coefficients vanish (the escape gain of a system with deg n = deg d), the degree drops and
     the missing roots are ``inf``.
+
+    Parameters
+    ----------
+    num, den
+        Coefficients of n(s) and d(s), highest power first, n padded to the length of d.
+    gains
+        Shape (m,), the gains K.
+    near
+        Optional estimates of the roots, shape (m, n), for example interpolated between the
+        roots at neighbouring gains. Rows with finite estimates are polished by Newton's method
+        (:data:`NEWTON_STEPS` steps, all rows and roots at once) and kept only if the monic
+        polynomial with the polished roots has the coefficients of d + K n to within
+        :data:`BACKWARD_TOLERANCE` (componentwise, on the scale of the elementary symmetric
+        functions of the root magnitudes): then they are the roots of that polynomial, each
+        once, as eigenvalues would give them. Every other row is computed from eigenvalues.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> den, num = np.array([1.0, 3.0, 2.0]), np.array([0.0, 0.0, 1.0])
+    >>> gains = np.array([1.0, 2.0])
+    >>> estimates = np.array([[-1.4 - 0.6j, -1.4 + 0.6j], [-1.6 + 1.2j, -1.6 - 1.2j]])
+    >>> np.allclose(np.sort_complex(closed_loop_roots(num, den, gains, near=estimates)),
+    ...             np.sort_complex(closed_loop_roots(num, den, gains)), rtol=1e-14, atol=0)
+    True
     """
     order = den.size - 1
     coeffs = den[None, :] + gains[:, None] * num[None, :]
+    full_degree = np.abs(coeffs[:, 0]) > DEGREE_DROP * (abs(den[0]) + np.abs(gains) * abs(num[0]))
+    if near is None or order == 0 or gains.size < POLISH_MIN_ROWS:
+        return _eigen_roots(coeffs, gains, num, den, full_degree)
+    candidates = np.flatnonzero(full_degree & np.isfinite(near).all(axis=1))
+    polished, accepted = _polished(coeffs[candidates], near[candidates])
+    roots = np.empty((gains.size, order), dtype=complex)
+    done = np.zeros(gains.size, dtype=bool)
+    done[candidates[accepted]] = True
+    roots[done] = polished[accepted]
+    if not done.all():
+        rest = ~done
+        roots[rest] = _eigen_roots(coeffs[rest], gains[rest], num, den, full_degree[rest])
+    return roots
+
+
+#: Batches smaller than this go to eigenvalues even with estimates (polishing costs a few
+#: dozen array operations whatever the batch size; eigenvalues cost per row).
+POLISH_MIN_ROWS: int = 64
+#: Newton steps that polish estimated roots in :func:`closed_loop_roots`.
+NEWTON_STEPS: int = 3
+#: Largest componentwise backward error accepted for polished roots (see closed_loop_roots).
+BACKWARD_TOLERANCE: float = 1e-10
+
+
+def _polished(coeffs: np.ndarray, estimates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Newton-polished roots of the rows of ``coeffs``, and which rows pass the backward check."""
+    monic = coeffs / coeffs[:, :1]
+    order = estimates.shape[1]
+    roots = estimates.astype(complex)
+    with np.errstate(all="ignore"):
+        for _ in range(NEWTON_STEPS):
+            value, slope = np.ones_like(roots), np.zeros_like(roots)
+            for j in range(1, order + 1):
+                slope = slope * roots + value
+                value = value * roots + monic[:, j, None]
+            roots = roots - value / slope
+        # prod (s - r_i), and the same product of the magnitudes |r_i| as the error scale
+        product = np.zeros((roots.shape[0], order + 1), dtype=complex)
+        scale = np.zeros((roots.shape[0], order + 1))
+        product[:, 0], scale[:, 0] = 1.0, 1.0
+        magnitudes = np.abs(roots)
+        for i in range(order):
+            product[:, 1:i + 2] -= roots[:, i, None] * product[:, :i + 1]
+            scale[:, 1:i + 2] += magnitudes[:, i, None] * scale[:, :i + 1]
+        accepted = (np.abs(product - monic) <= BACKWARD_TOLERANCE * scale).all(axis=1)
+    return roots, accepted
+
+
+def _eigen_roots(coeffs: np.ndarray, gains: np.ndarray, num: np.ndarray, den: np.ndarray,
+                 full_degree: np.ndarray) -> np.ndarray:
+    """Roots of the rows of ``coeffs`` from eigenvalues, ``inf`` where the degree drops."""
+    if full_degree.all():
+        return np.linalg.eigvals(companion_matrices(coeffs))
+    order = den.size - 1
     size = np.abs(den)[None, :] + np.abs(gains)[:, None] * np.abs(num)[None, :]
     vanishing = np.abs(coeffs) <= DEGREE_DROP * size
     leading = np.cumprod(vanishing, axis=1).sum(axis=1)
-    if not leading.any():
-        return np.linalg.eigvals(companion_matrices(coeffs))
     roots = np.full((gains.size, order), np.inf, dtype=complex)
     for drop in np.unique(leading):
         rows = np.flatnonzero(leading == drop)
@@ -58,11 +136,11 @@ def closed_loop_roots(num: np.ndarray, den: np.ndarray, gains: np.ndarray) -> np
 
 def companion_matrices(coeffs: np.ndarray) -> np.ndarray:
     """Companion matrices, shape (m, r, r), of the rows of ``coeffs`` (m, r + 1)."""
-    degree = coeffs.shape[1] - 1
-    companion = np.zeros((coeffs.shape[0], degree, degree))
-    companion[:, 0, :] = -coeffs[:, 1:] / coeffs[:, :1]
-    companion[:, np.arange(1, degree), np.arange(degree - 1)] = 1.0
-    return companion
+    rows, degree = coeffs.shape[0], coeffs.shape[1] - 1
+    companion = np.zeros((rows, degree * degree))
+    companion[:, :degree] = coeffs[:, 1:] / -coeffs[:, :1]
+    companion[:, degree::degree + 1] = 1.0  # the subdiagonal
+    return companion.reshape(rows, degree, degree)
 
 
 def pair_permutations(before: np.ndarray, after: np.ndarray) -> np.ndarray:
@@ -71,27 +149,32 @@ def pair_permutations(before: np.ndarray, after: np.ndarray) -> np.ndarray:
     Entry [i, j] is the index in after[i] of the root that continues root before[i, j], chosen
     to minimise the total squared displacement (scipy.optimize.linear_sum_assignment). Where
     every root's nearest successor is distinct, that choice attains the lower bound of the
-    total and is therefore the optimal assignment already; only the other pairs go to the
-    solver.
+    total and is therefore the optimal assignment already; only the other pairs (where the
+    nearest-neighbour match is ambiguous) go to the solver.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> pair_permutations(np.array([[1.0 + 0j, 2.0]]), np.array([[2.1 + 0j, 0.9]])).tolist()
+    [[1, 0]]
     """
     order = before.shape[1]
-    finite = bool(np.isfinite(before).all() and np.isfinite(after).all())
-    before = before[:, :, None]
-    after = after[:, None, :]
-    if finite:
-        delta = after - before
-        cost = delta.real ** 2 + delta.imag ** 2
-    else:
-        finite_before, finite_after = np.isfinite(before), np.isfinite(after)
-        both = finite_before & finite_after
-        with np.errstate(invalid="ignore"):
-            delta = np.where(both, after - before, 0)
-        squared = delta.real ** 2 + delta.imag ** 2
-        # Finite costs scaled into [0, 1] per pair, so that one finite-to-inf match (cost
-        # order + 1) outweighs any sum of them without swamping their differences.
-        squared = squared / np.maximum(squared.max(axis=(1, 2), keepdims=True),
-                                       np.finfo(float).tiny)
-        cost = np.where(both, squared, np.where(finite_before | finite_after, order + 1.0, 0.0))
+    if np.isfinite(before).all() and np.isfinite(after).all():
+        distance = np.abs(after[:, None, :] - before[:, :, None])
+        choice = distance.argmin(axis=2)
+        ambiguous = np.flatnonzero((np.sort(choice, axis=1) != np.arange(order)).any(axis=1))
+        for i in ambiguous:
+            choice[i] = linear_sum_assignment(distance[i] ** 2)[1]
+        return choice
+    finite_before, finite_after = np.isfinite(before)[:, :, None], np.isfinite(after)[:, None, :]
+    both = finite_before & finite_after
+    with np.errstate(invalid="ignore"):
+        delta = np.where(both, after[:, None, :] - before[:, :, None], 0)
+    squared = delta.real ** 2 + delta.imag ** 2
+    # Finite costs scaled into [0, 1] per pair, so that one finite-to-inf match (cost
+    # order + 1) outweighs any sum of them without swamping their differences.
+    squared = squared / np.maximum(squared.max(axis=(1, 2), keepdims=True), np.finfo(float).tiny)
+    cost = np.where(both, squared, np.where(finite_before | finite_after, order + 1.0, 0.0))
     choice = np.argmin(cost, axis=2)
     distinct = (np.sort(choice, axis=1) == np.arange(order)).all(axis=1)
     for i in np.flatnonzero(~distinct):
@@ -100,11 +183,30 @@ def pair_permutations(before: np.ndarray, after: np.ndarray) -> np.ndarray:
 
 
 def follow_branches(roots: np.ndarray, permutations: np.ndarray) -> np.ndarray:
-    """Reorder each row so that column j follows one branch (composing the pair matchings)."""
-    first = np.lexsort((roots[0].imag, roots[0].real))
-    index = np.vstack([first[None, :], permutations])
+    """Reorder each row so that column j follows one branch (composing the pair matchings).
+
+    Row 0 is sorted by real, then imaginary part; row i + 1 takes, for each branch, the root
+    that ``permutations[i]`` pairs with it. The matchings are composed by doubling (log2 m
+    vectorised steps, no loop over rows).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> roots = np.array([[2.0 + 0j, 1.0], [1.1, 2.1], [2.2, 1.2]])
+    >>> pair_permutations(roots[:-1], roots[1:]).tolist()
+    [[1, 0], [1, 0]]
+    >>> follow_branches(roots, np.array([[1, 0], [1, 0]])).real.tolist()
+    [[1.0, 2.0], [1.1, 2.1], [1.2, 2.2]]
+    """
+    rows, order = roots.shape
+    index = np.empty((rows, order), dtype=np.intp)
+    index[0] = np.lexsort((roots[0].imag, roots[0].real))
+    index[1:] = permutations
     span = 1
-    while span < index.shape[0]:
-        index = np.vstack([index[:span], np.take_along_axis(index[span:], index[:-span], axis=1)])
+    while span < rows:
+        # index[i] becomes index[i] composed with index[i - span], for every i >= span at once
+        offsets = (order * np.arange(rows - span))[:, None]
+        index[span:] = np.take(index[span:].ravel(), index[:-span] + offsets)
         span *= 2
-    return np.take_along_axis(roots, index, axis=1)
+    return np.take(roots.ravel(), index + (order * np.arange(rows))[:, None])
+

@@ -189,14 +189,16 @@ def root_locus_map(openloop: OpenLoop, sign: int = +1,
             "OpenLoop(num=..., den=...) or OpenLoop.from_coeffs(num=[...], den=[...])")
     sign = _checked_sign(sign)
     num, den = _aligned_coefficients(openloop)
+    scales = _scales(openloop)
     if gains is None:
-        scaled = _rescaled(openloop, num, den)
+        scaled = _rescaled(openloop, num, den, scales)
         if scaled is None:
-            return _trace(openloop, sign, _event_gains(_float_twin(openloop), sign))
+            return _trace(openloop, sign, _event_gains(_float_twin(openloop), sign),
+                          scales=scales)
         loop_t, sigma, gain_factor = scaled
         events = _event_gains(loop_t, sign)
         return _unscaled(_trace(loop_t, sign, events), openloop, sigma, gain_factor)
-    return _evaluate(openloop, sign, _checked_gains(gains, sign), num, den)
+    return _evaluate(openloop, sign, _checked_gains(gains, sign), num, den, scales)
 
 
 # Coefficients and root magnitudes inside these bounds are traced as they are; beyond them
@@ -216,8 +218,8 @@ def _float_twin(openloop: OpenLoop) -> OpenLoop:
     return OpenLoop.from_coeffs(num=list(openloop.num_array), den=list(openloop.den_array))
 
 
-def _rescaled(openloop: OpenLoop, num: np.ndarray,
-              den: np.ndarray) -> tuple[OpenLoop, float, float] | None:
+def _rescaled(openloop: OpenLoop, num: np.ndarray, den: np.ndarray,
+              scales: _Scales) -> tuple[OpenLoop, float, float] | None:
     """The loop in t = s / sigma with balanced coefficients, or None if it needs no rescaling.
 
     With d_t(t) = d(sigma t)/M_d and n_t(t) = n(sigma t)/M_n (M the largest coefficient
@@ -226,8 +228,7 @@ def _rescaled(openloop: OpenLoop, num: np.ndarray,
     """
     magnitudes = np.abs(np.concatenate([den, num]))
     magnitudes = magnitudes[magnitudes > 0]
-    with np.errstate(all="ignore"):
-        roots = np.abs(np.concatenate([np.roots(openloop.den_array), np.roots(openloop.num_array)]))
+    roots = np.abs(np.concatenate([scales.poles, scales.zeros]))
     roots = roots[roots > 0]
     plain_roots = roots.size == 0 or (np.isfinite(roots).all()
                                       and _PLAIN_ROOT_RANGE[0] <= roots.max() <= _PLAIN_ROOT_RANGE[1])
@@ -363,11 +364,17 @@ def _checked_gains(gains: Sequence[float] | np.ndarray, sign: int) -> np.ndarray
     return values
 
 
-def _aligned_coefficients(openloop: OpenLoop) -> tuple[np.ndarray, np.ndarray]:
+def _padded(openloop: OpenLoop) -> tuple[np.ndarray, np.ndarray]:
     """n(s) padded to the length of d(s), and d(s) (highest power first)."""
     den = openloop.den_array
     num = np.zeros_like(den)
     num[den.size - openloop.num_array.size:] = openloop.num_array
+    return num, den
+
+
+def _aligned_coefficients(openloop: OpenLoop) -> tuple[np.ndarray, np.ndarray]:
+    """n(s) padded to the length of d(s), and d(s), for a loop whose locus is defined."""
+    num, den = _padded(openloop)
     if num[0] != 0 and np.allclose(den, num * (den[0] / num[0]), rtol=1e-13, atol=0):
         raise DegenerateLocusError(
             f"d(s) = {openloop.den.as_expr()} is a constant multiple of n(s) = "
@@ -419,8 +426,9 @@ class _Scales:
 
 
 def _scales(openloop: OpenLoop) -> _Scales:
-    poles = np.roots(openloop.den_array).astype(complex)
-    zeros = np.roots(openloop.num_array).astype(complex)
+    with np.errstate(all="ignore"):
+        poles = np.roots(openloop.den_array).astype(complex)
+        zeros = np.roots(openloop.num_array).astype(complex)
     magnitudes = np.abs(np.concatenate([poles, zeros]))
     largest = float(magnitudes.max()) if magnitudes.size else 0.0
     nonzero = magnitudes[magnitudes > 1e-10 * largest] if largest > 0 else magnitudes[:0]
@@ -431,11 +439,9 @@ def _scales(openloop: OpenLoop) -> _Scales:
 
 
 def _evaluate(openloop: OpenLoop, sign: int, gains: np.ndarray, num: np.ndarray,
-              den: np.ndarray, events: tuple[float, ...] = ()) -> LocusData:
-    scales = _scales(openloop)
+              den: np.ndarray, scales: _Scales) -> LocusData:
     raw = closed_loop_roots(num, den, gains)
-    return _package(openloop, sign, gains, raw, pair_permutations(raw[:-1], raw[1:]), scales,
-                    events)
+    return _package(openloop, sign, gains, raw, pair_permutations(raw[:-1], raw[1:]), scales, ())
 
 
 def _package(openloop: OpenLoop, sign: int, gains: np.ndarray, raw: np.ndarray,
@@ -455,11 +461,14 @@ def _package(openloop: OpenLoop, sign: int, gains: np.ndarray, raw: np.ndarray,
                      resolved=bool(max_step <= STEP_BOUND))
 
 
-def _trace(openloop: OpenLoop, sign: int, events: Sequence[float],
-           max_gains: int = MAX_GAINS) -> LocusData:
-    """The adaptive locus of one sign, sampling the given event gains exactly."""
-    num, den = _aligned_coefficients(openloop)
-    scales = _scales(openloop)
+def _trace(openloop: OpenLoop, sign: int, events: Sequence[float], max_gains: int = MAX_GAINS,
+           scales: _Scales | None = None) -> LocusData:
+    """The adaptive locus of one sign, sampling the given event gains exactly.
+
+    ``scales`` are those of ``openloop`` when the caller has them already.
+    """
+    num, den = _padded(openloop)
+    scales = _scales(openloop) if scales is None else scales
     order, zeros_count = den.size - 1, openloop.num.degree()
     far = REACH_FACTOR * scales.scale
     anchors = {abs(float(k)) for k in events if np.isfinite(k) and k * sign > 0}
@@ -486,25 +495,43 @@ def _trace(openloop: OpenLoop, sign: int, events: Sequence[float],
         if (pieces - 1).sum() > room:
             offending, pieces = _within_budget(offending, pieces, worst[offending], room)
         new = _subdivide(magnitudes, offending, pieces)
-        count = magnitudes.size
-        ordering = np.argsort(np.concatenate([magnitudes, new]), kind="stable")
-        magnitudes = np.concatenate([magnitudes, new])[ordering]
-        raw = np.concatenate([raw, closed_loop_roots(num, den, sign * new)])[ordering]
-        # Keep the assessment of the intervals that were not split; assess the new ones.
-        source = np.where(ordering < count, ordering, -1)
-        fresh = (source[:-1] < 0) | (source[1:] < 0)
-        kept = source[:-1][~fresh]
-        permutations = np.concatenate([permutations, np.zeros((fresh.sum(), order), int)])
-        worst = np.concatenate([worst, np.zeros(fresh.sum())])
-        index = np.empty(fresh.size, int)
-        index[~fresh] = kept
-        index[fresh] = np.arange(count - 1, count - 1 + fresh.sum())
-        rows = np.flatnonzero(fresh)
-        permutations[index[fresh]], worst[index[fresh]] = _assess(raw[rows], raw[rows + 1],
-                                                                  scales.s_ref, far)
-        permutations, worst = permutations[index], worst[index]
+        # The new gains of interval i go between rows i and i + 1; interval i becomes
+        # pieces[i] intervals, which are assessed afresh, the others keep their assessment.
+        counts = np.ones(worst.size, dtype=int)
+        counts[offending] = pieces
+        owner = np.repeat(np.arange(worst.size), counts)
+        first = np.cumsum(counts) - counts  # new index of interval i's first piece (and row i)
+        fresh = np.flatnonzero(np.repeat(counts > 1, counts))
+        kept = np.zeros(owner.size + 1, dtype=bool)
+        kept[first], kept[-1] = True, True
+        grown = np.empty(owner.size + 1)
+        grown[kept], grown[~kept] = magnitudes, new
+        grown_roots = np.empty((owner.size + 1, order), dtype=complex)
+        grown_roots[kept], grown_roots[~kept] = raw, closed_loop_roots(
+            num, den, sign * new, near=_interpolated(magnitudes, raw, permutations, offending,
+                                                     pieces, new))
+        magnitudes, raw = grown, grown_roots
+        permutations, worst = permutations[owner], worst[owner]
+        permutations[fresh], worst[fresh] = _assess(raw[fresh], raw[fresh + 1], scales.s_ref, far)
     sampled = tuple(float(sign * k) for k in anchors)
     return _package(openloop, sign, sign * magnitudes, raw, permutations, scales, sampled)
+
+
+def _interpolated(magnitudes: np.ndarray, raw: np.ndarray, permutations: np.ndarray,
+                  intervals: np.ndarray, pieces: np.ndarray, new: np.ndarray) -> np.ndarray:
+    """Estimates of the roots at the ``new`` gains, linear in |K| along each matched branch.
+
+    ``new`` holds the interior points of the ``intervals`` split into ``pieces`` (as
+    :func:`_subdivide` returns them); the roots at either end of an interval are paired by
+    its matching.
+    """
+    owner = np.repeat(intervals, pieces - 1)
+    low, high = magnitudes[owner], magnitudes[owner + 1]
+    before = raw[owner]
+    order = raw.shape[1]
+    after = np.take(raw[owner + 1].ravel(), permutations[owner] + (order * np.arange(owner.size))[:, None])
+    with np.errstate(invalid="ignore"):
+        return before + ((new - low) / (high - low))[:, None] * (after - before)
 
 
 def _assess(before: np.ndarray, after: np.ndarray, s_ref: float,
@@ -516,7 +543,7 @@ def _assess(before: np.ndarray, after: np.ndarray, s_ref: float,
     end is.
     """
     permutations = pair_permutations(before, after)
-    matched = np.take_along_axis(after, permutations, axis=1)
+    matched = np.take(after.ravel(), permutations + (after.shape[1] * np.arange(after.shape[0]))[:, None])
     if np.isfinite(matched).all() and np.isfinite(before).all():
         size_before, size_after = np.abs(before), np.abs(matched)
         steps = np.abs(matched - before) / np.maximum(np.minimum(size_before, size_after), s_ref)
