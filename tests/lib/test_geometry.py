@@ -1,0 +1,50 @@
+"""Closed-loop roots from estimates agree with eigenvalues; bad estimates fall back to them."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rootlocus.geometry import POLISH_MIN_ROWS, closed_loop_roots, pair_permutations
+
+
+def matched_error(roots: np.ndarray, reference: np.ndarray) -> float:
+    """Largest relative distance between two root sets, row by row, after optimal matching."""
+    permutations = pair_permutations(reference, roots)
+    matched = np.take_along_axis(roots, permutations, axis=1)
+    finite = np.isfinite(reference)
+    assert np.array_equal(finite, np.isfinite(matched))
+    return float(np.max(np.abs(matched[finite] - reference[finite])
+                        / np.maximum(np.abs(reference[finite]), 1e-300)))
+
+
+def test_polished_estimates_match_eigenvalues() -> None:
+    den, num = np.array([1.0, 2.57, 9.68, 0.0, 0.145]), np.array([0.0, 0.0, 0.0, 1.0, 0.0])
+    gains = np.geomspace(1e-3, 1e4, 4 * POLISH_MIN_ROWS)
+    reference = closed_loop_roots(num, den, gains)
+    rng = np.random.default_rng(3)
+    estimates = reference * (1 + 0.01 * (rng.normal(size=reference.shape)
+                                         + 1j * rng.normal(size=reference.shape)))
+    assert matched_error(closed_loop_roots(num, den, gains, near=estimates), reference) < 1e-9
+
+
+def test_useless_estimates_fall_back_to_eigenvalues() -> None:
+    den, num = np.array([1.0, 3.0, 2.0, 0.0]), np.array([0.0, 0.0, 0.0, 1.0])
+    gains = np.linspace(0.1, 50.0, 2 * POLISH_MIN_ROWS)
+    reference = closed_loop_roots(num, den, gains)
+    # every estimate on one root: Newton cannot find the others, the backward check sees it
+    collapsed = np.repeat(reference[:, :1], 3, axis=1)
+    assert matched_error(closed_loop_roots(num, den, gains, near=collapsed), reference) < 1e-12
+    nan_rows = reference.copy()
+    nan_rows[::3] = np.nan
+    assert matched_error(closed_loop_roots(num, den, gains, near=nan_rows), reference) < 1e-9
+
+
+def test_rows_whose_degree_drops_keep_their_infinite_roots() -> None:
+    den, num = np.array([1.0, 3.0, 2.0]), np.array([-1.0, 0.0, 1.0])  # escape at K = 1
+    gains = np.linspace(0.0, 2.0, 2 * POLISH_MIN_ROWS + 1)
+    assert 1.0 in gains
+    reference = closed_loop_roots(num, den, gains)
+    assert np.isinf(reference[gains == 1.0]).sum() == 1
+    estimates = np.where(np.isfinite(reference), np.nan_to_num(reference) * 1.001, 5.0)
+    roots = closed_loop_roots(num, den, gains, near=estimates)
+    assert matched_error(roots, reference) < 1e-9
