@@ -45,6 +45,6 @@ def test_rows_whose_degree_drops_keep_their_infinite_roots() -> None:
     assert 1.0 in gains
     reference = closed_loop_roots(num, den, gains)
     assert np.isinf(reference[gains == 1.0]).sum() == 1
-    estimates = np.where(np.isfinite(reference), np.nan_to_num(reference) * 1.001, 5.0)
+    estimates = np.where(np.isfinite(reference), reference, 5.0) * 1.001
     roots = closed_loop_roots(num, den, gains, near=estimates)
     assert matched_error(roots, reference) < 1e-9
