@@ -32,6 +32,7 @@ from scipy import linalg, signal
 
 from .errors import InvalidGainsError, InvalidTimesError
 from .openloop import OpenLoop
+from .scalars import finite_real
 
 ResponseKind = Literal["initial", "step"]
 
@@ -184,16 +185,7 @@ def real_gain(gain: Any) -> float:
     ...
     rootlocus.errors.InvalidGainsError: the gain is '1'; pass a real number (strings are never parsed)
     """
-    if isinstance(gain, (bool, str, bytes)):
-        raise InvalidGainsError(f"the gain is {gain!r}; pass a real number (strings are never "
-                                "parsed)")
-    try:
-        k = float(gain)
-    except (TypeError, ValueError):
-        raise InvalidGainsError(f"the gain is {gain!r}; pass a finite real number") from None
-    if not np.isfinite(k):
-        raise InvalidGainsError(f"the gain is {k}; pass a finite real number")
-    return k
+    return finite_real(gain, "the gain", InvalidGainsError)
 
 
 def _gains(gains: Any) -> np.ndarray:

@@ -29,6 +29,7 @@ import numpy as np
 
 from .errors import InvalidRootError, LocusSignError, UndefinedGainError
 from .openloop import OpenLoop
+from .scalars import finite_complex
 
 #: A test point closer than this (relative to the largest pole or zero) to one of them is on it.
 _AT_SINGULARITY = 1e-9
@@ -135,15 +136,7 @@ def angle_construction(openloop: OpenLoop, point: Any, sign: int = +1) -> AngleC
     """
     if isinstance(sign, bool) or sign not in (1, -1):
         raise LocusSignError(f"sign is {sign!r}; pass +1 (target 180 deg) or -1 (target 0 deg)")
-    if isinstance(point, (str, bytes, bool)):
-        raise InvalidRootError(f"the test point is {point!r}; pass a complex number (strings are "
-                               "never parsed)")
-    try:
-        s0 = complex(point)
-    except (TypeError, ValueError):
-        raise InvalidRootError(f"the test point is {point!r}; pass a complex number") from None
-    if not (math.isfinite(s0.real) and math.isfinite(s0.imag)):
-        raise InvalidRootError(f"the test point is {s0!r}; pass a finite complex number")
+    s0 = finite_complex(point, "the test point", InvalidRootError)
     den, num = openloop.den_array, openloop.num_array
     poles, zeros = np.roots(den), np.roots(num)
     scale = max(1.0, float(np.abs(np.concatenate([poles, zeros])).max(initial=0.0)))

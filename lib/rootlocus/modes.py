@@ -37,8 +37,15 @@ from typing import Literal
 import numpy as np
 import sympy
 
-from .errors import InvalidRootError, ModeIdentificationError, PolynomialDegreeError, UnpairedRootError
+from .errors import (
+    InvalidRootError,
+    ModeIdentificationError,
+    NotPolynomialError,
+    PolynomialDegreeError,
+    UnpairedRootError,
+)
 from .openloop import as_polynomial, coefficient_array
+from .scalars import finite_complex
 from .symbols import s
 
 #: Relative size of an imaginary part below which a root counts as real.
@@ -256,6 +263,10 @@ def _factor(mode: Mode) -> sympy.Poly:
 
 
 def _quartic(quartic: sympy.Poly | sympy.Expr, caller: str) -> sympy.Poly:
+    if isinstance(quartic, (Sequence, np.ndarray)) and not isinstance(quartic, (str, bytes)):
+        raise NotPolynomialError(
+            f"{caller} takes a quartic in s (a sympy Poly or expression), not a "
+            f"{type(quartic).__name__}; for a list of roots use modes(...)")
     poly = as_polynomial(quartic, "quartic")
     if poly.degree() != 4:
         raise PolynomialDegreeError(
@@ -273,14 +284,14 @@ def _roots_of(value: sympy.Poly | sympy.Expr | Sequence[complex] | np.ndarray) -
     if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
         raise InvalidRootError(
             f"modes takes a polynomial in s or a sequence of roots, not {type(value).__name__}")
+    if isinstance(value, np.ndarray) and value.ndim != 1:
+        raise InvalidRootError(
+            f"the roots are an array of shape {value.shape}; give a 1-D sequence of roots")
     roots: list[complex] = []
-    for item in np.asarray(value).ravel().tolist() if isinstance(value, np.ndarray) else value:
+    for item in value.tolist() if isinstance(value, np.ndarray) else value:
         if isinstance(item, bool) or not isinstance(item, (numbers.Number, sympy.Expr)):
             raise InvalidRootError(f"the root {item!r} is not a number; give numbers (complex allowed)")
-        root = complex(item)
-        if not (math.isfinite(root.real) and math.isfinite(root.imag)):
-            raise InvalidRootError(f"the root {item!r} is not finite; give finite numbers")
-        roots.append(root)
+        roots.append(finite_complex(item, f"the root {item!r}", InvalidRootError))
     if not roots:
         raise PolynomialDegreeError("no roots were given, so there are no modes")
     return roots

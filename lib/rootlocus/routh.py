@@ -39,7 +39,8 @@ from functools import cached_property
 
 import sympy
 
-from .errors import NotPolynomialError, SymbolicCoefficientsError
+from .errors import NotOpenLoopError, NotPolynomialError, SymbolicCoefficientsError
+from .evans import check_not_degenerate
 from .openloop import OpenLoop, PolynomialLike, as_polynomial
 from .symbols import s
 
@@ -252,6 +253,10 @@ def stable_gain_range(openloop: OpenLoop) -> sympy.Set:
 
     Raises
     ------
+    NotOpenLoopError
+        If ``openloop`` is not an :class:`~rootlocus.openloop.OpenLoop`.
+    DegenerateLocusError
+        If d(s) is a constant or a constant multiple of n(s) (no root moves with k).
     SymbolicCoefficientsError
         If the loop holds symbols (they would have to be numbers to decide the signs).
 
@@ -263,6 +268,11 @@ def stable_gain_range(openloop: OpenLoop) -> sympy.Set:
     >>> stable_gain_range(OpenLoop(num=s - 1, den=s**2 + 3*s + 2))
     Interval.open(-3, 2)
     """
+    if not isinstance(openloop, OpenLoop):
+        raise NotOpenLoopError(
+            f"stable_gain_range takes an OpenLoop, not {type(openloop).__name__}; build one with "
+            "OpenLoop(num=..., den=...) (for one polynomial use routh_array(poly).is_hurwitz)")
+    check_not_degenerate(openloop)
     if not openloop.is_numeric:
         names = ", ".join(sorted(str(x) for x in openloop.symbols))
         raise SymbolicCoefficientsError(

@@ -125,8 +125,12 @@ def _as_parameter(k: Any) -> sympy.Expr:
     if isinstance(k, sympy.Symbol):
         return k
     for base, exponent in k.as_powers_dict().items():
-        if base.is_number and exponent == 1 and base != 0:
-            continue
+        if base.is_number and exponent == 1:
+            if base.is_finite and base.is_real and base != 0:
+                continue
+            raise InvalidParameterError(
+                f"k is {k}, whose numeric factor {base} is not a finite nonzero real number; "
+                "use a real factor or the bare symbol")
         if isinstance(base, sympy.Symbol) and exponent.is_integer and exponent != 0:
             continue
         raise InvalidParameterError(

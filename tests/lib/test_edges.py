@@ -9,16 +9,26 @@ import pytest
 import sympy
 
 from rootlocus import OpenLoop, root_locus_map, s
+from rootlocus.closedloop import real_gain
+from rootlocus.criterion import angle_construction
 from rootlocus.errors import (
     DegenerateLocusError,
+    InvalidGainsError,
+    InvalidParameterError,
     InvalidRootError,
     LocusRangeError,
     NonFiniteCoefficientError,
     NotOpenLoopError,
     NotPolynomialError,
+    ParameterNotFoundError,
+    PolynomialDegreeError,
+    SymbolicCoefficientsError,
+    UnpairedRootError,
 )
 from rootlocus.evans import evans_rules
-from rootlocus.routh import stable_gain_range
+from rootlocus.modes import factor_quartic, longitudinal_modes, modes
+from rootlocus.routh import routh_array, stable_gain_range
+from rootlocus.split import split
 
 
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf, np.float64("nan")])
@@ -115,3 +125,129 @@ def test_tiny_and_huge_coefficients_are_rescaled_and_traced(num: list[float],
 def test_a_locus_beyond_double_precision_says_so() -> None:
     with pytest.raises(LocusRangeError, match="double precision"):
         root_locus_map(OpenLoop.from_coeffs(num=[1], den=[1, 1e200, 1e200]))
+
+
+# --- split, modes, routh and the one reader of a single number ----------------------------
+
+M_Q, L_ALPHA, V_N = sympy.symbols("M_q L_alpha V_N")
+
+
+@pytest.mark.parametrize("poly, error", [
+    ("s**2 + M_q", NotPolynomialError), (None, NotPolynomialError),
+    (np.ones((2, 2)), NotPolynomialError), ([1.0, 2.0], NotPolynomialError),
+    (s**2 + M_Q * s + math.nan, NonFiniteCoefficientError),
+    (s**2 + M_Q * s + sympy.oo, NonFiniteCoefficientError),
+    (s**2 + M_Q * s + sympy.Symbol("a", imaginary=True), NotPolynomialError),
+    (1 / s + M_Q, NotPolynomialError),
+])
+def test_split_refuses_what_is_not_a_real_polynomial(poly: object, error: type) -> None:
+    with pytest.raises(error):
+        split(poly, M_Q)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("k, words", [
+    ("M_q", "strings are never parsed"), (2.5, "pass a sympy Symbol"), (None, "pass a sympy Symbol"),
+    (sympy.nan * M_Q, "the number nan"), (sympy.oo * M_Q, "not a finite nonzero real"),
+    (sympy.I * M_Q, "single product/ratio"), (M_Q + L_ALPHA, "single product/ratio"),
+    (s * M_Q, "contains s"),
+])
+def test_split_refuses_what_is_not_a_parameter(k: object, words: str) -> None:
+    with pytest.raises(InvalidParameterError, match=words):
+        split(s**2 + M_Q * L_ALPHA * s + 1, k)  # type: ignore[arg-type]
+
+
+def test_split_refuses_a_solve_for_that_is_not_a_symbol_of_k() -> None:
+    with pytest.raises(InvalidParameterError, match="does not occur in k"):
+        split(s**2 + L_ALPHA / V_N * s + 1, L_ALPHA / V_N, solve_for="L_alpha")  # type: ignore[arg-type]
+    with pytest.raises(InvalidParameterError, match="is not the parameter"):
+        split(s**2 + M_Q * s + 1, M_Q, solve_for=L_ALPHA)
+
+
+def test_split_of_a_polynomial_without_the_parameter_says_so() -> None:
+    with pytest.raises(ParameterNotFoundError):
+        split(sympy.Integer(0), M_Q)
+    with pytest.raises(ParameterNotFoundError):
+        split(s**2 + M_Q - M_Q, M_Q)
+
+
+@pytest.mark.parametrize("bad, error", [
+    (np.array([[1.0, 2.0], [3.0, 4.0]]), InvalidRootError), (np.array(5.0), InvalidRootError),
+    ([sympy.Symbol("a")], InvalidRootError), ([1.0, "2"], InvalidRootError), ([True], InvalidRootError),
+    ([math.nan], InvalidRootError), ([complex(0, math.inf)], InvalidRootError), ("s + 1", InvalidRootError),
+    ([], PolynomialDegreeError), (sympy.Integer(3), PolynomialDegreeError), ([1j], UnpairedRootError),
+    (s**2 + M_Q, SymbolicCoefficientsError), (s**2 + math.nan, NonFiniteCoefficientError),
+])
+def test_modes_refuse_what_are_not_roots_or_a_polynomial(bad: object, error: type) -> None:
+    with pytest.raises(error):
+        modes(bad)  # type: ignore[arg-type]
+
+
+def test_modes_read_numpy_and_sympy_roots_alike() -> None:
+    from_numpy = modes(np.array([-1.0 + 2.0j, -1.0 - 2.0j]))
+    from_sympy = modes([-1 + 2 * sympy.I, -1 - 2 * sympy.I])
+    assert from_numpy == from_sympy and from_numpy[0].natural_frequency == pytest.approx(math.sqrt(5))
+
+
+@pytest.mark.parametrize("function", [longitudinal_modes, factor_quartic])
+def test_quartic_functions_refuse_roots_and_other_degrees(function) -> None:
+    with pytest.raises(NotPolynomialError, match="modes"):
+        function([1.0, 2.0, 3.0, 4.0])
+    with pytest.raises(NotPolynomialError, match="strings"):
+        function("s**4 + 1")
+    with pytest.raises(PolynomialDegreeError, match="quartic"):
+        function(s**3 + 1)
+
+
+@pytest.mark.parametrize("poly, error", [
+    ("s + 1", NotPolynomialError), (None, NotPolynomialError), ([1, 2, 3], NotPolynomialError),
+    (np.ones((2, 2)), NotPolynomialError), (s + math.nan, NonFiniteCoefficientError),
+    (s + sympy.zoo, NonFiniteCoefficientError), (1 / s, NotPolynomialError),
+    (sympy.Integer(0), NotPolynomialError), (s + sympy.Symbol("a", imaginary=True), NotPolynomialError),
+])
+def test_routh_array_refuses_what_is_not_a_real_polynomial(poly: object, error: type) -> None:
+    with pytest.raises(error):
+        routh_array(poly)  # type: ignore[arg-type]
+
+
+def test_routh_array_of_a_constant_and_of_float_coefficients() -> None:
+    assert routh_array(sympy.Integer(5)).is_hurwitz
+    # (s + 0.1)(s**2 + 0.3): a row of zeros, roots on the imaginary axis
+    array = routh_array(s**3 + 0.1 * s**2 + 0.3 * s + 0.03)
+    assert array.auxiliary_rows == (2,) and not array.is_hurwitz
+
+
+@pytest.mark.parametrize("bad", [None, s + 1, "1/(s+1)", [1, 2]])
+def test_stable_gain_range_takes_an_open_loop(bad: object) -> None:
+    with pytest.raises(NotOpenLoopError, match="OpenLoop"):
+        stable_gain_range(bad)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("num, den", [(2, 2), (2 * s + 2, s + 1)])
+def test_stable_gain_range_refuses_degenerate_loops(num: sympy.Expr, den: sympy.Expr) -> None:
+    with pytest.raises(DegenerateLocusError):
+        stable_gain_range(OpenLoop(num=num, den=den))
+
+
+def test_stable_gain_range_of_tiny_leading_coefficients_is_exact() -> None:
+    # 1e-200 s**2 + s + 1 + k: Hurwitz exactly when 1 + k > 0
+    loop = OpenLoop.from_coeffs(num=[1], den=[1e-200, 1, 1])
+    assert stable_gain_range(loop) == sympy.Interval.open(-1, sympy.oo)
+
+
+@pytest.mark.parametrize("bad", ["1", b"1", True, np.bool_(True), None, [1.0], np.array([1.0]),
+                                 math.nan, math.inf, complex(1, 2), sympy.Symbol("k"), 10**400])
+def test_one_reader_of_a_real_gain(bad: object) -> None:
+    with pytest.raises(InvalidGainsError, match="the gain"):
+        real_gain(bad)
+
+
+def test_real_gain_reads_numbers_of_every_kind() -> None:
+    assert [real_gain(v) for v in (2, 0.5, np.float32(0.25), np.array(3.0), sympy.Rational(1, 4),
+                                   complex(2, 0))] == [2.0, 0.5, 0.25, 3.0, 0.25, 2.0]
+
+
+@pytest.mark.parametrize("bad", ["1", True, None, [1.0], np.array([1.0, 2.0]), complex(math.nan, 0),
+                                 sympy.Symbol("z"), sympy.zoo])
+def test_one_reader_of_a_test_point(bad: object) -> None:
+    with pytest.raises(InvalidRootError, match="the test point"):
+        angle_construction(OpenLoop(num=1, den=s * (s + 2)), bad)
