@@ -291,7 +291,7 @@ def _roots_of(value: sympy.Poly | sympy.Expr | Sequence[complex] | np.ndarray) -
     for item in value.tolist() if isinstance(value, np.ndarray) else value:
         if isinstance(item, bool) or not isinstance(item, (numbers.Number, sympy.Expr)):
             raise InvalidRootError(f"the root {item!r} is not a number; give numbers (complex allowed)")
-        roots.append(finite_complex(item, f"the root {item!r}", InvalidRootError))
+        roots.append(finite_complex(item, "a root", InvalidRootError))
     if not roots:
         raise PolynomialDegreeError("no roots were given, so there are no modes")
     return roots

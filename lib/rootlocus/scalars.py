@@ -59,7 +59,7 @@ def finite_complex(value: Any, what: str, error: type[RootLocusError]) -> comple
     >>> finite_complex(float("nan"), "the test point", InvalidRootError)
     Traceback (most recent call last):
     ...
-    rootlocus.errors.InvalidRootError: the test point is nan; pass a finite complex number
+    rootlocus.errors.InvalidRootError: the test point is nan, which is not finite; pass a finite complex number
     """
     return _read(value, what, error, "a complex number")
 
@@ -74,7 +74,8 @@ def _read(value: Any, what: str, error: type[RootLocusError], kind: str) -> comp
     except (TypeError, ValueError, OverflowError):
         raise error(f"{what} is {value!r}; pass {kind}") from None
     if not cmath.isfinite(number):
-        raise error(f"{what} is {value!r}; pass a finite {kind.removeprefix('a ')}")
+        raise error(f"{what} is {value!r}, which is not finite; pass a finite "
+                    f"{kind.removeprefix('a ')}")
     return number
 
 
