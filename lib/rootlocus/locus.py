@@ -18,9 +18,11 @@ near |s| ~ 3. The gains it picks
 * end where the branches that leave for infinity are at least :data:`REACH_FACTOR` (10) times
   the largest pole or zero magnitude away, and the others have closed in on their zeros.
 
-Roots are computed for all gains at once as eigenvalues of a stack of companion matrices, and
-consecutive rows are matched to branches by optimal assignment (least total squared
-displacement). Roots that have left for infinity (only possible at the escape gain of a system
+Roots are computed for all gains of a batch at once: the first gains as eigenvalues of a stack
+of companion matrices, the gains added by refinement by Newton's method from roots interpolated
+along the branches of their interval, checked against the coefficients (eigenvalues where the
+check fails). Consecutive rows are matched to branches by optimal assignment (least total
+squared displacement), solved only where the nearest-neighbour match is ambiguous. Roots that have left for infinity (only possible at the escape gain of a system
 with deg n = deg d) are stored as ``inf``.
 
 Examples
