@@ -108,6 +108,13 @@ def _polished(coeffs: np.ndarray, estimates: np.ndarray) -> tuple[np.ndarray, np
             product[:, 1:i + 2] -= roots[:, i, None] * product[:, :i + 1]
             scale[:, 1:i + 2] += magnitudes[:, i, None] * scale[:, :i + 1]
         accepted = (np.abs(product - monic) <= BACKWARD_TOLERANCE * scale).all(axis=1)
+    # Real coefficients: each root is paired with the nearest conjugate of a root (itself for a
+    # real one) and both are made exact conjugates (a real root exactly real), as eigenvalues
+    # come; a row whose pairing is not mutual goes to eigenvalues.
+    partner = np.abs(roots[:, :, None] - roots.conj()[:, None, :]).argmin(axis=2)
+    rows = np.arange(roots.shape[0])[:, None]
+    accepted &= (partner[rows, partner] == np.arange(order)).all(axis=1)
+    roots = (roots + roots[rows, partner].conj()) / 2
     return roots, accepted
 
 

@@ -48,3 +48,17 @@ def test_rows_whose_degree_drops_keep_their_infinite_roots() -> None:
     estimates = np.where(np.isfinite(reference), reference, 5.0) * 1.001
     roots = closed_loop_roots(num, den, gains, near=estimates)
     assert matched_error(roots, reference) < 1e-9
+
+
+def test_polished_roots_are_exact_conjugate_pairs_and_exact_reals() -> None:
+    den, num = np.array([1.0, 3.0, 2.0, 0.0]), np.array([0.0, 0.0, 0.0, 1.0])
+    gains = np.linspace(0.05, 20.0, 2 * POLISH_MIN_ROWS)
+    reference = closed_loop_roots(num, den, gains)
+    # estimates off the real axis for the real roots, and not conjugate for the pairs
+    estimates = reference + 1e-3 * (1 + 2j)
+    roots = closed_loop_roots(num, den, gains, near=estimates)
+    assert matched_error(roots, reference) < 1e-9
+    for row in roots:
+        assert sorted(row.tolist(), key=lambda z: (z.real, z.imag)) == \
+            sorted(row.conj().tolist(), key=lambda z: (z.real, z.imag))
+    assert (roots.imag == 0).sum() == (reference.imag == 0).sum()
