@@ -32,6 +32,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.text import Text
 
+from ..approx import numeric
 from ..errors import InvalidRootError, LocusSignError
 from ..evans import EvansRules, evans_rules
 from ..locus import LocusData, root_locus_map
@@ -262,14 +263,24 @@ class _EventPoint:
 def _event_points(rules: EvansRules, signs: tuple[int, ...]) -> tuple[_EventPoint, ...]:
     points: list[_EventPoint] = []
     for point in rules.breakaway_points:
-        gain = float(point.gain)
+        gain = _real(point.gain)
         if np.isfinite(gain) and np.sign(gain) in signs:
-            points.append(_EventPoint("breakaway", complex(point.s), gain, np.nan))
+            points.append(_EventPoint("breakaway", complex(numeric(point.s)), gain, np.nan))
     for crossing in rules.imaginary_axis_crossings:
-        gain, omega = float(crossing.gain), float(crossing.omega)
+        gain, omega = _real(crossing.gain), _real(crossing.omega)
         if np.isfinite(gain) and gain != 0 and np.sign(gain) in signs:
             points.append(_EventPoint("crossing", complex(0.0, omega), gain, omega))
     return tuple(points)
+
+
+def _real(value: object) -> float:
+    """A real exact or float value (a gain, a frequency, an interval's end) as a double, with
+    :func:`rootlocus.approx.numeric` (sympy's own refinement is slow); infinities stay
+    infinite."""
+    try:
+        return complex(numeric(value)).real
+    except InvalidRootError:
+        return float(value)  # type: ignore[arg-type]  # sympy's oo, -oo
 
 
 def _finite_points(include: Sequence[complex]) -> np.ndarray:
@@ -295,7 +306,7 @@ def _view(poles: np.ndarray, zeros: np.ndarray, points: tuple[_EventPoint, ...],
     for k in signs:
         centroid = rules.asymptotes(k).centroid
         if centroid is not None:
-            important.append(np.array([complex(float(centroid))]))
+            important.append(np.array([complex(_real(centroid))]))
     everything = np.concatenate([np.asarray(a, dtype=complex).ravel() for a in important])
     everything = everything[np.isfinite(everything)]
     scale = float(np.abs(everything).max()) or 1.0
@@ -362,8 +373,8 @@ def _real_axis_segments(ax: Axes, rules: EvansRules, sign: int, box: Box) -> tup
     width = 2.0 * (box.right - box.left)
     lines = []
     for interval in rules.real_axis_segments(sign):
-        start = float(interval.start) if interval.start.is_finite else box.left - width
-        end = float(interval.end) if interval.end.is_finite else box.right + width
+        start = _real(interval.start) if interval.start.is_finite else box.left - width
+        end = _real(interval.end) if interval.end.is_finite else box.right + width
         (line,) = ax.plot([start, end], [0.0, 0.0], color=style["color"], linewidth=7,
                           alpha=0.22, solid_capstyle="butt", zorder=2)
         lines.append(line)
@@ -374,11 +385,11 @@ def _asymptotes(ax: Axes, rules: EvansRules, sign: int, box: Box) -> tuple[Line2
     asymptotes = rules.asymptotes(sign)
     if asymptotes.centroid is None:
         return ()
-    centroid = float(asymptotes.centroid)
+    centroid = _real(asymptotes.centroid)
     length = 3.0 * box.span
     lines = []
     for angle in asymptotes.angles:
-        theta = float(angle)
+        theta = _real(angle)
         (line,) = ax.plot([centroid, centroid + length * np.cos(theta)],
                           [0.0, length * np.sin(theta)], color=STYLES[sign]["color"],
                           linestyle=(0, (2, 3)), linewidth=0.9, alpha=0.8, zorder=1)
