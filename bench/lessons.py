@@ -1,13 +1,15 @@
 """Time every lesson notebook executed headless with nbclient, against a bare-kernel floor.
 
 Run with ``python3 kit.py bench bench/lessons.py`` (or ``.venv/bin/python bench/lessons.py``).
-The floor is a notebook of one cell that imports the course stack (numpy, sympy, scipy,
-control, matplotlib, rootlocus) and does nothing else, executed the same way in a fresh
-kernel. Rounds alternate the floor and the lessons, so that a slow stretch of the machine hits
-both; the script prints each lesson's median seconds, its ratio to the floor's median (target
-at most 1.5x) and the total against the course's targets (under 60 s each, under 180 s for all
-five on a 2-core machine). With ``--cells`` it also prints, for each lesson, the seconds of
-its five slowest cells in the last run; ``--rounds N`` sets the number of rounds (3).
+Every lesson in ``lessons/`` is measured. Each has its own floor: a notebook holding only the
+lesson's first code cell (its imports and settings: the course stack it uses), executed the
+same way (the same kernel, started the same way, in the same directory), so that the floor
+pays the same kernel start and the same imports as the lesson and the ratio is what the rest
+of the lesson costs on top. In every round each lesson runs right after its floor, so that a
+slow stretch of the machine hits both; the script prints each lesson's median seconds, its
+floor's median, their ratio (target at most 1.5x) and the total against the course's targets
+(under 60 s each, under 180 s for all on a 2-core machine). With ``--cells`` it also prints,
+for each lesson, the seconds of its five slowest cells in the last run; ``--rounds N`` sets the number of rounds (3).
 It measures, it asserts nothing.
 """
 
@@ -26,16 +28,14 @@ TARGET_EACH_S = 60.0
 TARGET_ALL_S = 180.0
 TARGET_FLOOR_RATIO = 1.5
 ROUNDS = 3
-FLOOR_SOURCE = ("import numpy, sympy, scipy, control, matplotlib\n"
-                "import matplotlib.pyplot\n"
-                "import rootlocus")
 
 
-def floor_notebook() -> nbformat.NotebookNode:
+def floor_notebook(lesson: nbformat.NotebookNode) -> nbformat.NotebookNode:
+    """A notebook of the lesson's first code cell only (its imports), same kernel spec."""
+    first = next(cell for cell in lesson.cells if cell.cell_type == "code")
     notebook = nbformat.v4.new_notebook()
-    notebook.cells.append(nbformat.v4.new_code_cell(FLOOR_SOURCE))
-    notebook.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
-                                       "language": "python"}
+    notebook.cells.append(nbformat.v4.new_code_cell(first.source))
+    notebook.metadata = lesson.metadata
     return notebook
 
 
@@ -62,29 +62,28 @@ def main() -> None:
     show_cells = "--cells" in sys.argv[1:]
     rounds = int(sys.argv[sys.argv.index("--rounds") + 1]) if "--rounds" in sys.argv else ROUNDS
     lessons = sorted(LESSONS.glob("[0-9][0-9]_*.ipynb"))
-    floor_times: list[float] = []
+    floor_times: dict[str, list[float]] = {path.stem: [] for path in lessons}
     lesson_times: dict[str, list[float]] = {path.stem: [] for path in lessons}
     slowest: dict[str, list[tuple[float, int]]] = {}
     for _ in range(rounds):
-        floor_times.append(run(floor_notebook())[0])
         for path in lessons:
-            seconds, cells = run(nbformat.read(path, as_version=4))
+            lesson = nbformat.read(path, as_version=4)
+            floor_times[path.stem].append(run(floor_notebook(lesson))[0])
+            seconds, cells = run(lesson)
             lesson_times[path.stem].append(seconds)
             slowest[path.stem] = sorted(cells, reverse=True)[:5]
-    floor = statistics.median(floor_times)
-    print(f"bare-kernel floor (fresh kernel importing the course stack): {floor:.2f} s "
-          f"(rounds {', '.join(f'{t:.2f}' for t in floor_times)})")
-    print(f"{'lesson':<32} {'seconds':>8} {'x floor':>8}   rounds")
+    print("floor of each lesson: a fresh kernel running only the lesson's first cell (its imports)")
+    print(f"{'lesson':<32} {'seconds':>8} {'floor':>7} {'x floor':>8}   rounds (lesson / floor)")
     total = 0.0
     for name, times in lesson_times.items():
-        seconds = statistics.median(times)
+        seconds, floor = statistics.median(times), statistics.median(floor_times[name])
         total += seconds
         flag = "" if seconds / floor <= TARGET_FLOOR_RATIO else f"   above {TARGET_FLOOR_RATIO}x"
-        print(f"{name:<32} {seconds:8.2f} {seconds / floor:8.2f}   "
-              f"{', '.join(f'{t:.2f}' for t in times)}{flag}")
+        pairs = ", ".join(f"{t:.2f}/{f:.2f}" for t, f in zip(times, floor_times[name]))
+        print(f"{name:<32} {seconds:8.2f} {floor:7.2f} {seconds / floor:8.2f}   {pairs}{flag}")
         if show_cells:
             print("    slowest cells: " + ", ".join(f"[{i}] {t:.2f} s" for t, i in slowest[name]))
-    print(f"{'all lessons':<32} {total:8.2f}            ({total / TARGET_ALL_S:.2f} of the "
+    print(f"{'all lessons':<32} {total:8.2f}                    ({total / TARGET_ALL_S:.2f} of the "
           f"{TARGET_ALL_S:.0f} s target; each under {TARGET_EACH_S:.0f} s)")
 
 
