@@ -5,8 +5,8 @@ submissions of one lesson (built from its student release: correct, partly wrong
 answers, in the ratio 2 : 1 : 1) are graded or run, side by side in one run, four ways:
 
 - ``rootlocus-grader grade --jobs 2`` with the sandbox on, with the fork server (the default
-  backend), with fresh kernels (``--backend fresh``), and with the fork server drawing figures
-  (``--figures``); the lesson's references are computed once beforehand and copied into each
+  backend) drawing no figures and drawing them (``--figures``), and with fresh kernels
+  (``--backend fresh``); the lesson's references are computed once beforehand and copied into each
   output directory, so only the submissions are timed;
 - ``nbgrader autograde`` (serial by design) on the same lesson authored for nbgrader: the
   lesson's answer cells are nbgrader solution cells already, and one hidden-test cell per
@@ -17,15 +17,17 @@ answers, in the ratio 2 : 1 : 1) are graded or run, side by side in one run, fou
   no grading, no sandbox and nbclient's default graceful shutdown.
 
 Every command is timed from the outside, whole (start-up of the command included), and the
-result is the wall-clock time divided by N. The grader (fork server) and the floor run
-``--rounds`` times (default 3), one after the other in turn, so that a slow stretch of the
-machine hits both; their medians are compared, and the ratio of each round is printed too.
-Every kernel runs with one BLAS thread and matplotlib's inline backend, as the grader's
-kernels do. nbgrader's and the floor's kernels draw every figure as a PNG, as any Jupyter
-kernel does; the grader's kernels draw none unless ``--figures`` is given (nothing is graded
-from a picture), which is what the ``--figures`` row measures. It prints seconds per notebook
-and the ratios the grader is held to: nbgrader's seconds over the grader's (throughput,
-target >= 5) and the grader's seconds over the floor's (target <= 0.4).
+result is the wall-clock time divided by N. The grader in both of its modes (fork server,
+figures off and ``--figures``) and the floor run ``--rounds`` times (default 3), one after the
+other in turn, so that a slow stretch of the machine hits all three; their medians are
+compared, and the ratio of each round is printed too. Every kernel runs with one BLAS thread
+and matplotlib's inline backend, as the grader's kernels do. nbgrader's and the floor's kernels
+draw every figure as a PNG, as any Jupyter kernel does; the grader's kernels draw none by
+default (nothing is graded from a picture), and with ``--figures`` they draw them exactly as
+the peers' kernels do (IPython's default display: every figure rasterised to PNG, cropped to
+its tight bounding box), which is the like-for-like comparison. For each mode it prints
+seconds per notebook and the ratios the grader is held to: nbgrader's seconds over the
+grader's (throughput, target >= 8) and the grader's seconds over the floor's (target <= 0.4).
 """
 
 from __future__ import annotations
@@ -252,8 +254,11 @@ def time_nbgrader(lesson_path: Path, references_dir: Path, paths: Sequence[Path]
 
 
 OURS = "rootlocus-grader --jobs 2 (fork server)"
+FIGURES = "rootlocus-grader --jobs 2 --figures"
 FLOOR = "floor: plain nbclient, 2 at a time"
 NBGRADER = "nbgrader autograde (serial)"
+TARGET_THROUGHPUT = 8.0
+TARGET_FLOOR = 0.4
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -261,7 +266,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--n", type=int, default=40, help="submissions (default 40)")
     parser.add_argument("--lesson", type=Path, default=LESSON, help="lesson notebook")
     parser.add_argument("--rounds", type=int, default=3,
-                        help="rounds of the grader and the floor, run alternately (default 3)")
+                        help="rounds of the grader's two modes and the floor, run in turn "
+                             "(default 3)")
     parser.add_argument("--skip", nargs="*", default=[], choices=("nbgrader", "fresh", "figures"),
                         help="leave out these peers")
     args = parser.parse_args(argv)
@@ -274,18 +280,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         references = work / "references"
         paths = submissions(args.lesson, references, work, args.n)
         subs = paths[0].parent
-        for index in range(args.rounds):   # alternate, so that drift of the machine hits both
+        for index in range(args.rounds):   # in turn, so that drift of the machine hits all
             rows.setdefault(OURS, []).append(time_grader(
                 args.lesson, subs, references, work / f"fork-{index}", "fork"))
+            if "figures" not in args.skip:
+                rows.setdefault(FIGURES, []).append(time_grader(
+                    args.lesson, subs, references, work / f"figures-{index}", "fork",
+                    ["--figures"]))
             floor_dir = work / f"floor-{index}"
             floor_dir.mkdir()
             rows.setdefault(FLOOR, []).append(time_floor(paths, floor_dir))
         if "fresh" not in args.skip:
             rows["rootlocus-grader --jobs 2 --backend fresh"] = [time_grader(
                 args.lesson, subs, references, work / "fresh", "fresh")]
-        if "figures" not in args.skip:
-            rows["rootlocus-grader --jobs 2 --figures"] = [time_grader(
-                args.lesson, subs, references, work / "figures", "fork", ["--figures"])]
         if "nbgrader" not in args.skip:
             rows[NBGRADER] = [time_nbgrader(args.lesson, references, paths, work / "course")]
     finally:
@@ -297,12 +304,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     for name, runs in per.items():
         each = "" if len(runs) == 1 else "   rounds: " + ", ".join(f"{r:.3f}" for r in runs)
         print(f"  {name:<45} {np.median(runs):7.3f} s{each}")
-    ours, floor = np.median(per[OURS]), np.median(per[FLOOR])
-    if NBGRADER in per:
-        print(f"  throughput vs nbgrader: {per[NBGRADER][0] / ours:.2f}x (target >= 5)")
-    ratios = [mine / theirs for mine, theirs in zip(per[OURS], per[FLOOR])]
-    print(f"  seconds per notebook vs the floor: {ours / floor:.2f}x (target <= 0.4); "
-          f"round by round: {', '.join(f'{r:.2f}' for r in ratios)}")
+    floor = np.median(per[FLOOR])
+    for mode in (OURS, FIGURES):
+        if mode not in per:
+            continue
+        ours = np.median(per[mode])
+        print(f"  {mode}:")
+        if NBGRADER in per:
+            print(f"    throughput vs nbgrader: {per[NBGRADER][0] / ours:.2f}x "
+                  f"(target >= {TARGET_THROUGHPUT:g})")
+        ratios = [mine / theirs for mine, theirs in zip(per[mode], per[FLOOR])]
+        print(f"    seconds per notebook vs the floor: {ours / floor:.2f}x (target <= "
+              f"{TARGET_FLOOR:g}); round by round: {', '.join(f'{r:.2f}' for r in ratios)}")
     return 0
 
 
