@@ -22,14 +22,17 @@ array([-1.-2.j, -1.+2.j])
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from ..closedloop import ClosedLoopResponses
 from ._common import png
 from .locus import LocusPlot, root_locus_plot
+
+if TYPE_CHECKING:  # for annotations only: closedloop imports scipy.signal, a costly import
+    from ..closedloop import ClosedLoopResponses
 
 _COLOURS = ("crimson", "tab:green", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan")
 
