@@ -68,7 +68,8 @@ def _intervals(value: Any) -> np.ndarray:
     """Segments as a (k, 2) float array, sorted and merged."""
     ends = vector(_pairs(value), "segment ends")
     if np.any(np.isnan(ends)):
-        raise Problem("a segment has a nan end")
+        raise Problem("a segment end is not a number (nan, or an integer beyond the range of "
+                      "floats); write an unbounded end as -oo or oo")
     with np.errstate(invalid="ignore"):
         real = np.abs(ends.imag) <= 1e-12 * np.maximum(np.abs(ends.real), 1.0)
     if not np.all(real):

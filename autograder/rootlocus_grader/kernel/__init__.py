@@ -277,10 +277,22 @@ def _real_number(encoded: Any) -> bool:
     return number is not None and number[0] == "real"
 
 
+def _beyond_doubles(encoded: Any) -> bool:
+    """An integer no float can hold (the grader reads it as no number at all)."""
+    if type(encoded) is not int:
+        return False
+    try:
+        float(encoded)
+    except OverflowError:
+        return True
+    return False
+
+
 def _pair(encoded: Any) -> bool:
     """A segment [lo, hi]: two real numbers, as a list or a 1-d array of two."""
     items = _items(encoded)
-    return items is not None and len(items) == 2 and all(_real_number(i) for i in items)
+    return items is not None and len(items) == 2 and all(
+        _real_number(i) and not _beyond_doubles(i) for i in items)
 
 
 def _segments(encoded: Any) -> list[Any] | None:
@@ -455,6 +467,10 @@ def form_report(form: Mapping[str, Any], encoded: Any) -> tuple[bool, str]:
     if kind == "intervals":
         items = _segments(encoded)
         if items is None:
+            if any(_beyond_doubles(end) for segment in (_items(encoded) or [])
+                   for end in ([segment] if _beyond_doubles(segment) else _items(segment) or [])):
+                return False, ("a segment end is beyond the range of floats (about 1.8e308); "
+                               "write an unbounded end as -oo or oo (or -math.inf, math.inf)")
             return False, "give the segments as a list of [lo, hi] pairs of real numbers"
         given = _merged_count(items)
         count = form.get("count")

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 import sympy
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -109,3 +110,11 @@ def _form_says(kind: str, value, option: str = "") -> bool:
 def test_the_self_check_and_the_judge_agree_on_the_form(kind, option, value):
     assert _form_says(kind, value, option) == _judge_reads(kind, value, option), \
         (kind, option, value, encode(value))
+
+
+@pytest.mark.parametrize("value", [[[-10**400, 1], [2, 3]], [[1, 10**400], [2, 3]], [-10**400, 0]])
+def test_an_interval_end_beyond_floats_is_refused_by_both(value):
+    assert _form_says("intervals", value) is False
+    assert _judge_reads("intervals", value) is False
+    ok, words = form_report(build("intervals", {}).form(REFERENCES["intervals"]), encode(value))
+    assert "beyond the range of floats" in words
