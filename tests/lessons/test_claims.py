@@ -85,7 +85,7 @@ def _value(symbolic) -> float:
 
 CLAIMS = [
     # Lessons 1 and 3 to 6 fly the student's own airplane: the numbers of that airplane are printed by
-    # given cells, not typed, and tests/lessons/test_variants.py checks the printed ones for three
+    # given cells, not typed, and tests/lessons/test_lesson_variants.py checks the printed ones for three
     # airplanes. What stays typed is the lecture's: its quartic (lesson 2 works on it) and its tables.
     # lesson 1
     Claim("01", r"$\zeta_P = 0.0692$", "0.0692", lambda: _lecture_modes().phugoid.damping_ratio),
@@ -187,4 +187,4 @@ def test_lesson_5_full_model_gain_differs_from_the_design_gain_by_well_under_a_p
 
     k_full = brentq(lambda k: zeta_sp(k) - 0.7, -0.8, 0.0, xtol=1e-12)
     (k_design,) = design
-    assert abs(k_full / k_design - 1) < 0.005          # for three other airplanes: test_variants.py
+    assert abs(k_full / k_design - 1) < 0.005          # for three other airplanes: test_lesson_variants.py
