@@ -450,7 +450,11 @@ def test_retyped_answer_cell_is_tampered(batch):
 
 def test_edited_locked_cells_are_restored(batch):
     result = _assert(batch, "40_edited_locked", ALL, status="tampered")
-    assert "The locked cells 'setup' (cell 2), " in result["message"]
+    # lesson 1's airplane cell is locked too: its sentence comes first, then the other cells'
+    assert re.search(r"[Tt]he cell giving your airplane \('flight-condition', cell \d+ of your "
+                     r"notebook\) was changed", result["message"]), result["message"]
+    assert ("The locked cells 'setup' (cell 2) and 'rootlocus-forms' (cell 3) of your notebook "
+            "were changed") in result["message"]
     assert ("were changed; the grader ran the released version of each instead, and your "
             "points come from that run") in result["message"]
     assert not any("changed" in note for note in result["notes"])
