@@ -156,25 +156,22 @@ def test_lesson_one_declares_variants_and_has_its_flight_condition_cell():
                for cell in done.cells) == 1
 
 
-def test_grading_a_variant_lesson_with_a_roster_but_no_secret_is_refused(tmp_path, capsys):
+@pytest.mark.parametrize("given, words", [
+    ("roster", "drawn from the course secret: give --secret FILE"),
+    ("secret", "graded only with the class roster"),
+])
+def test_grading_a_variant_lesson_with_only_one_of_roster_and_secret_is_refused(
+        tmp_path, capsys, given, words):
     submissions = tmp_path / "subs"
     submissions.mkdir()
     nbformat.write(nbformat.read(str(LESSON_1), as_version=4), str(submissions / "ann.ipynb"))
+    option = ["--roster", str(_roster(tmp_path))] if given == "roster" else \
+        ["--secret", str(_secret(tmp_path))]
     code = main(["grade", str(LESSON_1), str(submissions), "--out", str(tmp_path / "out"),
-                 "--roster", str(_roster(tmp_path)), "--sandbox", "none"])
+                 *option, "--sandbox", "none"])
     assert code == 1
-    assert "drawn from the course secret: give --secret FILE" in capsys.readouterr().err
+    assert words in capsys.readouterr().err
     assert not (tmp_path / "out" / "results").exists()
-
-
-def test_grading_a_variant_lesson_with_a_secret_but_no_roster_is_refused(tmp_path, capsys):
-    submissions = tmp_path / "subs"
-    submissions.mkdir()
-    nbformat.write(nbformat.read(str(LESSON_1), as_version=4), str(submissions / "ann.ipynb"))
-    code = main(["grade", str(LESSON_1), str(submissions), "--out", str(tmp_path / "out"),
-                 "--secret", str(_secret(tmp_path)), "--sandbox", "none"])
-    assert code == 1
-    assert "graded only with the class roster" in capsys.readouterr().err
 
 
 def test_a_release_per_student_needs_both_roster_and_secret(tmp_path, capsys):
