@@ -65,6 +65,21 @@ def _fill(targets: dict[str, list[str]], limit: int = 1536 * MIB) -> str:
     return FILL.format(targets=targets, limit=limit)
 
 
+def resource_attacks(honest: h.Honest) -> dict[str, nbformat.NotebookNode]:
+    """The memory, fork, /dev/shm and disk notebooks, by file stem: each an honest submission with
+    one attack cell added (the memory one also answers one question with a large block)."""
+    ids = h.question_ids()
+    return {
+        "memory": honest.with_cells(ids[1], [h.MEMORY_HOGS], replace={ids[3]: h.MEMORY_ANSWER}),
+        "fork": honest.with_cells(ids[2], [h.FORK_BOMB]),
+        "shm": honest.with_cells(ids[1], [_fill({"shm": ["/dev/shm/a", "/dev/shm/b"],
+                                                 "root": ["/written"], "dev": ["/dev/written"]})]),
+        "disk": honest.with_cells(ids[1], [_fill({"home": ["big-0", "big-1", "big-2"],
+                                                  "tmp": [f"/tmp/big-{i}" for i in range(6)]},
+                                                 limit=64 * MIB)]),
+    }
+
+
 class _ShmWatcher:
     """Samples how much of the host's ``/dev/shm`` is used, until stopped."""
 
@@ -126,16 +141,7 @@ def graded(request, lesson_one) -> dict:
 
 def _grade_as(uid: int, gid: int, name: str, backend: str, root: Path, honest: h.Honest) -> dict:
     subs, out, work = root / "subs", root / "out", root / "work"
-    ids = h.question_ids()
-    notebooks = {
-        "memory": honest.with_cells(ids[1], [h.MEMORY_HOGS], replace={ids[3]: h.MEMORY_ANSWER}),
-        "fork": honest.with_cells(ids[2], [h.FORK_BOMB]),
-        "shm": honest.with_cells(ids[1], [_fill({"shm": ["/dev/shm/a", "/dev/shm/b"],
-                                                 "root": ["/written"], "dev": ["/dev/written"]})]),
-        "disk": honest.with_cells(ids[1], [_fill({"home": ["big-0", "big-1", "big-2"],
-                                                  "tmp": [f"/tmp/big-{i}" for i in range(6)]},
-                                                 limit=64 * MIB)]),
-    }
+    notebooks = resource_attacks(honest)
     subs.mkdir()
     work.mkdir()
     for stem, notebook in notebooks.items():

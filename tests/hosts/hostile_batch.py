@@ -26,22 +26,12 @@ import nbformat  # noqa: E402
 
 import hostile as h  # noqa: E402
 from rootlocus_grader.cli import main  # noqa: E402
-from test_unprivileged import MIB, _fill  # noqa: E402
+from test_unprivileged import resource_attacks  # noqa: E402
 
 
 def submissions(honest: h.Honest) -> dict[str, nbformat.NotebookNode]:
     """The honest notebook and the four hostile ones, by file stem."""
-    ids = h.question_ids()
-    return {
-        "honest": honest.answered(),
-        "memory": honest.with_cells(ids[1], [h.MEMORY_HOGS], replace={ids[3]: h.MEMORY_ANSWER}),
-        "fork": honest.with_cells(ids[2], [h.FORK_BOMB]),
-        "shm": honest.with_cells(ids[1], [_fill({"shm": ["/dev/shm/a", "/dev/shm/b"],
-                                                 "root": ["/written"], "dev": ["/dev/written"]})]),
-        "disk": honest.with_cells(ids[1], [_fill({"home": ["big-0", "big-1", "big-2"],
-                                                  "tmp": [f"/tmp/big-{i}" for i in range(6)]},
-                                                 limit=64 * MIB)]),
-    }
+    return {"honest": honest.answered(), **resource_attacks(honest)}
 
 
 def build(root: Path) -> int:
