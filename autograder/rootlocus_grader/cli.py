@@ -138,6 +138,17 @@ def _add_gradescope_parser(commands: argparse._SubParsersAction) -> None:  # typ
     gradescope.add_argument("lesson", type=Path, help="the instructor's LESSON.ipynb")
     gradescope.add_argument("--out", type=Path, required=True, metavar="ZIP",
                             help="the bundle to write, e.g. autograder.zip")
+    gradescope.add_argument("--roster", type=Path, default=None, metavar="ROSTER.csv",
+                            help="for a lesson whose airplane differs from student to student "
+                                 "([variants] in its check spec): the class roster the "
+                                 "notebooks were released to (needs --secret); the bundle "
+                                 "holds every student's airplane, never the secret")
+    _add_secret_option(gradescope)
+    gradescope.add_argument("--cache", type=Path, default=None, metavar="GRADE_OUT",
+                            help="a grade --out directory whose private reference cache is "
+                                 "used and filled (as release --cache)")
+    gradescope.add_argument("--jobs", type=_positive_int, default=1, metavar="N",
+                            help="solutions run at a time, one per airplane (default 1)")
     _add_run_options(gradescope, cell=_DEFAULT_LIMITS["cell_timeout"],
                      notebook=_DEFAULT_LIMITS["notebook_timeout"])
 
@@ -609,21 +620,35 @@ def _release_class(args: argparse.Namespace, options: Any, stdout: TextIO,
 
 
 def _gradescope(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
-    """``gradescope``: write the Gradescope autograder bundle of a lesson."""
+    """``gradescope``: write the Gradescope autograder bundle of a lesson; for a lesson with an
+    airplane per student, with every roster student's airplane and its references."""
     from rootlocus_grader.author.bundle import write_bundle
+    from rootlocus_grader.author.secret import read_secret
     from rootlocus_grader.author.validate import require_valid
-    from rootlocus_grader.run.pipeline import load_lesson
-
     from rootlocus_grader.author.variants import load_variants
+    from rootlocus_grader.run.pipeline import load_lesson
+    from rootlocus_grader.run.roster import read_roster
 
     require_valid(args.lesson)
     lesson = load_lesson(args.lesson)
-    if load_variants(lesson.spec_path) is not None:
+    per_student = load_variants(lesson.spec_path) is not None
+    if per_student and (args.roster is None or args.secret is None):
         raise GraderError(f"lesson {lesson.name!r} gives every student an airplane of their own "
-                          "([variants] in its check spec), and the Gradescope bundle grades "
-                          "every submission against one set of references; grade this lesson "
-                          "with rootlocus-grader grade --roster --secret instead")
-    written = write_bundle(lesson, args.out, _options(args), progress=stderr)
+                          "([variants] in its check spec), so its autograder grades each "
+                          "submission for its student's airplane: give --roster ROSTER.csv and "
+                          "--secret FILE (those the notebooks were released with)")
+    if not per_student and (args.roster is not None or args.secret is not None):
+        print(f"{lesson.name}: no [variants] table in its check spec, so every student has the "
+              "same notebook and one set of references; --roster and --secret are not needed "
+              "and are not used", file=stdout)
+    roster = read_roster(args.roster) if per_student else None
+    secret = read_secret(args.secret) if per_student else None
+    written = write_bundle(lesson, args.out, _options(args), roster=roster, secret=secret,
+                           jobs=args.jobs, cache_dir=args.cache, progress=stderr)
+    if roster is not None:
+        print(f"{lesson.name}: the bundle grades each of the {len(roster.students)} roster "
+              "students for their own airplane (a submitter not on the roster gets 0 points and "
+              "a message saying so)", file=stdout)
     print(f"wrote {written}: upload it as the assignment's autograder on Gradescope",
           file=stdout)
     return 0

@@ -145,3 +145,10 @@ class LimitError(PayloadError):
     integer's digits): raised by the one bounded count that the encoder (in the student kernel,
     which sends ``{"$too_large": message}`` instead) and the decoder share
     (:class:`rootlocus_grader.codec.bounds.Tally`); the message names the limit."""
+
+
+class SubmitterError(GraderError):
+    """A Gradescope submission of a lesson with an airplane per student cannot be given an
+    airplane: its submitter is not on the roster the autograder was built with, or the members
+    of a group have different airplanes, or Gradescope's submission metadata names nobody; the
+    message is meant for the student and the instructor alike (it names nobody's airplane)."""

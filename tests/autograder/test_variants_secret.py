@@ -191,11 +191,15 @@ def test_a_world_readable_secret_stops_a_release_before_anything_runs(tmp_path, 
     assert "chmod 600" in capsys.readouterr().err
 
 
-def test_the_gradescope_bundle_refuses_a_lesson_with_variants(tmp_path, capsys):
-    code = main(["gradescope", str(LESSON_1), "--out", str(tmp_path / "a.zip"),
+@pytest.mark.parametrize("given", ["neither", "roster", "secret"])
+def test_the_gradescope_bundle_of_a_lesson_with_variants_needs_roster_and_secret(
+        tmp_path, capsys, given):
+    option = {"neither": [], "roster": ["--roster", str(_roster(tmp_path))],
+              "secret": ["--secret", str(_secret(tmp_path))]}[given]
+    code = main(["gradescope", str(LESSON_1), "--out", str(tmp_path / "a.zip"), *option,
                  "--sandbox", "none"])
     assert code == 1
-    assert "grade --roster --secret instead" in capsys.readouterr().err
+    assert "give --roster ROSTER.csv and --secret FILE" in capsys.readouterr().err
     assert not (tmp_path / "a.zip").exists()
 
 

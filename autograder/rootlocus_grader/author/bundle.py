@@ -15,6 +15,24 @@ The solution notebook itself is not in the bundle. The references are read only 
 the submission runs in the kit's sandbox, which shows its kernel no file of ``/autograder``
 (and ``setup.sh`` makes them readable by root alone).
 
+A lesson with an airplane per student (``[variants]`` in its check spec) is bundled with the
+class roster and the course secret: the secret draws each student's airplane here, and the
+bundle holds, instead of ``lesson/NAME.ipynb`` and ``lesson/references.json``::
+
+    lesson/released/N/NAME.ipynb   the released notebook(s), before an airplane is written in
+    lesson/airplanes.json          every distinct airplane: its values, which released notebook
+                                   it goes into, its references (the solution, run here for
+                                   that airplane, scored full marks)
+    lesson/students.json           each roster student's id, e-mail and airplane number
+
+and never the secret. On Gradescope the submitter comes from
+``/autograder/submission_metadata.json`` (:mod:`rootlocus_grader.author.submitters`); their
+airplane is written into the released notebook as their release had it
+(:func:`~rootlocus_grader.author.variants.with_variant`), the submission's locked cells are
+restored from it, and its answers are judged against that airplane's references. A submitter
+not on the roster, or a group whose members have different airplanes, gets 0 points and a
+message saying why, and nothing is run.
+
 :func:`gradescope_results` turns a graded submission into Gradescope's ``results.json``: one
 test per question, with the question's ``visibility`` from the check spec, partial credit said
 in the test's output, and the grader's own log kept from students (``stdout_visibility``).
@@ -41,7 +59,7 @@ import subprocess
 import sys
 import tempfile
 import zipfile
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import IO, Any, TextIO
 
@@ -82,7 +100,7 @@ fi
 "$PYTHON" -m venv {prefix}
 {prefix}/bin/pip install --no-cache-dir "$SOURCE"/{wheel}
 chmod 700 "$SOURCE/lesson"
-chmod 600 "$SOURCE/lesson/references.json"
+chmod 600 {private}
 """
 
 RUN_AUTOGRADER = """#!/usr/bin/env bash
@@ -144,7 +162,50 @@ def _add(archive: zipfile.ZipFile, name: str, data: bytes, mode: int) -> None:
     archive.writestr(info, data)
 
 
-def write_bundle(lesson: Any, out: Path, options: Any, *, progress: IO[str] | None = None) -> Path:
+def _class_files(lesson: Any, options: Any, roster: Any, secret: str, cache: Path, jobs: int,
+                 say: Callable[[str], None]) -> list[tuple[str, bytes, int]]:
+    """The lesson's files of a bundle with an airplane per student (see the module's text)."""
+    import nbformat
+
+    from rootlocus_grader.author.submitters import (AIRPLANES_FILE, STUDENTS_FILE,
+                                                    airplane_rows, student_rows, variant_values)
+    from rootlocus_grader.author.variants import class_variants, load_variants, variant_key
+    from rootlocus_grader.run.pipeline import released_notebook, variant_references
+
+    family = load_variants(lesson.spec_path)
+    variants = class_variants([s.student_id for s in roster.students], secret, family)
+    keys, number = airplane_rows(variants)
+    say(f"gradescope: running the solution of {lesson.path.name} for each of the {len(keys)} "
+        f"airplanes of {len(roster.students)} students ...")
+    references = variant_references(lesson, list(variants.values()), options, cache, jobs=jobs)
+    first: dict[str, Any] = {}
+    for variant in variants.values():
+        first.setdefault(variant_key(variant), variant)
+    templates: list[str] = []
+    airplanes = []
+    for key in keys:
+        template = nbformat.writes(released_notebook(lesson, references[key]))
+        if template not in templates:
+            templates.append(template)
+        airplanes.append({
+            "values": variant_values(first[key]),
+            "released": f"released/{templates.index(template)}/{lesson.path.name}",
+            "references": references[key].encoded,
+            "cell_limits": dict(references[key].cell_limits),
+        })
+    files = [(f"lesson/{lesson.spec_path.name}", lesson.spec_path.read_bytes(), 0o644)]
+    files += [(f"lesson/released/{i}/{lesson.path.name}", text.encode(), 0o644)
+              for i, text in enumerate(templates)]
+    files.append((f"lesson/{AIRPLANES_FILE}",
+                  json.dumps({"airplanes": airplanes}).encode(), 0o600))
+    files.append((f"lesson/{STUDENTS_FILE}",
+                  json.dumps(student_rows(roster, number), indent=1).encode(), 0o600))
+    return files
+
+
+def write_bundle(lesson: Any, out: Path, options: Any, *, roster: Any = None,
+                 secret: str | None = None, jobs: int = 1, cache_dir: Path | None = None,
+                 progress: IO[str] | None = None) -> Path:
     """Write the Gradescope autograder zip of ``lesson`` to ``out``.
 
     Parameters
@@ -156,53 +217,82 @@ def write_bundle(lesson: Any, out: Path, options: Any, *, progress: IO[str] | No
     options
         How to run the solution here and the submissions on Gradescope
         (:class:`~rootlocus_grader.run.pipeline.GradeOptions`).
+    roster, secret
+        For a lesson with an airplane per student (``[variants]`` in its check spec), and only
+        for one: the class roster (:class:`~rootlocus_grader.run.roster.Roster`) and the course
+        secret (:func:`~rootlocus_grader.author.secret.read_secret`) the students' releases were
+        drawn with. The secret is not written into the bundle.
+    jobs
+        Solutions run at a time, one per airplane.
+    cache_dir
+        A grading output directory whose private reference cache may be used and filled (as
+        ``release --cache`` does); ``None`` computes the references in a temporary directory.
     progress
         Where to say what is happening (the solution runs here first), or ``None``.
 
     Raises
     ------
     ReleaseError
-        When the solution does not score full marks (nothing is written).
+        When the solution does not score full marks, for any airplane (nothing is written).
     BundleError
-        When the wheel cannot be built.
+        When the wheel cannot be built, or the roster and secret are missing for a lesson with
+        variants or given for a lesson without.
     """
     import nbformat
 
+    from rootlocus_grader.author.variants import load_variants
     from rootlocus_grader.run.pipeline import reference_answers, released_notebook
 
     def say(text: str) -> None:
         if progress is not None:
             print(text, file=progress, flush=True)
 
-    say(f"gradescope: running the solution of {lesson.path.name} ...")
+    per_student = load_variants(lesson.spec_path) is not None
+    if per_student and (roster is None or secret is None):
+        raise BundleError(f"lesson {lesson.name!r} gives every student an airplane of their own "
+                          "([variants] in its check spec), so its autograder needs the class "
+                          "roster and the course secret the notebooks were released with: give "
+                          "--roster ROSTER.csv and --secret FILE")
+    if not per_student and (roster is not None or secret is not None):
+        raise BundleError(f"lesson {lesson.name!r} has no [variants] table in its check spec, so "
+                          "every student has the same notebook; build its autograder without "
+                          "--roster and --secret")
     with tempfile.TemporaryDirectory(prefix="rootlocus-bundle-") as scratch:
-        references = reference_answers(lesson, options, Path(scratch) / "cache")
-        released = nbformat.writes(released_notebook(lesson, references))
-        say("gradescope: building the kit's wheel ...")
-        wheel = build_wheel(Path(scratch) / "wheel")
-        config = {
+        cache = cache_dir if cache_dir is not None else Path(scratch) / "cache"
+        config: dict[str, Any] = {
             "format": BUNDLE_FORMAT, "lesson": lesson.name,
             "options": {"sandbox": options.sandbox, "backend": options.backend,
                         "cell_timeout": options.limits.cell_timeout,
                         "notebook_timeout": options.limits.notebook_timeout,
                         "memory_mb": options.limits.memory_mb},
         }
+        if per_student:
+            files = _class_files(lesson, options, roster, secret, cache, jobs, say)
+            config["per_student"] = True
+            private = " ".join(f'"$SOURCE/{name}"' for name, _, mode in files if mode == 0o600)
+        else:
+            say(f"gradescope: running the solution of {lesson.path.name} ...")
+            references = reference_answers(lesson, options, cache)
+            released = nbformat.writes(released_notebook(lesson, references))
+            files = [(f"lesson/{lesson.path.name}", released.encode(), 0o644),
+                     (f"lesson/{lesson.spec_path.name}", lesson.spec_path.read_bytes(), 0o644),
+                     ("lesson/references.json", json.dumps(references.encoded).encode(), 0o600)]
+            private = '"$SOURCE/lesson/references.json"'
+        say("gradescope: building the kit's wheel ...")
+        wheel = build_wheel(Path(scratch) / "wheel")
         out.parent.mkdir(parents=True, exist_ok=True)
         partial = out.with_name(f".{out.name}.partial")
         partial.touch(mode=0o600)           # it holds the reference answers: private, as the
         os.chmod(partial, 0o600)            # grader's reference cache is
         with zipfile.ZipFile(partial, "w") as archive:
-            _add(archive, "setup.sh", SETUP_SH.format(prefix=KIT_PREFIX, wheel=wheel.name)
-                 .encode(), 0o755)
+            _add(archive, "setup.sh", SETUP_SH.format(prefix=KIT_PREFIX, wheel=wheel.name,
+                                                      private=private).encode(), 0o755)
             _add(archive, "run_autograder", RUN_AUTOGRADER.format(
                 root=ROOT_VARIABLE, python=PYTHON_VARIABLE, prefix=KIT_PREFIX).encode(), 0o755)
             _add(archive, wheel.name, wheel.read_bytes(), 0o644)
             _add(archive, "bundle.json", (json.dumps(config, indent=2) + "\n").encode(), 0o644)
-            _add(archive, f"lesson/{lesson.path.name}", released.encode(), 0o644)
-            _add(archive, f"lesson/{lesson.spec_path.name}", lesson.spec_path.read_bytes(),
-                 0o644)
-            _add(archive, "lesson/references.json",
-                 json.dumps(references.encoded).encode(), 0o600)
+            for name, data, mode in files:
+                _add(archive, name, data, mode)
         partial.replace(out)
     return out
 
@@ -245,15 +335,49 @@ def _submission(folder: Path, lesson_name: str) -> tuple[Path | None, str]:
     return chosen, note
 
 
+def _own_airplane(root: Path, lesson_dir: Path) -> tuple[Path, Any, Any]:
+    """For a bundle with an airplane per student: the submitter's released notebook (their
+    airplane written in) with its path, and their airplane's references.
+
+    Raises
+    ------
+    SubmitterError
+        When the submitter is not on the bundled roster, or a group's members have different
+        airplanes (the message is for the student and the instructor).
+    """
+    import nbformat
+
+    from rootlocus_grader.author.submitters import (AIRPLANES_FILE, STUDENTS_FILE, airplane_of,
+                                                    read_submitters, variant_from_values)
+    from rootlocus_grader.author.variants import with_variant
+    from rootlocus_grader.run.pipeline import References
+
+    try:
+        metadata = json.loads((root / "submission_metadata.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        metadata = None
+    users = read_submitters(metadata)
+    rows = json.loads((lesson_dir / STUDENTS_FILE).read_text(encoding="utf-8"))
+    airplane = json.loads((lesson_dir / AIRPLANES_FILE).read_text(encoding="utf-8"))[
+        "airplanes"][airplane_of(rows, users)]
+    path = lesson_dir / airplane["released"]
+    released = with_variant(nbformat.read(str(path), as_version=4),
+                            variant_from_values(airplane["values"]))
+    references = References.from_encoded(airplane["references"], airplane["cell_limits"])
+    return path, released, references
+
+
 def grade_in_gradescope(root: Path) -> dict[str, Any]:
     """Grade the submission of a Gradescope autograder laid out under ``root``.
 
-    ``root/source`` is the unpacked bundle, ``root/submission`` the student's files; the
-    results are returned (and written by :func:`main` to ``root/results/results.json``).
+    ``root/source`` is the unpacked bundle, ``root/submission`` the student's files and, for a
+    lesson with an airplane per student, ``root/submission_metadata.json`` says who submitted;
+    the results are returned (and written by :func:`main` to ``root/results/results.json``).
     """
     import nbformat
 
     from rootlocus_grader.author.spec import load_spec
+    from rootlocus_grader.errors import SubmitterError
     from rootlocus_grader.run.pipeline import (
         Batch,
         GradeOptions,
@@ -269,12 +393,18 @@ def grade_in_gradescope(root: Path) -> dict[str, Any]:
         raise BundleError(f"bundle.json has format {config.get('format')!r}; this kit reads "
                           f"format {BUNDLE_FORMAT}: write the bundle again with this kit")
     name = str(config["lesson"])
-    released_path = source / "lesson" / f"{name}.ipynb"
-    released = nbformat.read(str(released_path), as_version=4)
     spec_path = source / "lesson" / f"{name}.checks.toml"
     spec = load_spec(spec_path)
-    references = References.from_encoded(
-        json.loads((source / "lesson" / "references.json").read_text()))
+    if config.get("per_student") is True:
+        try:
+            released_path, released, references = _own_airplane(root, source / "lesson")
+        except SubmitterError as error:
+            return _failure(str(error))
+    else:
+        released_path = source / "lesson" / f"{name}.ipynb"
+        released = nbformat.read(str(released_path), as_version=4)
+        references = References.from_encoded(
+            json.loads((source / "lesson" / "references.json").read_text()))
     run = config["options"]
     options = GradeOptions(sandbox=run["sandbox"], backend=run["backend"],
                            limits=ResourceLimits(cell_timeout=run["cell_timeout"],
