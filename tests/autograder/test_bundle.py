@@ -39,6 +39,17 @@ def test_a_visibility_gradescope_does_not_know_is_refused(tmp_path):
         load_spec(spec)
 
 
+def test_a_roster_for_a_lesson_without_variants_is_refused_before_anything_runs(tmp_path):
+    from rootlocus_grader.errors import BundleError
+    from rootlocus_grader.run.roster import parse_roster
+
+    roster = parse_roster("student_id,name,email,section\ns1,Ann,ann@uni.example,A\n")
+    with pytest.raises(BundleError, match="has no \\[variants\\] table .* without --roster"):
+        write_bundle(load_lesson(MINI), tmp_path / "a.zip", GradeOptions(), roster=roster,
+                     secret="0123456789abcdef0123")
+    assert not (tmp_path / "a.zip").exists()
+
+
 @pytest.fixture(scope="module")
 def bundle(tmp_path_factory) -> dict:
     folder = tmp_path_factory.mktemp("bundle")
