@@ -108,6 +108,8 @@ def test_the_bundle_holds_what_gradescope_runs_and_no_solution(bundle):
     released = texts["lesson/mini.ipynb"].decode()
     assert "BEGIN SOLUTION" not in released and "np.roots(den)" not in released
     assert subprocess.run(["bash", "-n", "-c", texts["setup.sh"].decode()]).returncode == 0
+    limits = json.loads(texts["bundle.json"])["cell_limits"]       # locked cells' limits, as
+    assert limits and all(seconds >= 30 for seconds in limits.values())    # grade derives them
     inner = zipfile.ZipFile(io.BytesIO(texts[wheel]))
     assert any(n.startswith("rootlocus_grader/author/bundle.py") for n in inner.namelist())
     assert not any("lessons/" in n or n.endswith(".ipynb") for n in inner.namelist())

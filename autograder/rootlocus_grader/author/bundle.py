@@ -9,7 +9,8 @@ autograder. Its root holds Gradescope's two entry points and what they need::
     lesson/NAME.ipynb   the released (student) notebook: locked cells are restored from it
     lesson/NAME.checks.toml
     lesson/references.json   the reference answers, precomputed here from the solution
-    bundle.json         the lesson's name and the run options
+    bundle.json         the lesson's name, the run options, and each locked cell's time
+                        limit (derived from the solution's own cell times, as grade does)
 
 The solution notebook itself is not in the bundle. The references are read only by the grader:
 the submission runs in the kit's sandbox, which shows its kernel no file of ``/autograder``
@@ -273,6 +274,7 @@ def write_bundle(lesson: Any, out: Path, options: Any, *, roster: Any = None,
         else:
             say(f"gradescope: running the solution of {lesson.path.name} ...")
             references = reference_answers(lesson, options, cache)
+            config["cell_limits"] = dict(references.cell_limits)
             released = nbformat.writes(released_notebook(lesson, references))
             files = [(f"lesson/{lesson.path.name}", released.encode(), 0o644),
                      (f"lesson/{lesson.spec_path.name}", lesson.spec_path.read_bytes(), 0o644),
@@ -404,7 +406,8 @@ def grade_in_gradescope(root: Path) -> dict[str, Any]:
         released_path = source / "lesson" / f"{name}.ipynb"
         released = nbformat.read(str(released_path), as_version=4)
         references = References.from_encoded(
-            json.loads((source / "lesson" / "references.json").read_text()))
+            json.loads((source / "lesson" / "references.json").read_text()),
+            config["cell_limits"])
     run = config["options"]
     options = GradeOptions(sandbox=run["sandbox"], backend=run["backend"],
                            limits=ResourceLimits(cell_timeout=run["cell_timeout"],
