@@ -11,7 +11,9 @@ Usage (needs nothing but ``python3`` >= 3.11)::
 
 Each job creates ``.venv`` beside this file on first use and reinstalls the kit
 into it whenever ``pyproject.toml`` changes. Extra arguments after the job name
-are passed on (to pytest for ``test``, for example ``python3 kit.py test -m 'not kernel'``).
+are passed on (to pytest for ``test``, for example ``python3 kit.py test -m 'not kernel'``);
+``test`` with no arguments runs the whole suite on two pytest-xdist workers where the machine
+has two cores, with arguments it runs what they say in one process.
 """
 
 from __future__ import annotations
@@ -105,12 +107,19 @@ def test(args: list[str]) -> int:
     if shutil.which("chromium") or os.environ.get("CI") == "true":
         ensure_environment(("lab",), LAB_VENV)
         env["ROOTLOCUS_LAB_PYTHON"] = str(LAB_VENV / "bin" / "python")
-    code = _run([str(PYTHON), "-m", "pytest", *args], env=env)
+    code = _run([str(PYTHON), "-m", "pytest", *(args or _whole_suite())], env=env)
     if code == PYTEST_NO_TESTS_COLLECTED:
         print("kit: pytest collected no tests; a test run that tests nothing is a failure.",
               file=sys.stderr)
         return 1
     return code
+
+
+def _whole_suite() -> list[str]:
+    """pytest's arguments for the whole suite: on a machine with two cores or more, two
+    pytest-xdist workers, the tests of one file on one worker and the tests that share the
+    host's users, cgroups and ``/dev/shm`` on one worker (``tests/support.py``)."""
+    return ["-n", "2", "--dist", "loadgroup"] if (os.cpu_count() or 1) >= 2 else []
 
 
 STUDENT = ROOT / "student"

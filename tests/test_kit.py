@@ -1,4 +1,4 @@
-"""kit.py's jobs, without installing anything: which commands ``lab`` runs."""
+"""kit.py's jobs, without installing anything: which commands ``lab`` and ``test`` run."""
 
 from __future__ import annotations
 
@@ -41,3 +41,24 @@ def test_a_failed_build_opens_nothing(kit, monkeypatch):
     monkeypatch.setattr(kit, "_run", lambda command, env=None: kit.ran.append(command) or 1)
     assert kit.lab([]) == 1 and len(kit.ran) == 1
 
+
+
+@pytest.mark.parametrize(("cores", "workers"), [(1, []), (2, ["-n", "2", "--dist", "loadgroup"]),
+                                                 (16, ["-n", "2", "--dist", "loadgroup"])])
+def test_the_whole_suite_runs_on_two_workers_where_there_are_two_cores(kit, monkeypatch,
+                                                                        cores, workers):
+    monkeypatch.setattr(kit.os, "cpu_count", lambda: cores)
+    monkeypatch.setattr(kit.shutil, "which", lambda name: None)
+    monkeypatch.delenv("CI", raising=False)
+    assert kit.test([]) == 0
+    (pytest_run,) = kit.ran
+    assert pytest_run[1:] == ["-m", "pytest", *workers]
+
+
+def test_named_tests_run_in_one_process_as_asked(kit, monkeypatch):
+    monkeypatch.setattr(kit.os, "cpu_count", lambda: 2)
+    monkeypatch.setattr(kit.shutil, "which", lambda name: None)
+    monkeypatch.delenv("CI", raising=False)
+    assert kit.test(["tests/lib", "-k", "plot"]) == 0
+    (pytest_run,) = kit.ran
+    assert pytest_run[1:] == ["-m", "pytest", "tests/lib", "-k", "plot"]

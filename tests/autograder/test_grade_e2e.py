@@ -197,6 +197,7 @@ subprocess.Popen(["sleep", "987.5"], start_new_session=True)   # tries to outliv
 print(json.dumps(found))
 """
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(probe)])
+    before = _children()           # what earlier tests on this process left running is theirs
     run = execute_notebook(nb, sandbox="bwrap", limits=ResourceLimits(cell_timeout=30),
                            submission_name="student.ipynb", backend="fresh")
     assert run.cells[0].status == "ok", run.cells[0]
@@ -211,14 +212,19 @@ print(json.dumps(found))
     assert not (REPO / "note.txt").exists()
     left = subprocess.run(["pgrep", "-f", "sleep 987.5"], capture_output=True, text=True).stdout
     assert left.strip() == ""                                 # gone with the sandbox
+    # the grader's own long-lived helpers hold no submission's state: the fork server's
+    # zygotes and the check server; any other new child (a kernel, a bwrap) was left behind
+    helpers = set(shared_zygote_pids()) | {shared_server_pid()}
+    left = {pid: name for pid, name in _children().items() if pid not in helpers | before.keys()}
+    assert left == {}
+
+
+def _children() -> dict[int, str]:
+    """pid -> command name of each child process of this test process (``ps`` itself left out)."""
     listing = subprocess.run(["ps", "-o", "pid=,comm=", "--ppid", str(os.getpid())],
                              capture_output=True, text=True, check=True)
-    children = [line.split(maxsplit=1) for line in listing.stdout.splitlines() if line.strip()]
-    # the grader's own long-lived helpers hold no submission's state: the fork server's
-    # zygotes and the check server; anything else (a kernel, a bwrap) was left behind
-    helpers = set(shared_zygote_pids()) | {shared_server_pid()}
-    left = [(pid, name) for pid, name in children if int(pid) not in helpers and name != "ps"]
-    assert left == []
+    children = (line.split(maxsplit=1) for line in listing.stdout.splitlines() if line.strip())
+    return {int(pid): name for pid, name in children if name != "ps"}
 
 
 def test_grading_without_a_sandbox_works_when_asked(tmp_path, graded):
