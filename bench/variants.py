@@ -1,23 +1,25 @@
 """Time the release of a lesson to a class with an airplane per student.
 
-Run with ``.venv/bin/python bench/variants.py [--students 300] [--sample N] [--jobs 2]``.
+Run with ``.venv/bin/python bench/variants.py [--students 300] [--jobs 2]``.
 It builds a lesson with a ``[variants]`` table of the course's default family (lesson 1, whose
 ``flight-condition`` cell is reduced to the one line defining ``condition`` if the lesson has
 no table yet) in a temporary directory and measures, in one run:
 
-1. drawing every student's airplane (:func:`rootlocus_grader.author.variants.class_variants`,
-   the story checked once per distinct draw);
-2. the peer: one reference run of the lesson's nominal airplane, the single-variant release's
+1. the peer: one reference run of the lesson's nominal airplane, the single-variant release's
    own cost (:func:`rootlocus_grader.run.pipeline.reference_answers`), timed on its second run
    (the first also starts the fork server);
-3. the references of ``--sample`` distinct variants (all of them by default), ``--jobs`` at a
-   time through the fork server (:func:`rootlocus_grader.run.pipeline.variant_references`);
-4. the blank notebooks executed before release
-   (:func:`rootlocus_grader.run.pipeline.require_clean_blanks`), and writing every notebook.
+2. drawing every student's airplane alone (:func:`rootlocus_grader.author.variants.class_variants`,
+   the story checked once per distinct draw), for the record: the release below draws again,
+   while its first airplanes run;
+3. the whole release of the class (:func:`rootlocus_grader.run.pipeline.release_class`, as
+   ``release --roster --secret --jobs`` runs it, with an empty reference cache): every
+   airplane drawn, its solution run and scored, its blank notebook executed, and every
+   student's notebook written.
 
-It prints each part's seconds, the cost per variant (wall time of step 3 over the variants
-run) and its ratio to the peer, and the time for the whole class: measured when every variant
-was run, else extrapolated from the sample (said so). It measures, it asserts nothing.
+It prints each part's seconds, the wall time per distinct airplane (solution and blank) and
+its ratio to the peer, and the load average at the start and the end (the one figure whose
+absolute seconds matter: run it while the machine is otherwise idle). It measures, it
+asserts nothing.
 """
 
 from __future__ import annotations
@@ -31,13 +33,10 @@ from pathlib import Path
 import nbformat
 
 from rootlocus.variants import default_family
-from rootlocus_grader.author.variants import (VARIANT_CELL_ID, class_variants, load_variants,
-                                              variant_key, with_variant)
+from rootlocus_grader.author.variants import VARIANT_CELL_ID, class_variants, load_variants, variant_key
 from rootlocus_grader.prepare.sanitize import nbgrader
-from rootlocus_grader.report.files import file_name
-from rootlocus_grader.run.pipeline import (GradeOptions, StudentRelease, load_lesson,
-                                           reference_answers, released_notebook,
-                                           require_clean_blanks, variant_references)
+from rootlocus_grader.run.pipeline import GradeOptions, load_lesson, reference_answers, release_class
+from rootlocus_grader.run.roster import read_roster
 
 LESSON = Path(__file__).resolve().parents[1] / "lessons" / "01_modes_of_motion.ipynb"
 SECRET = "the benchmark's course secret, not a real one"
@@ -80,8 +79,6 @@ def build(folder: Path) -> Path:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--students", type=int, default=300)
-    parser.add_argument("--sample", type=int, default=0,
-                        help="distinct variants whose references are computed (0: all)")
     parser.add_argument("--jobs", type=int, default=2)
     args = parser.parse_args()
     print(f"load average at start: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
@@ -91,14 +88,11 @@ def main() -> None:
         family = load_variants(lesson.spec_path)
         assert family is not None
         students = [f"student{i:04d}" for i in range(args.students)]
+        roster_file = root / "roster.csv"
+        roster_file.write_text("student_id,name,email,section\n" + "".join(
+            f"{s},Student {s[7:]},{s}@example.edu,A\n" for s in students))
+        roster = read_roster(roster_file)
         options = GradeOptions()
-
-        began = time.perf_counter()
-        variants = class_variants(students, SECRET, family)
-        draws = time.perf_counter() - began
-        distinct = {variant_key(v): v for v in variants.values()}
-        print(f"1. airplanes of {len(students)} students: {draws:.1f} s "
-              f"({draws / len(students):.3f} s each), {len(distinct)} distinct")
 
         runs = []
         for attempt in range(2):          # the first run also starts the fork server
@@ -106,43 +100,28 @@ def main() -> None:
             reference_answers(lesson, options, root / f"peer{attempt}")
             runs.append(time.perf_counter() - began)
         peer = runs[1]
-        print(f"2. peer, one reference run of the nominal airplane: {peer:.1f} s "
+        print(f"1. peer, one reference run of the nominal airplane: {peer:.1f} s "
               f"(the first, starting the fork server: {runs[0]:.1f} s)")
 
-        sample = list(distinct.values())[:args.sample or len(distinct)]
         began = time.perf_counter()
-        references = variant_references(lesson, sample, options, root / "cache",
-                                        jobs=args.jobs)
-        refs = time.perf_counter() - began
-        per = refs / len(sample)
-        print(f"3. references of {len(sample)} variants, {args.jobs} at a time: {refs:.1f} s, "
-              f"{per:.1f} s per variant = {per / peer:.2f}x the peer")
+        variants = class_variants(students, SECRET, family)
+        draws = time.perf_counter() - began
+        distinct = len({variant_key(v) for v in variants.values()})
+        print(f"2. airplanes of {len(students)} students alone: {draws:.1f} s "
+              f"({draws / len(students):.3f} s each), {distinct} distinct")
 
+        load = os.getloadavg()[0]
         began = time.perf_counter()
-        releases = {}
-        for student, variant in variants.items():
-            key = variant_key(variant)
-            if key in references:
-                releases[student] = StudentRelease(
-                    variant, with_variant(released_notebook(lesson, references[key]), variant),
-                    references[key])
-        blanks = require_clean_blanks(lesson, releases, options, jobs=args.jobs)
-        blank_s = time.perf_counter() - began
-        began = time.perf_counter()
-        for student, release in releases.items():
-            (root / "release").mkdir(exist_ok=True)
-            (root / "release" / f"{file_name(student)}.ipynb").write_text(
-                nbformat.writes(release.released))
-        written = time.perf_counter() - began
-        scale = len(students) / max(1, len(releases))
-        print(f"4. {blanks} blank notebooks executed: {blank_s:.1f} s; {len(releases)} "
-              f"notebooks written: {written:.1f} s")
-        total = draws + refs * len(distinct) / len(sample) + blank_s + written * scale
-        how = "measured" if len(sample) == len(distinct) else (
-            f"extrapolated from {len(sample)} of {len(distinct)} variants")
-        print(f"class of {len(students)}: {total:.0f} s ({total / 60:.1f} min, {how}); "
-              f"target {TARGET_S:.0f} s; of it airplanes {draws / total:.0%}, references "
-              f"{refs * len(distinct) / len(sample) / total:.0%}")
+        done = release_class(lesson, roster, SECRET, root / "release", options,
+                             cache_dir=root / "cache", jobs=args.jobs)
+        total = time.perf_counter() - began
+        per = total / done.variants
+        print(f"3. release of the class, {args.jobs} at a time (load average {load:.1f} as it "
+              f"began): {total:.1f} s for {len(done.notebooks)} notebooks, {done.variants} "
+              f"airplanes each with its solution scored and its blank run; {per:.2f} s of wall "
+              f"time per airplane = {per / peer:.2f}x the peer")
+        print(f"class of {len(students)}: {total:.0f} s ({total / 60:.1f} min), target "
+              f"{TARGET_S:.0f} s")
     print(f"load average at end: {os.getloadavg()[0]:.1f}")
 
 

@@ -574,8 +574,7 @@ def _release_class(args: argparse.Namespace, options: Any, stdout: TextIO,
 
     from rootlocus_grader.author.secret import read_secret
     from rootlocus_grader.author.variants import load_variants
-    from rootlocus_grader.run.pipeline import BLANK_SAMPLE, load_lesson, release_class, \
-        release_lesson
+    from rootlocus_grader.run.pipeline import load_lesson, release_class, release_lesson
     from rootlocus_grader.run.roster import read_roster
 
     if args.roster is None or args.secret is None:
@@ -591,20 +590,21 @@ def _release_class(args: argparse.Namespace, options: Any, stdout: TextIO,
                   f"the same notebook; released one notebook {written} (the roster is not "
                   "needed for it)", file=stdout)
             continue
-        bar = tqdm(desc=f"{lesson.name}: references", unit="airplane", file=stderr,
+        bar = tqdm(desc=f"{lesson.name}: airplanes", unit="airplane", file=stderr,
                    disable=not stderr.isatty())
         try:
             done = release_class(lesson, roster, secret, args.out, options,
                                  cache_dir=args.cache, jobs=args.jobs,
-                                 on_reference=lambda: bar.update(1))
+                                 on_airplane=lambda: bar.update(1))
         finally:
             bar.close()
         folder = args.out / lesson.name
         print(f"{lesson.name}: released {len(done.notebooks)} notebooks, one per roster student, "
-              f"in {folder} ({done.variants} distinct airplanes, the solution scoring full marks "
-              f"for each; the blank notebook executed clean for {done.blanks_run} of them, "
-              f"at most {BLANK_SAMPLE}: the blanks differ from the solutions, which ran for "
-              "every airplane, only in the answer stubs)", file=stdout)
+              f"in {folder} ({done.variants} distinct airplanes, for each the solution scoring "
+              "full marks and the blank notebook running clean); each student's airplane "
+              "(the label grades.csv shows):", file=stdout)
+        for student, label in done.airplanes.items():
+            print(f"  {student}  {label}", file=stdout)
     return 0
 
 

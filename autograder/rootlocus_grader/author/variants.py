@@ -32,10 +32,11 @@ rootlocus_grader.errors.VariantSpecError: lesson: [variants] key 'M_x': M_x is n
 from __future__ import annotations
 
 import copy
+import hashlib
 import json
 import math
 import tomllib
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -218,29 +219,58 @@ def variant_key(variant: Variant) -> str:
     return json.dumps([[name, decimal_text(value)] for name, value in variant.values])
 
 
-def class_variants(student_ids: Sequence[str], secret: str,
-                   family: VariantFamily) -> dict[str, Variant]:
-    """Every student's variant (:func:`rootlocus.variants.variant_for`), the story of each
-    distinct first draw checked once.
+def variant_label(variant: Variant) -> str:
+    """A short stable label of an airplane, for the instructor: ``A-`` and the first 8 hex
+    digits of the SHA-256 of its :func:`variant_key` (equal airplanes, equal labels; it does
+    not depend on the course secret or on who drew it).
+
+    ``release`` prints it for every student and ``grades.csv`` has it in its ``airplane``
+    column; nothing a student sees carries it.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> label = variant_label(Variant(values=(("V_N", sympy.Integer(97)),), attempt=0))
+    >>> label, label == variant_label(Variant(values=(("V_N", sympy.Integer(97)),), attempt=3))
+    ('A-961fae4c', True)
+    """
+    return "A-" + hashlib.sha256(variant_key(variant).encode("utf-8")).hexdigest()[:8]
+
+
+def draw_class(student_ids: Sequence[str], secret: str,
+               family: VariantFamily) -> Iterator[tuple[str, Variant]]:
+    """Every student's variant (:func:`rootlocus.variants.variant_for`), one at a time in
+    roster order, the story of each distinct first draw checked once.
 
     Students whose first draws are the same airplane share one story check; a student whose
     first draw does not keep the story gets :func:`~rootlocus.variants.variant_for`'s answer
-    (which draws on). The result is the same as calling ``variant_for`` for each student.
+    (which draws on). Each pair is the same as calling ``variant_for`` for the student. A
+    caller may start work on an airplane while the next ones are drawn.
 
     Raises
     ------
     VariantError, VariantFamilyTooTightError
         As :func:`~rootlocus.variants.variant_for` does.
     """
-    firsts = {student: draw(student, secret, family, 0) for student in student_ids}
     kept: dict[str, bool] = {}
-    out: dict[str, Variant] = {}
-    for student, first in firsts.items():
+    for student in student_ids:
+        first = draw(student, secret, family, 0)
         key = variant_key(first)
         if key not in kept:
             kept[key] = not story_problems(first.condition(), family.bounds, family.scenarios)
-        out[student] = first if kept[key] else variant_for(student, secret, family)
-    return out
+        yield student, first if kept[key] else variant_for(student, secret, family)
+
+
+def class_variants(student_ids: Sequence[str], secret: str,
+                   family: VariantFamily) -> dict[str, Variant]:
+    """Every student's variant, student id -> variant (:func:`draw_class`, all at once).
+
+    Raises
+    ------
+    VariantError, VariantFamilyTooTightError
+        As :func:`~rootlocus.variants.variant_for` does.
+    """
+    return dict(draw_class(student_ids, secret, family))
 
 
 def _range(symbol: Any, value: Any, label: str) -> ParameterRange:
@@ -273,5 +303,5 @@ def _decimal(value: Any, label: str) -> str | int:
 
 
 __all__ = ["VARIANT_CELL_ID", "parse_variants", "load_variants", "variant_source", "with_variant",
-           "variant_key", "class_variants"]
+           "variant_key", "variant_label", "draw_class", "class_variants"]
 

@@ -29,6 +29,7 @@ import importlib.metadata
 import json
 import os
 import secrets
+import threading
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -631,6 +632,36 @@ def released_notebook(lesson: Lesson, references: References) -> NotebookNode:
                             name=lesson.name, title=lesson.title)
 
 
+class Releases:
+    """The student notebook of each airplane of a lesson with variants.
+
+    The lesson's release (:func:`released_notebook`, whose validation is its costly part) is
+    built once per distinct set of form hints (the hints come from an airplane's references
+    and are the same for most), and each airplane is written into a copy of it
+    (:func:`~rootlocus_grader.author.variants.with_variant`). Safe to share between threads.
+    """
+
+    def __init__(self, lesson: Lesson) -> None:
+        self._lesson = lesson
+        self._built: dict[str, NotebookNode] = {}
+        self._lock = threading.Lock()
+
+    def of(self, variant: Variant, references: References) -> NotebookNode:
+        """The student notebook of ``variant``, whose references are ``references``."""
+        from rootlocus_grader.author.spec import forms
+        from rootlocus_grader.author.variants import with_variant
+
+        hints = forms(self._lesson.spec, references.values)
+        key = repr(hints)
+        with self._lock:
+            base = self._built.get(key)
+        if base is None:
+            base = released_notebook(self._lesson, references)
+            with self._lock:
+                base = self._built.setdefault(key, base)
+        return with_variant(base, variant)
+
+
 def release_lesson(lesson: Lesson, out_dir: Path, options: GradeOptions,
                    cache_dir: Path | None = None) -> Path:
     """Write ``out_dir/<lesson>.ipynb`` if the solution scores full marks; return its path.
@@ -665,60 +696,42 @@ def release_lesson(lesson: Lesson, out_dir: Path, options: GradeOptions,
     return target
 
 
-#: Distinct variants whose blank release is executed before a class release (see
-#: :func:`require_clean_blanks`).
-BLANK_SAMPLE = 3
-
-
-def require_clean_blanks(lesson: Lesson, releases: Mapping[str, StudentRelease],
-                         options: GradeOptions, *, sample: int = BLANK_SAMPLE,
-                         jobs: int = 1) -> int:
-    """Execute the blank student notebook of up to ``sample`` distinct variants (the smallest
-    and largest airplanes by their values first) and raise unless every cell runs clean.
-
-    Why a sample is enough: a variant's blank notebook differs from its solution notebook
-    only in the answer cells (stubs instead of solutions), and every cell of the solution
-    already ran clean with that variant's airplane when its references were computed
-    (:func:`require_clean_run`, and full marks). What only the blank runs is the stubs and the
-    cells after them that read an answer still ``...``; those do the same for every airplane.
-
-    Returns
-    -------
-    int
-        How many blank notebooks were executed.
+def require_clean_blank(lesson: Lesson, release: StudentRelease, options: GradeOptions) -> None:
+    """Execute the blank student notebook of one airplane, as a student would get it, and raise
+    unless every cell runs clean (an answer still ``...`` included).
 
     Raises
     ------
     ReleaseError
-        Naming the variant, the cell and its error.
+        Naming the airplane, the cell and how it failed.
     """
-    import concurrent.futures
+    _, execution = _run(release.released, lesson.answers, options, f"{lesson.name}-blank.ipynb",
+                        release.references.cell_limits)
+    failed = [cell for cell in execution.cells if cell.status not in ("ok", "skipped")]
+    if failed:
+        raise ReleaseError(f"the blank student notebook of {lesson.name!r} with the airplane "
+                           f"{_airplane(release.variant)} does not run clean: cell "
+                           f"{failed[0].index + 1} {failed[0].status} ({failed[0].detail}); "
+                           "nothing was released. A cell after an answer must work while the "
+                           "answer is still ...")
 
-    from rootlocus_grader.author.variants import variant_key
 
-    distinct: dict[str, StudentRelease] = {}
-    for release in releases.values():
-        distinct.setdefault(variant_key(release.variant), release)
-    ordered = sorted(distinct.values(), key=lambda r: [float(v) for _, v in r.variant.values])
-    chosen: list[StudentRelease] = []
-    for release in (item for pair in zip(ordered, reversed(ordered)) for item in pair):
-        if len(chosen) < sample and all(release is not other for other in chosen):
-            chosen.append(release)
+def release_variant(lesson: Lesson, variant: Variant, options: GradeOptions, cache_dir: Path,
+                    releases: Releases) -> StudentRelease:
+    """One airplane's release, proved: its references (:func:`reference_answers`: cached, or
+    the solution run with this airplane, full marks and a clean run required), then its blank
+    student notebook executed (:func:`require_clean_blank`), in one step.
 
-    def run(release: StudentRelease) -> None:
-        _, execution = _run(release.released, lesson.answers, options,
-                            f"{lesson.name}-blank.ipynb", release.references.cell_limits)
-        failed = [cell for cell in execution.cells if cell.status not in ("ok", "skipped")]
-        if failed:
-            raise ReleaseError(f"the blank student notebook of {lesson.name!r} with the airplane "
-                               f"{_airplane(release.variant)} does not run clean: cell {failed[0].index + 1} "
-                               f"{failed[0].status} ({failed[0].detail}); nothing was released. "
-                               "A cell after an answer must work while the answer is still ...")
-
-    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
-        for future in [pool.submit(run, release) for release in chosen]:
-            future.result()
-    return len(chosen)
+    Raises
+    ------
+    ReleaseError
+        When the solution or the blank fails for this airplane.
+    """
+    references = reference_answers(lesson, options, cache_dir, variant)
+    release = StudentRelease(variant=variant, released=releases.of(variant, references),
+                             references=references)
+    require_clean_blank(lesson, release, options)
+    return release
 
 
 @dataclass(frozen=True)
@@ -729,27 +742,31 @@ class ClassRelease:
     ----------
     notebooks
         Student id -> the path of their notebook.
+    airplanes
+        Student id -> the label of their airplane
+        (:func:`~rootlocus_grader.author.variants.variant_label`).
     variants
-        How many distinct airplanes the class has.
-    blanks_run
-        How many distinct variants' blank notebooks were executed.
+        How many distinct airplanes the class has (for each, the solution scored full marks
+        and the blank notebook ran clean).
     """
 
     notebooks: Mapping[str, Path]
+    airplanes: Mapping[str, str]
     variants: int
-    blanks_run: int
 
 
 def release_class(lesson: Lesson, roster: Any, secret: str, out_dir: Path,
                   options: GradeOptions, *, cache_dir: Path | None = None, jobs: int = 1,
-                  on_reference: Callable[[], None] | None = None) -> ClassRelease:
+                  on_airplane: Callable[[], None] | None = None) -> ClassRelease:
     """Write one student notebook per roster student, each with the student's airplane, to
     ``out_dir/LESSON/ID.ipynb`` (``ID`` the student's report name,
     :func:`~rootlocus_grader.report.files.file_name` of the roster id).
 
-    Nothing is written unless the solution scores full marks for every distinct airplane of
-    the class (:func:`student_releases`) and the blank notebooks run clean
-    (:func:`require_clean_blanks`).
+    Airplanes are drawn in roster order (:func:`~rootlocus_grader.author.variants.draw_class`)
+    and each distinct one is handed at once to ``jobs`` workers, which run its solution and
+    then its blank notebook (:func:`release_variant`) while the next airplanes are drawn.
+    Nothing is written unless the solution scores full marks and the blank runs clean for
+    every distinct airplane of the class.
 
     Parameters
     ----------
@@ -767,42 +784,65 @@ def release_class(lesson: Lesson, roster: Any, secret: str, out_dir: Path,
         A grading output directory whose private reference cache may be used and filled
         (never ``out_dir``); ``None`` computes the references in a temporary directory.
     jobs
-        Solutions run at a time.
-    on_reference
-        Called as each variant's references are ready.
+        Airplanes worked on at a time (each one kernel at a time).
+    on_airplane
+        Called as each airplane is proved (references and blank).
 
     Raises
     ------
     LessonError
         If the lesson has no ``[variants]`` table or no ``flight-condition`` cell.
     ReleaseError
-        When a variant's solution does not score full marks, or a blank does not run clean.
+        When a variant's solution does not score full marks, or its blank does not run clean
+        (the airplanes not started yet are dropped).
     """
+    import concurrent.futures
     import tempfile
 
     import nbformat
 
-    from rootlocus_grader.author.variants import class_variants, load_variants, variant_key
+    from rootlocus_grader.author.variants import (draw_class, load_variants, variant_key,
+                                                  variant_label)
     from rootlocus_grader.report.files import file_name
 
     family = load_variants(lesson.spec_path)
     if family is None:
         raise LessonError(f"lesson {lesson.name!r} has no [variants] table in its check spec, "
                           "so every student gets the same notebook; release it without --roster")
-    variants = class_variants([s.student_id for s in roster.students], secret, family)
+    releases = Releases(lesson)
+    keys: dict[str, str] = {}
+    proved: dict[str, StudentRelease] = {}
     with tempfile.TemporaryDirectory(prefix="rootlocus-release-") as scratch:
         cache = cache_dir if cache_dir is not None else Path(scratch)
-        releases = student_releases(lesson, variants, options, cache, jobs=jobs,
-                                    on_done=on_reference)
-        blanks = require_clean_blanks(lesson, releases, options, jobs=jobs)
+        pool = concurrent.futures.ThreadPoolExecutor(max_workers=max(1, jobs))
+        try:
+            futures: dict[str, concurrent.futures.Future[StudentRelease]] = {}
+            for student, variant in draw_class([s.student_id for s in roster.students],
+                                               secret, family):
+                key = keys[student] = variant_key(variant)
+                if key not in futures:
+                    futures[key] = pool.submit(release_variant, lesson, variant, options, cache,
+                                               releases)
+                for done in [k for k, f in futures.items() if f.done() and k not in proved]:
+                    proved[done] = futures[done].result()
+                    if on_airplane is not None:
+                        on_airplane()
+            waiting = {future: key for key, future in futures.items() if key not in proved}
+            for future in concurrent.futures.as_completed(waiting):
+                proved[waiting[future]] = future.result()
+                if on_airplane is not None:
+                    on_airplane()
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
     written = {}
-    for student, release in releases.items():
+    for student, key in keys.items():
         target = out_dir / lesson.name / f"{file_name(student)}.ipynb"
-        write_atomic(target, nbformat.writes(release.released))
+        write_atomic(target, nbformat.writes(proved[key].released))
         written[student] = target
     return ClassRelease(notebooks=written,
-                        variants=len({variant_key(v) for v in variants.values()}),
-                        blanks_run=blanks)
+                        airplanes={student: variant_label(proved[key].variant)
+                                   for student, key in keys.items()},
+                        variants=len(proved))
 
 
 # ----------------------------------------------------------------------------- submissions
@@ -912,16 +952,17 @@ def student_releases(lesson: Lesson, variants: Mapping[str, Variant], options: G
     """Each student's own release and references (student id -> :class:`StudentRelease`);
     the solution runs once per distinct variant (:func:`variant_references`) and must score
     full marks for each."""
-    from rootlocus_grader.author.variants import variant_key, with_variant
+    from rootlocus_grader.author.variants import variant_key
 
     references = variant_references(lesson, list(variants.values()), options, cache_dir,
                                     jobs=jobs, on_done=on_done)
+    releases = Releases(lesson)
     blanks: dict[str, NotebookNode] = {}
     out = {}
     for student, variant in variants.items():
         key = variant_key(variant)
         if key not in blanks:
-            blanks[key] = with_variant(released_notebook(lesson, references[key]), variant)
+            blanks[key] = releases.of(variant, references[key])
         out[student] = StudentRelease(variant=variant, released=blanks[key],
                                       references=references[key])
     return out
