@@ -64,7 +64,8 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 PRELOAD = (
-    "numpy", "numpy.linalg", "scipy", "scipy.linalg", "scipy.signal", "sympy", "control",
+    "numpy", "numpy.linalg", "scipy", "scipy.linalg", "scipy.signal", "sympy",
+    "sympy.physics.units", "control",
     "matplotlib", "matplotlib.pyplot", "matplotlib.figure", "IPython", "IPython.display",
     "IPython.core.interactiveshell", "IPython.core.completer", "ipykernel.kernelapp",
     "ipykernel.ipkernel", "ipykernel.zmqshell", "ipykernel.debugger", "sqlite3", "pdb",
@@ -162,7 +163,9 @@ def preload(modules: Sequence[str] = PRELOAD) -> None:
 
 def warm_up() -> None:
     """Pay once the first-use costs of the stack's caches (fonts, mathtext's parser, sympy's
-    LaTeX printer), with no lasting state but those caches: no pyplot figure, no rcParams."""
+    LaTeX printer and its tables of Laplace transform rules), with no lasting state but those
+    caches: no pyplot figure, no rcParams. (``sympy.simplify`` imports ``sympy.physics.units``
+    on its first call, which is why that is in :data:`PRELOAD`.)"""
     import io
 
     import sympy
@@ -179,6 +182,9 @@ def warm_up() -> None:
     FigureCanvasAgg(figure).print_png(io.BytesIO())
     symbol = sympy.Symbol("s")
     sympy.latex(sympy.Matrix([[symbol / 3, sympy.sqrt(2)], [1, symbol**2]]))
+    time = sympy.Symbol("t", positive=True)
+    sympy.laplace_transform(sympy.exp(-time) * sympy.sin(time), time, symbol, noconds=True)
+    sympy.inverse_laplace_transform(1 / (symbol**2 + 2 * symbol + 2), symbol, time)
 
 
 def inherited_descriptors(own: Sequence[int]) -> dict[int, str]:
