@@ -402,7 +402,7 @@ def _grade(lesson_path: Path, submissions: Sequence[Path], out: Path,  # type: i
               f"{'s' if len(outcome.copied) != 1 else ''} fit another student's airplane better "
               f"than their own (for the instructor only: {out / INTEGRITY_PAGE})", file=stdout)
         for finding in outcome.copied[:5]:
-            print(f"  {finding.student} fits the airplane of {finding.source} "
+            print(f"  {finding.student} fits the airplane of {', '.join(finding.source_ids)} "
                   f"({finding.fits_source} of {finding.compared} answers)", file=stdout)
     for path, other in outcome.other_lessons[:5]:
         print(f"another lesson's notebook: {path} is lesson {other!r}, not {lesson.name!r}; "

@@ -53,7 +53,7 @@ def test_answers_typed_from_another_variant_are_reported_with_both_names(referen
     copied = {qid: dict(values) for qid, values in references["bob"].items()}
     finding = copied_values("ann", copied, references, QUESTIONS)
     assert finding is not None
-    assert (finding.student, finding.source) == ("ann", "bob")
+    assert (finding.student, finding.source_ids) == ("ann", ("bob",))
     names = {(e.question_id, e.name) for e in finding.evidence}
     assert names == {("q1", "omega_ph_a"), ("q1", "zeta_ph_a"), ("q1", "period_ph_a"),
                      ("q3", "LD_implied"), ("q6", "roots_2mq")}
@@ -68,7 +68,8 @@ def test_one_copied_answer_is_not_enough(references):
     assert copied_values("ann", answers, references, QUESTIONS) is None
     assert copied_values("ann", answers, references, QUESTIONS, min_evidence=1) is None  # 4 fit ann
     everything = {qid: dict(values) for qid, values in references["cy"].items()}
-    assert copied_values("ann", everything, references, QUESTIONS, min_evidence=5).source == "cy"
+    assert copied_values("ann", everything, references, QUESTIONS,
+                         min_evidence=5).source_ids == ("cy",)
     assert copied_values("ann", everything, references, QUESTIONS, min_evidence=6) is None
 
 
@@ -97,7 +98,9 @@ def test_the_class_report_lists_findings_only(references):
     answers = {student: references[student] for student in STUDENTS}
     answers["eve"] = references["cy"]
     findings = class_copied_values(answers, references, QUESTIONS)
-    assert [(f.student, f.source) for f in findings] == [("eve", "cy")]
+    assert [(f.student, f.source_ids) for f in findings] == [("eve", ("cy",))]
+    (source,) = findings[0].sources
+    assert (source.handed_in, source.same_values) == (True, 5)     # eve typed cy's own values
 
 
 def test_bad_inputs_are_refused(references):
@@ -107,12 +110,42 @@ def test_bad_inputs_are_refused(references):
         copied_values("ann", {}, references, QUESTIONS, min_evidence=0)
 
 
-def test_the_instructors_page_names_both_students(references):
+def _rounded(answers: dict, digits: int) -> dict:
+    """``answers`` as a student would type them: every number to ``digits`` significant digits."""
+    def rounded(value):
+        if isinstance(value, np.ndarray):
+            return np.array([complex(f"{z.real:.{digits}g}") + 1j * float(f"{z.imag:.{digits}g}")
+                             for z in value])
+        return float(f"{value:.{digits}g}")
+    return {qid: {name: rounded(value) for name, value in values.items()}
+            for qid, values in answers.items()}
+
+
+def test_every_student_sharing_the_fitting_airplane_is_named_with_the_evidence_for_each(
+        references):
+    class_references = {**references, "fay": references["cy"], "gus": references["cy"]}
+    handed_in = {"ann": references["ann"], "cy": references["cy"],
+                 "fay": _rounded(references["cy"], 6), "eve": _rounded(references["cy"], 6)}
+    findings = class_copied_values(handed_in, class_references, QUESTIONS)
+    (finding,) = findings
+    assert finding.student == "eve" and finding.fits_source == 5
+    # all three with cy's airplane are named; fay handed in exactly eve's numbers, cy her own
+    # unrounded ones, gus nothing
+    assert finding.source_ids == ("fay", "cy", "gus")
+    assert [(s.handed_in, s.same_values) for s in finding.sources] == [
+        (True, 5), (True, 0), (False, 0)]
+    alone = copied_values("eve", handed_in["eve"], class_references, QUESTIONS)
+    assert alone.source_ids == ("cy", "fay", "gus")              # without the class's answers
+    assert {s.handed_in for s in alone.sources} == {None}
+
+
+def test_the_instructors_page_names_every_student_of_the_airplane(references):
     from rootlocus_grader.integrity.page import integrity_page
     answers = {student: references[student] for student in STUDENTS}
     answers["eve"] = references["cy"]
     findings = class_copied_values(answers, {**references, "<i>cy</i>": references["cy"]}, QUESTIONS)
     page = integrity_page("Lesson 4", None, findings)
-    # two variants fit equally well: the first name in sorted order is reported, escaped
-    assert "<td>eve</td><td>&lt;i&gt;cy&lt;/i&gt;</td>" in page and "q1 omega_ph_a" in page
-    assert "<i>cy</i>" not in page
+    # the two students of the airplane are both named, escaped, with the evidence for each
+    assert ("<td>eve</td><td>cy: handed in the same values for 5 of the 5<br>"
+            "&lt;i&gt;cy&lt;/i&gt;: handed in nothing that was compared</td>") in page
+    assert "q1 omega_ph_a" in page and "<i>cy</i>" not in page

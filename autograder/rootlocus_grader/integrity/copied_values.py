@@ -4,8 +4,11 @@ With a variant per student, typed numbers copied from a friend are right for the
 flight condition and wrong for one's own. :func:`copied_values` judges one submission's
 decoded answers against the references of every variant in the class, with the very
 comparators of the lesson's check spec (``rootlocus_grader.judge.build``), and reports the
-other student whose references the answers match better than the student's own, with the
+other airplane whose references the answers match better than the student's own, with the
 evidence: each answer that is right for that other variant and wrong for the student's own.
+Every other student who has that airplane is named (a :class:`Source` each), with what tells
+them apart: whether they handed in, and how many of the copied answers are exactly the values
+they handed in themselves.
 
 Only *discriminating* answers count as evidence between two students: answers whose
 references differ between their two variants (a symbolic answer that is the same for every
@@ -22,8 +25,8 @@ Examples
 >>> references = {"ann": {"q1": {"omega": 0.12, "zeta": 0.07}},
 ...               "bob": {"q1": {"omega": 0.15, "zeta": 0.05}}}
 >>> finding = copied_values("ann", {"q1": {"omega": 0.15, "zeta": 0.05}}, references, [q1])
->>> finding.student, finding.source, [(e.question_id, e.name) for e in finding.evidence]
-('ann', 'bob', [('q1', 'omega'), ('q1', 'zeta')])
+>>> finding.student, finding.source_ids, [(e.question_id, e.name) for e in finding.evidence]
+('ann', ('bob',), [('q1', 'omega'), ('q1', 'zeta')])
 >>> copied_values("bob", {"q1": {"omega": 0.15, "zeta": 0.05}}, references, [q1]) is None
 True
 """
@@ -75,6 +78,28 @@ class Evidence:
 
 
 @dataclass(frozen=True)
+class Source:
+    """A student whose airplane a submission's answers fit, and what points to them.
+
+    Attributes
+    ----------
+    student
+        The student (their id, or the name the report gives them).
+    handed_in
+        Whether a submission of theirs was among the answers compared (None when the class's
+        answers were not given).
+    same_values
+        Of the answers counted as evidence, how many are exactly (the same encoded value) what
+        this student handed in: a copy of a friend's notebook carries the friend's own
+        numbers, rounding and slips included.
+    """
+
+    student: str
+    handed_in: bool | None
+    same_values: int
+
+
+@dataclass(frozen=True)
 class CopiedValues:
     """A submission whose answers match another student's variant better than the student's own.
 
@@ -82,8 +107,9 @@ class CopiedValues:
     ----------
     student
         Whose submission it is.
-    source
-        The student whose variant the answers fit.
+    sources
+        Every other student with the airplane the answers fit, most same values first (then
+        by id).
     fits_source, fits_own
         Discriminating answers (between the two variants) right for the source's variant and
         wrong for the student's own, and the other way round.
@@ -94,11 +120,16 @@ class CopiedValues:
     """
 
     student: str
-    source: str
+    sources: tuple[Source, ...]
     fits_source: int
     fits_own: int
     compared: int
     evidence: tuple[Evidence, ...]
+
+    @property
+    def source_ids(self) -> tuple[str, ...]:
+        """The students of :attr:`sources`, in their order."""
+        return tuple(source.student for source in self.sources)
 
 
 @dataclass(frozen=True)
@@ -111,8 +142,10 @@ class _Unit:
 def copied_values(student: str, answers: Mapping[str, Mapping[str, Any]],
                   class_references: Mapping[str, Mapping[str, Mapping[str, Any]]],
                   questions: Sequence[QuestionLike], *,
-                  min_evidence: int = MIN_EVIDENCE) -> CopiedValues | None:
-    """The student whose variant one submission's answers fit better than its own, if any.
+                  min_evidence: int = MIN_EVIDENCE,
+                  class_answers: Mapping[str, Mapping[str, Mapping[str, Any]]] | None = None,
+                  ) -> CopiedValues | None:
+    """The students whose variant one submission's answers fit better than its own, if any.
 
     Parameters
     ----------
@@ -128,12 +161,16 @@ def copied_values(student: str, answers: Mapping[str, Mapping[str, Any]],
         The lesson's questions (``spec.questions``): ids, answer variables and comparators.
     min_evidence
         Fewest answers that must fit the other variant (and not the own one).
+    class_answers
+        Student -> the answers that student handed in (as ``answers``), for the
+        :class:`Source` evidence of each student named; None leaves it unknown.
 
     Returns
     -------
     CopiedValues or None
-        The other student with the most evidence (ties broken by name), or None when no other
-        variant fits better.
+        The other airplane with the most evidence (ties broken by the first id of its
+        students) and every other student who has it, or None when no other variant fits
+        better.
 
     Raises
     ------
@@ -142,9 +179,10 @@ def copied_values(student: str, answers: Mapping[str, Mapping[str, Any]],
     """
     _require(student, class_references, min_evidence)
     units = _units(questions)
-    keys = {other: [_key(unit, refs) for unit in units]
+    keys = {other: tuple(_key(unit, refs) for unit in units)
             for other, refs in class_references.items()}
-    return _copied(student, answers, class_references, units, keys, min_evidence)
+    return _copied(student, answers, class_references, units, keys, min_evidence,
+                   class_answers)
 
 
 def _require(student: str, class_references: Mapping[str, Any], min_evidence: Any) -> None:
@@ -157,54 +195,87 @@ def _require(student: str, class_references: Mapping[str, Any], min_evidence: An
 
 def _copied(student: str, answers: Mapping[str, Mapping[str, Any]],
             class_references: Mapping[str, Mapping[str, Mapping[str, Any]]],
-            units: Sequence[_Unit], keys: Mapping[str, Sequence[str]],
-            min_evidence: int) -> CopiedValues | None:
+            units: Sequence[_Unit], keys: Mapping[str, tuple[str, ...]],
+            min_evidence: int,
+            class_answers: Mapping[str, Mapping[str, Mapping[str, Any]]] | None,
+            ) -> CopiedValues | None:
     own_refs = class_references[student]
     own_keys = keys[student]
     own = [_judge(unit, answers, own_refs) for unit in units]
     if sum(fraction < 1.0 for fraction, _ in own) < min_evidence:
         return None              # too few answers wrong for the own airplane to be evidence
-    verdicts: dict[tuple[int, str], tuple[float, str]] = {}
+    airplanes: dict[tuple[str, ...], list[str]] = {}
+    for other in sorted(class_references):
+        if other != student:
+            airplanes.setdefault(keys[other], []).append(other)
+    verdicts: dict[tuple[int, str], tuple[float, str]] = {}   # a reference judged once
 
     def verdict(index: int, refs: Mapping[str, Mapping[str, Any]], key: str) -> tuple[float, str]:
-        memo = (index, key)
-        if memo not in verdicts:
-            verdicts[memo] = _judge(units[index], answers, refs)
-        return verdicts[memo]
+        if (index, key) not in verdicts:
+            verdicts[index, key] = _judge(units[index], answers, refs)
+        return verdicts[index, key]
 
     best: CopiedValues | None = None
-    for other in sorted(class_references):
-        if other == student:
+    for airplane, students in airplanes.items():
+        if airplane == own_keys:
             continue
-        refs = class_references[other]
+        refs = class_references[students[0]]
         fits_source: list[Evidence] = []
+        fitting: list[int] = []
         fits_own = compared = 0
         for index, unit in enumerate(units):
-            key = keys[other][index]
-            if key == own_keys[index]:
+            if airplane[index] == own_keys[index]:
                 continue
             compared += 1
             own_fraction, own_text = own[index]
-            other_fraction, other_text = verdict(index, refs, key)
+            other_fraction, other_text = verdict(index, refs, airplane[index])
             if other_fraction >= 1.0 and own_fraction < 1.0:
                 fits_source.append(Evidence(unit.question.id, unit.name, own_text, other_text))
+                fitting.append(index)
             elif own_fraction >= 1.0 and other_fraction < 1.0:
                 fits_own += 1
-        if len(fits_source) >= min_evidence and len(fits_source) > fits_own:
-            finding = CopiedValues(student=student, source=other, fits_source=len(fits_source),
-                                   fits_own=fits_own, compared=compared,
-                                   evidence=tuple(fits_source))
-            if best is None or (finding.fits_source - finding.fits_own
-                                > best.fits_source - best.fits_own):
-                best = finding
+        if len(fits_source) < min_evidence or len(fits_source) <= fits_own:
+            continue
+        if best is not None and len(fits_source) - fits_own <= best.fits_source - best.fits_own:
+            continue
+        sources = sorted((_source(other, [units[i] for i in fitting], answers, class_answers)
+                          for other in students),
+                         key=lambda source: (-source.same_values, source.student))
+        best = CopiedValues(student=student, sources=tuple(sources),
+                            fits_source=len(fits_source), fits_own=fits_own, compared=compared,
+                            evidence=tuple(fits_source))
     return best
+
+
+def _source(other: str, units: Sequence[_Unit], answers: Mapping[str, Mapping[str, Any]],
+            class_answers: Mapping[str, Mapping[str, Mapping[str, Any]]] | None) -> Source:
+    if class_answers is None:
+        return Source(other, None, 0)
+    theirs = class_answers.get(other)
+    if theirs is None:
+        return Source(other, False, 0)
+    same = sum(1 for unit in units
+               if _handed_in(unit, answers) is not None
+               and _handed_in(unit, answers) == _handed_in(unit, theirs))
+    return Source(other, True, same)
+
+
+def _handed_in(unit: _Unit, answers: Mapping[str, Mapping[str, Any]]) -> str | None:
+    """An answer as canonical JSON of its encoded value (None when it is not there)."""
+    values = answers.get(unit.question.id, {})
+    got = [values.get(name, codec.MISSING) for name in unit.names]
+    if any(value is codec.MISSING or isinstance(value, codec.Unsupported | codec.TooLarge)
+           for value in got):
+        return None
+    return json.dumps([encode(value) for value in got], sort_keys=True)
 
 
 def class_copied_values(class_answers: Mapping[str, Mapping[str, Mapping[str, Any]]],
                         class_references: Mapping[str, Mapping[str, Mapping[str, Any]]],
                         questions: Sequence[QuestionLike], *,
                         min_evidence: int = MIN_EVIDENCE) -> tuple[CopiedValues, ...]:
-    """:func:`copied_values` for every submission of a class, findings only, by student.
+    """:func:`copied_values` for every submission of a class, findings only, by student
+    (each :class:`Source` told from the class's own answers).
 
     Raises
     ------
@@ -214,9 +285,10 @@ def class_copied_values(class_answers: Mapping[str, Mapping[str, Mapping[str, An
     for student in class_answers:
         _require(student, class_references, min_evidence)
     units = _units(questions)
-    keys = {other: [_key(unit, refs) for unit in units]
+    keys = {other: tuple(_key(unit, refs) for unit in units)
             for other, refs in class_references.items()}
-    findings = (_copied(student, answers, class_references, units, keys, min_evidence)
+    findings = (_copied(student, answers, class_references, units, keys, min_evidence,
+                        class_answers)
                 for student, answers in sorted(class_answers.items()))
     return tuple(finding for finding in findings if finding is not None)
 
@@ -257,4 +329,4 @@ def _judge(unit: _Unit, answers: Mapping[str, Mapping[str, Any]],
     return float(outcome.fraction), str(outcome.message)
 
 
-__all__ = ["MIN_EVIDENCE", "Evidence", "CopiedValues", "copied_values", "class_copied_values"]
+__all__ = ["MIN_EVIDENCE", "Evidence", "Source", "CopiedValues", "copied_values", "class_copied_values"]

@@ -21,7 +21,7 @@ from __future__ import annotations
 import html
 from collections.abc import Sequence
 
-from rootlocus_grader.integrity.copied_values import CopiedValues
+from rootlocus_grader.integrity.copied_values import CopiedValues, Source
 from rootlocus_grader.integrity.similarity import PairSimilarity, SimilarityReport, matched_lines
 
 #: Most pairs listed in the ranking table (the flagged ones are always shown side by side).
@@ -81,14 +81,26 @@ def _copied_section(copied: Sequence[CopiedValues]) -> str:
     for finding in copied:
         evidence = "<br>".join(
             f"{_e(item.question_id)} {_e(item.name)}: own variant: {_e(item.own)}; "
-            f"{_e(finding.source)}'s variant: {_e(item.other)}" for item in finding.evidence)
-        rows.append(f"<tr><td>{_e(finding.student)}</td><td>{_e(finding.source)}</td>"
+            f"the other variant: {_e(item.other)}" for item in finding.evidence)
+        sources = "<br>".join(f"{_e(source.student)}: {_source_evidence(source, finding)}"
+                              for source in finding.sources)
+        rows.append(f"<tr><td>{_e(finding.student)}</td><td>{sources}</td>"
                     f"<td>{finding.fits_source} of {finding.compared} (own: {finding.fits_own})"
                     f"</td><td>{evidence}</td></tr>")
     return ("<h2>Copied values</h2><p>Submissions whose answers fit another student's airplane "
-            "better than their own.</p><table><tr><th>submission of</th><th>fits the variant "
-            "of</th><th>answers that fit it</th><th>evidence</th></tr>" + "".join(rows)
-            + "</table>")
+            "better than their own. Every student who has that airplane is named, with how many "
+            "of the fitting answers are exactly the values they handed in.</p><table><tr>"
+            "<th>submission of</th><th>fits the variant of</th><th>answers that fit it</th>"
+            "<th>evidence</th></tr>" + "".join(rows) + "</table>")
+
+
+def _source_evidence(source: Source, finding: CopiedValues) -> str:
+    """What tells one student of the fitting airplane from the others, in words."""
+    if source.handed_in is None:
+        return "(their own submission was not compared)"
+    if not source.handed_in:
+        return "handed in nothing that was compared"
+    return f"handed in the same values for {source.same_values} of the {finding.fits_source}"
 
 
 def _similarity_section(report: SimilarityReport) -> str:

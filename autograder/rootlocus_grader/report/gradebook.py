@@ -106,11 +106,22 @@ def gradebook_rows(results: Sequence[SubmissionResult], overrides: Sequence[Over
 
 def gradebook_csv(rows: Sequence[Row], question_ids: Sequence[str]) -> str:
     """``grades.csv``: per student its id, name, source file, status, points, late penalty,
-    total, per question points and status, overrides, report errors and message."""
+    total, per question points and status, overrides, report errors and message; for a
+    lesson with an airplane per student, the label of each student's airplane after the name.
+
+    Examples
+    --------
+    >>> from rootlocus_grader.report.records import SubmissionResult
+    >>> r = SubmissionResult("s1", "s1.ipynb", "graded", "", (), (), 1.0, 2.0, student_id="s1",
+    ...                      student_name="Bob", airplane="A-961fae4c")
+    >>> print(gradebook_csv([Row(r)], []).splitlines()[1])
+    s1,Bob,A-961fae4c,s1.ipynb,graded,0,2,0,0,0,,,
+    """
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
-    header = ["student_id", "name", "source", "status", "points", "max", "late_days",
-              "late_penalty_percent", "total"]
+    airplanes = any(row.result.airplane for row in rows)
+    header = ["student_id", "name", *(["airplane"] if airplanes else []), "source", "status",
+              "points", "max", "late_days", "late_penalty_percent", "total"]
     for question_id in question_ids:
         header += [f"{question_id}_points", f"{question_id}_status"]
     writer.writerow([*header, "overrides", "report_errors", "message"])
@@ -118,7 +129,8 @@ def gradebook_csv(rows: Sequence[Row], question_ids: Sequence[str]) -> str:
         result = row.result
         by_id = {q.question_id: q for q in result.questions}
         late = row.late
-        line = [result.student_id, result.student_name, result.source, result.status,
+        line = [result.student_id, result.student_name,
+                *([result.airplane] if airplanes else []), result.source, result.status,
                 number(row.points), number(result.max_points),
                 str(late.days if late else 0), number(late.percent if late else 0.0),
                 number(row.total)]

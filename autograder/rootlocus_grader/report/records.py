@@ -118,6 +118,9 @@ class SubmissionResult:
         drawn, a page that could not be rendered): for the instructor, costing no points.
     limits
         The caps that held while it ran and what enforced them ("" when it did not run).
+    airplane
+        The label of the student's airplane in a lesson with variants, for the instructor's
+        gradebook (``""`` for other lessons; never shown to the student).
     """
 
     name: str
@@ -136,6 +139,7 @@ class SubmissionResult:
     marked_late: bool = False
     report_errors: tuple[str, ...] = ()
     limits: str = ""
+    airplane: str = ""
 
     @property
     def total(self) -> float:

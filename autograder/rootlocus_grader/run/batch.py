@@ -199,6 +199,9 @@ class Job:
         When it was handed in (ISO 8601, UTC), or ``""``.
     marked_late
         The LMS marked it late.
+    airplane
+        The label of the student's airplane in a lesson with variants
+        (:func:`~rootlocus_grader.author.variants.variant_label`), else ``""``.
     """
 
     index: int
@@ -208,12 +211,13 @@ class Job:
     student_name: str = ""
     submitted: str = ""
     marked_late: bool = False
+    airplane: str = ""
 
     def stamp(self, result: SubmissionResult) -> SubmissionResult:
-        """``result`` with this job's report name, student and hand-in time."""
+        """``result`` with this job's report name, student, hand-in time and airplane."""
         return dataclasses.replace(result, name=self.name, student_id=self.student_id,
                                    student_name=self.student_name, submitted=self.submitted,
-                                   marked_late=self.marked_late)
+                                   marked_late=self.marked_late, airplane=self.airplane)
 
 
 @dataclass(frozen=True)
@@ -499,6 +503,9 @@ def run_batch(lesson: Lesson, entries: Sequence[Entry], out_dir: Path, options: 
     fingerprint = grading_fingerprint(lesson, options)
     jobs = jobs_of(entries)
     variants = class_variants_of(lesson, roster, secret, [job.student_id for job in jobs])
+    if variants is not None:
+        jobs = tuple(dataclasses.replace(job, airplane=variants.labels[job.student_id])
+                     for job in jobs)
     fingerprints = {job.index: student_fingerprint(
         fingerprint, variants.keys[job.student_id] if variants is not None else "")
         for job in jobs}

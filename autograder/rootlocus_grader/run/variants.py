@@ -10,7 +10,9 @@ answers, as its kernel encoded them, are kept in ``OUT/.private/answers/`` (0600
 reference cache). Once the batch is done, :func:`copied_values_report` looks over the class for
 submissions whose answers fit another student's airplane better than their own
 (:mod:`rootlocus_grader.integrity.copied_values`) and writes ``OUT/integrity.html`` and
-``OUT/copied_values.json`` for the instructor, naming both students; nothing of it goes into a
+``OUT/copied_values.json`` for the instructor, naming the submission's student and every
+student who has the airplane its answers fit, each with how many of those answers are
+exactly the values that student handed in; nothing of it goes into a
 result, a feedback page, a Gradescope file or the hand-back.
 
 Only answers made of plain numbers (no sympy tree, polynomial object, figure or dict, at most
@@ -36,7 +38,8 @@ from typing import Any
 
 from rootlocus.variants import Variant, VariantFamily
 from rootlocus_grader import codec
-from rootlocus_grader.author.variants import class_variants, load_variants, variant_key
+from rootlocus_grader.author.variants import (class_variants, load_variants, variant_key,
+                                              variant_label)
 from rootlocus_grader.errors import PayloadError, RosterError, SecretError
 from rootlocus_grader.integrity.copied_values import CopiedValues, class_copied_values
 from rootlocus_grader.integrity.page import integrity_page
@@ -64,11 +67,15 @@ class ClassVariants:
         Student id -> variant.
     keys
         Student id -> :func:`~rootlocus_grader.author.variants.variant_key` of the variant.
+    labels
+        Student id -> :func:`~rootlocus_grader.author.variants.variant_label` of the variant
+        (the ``airplane`` column of ``grades.csv``).
     """
 
     family: VariantFamily
     by_student: Mapping[str, Variant]
     keys: Mapping[str, str]
+    labels: Mapping[str, str]
 
 
 def class_variants_of(lesson: Lesson, roster: Roster | None, secret: str | None,
@@ -98,7 +105,8 @@ def class_variants_of(lesson: Lesson, roster: Roster | None, secret: str | None,
                           "--secret FILE (the file release was given)")
     by_student = class_variants(list(student_ids), secret, family)
     return ClassVariants(family, by_student,
-                         {student: variant_key(v) for student, v in by_student.items()})
+                         {student: variant_key(v) for student, v in by_student.items()},
+                         {student: variant_label(v) for student, v in by_student.items()})
 
 
 def keep_answers(out_dir: Path, name: str, answers: Mapping[str, Mapping[str, Any]]) -> None:
@@ -157,12 +165,14 @@ def copied_values_report(out_dir: Path, lesson: Lesson, batch: Batch, roster: Ro
         student = roster.get(student_id) if roster is not None else None
         return f"{student.name} ({student_id})" if student is not None else student_id
 
-    shown = [dataclasses.replace(f, student=label(f.student), source=label(f.source))
-             for f in findings]
+    shown = [dataclasses.replace(f, student=label(f.student), sources=tuple(
+        dataclasses.replace(s, student=label(s.student)) for s in f.sources)) for f in findings]
     write_atomic(out_dir / INTEGRITY_PAGE, integrity_page(lesson.title, None, shown))
     write_atomic(out_dir / COPIED_FILE, json.dumps([{
         "student_id": f.student, "student": label(f.student),
-        "source_id": f.source, "source": label(f.source),
+        "sources": [{"student_id": s.student, "student": label(s.student),
+                     "handed_in": s.handed_in, "same_values": s.same_values}
+                    for s in f.sources],
         "fits_source": f.fits_source, "fits_own": f.fits_own, "compared": f.compared,
         "evidence": [dataclasses.asdict(e) for e in f.evidence]} for f in findings], indent=2))
     return findings
