@@ -18,13 +18,17 @@ no table yet) in a temporary directory and measures, in one run:
 
 It prints each part's seconds, the wall time per distinct airplane (solution and blank) and
 its ratio to the peer, and the load average at the start and the end (the one figure whose
-absolute seconds matter: run it while the machine is otherwise idle). It measures, it
-asserts nothing.
+absolute seconds matter: run it while the machine is otherwise idle). Run as root on a host
+with the cgroup v1 ``cpuacct`` hierarchy, it also counts the CPU time of everything it
+started (this process, the fork server and every kernel) in a cgroup of its own, removed at
+the end: CPU seconds per airplane, and the class's CPU time over the machine's cores, the
+least wall time the class could take if nothing else ran. It measures, it asserts nothing.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import tempfile
 import time
@@ -76,13 +80,46 @@ def build(folder: Path) -> Path:
     return target
 
 
+CPUACCT = Path("/sys/fs/cgroup/cpuacct")
+
+
+@contextlib.contextmanager
+def cpu_meter():
+    """Yield a function giving the CPU seconds used so far by this process and everything it
+    starts from now on (a cpuacct cgroup of its own), or None where that cannot be made."""
+    group = CPUACCT / f"rootlocus-bench-variants-{os.getpid()}"
+    try:
+        group.mkdir()
+        (group / "cgroup.procs").write_text(str(os.getpid()))
+    except OSError:
+        with contextlib.suppress(OSError):
+            group.rmdir()
+        yield None
+        return
+    try:
+        yield lambda: int((group / "cpuacct.usage").read_text()) / 1e9
+    finally:
+        from rootlocus_grader.sandbox.forkserver import close_shared_servers
+
+        close_shared_servers()
+        with contextlib.suppress(OSError):
+            (CPUACCT / "cgroup.procs").write_text(str(os.getpid()))
+        for _ in range(50):
+            try:
+                group.rmdir()
+                break
+            except OSError:
+                time.sleep(0.1)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--students", type=int, default=300)
     parser.add_argument("--jobs", type=int, default=2)
     args = parser.parse_args()
     print(f"load average at start: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-    with tempfile.TemporaryDirectory(prefix="rootlocus-bench-variants-") as scratch:
+    with tempfile.TemporaryDirectory(prefix="rootlocus-bench-variants-") as scratch, \
+            cpu_meter() as cpu:
         root = Path(scratch)
         lesson = load_lesson(build(root))
         family = load_variants(lesson.spec_path)
@@ -96,11 +133,13 @@ def main() -> None:
 
         runs = []
         for attempt in range(2):          # the first run also starts the fork server
+            used = cpu() if cpu is not None else 0.0
             began = time.perf_counter()
             reference_answers(lesson, options, root / f"peer{attempt}")
             runs.append(time.perf_counter() - began)
         peer = runs[1]
-        print(f"1. peer, one reference run of the nominal airplane: {peer:.1f} s "
+        peer_cpu = f", {cpu() - used:.1f} s of CPU" if cpu is not None else ""
+        print(f"1. peer, one reference run of the nominal airplane: {peer:.1f} s{peer_cpu} "
               f"(the first, starting the fork server: {runs[0]:.1f} s)")
 
         began = time.perf_counter()
@@ -111,6 +150,7 @@ def main() -> None:
               f"({draws / len(students):.3f} s each), {distinct} distinct")
 
         load = os.getloadavg()[0]
+        used = cpu() if cpu is not None else 0.0
         began = time.perf_counter()
         done = release_class(lesson, roster, SECRET, root / "release", options,
                              cache_dir=root / "cache", jobs=args.jobs)
@@ -120,6 +160,11 @@ def main() -> None:
               f"began): {total:.1f} s for {len(done.notebooks)} notebooks, {done.variants} "
               f"airplanes each with its solution scored and its blank run; {per:.2f} s of wall "
               f"time per airplane = {per / peer:.2f}x the peer")
+        if cpu is not None:
+            spent = cpu() - used
+            print(f"   CPU time of the release: {spent:.1f} s, {spent / done.variants:.2f} s per "
+                  f"airplane; over {os.cpu_count()} cores: {spent / os.cpu_count():.0f} s "
+                  "(the least wall time with the machine to itself)")
         print(f"class of {len(students)}: {total:.0f} s ({total / 60:.1f} min), target "
               f"{TARGET_S:.0f} s")
     print(f"load average at end: {os.getloadavg()[0]:.1f}")

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import copy
 import csv
+import io
 import json
 from pathlib import Path
 
@@ -19,7 +20,8 @@ import sympy
 
 from rootlocus.aircraft import V_N
 from rootlocus.variants import ParameterRange, VariantFamily
-from rootlocus_grader.author.variants import VARIANT_CELL_ID, class_variants, variant_key
+from rootlocus_grader.author.variants import (VARIANT_CELL_ID, class_variants, variant_key,
+                                              variant_label)
 from rootlocus_grader.cli import main
 from rootlocus_grader.keys import LESSON_KEY
 from rootlocus_grader.prepare.sanitize import is_answer, nbgrader
@@ -113,8 +115,10 @@ def graded(tmp_path_factory):
     group = {key: [s for s in STUDENTS if variant_key(variants[s]) == key] for key in keys}
     a, b = group[keys[0]], group[keys[1]]
     out, release = root / "out", root / "release"
+    printed = io.StringIO()
     assert main(["release", str(lesson_path), "--out", str(release), "--roster", str(roster),
-                 "--secret", str(secret_file), "--cache", str(out), "--jobs", "2"]) == 0
+                 "--secret", str(secret_file), "--cache", str(out), "--jobs", "2"],
+                stdout=printed) == 0
     cached = sorted((out / CACHE_DIR).glob("references-*.json"))
     stamps = {p.name: p.stat().st_mtime_ns for p in cached}
 
@@ -163,7 +167,8 @@ def graded(tmp_path_factory):
     return {"root": root, "out": out, "release": release, "lesson": lesson, "plan": plan,
             "variants": variants, "keys": keys, "groups": (a, b), "refs": refs,
             "results": results, "grades": {r["student_id"]: r for r in _csv(out / "grades.csv")},
-            "manifest": _csv(out / "manifest.csv"), "cached": stamps, "secret": secret}
+            "manifest": _csv(out / "manifest.csv"), "cached": stamps, "secret": secret,
+            "printed": printed.getvalue()}
 
 
 pytestmark = [pytest.mark.kernel, pytest.mark.sandbox]
@@ -231,19 +236,64 @@ def _as_numbers(value):
     return value
 
 
-def test_copied_values_name_both_students_for_the_instructor_only(graded):
+def test_the_release_prints_each_students_airplane_and_grades_csv_names_it(graded):
+    printed = graded["printed"]
+    assert "50 notebooks" in printed and "2 distinct airplanes" in printed
+    assert "blank notebook running clean" in printed
+    labels = {variant_label(v) for v in graded["variants"].values()}
+    assert len(labels) == 2 and all(label.startswith("A-") for label in labels)
+    for student, variant in graded["variants"].items():
+        assert f"  {student}  {variant_label(variant)}\n" in printed
+    for student, row in graded["grades"].items():
+        assert row["airplane"] == variant_label(graded["variants"][student]), student
+    for student in graded["results"]:           # nothing the student gets back carries it
+        label = graded["grades"][student]["airplane"]
+        for folder, suffix in (("feedback", ".html"), ("gradescope", ".json")):
+            path = graded["out"] / folder / f"{student}{suffix}"
+            if path.is_file():
+                assert label not in path.read_text(encoding="utf-8"), path
+
+
+def test_copied_values_name_every_student_of_the_airplane_for_the_instructor_only(graded):
     out, variants = graded["out"], graded["variants"]
     findings = json.loads((out / "copied_values.json").read_text())
     assert sorted(f["student_id"] for f in findings) == sorted(_kind(graded, "copied"))
     for finding in findings:
-        copier, source = finding["student_id"], finding["source_id"]
-        assert variant_key(variants[source]) != variant_key(variants[copier])
+        copier = finding["student_id"]
         assert finding["student"] == f"Student {copier.upper()} ({copier})"
-        assert finding["source"] == f"Student {source.upper()} ({source})"
         assert finding["fits_source"] >= 5 and finding["fits_own"] == 0
+        # every student of the batch with the airplane the copy fits, and no one else; a
+        # notebook of another lesson is no answers handed in
+        fitting = {s for s in graded["results"]
+                   if variant_key(variants[s]) != variant_key(variants[copier])}
+        sources = finding["sources"]
+        assert {s["student_id"] for s in sources} == fitting
+        for source in sources:
+            assert source["student"] == f"Student {source['student_id'].upper()} " \
+                                        f"({source['student_id']})"
+            status = graded["results"][source["student_id"]]["status"]
+            assert source["handed_in"] is (status in ("graded", "tampered")), source
+        same = {s["student_id"]: s["same_values"] for s in sources}
+        # the copy typed the airplane's right values as the "typed own" student of that
+        # airplane did: all of them the same; those who computed them handed in the same
+        # plain numbers (a typed list is not the same value as a computed polynomial); a
+        # blank notebook none of them
+        for student in _kind(graded, "typed own"):
+            if student in same:
+                assert same[student] == finding["fits_source"], (copier, student)
+                assert sources[0]["same_values"] == finding["fits_source"]
+        for student in _kind(graded, "correct"):
+            if student in same:
+                assert 0 < same[student] <= finding["fits_source"], (copier, student)
+        for student in _kind(graded, "blank"):
+            if student in same:
+                assert same[student] == 0, (copier, student)
+        assert [s["same_values"] for s in sources] == sorted(
+            (s["same_values"] for s in sources), reverse=True)
     page = (out / "integrity.html").read_text()
     for finding in findings:
-        assert finding["student"] in page and finding["source"] in page
+        assert finding["student"] in page
+        assert all(source["student"] in page for source in finding["sources"])
     handed_back = [p for folder in ("feedback", "results", "gradescope") for p in
                    (out / folder).glob("*")]
     assert handed_back
@@ -295,3 +345,35 @@ def test_the_secret_is_in_nothing_the_grader_wrote(graded):
         for path in folder.rglob("*"):
             if path.is_file():
                 assert secret not in path.read_text(encoding="utf-8", errors="replace"), path
+
+
+def test_a_blank_that_fails_for_one_airplane_stops_the_release(tmp_path):
+    """Every airplane's blank runs: a cell after an answer that breaks, while the answer is
+    still ..., for one of the two airspeeds only stops the release, naming that airplane."""
+    from rootlocus_grader.author.secret import read_secret
+    from rootlocus_grader.errors import ReleaseError
+    from rootlocus_grader.run.pipeline import GradeOptions, load_lesson, release_class
+    from rootlocus_grader.run.roster import read_roster
+
+    lesson_path = build_lesson(tmp_path / "lesson")
+    notebook = nbformat.read(str(lesson_path), as_version=4)
+    (position,) = [i for i, cell in enumerate(notebook.cells)
+                   if nbgrader(cell).get("grade_id") == "q1"]
+    notebook.cells.insert(position + 1, nbformat.v4.new_code_cell(
+        "if condition[V_N] == 101:\n    coefficients = delta_lon.all_coeffs()"))
+    nbformat.write(notebook, str(lesson_path))
+    roster_file = tmp_path / "roster.csv"
+    roster_file.write_text("student_id,name,email,section\n" + "".join(
+        f"{s},Student {s},{s}@uni.example,A\n" for s in STUDENTS[:6]))
+    secret_file = tmp_path / "course.secret"
+    secret_file.write_text(SECRET + "\n")
+    secret_file.chmod(0o600)
+    secret = read_secret(secret_file)
+    speeds = {variant_key(v) for v in class_variants(STUDENTS[:6], secret, FAMILY).values()}
+    assert len(speeds) == 2, "these six students have both airspeeds"
+    with pytest.raises(ReleaseError, match=r"blank student notebook .* with the airplane "
+                                           r"V_N = 101 does not run clean: cell \d+ error "
+                                           r"\(AttributeError"):
+        release_class(load_lesson(lesson_path), read_roster(roster_file), secret,
+                      tmp_path / "release", GradeOptions(), jobs=2)
+    assert not (tmp_path / "release").exists()
