@@ -362,6 +362,8 @@ def test_a_blank_that_fails_for_one_airplane_stops_the_release(tmp_path):
     notebook.cells.insert(position + 1, nbformat.v4.new_code_cell(
         "if condition[V_N] == 101:\n    coefficients = delta_lon.all_coeffs()"))
     nbformat.write(notebook, str(lesson_path))
+    # its number in the student's notebook, which has the self-check's cell after the setup
+    number = position + 3
     roster_file = tmp_path / "roster.csv"
     roster_file.write_text("student_id,name,email,section\n" + "".join(
         f"{s},Student {s},{s}@uni.example,A\n" for s in STUDENTS[:6]))
@@ -372,8 +374,8 @@ def test_a_blank_that_fails_for_one_airplane_stops_the_release(tmp_path):
     speeds = {variant_key(v) for v in class_variants(STUDENTS[:6], secret, FAMILY).values()}
     assert len(speeds) == 2, "these six students have both airspeeds"
     with pytest.raises(ReleaseError, match=r"blank student notebook .* with the airplane "
-                                           r"V_N = 101 does not run clean: cell \d+ error "
-                                           r"\(AttributeError"):
+                                           rf"V_N = 101 does not run clean: cell {number} "
+                                           r"error \(AttributeError"):
         release_class(load_lesson(lesson_path), read_roster(roster_file), secret,
                       tmp_path / "release", GradeOptions(), jobs=2)
     assert not (tmp_path / "release").exists()

@@ -697,16 +697,20 @@ def release_lesson(lesson: Lesson, out_dir: Path, options: GradeOptions,
 
 
 def require_clean_blank(lesson: Lesson, release: StudentRelease, options: GradeOptions) -> None:
-    """Execute the blank student notebook of one airplane, as a student would get it, and raise
-    unless every cell runs clean (an answer still ``...`` included).
+    """Execute the blank student notebook of one airplane as a student gets it (without the
+    grader's cells: nothing is read from it) and raise unless every cell runs clean, the
+    answers still ``...``.
 
     Raises
     ------
     ReleaseError
-        Naming the airplane, the cell and how it failed.
+        Naming the airplane, the cell (numbered as in the student's notebook) and how it failed.
     """
-    _, execution = _run(release.released, lesson.answers, options, f"{lesson.name}-blank.ipynb",
-                        release.references.cell_limits)
+    execution = execute_notebook(release.released, sandbox=options.sandbox,
+                                 backend=options.backend, figures=options.figures,
+                                 limits=options.limits,
+                                 submission_name=f"{lesson.name}-blank.ipynb",
+                                 locked_limits=release.references.cell_limits)
     failed = [cell for cell in execution.cells if cell.status not in ("ok", "skipped")]
     if failed:
         raise ReleaseError(f"the blank student notebook of {lesson.name!r} with the airplane "
