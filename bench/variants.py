@@ -99,17 +99,21 @@ def cpu_meter():
     try:
         yield lambda: int((group / "cpuacct.usage").read_text()) / 1e9
     finally:
+        from rootlocus_grader.judge.limited import close_shared_server
         from rootlocus_grader.sandbox.forkserver import close_shared_servers
 
-        close_shared_servers()
+        close_shared_servers()             # the fork server and the check server end here
+        close_shared_server()
         with contextlib.suppress(OSError):
             (CPUACCT / "cgroup.procs").write_text(str(os.getpid()))
-        for _ in range(50):
+        for _ in range(300):               # until the last of their processes has exited
             try:
                 group.rmdir()
                 break
             except OSError:
                 time.sleep(0.1)
+        else:
+            print(f"the cgroup {group} could not be removed yet: rmdir it once it is empty")
 
 
 def main() -> None:
