@@ -82,13 +82,15 @@ def test_figures_of_many_equal_points_build_their_trees_on_the_distinct_ones(mon
     check = build("locus", {})
     want = check.read_reference(SYSTEM)
     sizes.clear()
-    points = np.full(450_000, -1.0 + 0.5j)
+    pole = complex(np.roots(SYSTEM["den"])[0])     # on the locus: its copies mark it, once
+    points = np.full(450_000, pole)
     figure = {"$figure": {"axes": [{"xlabel": "", "ylabel": "", "lines": [
         {"x": points.real.tolist(), "y": points.imag.tolist(), "label": ""}]}]}}
     result = judge_encoded(check, True, ("fig",), [figure], [want], False, True)
     assert result["results"][0][0] == 0.0
     student_trees = [n for n in sizes if n not in (len(np.unique(want.true.points)),
-                                                   len(np.unique(want.other.points)))]
+                                                   len(np.unique(want.other.points)),
+                                                   len(want.true.samples.points))]
     assert student_trees and max(student_trees) <= 2
 
 

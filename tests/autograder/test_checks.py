@@ -421,20 +421,14 @@ A1_LOCUS = {"num": [1.0, 0.0], "den": [1.0, 2.57, 9.68, 0.0, 0.145], "sign": 1}
 LECTURE_LOOPS = [(LOCUS["num"], LOCUS["den"]), (A1_LOCUS["num"], A1_LOCUS["den"])]
 
 
-SPARSE_STEPS = pytest.mark.xfail(strict=True, reason=(
-    "python-control's default map takes steps along the locus longer than half of |s|, which "
-    "the coverage test does not join (LOCUS_JOIN = 0.5); joining steps up to |s| passes these "
-    "but lets lesson 6's q5 on a linear grid lose a branch at 80 gains per decade"))
-
-
 @pytest.mark.parametrize("num, den, sign", [
-    pytest.param([1.0], [1.0, 3.0, 2.0, 0.0], 1, marks=SPARSE_STEPS),  # 1 / (s (s + 1) (s + 2))
+    ([1.0], [1.0, 3.0, 2.0, 0.0], 1),  # 1 / (s (s + 1) (s + 2))
     ([1.0], [1.0, 3.0, 2.0, 0.0], -1),
-    pytest.param([1.0], [1.0, 2.57, 9.68, 0.202, 0.0], -1, marks=SPARSE_STEPS),  # lecture, a0 < 0
+    ([1.0], [1.0, 2.57, 9.68, 0.202, 0.0], -1),  # the lecture's loop, a0 < 0
     ([1.0, 1.5], [1.0, 2.0, 5.0], 1),
     ([1.0, 1.5], [1.0, 2.0, 5.0], -1),
     ([1.0, 2.0, 5.0], [1.0, 3.0, 4.0, 0.0, 0.0], 1),
-    pytest.param([1.0, 2.0, 5.0], [1.0, 3.0, 4.0, 0.0, 0.0], -1, marks=SPARSE_STEPS),
+    ([1.0, 2.0, 5.0], [1.0, 3.0, 4.0, 0.0, 0.0], -1),
 ])
 def test_python_control_default_loci_pass_where_they_resolve_the_locus(num, den, sign):
     """python-control's default gains resolve these loci, all on one scale: full credit."""
@@ -746,7 +740,7 @@ def test_the_reference_locus_is_computed_once_per_system():
     num, den = np.array(LOCUS["num"]), np.array(LOCUS["den"])
     cached = locus_module._true_locus(num, den, 1, 0.02, locus_module._reach(num, den))
     with pytest.raises(ValueError):
-        cached.cover[0] = 0.0                          # shared between calls: read-only
+        cached.samples.points[0] = 0.0                 # shared between calls: read-only
 
 
 # -- tolerance floors at 0 --------------------------------------------------------------------

@@ -11,8 +11,12 @@ The credit rule, in two tests (:func:`on_locus` gives the details):
   count as much as the fast ones. Half the branches drawn earn half the credit; every branch
   of both modes, out to the reach, full credit.
 
-Coverage grows with honest effort: a step between consecutive points is joined only where it
-lies on the locus (see :data:`LOCUS_PROBES`), so sampling more densely never loses coverage.
+Coverage depends on how densely the locus is drawn, not on where the points fall
+(:mod:`rootlocus_grader.judge.coverage`): the student's points that lie on the locus mark the
+reference samples near them, and a stretch between two marks is drawn when they are close
+along the branch (in length relative to |s|, or in gain), or when a step of the student's
+line joins them along a straight piece of the locus. More points on the locus can only add
+marks and split gaps, so they never draw less.
 
 The closed-loop roots and the branch matching come from the course library
 (:mod:`rootlocus.geometry`), the one implementation the tracer uses too. A figure is judged for
@@ -33,6 +37,7 @@ import numpy as np
 from rootlocus_grader.codec.schema import FigureData
 from rootlocus_grader.judge.base import Check, Problem
 from rootlocus_grader.judge.base import tolerance as check_tolerance
+from rootlocus_grader.judge.coverage import FAR, Samples, Targets, branch_samples, covered, threshold
 from rootlocus_grader.judge.match import assign
 from rootlocus_grader.judge.polynomial import read_coefficients
 from rootlocus_grader.judge.read import marker_problem, real_vector, vector, wrong_type
@@ -51,25 +56,6 @@ branch that leaves or ends at the origin (or passes through it) has a length gro
 ``log(1 / LOCUS_S_FLOOR)`` there, and that approach, below a tenth of the slowest pole or
 zero, must not outweigh the slow mode itself."""
 
-LOCUS_PROBES = (0.25, 0.5, 0.75)
-"""For coverage, consecutive points of a student's line or branch are joined by the segment
-between them where that segment lies on the locus: a step is tested at these fractions of its
-length, and joined (then halved, and each half tested again, down to the resolution of the
-coverage test) only when every probe lies within ``tolerance`` of the true locus, as a drawn
-point must. A step that leaves the locus (a scatter hopping from one branch to another, a
-chord across a loop, a jump over a stretch not sampled) is a gap and covers only its ends;
-a step along a straight piece of the locus (the real axis) is drawn. Denser sampling makes
-steps shorter and closer to the locus, so it never loses coverage."""
-
-LOCUS_JOIN = 0.5
-"""A step longer than this share of the larger ``max(|s|, s_floor)`` at its ends is never
-joined (it covers only its ends): an honest sampling steps a few percent of |s| at a time,
-while a scatter whose consecutive points hop between branches, or along the real axis from
-one root to another, takes long steps. It bounds the filling of one step to at most about
-``4 * LOCUS_JOIN / tolerance`` points (a hundred at the default tolerance), so the coverage
-test costs time linear in the points drawn; and as denser sampling only shortens steps, it
-keeps coverage monotone."""
-
 LOCUS_COVER_SAMPLES = 2000
 """Points along the true locus within the reach at which coverage is measured, evenly spaced by
 relative arc length (``|ds| / max(|s|, s_floor)``, a length in the log-polar plane): the share
@@ -78,25 +64,13 @@ roots near the origin weighs as much as a stretch of the fast ones that is as ma
 longer as it lies farther out."""
 
 LOCUS_COVER_FACTOR = 2.0
-"""A point of the true locus is covered when the student's locus passes within
-``LOCUS_COVER_FACTOR * tolerance`` of it, relative to its ``max(|s|, s_floor)``: coverage asks
-whether every part of the locus is drawn (a scatter whose points are up to four tolerances
-apart, relative to |s|, still draws it); whether it is drawn in the right place is the on-locus
-test, at ``tolerance`` itself."""
+"""A sample of the true locus is marked when a point of the student's that lies on the locus
+is within ``LOCUS_COVER_FACTOR * tolerance`` of it, relative to its ``max(|s|, s_floor)``
+(a point on the locus at the tolerance's edge still marks the samples beside it); whether
+the points are in the right place is the on-locus test, at ``tolerance`` itself."""
 
 LOCUS_MAX_GAINS = 40_000
 """Refining the reference locus stops once it has this many gains."""
-
-LOCUS_MAX_FILL = 2_000_000
-"""Filling in a student's lines for the coverage test stops once they hold this many points
-(the steps still too long then count only by their ends). Only steps that follow the locus
-are filled, so an honest figure needs a few thousand."""
-
-
-FAR = 1e100
-"""Student values beyond this magnitude are not followed into branches (they lie far outside
-any reach, and their squares would overflow)."""
-
 
 def _system(reference: Any) -> tuple[np.ndarray, np.ndarray, int]:
     if not isinstance(reference, Mapping) or set(reference) != {"num", "den", "sign"}:
@@ -176,35 +150,40 @@ def _s_floor(num: np.ndarray, den: np.ndarray, reach: float) -> float:
     return LOCUS_S_FLOOR * (float(np.min(nonzero)) if len(nonzero) else reach)
 
 
-def _threshold(points: np.ndarray, tolerance: float, s_floor: float) -> np.ndarray:
-    """The distance allowed at each point: ``tolerance * max(|p|, s_floor)``."""
-    return tolerance * np.maximum(np.abs(points), s_floor)
-
-
 @dataclass(frozen=True, eq=False)
 class _TrueLocus:
     """The true locus sampled for judging: read-only arrays, shared between calls.
 
     ``points`` are the vertices of every branch (any ``|s|``), spaced at most about a third
     of the allowed distance at them, and the zeros: the on-locus test of plotted points measures
-    distances to them. ``cover`` holds :data:`LOCUS_COVER_SAMPLES` points evenly spaced by
-    relative arc length along the locus within the reach, and ``branch`` the branch each of
-    them lies on (0 to ``len(starts) - 1``): the share of them near the student's curve is the
-    share of the locus it covers, branch by branch. ``starts`` are the open-loop poles, one per
-    branch, where each branch starts at k = 0. ``s_floor`` is the floor of every relative
-    distance (see :data:`LOCUS_S_FLOOR`).
+    distances to them. ``samples`` (:class:`~rootlocus_grader.judge.coverage.Samples`) are
+    evenly spaced by relative arc length along every branch, :data:`LOCUS_COVER_SAMPLES` of
+    them within the reach (``cover``, on the branches ``branch``) and more beyond it: the
+    share of those within the reach that a student's locus draws is the share of the locus
+    it covers, branch by branch. ``starts`` are the open-loop poles, one per branch, where
+    each branch starts at k = 0. ``s_floor`` is the floor of every relative distance (see
+    :data:`LOCUS_S_FLOOR`).
     """
 
     points: np.ndarray
-    cover: np.ndarray
-    branch: np.ndarray
+    samples: Samples
     starts: np.ndarray
     s_floor: float
 
+    @property
+    def cover(self) -> np.ndarray:
+        """The samples within the reach."""
+        return self.samples.points[self.samples.inside]
+
+    @property
+    def branch(self) -> np.ndarray:
+        """The branch of each sample within the reach."""
+        return self.samples.branch[self.samples.inside]
+
 
 def _refined_roots(num: np.ndarray, den: np.ndarray, sign: int, tolerance: float,
-                   s_floor: float) -> np.ndarray:
-    """Closed-loop roots, one row per gain (in order of |k|), refined root by root.
+                   s_floor: float) -> tuple[np.ndarray, np.ndarray]:
+    """Gains in order of |k|, and the closed-loop roots, one row per gain, refined root by root.
 
     An interval of gains is halved while some root moves farther across it than a third of
     the distance allowed at that root (a relative step: a root far out moves on its own,
@@ -221,8 +200,8 @@ def _refined_roots(num: np.ndarray, den: np.ndarray, sign: int, tolerance: float
         forward = np.min(gap, axis=2)               # each root of a row to the next row
         backward = np.min(gap, axis=1)              # each root of the next row to this one
         with np.errstate(invalid="ignore"):
-            coarse_a = forward > _threshold(a, tolerance, s_floor) / 3
-            coarse_b = backward > _threshold(b, tolerance, s_floor) / 3
+            coarse_a = forward > threshold(a, tolerance, s_floor) / 3
+            coarse_b = backward > threshold(b, tolerance, s_floor) / 3
         usable = np.all(np.isfinite(a), axis=1) & np.all(np.isfinite(b), axis=1)
         coarse = np.flatnonzero(usable & (np.any(coarse_a, axis=1) | np.any(coarse_b, axis=1)))
         if len(coarse) == 0 or len(gains) > LOCUS_MAX_GAINS:
@@ -231,7 +210,7 @@ def _refined_roots(num: np.ndarray, den: np.ndarray, sign: int, tolerance: float
         gains = np.concatenate([gains, middle])
         gains = gains[np.argsort(np.abs(gains), kind="stable")]
         roots = _closed_loop_roots(num, den, gains)
-    return roots
+    return gains, roots
 
 
 def _thinned(branch: np.ndarray, tolerance: float, s_floor: float) -> np.ndarray:
@@ -239,45 +218,11 @@ def _thinned(branch: np.ndarray, tolerance: float, s_floor: float) -> np.ndarray
     branch = branch[np.isfinite(branch)]
     if len(branch) < 3:
         return branch
-    steps = np.abs(np.diff(branch)) / (_threshold(branch[:-1], tolerance, s_floor) / 3)
+    steps = np.abs(np.diff(branch)) / (threshold(branch[:-1], tolerance, s_floor) / 3)
     units = np.floor(np.concatenate([[0.0], np.cumsum(steps)]))
     keep = np.concatenate([[True], units[1:] != units[:-1]])
     keep[-1] = True
     return branch[keep]
-
-
-def _even_samples(branches: list[np.ndarray], tolerance: float, s_floor: float, reach: float,
-                  count: int) -> tuple[np.ndarray, np.ndarray]:
-    """``count`` points evenly spaced by relative arc length along the branches, |s| <= reach,
-    and the index of the branch each lies on.
-
-    The relative length of a step from a to b is ``|b - a| / max(|m|, s_floor)``, m its
-    middle (the steps are a small fraction of ``|m|``). A step longer than the allowed distance
-    is not a piece of the locus (a row of roots missing between them) and is left out.
-    """
-    starts, steps, weights, labels = [], [], [], []
-    for index, branch in enumerate(branches):
-        a, b = branch[:-1], branch[1:]
-        good = np.isfinite(a) & np.isfinite(b)
-        a, b = a[good], b[good]
-        middle = (a + b) / 2
-        keep = (np.abs(middle) <= reach) & (np.abs(b - a) <= _threshold(middle, tolerance,
-                                                                        s_floor))
-        starts.append(a[keep])
-        steps.append(b[keep] - a[keep])
-        weights.append(np.maximum(np.abs(middle[keep]), s_floor))
-        labels.append(np.full(int(np.sum(keep)), index))
-    start, step = np.concatenate(starts), np.concatenate(steps)
-    label = np.concatenate(labels)
-    length = np.abs(step) / np.concatenate(weights)
-    total = float(np.sum(length))
-    if total == 0:
-        return np.array([], dtype=complex), np.array([], dtype=int)
-    ends = np.cumsum(length)
-    positions = (np.arange(count) + 0.5) * (total / count)
-    index = np.minimum(np.searchsorted(ends, positions, side="right"), len(ends) - 1)
-    into = (positions - (ends[index] - length[index])) / np.maximum(length[index], 1e-300)
-    return start[index] + np.clip(into, 0.0, 1.0) * step[index], label[index]
 
 
 @functools.lru_cache(maxsize=64)
@@ -286,16 +231,17 @@ def _reference_locus(num: tuple[float, ...], den: tuple[float, ...], sign: int,
     """The true locus of d + k n for gains of ``sign``, computed once per grader process."""
     num_array, den_array = np.array(num), np.array(den)
     s_floor = _s_floor(num_array, den_array, reach)
-    tracked = _followed(_refined_roots(num_array, den_array, sign, tolerance, s_floor))
+    gains, roots = _refined_roots(num_array, den_array, sign, tolerance, s_floor)
+    tracked = _followed(roots)
     branches = [tracked[:, j] for j in range(tracked.shape[1])]
     _, zeros = _poles_and_zeros(num_array, den_array)
     points = np.concatenate([_thinned(b, tolerance, s_floor) for b in branches]
                             + [zeros.astype(complex)])
-    cover, branch = _even_samples(branches, tolerance, s_floor, reach, LOCUS_COVER_SAMPLES)
+    samples = branch_samples(branches, gains, tolerance, s_floor, reach, LOCUS_COVER_SAMPLES)
     starts = tracked[0].copy()
-    for array in (points, cover, branch, starts):
+    for array in (points, starts):
         array.setflags(write=False)
-    return _TrueLocus(points=points, cover=cover, branch=branch, starts=starts, s_floor=s_floor)
+    return _TrueLocus(points=points, samples=samples, starts=starts, s_floor=s_floor)
 
 
 def _true_locus(num: np.ndarray, den: np.ndarray, sign: int, tolerance: float,
@@ -305,99 +251,9 @@ def _true_locus(num: np.ndarray, den: np.ndarray, sign: int, tolerance: float,
                             int(sign), float(tolerance), float(reach))
 
 
-def _pulled(points: np.ndarray) -> np.ndarray:
-    """Points with magnitudes beyond :data:`FAR` pulled in to it (a k-d tree of values near the
-    float maximum would overflow its distances)."""
-    with np.errstate(invalid="ignore", over="ignore"):
-        size = np.abs(points)
-        scale = np.where(size > FAR, FAR / np.maximum(size, FAR), 1.0)
-    return points * scale
-
-
-def _plane(points: np.ndarray) -> np.ndarray:
-    """Complex points as (x, y) rows."""
-    return np.column_stack([points.real, points.imag])
-
-
-def _closest_to_origin(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The smallest ``|s|`` on each segment from ``a`` to ``b``."""
-    step = b - a
-    with np.errstate(invalid="ignore", divide="ignore"):
-        t = np.clip(-np.real(np.conj(a) * step) / np.abs(step) ** 2, 0.0, 1.0)
-    return np.abs(a + np.nan_to_num(t) * step)
-
-
-def _densify(branches: list[np.ndarray], tolerance: float, s_floor: float, reach: float,
-             on_locus: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
-    """The student's locus as points: each branch or line, its steps filled in where they lie
-    on the locus.
-
-    A step longer than :data:`LOCUS_JOIN` of |s| at its ends is a gap. A step between
-    consecutive points that is longer than half the allowed distance
-    ``tolerance * max(|s|, s_floor)`` at its point nearest the origin is probed at
-    :data:`LOCUS_PROBES`; when every probe is on the locus (``on_locus``) the step is joined,
-    its middle added, and both halves are treated alike; otherwise it is a gap. Steps wholly
-    beyond the reach (where no coverage is measured) are not filled in, and filling stops at
-    :data:`LOCUS_MAX_FILL` points.
-    """
-    pieces, starts, ends = [], [], []
-    for branch in branches:
-        branch = branch[np.isfinite(branch)]
-        pieces.append(branch)
-        if len(branch) >= 2:
-            starts.append(branch[:-1])
-            ends.append(branch[1:])
-    count = sum(len(p) for p in pieces)
-    a = np.concatenate(starts) if starts else np.array([], dtype=complex)
-    b = np.concatenate(ends) if ends else np.array([], dtype=complex)
-    with np.errstate(over="ignore", invalid="ignore"):
-        short = np.abs(b - a) <= LOCUS_JOIN * np.maximum(np.maximum(np.abs(a), np.abs(b)),
-                                                         s_floor)
-    a, b = a[short], b[short]
-    for _ in range(64):
-        with np.errstate(over="ignore", invalid="ignore"):  # steps near the float maximum
-            nearest = _closest_to_origin(a, b)
-            long = (np.abs(b - a) > _threshold(nearest, tolerance, s_floor) / 2) \
-                & (nearest <= reach * (1 + tolerance))
-        a, b = a[long], b[long]
-        if len(a) == 0:
-            break
-        joined = np.ones(len(a), dtype=bool)
-        for fraction in LOCUS_PROBES:
-            joined &= on_locus(a + fraction * (b - a))
-        a, b = a[joined], b[joined]
-        middle = (a + b) / 2
-        if len(middle) == 0 or count + len(middle) > LOCUS_MAX_FILL:
-            break
-        pieces.append(middle)
-        count += len(middle)
-        a, b = np.concatenate([a, middle]), np.concatenate([middle, b])
-    return np.concatenate(pieces) if pieces else np.array([], dtype=complex)
-
-
-class _Targets:
-    """A set of points (deduplicated, pulled in from the float maximum) and a k-d tree of
-    them, asked for the distance from other points to the nearest of them."""
-
-    def __init__(self, targets: np.ndarray) -> None:
-        from scipy.spatial import cKDTree
-
-        distinct = np.unique(_pulled(targets))
-        self._tree = cKDTree(_plane(distinct)) if len(distinct) else None
-
-    def distance(self, points: np.ndarray) -> np.ndarray:
-        """For each point, the distance to the nearest target (inf when there is none);
-        duplicates among ``points`` are queried once."""
-        if self._tree is None:
-            return np.full(len(points), np.inf)
-        distinct, inverse = np.unique(_pulled(points), return_inverse=True)
-        distance, _ = self._tree.query(_plane(distinct))
-        return distance[np.ravel(inverse)] if len(points) else distance
-
-
 def _nearest(points: np.ndarray, targets: np.ndarray) -> np.ndarray:
     """For each point, the distance to the nearest target (targets deduplicated first)."""
-    return _Targets(targets).distance(points)
+    return Targets(targets).distance(points)
 
 
 def _far(points: np.ndarray) -> np.ndarray:
@@ -422,19 +278,35 @@ class _Coverage:
     drawn: np.ndarray
 
 
-def _coverage(covering: np.ndarray, true: _TrueLocus, near: float) -> _Coverage:
-    """The coverage of ``true`` by the points ``covering``: a sample of the true locus is
-    covered when a point lies within ``near`` of it, relative to ``max(|s|, s_floor)``."""
-    targets = _Targets(covering)
-    hit = targets.distance(true.cover) <= _threshold(true.cover, near, true.s_floor)
-    started = targets.distance(true.starts) <= _threshold(true.starts, near, true.s_floor)
-    drawn = np.zeros(len(true.starts), dtype=bool)
+def _coverage(drawn: _Drawn, on_true: Callable[[np.ndarray], np.ndarray], true: _TrueLocus,
+              near: float) -> _Coverage:
+    """How ``drawn`` covers ``true``: the points of its lines or branches that lie on the locus
+    (``on_true``) mark the samples within ``near`` of them, relative to ``max(|s|, s_floor)``,
+    and the steps of its lines between two such points may join them
+    (:func:`rootlocus_grader.judge.coverage.covered`)."""
+    marks, froms, tos = [], [], []
+    for line in drawn.branches:
+        line = line[np.isfinite(line)]
+        on = on_true(line)
+        marks.append(line[on])
+        both = on[:-1] & on[1:]
+        froms.append(line[:-1][both])
+        tos.append(line[1:][both])
+    empty = np.array([], dtype=complex)
+    marks_at = np.concatenate(marks) if marks else empty
+    step_from = np.concatenate(froms) if froms else empty
+    step_to = np.concatenate(tos) if tos else empty
+    hit = covered(true.samples, marks_at, step_from, step_to, near, true.s_floor)
+    inside = true.samples.inside
+    hit, branch = hit[inside], true.samples.branch[inside]
+    started = Targets(marks_at).distance(true.starts) <= threshold(true.starts, near, true.s_floor)
+    drawn_branch = np.zeros(len(true.starts), dtype=bool)
     for j in range(len(true.starts)):
-        mine = true.branch == j
+        mine = branch == j
         share = float(np.mean(hit[mine])) if np.any(mine) else 1.0
-        drawn[j] = bool(started[j]) and share >= LOCUS_SHARE
+        drawn_branch[j] = bool(started[j]) and share >= LOCUS_SHARE
     return _Coverage(share=float(np.mean(hit)) if len(hit) else 1.0, started=started,
-                     drawn=drawn)
+                     drawn=drawn_branch)
 
 
 @dataclass(frozen=True, eq=False)
@@ -549,25 +421,24 @@ class _OnLocus(Check):
 
     def compare(self, got: _Drawn, want: LocusReference, *, reveal: bool) -> CheckResult:
         s_floor, reach, points = want.true.s_floor, want.reach, got.points
-        true_points = _Targets(want.true.points)
+        true_points = Targets(want.true.points)
 
         def on_true(p: np.ndarray) -> np.ndarray:
             with np.errstate(over="ignore", invalid="ignore"):
                 return ~_far(p) & (true_points.distance(p)
-                                   <= _threshold(p, self.tolerance, s_floor))
+                                   <= threshold(p, self.tolerance, s_floor))
 
         if got.on is None or got.on_other is None:
             on = on_true(points)
             on_other = np.zeros(len(points), dtype=bool)
             off = np.flatnonzero(~_far(points) & ~on)
             on_other[off] = (_nearest(points[off], want.other.points)
-                             <= _threshold(points[off], self.tolerance, s_floor))
+                             <= threshold(points[off], self.tolerance, s_floor))
         else:
             on, on_other = got.on, got.on_other
         share_on = float(np.mean(on)) if len(on) else 0.0
         share_other = float(np.mean(on_other)) if len(on_other) else 0.0
-        covering = _densify(got.branches, self.tolerance, s_floor, reach, on_true)
-        cover = _coverage(covering, want.true, LOCUS_COVER_FACTOR * self.tolerance)
+        cover = _coverage(got, on_true, want.true, LOCUS_COVER_FACTOR * self.tolerance)
         count = len(cover.drawn)
         drawn = int(np.sum(cover.drawn))
         good_on = share_on >= LOCUS_SHARE
@@ -628,15 +499,31 @@ def on_locus(tolerance: float = 0.02) -> Check:
        :data:`LOCUS_COVER_SAMPLES` points evenly spaced by its length relative to |s|
        (``|ds| / max(|s|, s_floor)``, the length in the log-polar plane, so that the small
        loop of the slow roots weighs as much as the large one of the fast roots), each sample
-       belonging to one branch (a branch starts at an open-loop pole at k = 0). A sample is
-       covered when the student's locus passes within ``LOCUS_COVER_FACTOR * tolerance`` of
-       it (see :data:`LOCUS_COVER_FACTOR`): the student's points, and the steps between
-       consecutive points of a branch or line where those steps lie on the locus (see
-       :data:`LOCUS_PROBES`; a step that leaves the locus, or is longer than
-       :data:`LOCUS_JOIN` of |s|, is a gap). A branch is drawn when
-       the student's locus passes as near its open-loop pole and covers at least 95 % of its
-       samples. A locus that steps over the slow loop, or one of another open loop that
-       shares its fast part, does not draw the slow branches.
+       belonging to one branch (a branch starts at an open-loop pole at k = 0); the samples
+       go on beyond R, uncounted, so that steps leaving the reach are judged alike. A sample
+       is marked when a student's point that lies on the locus (as in a., for a figure) is
+       within ``LOCUS_COVER_FACTOR * tolerance`` of it. The stretch of a branch between two
+       marks that follow each other along it is covered when they are at most
+       :data:`~rootlocus_grader.judge.coverage.LOCUS_GAP` (half of |s|) apart along it, or
+       their gains at most :data:`~rootlocus_grader.judge.coverage.LOCUS_GAIN_GAP` decades
+       apart (the gain of the true locus where they lie); and a step of a student's line (or
+       of the branches followed through the student's roots) between two points on the
+       locus covers the stretch between them when both lie on one straight run of one branch
+       (a real-axis segment, a straight line, an asymptote far out: see
+       :func:`~rootlocus_grader.judge.coverage.straight_runs`). Anything else is a gap: a
+       loop left out, a chord across a corner, a jump between branches. A branch is drawn
+       when the student's locus passes as near its open-loop pole and covers at least 95 %
+       of its samples. A locus that steps over the slow loop, or one of another open loop
+       that shares its fast part, does not draw the slow branches.
+
+       Only marks and steps between points on the locus count, never where a point falls
+       between samples: a point added on the locus adds marks and splits a gap into shorter
+       ones, so more points on the locus never cover less, and credit follows the density
+       of a sampling, not its placement.
+
+    Cost: O((n + m) log(n + m)) for n points drawn and m reference samples and vertices
+    (a few thousand per question; the reference is built once per batch), bounded by the
+    codec's limit on n.
 
     With the precision met, the credit is the share of the n branches drawn (1/n each): all
     of them give full credit, half of them half. The message says how many are drawn and what
@@ -666,5 +553,5 @@ def on_locus(tolerance: float = 0.02) -> Check:
     return _OnLocus(tolerance=tolerance)
 
 
-__all__ = ["LOCUS_COVER_FACTOR", "LOCUS_COVER_SAMPLES", "LOCUS_JOIN", "LOCUS_MAX_FILL",
-           "LOCUS_MAX_GAINS", "LOCUS_PROBES", "LOCUS_SHARE", "LOCUS_S_FLOOR", "LocusReference", "on_locus"]
+__all__ = ["LOCUS_COVER_FACTOR", "LOCUS_COVER_SAMPLES", "LOCUS_MAX_GAINS", "LOCUS_SHARE",
+           "LOCUS_S_FLOOR", "LocusReference", "on_locus"]
