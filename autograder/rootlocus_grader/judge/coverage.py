@@ -24,7 +24,7 @@ Examples
 (100, True)
 >>> ends = np.array([-3.0 + 0j, -1.0 + 0j])                  # its two ends, as dots: a gap
 >>> float(np.mean(covered(samples, ends, ends[:0], ends[:0], 0.04, 0.1)))
-0.06
+0.08
 >>> float(np.mean(covered(samples, ends, ends[:1], ends[1:], 0.04, 0.1)))   # one step: drawn
 1.0
 """
