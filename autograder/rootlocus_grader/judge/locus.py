@@ -37,7 +37,8 @@ import numpy as np
 from rootlocus_grader.codec.schema import FigureData
 from rootlocus_grader.judge.base import Check, Problem
 from rootlocus_grader.judge.base import tolerance as check_tolerance
-from rootlocus_grader.judge.coverage import FAR, Samples, Targets, branch_samples, covered, threshold
+from rootlocus_grader.judge.coverage import (FAR, Samples, Targets, branch_samples, covered,
+                                             threshold)
 from rootlocus_grader.judge.match import assign
 from rootlocus_grader.judge.polynomial import read_coefficients
 from rootlocus_grader.judge.read import marker_problem, real_vector, vector, wrong_type

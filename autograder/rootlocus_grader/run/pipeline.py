@@ -332,8 +332,27 @@ def judge_question(question: Any, check: Any, probe: Probe | None, snapshot: Sna
     The answers are judged in a limited child (:func:`~rootlocus_grader.judge.bounded.judge_bounded`)
     drawing on ``budget`` (a fresh :data:`~rootlocus_grader.judge.bounded.JUDGE_SECONDS` budget
     when None); a failure of the grader on this answer makes this question ``error`` and
-    nothing else.
+    nothing else. A question that ends before its answers are judged (missing, tampered, a
+    cell that timed out or raised, an exception) is charged nothing and gives its reserve
+    back to the questions after it.
     """
+    judged = False
+    try:
+        judged, outcome = _judge_question(question, check, probe, snapshot, cells, refs,
+                                          tampered, budget=budget, references=references,
+                                          context=context)
+        return outcome
+    finally:
+        if budget is not None and not judged:
+            budget.charge(0.0)
+
+
+def _judge_question(question: Any, check: Any, probe: Probe | None, snapshot: Snapshot | None,
+                    cells: Sequence[CellRun], refs: Mapping[str, Any], tampered: str | None, *,
+                    budget: Budget | None, references: References | None,
+                    context: str) -> tuple[bool, QuestionResult]:
+    """:func:`judge_question`, and whether its answers went to the judge (which charged the
+    budget for them)."""
     max_points = float(question.points)
     hint = str(getattr(question, "hint", "") or "")
     reveal = bool(getattr(question, "reveal", False))
@@ -347,39 +366,40 @@ def judge_question(question: Any, check: Any, probe: Probe | None, snapshot: Sna
                               message=message, hint=hint, revealed=revealed, picture=picture)
 
     if tampered is not None:
-        return result("tampered", tampered)
+        return False, result("tampered", tampered)
     if probe is None or snapshot is None:
-        return result("tampered", "the answer cell of this question is not in the notebook")
+        return False, result("tampered", "the answer cell of this question is not in the notebook")
     by_index = {run.index: run for run in cells}
     first_answer = min(probe.answer_indices, default=probe.cell_index)
     host = next((run for run in cells if run.cause == "host" and run.index < first_answer), None)
     if host is not None:
-        return result("error", f"not graded: {host.detail}; the instructor will grade it again")
+        return False, result("error",
+                             f"not graded: {host.detail}; the instructor will grade it again")
     answer_runs = [by_index[i] for i in probe.answer_indices if i in by_index]
     for run in answer_runs:
         if run.status == "timeout":
-            return result("timeout", f"your answer cell did not finish: {run.detail}")
+            return False, result("timeout", f"your answer cell did not finish: {run.detail}")
         if run.status == "kernel_died":
-            return result("kernel_died", run.detail)
+            return False, result("kernel_died", run.detail)
         if run.status == "not_run":
             status: QuestionStatus = "timeout" if run.cause == "timeout" else "kernel_died"
-            return result(status, f"your answer cell never ran: {run.detail}")
+            return False, result(status, f"your answer cell never ran: {run.detail}")
     probe_run = by_index.get(probe.cell_index)
     if probe_run is not None and probe_run.status in ("not_run", "kernel_died", "timeout"):
         died = probe_run.status == "kernel_died" or probe_run.cause == "kernel_died"
-        return result("kernel_died" if died else "timeout",
+        return False, result("kernel_died" if died else "timeout",
                       f"the answer could not be read: {probe_run.detail}")
     for run in answer_runs:
         if run.status == "error":
-            return result("error", f"your answer cell raised {run.detail}")
+            return False, result("error", f"your answer cell raised {run.detail}")
     if probe_run is not None and probe_run.status == "error":
-        return result("tampered", "the grader's own cell after your answer failed "
+        return False, result("tampered", "the grader's own cell after your answer failed "
                                   f"({probe_run.detail}); the notebook interfered with the grader")
     if snapshot.problem:
-        return result("tampered", snapshot.problem)
+        return False, result("tampered", snapshot.problem)
     encoded = [snapshot.values.get(name, MISSING_PAYLOAD) for name in question.answers]
     if all(is_missing(obj) for obj in encoded):
-        return result("missing", "not answered: " + ", ".join(
+        return False, result("missing", "not answered: " + ", ".join(
             f"{name} is still ..." for name in question.answers))
     locus = question.kind == "locus"
     wants = _read_references(question, check, refs, references)
@@ -388,13 +408,13 @@ def judge_question(question: Any, check: Any, probe: Probe | None, snapshot: Sna
                             budget=budget if budget is not None else Budget(JUDGE_SECONDS, 1),
                             context=f"{context or 'a submission'}, question {question.id}")
     if verdict.error:
-        return result("error", verdict.error)
+        return True, result("error", verdict.error)
     fractions = list(verdict.fractions)
     mean = sum(fractions) / len(fractions)
     picture = None
     if locus:
         picture = _locus_picture(question, [Curve(x, y) for x, y in verdict.curves], refs)
-    return result(question_status(fractions), "; ".join(verdict.messages),
+    return True, result(question_status(fractions), "; ".join(verdict.messages),
                   points=round(max_points * mean, 6), picture=picture)
 
 

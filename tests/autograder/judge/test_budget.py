@@ -102,3 +102,26 @@ def test_a_hung_first_answer_is_an_error_and_the_answers_after_it_still_earn_the
     assert verdicts[0].fractions == ()
     assert [v.error for v in verdicts[1:]] == [""] * 6
     assert [v.fractions for v in verdicts[1:]] == [(1.0,)] * 6
+
+
+@pytest.mark.parametrize("tampered, values, status", [
+    (None, {}, "missing"),
+    ("the answer cell was edited", {}, "tampered"),
+])
+def test_a_question_that_ends_before_judging_gives_its_reserve_back(tampered, values, status):
+    from types import SimpleNamespace
+
+    from rootlocus_grader.execute.extract import Snapshot
+    from rootlocus_grader.prepare.sanitize import Probe
+    from rootlocus_grader.run.pipeline import judge_question
+
+    question = SimpleNamespace(id="q1", points=1, answers=("x",), kind="number", hint="",
+                               reveal=False)
+    probe = Probe(question_id="q1", names=("x",), cell_id="grader-q1", cell_index=3,
+                  answer_indices=(2,))
+    budget = Budget(JUDGE_SECONDS, 3)
+    result = judge_question(question, build("number", {}), probe, Snapshot("q1", values), [],
+                            {"x": 0.5}, tampered, budget=budget)
+    assert result.status == status
+    # two questions left: the next may use all but the reserve of the one after it
+    assert budget.share() == pytest.approx(JUDGE_SECONDS - RESERVE_SECONDS)
