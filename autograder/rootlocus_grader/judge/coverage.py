@@ -41,7 +41,7 @@ length of the branch between them measured relative to |s|), draw the branch bet
 an honest sampling steps a few percent of |s| at a time, a sampling that leaves out a loop or
 a stretch leaves a gap of about |s| or more."""
 
-LOCUS_GAIN_GAP = 0.1
+LOCUS_GAIN_GAP = 0.2
 """Two marks on one branch whose gains differ by at most this many decades (a factor of
 1.26) draw the branch between them, whatever its length: where the roots move fastest,
 next to a point where branches meet, any sampling of the gain leaves long steps, and at ten

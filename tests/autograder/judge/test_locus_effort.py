@@ -2,10 +2,12 @@
 
 For every locus question of every lesson, the open loop is read from the lesson's solution
 notebook, executed through the grader's own path (``run_solution``). Honest answers are that
-locus sampled at 10 to 320 gains per decade, on logarithmic and linear gain grids, with and
-without the event gains the course library finds (breakaway and crossing gains), given as the
-question's gains and roots and drawn as figures (one line per branch, or all roots as one
-scatter). A denser sampling never earns less; the sampling the text asks for earns full marks.
+locus sampled at 10 to 320 gains per decade on grids that do not refine each other (10, 15,
+20, 30, 40, 60, 80, 120, 160, 240 and 320 per decade), logarithmic and linear, aligned on
+round gains, shifted by a random offset, and with every gain jittered; with and without the
+event gains the course library finds (breakaway and crossing gains); given as the question's
+gains and roots and drawn as figures (one line per branch, or all roots as one scatter). A
+denser sampling never earns less; the sampling the text asks for earns full marks.
 """
 
 from __future__ import annotations
@@ -36,12 +38,23 @@ TEXT_ASKS = {
 }
 """What each locus exercise's text asks a student to sample (read from the texts)."""
 
-DENSITIES = (10, 20, 40, 80, 160, 320)
-"""Gains per decade tried, in order of effort: each grid refines the one before it (it holds
-all of its gains and one more between each two), as a student who samples more does. Between
-grids that do not refine each other (30 and 40 per decade) the gains fall at other places
-relative to a break-in point, where the roots move fastest, and a branch covered by one
-sampling may be missed by the other."""
+DENSITIES = (10, 15, 20, 30, 40, 60, 80, 120, 160, 240, 320)
+"""Gains per decade tried, in order of effort. Most of these grids do not refine each other
+(30 and 40 per decade share only the round gains), so the gains fall at other places relative
+to a break-in point, where the roots move fastest."""
+
+PLACEMENTS = {
+    # name: (offset of the grid, in steps; jitter of each gain, in steps), drawn per name
+    "aligned": (False, 0.0),
+    "offset": (True, 0.0),
+    "jittered": (True, 0.3),
+}
+"""Where the gains of a logarithmic grid fall: on round gains, shifted by one random offset
+(the same for every density of a curve), or shifted and each gain moved at random by up to 0.3
+of a step in log |k|. Linear grids are tried aligned (0, then steps of k_max / count): shifted,
+a linear grid's first gain after 0 falls anywhere in its first step, so a sparser grid can
+start nearer the open-loop poles than a denser one and draw more of the branches leaving
+them, a difference in what is drawn rather than in where the judge looks."""
 
 
 @pytest.fixture(scope="module")
@@ -74,13 +87,18 @@ def _event_gains(num, den, sign) -> np.ndarray:
     return np.abs(np.asarray(data.event_gains, dtype=float))
 
 
-def _gains(grid: str, low: float, high: float, density: float, events: np.ndarray) -> np.ndarray:
+def _gains(grid: str, low: float, high: float, density: float, events: np.ndarray,
+           offset: float = 0.0, jitter: float = 0.0,
+           rng: np.random.Generator | None = None) -> np.ndarray:
     decades = round(float(np.log10(high / low)))
     count = int(round(density * decades)) + 1
+    steps = np.arange(count) + offset
+    if jitter:
+        steps = steps + (rng or np.random.default_rng(0)).uniform(-jitter, jitter, count)
     if grid == "log":
-        magnitudes = np.logspace(np.log10(low), np.log10(low) + decades, count)
+        magnitudes = 10.0 ** (np.log10(low) + steps / density)
     else:
-        magnitudes = np.linspace(0.0, high, count)
+        magnitudes = np.clip(steps, 0.0, None) * high / (count - 1)
     return np.unique(np.concatenate([[0.0], magnitudes, events]))
 
 
@@ -120,20 +138,26 @@ def test_locus_credit_never_falls_with_denser_honest_sampling(solutions, name, q
     low, high, _, _ = TEXT_ASKS[(name, question_id)]
     sign = question.sign
     events = _event_gains(num, den, sign)
-    curves: dict[tuple[str, bool, str], list[float]] = {}
+    rng = np.random.default_rng(sum(map(ord, name + question_id)))
+    curves: dict[tuple[str, str, bool, str], list[float]] = {}
     for grid in ("log", "linear"):
-        for with_events in (False, True):
-            for density in DENSITIES:
-                gains = sign * _gains(grid, low, high, density,
-                                      events if with_events else np.array([]))
-                roots = _roots(num, den, gains)
-                for form, answer in _answers(question, gains, roots).items():
-                    curves.setdefault((grid, with_events, form), []).append(
-                        _credit(question, num, den, answer))
+        for placement, (shifted, jitter) in PLACEMENTS.items():
+            if grid == "linear" and placement != "aligned":
+                continue                # see PLACEMENTS: a shifted linear grid moves its start
+            offset = float(rng.uniform(0.0, 1.0)) if shifted else 0.0
+            for with_events in (False, True):
+                for density in DENSITIES:
+                    gains = sign * _gains(grid, low, high, density,
+                                          events if with_events else np.array([]),
+                                          offset, jitter, rng)
+                    roots = _roots(num, den, gains)
+                    for form, answer in _answers(question, gains, roots).items():
+                        curves.setdefault((grid, placement, with_events, form), []).append(
+                            _credit(question, num, den, answer))
     falls = {key: credits for key, credits in curves.items()
              if any(b < a for a, b in zip(credits, credits[1:]))}
     assert falls == {}, f"credit by density {DENSITIES}: {falls}"
-    log_full = [credits[-1] for (grid, _, _), credits in curves.items() if grid == "log"]
+    log_full = [credits[-1] for (grid, *_), credits in curves.items() if grid == "log"]
     assert log_full == [1.0] * len(log_full), curves
 
 
@@ -173,14 +197,20 @@ def test_a_few_points_earn_nothing_half_the_branches_half_and_all_of_them_full(
 
 
 @pytest.mark.kernel
-@pytest.mark.parametrize("densities", [(30, 40), (20, 30, 40, 50)])
-def test_lesson2_q11_sparse_sweeps_earn_no_less_when_denser(solutions, densities):
-    """The case once reported: 30 gains per decade passed and 40 failed."""
-    name, question_id = "02_evans_rules.ipynb", "q11"
+@pytest.mark.parametrize("name, question_id, densities", [
+    ("02_evans_rules.ipynb", "q11", (20, 30, 40, 50)),
+    ("06_designing_to_requirements.ipynb", "q5", (30, 40)),
+])
+def test_the_sparse_log_sweeps_once_reported_earn_full_marks(solutions, name, question_id,
+                                                             densities):
+    """The cases once reported: lesson 2's q11 passed at 30 gains per decade and failed at 40,
+    lesson 6's q5 drew 3 of its 4 branches at 30 and 2 at 40. Ten or more logarithmically
+    spaced gains per decade draw every branch of these loci."""
     question, num, den = _system(solutions, name, question_id)
+    low, high, _, _ = TEXT_ASKS[(name, question_id)]
     credits = []
     for density in densities:
-        gains = _gains("log", 1e-4, 1e4, density, np.array([]))
+        gains = question.sign * _gains("log", low, high, density, np.array([]))
         credits.append(_credit(question, num, den, {"gains": gains,
                                                      "roots": _roots(num, den, gains)}))
-    assert credits == sorted(credits) and credits[-1] < 1.0, credits
+    assert credits == [1.0] * len(densities), credits
