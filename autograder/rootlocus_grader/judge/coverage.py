@@ -43,10 +43,13 @@ a stretch leaves a gap of about |s| or more."""
 
 LOCUS_GAIN_GAP = 0.2
 """Two marks on one branch whose gains differ by at most this many decades (a factor of
-1.26) draw the branch between them, whatever its length: where the roots move fastest,
-next to a point where branches meet, any sampling of the gain leaves long steps, and at ten
-or more gains per decade they are drawn. The gain of a mark is the gain of the true locus
-where it lies (a figure carries no gains), so this, too, is independent of placement."""
+1.58) draw the branch between them, whatever its length: where the roots move fastest, next
+to a point where branches meet, any sampling of the gain leaves long steps, and a sampling
+uniform in log |k| at ten or more gains per decade (each gain moved by up to a third of a
+step, even) never leaves a wider one. The gain of a mark is the gain of the true locus where
+it lies (a figure carries no gains), so this, too, is independent of placement. A stretch
+of the locus passed in less than this factor of gain but missing from a drawing (a loop
+left out between two points on either side of it) is taken as drawn."""
 
 LOCUS_RUN_TOLERANCE = 0.25
 """A straight run is a stretch of a branch lying within this share of the tolerance of the
