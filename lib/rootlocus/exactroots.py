@@ -308,6 +308,9 @@ def _factor(coefficients: list[int]) -> list[tuple[tuple[int, ...], int]]:
 @functools.lru_cache(maxsize=4096)
 def _isolated(factor: tuple[int, ...]) -> tuple[ExactRoot, ...]:
     """The roots of an irreducible integer polynomial in sympy's index order."""
+    if len(factor) <= 3:
+        return tuple(ExactRoot(factor=factor, index=i, scale=1, value=v, is_real=real)
+                     for i, (v, real) in enumerate(_low_degree_values(factor)))
     balls = [ball for ball, _ in flint.fmpz_poly(list(factor[::-1])).complex_roots()]
     reals = sorted((b for b in balls if b.imag.is_zero()), key=lambda b: float(b.real.mid()))
     uppers = [b for b in balls if b.imag > 0]
@@ -322,6 +325,29 @@ def _isolated(factor: tuple[int, ...]) -> tuple[ExactRoot, ...]:
         values += [(value.conjugate(), False), (value, False)]
     return tuple(ExactRoot(factor=factor, index=i, scale=1, value=v, is_real=real)
                  for i, (v, real) in enumerate(values))
+
+
+def _low_degree_values(factor: tuple[int, ...]) -> list[tuple[complex, bool]]:
+    """Values and realness of the roots of an irreducible linear or quadratic, in sympy's order.
+
+    A linear factor a x + b has the root -b/a; a quadratic a x**2 + b x + c (a > 0, its
+    discriminant D not a square) has (-b -/+ sqrt(D))/(2 a), smaller first, when D > 0, and
+    otherwise the pair below and above the real axis, in that order. The square root is taken
+    in integers to far more bits than a double holds, so each value is the rational nearest to
+    the root, rounded once.
+    """
+    if len(factor) == 2:
+        a, b = factor
+        return [(complex(float(Fraction(-b, a)), 0.0), True)]
+    a, b, c = factor
+    discriminant = b * b - 4 * a * c
+    bits = 128 + a.bit_length() + abs(b).bit_length() + abs(c).bit_length()
+    root = Fraction(math.isqrt(abs(discriminant) << (2 * bits)), 1 << bits)  # sqrt(|D|), floor
+    if discriminant > 0:
+        return [(complex(float((-b - root) / (2 * a)), 0.0), True),
+                (complex(float((-b + root) / (2 * a)), 0.0), True)]
+    real, imag = float(Fraction(-b, 2 * a)), float(root / (2 * a))
+    return [(complex(real, -imag), False), (complex(real, imag), False)]
 
 
 def _on_imaginary_axis(factor: tuple[int, ...], uppers: list[flint.acb]) -> frozenset[int]:
@@ -398,18 +424,98 @@ def _sympy_ordered_uppers(factor: tuple[int, ...], uppers: list[complex]) -> lis
 
 
 # ---------------------------------------------------------------------- sympy numbers
+def radical(rational: Fraction, coefficient: Fraction, radicand: int) -> sympy.Expr:
+    """``rational + coefficient * sqrt(radicand)`` as sympy evaluates it, built much faster.
+
+    sympy's evaluation factors the radicand and combines the powers of the numbers in the
+    product, which costs far more than the result: with radicand = k**2 f, f square-free, it is
+    a rational plus a product of the rational k coefficient, ``I`` when f < 0 and ``f**(1/2)``.
+    That form is built directly when |radicand| is below :data:`FAST_RADICAND_BOUND` (sympy's
+    trial division then factors it completely, so its form is this one); beyond, sympy
+    evaluates it.
+
+    Parameters
+    ----------
+    rational, coefficient
+        Rationals (``int`` or ``Fraction``).
+    radicand
+        An integer.
+
+    Examples
+    --------
+    >>> radical(Fraction(1, 2), Fraction(-1, 2), 20)
+    1/2 - sqrt(5)
+    >>> radical(Fraction(-1), Fraction(1, 2), -12) == -1 + sympy.sqrt(-12) / 2
+    True
+    """
+    rational, coefficient = Fraction(rational), Fraction(coefficient)
+    if abs(radicand) >= FAST_RADICAND_BOUND:
+        return _sympy_rational(rational) + _sympy_rational(coefficient) * sympy.sqrt(
+            sympy.Integer(radicand))
+    square = _square_part(abs(radicand))
+    free = radicand // (square * square)
+    coefficient *= square
+    if free in (0, 1) or coefficient == 0:
+        return _sympy_rational(rational + coefficient * free)
+    if free == -1:
+        factors: list[sympy.Expr] = [sympy.I]
+    elif free < 0:
+        factors = [sympy.I, _half_power(-free)]
+    else:
+        factors = [_half_power(free)]
+    if coefficient != 1:
+        factors.insert(0, _sympy_rational(coefficient))
+    term = factors[0] if len(factors) == 1 else sympy.Mul(*factors, evaluate=False)
+    if rational == 0:
+        return term
+    return sympy.Add(_sympy_rational(rational), term, evaluate=False)
+
+
+#: Radicands below this in magnitude get their square factors from :func:`radical`'s own trial
+#: division (at most 2**9 steps); sympy's trial division to 2**15 factors them completely too.
+FAST_RADICAND_BOUND: int = 2**18
+
+
+def _square_part(value: int) -> int:
+    """The largest k with k**2 dividing ``value`` > 0 (trial division, for small values)."""
+    k, rest, p = 1, value, 2
+    while p * p <= rest:
+        while rest % (p * p) == 0:
+            rest //= p * p
+            k *= p
+        if rest % p == 0:
+            rest //= p  # an odd power of p: the one left is no square's
+        p += 1 if p == 2 else 2
+    return k
+
+
+def _half_power(base: int) -> sympy.Expr:
+    return sympy.Pow(sympy.Integer(base), sympy.S.Half, evaluate=False)
+
+
+def _sympy_rational(value: Fraction) -> sympy.Rational:
+    return sympy.Rational(value.numerator, value.denominator)
+
+
 def _factor_root_expr(factor: tuple[int, ...], index: int) -> sympy.Expr:
     """Root ``index`` of an irreducible factor as sympy's ``_postprocess_root`` writes it."""
     degree = len(factor) - 1
     if degree == 1:
         return sympy.Rational(-factor[1], factor[0])
     if degree == 2:
+        # (-b -/+ sqrt(b**2 - 4 a c))/(2 a); with b = 0 sympy writes -/+ sqrt(-c/a), which is
+        # (-/+ 1/a) sqrt(-a c) once simplified. sympy applies factor_terms to the sum, which
+        # leaves a rational times a square root as it is.
         a, b, c = factor
+        sign = 1 if index == 1 else -1
+        if max(abs(a * c), abs(b * b - 4 * a * c)) < FAST_RADICAND_BOUND:
+            if b == 0:
+                return radical(0, Fraction(sign, a), -a * c)
+            return radical(Fraction(-b, 2 * a), Fraction(sign, 2 * a), b * b - 4 * a * c)
         if b == 0:
             half = sympy.sqrt(sympy.Rational(-c, a))
             return (-half, half)[index]
         shift = sympy.Rational(-b, 2 * a)
-        # sympy applies factor_terms to this, which leaves a rational times a square root as it is
         half = sympy.sqrt(sympy.Integer(b * b - 4 * a * c)) / (2 * a)
         return (shift - half, shift + half)[index]
     poly = _pure_poly(factor)
@@ -430,5 +536,5 @@ def _private_new_known() -> bool:
     return sympy_version_in_range(sympy.__version__) and hasattr(sympy.CRootOf, "_new")
 
 
-__all__ = ["ExactRoot", "SYMPY_NEW_VERSIONS", "clear_cache", "crootof_value", "is_real_root",
-           "polynomial_roots", "sympy_version_in_range", "x"]
+__all__ = ["ExactRoot", "FAST_RADICAND_BOUND", "SYMPY_NEW_VERSIONS", "clear_cache", "crootof_value",
+           "is_real_root", "polynomial_roots", "radical", "sympy_version_in_range", "x"]
