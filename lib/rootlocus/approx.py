@@ -68,7 +68,9 @@ def numeric(value: Any) -> float | complex:
     """
     if isinstance(value, (bool, str, bytes)) or value is None:
         raise InvalidRootError(f"{value!r} is not a number; numeric() takes a sympy or Python number")
-    if isinstance(value, sympy.Basic):
+    if isinstance(value, sympy.CRootOf):  # the commonest exact number, and it holds no symbol
+        result = crootof_value(value)
+    elif isinstance(value, sympy.Basic):
         if not isinstance(value, sympy.Expr):
             raise InvalidRootError(f"{value!r} is not a number; numeric() takes a sympy number")
         if value.free_symbols:

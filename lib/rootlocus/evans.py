@@ -45,6 +45,7 @@ Examples
 from __future__ import annotations
 
 import cmath
+import functools
 import math
 import numbers
 from collections.abc import Sequence
@@ -66,7 +67,7 @@ from .errors import (
     SymbolicCoefficientsError,
     UndefinedGainError,
 )
-from .exactroots import ExactRoot, is_real_root, polynomial_roots
+from .exactroots import FAST_RADICAND_BOUND, ExactRoot, is_real_root, polynomial_roots, radical
 from .openloop import OpenLoop
 from .symbols import s
 
@@ -178,7 +179,9 @@ def evans_rules(openloop: OpenLoop) -> EvansRules:
     Returns
     -------
     EvansRules
-        An immutable value; its parts are computed on first use.
+        An immutable value; its parts are computed on first use. The rules of the last
+        :data:`RULES_CACHE_SIZE` loops are remembered: asking again for an equal loop's rules
+        gives the same value, computed once.
 
     Examples
     --------
@@ -192,8 +195,28 @@ def evans_rules(openloop: OpenLoop) -> EvansRules:
     if not isinstance(openloop, OpenLoop):
         raise NotOpenLoopError(f"evans_rules takes an OpenLoop, not {type(openloop).__name__}; "
                                "build one with OpenLoop(num=..., den=...)")
+    return _remembered_rules(openloop)
+
+
+#: How many loops' rules :func:`evans_rules` remembers (a lesson's rules and its figures ask
+#: for the same loop's rules; the rules compute each part once, on first use).
+RULES_CACHE_SIZE: int = 128
+
+
+@functools.lru_cache(maxsize=RULES_CACHE_SIZE)
+def _remembered_rules(openloop: OpenLoop) -> EvansRules:
     check_not_degenerate(openloop)
     return EvansRules(openloop)
+
+
+def clear_rules_cache() -> None:
+    """Forget the rules :func:`evans_rules` remembers (for benchmarks that must start cold).
+
+    Examples
+    --------
+    >>> clear_rules_cache()
+    """
+    _remembered_rules.cache_clear()
 
 
 def check_not_degenerate(openloop: OpenLoop) -> None:
@@ -266,9 +289,9 @@ class EvansRules:
         >>> evans_rules(OpenLoop(num=1, den=s + 0.5)).kind
         'float'
         """
-        if not self.openloop.is_numeric:
-            return "symbolic"
         coefficients = self.openloop.num_coeffs + self.openloop.den_coeffs
+        if not all(c.is_number for c in coefficients):  # a symbol other than s (never s itself)
+            return "symbolic"
         return "exact" if all(c.is_Rational for c in coefficients) else "float"
 
     def _require_numbers(self, what: str) -> None:
@@ -794,14 +817,14 @@ class _ExactLoop:
 
     @classmethod
     def build(cls, den: sympy.Poly, num: sympy.Poly) -> _ExactLoop:
-        common = sympy.gcd(den, num)
+        den_q, num_q, common = _rational_polys(den, num)
         if common.degree() > 0:
-            den1, num1 = den.quo(common), num.quo(common)
-            poles, zeros, fixed = _exact_roots(den), _exact_roots(num), _exact_roots(common)
+            den1, num1 = den_q // common, num_q // common
+            poles, zeros, fixed = _exact_roots(den_q), _exact_roots(num_q), _exact_roots(common)
             moving_pole_roots, moving_zero_roots = _exact_roots(den1), _exact_roots(num1)
         else:
-            den1, num1 = den, num
-            poles, zeros, fixed = _exact_roots(den), _exact_roots(num), ()
+            den1, num1 = den_q, num_q
+            poles, zeros, fixed = _exact_roots(den_q), _exact_roots(num_q), ()
             moving_pole_roots, moving_zero_roots = poles, zeros
         moving = _grouped(moving_pole_roots) + _grouped(moving_zero_roots)
         real_points = sorted(((r, m) for r, m in moving if r.is_real),
@@ -827,16 +850,35 @@ class _ExactLoop:
         )
 
 
-def _fractions(poly: sympy.Poly) -> list[Fraction]:
+def _rational_polys(den: sympy.Poly, num: sympy.Poly) -> tuple[flint.fmpq_poly, flint.fmpq_poly,
+                                                                flint.fmpq_poly]:
+    """d and n as FLINT polynomials, and their gcd normalised as ``sympy.gcd`` normalises it.
+
+    Over the integers (both polynomials in ``ZZ``) that is the gcd with the gcd of the
+    contents and a positive leading coefficient; otherwise the monic gcd. d and n divided by
+    it are then the quotients sympy's ``quo`` gives, coefficient for coefficient.
+    """
+    den_coeffs, num_coeffs = _fractions(den), _fractions(num)
+    den_q, num_q = _fmpq_poly(den_coeffs[::-1]), _fmpq_poly(num_coeffs[::-1])
+    if all(c.denominator == 1 for c in den_coeffs + num_coeffs):
+        common = flint.fmpz_poly([int(c) for c in den_coeffs[::-1]]).gcd(
+            flint.fmpz_poly([int(c) for c in num_coeffs[::-1]]))
+        return den_q, num_q, flint.fmpq_poly(common)
+    return den_q, num_q, den_q.gcd(num_q)
+
+
+def _fractions(poly: sympy.Poly | flint.fmpq_poly) -> list[Fraction]:
     """The coefficients of a rational polynomial, highest power first, as Fractions."""
+    if isinstance(poly, flint.fmpq_poly):
+        return _from_fmpq(poly)
     return [Fraction(int(c.p), int(c.q)) for c in poly.all_coeffs()]
 
 
-def _exact_roots(poly: sympy.Poly) -> tuple[ExactRoot, ...]:
+def _exact_roots(poly: flint.fmpq_poly) -> tuple[ExactRoot, ...]:
     """All roots of a rational polynomial, repeated by multiplicity; real first, increasing."""
     if poly.degree() <= 0:
         return ()
-    return polynomial_roots(_fractions(poly))
+    return polynomial_roots(_from_fmpq(poly))
 
 
 def _exprs(roots: Sequence[ExactRoot]) -> tuple[sympy.Expr, ...]:
@@ -905,11 +947,13 @@ def _rational(value: Fraction) -> sympy.Rational:
     return sympy.Rational(value.numerator, value.denominator)
 
 
-def _gain_at(root: ExactRoot, top: Sequence[Fraction], bottom: Sequence[Fraction]) -> sympy.Expr:
+def _gain_at(root: ExactRoot, top: Sequence[Fraction], bottom: Sequence[Fraction],
+             known: dict[tuple[tuple[int, ...], int], list[ExactRoot]]) -> sympy.Expr:
     """-top(r)/bottom(r) at a real root r, as an exact sympy number.
 
     Rational and quadratic roots give P + Q sqrt(D) from exact field arithmetic; other roots
-    give the root of the gain's minimal polynomial (see :func:`_algebraic_gain`).
+    give the root of the gain's minimal polynomial (see :func:`_algebraic_gain`, and there
+    for ``known``).
     """
     if root.degree == 1:
         point = Fraction(-root.factor[1] * root.scale, root.factor[0])
@@ -917,20 +961,32 @@ def _gain_at(root: ExactRoot, top: Sequence[Fraction], bottom: Sequence[Fraction
     if root.degree == 2:
         p, q, d = _quadratic_parts(root)
         big_p, big_q = _quadratic_ratio(top, bottom, p, q, d)
-        return -_rational(big_p) - _rational(big_q) * sympy.sqrt(sympy.Integer(d))
+        return radical(-big_p, -big_q, d)
     point = root.value
     value = -_horner([float(c) for c in top], point) / _horner([float(c) for c in bottom], point)
-    return _algebraic_gain(root, top, bottom, complex(value).real)
+    return _algebraic_gain(root, top, bottom, complex(value).real, known)
 
 
 def _algebraic_gain(root: ExactRoot, top: Sequence[Fraction], bottom: Sequence[Fraction],
-                    value: float) -> sympy.Expr:
+                    value: float,
+                    known: dict[tuple[tuple[int, ...], int], list[ExactRoot]]) -> sympy.Expr:
     """-top(r)/bottom(r), a real number, as the root of its minimal polynomial nearest ``value``.
 
     With r = scale rho and f(rho) = 0 (f irreducible), the gain is h(rho) for the polynomial
     h = -top(scale y) bottom(scale y)**-1 mod f; its minimal polynomial is that of the matrix
-    of multiplication by h in Q[y]/f. ``value`` is the gain to double precision.
+    of multiplication by h in Q[y]/f. ``value`` is the gain to double precision. The gains at
+    the conjugate roots of f share that polynomial: ``known`` holds its real roots by (f, scale)
+    for one pair top, bottom.
     """
+    key = (root.factor, root.scale)
+    if key not in known:
+        known[key] = _real_gain_candidates(root, top, bottom)
+    return min(known[key], key=lambda g: abs(g.value.real - value)).expr
+
+
+def _real_gain_candidates(root: ExactRoot, top: Sequence[Fraction],
+                          bottom: Sequence[Fraction]) -> list[ExactRoot]:
+    """The real roots of the minimal polynomial of -top(r)/bottom(r) (see _algebraic_gain)."""
     f = flint.fmpq_poly(list(root.factor[::-1]))
     degree = f.degree()
 
@@ -946,22 +1002,21 @@ def _algebraic_gain(root: ExactRoot, top: Sequence[Fraction], bottom: Sequence[F
         power = (power * flint.fmpq_poly([0, 1])) % f
     matrix = flint.fmpq_mat(degree, degree, [columns[j][i] for i in range(degree)
                                               for j in range(degree)])
-    candidates = [g for g in polynomial_roots(_from_fmpq(matrix.minpoly())) if g.is_real]
-    return min(candidates, key=lambda g: abs(g.value.real - value)).expr
+    return [g for g in polynomial_roots(_from_fmpq(matrix.minpoly())) if g.is_real]
 
 
-def _exact_breakaways(den: sympy.Poly, num: sympy.Poly, den_coeffs: list[Fraction],
+def _exact_breakaways(den: flint.fmpq_poly, num: flint.fmpq_poly, den_coeffs: list[Fraction],
                       num_coeffs: list[Fraction]) -> list[tuple[BreakawayPoint, float]]:
     """Breakaway points with the double-precision value of each gain, sorted by gain."""
-    candidate = num * den.diff(s) - num.diff(s) * den
-    if candidate.is_zero:
+    candidate = num * den.derivative() - num.derivative() * den
+    if candidate.is_zero():
         return []
     both = den * num
     while True:  # remove every root shared with d or n (repeated poles and zeros)
-        shared = sympy.gcd(candidate, both)
+        shared = candidate.gcd(both)
         if shared.degree() <= 0:
             break
-        candidate = candidate.quo(shared)
+        candidate = candidate // shared
     found: list[tuple[BreakawayPoint, float, tuple[int, float, float]]] = []
     den_array = np.array([float(c) for c in den_coeffs])
     num_array = np.array([float(c) for c in num_coeffs])
@@ -970,11 +1025,12 @@ def _exact_breakaways(den: sympy.Poly, num: sympy.Poly, den_coeffs: list[Fractio
         value = complex(-np.polyval(den_array, point) / np.polyval(num_array, point))
         return None if abs(value.imag) > _GAIN_IMAG_RTOL * max(abs(value), 1e-300) else value
 
-    _, factors = candidate.sqf_list()
+    known: dict[tuple[tuple[int, ...], int], list[ExactRoot]] = {}
+    _, factors = candidate.factor_squarefree()
     for factor, order in factors:
         if factor.degree() <= 0:
             continue
-        roots = polynomial_roots(_fractions(factor))
+        roots = polynomial_roots(_from_fmpq(factor))
         # Complex roots count only if one of them has a real gain (rare).
         if not any(real_gain(r.value) is not None for r in roots if not r.is_real):
             roots = tuple(r for r in roots if r.is_real)
@@ -983,9 +1039,9 @@ def _exact_breakaways(den: sympy.Poly, num: sympy.Poly, den_coeffs: list[Fractio
             if value is None:
                 continue
             if root.is_real:
-                gain = _gain_at(root, den_coeffs, num_coeffs)
+                gain = _gain_at(root, den_coeffs, num_coeffs, known)
             else:
-                gain = _algebraic_gain(root, den_coeffs, num_coeffs, value.real)
+                gain = _algebraic_gain(root, den_coeffs, num_coeffs, value.real, known)
             found.append((BreakawayPoint(s=root.expr, gain=gain, multiplicity=order + 1),
                           value.real, _value_key(root.value, root.is_real)))
     found.sort(key=lambda item: (item[1], *item[2]))
@@ -1067,13 +1123,14 @@ def _exact_crossings(den: Sequence[Fraction],
     top_array = np.array([float(c) for c in top])
     bottom_array = np.array([float(c) for c in bottom])
     seen: set[tuple[tuple[int, ...], int, int]] = set()
+    known: dict[tuple[tuple[int, ...], int], list[ExactRoot]] = {}
     for root in polynomial_roots(_from_fmpq(reduced)):
         key = (root.factor, root.index, root.scale)
         if not root.is_real or key in seen or root.value.real <= 0:
             continue
         seen.add(key)
         value = root.value.real
-        gain = _gain_at(root, top, bottom)
+        gain = _gain_at(root, top, bottom, known)
         gain_value = float(-np.polyval(top_array, value) / np.polyval(bottom_array, value))
         crossings.append((AxisCrossing(omega=_exact_sqrt(root), gain=gain), gain_value,
                           math.sqrt(value)))
@@ -1094,9 +1151,22 @@ def _exact_sqrt(root: ExactRoot) -> sympy.Expr:
     if root.degree == 2:
         p, q, d = _quadratic_parts(root)
         common = math.lcm(p.denominator, q.denominator)
+        if p != 0 and abs(d) < FAST_RADICAND_BOUND and (common > 1 or root.scale == 1):
+            # p + q sqrt(d) is then a sum sympy takes the square root of without evaluating
+            # anything, and sqrt(L) = k sqrt(f) a number it multiplies in front: build the
+            # product as sympy's evaluation leaves it
+            half = sympy.Pow(radical(p * common, q * common, d), sympy.S.Half, evaluate=False)
+            if common == 1:
+                return half
+            k, f = _square_free(common)
+            roots = [half] if f == 1 else [radical(0, 1, f), half]
+            return sympy.Mul(sympy.Rational(k, common), *roots, evaluate=False)
         if common > 1:
-            inner = sympy.Integer(int(p * common)) + sympy.Integer(int(q * common)) * sympy.sqrt(d)
-            return sympy.sqrt(common) * sympy.sqrt(inner) / common
+            inner = radical(p * common, q * common, d)
+            return radical(0, 1, common) * sympy.sqrt(inner) / common
+    if root.degree == 1:
+        value = Fraction(-root.factor[1] * root.scale, root.factor[0])
+        return radical(0, Fraction(1, value.denominator), value.numerator * value.denominator)
     return sympy.sqrt(root.expr)
 
 # ====================================================================== float backend
@@ -1151,7 +1221,7 @@ class _FloatLoop:
     @cached_property
     def breakaway_points(self) -> tuple[BreakawayPoint, ...]:
         den, num = self.den1, self.num1
-        candidate = _trim(np.polysub(np.polymul(num, np.polyder(den)), np.polymul(np.polyder(num), den)))
+        candidate = _trim(np.polysub(_polymul(num, np.polyder(den)), _polymul(np.polyder(num), den)))
         if candidate.size <= 1:
             return ()
         special = [r for r, _ in self.poles_moving + self.zeros_moving]
@@ -1173,7 +1243,7 @@ class _FloatLoop:
             crossings.append(AxisCrossing(omega=0.0, gain=float(-den[-1] / num[-1])))
         d_re, d_im = _float_jw_parts(den)
         n_re, n_im = _float_jw_parts(num)
-        polynomial = _trim(np.polysub(np.polymul(d_im, n_re), np.polymul(d_re, n_im)))
+        polynomial = _trim(np.polysub(_polymul(d_im, n_re), _polymul(d_re, n_im)))
         if polynomial.size > 1:
             size = 1.0 + max((abs(r) for r, _ in self.poles_moving + self.zeros_moving), default=0.0)
             for root, _ in _float_roots(polynomial):
@@ -1209,6 +1279,26 @@ def _interval(start: Any, end: Any) -> sympy.Interval:
 def _leading(coefficients: np.ndarray) -> int:
     nonzero = np.flatnonzero(coefficients)
     return int(nonzero[0]) if nonzero.size else 0
+
+
+def _polymul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``numpy.polymul`` of two 1-D arrays, without its ``poly1d`` round trip.
+
+    numpy drops the leading zeros of both factors (keeping one zero of an all-zero array) and
+    convolves them; so does this, with the same floating-point operations.
+
+    Examples
+    --------
+    >>> _polymul(np.array([0.0, 1.0, 2.0]), np.array([3.0, 1.0])).tolist()
+    [3.0, 7.0, 2.0]
+    """
+    return np.convolve(_without_leading_zeros(a), _without_leading_zeros(b))
+
+
+def _without_leading_zeros(coefficients: np.ndarray) -> np.ndarray:
+    coefficients = np.atleast_1d(coefficients)
+    nonzero = np.flatnonzero(coefficients)
+    return coefficients[nonzero[0]:] if nonzero.size else np.zeros(1, coefficients.dtype)
 
 
 def _trim(coefficients: np.ndarray) -> np.ndarray:
@@ -1249,6 +1339,8 @@ def _float_roots(coefficients: np.ndarray) -> list[tuple[Root, int]]:
     values = [complex(r) for r in raw]
     groups: list[tuple[complex, int]] = []
     unused = list(range(len(values)))
+    if _all_apart(raw):
+        groups, unused = [(sum([value]) / 1, 1) for value in values], []  # as the loop has them
     while unused:
         first = unused[0]
         by_distance = sorted(unused, key=lambda i: abs(values[i] - values[first]))
@@ -1274,6 +1366,23 @@ def _float_roots(coefficients: np.ndarray) -> list[tuple[Root, int]]:
         raise RuntimeError(  # pragma: no cover - numpy returns conjugate pairs exactly
             f"could not group the roots {values} into conjugate pairs; report this polynomial")
     return sorted(result, key=lambda item: _root_key(item[0]))
+
+
+def _all_apart(roots: np.ndarray) -> bool:
+    """True when no two roots are close enough for :func:`_float_roots` to merge any of them.
+
+    A group of m >= 2 copies is merged only if each is within 100 eps**(1/m) max(1, |mean|)
+    of the mean, so two of its members are within twice that of each other; with M the largest
+    root magnitude, no pair closer than 2 (100 eps**(1/n) max(1, M)) (n roots, m <= n) can be
+    in a merged group. Then every root is a group of its own.
+    """
+    size = roots.size
+    if size < 2:
+        return True
+    bound = 2 * 100 * _EPS ** (1 / size) * max(1.0, float(np.abs(roots).max())) * (1 + 1e-6)
+    gaps = np.abs(roots[:, None] - roots[None, :])
+    gaps[np.diag_indices(size)] = np.inf
+    return bool(gaps.min() > bound)
 
 
 def _is_multiple_root(coefficients: np.ndarray, point: complex, multiplicity: int) -> bool:
@@ -1453,7 +1562,9 @@ __all__ = [
     "AxisCrossing",
     "BreakawayPoint",
     "EvansRules",
+    "RULES_CACHE_SIZE",
     "check_not_degenerate",
+    "clear_rules_cache",
     "evans_rules",
     "omega",
 ]
