@@ -20,7 +20,6 @@ Examples
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from .errors import DegenerateLocusError
 
@@ -170,8 +169,11 @@ def pair_permutations(before: np.ndarray, after: np.ndarray) -> np.ndarray:
         distance = np.abs(after[:, None, :] - before[:, :, None])
         choice = distance.argmin(axis=2)
         ambiguous = np.flatnonzero((np.sort(choice, axis=1) != np.arange(order)).any(axis=1))
-        for i in ambiguous:
-            choice[i] = linear_sum_assignment(distance[i] ** 2)[1]
+        if ambiguous.size:
+            from scipy.optimize import linear_sum_assignment  # scipy.optimize takes long to import
+
+            for i in ambiguous:
+                choice[i] = linear_sum_assignment(distance[i] ** 2)[1]
         return choice
     finite_before, finite_after = np.isfinite(before)[:, :, None], np.isfinite(after)[:, None, :]
     both = finite_before & finite_after
@@ -184,8 +186,11 @@ def pair_permutations(before: np.ndarray, after: np.ndarray) -> np.ndarray:
     cost = np.where(both, squared, np.where(finite_before | finite_after, order + 1.0, 0.0))
     choice = np.argmin(cost, axis=2)
     distinct = (np.sort(choice, axis=1) == np.arange(order)).all(axis=1)
-    for i in np.flatnonzero(~distinct):
-        choice[i] = linear_sum_assignment(cost[i])[1]
+    if not distinct.all():
+        from scipy.optimize import linear_sum_assignment
+
+        for i in np.flatnonzero(~distinct):
+            choice[i] = linear_sum_assignment(cost[i])[1]
     return choice
 
 

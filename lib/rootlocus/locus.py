@@ -42,7 +42,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from .errors import (
     DegenerateLocusError,
@@ -395,7 +394,7 @@ def event_gains_of_both_signs(openloop: OpenLoop) -> tuple[tuple[float, ...], tu
     """The event gains for k > 0 and for k < 0 of one loop, remembered for the last 64 loops.
 
     A locus is usually traced for both signs; the rules behind both come from one set of
-    roots. ``event_gains_of_both_signs.cache_clear()`` forgets them (benchmarks do).
+    roots. :func:`clear_cache` forgets them (benchmarks do).
 
     Examples
     --------
@@ -408,6 +407,20 @@ def event_gains_of_both_signs(openloop: OpenLoop) -> tuple[tuple[float, ...], tu
     rules = evans_rules(openloop)
     return (tuple(float(k) for k in rules.event_gains(+1)),
             tuple(float(k) for k in rules.event_gains(-1)))
+
+
+def clear_cache() -> None:
+    """Forget what the tracer remembers of the last loops: event gains, poles and zeros.
+
+    Both signs' loci of one loop share them; a benchmark that must time each call afresh
+    clears them first.
+
+    Examples
+    --------
+    >>> clear_cache()
+    """
+    event_gains_of_both_signs.cache_clear()
+    _scales.cache_clear()
 
 
 def _steps(before: np.ndarray, after: np.ndarray, s_ref: float) -> np.ndarray:
@@ -427,10 +440,14 @@ class _Scales:
     smallest: float
 
 
+@functools.lru_cache(maxsize=64)
 def _scales(openloop: OpenLoop) -> _Scales:
+    """Poles, zeros and the scales of the step metric, shared by both signs' loci of a loop."""
     with np.errstate(all="ignore"):
         poles = np.roots(openloop.den_array).astype(complex)
         zeros = np.roots(openloop.num_array).astype(complex)
+    for array in (poles, zeros):
+        array.flags.writeable = False
     magnitudes = np.abs(np.concatenate([poles, zeros]))
     largest = float(magnitudes.max()) if magnitudes.size else 0.0
     nonzero = magnitudes[magnitudes > 1e-10 * largest] if largest > 0 else magnitudes[:0]
@@ -672,13 +689,19 @@ def _first_done(num: np.ndarray, den: np.ndarray, gains: np.ndarray, scales: _Sc
         for i in np.flatnonzero(done):
             distance = np.abs(scales.zeros[:, None] - roots[i][None, :])
             distance = np.where(np.isfinite(distance), distance, _UNMATCHABLE)
-            rows, cols = linear_sum_assignment(distance)
-            if np.all(distance[rows, cols] <= tolerance[rows]):
+            cols = distance.argmin(axis=1)
+            if np.unique(cols).size < cols.size:
+                # Two zeros share a nearest root: the least total distance needs the solver
+                # (when the nearest roots are distinct, they are that assignment already).
+                from scipy.optimize import linear_sum_assignment  # slow to import: only here
+
+                cols = linear_sum_assignment(distance)[1]
+            if np.all(distance[np.arange(cols.size), cols] <= tolerance):
                 return int(i)
         return gains.size
     hits = np.flatnonzero(done)
     return int(hits[0]) if hits.size else gains.size
 
 
-__all__ = ["LocusData", "MAX_GAINS", "event_gains_of_both_signs", "REACH_FACTOR", "STEP_BOUND", "S_REF_FACTOR",
+__all__ = ["LocusData", "MAX_GAINS", "clear_cache", "event_gains_of_both_signs", "REACH_FACTOR", "STEP_BOUND", "S_REF_FACTOR",
            "relative_steps", "root_locus_map"]
