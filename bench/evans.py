@@ -3,12 +3,14 @@
 Run with ``.venv/bin/python bench/evans.py``. It builds a fixed set of random loops (seed 14,
 degrees 2 to 6 of d(s), small integer coefficients, deg n < deg d), and for each loop times
 every rule that needs roots (poles, zeros, breakaway points, imaginary-axis crossings,
-departure and arrival angles, event gains of both signs) and the conversion of every root to a
-complex number, once on the exact loop and once on the same loop with float coefficients.
-sympy's cache and the cache of isolated roots (:func:`rootlocus.exactroots.clear_cache`) are
-cleared before each exact loop, so no loop profits from an earlier one. Times are the CPU time
-of this process (``time.process_time``), so that other work on a shared machine does not count,
-with the garbage collector off while timing, as ``timeit`` does.
+departure and arrival angles, event gains of both signs) and the conversion of every root and
+gain to a number, on the exact loop and on the same loop with float coefficients, three runs
+each way; the best run counts, both ways alike. sympy's cache and the cache of isolated roots
+(:func:`rootlocus.exactroots.clear_cache`) are cleared before each exact run, and the rules
+that :func:`rootlocus.evans.evans_rules` remembers before every run, so no run profits from an
+earlier one. Times are the CPU time of this process (``time.process_time``), so that other work
+on a shared machine does not count, with the garbage collector off while timing, as ``timeit``
+does.
 It prints, per degree, the median and the worst ratio exact/float, and the loop that was worst.
 It measures, it asserts nothing.
 """
@@ -27,11 +29,12 @@ from sympy.core.cache import clear_cache
 import rootlocus
 from rootlocus import OpenLoop
 from rootlocus.approx import numeric
-from rootlocus.evans import evans_rules
+from rootlocus.evans import clear_rules_cache, evans_rules
 from rootlocus.exactroots import clear_cache as clear_root_cache
 
 SEED = 14
 LOOPS_PER_DEGREE = 24
+RUNS = 3  # each loop is timed this many times, exact and float alike; the best run counts
 DEGREES = range(2, 7)
 
 
@@ -56,6 +59,7 @@ def work(loop: OpenLoop) -> None:
     roots = rules.poles + rules.zeros + rules.fixed_roots
     roots += tuple(p.s for p in rules.breakaway_points)
     [numeric(r) for r in roots]
+    [numeric(p.gain) for p in rules.breakaway_points]
     [(numeric(c.omega), numeric(c.gain)) for c in rules.imaginary_axis_crossings]
     for sign in (+1, -1):
         rules.real_axis_segments(sign)
@@ -65,6 +69,7 @@ def work(loop: OpenLoop) -> None:
 
 
 def seconds(loop: OpenLoop, exact: bool) -> float:
+    clear_rules_cache()  # evans_rules remembers loops: every run computes the rules afresh
     if exact:
         clear_cache()
         clear_root_cache()
@@ -81,7 +86,7 @@ def main() -> None:
     rng = random.Random(SEED)
     print(f"Evans' rules, exact / float, {LOOPS_PER_DEGREE} random loops per degree (seed {SEED}), "
           f"sympy {sympy.__version__}, python-flint {flint.__version__}, caches cleared before "
-          "every exact loop, CPU time")
+          f"every exact run, best of {RUNS} runs each way, CPU time")
     print(f"{'deg d':>5} {'exact median ms':>16} {'float median ms':>16} {'median ratio':>13} "
           f"{'worst ratio':>12} {'worst exact ms':>15}  worst loop")
     for degree in DEGREES:
@@ -92,8 +97,8 @@ def main() -> None:
             float_loop = OpenLoop.from_coeffs(num=[float(c) for c in num],
                                               den=[float(c) for c in den])
             seconds(float_loop, exact=False)  # warm numpy's first call for this shape
-            exact_s = seconds(exact_loop, exact=True)
-            float_s = min(seconds(float_loop, exact=False) for _ in range(3))
+            exact_s = min(seconds(exact_loop, exact=True) for _ in range(RUNS))
+            float_s = min(seconds(float_loop, exact=False) for _ in range(RUNS))
             ratio = exact_s / float_s
             ratios.append(ratio)
             exact_ms.append(1e3 * exact_s)

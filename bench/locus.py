@@ -6,8 +6,8 @@ number of points, the largest relative step along a branch (the metric of rootlo
 magnitude at both ends not counted, for both methods alike), the reach (largest finite |s| over
 the largest pole or zero magnitude), the median time in milliseconds, and the ratio of our time
 for both signs to python-control's time for its one call. All timings come from the same
-process, interleaved, and include Evans' event gains (computed afresh in every timed call;
-the two signs of one call share them).
+process, interleaved, and include Evans' event gains and the poles and zeros (computed afresh
+in every timed call; the two signs of one call share them).
 The open loops have floating-point coefficients, as a numeric study would build them.
 Then the same comparison on 20 random systems (seed 14: 1 to 5 poles and fewer zeros, real or in
 complex pairs, magnitudes 0.1 to 10), with the ratio of each, their median and their worst.
@@ -23,7 +23,8 @@ import control
 import numpy as np
 
 from rootlocus import OpenLoop, root_locus_map
-from rootlocus.locus import REACH_FACTOR, event_gains_of_both_signs, relative_steps
+from rootlocus.evans import clear_rules_cache
+from rootlocus.locus import REACH_FACTOR, clear_cache, relative_steps
 
 REPETITIONS = 21
 RANDOM_SYSTEMS = 20
@@ -41,7 +42,8 @@ SYSTEMS: dict[str, tuple[list[float], list[float]]] = {
 
 
 def median_ms(function: Callable[[], object], times: list[float]) -> None:
-    event_gains_of_both_signs.cache_clear()  # every timed call computes its event gains afresh
+    clear_cache()  # every timed call computes its event gains, poles and zeros afresh,
+    clear_rules_cache()  # and Evans' rules behind the gains
     start = time.perf_counter()
     function()
     times.append(1e3 * (time.perf_counter() - start))
