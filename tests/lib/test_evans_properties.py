@@ -150,8 +150,7 @@ def test_exact_and_float_backends_agree(coefficients: tuple[list[int], list[int]
         assert _same_segments(floating.real_axis_segments(sign), exact.real_axis_segments(sign))
     # the exact roots, breakaway points and crossings have the float path's values
     for ours, theirs in ((exact.poles, floating.poles), (exact.zeros, floating.zeros)):
-        assert np.allclose(np.sort_complex(np.array([numeric(r) for r in ours], dtype=complex)),
-                           np.sort_complex(np.array(theirs, dtype=complex)), rtol=1e-5, atol=1e-5)
+        assert _same_roots([complex(numeric(r)) for r in ours], [complex(r) for r in theirs])
     pairs = [(complex(numeric(p.s)), numeric(p.gain)) for p in exact.breakaway_points]
     if all(p.multiplicity == 2 for p in exact.breakaway_points):
         assert len(pairs) == len(floating.breakaway_points)
@@ -164,6 +163,29 @@ def test_exact_and_float_backends_agree(coefficients: tuple[list[int], list[int]
                  for value in (numeric(c.omega), numeric(c.gain))]
     assert crossings == pytest.approx([value for c in floating.imaginary_axis_crossings
                                        for value in (c.omega, c.gain)], rel=1e-6, abs=1e-9)
+
+
+def _same_roots(a: list[complex], b: list[complex], tol: float = 1e-5) -> bool:
+    """The same multiset of roots to within ``tol`` (each root of a matched to its own of b).
+
+    Sorting both would not do: roots with equal real parts, exact in one list and a few ulps
+    off in the other, sort in different orders.
+    """
+    rest = list(b)
+    for root in a:
+        if not rest:
+            return False
+        nearest = min(range(len(rest)), key=lambda i: abs(rest[i] - root))
+        if abs(rest[nearest] - root) > tol * max(1.0, abs(root)):
+            return False
+        rest.pop(nearest)
+    return not rest
+
+
+def test_same_roots_matches_multisets_not_orders() -> None:
+    assert _same_roots([-0.5 - 1j, -0.5 + 0.3j], [-0.4999999999999997 + 0.3j, -0.5 - 1j])
+    assert not _same_roots([1j, 1j], [1j, -1j])
+    assert not _same_roots([1j], [1j, 2j])
 
 
 def _same_segments(a: tuple[sympy.Interval, ...], b: tuple[sympy.Interval, ...]) -> bool:
