@@ -320,3 +320,40 @@ def test_gain_at_and_angle_criterion_errors() -> None:
         rules.gain_at(-2.0)
     with pytest.raises(UndefinedGainError, match="root of d"):
         rules.angle_criterion(0.0, +1)
+
+
+def test_rules_of_an_equal_loop_are_remembered_and_forgotten_on_request() -> None:
+    from rootlocus.evans import clear_rules_cache
+
+    exact = evans_rules(OpenLoop.from_coeffs(num=[1], den=[1, 3, 2, 0]))
+    assert evans_rules(OpenLoop.from_coeffs(num=[1], den=[1, 3, 2, 0])) is exact
+    floating = evans_rules(OpenLoop.from_coeffs(num=[1.0], den=[1.0, 3.0, 2.0, 0.0]))
+    assert floating is not exact and (floating.kind, exact.kind) == ("float", "exact")
+    clear_rules_cache()
+    assert evans_rules(OpenLoop.from_coeffs(num=[1], den=[1, 3, 2, 0])) is not exact
+
+
+def test_square_roots_of_quadratic_crossings_are_sympys_own() -> None:
+    """omega = sqrt(x) for a quadratic irrational x > 0 is built as sympy evaluates it."""
+    import math
+    import random
+
+    from rootlocus.evans import _exact_sqrt, _quadratic_parts
+    from rootlocus.exactroots import polynomial_roots, radical
+
+    rng = random.Random(4)
+    checked = 0
+    for _ in range(400):
+        for root in polynomial_roots([rng.randint(1, 40), rng.randint(-60, 60), rng.randint(-60, 60)]):
+            if root.degree != 2 or not root.is_real or root.value.real <= 0:
+                continue
+            p, q, d = _quadratic_parts(root)
+            common = math.lcm(p.denominator, q.denominator)
+            if common > 1:
+                theirs = sympy.sqrt(common) * sympy.sqrt(radical(p * common, q * common, d)) / common
+            else:
+                theirs = sympy.sqrt(root.expr)
+            ours = _exact_sqrt(root)
+            assert ours == theirs and ours.args == theirs.args
+            checked += 1
+    assert checked > 100

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import random
 from fractions import Fraction
 
+import flint
 import pytest
 import sympy
 from sympy.polys.polyroots import preprocess_roots
@@ -96,3 +98,57 @@ def test_public_constructor_builds_the_same_root(monkeypatch: pytest.MonkeyPatch
     private = exactroots._factor_root_expr((1, 0, 1, 1), 2)
     monkeypatch.setattr(exactroots, "_private_new_known", lambda: False)
     assert exactroots._factor_root_expr((1, 0, 1, 1), 2) == private
+
+
+def _sympy_sum(rational: Fraction, coefficient: Fraction, radicand: int) -> sympy.Expr:
+    return (sympy.Rational(rational.numerator, rational.denominator)
+            + sympy.Rational(coefficient.numerator, coefficient.denominator)
+            * sympy.sqrt(sympy.Integer(radicand)))
+
+
+def _radical_cases() -> list[tuple[Fraction, Fraction, int]]:
+    rng = random.Random(5)
+    cases = [(Fraction(0), Fraction(1), 2), (Fraction(1), Fraction(-1), -1), (Fraction(0), Fraction(-1), -3),
+             (Fraction(2), Fraction(0), 7), (Fraction(1, 2), Fraction(1), 12), (Fraction(3), Fraction(2), 9),
+             (Fraction(-1, 3), Fraction(5, 2), -48), (Fraction(1), Fraction(1), 0)]
+    for _ in range(400):
+        radicand = rng.choice([rng.randint(-60, 60), rng.randint(-exactroots.FAST_RADICAND_BOUND,
+                                                                exactroots.FAST_RADICAND_BOUND),
+                               rng.randint(-10**30, 10**30)])
+        rational = Fraction(rng.randint(-20, 20), rng.randint(1, 12)) if rng.random() < 0.7 else Fraction(0)
+        coefficient = Fraction(rng.randint(-20, 20), rng.randint(1, 12))
+        cases.append((rational, coefficient, radicand))
+    return cases
+
+
+def test_radicals_are_sympys_evaluated_sums_structurally() -> None:
+    for rational, coefficient, radicand in _radical_cases():
+        ours, theirs = exactroots.radical(rational, coefficient, radicand), _sympy_sum(
+            rational, coefficient, radicand)
+        assert ours == theirs and ours.args == theirs.args and hash(ours) == hash(theirs), \
+            (rational, coefficient, radicand)
+        assert [a.args for a in ours.args] == [a.args for a in theirs.args]
+
+
+def test_quadratic_and_linear_roots_are_flints_balls_rounded() -> None:
+    """The closed forms give the double values the certified enclosures give."""
+    rng = random.Random(3)
+    checked = 0
+    for _ in range(600):
+        size = rng.choice([9, 1000, 10**12])
+        poly = flint.fmpz_poly([rng.randint(-size, size), rng.randint(-size, size),
+                                rng.randint(1, size)][:rng.choice([2, 3])])
+        _, factors = poly.factor()
+        if len(factors) != 1 or factors[0][1] != 1 or factors[0][0].degree() != poly.degree():
+            continue
+        factor = tuple(int(c) for c in factors[0][0].coeffs()[::-1])
+        factor = factor if factor[0] > 0 else tuple(-c for c in factor)
+        balls = [ball for ball, _ in flint.fmpz_poly(list(factor[::-1])).complex_roots()]
+        reals = sorted((b for b in balls if b.imag.is_zero()), key=lambda b: float(b.real.mid()))
+        expected = [(complex(float(b.real.mid()), 0.0), True) for b in reals]
+        for ball in (b for b in balls if b.imag > 0):
+            value = complex(float(ball.real.mid()), float(ball.imag.mid()))
+            expected += [(value.conjugate(), False), (value, False)]
+        assert [(r.value, r.is_real) for r in exactroots._isolated.__wrapped__(factor)] == expected
+        checked += 1
+    assert checked > 300
