@@ -401,10 +401,15 @@ class EvansRules:
         return sympy.cancel(ratio)
 
     # ------------------------------------------------------------------ asymptotes
+    @cached_property
+    def _leading_ratio(self) -> sympy.Expr:
+        """lc(n)/lc(d), whose sign decides which rules hold for k > 0."""
+        return sympy.cancel(self.openloop.num.LC() / self.openloop.den.LC())
+
     def _effective_sign(self, sign: int) -> int:
         """sign * sign(lc(n)/lc(d)): +1 when the odd-multiple rules of k > 0 apply."""
         _check_sign(sign)
-        ratio = sympy.cancel(self.openloop.num.LC() / self.openloop.den.LC())
+        ratio = self._leading_ratio
         if ratio.is_positive:
             return sign
         if ratio.is_negative:
@@ -568,8 +573,7 @@ class EvansRules:
         """
         effective = self._effective_sign(sign)
         self._require_numbers("the departure angles")
-        poles, zeros = self._moving_roots()
-        return _branch_angles(poles, zeros, effective, departing=True)
+        return _branch_angles(*self._moving_roots(), effective, departing=True)
 
     def arrival_angles(self, sign: int) -> dict[Root, tuple[float, ...]]:
         """The angles (degrees, in (-180, 180]) at which branches arrive at each distinct zero.
@@ -589,13 +593,16 @@ class EvansRules:
         """
         effective = self._effective_sign(sign)
         self._require_numbers("the arrival angles")
-        poles, zeros = self._moving_roots()
-        return _branch_angles(poles, zeros, effective, departing=False)
+        return _branch_angles(*self._moving_roots(), effective, departing=False)
 
-    def _moving_roots(self) -> tuple[list[tuple[Root, int]], list[tuple[Root, int]]]:
+    def _moving_roots(self) -> tuple[list[tuple[Root, int]], list[tuple[Root, int]],
+                                     list[complex], list[complex]]:
+        """Distinct moving poles and zeros with multiplicities, and their double values."""
         if self.kind == "exact":
-            return self._exact.moving_poles, self._exact.moving_zeros
-        return self._float.poles_moving, self._float.zeros_moving
+            loop = self._exact
+            return loop.moving_poles, loop.moving_zeros, loop.pole_values, loop.zero_values
+        poles, zeros = self._float.poles_moving, self._float.zeros_moving
+        return poles, zeros, [complex(r) for r, _ in poles], [complex(r) for r, _ in zeros]
 
     # ------------------------------------------------------------------ imaginary axis
     @cached_property
@@ -809,6 +816,8 @@ class _ExactLoop:
     fixed: tuple[sympy.Expr, ...]
     moving_poles: list[tuple[sympy.Expr, int]]
     moving_zeros: list[tuple[sympy.Expr, int]]
+    pole_values: list[complex]
+    zero_values: list[complex]
     real_critical_points: list[tuple[sympy.Expr, int]]
     breakaway_points: tuple[BreakawayPoint, ...]
     crossings: tuple[AxisCrossing, ...]
@@ -842,6 +851,8 @@ class _ExactLoop:
             poles=_exprs(poles), zeros=_exprs(zeros), fixed=_exprs(fixed),
             moving_poles=[(r.expr, m) for r, m in _grouped(moving_pole_roots)],
             moving_zeros=[(r.expr, m) for r, m in _grouped(moving_zero_roots)],
+            pole_values=[r.value for r, _ in _grouped(moving_pole_roots)],
+            zero_values=[r.value for r, _ in _grouped(moving_zero_roots)],
             real_critical_points=merged,
             breakaway_points=tuple(p for p, _ in breakaways),
             crossings=tuple(c for c, _ in crossings),
@@ -1440,7 +1451,8 @@ def _select_gains(gains: Sequence[float], sign: int) -> tuple[float, ...]:
     return tuple(unique)
 
 
-def _branch_angles(poles: list[tuple[Root, int]], zeros: list[tuple[Root, int]], effective: int,
+def _branch_angles(poles: list[tuple[Root, int]], zeros: list[tuple[Root, int]],
+                   pole_values: list[complex], zero_values: list[complex], effective: int,
                    departing: bool) -> dict[Root, tuple[float, ...]]:
     """Departure (or arrival) angles of the branches at each distinct pole (or zero).
 
@@ -1449,12 +1461,13 @@ def _branch_angles(poles: list[tuple[Root, int]], zeros: list[tuple[Root, int]],
     positive and 0 otherwise. Near an m-fold pole p the m angles theta of s - p solve
     m theta = sum_z arg(p - z) - sum_(other poles) arg(p - p_j) - target (mod 2 pi); near an
     m-fold zero, m theta = target + sum_p arg(z - p) - sum_(other zeros) arg(z - z_i).
+    ``pole_values`` and ``zero_values`` are the roots to double precision, in the same order.
     """
     target = math.pi if effective > 0 else 0.0
     own, other = (poles, zeros) if departing else (zeros, poles)
+    own_values, other_values = (pole_values, zero_values) if departing else (zero_values,
+                                                                              pole_values)
     result: dict[Root, tuple[float, ...]] = {}
-    own_values = [_approx(r) for r, _ in own]
-    other_values = [_approx(r) for r, _ in other]
     for index, (root, multiplicity) in enumerate(own):
         point = own_values[index]
         same = sum(m * cmath.phase(point - own_values[i])

@@ -528,8 +528,12 @@ def _factor_root_expr(factor: tuple[int, ...], index: int) -> sympy.Expr:
 
 @functools.lru_cache(maxsize=1024)
 def _pure_poly(factor: tuple[int, ...]) -> sympy.PurePoly:
-    """The factor as sympy's ``PurePoly`` over ZZ in :data:`x`, built from its raw coefficients."""
-    return sympy.PurePoly.new(DMP.from_list(list(factor), 0, sympy.ZZ), x)
+    """The factor as sympy's ``PurePoly`` over ZZ in :data:`x`, built from its raw coefficients.
+
+    The coefficients become elements of ``ZZ`` one by one, which is all that ``DMP.from_list``
+    does to them, less its generic conversion.
+    """
+    return sympy.PurePoly.new(DMP([sympy.ZZ(c) for c in factor], sympy.ZZ), x)
 
 
 def _private_new_known() -> bool:
