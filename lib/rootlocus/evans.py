@@ -929,14 +929,34 @@ def _quadratic_parts(root: ExactRoot) -> tuple[Fraction, Fraction, int]:
     return Fraction(-b * root.scale, 2 * a), Fraction(sign * square * root.scale, 2 * a), free
 
 
+SQUARE_TRIAL_LIMIT = 2**15
+""":func:`_square_free` divides out the squares of the numbers up to this bound only (sympy's
+own ``sqrt`` of an integer stops its trial division there too), so that a radicand with a
+huge prime factor costs microseconds, not years."""
+
+
 def _square_free(value: int) -> tuple[int, int]:
-    """(k, f) with value = k**2 f and f square-free (the sign stays with f)."""
+    """(k, f) with value = k**2 f, the sign staying with f, and f free of the squares of the
+    numbers up to :data:`SQUARE_TRIAL_LIMIT` and not a perfect square unless it is 1 (so f is
+    square-free whenever |value| < SQUARE_TRIAL_LIMIT**3; beyond, it may keep the square of a
+    large prime, which changes the form of a radical, never its value).
+
+    Examples
+    --------
+    >>> _square_free(-72), _square_free((2**61 - 1)**2)
+    ((6, -2), (2305843009213693951, 1))
+    >>> _square_free(3 * (2**61 - 1)**2) == (1, 3 * (2**61 - 1)**2)    # a large prime's square kept
+    True
+    """
     k, rest, p = 1, abs(value), 2
-    while p * p <= rest:
+    while p * p <= rest and p <= SQUARE_TRIAL_LIMIT:
         while rest % (p * p) == 0:
             rest //= p * p
             k *= p
         p += 1 if p == 2 else 2
+    root = math.isqrt(rest)
+    if root > 1 and root * root == rest:
+        k, rest = k * root, 1
     return k, rest if value > 0 else -rest
 
 

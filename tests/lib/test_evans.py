@@ -357,3 +357,16 @@ def test_square_roots_of_quadratic_crossings_are_sympys_own() -> None:
             assert ours == theirs and ours.args == theirs.args
             checked += 1
     assert checked > 100
+
+
+def test_a_quadratic_breakaway_with_a_huge_prime_in_its_discriminant_is_exact_and_quick() -> None:
+    """s/(s^2 + s + 5 P^2), P = 2**61 - 1 prime: the breakaway points are s = +-P sqrt(5); the
+    square-free part of their discriminant 20 P^2 is not found by trial division up to P."""
+    prime = 2**61 - 1
+    rules = evans_rules(OpenLoop.from_coeffs(num=[1, 0], den=[1, 1, 5 * prime**2]))
+    points = sorted(rules.breakaway_points, key=lambda b: float(b.s))
+    assert [sympy.simplify(b.s - sign * prime * sympy.sqrt(5)) for b, sign in
+            zip(points, (-1, 1))] == [0, 0]
+    for point in points:                        # k = -d(s)/n(s) at the point, exactly
+        s = point.s
+        assert sympy.expand(point.gain + (s**2 + s + 5 * prime**2) / s) == 0
