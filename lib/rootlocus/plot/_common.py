@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 
 def new_axes(ax: Axes | None, size: tuple[float, float]) -> Axes:
@@ -15,6 +16,31 @@ def new_axes(ax: Axes | None, size: tuple[float, float]) -> Axes:
     if ax is not None:
         return ax
     return Figure(figsize=size, layout="constrained").add_subplot()
+
+
+TICKS = 6
+"""At most this many intervals between major ticks on a linear axis of the course's figures
+(matplotlib's default fills a wide axis with ten or more): tick labels are the text a figure
+spends most of its drawing time on, laying them out for the layout engine and again to draw."""
+
+
+def few_ticks(*axes: Axes) -> None:
+    """Give the linear axes of each of ``axes`` at most :data:`TICKS` intervals between ticks, at
+    matplotlib's usual round steps (a log axis keeps its own locator).
+
+    Examples
+    --------
+    >>> ax = new_axes(None, (8.0, 6.0))
+    >>> ax.set_xlim(-7.3, 2.1)
+    (-7.3, 2.1)
+    >>> few_ticks(ax)
+    >>> ax.get_xticks().tolist()
+    [-8.0, -6.0, -4.0, -2.0, 0.0, 2.0, 4.0]
+    """
+    for ax in axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            if axis.get_scale() == "linear":
+                axis.set_major_locator(MaxNLocator(nbins=TICKS, steps=[1, 2, 2.5, 5, 10]))
 
 
 def png(figure: Figure) -> bytes:

@@ -26,7 +26,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from ..contour import RootContour
-from ._common import X_LABEL, Y_LABEL, new_axes, png, square_view
+from ._common import X_LABEL, Y_LABEL, few_ticks, new_axes, png, square_view
 
 
 @dataclass(frozen=True)
@@ -107,6 +107,7 @@ def root_contour_plot(contour: RootContour, ax: Axes | None = None, *,
         roots = roots[np.isfinite(roots) & (np.abs(roots) <= 1.5 * scale)]
         shown = np.concatenate([singular, roots])
     square_view(ax, np.concatenate([shown, [0j]]), margin=0.1)
+    few_ticks(ax)
     ax.axhline(0.0, color="0.6", linewidth=0.6, zorder=0)
     ax.axvline(0.0, color="0.6", linewidth=0.6, zorder=0)
     ax.set_xlabel(X_LABEL)

@@ -30,7 +30,7 @@ from matplotlib.text import Text
 
 from ..criterion import AngleConstruction
 from ..locus import root_locus_map
-from ._common import X_LABEL, Y_LABEL, new_axes, png, square_view
+from ._common import X_LABEL, Y_LABEL, few_ticks, new_axes, png, square_view
 from .locus import STYLES
 
 
@@ -145,6 +145,7 @@ def angle_criterion_plot(construction: AngleConstruction, ax: Axes | None = None
     ax.axhline(0.0, color="0.6", linewidth=0.6, zorder=0)
     ax.axvline(0.0, color="0.6", linewidth=0.6, zorder=0)
     square_view(ax, np.concatenate([origins, [s0, 0j]]), margin=0.25)
+    few_ticks(ax)
     ax.set_xlabel(X_LABEL)
     ax.set_ylabel(Y_LABEL)
     ax.set_title(f"Angle criterion at s0 = {_short(s0)}")

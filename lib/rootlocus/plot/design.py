@@ -30,7 +30,7 @@ from matplotlib.patches import Polygon, Rectangle
 
 from ..handling import DampingBand
 from ..sweep import DampingSweep
-from ._common import png
+from ._common import few_ticks, png
 
 
 @dataclass(frozen=True)
@@ -125,6 +125,7 @@ def damping_plot(sweep: DampingSweep, *, band: DampingBand | None = None,
     omega = sweep.frequency[np.isfinite(sweep.frequency) & (sweep.frequency > 0)]
     if omega.size and omega.max() > 100 * omega.min():
         frequency_axes.set_yscale("log")
+    few_ticks(damping_axes, frequency_axes)
     sign_text = "k > 0" if sweep.data.sign > 0 else "k < 0"
     damping_axes.set_ylim(-0.2, 1.08)
     damping_axes.set_ylabel("damping ratio zeta")

@@ -21,7 +21,6 @@ Examples
 
 from __future__ import annotations
 
-import io
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -37,7 +36,7 @@ from ..errors import InvalidRootError, LocusSignError
 from ..evans import EvansRules, evans_rules
 from ..locus import LocusData, root_locus_map
 from ..openloop import OpenLoop
-from ._common import Box, box_around, set_limits
+from ._common import Box, box_around, few_ticks, png, set_limits
 
 #: Colour and line style of each locus: k > 0 solid blue, k < 0 dashed orange.
 STYLES: Mapping[int, Mapping[str, str]] = MappingProxyType({
@@ -107,9 +106,7 @@ class LocusPlot:
 
     def _repr_png_(self) -> bytes:
         """The figure as PNG, so a handle left as a notebook cell's value shows as the picture."""
-        buffer = io.BytesIO()
-        self.figure.savefig(buffer, format="png", dpi=100)
-        return buffer.getvalue()
+        return png(self.figure)
 
 
 def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = None, *,
@@ -226,6 +223,7 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
     ax.set_ylabel(_Y_LABEL)
     if title is not None:
         ax.set_title(title)
+    few_ticks(ax, *([inset] if inset is not None else []))
     ax.legend(handles=_legend_handles(loci, pole_line, zero_line, asymptotes, markers),
               loc="lower left", fontsize=8, framealpha=0.9)
     return LocusPlot(

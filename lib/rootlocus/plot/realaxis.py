@@ -32,7 +32,7 @@ from matplotlib.lines import Line2D
 from matplotlib.text import Text
 
 from ..realaxis import RealAxisGain, RealAxisRule
-from ._common import X_LABEL, new_axes, png
+from ._common import X_LABEL, few_ticks, new_axes, png
 from .locus import STYLES
 
 
@@ -143,6 +143,7 @@ def real_axis_rule_plot(rule: RealAxisRule, ax: Axes | None = None) -> RealAxisR
     extent = max(float(np.abs(np.concatenate([poles, zeros]).imag).max(initial=0.0)), 0.25 * width)
     ax.set_xlim(left, right)
     ax.set_ylim(-1.2 * extent, 1.2 * extent)
+    few_ticks(ax)
     ax.axhline(0.0, color="0.6", linewidth=0.6, zorder=0)
     ax.set_xlabel(X_LABEL)
     ax.set_title("Real-axis rule: real poles and zeros to the right of each interval "
@@ -201,6 +202,7 @@ def real_axis_gain_plot(curve: RealAxisGain, ax: Axes | None = None) -> RealAxis
     limit = limit if limit > 0 else 1.0
     ax.set_ylim(-limit, limit)
     ax.set_xlim(float(curve.sigma[0]), float(curve.sigma[-1]))
+    few_ticks(ax)
     ax.axhline(0.0, color="0.6", linewidth=0.6, zorder=0)
     ax.set_xlabel("sigma, a point of the real axis (1/s)")
     ax.set_ylabel("gain k that puts a root at sigma")

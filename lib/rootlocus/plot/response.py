@@ -28,7 +28,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from ._common import png
+from ._common import few_ticks, png
 from .locus import LocusPlot, root_locus_plot
 
 if TYPE_CHECKING:  # for annotations only: closedloop imports scipy.signal, a costly import
@@ -116,6 +116,7 @@ def response_plot(responses: ClosedLoopResponses, *, grid: bool = True,
     response_axes.set_ylabel(ylabel or ("free response y(t), y(0) = 1" if responses.kind == "initial"
                                         else "unit-step response y(t)"))
     response_axes.grid(alpha=0.3)
+    few_ticks(response_axes)
     response_axes.legend(fontsize=8)
     return ResponsePlot(figure=figure, locus=locus, response_axes=response_axes,
                         responses=responses, markers=tuple(markers), lines=tuple(lines))
