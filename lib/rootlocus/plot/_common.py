@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -11,11 +12,40 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
 
+MARGINS = {"left": 0.9, "right": 0.25, "bottom": 0.65, "top": 0.45, "gap": 0.95}
+"""Inches around the axes of the course's figures and between side-by-side axes: room for tick
+labels, an axis label and a one-line title. The figures are laid out once, here, rather than
+by a layout engine, which measures every text of the figure twice more before each drawing."""
+
+
+def new_figure(size: tuple[float, float], columns: int = 1,
+               width_ratios: Sequence[float] | None = None) -> tuple[Figure, list[Axes]]:
+    """A new Figure (never registered with pyplot) holding ``columns`` axes side by side, at the
+    fixed :data:`MARGINS`.
+
+    Examples
+    --------
+    >>> figure, (left, right) = new_figure((12.0, 6.0), columns=2, width_ratios=[1.5, 1.0])
+    >>> [round(float(ax.get_position().width * 12.0), 2) for ax in (left, right)]
+    [5.94, 3.96]
+    >>> round(float(left.get_position().x0 * 12.0), 2), figure.get_layout_engine() is None
+    (0.9, True)
+    """
+    width, height = size
+    room = width - MARGINS["left"] - MARGINS["right"] - (columns - 1) * MARGINS["gap"]
+    figure = Figure(figsize=size)
+    figure.subplots_adjust(left=MARGINS["left"] / width, right=1.0 - MARGINS["right"] / width,
+                           bottom=MARGINS["bottom"] / height, top=1.0 - MARGINS["top"] / height,
+                           wspace=MARGINS["gap"] / (room / columns))
+    axes = figure.subplots(1, columns, width_ratios=width_ratios, squeeze=False)[0]
+    return figure, list(axes)
+
+
 def new_axes(ax: Axes | None, size: tuple[float, float]) -> Axes:
-    """``ax`` itself, or the axes of a new Figure (never registered with pyplot)."""
+    """``ax`` itself, or the axes of a new Figure (:func:`new_figure`)."""
     if ax is not None:
         return ax
-    return Figure(figsize=size, layout="constrained").add_subplot()
+    return new_figure(size)[1][0]
 
 
 TICKS = 6

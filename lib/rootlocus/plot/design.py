@@ -30,7 +30,7 @@ from matplotlib.patches import Polygon, Rectangle
 
 from ..handling import DampingBand
 from ..sweep import DampingSweep
-from ._common import few_ticks, png
+from ._common import few_ticks, new_figure, png
 
 
 @dataclass(frozen=True)
@@ -91,8 +91,8 @@ def damping_plot(sweep: DampingSweep, *, band: DampingBand | None = None,
     >>> handle.branches, round(float(handle.damping_lines[0].get_ydata()[0]), 6)
     ((1,), 0.25)
     """
-    figure = Figure(figsize=(11.0, 4.2), layout="constrained")
-    damping_axes, frequency_axes = figure.subplots(1, 2, sharex=True)
+    figure, (damping_axes, frequency_axes) = new_figure((11.0, 4.2), columns=2)
+    frequency_axes.sharex(damping_axes)
     magnitude = np.abs(sweep.gains)
     upper = np.where(np.isfinite(sweep.data.roots), sweep.data.roots, 0j).imag >= 0
     kept = tuple(j for j in range(sweep.damping.shape[1])

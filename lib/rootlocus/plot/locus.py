@@ -36,7 +36,7 @@ from ..errors import InvalidRootError, LocusSignError
 from ..evans import EvansRules, evans_rules
 from ..locus import LocusData, root_locus_map
 from ..openloop import OpenLoop
-from ._common import Box, box_around, few_ticks, png, set_limits
+from ._common import Box, box_around, few_ticks, new_figure, png, set_limits
 
 #: Colour and line style of each locus: k > 0 solid blue, k < 0 dashed orange.
 STYLES: Mapping[int, Mapping[str, str]] = MappingProxyType({
@@ -174,11 +174,9 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
     inset: Axes | None = None
     if ax is None:
         if wants_slow:
-            figure = Figure(figsize=(12.0, 6.0), layout="constrained")
-            ax, inset = figure.subplots(1, 2, width_ratios=[1.45, 1.0])
+            _, (ax, inset) = new_figure((12.0, 6.0), columns=2, width_ratios=[1.45, 1.0])
         else:
-            figure = Figure(figsize=(8.0, 6.0), layout="constrained")
-            ax = figure.add_subplot()
+            _, (ax,) = new_figure((8.0, 6.0))
     figure = ax.figure
     view = _view(poles, zeros, points, rules, tuple(loci), aspect=1.25, include=extra)
     if wants_slow and inset is None:
