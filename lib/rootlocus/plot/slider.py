@@ -20,11 +20,10 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.figure import Figure
 
 from ..locus import root_locus_map
 from ..openloop import OpenLoop
-from ._common import png
+from ._common import few_ticks, new_figure, png
 from .locus import root_locus_plot
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -48,8 +47,8 @@ class SliderFigure:
 
     def __init__(self, openloop: OpenLoop, sign: int, gains: tuple[float, float],
                  state: SliderState) -> None:
-        self.figure = Figure(figsize=(12.0, 5.0), layout="constrained")
-        locus_axes, self.response_axes = self.figure.subplots(1, 2, width_ratios=[1.2, 1.0])
+        self.figure, (locus_axes, self.response_axes) = new_figure((12.0, 5.0), columns=2,
+                                                                  width_ratios=[1.2, 1.0])
         far = root_locus_map(openloop, sign, gains=[0.0, gains[0], gains[1]])
         self.locus = root_locus_plot(openloop, locus_axes, sign=sign, slow_mode_inset=False,
                                      grid=True, include=far.roots[np.isfinite(far.roots)].ravel())
@@ -64,6 +63,7 @@ class SliderFigure:
         self.response_axes.set_xlabel("time t (s)")
         self.response_axes.set_ylabel("free response y(t), y(0) = 1")
         self.response_axes.grid(alpha=0.3)
+        few_ticks(self.response_axes)
         self.show(state)
 
     def show(self, state: SliderState) -> None:
