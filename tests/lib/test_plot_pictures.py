@@ -10,6 +10,7 @@ import matplotlib
 matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 import sympy  # noqa: E402
@@ -339,3 +340,60 @@ def test_root_contour_loci_are_the_splits_of_the_polynomial() -> None:
         root_contour(delta, M_alpha, sympy.Symbol("x"), [1.0], fixed=condition)
     with pytest.raises(InvalidParameterError):
         root_contour(delta, M_alpha, M_q, [], fixed=condition)
+
+
+def _layout_pictures():
+    loop = OpenLoop.from_coeffs(num=[1.0], den=[1.0, 2.57, 9.68, 0.202, 0.0])
+    pitch = OpenLoop.from_coeffs(num=PITCH.num_array, den=PITCH.den_array)
+    band = short_period_damping(1, "A")
+    return {
+        "locus with slow-mode panel": lambda: root_locus_plot(loop, title="k = a0, both signs"),
+        "locus with grid": lambda: root_locus_plot(pitch, grid=True, title="pitch-rate loop"),
+        "damping": lambda: damping_plot(damping_sweep(root_locus_map(pitch, -1)), band=band),
+        "response": lambda: response_plot(closed_loop_responses(pitch, [-0.3, -1.0],
+                                                                np.linspace(0, 8, 201))),
+        "criterion": lambda: angle_criterion_plot(angle_construction(pitch, -2 + 2j, -1)),
+        "real-axis rule": lambda: real_axis_rule_plot(real_axis_rule(LOOPS[0])),
+        "real-axis gain": lambda: real_axis_gain_plot(real_axis_gain(LOOPS[0])),
+        "contour": lambda: root_contour_plot(root_contour(
+            rl.short_period_polynomial(), M_alpha, M_q, [-0.5, -3.0],
+            fixed=example_flight_condition(), sign=-1)),
+    }
+
+
+def _drawn_ticklabels(ax, which: str = "xy") -> list:
+    """The tick labels matplotlib draws: those of ticks inside the view (it keeps others)."""
+    labels = []
+    if "x" in which:
+        low, high = sorted(ax.get_xlim())
+        labels += [label for label in ax.get_xticklabels() if low <= label.get_position()[0] <= high]
+    if "y" in which:
+        low, high = sorted(ax.get_ylim())
+        labels += [label for label in ax.get_yticklabels() if low <= label.get_position()[1] <= high]
+    return labels
+
+
+@pytest.mark.parametrize("name", list(_layout_pictures()))
+def test_fixed_layout_keeps_titles_labels_and_ticks_inside_the_figure(name: str) -> None:
+    # the figures are laid out at fixed margins, not by a layout engine: nothing may be cut off
+    handle = _layout_pictures()[name]()
+    figure = handle.figure
+    assert figure.get_layout_engine() is None
+    renderer = FigureCanvasAgg(figure).get_renderer()
+    figure.draw(renderer)
+    box = figure.bbox
+    main = [ax for ax in figure.axes if ax.get_axes_locator() is None and ax not in
+            {child for other in figure.axes for child in other.child_axes}]
+    for ax in main:
+        texts = [ax.title, ax.xaxis.label, ax.yaxis.label, *_drawn_ticklabels(ax)]
+        for text in texts:
+            if text.get_visible() and text.get_text():
+                extent = text.get_window_extent(renderer)
+                assert box.x0 - 1 <= extent.x0 and extent.x1 <= box.x1 + 1, (name, text.get_text())
+                assert box.y0 - 1 <= extent.y0 and extent.y1 <= box.y1 + 1, (name, text.get_text())
+    for first, second in zip(main, main[1:]):      # side by side: the y labels of the right one
+        left = first.get_window_extent(renderer)    # stay clear of the left one
+        labels = [second.yaxis.label, *_drawn_ticklabels(second, "y")]
+        for text in labels:
+            if text.get_visible() and text.get_text():
+                assert text.get_window_extent(renderer).x0 >= left.x1 - 1, (name, text.get_text())
