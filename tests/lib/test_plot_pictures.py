@@ -366,10 +366,12 @@ def _drawn_ticklabels(ax, which: str = "xy") -> list:
     labels = []
     if "x" in which:
         low, high = sorted(ax.get_xlim())
-        labels += [label for label in ax.get_xticklabels() if low <= label.get_position()[0] <= high]
+        labels += [label for label in ax.get_xticklabels()
+                   if low <= label.get_position()[0] <= high]
     if "y" in which:
         low, high = sorted(ax.get_ylim())
-        labels += [label for label in ax.get_yticklabels() if low <= label.get_position()[1] <= high]
+        labels += [label for label in ax.get_yticklabels()
+                   if low <= label.get_position()[1] <= high]
     return labels
 
 

@@ -54,6 +54,13 @@ TICKS = 6
 spends most of its drawing time on, laying them out for the layout engine and again to draw."""
 
 
+TITLE_Y = 1.0
+"""Where every title of the course's figures sits (axes fraction; matplotlib's pad above it).
+Given explicitly, it spares matplotlib a search of the axes' tick labels for room above them at
+every drawing, which costs as much as laying out the y tick labels once more (none of these axes
+has ticks on top)."""
+
+
 def few_ticks(*axes: Axes) -> None:
     """Give the linear axes of each of ``axes`` at most :data:`TICKS` intervals between ticks, at
     matplotlib's usual round steps (a log axis keeps its own locator).

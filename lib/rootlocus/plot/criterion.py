@@ -30,7 +30,7 @@ from matplotlib.text import Text
 
 from ..criterion import AngleConstruction
 from ..locus import root_locus_map
-from ._common import X_LABEL, Y_LABEL, few_ticks, new_axes, png, square_view
+from ._common import TITLE_Y, X_LABEL, Y_LABEL, few_ticks, new_axes, png, square_view
 from .locus import STYLES
 
 
@@ -148,7 +148,7 @@ def angle_criterion_plot(construction: AngleConstruction, ax: Axes | None = None
     few_ticks(ax)
     ax.set_xlabel(X_LABEL)
     ax.set_ylabel(Y_LABEL)
-    ax.set_title(f"Angle criterion at s0 = {_short(s0)}")
+    ax.set_title(f"Angle criterion at s0 = {_short(s0)}", y=TITLE_Y)
     return AngleCriterionPlot(figure=ax.figure, axes=ax, construction=construction,
                               vectors=tuple(vectors), arcs=tuple(arcs), labels=tuple(labels),
                               point=point, locus=tuple(locus_lines), summary=summary)

@@ -36,7 +36,7 @@ from ..errors import InvalidRootError, LocusSignError
 from ..evans import EvansRules, evans_rules
 from ..locus import LocusData, root_locus_map
 from ..openloop import OpenLoop
-from ._common import Box, box_around, few_ticks, new_figure, png, set_limits
+from ._common import TITLE_Y, Box, box_around, few_ticks, new_figure, png, set_limits
 
 #: Colour and line style of each locus: k > 0 solid blue, k < 0 dashed orange.
 STYLES: Mapping[int, Mapping[str, str]] = MappingProxyType({
@@ -206,10 +206,10 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
         set_limits(inset, slow)
         if inset in ax.child_axes:
             inset.tick_params(labelsize=7)
-            inset.set_title("slow modes (magnified)", fontsize=8)
+            inset.set_title("slow modes (magnified)", fontsize=8, y=TITLE_Y)
             ax.indicate_inset_zoom(inset, edgecolor="0.4")
         else:
-            inset.set_title("slow modes (phugoid scale), magnified")
+            inset.set_title("slow modes (phugoid scale), magnified", y=TITLE_Y)
             inset.set_xlabel(_X_LABEL)
             _mark_zoom(ax, slow)
     markers, labels = _events(ax, inset, slow, points)
@@ -220,7 +220,7 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
     ax.set_xlabel(_X_LABEL)
     ax.set_ylabel(_Y_LABEL)
     if title is not None:
-        ax.set_title(title)
+        ax.set_title(title, y=TITLE_Y)
     few_ticks(ax, *([inset] if inset is not None else []))
     ax.legend(handles=_legend_handles(loci, pole_line, zero_line, asymptotes, markers),
               loc="lower left", fontsize=8, framealpha=0.9)

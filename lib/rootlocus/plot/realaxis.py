@@ -32,7 +32,7 @@ from matplotlib.lines import Line2D
 from matplotlib.text import Text
 
 from ..realaxis import RealAxisGain, RealAxisRule
-from ._common import X_LABEL, few_ticks, new_axes, png
+from ._common import TITLE_Y, X_LABEL, few_ticks, new_axes, png
 from .locus import STYLES
 
 
@@ -147,7 +147,7 @@ def real_axis_rule_plot(rule: RealAxisRule, ax: Axes | None = None) -> RealAxisR
     ax.axhline(0.0, color="0.6", linewidth=0.6, zorder=0)
     ax.set_xlabel(X_LABEL)
     ax.set_title("Real-axis rule: real poles and zeros to the right of each interval "
-                 f"(lc(n)/lc(d) {'>' if rule.leading_sign > 0 else '<'} 0)", fontsize=10)
+                 f"(lc(n)/lc(d) {'>' if rule.leading_sign > 0 else '<'} 0)", fontsize=10, y=TITLE_Y)
     return RealAxisRulePlot(figure=ax.figure, axes=ax, rule=rule, bands=tuple(bands),
                             labels=tuple(labels))
 

@@ -92,7 +92,8 @@ def response_plot(responses: ClosedLoopResponses, *, grid: bool = True,
     >>> [line.get_ydata()[-1].round(4) for line in handle.lines]      # 1/2 (1 - e^-2), 3/4 (1 - e^-4)
     [np.float64(0.4323), np.float64(0.7363)]
     """
-    figure, (locus_axes, response_axes) = new_figure((13.0, 5.2), columns=2, width_ratios=[1.15, 1.0])
+    figure, (locus_axes, response_axes) = new_figure((13.0, 5.2), columns=2,
+                                                     width_ratios=[1.15, 1.0])
     signs = sorted({1 if g >= 0 else -1 for g in responses.gains}, reverse=True)
     locus = root_locus_plot(responses.openloop, locus_axes,
                             sign=signs[0] if len(signs) == 1 else None, slow_mode_inset=False,

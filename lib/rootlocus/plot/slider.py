@@ -23,7 +23,7 @@ import numpy as np
 
 from ..locus import root_locus_map
 from ..openloop import OpenLoop
-from ._common import few_ticks, new_figure, png
+from ._common import TITLE_Y, few_ticks, new_figure, png
 from .locus import root_locus_plot
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -77,7 +77,7 @@ class SliderFigure:
         self.response.set_data(state.times, state.response)
         self.response_axes.relim()
         self.response_axes.autoscale_view()
-        self.response_axes.set_title(f"closed loop at k = {state.gain:.4g}")
+        self.response_axes.set_title(f"closed loop at k = {state.gain:.4g}", y=TITLE_Y)
 
     def png(self) -> bytes:
         """The figure as PNG bytes."""
