@@ -30,7 +30,7 @@ from matplotlib.patches import Polygon, Rectangle
 
 from ..handling import DampingBand
 from ..sweep import DampingSweep
-from ._common import png
+from ._common import few_ticks, new_figure, png
 
 
 @dataclass(frozen=True)
@@ -91,8 +91,8 @@ def damping_plot(sweep: DampingSweep, *, band: DampingBand | None = None,
     >>> handle.branches, round(float(handle.damping_lines[0].get_ydata()[0]), 6)
     ((1,), 0.25)
     """
-    figure = Figure(figsize=(11.0, 4.2), layout="constrained")
-    damping_axes, frequency_axes = figure.subplots(1, 2, sharex=True)
+    figure, (damping_axes, frequency_axes) = new_figure((11.0, 4.2), columns=2)
+    frequency_axes.sharex(damping_axes)
     magnitude = np.abs(sweep.gains)
     upper = np.where(np.isfinite(sweep.data.roots), sweep.data.roots, 0j).imag >= 0
     kept = tuple(j for j in range(sweep.damping.shape[1])
@@ -125,6 +125,7 @@ def damping_plot(sweep: DampingSweep, *, band: DampingBand | None = None,
     omega = sweep.frequency[np.isfinite(sweep.frequency) & (sweep.frequency > 0)]
     if omega.size and omega.max() > 100 * omega.min():
         frequency_axes.set_yscale("log")
+    few_ticks(damping_axes, frequency_axes)
     sign_text = "k > 0" if sweep.data.sign > 0 else "k < 0"
     damping_axes.set_ylim(-0.2, 1.08)
     damping_axes.set_ylabel("damping ratio zeta")
