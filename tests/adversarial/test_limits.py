@@ -1,13 +1,22 @@
 """Per-submission cgroups (rootlocus_grader.sandbox.limits) on their own, with plain processes.
 
 They run on whatever hierarchy the host has (v2 where its controllers are there, else v1):
-``tests/hosts/cgroup2_vm.sh`` runs them on a cgroup v2 VM as root and as a delegated user."""
+``tests/hosts/cgroup2_vm.sh`` runs them on a cgroup v2 VM as root. How a v2 grader empties a
+cgroup delegated to it is tested on any real cgroup2 mount, with or without controllers (a
+hybrid host's ``/sys/fs/cgroup/unified`` too), as root: in a scratch cgroup, a wrapper shell
+that stays behind and a grader process below it."""
 
 from __future__ import annotations
 
+import contextlib
+import json
 import os
+import secrets
+import shutil
 import subprocess
 import sys
+import tempfile
+import time
 import warnings
 from pathlib import Path
 
@@ -16,11 +25,15 @@ import pytest
 import hostile as h
 from rootlocus_grader.errors import CgroupUnavailableError
 from rootlocus_grader.sandbox.limits import (
+    OTHERS_LEAF,
     V2_REQUIRED,
     CgroupLimits,
+    cgroup2_mounts,
     cgroup_support,
+    grader_leaf_name,
     submission_cgroup,
 )
+from test_unprivileged import _ordinary_user, _readable_by_others
 
 
 FORK_UNTIL_REFUSED = """
@@ -38,6 +51,109 @@ while True:
     children += 1
 print(children, flush=True)
 """
+
+
+GRADER_IN_CGROUP = """
+import json, os, sys
+from pathlib import Path
+from rootlocus_grader.sandbox.limits import enter_grader_leaf, own_cgroup, takeover
+cgroup = Path(sys.argv[1])
+others = takeover(cgroup, os.getpid())
+if others is not None:
+    enter_grader_leaf(cgroup)
+where = lambda pid: own_cgroup("", Path(f"/proc/{pid}/cgroup").read_text())
+print(json.dumps({"others": others, "wrapper": os.getppid(), "in_wrapper": where(os.getppid()),
+                  "me": os.getpid(), "in_me": where(os.getpid()),
+                  "left": (cgroup / "cgroup.procs").read_text().split()}))
+"""
+"""A grader's first step in its own v2 cgroup (argv[1]): take it over if it may."""
+
+BEHIND_A_WRAPPER = 'echo $$ > "$0/cgroup.procs" && exec "$@"'
+"""Join the cgroup $0, then exec the rest (as root, before dropping to a user)."""
+
+WRAPPER = '"$@"; echo "wrapper: done"'
+"""A shell that waits for its command and stays in its cgroup meanwhile."""
+
+
+@pytest.fixture
+def scratch_v2() -> Path:
+    """A fresh cgroup in the host's cgroup2 mount (made by root), removed afterwards."""
+    h.require(os.getuid() == 0, "making a scratch cgroup needs root")
+    mounts = cgroup2_mounts(Path("/proc/self/mountinfo").read_text())
+    h.require(bool(mounts), "no cgroup2 hierarchy is mounted")
+    directory = mounts[0] / f"rlg-test-{os.getpid()}-{secrets.token_hex(4)}"
+    directory.mkdir()
+    try:
+        yield directory
+    finally:
+        leaves = [path for path in directory.iterdir() if path.is_dir()]
+        for cgroup in (*leaves, directory):
+            for pid in (cgroup / "cgroup.procs").read_text().split():
+                with contextlib.suppress(ProcessLookupError):
+                    os.kill(int(pid), 9)
+        for cgroup in (*leaves, directory):
+            _rmdir(cgroup)
+
+
+def _rmdir(directory: Path) -> None:
+    for _attempt in range(200):
+        try:
+            directory.rmdir()
+            return
+        except OSError:
+            time.sleep(0.01)
+    directory.rmdir()
+
+
+def _grade_behind_a_wrapper(cgroup: Path, drop: list[str] = ()) -> dict:
+    """Start, as root, a wrapper shell in ``cgroup`` (optionally dropped to a user) that runs
+    :data:`GRADER_IN_CGROUP`; what it printed."""
+    command = ["sh", "-c", BEHIND_A_WRAPPER, str(cgroup), *drop, "sh", "-c", WRAPPER, "wrapper",
+               sys.executable, "-c", GRADER_IN_CGROUP, str(cgroup)]
+    with tempfile.TemporaryDirectory(prefix="rlg-hold-") as hold:
+        if drop:
+            command = h.python_reachable(command, Path(hold))
+        done = subprocess.run(command, capture_output=True, text=True, timeout=120, cwd="/")
+    assert done.returncode == 0 and done.stdout.endswith("wrapper: done\n"), done.stderr
+    return json.loads(done.stdout.splitlines()[0])
+
+
+def test_a_grader_behind_a_wrapper_takes_over_its_cgroup_only_when_delegated(scratch_v2):
+    """Root in a cgroup systemd did not delegate leaves it (and its wrapper) alone; marked
+    delegated (``trusted.delegate``, as systemd's Delegate=yes does), the grader moves the
+    wrapper into the others' leaf and itself into its own, and the cgroup is empty."""
+    alone = _grade_behind_a_wrapper(scratch_v2)
+    assert alone["others"] is None
+    assert alone["in_me"] == alone["in_wrapper"] == f"/{scratch_v2.name}"
+    os.setxattr(scratch_v2, "trusted.delegate", b"1")
+    moved = _grade_behind_a_wrapper(scratch_v2)
+    assert moved["others"] == [moved["wrapper"]]
+    assert moved["in_wrapper"] == f"/{scratch_v2.name}/{OTHERS_LEAF}"
+    assert moved["in_me"] == f"/{scratch_v2.name}/{grader_leaf_name(moved['me'])}"
+    assert moved["left"] == []
+    offered = (scratch_v2 / "cgroup.controllers").read_text().split()
+    for controller in offered:          # v2 hands controllers down from an empty cgroup only
+        (scratch_v2 / "cgroup.subtree_control").write_text(f"+{controller}\n")
+    assert (scratch_v2 / "cgroup.subtree_control").read_text().split() == offered
+
+
+def test_an_ordinary_user_empties_a_cgroup_delegated_to_it_by_hand(scratch_v2):
+    """A cgroup whose procs, threads and subtree_control files root gave to a user (what
+    Delegate=yes does, without systemd): that user's grader moves its wrapper shell out, with
+    the kernel's own permission checks."""
+    h.require(shutil.which("setpriv") is not None, "setpriv (util-linux) is needed")
+    h.require(_readable_by_others(Path(sys.prefix)) and _readable_by_others(h.REPO),
+              f"{h.REPO} and {sys.prefix} must be readable by an ordinary user")
+    uid, gid, _name = _ordinary_user()
+    for path in (scratch_v2, *(scratch_v2 / name for name in
+                               ("cgroup.procs", "cgroup.threads", "cgroup.subtree_control"))):
+        os.chown(path, uid, gid)
+    drop = ["setpriv", f"--reuid={uid}", f"--regid={gid}", "--clear-groups", "--"]
+    moved = _grade_behind_a_wrapper(scratch_v2, drop)
+    assert moved["others"] == [moved["wrapper"]]
+    assert moved["in_wrapper"] == f"/{scratch_v2.name}/{OTHERS_LEAF}"
+    assert moved["in_me"] == f"/{scratch_v2.name}/{grader_leaf_name(moved['me'])}"
+    assert moved["left"] == []
 
 
 @pytest.fixture

@@ -27,6 +27,7 @@ from pathlib import Path
 from rootlocus_grader.sandbox import linux
 from rootlocus_grader.sandbox.limits import (
     CGROUP_ROOT,
+    OTHERS_LEAF,
     V2_REQUIRED,
     CgroupParent,
     cgroup2_mounts,
@@ -142,8 +143,15 @@ def cgroups(root: Path = CGROUP_ROOT) -> list[Finding]:
                              "mount the pids and memory hierarchies, or use cgroup v2"))
     parent = find_parent(root)
     if isinstance(parent, CgroupParent):
-        how = " (the grader moves itself into a leaf of its own first)" if parent.move_self \
-            else ""
+        how = ""
+        if parent.move_self:
+            how = " (the grader moves itself into a leaf of its own first"
+            if parent.others:
+                how += (f", and the {len(parent.others)} other process(es) of that cgroup "
+                        f"(pids {', '.join(map(str, parent.others[:8]))}), such as a wrapper "
+                        f"shell, into {OTHERS_LEAF}: v2 hands controllers down only from a "
+                        "cgroup without processes")
+            how += ")"
         found.append(Finding("per-submission cgroups", True, parent.describe() + how))
     else:
         found.append(Finding("per-submission cgroups", False, parent, _delegation_advice()))

@@ -16,14 +16,19 @@ process (and thread) and every page of the sandbox together, whatever they do:
 Two layouts are used, whichever the host has (:func:`find_parent`):
 
 - **cgroup v2**, the unified hierarchy (current Debian, Ubuntu, Fedora). The submissions'
-  cgroups are made in one directory, the *parent*: the grader's own cgroup when the grader is
-  alone in it (the grader then moves itself and its children into a leaf of its own,
-  ``rootlocus-grader-PID-grader``, as the "no internal processes" rule of v2 asks, and enables
-  the controllers for its children), else the nearest cgroup above it that this user may write
-  and that hands the ``memory`` and ``pids`` controllers down: for root a slice above its
-  session, for an ordinary user the subtree the systemd user manager delegates to it,
+  cgroups are made in one directory, the *parent*: the grader's own cgroup when the grader
+  may take it over (:func:`takeover`): when it is alone in it, or when that cgroup was
+  delegated to it (a ``Delegate=yes`` unit, marked by systemd's ``trusted.delegate`` or
+  ``user.delegate`` attribute, or, for an ordinary user, a cgroup it may write below one it may
+  not). The grader then moves every other process of that cgroup (a wrapper shell, ``time``)
+  into the leaf ``rootlocus-grader-others`` and itself and its children into a leaf of its
+  own, ``rootlocus-grader-PID-grader``, as the "no internal processes" rule of v2 asks (and as
+  ``systemd-run`` and ``runc`` do), and enables the controllers for its children. Otherwise
+  the parent is the nearest cgroup above it that this user may write and that hands the
+  ``memory`` and ``pids`` controllers down: for root a slice above its session, for an
+  ordinary user the subtree the systemd user manager delegates to it,
   ``/sys/fs/cgroup/user.slice/user-UID.slice/user@UID.service``, when the grader runs inside it
-  (a desktop terminal, ``systemd-run --user --scope``), or a ``Delegate=yes`` unit of its own.
+  (a desktop terminal, ``systemd-run --user --scope``).
 - **cgroup v1**, one hierarchy per controller at ``/sys/fs/cgroup/CONTROLLER``: a directory
   below the grader's own cgroup of ``pids`` and ``memory`` (root only).
 
@@ -82,6 +87,17 @@ PREFIX = "rootlocus-grader"
 
 GRADER_LEAF = "grader"
 """Last part of the name of the leaf cgroup a v2 grader moves itself into."""
+
+OTHERS_LEAF = f"{PREFIX}-others"
+"""The leaf cgroup a v2 grader moves the other processes of a cgroup delegated to it into
+(no grader pid in its name: it is never swept as a dead grader's)."""
+
+DELEGATE_ATTRIBUTES = ("trusted.delegate", "user.delegate")
+"""The extended attributes systemd sets to ``1`` on a cgroup it delegated (``Delegate=yes``)."""
+
+MOVE_ROUNDS = 50
+"""How many times a v2 grader empties its cgroup before giving up (processes in it may fork
+while they are being moved)."""
 
 CPU_PERIOD_US = 100_000
 """The period of ``cpu.max``, in microseconds."""
@@ -292,14 +308,18 @@ class CgroupParent:
         v1: the parent directory in each controller's hierarchy (in the order of
         ``controllers``); v2: the one parent directory.
     move_self
-        v2 only: the grader is alone in the parent and must first move into a leaf of its
-        own (:func:`enter_grader_leaf`).
+        v2 only: the parent is the grader's own cgroup, which it must first empty
+        (:func:`enter_grader_leaf`).
+    others
+        v2 only, with ``move_self``: the other processes of that cgroup when it was found,
+        which go into :data:`OTHERS_LEAF`.
     """
 
     version: CgroupVersion
     controllers: tuple[str, ...]
     directories: tuple[Path, ...]
     move_self: bool = False
+    others: tuple[int, ...] = ()
 
     def describe(self) -> str:
         """Where and how, in a few words.
@@ -392,6 +412,43 @@ def _ours(pid: int, me: int) -> bool:
     return False
 
 
+def delegated(directory: Path) -> bool:
+    """True when the cgroup ``directory`` was delegated to this user: systemd marked it
+    (``trusted.delegate`` or ``user.delegate`` is ``1``), or, for an ordinary user, it may
+    write it and not the cgroup above it (someone gave it that cgroup, as ``Delegate=yes``
+    does, by owning it its ``cgroup.procs``, ``cgroup.threads`` and ``cgroup.subtree_control``).
+
+    Examples
+    --------
+    >>> delegated(Path("/nonexistent/cgroup"))
+    False
+    """
+    for name in DELEGATE_ATTRIBUTES:
+        with contextlib.suppress(OSError):
+            if os.getxattr(directory, name).strip(b"\0 \n") == b"1":
+                return True
+    return os.geteuid() != 0 and _writable(directory) and not _writable(directory.parent)
+
+
+def takeover(own: Path, me: int) -> tuple[int, ...] | None:
+    """What grader ``me`` must move out of its own v2 cgroup ``own`` to make its submissions'
+    cgroups there: the pids of the other processes in it (``()`` when it is alone), or
+    ``None`` when it may not take ``own`` over (it cannot write it, or others are in it and it
+    was not delegated to this user: :func:`delegated`).
+
+    Examples
+    --------
+    >>> takeover(Path("/nonexistent/cgroup"), os.getpid()) is None
+    True
+    """
+    if not _writable(own):
+        return None
+    others = tuple(pid for pid in _pids_in(own) if not _ours(pid, me))
+    if others and not delegated(own):
+        return None
+    return others
+
+
 def grader_leaf_name(pid: int) -> str:
     """Name of the leaf cgroup grader ``pid`` moves itself into (v2).
 
@@ -426,8 +483,8 @@ def _v2_parent(root: Path) -> CgroupParent | str:
     if own == mount:
         if _writable(own):
             return _v2_found(own, move_self=False)
-    elif _writable(own) and all(_ours(pid, me) for pid in _pids_in(own)):
-        return _v2_found(own, move_self=True)
+    elif (others := takeover(own, me)) is not None:
+        return _v2_found(own, move_self=True, others=others)
     for above in own.parents:
         if above != mount and mount not in above.parents:
             break
@@ -437,15 +494,16 @@ def _v2_parent(root: Path) -> CgroupParent | str:
         if set(V2_REQUIRED) <= enabled or (not _pids_in(above) and set(V2_REQUIRED)
                                            <= _words(above / "cgroup.controllers")):
             return _v2_found(above, move_self=False)
-    return (f"this process's cgroup {own} holds other processes, and no cgroup above it is "
-            f"delegated to uid {os.getuid()} (writable, with the memory and pids controllers)")
+    return (f"this process's cgroup {own} holds other processes and was not delegated to "
+            f"uid {os.getuid()}, and no cgroup above it is (writable, with the memory and pids "
+            "controllers)")
 
 
-def _v2_found(parent: Path, *, move_self: bool) -> CgroupParent:
+def _v2_found(parent: Path, *, move_self: bool, others: tuple[int, ...] = ()) -> CgroupParent:
     offered = _words(parent / "cgroup.controllers")
     controllers = V2_REQUIRED + tuple(name for name in V2_OPTIONAL if name in offered)
     return CgroupParent(version=2, controllers=controllers, directories=(parent,),
-                        move_self=move_self)
+                        move_self=move_self, others=others)
 
 
 def _v1_parent(root: Path) -> CgroupParent | str:
@@ -501,20 +559,30 @@ def cgroup_support(root: Path = CGROUP_ROOT) -> str:
 # ----------------------------------------------------------------------------- making cgroups
 
 def enter_grader_leaf(parent: Path) -> None:
-    """Move this grader and every process of ``parent`` (all of them its own) into the leaf
-    :func:`grader_leaf_name`, then enable the controllers for ``parent``'s children: v2 lets
-    a cgroup hand controllers down only when no process is in it.
+    """Empty ``parent``, this grader's own cgroup: move this grader and its descendants into
+    the leaf :func:`grader_leaf_name`, and every other process into :data:`OTHERS_LEAF`
+    (v2 lets a cgroup hand controllers down only when no process is in it), until none is
+    left, processes forked meanwhile included.
 
     Raises
     ------
     OSError
-        When a process cannot be moved or a controller cannot be enabled.
+        When a process cannot be moved, or ``parent`` is still not empty after
+        :data:`MOVE_ROUNDS` rounds (``EBUSY``).
     """
-    leaf = parent / grader_leaf_name(os.getpid())
-    leaf.mkdir(exist_ok=True)
-    for pid in _pids_in(parent):
-        with contextlib.suppress(ProcessLookupError):
-            (leaf / "cgroup.procs").write_text(f"{pid}\n")
+    me = os.getpid()
+    mine, others = parent / grader_leaf_name(me), parent / OTHERS_LEAF
+    for _round in range(MOVE_ROUNDS):
+        pids = _pids_in(parent)
+        if not pids:
+            return
+        for pid in pids:
+            leaf = mine if _ours(pid, me) else others
+            leaf.mkdir(exist_ok=True)
+            with contextlib.suppress(ProcessLookupError):
+                (leaf / "cgroup.procs").write_text(f"{pid}\n")
+    raise OSError(errno.EBUSY, f"processes {_pids_in(parent)} keep appearing in {parent}, "
+                  "so it cannot hand controllers down")
 
 
 def _enable(parent: Path, controllers: Sequence[str]) -> None:
@@ -690,7 +758,7 @@ def submission_cgroup(limits: CgroupLimits, *,
         cgroup.remove()
 
 
-__all__ = ["CGROUP_ROOT", "Cgroup", "CgroupLimits", "CgroupParent", "V1_CONTROLLERS",
+__all__ = ["CGROUP_ROOT", "OTHERS_LEAF", "Cgroup", "CgroupLimits", "CgroupParent", "V1_CONTROLLERS",
            "V2_OPTIONAL", "V2_REQUIRED", "cgroup2_mounts", "cgroup_support", "create_cgroup",
-           "enter_grader_leaf", "find_parent", "grader_leaf_name", "own_cgroup",
-           "stale_cgroups", "submission_cgroup", "sweep_stale_cgroups"]
+           "delegated", "enter_grader_leaf", "find_parent", "grader_leaf_name", "own_cgroup",
+           "stale_cgroups", "submission_cgroup", "sweep_stale_cgroups", "takeover"]
