@@ -1,15 +1,15 @@
 """Watch, from outside the sandbox, what a grading run takes from its host.
 
-    python3 tests/hosts/watch.py [--all] -- COMMAND...
+    python3 tests/hosts/watch.py [--under DIR] -- COMMAND...
 
 runs COMMAND (its output passes through) and samples every 0.2 s, until it ends: each of the
 grader's per-submission cgroups (``rootlocus-grader-PID-*``, PID being COMMAND's own process,
 anywhere under /sys/fs/cgroup: v2, or the v1 memory and pids hierarchies) with its peak memory
 and processes and its OOM kills, the host's ``/dev/shm`` use and the lowest ``MemAvailable``.
 It then prints one ``watch:`` line per cgroup and a ``watch: host`` line, and exits with
-COMMAND's status. With ``--all`` every ``rootlocus-grader-*`` cgroup is watched: for a
-COMMAND that starts the grader elsewhere (``systemd-run``), on a machine no other grader uses;
-the grader must not share its delegated cgroup with this watcher. Only this machine's own files are read; nothing the submissions wrote is.
+COMMAND's status. With ``--under DIR`` every ``rootlocus-grader-*`` cgroup below the cgroup
+directory DIR is watched instead: for a COMMAND that starts the grader in another process
+(``systemd-run``, a wrapper shell, another user) inside DIR, which no other grader uses. Only this machine's own files are read; nothing the submissions wrote is.
 """
 
 from __future__ import annotations
@@ -53,9 +53,9 @@ def _number(path: Path, key: str | None = None) -> int | None:
     return None
 
 
-def _cgroups(prefix: str) -> list[Path]:
+def _cgroups(prefix: str, under: Path) -> list[Path]:
     found = []
-    for top, dirs, _files in os.walk(ROOT):
+    for top, dirs, _files in os.walk(under):
         for name in dirs:
             if name.startswith(prefix):
                 found.append(Path(top) / name)
@@ -74,8 +74,9 @@ def _available() -> int:
 class Watcher:
     """Samples the cgroups and the host until :meth:`stop`."""
 
-    def __init__(self, grader: int | None) -> None:
+    def __init__(self, grader: int | None, under: Path = ROOT) -> None:
         self.prefix = PREFIX if grader is None else f"{PREFIX}{grader}-"
+        self.under = under
         self.peaks: dict[str, Peak] = {}
         self.shm_base = self.shm_peak = _shm_used()
         self.available_base = self.available_low = _available()
@@ -84,7 +85,7 @@ class Watcher:
         self._thread.start()
 
     def _sample(self) -> None:
-        for directory in _cgroups(self.prefix):
+        for directory in _cgroups(self.prefix, self.under):
             key = directory.name
             peak = self.peaks.setdefault(key, Peak())
             memory = _number(directory / "memory.current") or _number(
@@ -119,14 +120,17 @@ class Watcher:
 
 
 def main(argv: list[str]) -> int:
-    every = argv[:1] == ["--all"]
-    argv = argv[1:] if every else argv
+    under = Path(argv[1]) if argv[:1] == ["--under"] and len(argv) > 1 else None
+    argv = argv[2:] if under is not None else argv
     if argv[:1] != ["--"] or len(argv) < 2:
-        print("usage: watch.py [--all] -- COMMAND...", file=sys.stderr)
+        print("usage: watch.py [--under DIR] -- COMMAND...", file=sys.stderr)
+        return 2
+    if under is not None and not (under / "cgroup.procs").is_file():
+        print(f"watch.py: {under} is not a cgroup directory", file=sys.stderr)
         return 2
     began = time.monotonic()
     grader = subprocess.Popen(argv[1:])
-    watcher = Watcher(None if every else grader.pid)
+    watcher = Watcher(None, under) if under is not None else Watcher(grader.pid)
     try:
         status = grader.wait()
     finally:
