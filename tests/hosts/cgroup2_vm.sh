@@ -19,7 +19,9 @@
 # may not write (rlimits and tmpfs caps only); each run is watched from outside the sandbox
 # (tests/hosts/watch.py: every submission cgroup's peak memory and processes, OOM kills, the
 # VM's /dev/shm and MemAvailable) and summed up from its results (tests/hosts/summary.py).
-# RLG_VM_LIMIT_TESTS=1 then runs test_limits.py and test_unprivileged.py as root with CI=true.
+# Then the tests RLG_VM_TESTS names (default tests/adversarial/test_limits.py; empty: none) run
+# as root with CI=true (their own time limits are not stretched: test_unprivileged.py's grading
+# limits are too short for an emulated VM).
 # Every step is stamped with the VM's uptime; everything the VM prints is in VM_DIR/console.log
 # and its '=== ' sections are printed at the end.
 #
@@ -38,7 +40,8 @@
 # RLG_VM_GRADERS (default 'root delegated plain') picks the grading runs, an empty one only
 # measures and runs doctor; RLG_VM_PARALLEL=1 (default) runs them at once, each on its own
 # virtual CPU (RLG_VM_SMP, default 2); RLG_BACKEND=fresh grades with the bubblewrap backend
-# instead of the fork server; RLG_VM_MINUTES (default 180) bounds the VM's life.
+# instead of the fork server; RLG_VM_MINUTES (default 180) bounds the VM's life;
+# RLG_VM_BATCH=keep grades the batch already in VM_DIR instead of building it again.
 #
 # Needs Debian's qemu-system-x86, mmdebstrap and e2fsprogs (apt-get install qemu-system-x86
 # mmdebstrap e2fsprogs) and /dev/kvm unless emulated; the root file system is built from
@@ -67,9 +70,13 @@ fi
 
 root=$vm/rootfs
 # the batch is released and its references computed here, on this host; the VM only grades
-echo "cgroup2_vm: building the batch on this host (log: $vm/batch.log)"
-"$repo/.venv/bin/python" "$repo/tests/hosts/hostile_batch.py" "$vm/batch" > "$vm/batch.log" 2>&1 \
-    || { tail -20 "$vm/batch.log"; echo "cgroup2_vm: building the batch failed"; exit 1; }
+if [ "${RLG_VM_BATCH:-}" = keep ] && [ -d "$vm/batch/subs" ]; then
+    echo "cgroup2_vm: grading the batch built on $(date -r "$vm/batch/subs" -u '+%F %T') (RLG_VM_BATCH=keep)"
+else
+    echo "cgroup2_vm: building the batch on this host (log: $vm/batch.log)"
+    "$repo/.venv/bin/python" "$repo/tests/hosts/hostile_batch.py" "$vm/batch" > "$vm/batch.log" 2>&1 \
+        || { tail -20 "$vm/batch.log"; echo "cgroup2_vm: building the batch failed"; exit 1; }
+fi
 host_imports=$("$repo/.venv/bin/python" "$repo/tests/hosts/slow_grader.py" measure)
 echo "cgroup2_vm: importing the kit's libraries takes $host_imports s here"
 rm -rf "$root/srv/rlg"
@@ -99,7 +106,7 @@ RLG_REPO=$repo
 RLG_BACKEND=${RLG_BACKEND:-fork}
 RLG_VM_GRADERS="${RLG_VM_GRADERS-root delegated plain}"
 RLG_VM_PARALLEL=${RLG_VM_PARALLEL:-1}
-RLG_VM_LIMIT_TESTS=${RLG_VM_LIMIT_TESTS:-0}
+RLG_VM_TESTS="${RLG_VM_TESTS-tests/adversarial/test_limits.py}"
 RLG_HOST_IMPORT_SECONDS=$host_imports
 RLG_VM_SLOWDOWN=${RLG_VM_SLOWDOWN:-}
 EOF

@@ -89,10 +89,12 @@ else
     for who in "${graders[@]}"; do grade "$who" 2>&1 | sed -u "s/^/$who| /" | tee "/srv/rlg/log-$who.txt"; done
 fi
 
-if [ "$RLG_VM_LIMIT_TESTS" = 1 ]; then
-    say "test_limits.py and test_unprivileged.py as root (CI=true: a missing cgroup fails)"
+if [ -n "$RLG_VM_TESTS" ]; then
+    say "$RLG_VM_TESTS as root (CI=true: a missing cgroup fails)"
+    # shellcheck disable=SC2086
     as root env CI=true .venv/bin/python -m pytest -p no:cacheprovider -q -rA -o timeout=3600 \
-        --basetemp /tmp/rlg-root tests/adversarial/test_limits.py tests/adversarial/test_unprivileged.py 2>&1 | tail -40
+        --basetemp /tmp/rlg-root $RLG_VM_TESTS 2>&1
+    say "the tests ended with status $?"
 fi
 sync
 say "done"

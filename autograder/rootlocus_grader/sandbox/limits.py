@@ -494,9 +494,10 @@ def _v2_parent(root: Path) -> CgroupParent | str:
         if set(V2_REQUIRED) <= enabled or (not _pids_in(above) and set(V2_REQUIRED)
                                            <= _words(above / "cgroup.controllers")):
             return _v2_found(above, move_self=False)
-    return (f"this process's cgroup {own} holds other processes and was not delegated to "
-            f"uid {os.getuid()}, and no cgroup above it is (writable, with the memory and pids "
-            "controllers)")
+    why = ("holds other processes and was not delegated to" if _writable(own)
+           else "may not be written by")
+    return (f"this process's cgroup {own} {why} uid {os.getuid()}, and no cgroup above it is "
+            "delegated to it (writable, with the memory and pids controllers)")
 
 
 def _v2_found(parent: Path, *, move_self: bool, others: tuple[int, ...] = ()) -> CgroupParent:
