@@ -41,7 +41,10 @@
 # measures and runs doctor; RLG_VM_PARALLEL=1 (default) runs them at once, each on its own
 # virtual CPU (RLG_VM_SMP, default 2); RLG_BACKEND=fresh grades with the bubblewrap backend
 # instead of the fork server; RLG_VM_MINUTES (default 180) bounds the VM's life;
-# RLG_VM_BATCH=keep grades the batch already in VM_DIR instead of building it again.
+# RLG_VM_BATCH=keep grades the batch already in VM_DIR instead of building it again;
+# RLG_VM_SUBS picks the submissions (default 'disk fork honest memory shm'); RLG_VM_DOCTOR=0
+# skips doctor; every RLG_VM_PS_SECONDS (default 300; 0: never) the VM prints the grader's
+# processes and each submission cgroup's tasks and memory.
 #
 # Needs Debian's qemu-system-x86, mmdebstrap and e2fsprogs (apt-get install qemu-system-x86
 # mmdebstrap e2fsprogs) and /dev/kvm unless emulated; the root file system is built from
@@ -80,8 +83,10 @@ fi
 host_imports=$("$repo/.venv/bin/python" "$repo/tests/hosts/slow_grader.py" measure)
 echo "cgroup2_vm: importing the kit's libraries takes $host_imports s here"
 rm -rf "$root/srv/rlg"
-mkdir -p "$root/srv/rlg"
-cp -r "$vm/batch/subs" "$root/srv/rlg/subs"
+mkdir -p "$root/srv/rlg/subs"
+for stem in ${RLG_VM_SUBS:-disk fork honest memory shm}; do
+    cp "$vm/batch/subs/$stem.ipynb" "$root/srv/rlg/subs/"
+done
 for who in root delegated plain; do
     mkdir -p -m 0700 "$root/srv/rlg/out-$who/.private"
     cp "$vm"/batch/seed/.private/references-*.json "$root/srv/rlg/out-$who/.private/"
@@ -98,6 +103,7 @@ tar -C "$python_base" --exclude="./lib/$python_lib/site-packages/*" --exclude=".
 chmod 0755 "$root/root"                       # the Python may live under /root
 chroot "$root" sh -c 'id student >/dev/null 2>&1 || useradd --uid 1001 --create-home student'
 echo rlg-vm > "$root/etc/hostname"
+printf '127.0.0.1 localhost\n127.0.1.1 rlg-vm\n::1 localhost ip6-localhost ip6-loopback\n' > "$root/etc/hosts"
 echo "/dev/vda / ext4 rw 0 1" > "$root/etc/fstab"
 
 install -m 0755 "$repo/tests/hosts/vm_init.sh" "$root/usr/local/sbin/rlg-init"
@@ -109,6 +115,8 @@ RLG_VM_PARALLEL=${RLG_VM_PARALLEL:-1}
 RLG_VM_TESTS="${RLG_VM_TESTS-tests/adversarial/test_limits.py}"
 RLG_HOST_IMPORT_SECONDS=$host_imports
 RLG_VM_SLOWDOWN=${RLG_VM_SLOWDOWN:-}
+RLG_VM_DOCTOR=${RLG_VM_DOCTOR:-1}
+RLG_VM_PS_SECONDS=${RLG_VM_PS_SECONDS:-300}
 EOF
 
 kernel=$(ls "$root"/boot/vmlinuz-* | sort | tail -1)

@@ -57,17 +57,30 @@ lesson=$RLG_REPO/lessons/01_modes_of_motion.ipynb
 began=$EPOCHREALTIME
 .venv/bin/python -c 'import rootlocus'
 say "python -c 'import rootlocus' took $(awk "BEGIN { printf \"%.1f\", $EPOCHREALTIME - $began }") s"
-vm_imports=$(.venv/bin/python tests/hosts/slow_grader.py measure 1)
+vm_imports=${RLG_VM_SLOWDOWN:+not measured}
+[ -n "$vm_imports" ] || vm_imports=$(.venv/bin/python tests/hosts/slow_grader.py measure 1)
 read -ra graders <<< "$RLG_VM_GRADERS"
 at_once=1
 [ "$RLG_VM_PARALLEL" = 1 ] && [ ${#graders[@]} -gt 1 ] && at_once=${#graders[@]}
 factor=${RLG_VM_SLOWDOWN:-$(python3 -c 'import math, sys; print(max(1, math.ceil(float(sys.argv[1]) / float(sys.argv[2]))) * int(sys.argv[3]))' "$vm_imports" "$RLG_HOST_IMPORT_SECONDS" "$at_once")}
 say "importing the kit's libraries takes $vm_imports s here, $RLG_HOST_IMPORT_SECONDS s on the host that built the batch; $at_once grader(s) at once: the grader's waits and the time limits x$factor"
 
-for who in root delegated plain; do
-    say "doctor as $who in $(cgroup_of $who)"
-    as $who .venv/bin/rootlocus-grader doctor
-done
+if [ "$RLG_VM_DOCTOR" = 1 ]; then
+    for who in root delegated plain; do
+        say "doctor as $who in $(cgroup_of $who)"
+        as $who .venv/bin/rootlocus-grader doctor
+    done
+fi
+if [ "$RLG_VM_PS_SECONDS" -gt 0 ]; then   # what runs, and where, while the graders run
+    while sleep "$RLG_VM_PS_SECONDS"; do
+        say "processes: $(ps -e --no-headers | wc -l); the grader's, with CPU time:"
+        ps -eo pid,ppid,etime,time,rss,args --sort=start_time | grep -E 'python|bwrap|sh -c' \
+            | grep -v -E 'grep|watch.py' | cut -c1-160 | sed 's/^/ps| /'
+        for d in $(find $cg -mindepth 2 -name 'rootlocus-grader-*' -type d); do
+            echo "ps| $d: $(cat "$d/pids.current" 2>/dev/null) tasks, $(($(cat "$d/memory.current" 2>/dev/null || echo 0) / 1048576)) MiB"
+        done
+    done &
+fi
 
 grade() {   # grade WHO: the whole batch into /srv/rlg/out-WHO, watched from outside, summed up
     local who=$1
