@@ -57,13 +57,13 @@ lesson=$RLG_REPO/lessons/01_modes_of_motion.ipynb
 began=$EPOCHREALTIME
 .venv/bin/python -c 'import rootlocus'
 say "python -c 'import rootlocus' took $(awk "BEGIN { printf \"%.1f\", $EPOCHREALTIME - $began }") s"
-vm_imports=${RLG_VM_SLOWDOWN:+not measured}
+vm_imports=${RLG_VM_SLOWDOWN:+(not measured)}
 [ -n "$vm_imports" ] || vm_imports=$(.venv/bin/python tests/hosts/slow_grader.py measure 1)
 read -ra graders <<< "$RLG_VM_GRADERS"
 at_once=1
 [ "$RLG_VM_PARALLEL" = 1 ] && [ ${#graders[@]} -gt 1 ] && at_once=${#graders[@]}
 factor=${RLG_VM_SLOWDOWN:-$(python3 -c 'import math, sys; print(max(1, math.ceil(float(sys.argv[1]) / float(sys.argv[2]))) * int(sys.argv[3]))' "$vm_imports" "$RLG_HOST_IMPORT_SECONDS" "$at_once")}
-say "importing the kit's libraries takes $vm_imports s here, $RLG_HOST_IMPORT_SECONDS s on the host that built the batch; $at_once grader(s) at once: the grader's waits and the time limits x$factor"
+say "importing the kit's libraries takes $vm_imports s here (RLG_VM_SLOWDOWN gives the factor when set), $RLG_HOST_IMPORT_SECONDS s on the host that built the batch; $at_once grader(s) at once: the grader's waits and the time limits x$factor"
 
 if [ "$RLG_VM_DOCTOR" = 1 ]; then
     for who in root delegated plain; do

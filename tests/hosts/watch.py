@@ -112,7 +112,7 @@ class Watcher:
         rows = sorted(self.peaks.items(), key=lambda item: item[1].seen)
         out = [f"watch: cgroup {name}: peak memory {p.memory / MIB:.0f} MiB, peak processes "
                f"{p.pids}, OOM kills {p.oom_kills}" for name, p in rows]
-        out.append(f"watch: host: {len(rows)} submission cgroups seen; /dev/shm "
+        out.append(f"watch: host: {len(rows)} of the grader's cgroups seen; /dev/shm "
                    f"{self.shm_base / MIB:.1f} MiB before, peak {self.shm_peak / MIB:.1f} MiB; "
                    f"MemAvailable {self.available_base / MIB:.0f} MiB before, lowest "
                    f"{self.available_low / MIB:.0f} MiB")
