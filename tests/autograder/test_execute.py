@@ -6,7 +6,12 @@ from pathlib import Path
 
 from nbformat.v4 import new_code_cell, new_notebook
 
-from rootlocus_grader.execute.notebook import ANSWERS_MIME, OUTPUT_CHARS_PER_CELL, _GraderClient
+from rootlocus_grader.execute.notebook import (
+    ANSWERS_MIME,
+    IMAGE_CHARS_PER_CELL,
+    OUTPUT_CHARS_PER_CELL,
+    _GraderClient,
+)
 from rootlocus_grader.sandbox.plan import KernelPlan, ResourceLimits, bwrap_command
 
 
@@ -34,6 +39,47 @@ def test_a_flood_of_output_is_cut_to_the_cell_budget_with_a_note():
     assert len(probe_outs) == 50          # the grader's own cells have a larger budget
     client.output(probe_outs, _stream("z"), None, 1)
     assert len(probe_outs) == 50          # ... and keep nothing but answer payloads
+
+
+def _figure(png_chars: int, text: str = "<Figure size 1100x900 with 8 Axes>") -> dict:
+    return {"msg_type": "display_data", "header": {"msg_type": "display_data"},
+            "parent_header": {"msg_id": "m"},
+            "content": {"data": {"image/png": "i" * png_chars, "text/plain": text},
+                        "metadata": {}}}
+
+
+def _client(figures: bool) -> _GraderClient:
+    nb = new_notebook(cells=[new_code_cell("plot")])
+    client = _GraderClient(nb, None, frozenset(), figures=figures)  # type: ignore[arg-type]
+    client.clear_before_next_output = False
+    return client
+
+
+def test_with_figures_a_figure_larger_than_the_text_budget_is_kept_whole():
+    outs: list = []
+    _client(figures=True).output(outs, _figure(OUTPUT_CHARS_PER_CELL + 60_000), None, 0)
+    assert [out["output_type"] for out in outs] == ["display_data"]
+    assert len(outs[0]["data"]["image/png"]) == OUTPUT_CHARS_PER_CELL + 60_000
+
+
+def test_without_figures_an_image_still_counts_as_text():
+    outs: list = []
+    _client(figures=False).output(outs, _figure(OUTPUT_CHARS_PER_CELL + 60_000), None, 0)
+    assert [out["output_type"] for out in outs] == ["stream"]
+    assert "kept only the start" in outs[0]["text"]
+
+
+def test_with_figures_images_have_a_cell_budget_and_text_beside_them_counts_as_text():
+    client, outs = _client(figures=True), []
+    for _ in range(IMAGE_CHARS_PER_CELL // 500_000 + 2):
+        client.output(outs, _figure(500_000), None, 0)
+    shown = [out for out in outs if out["output_type"] == "display_data"]
+    assert len(shown) == IMAGE_CHARS_PER_CELL // 500_000 - 1     # JSON quotes count too
+    assert f"show {IMAGE_CHARS_PER_CELL} characters of images" in outs[-1]["text"]
+    padded, outs = _client(figures=True), []    # a tiny image does not carry a flood of text
+    padded.output(outs, _figure(10, text="t" * (OUTPUT_CHARS_PER_CELL + 1)), None, 0)
+    assert [out["output_type"] for out in outs] == ["stream"]
+    assert f"print {OUTPUT_CHARS_PER_CELL} characters" in outs[0]["text"]
 
 
 def test_tmpfs_comes_before_binds_under_tmp_and_the_repository_is_not_bound():

@@ -82,6 +82,15 @@ CellStatus = Literal["ok", "error", "timeout", "kernel_died", "not_run", "skippe
 OUTPUT_CHARS_PER_CELL = 200_000
 OUTPUT_CHARS_PER_NOTEBOOK = 4_000_000
 PROBE_CHARS = 8_000_000
+
+IMAGE_CHARS_PER_CELL = 2_000_000
+"""Characters of images (base64 PNG and the like) a cell may show when figures are drawn,
+apart from its text budget :data:`OUTPUT_CHARS_PER_CELL` (a lesson's figure is 40 000 to
+260 000 characters as a tight-cropped PNG)."""
+
+IMAGE_CHARS_PER_NOTEBOOK = 16_000_000
+"""Characters of images a whole notebook may show when figures are drawn."""
+
 RECOVERY_SECONDS = 5
 RECONNECT_MS = 10
 IOPUB_READY_SECONDS = 0.5
@@ -283,15 +292,24 @@ class _PlannedKernelManager(AsyncKernelManager):
 
 
 class _GraderClient(NotebookClient):
-    """nbclient with outputs capped per cell as they arrive and widget comms ignored."""
+    """nbclient with outputs capped per cell as they arrive and widget comms ignored.
+
+    With ``figures``, the images a cell shows have budgets of their own
+    (:data:`IMAGE_CHARS_PER_CELL`, :data:`IMAGE_CHARS_PER_NOTEBOOK`), so that a drawn figure is
+    kept whole however large its PNG; without, an image counts as text (a graded kernel then
+    computes none: only a raw display could show one).
+    """
 
     def __init__(self, nb: NotebookNode, km: AsyncKernelManager, probe_cells: frozenset[int],
-                 **kwargs: Any) -> None:
+                 figures: bool = False, **kwargs: Any) -> None:
         super().__init__(nb, km=km, **kwargs)
         self._probe_cells = probe_cells
+        self._figures = figures
         self._chars: dict[int, int] = {}
+        self._image_chars: dict[int, int] = {}
         self._capped: set[int] = set()
         self._total = 0
+        self._images = 0
         self.replies: dict[int, dict[str, Any]] = {}
         self.on_cell_executed = self._remember_reply
 
@@ -306,11 +324,22 @@ class _GraderClient(NotebookClient):
             return None  # a grader's cell keeps only answer payloads (threads may print into it)
         budget = PROBE_CHARS if probe else OUTPUT_CHARS_PER_CELL
         size = len(json.dumps(msg.get("content", {}), default=str))
+        pictures = min(_image_chars(msg), size) if self._figures and not probe else 0
+        size -= pictures                  # the rest of the message counts as text
         used = self._chars.get(cell_index, 0) + size
         self._chars[cell_index] = used
         if not probe:
             self._total += size
         over = used > budget or (not probe and self._total > OUTPUT_CHARS_PER_NOTEBOOK)
+        words = f"print {budget} characters, a notebook {OUTPUT_CHARS_PER_NOTEBOOK}"
+        if pictures:
+            drawn = self._image_chars.get(cell_index, 0) + pictures
+            self._image_chars[cell_index] = drawn
+            self._images += pictures
+            if drawn > IMAGE_CHARS_PER_CELL or self._images > IMAGE_CHARS_PER_NOTEBOOK:
+                over = True
+                words = (f"show {IMAGE_CHARS_PER_CELL} characters of images, a notebook "
+                         f"{IMAGE_CHARS_PER_NOTEBOOK}")
         room = budget - (used - size)
         if over and msg.get("msg_type") == "stream" and cell_index not in self._capped \
                 and room > 0:
@@ -323,7 +352,7 @@ class _GraderClient(NotebookClient):
                 outs.append(nbformat.v4.new_output(
                     "stream", name="stderr",
                     text="[the grader kept only the start of this cell's output: a cell may "
-                         f"print {budget} characters, a notebook {OUTPUT_CHARS_PER_NOTEBOOK}]\n"))
+                         f"{words}]\n"))
             return None
         # display ids are dropped: no cell may rewrite another cell's outputs
         return super().output(outs, msg, None, cell_index)
@@ -348,6 +377,25 @@ class _GraderClient(NotebookClient):
             raise
         except Exception:  # noqa: BLE001 - the message came from the student's kernel
             return None
+
+
+def _image_chars(msg: dict[str, Any]) -> int:
+    """Characters of the images (``image/*`` entries) a display message carries, as JSON.
+
+    Examples
+    --------
+    >>> _image_chars({"msg_type": "display_data", "content": {"data": {
+    ...     "image/png": "iVBOR", "text/plain": "<Figure size 640x480 with 1 Axes>"}}})
+    7
+    >>> _image_chars({"msg_type": "stream", "content": {"text": "image/png"}})
+    0
+    """
+    data = msg.get("content", {}).get("data")
+    if msg.get("msg_type") not in ("display_data", "execute_result", "update_display_data") \
+            or not isinstance(data, dict):
+        return 0
+    return sum(len(json.dumps(value, default=str)) for key, value in data.items()
+               if isinstance(key, str) and key.startswith("image/"))
 
 
 def _answers_output(msg: dict[str, Any]) -> bool:
@@ -632,7 +680,8 @@ def execute_notebook(nb: NotebookNode, *, sandbox: SandboxMode, limits: Resource
         sandbox it builds itself (:mod:`rootlocus_grader.sandbox.jail`); ``"fresh"``: a new kernel
         process, sandboxed by bubblewrap. Both give the kernel the same view and limits.
     figures
-        True to have the kernel draw the figures it displays as PNG images. By default it
+        True to have the kernel draw the figures it displays as PNG images, kept whole within
+        budgets of their own (:data:`IMAGE_CHARS_PER_CELL`). By default it
         draws none (:func:`rootlocus_grader.sandbox.plan.kernel_arguments`: nothing is judged from
         a picture), and the executed notebook's metadata says so (:data:`FIGURES_DRAWN`).
     locked_limits
@@ -726,9 +775,10 @@ def _execute_in(work: Path, nb: NotebookNode, bwrap: str | None, limits: Resourc
 
     km = _PlannedKernelManager(command, launch, kernel_name="python3", transport="ipc",
                                ip=str(runtime / "k"), connection_file=str(runtime / "kernel.json"))
-    client = _GraderClient(nb, km, probe_cells, allow_errors=True, interrupt_on_timeout=False,
-                           shutdown_kernel="immediate", startup_timeout=STARTUP_SECONDS,
-                           iopub_timeout=4, record_timing=False, kernel_name="python3")
+    client = _GraderClient(nb, km, probe_cells, figures=figures, allow_errors=True,
+                           interrupt_on_timeout=False, shutdown_kernel="immediate",
+                           startup_timeout=STARTUP_SECONDS, iopub_timeout=4, record_timing=False,
+                           kernel_name="python3")
     log = KernelLog()
     runs: list[CellRun] = []
     try:
