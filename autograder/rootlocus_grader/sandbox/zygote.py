@@ -29,8 +29,11 @@ For each request it forks three processes, so that every kernel gets a sandbox o
 The zygote holds no file descriptor but its socket and the read-only files its libraries
 opened, maps no memory shared and writable (so every page a kernel writes is its own copy),
 and its only thread is its main thread, as a fork copies one thread only (all three are
-checked when it starts). It pays the stack's first-use costs once (:func:`warm_up`). Python's string hashing seed is the zygote's, so every kernel shares
-it (it orders sets of strings; it reveals nothing about another submission).
+checked when it starts). It pays the stack's first-use costs once (:func:`warm_up`: fonts,
+mathtext, a figure drawn as a kernel displays it) and freezes its heap (:func:`freeze_heap`),
+so that kernels inherit both copy-on-write and their garbage collector leaves the inherited
+pages alone. Python's string hashing seed is the zygote's, so every kernel shares it (it orders
+sets of strings; it reveals nothing about another submission).
 
 Each of them dies with its parent (``PR_SET_PDEATHSIG``), and the zygote exits when the
 grader closes its end of the socket, so nothing outlives the grader. Killing the init is
@@ -51,11 +54,13 @@ from __future__ import annotations
 
 import argparse
 import fcntl
+import gc
 import importlib
 import json
 import os
 import signal
 import socket
+import stat
 import sys
 import threading
 from collections.abc import Sequence
@@ -68,10 +73,21 @@ PRELOAD = (
     "matplotlib", "matplotlib.pyplot", "matplotlib.figure", "IPython", "IPython.display",
     "IPython.core.interactiveshell", "IPython.core.completer", "ipykernel.kernelapp",
     "ipykernel.ipkernel", "ipykernel.zmqshell", "ipykernel.debugger", "sqlite3", "pdb",
-    "tornado.queues", "tornado.locks", "rootlocus", "rootlocus_grader.kernel",
+    "tornado.queues", "tornado.locks", "IPython.core.pylabtools", "IPython.core.logger",
+    "sympy.physics.units", "sympy.assumptions.wrapper", "sympy.sets.setexpr", "rootlocus",
+    "rootlocus_grader.kernel",
 )
 """Modules the zygote imports before it forks any kernel (and every submodule of
-``rootlocus``, the course library)."""
+``rootlocus``, the course library). Besides the stack's top-level modules, it holds those that
+a kernel would otherwise import on first use: IPython's figure printer, and what sympy
+imports lazily inside ``simplify`` and ``Add`` (its units and tensor modules, about 0.3 s).
+Never the ``matplotlib_inline`` package: importing it hooks figures into the shell that runs
+it, so it must happen in the kernel (:func:`preload` refuses a list that imports it)."""
+
+FONT_SIZES = ("xx-small", "x-small", "small", "medium", "large", "x-large", "xx-large",
+              8.0, 9.0, 10.0, 11.0, 12.0, 14.0)
+"""Font sizes whose font look-ups :func:`warm_up` caches (matplotlib's named sizes at its
+default 10 pt, and the sizes figures commonly give by number)."""
 
 INLINE_BACKEND = "module://matplotlib_inline.backend_inline"
 """The matplotlib backend an IPython kernel selects; set before matplotlib is imported."""
@@ -146,7 +162,13 @@ def _send(channel: socket.socket, message: dict[str, Any], fds: Sequence[int] = 
 
 
 def preload(modules: Sequence[str] = PRELOAD) -> None:
-    """Import ``modules`` and every submodule of ``rootlocus``; build matplotlib's font list."""
+    """Import ``modules`` and every submodule of ``rootlocus``, then :func:`warm_up`.
+
+    Raises
+    ------
+    RuntimeError
+        When the imports pulled in ``matplotlib_inline`` (see :data:`PRELOAD`).
+    """
     os.environ.setdefault("MPLBACKEND", INLINE_BACKEND)
     for name in modules:
         importlib.import_module(name)
@@ -157,28 +179,57 @@ def preload(modules: Sequence[str] = PRELOAD) -> None:
     for info in pkgutil.iter_modules(rootlocus.__path__, "rootlocus."):
         if not info.name.endswith(".demo"):
             importlib.import_module(info.name)
+    if "matplotlib_inline" in sys.modules:
+        raise RuntimeError("preloading imported matplotlib_inline: kernels forked from here "
+                           "would never hook the inline backend into their shell")
     warm_up()
 
 
 def warm_up() -> None:
-    """Pay once the first-use costs of the stack's caches (fonts, mathtext's parser, sympy's
-    LaTeX printer), with no lasting state but those caches: no pyplot figure, no rcParams."""
-    import io
-
+    """Pay once the first-use costs of the stack's caches, with no lasting state but those
+    caches (no pyplot figure, no rcParams): matplotlib's font look-ups in every weight and
+    common size and the fonts they open, mathtext's parser, a figure with constrained layout,
+    legend, annotation and mathtext drawn and printed exactly as a kernel displays it
+    (IPython's ``print_figure``: PNG cropped to its tight bounding box, base64), and sympy's
+    LaTeX printer."""
     import sympy
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from IPython.core.pylabtools import print_figure
     from matplotlib.figure import Figure
+    from matplotlib.font_manager import FontProperties, fontManager
 
-    figure = Figure(figsize=(2, 2), dpi=50)
-    axes = figure.add_subplot()
-    axes.plot([0, 1], [0, 1], label=r"$\mu = -\zeta\,\omega_n$")
-    axes.set_xlabel(r"$\sigma$ (1/s)")
-    axes.set_title("warm-up")
-    axes.legend()
-    figure.tight_layout()
-    FigureCanvasAgg(figure).print_png(io.BytesIO())
+    for weight in ("normal", "bold"):
+        for style in ("normal", "italic"):
+            for size in FONT_SIZES:
+                fontManager.findfont(FontProperties(size=size, weight=weight, style=style))
+    figure = Figure(figsize=(4, 2.5), dpi=50, layout="constrained")
+    left, right = figure.subplots(1, 2)
+    left.plot([0, 1], [0, 1], label=r"$\mu = -\zeta\,\omega_n$")
+    left.plot([0.5], [0.5], "x", markersize=10)
+    left.annotate(r"$e^{-1}$", (0.5, 0.4), xytext=(0, 6), textcoords="offset points", fontsize=8)
+    left.set(xlabel=r"$\sigma$ (1/s)", ylabel=r"$\omega$ (rad/s)", title="warm-up")
+    left.legend(fontsize=8)
+    left.grid(True, alpha=0.3)
+    right.plot([0, 1], [1, 0], linestyle="--")
+    right.set_aspect("equal")
+    right.set_title("two\nlines", color="tab:red")
+    figure.suptitle(r"constant $\zeta$", fontsize=10)
+    print_figure(figure, "png", bbox_inches="tight", base64=True)
     symbol = sympy.Symbol("s")
     sympy.latex(sympy.Matrix([[symbol / 3, sympy.sqrt(2)], [1, symbol**2]]))
+
+
+def freeze_heap() -> None:
+    """Collect the zygote's garbage, then move every object it holds into the collector's
+    permanent generation (:func:`gc.freeze`), right after preloading: a kernel's full
+    collections then never walk the preloaded heap (some 190 000 objects, 0.1 to 0.2 s of CPU
+    each) nor write into its objects' headers, which would copy their pages (some 60 MB)
+    into every kernel. The frozen objects are the stack's modules, which live as long as the
+    kernel anyway. It comes before :func:`inherited_descriptors` is taken: garbage (a font
+    object no figure holds any more) closes its file when collected, and a descriptor listed
+    as inherited but closed would later be reused by a socket that the kernel's
+    :func:`reopen_privately` then overwrites."""
+    gc.collect()
+    gc.freeze()
 
 
 def inherited_descriptors(own: Sequence[int]) -> dict[int, str]:
@@ -217,14 +268,28 @@ def reopen_privately(descriptors: dict[int, str]) -> None:
     """Give each inherited descriptor an open file of this process's own, at the same number
     and offset: shared with the zygote, their file offsets would be shared by every kernel,
     and two kernels reading a font at once would read each other's bytes. A file the sandbox
-    cannot open is replaced by ``/dev/null``."""
+    cannot open is replaced by ``/dev/null``.
+
+    A descriptor closed since the zygote listed it is left alone, and so is its number if this
+    process has reused it (for a socket of its own): matplotlib empties its font cache in
+    every forked child, which closes the font files nothing else holds."""
     for fd, path in descriptors.items():
         try:
-            offset = os.lseek(fd, 0, os.SEEK_CUR)
+            held = os.fstat(fd)
+        except OSError:
+            continue                                  # closed since
+        if not stat.S_ISREG(held.st_mode):
+            continue                                  # reused for a socket or a pipe
+        try:
             fresh = os.open(path, os.O_RDONLY | os.O_CLOEXEC)
-            os.lseek(fresh, offset, os.SEEK_SET)
         except OSError:
             fresh = os.open(os.devnull, os.O_RDONLY | os.O_CLOEXEC)
+        else:
+            mine = os.fstat(fresh)
+            if (mine.st_dev, mine.st_ino) != (held.st_dev, held.st_ino):
+                os.close(fresh)                       # reused for another file
+                continue
+            os.lseek(fresh, os.lseek(fd, 0, os.SEEK_CUR), os.SEEK_SET)
         os.dup2(fresh, fd, inheritable=False)
         os.close(fresh)
 
@@ -393,6 +458,7 @@ def main(argv: Sequence[str] | None = None) -> None:  # pragma: no cover - a pro
         del sys.path[0]              # as ipykernel_launcher does: the cwd is not importable
     try:
         preload()
+        freeze_heap()    # first: collecting garbage closes the font files it alone held
         _INHERITED.update(inherited_descriptors([args.socket]))
         if shared_writable_mappings():
             raise RuntimeError("the zygote maps memory shared and writable after preloading: "
