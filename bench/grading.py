@@ -28,6 +28,8 @@ the peers' kernels do (IPython's default display: every figure rasterised to PNG
 its tight bounding box), which is the like-for-like comparison. For each mode it prints
 seconds per notebook and the ratios the grader is held to: nbgrader's seconds over the
 grader's (throughput, target >= 8) and the grader's seconds over the floor's (target <= 0.4).
+It also counts the PNG images in every notebook executed by ``--figures`` and by the floor in
+the first round, which must agree notebook by notebook for the comparison to be like for like.
 """
 
 from __future__ import annotations
@@ -132,10 +134,16 @@ def submissions(lesson_path: Path, references_dir: Path, out: Path, n: int) -> l
     return paths
 
 
+def images(nb: NotebookNode) -> int:
+    """How many PNG images the outputs of an executed notebook hold."""
+    return sum("image/png" in out.get("data", {}) for cell in nb.cells
+               for out in cell.get("outputs", []))
+
+
 def time_grader(lesson_path: Path, subs: Path, references: Path, out: Path, backend: str,
-                extra: Sequence[str] = ()) -> float:
+                extra: Sequence[str] = (), drawn: list[int] | None = None) -> float:
     """Seconds for ``rootlocus-grader grade --jobs 2`` (and ``extra`` options) over the whole
-    directory."""
+    directory; the PNG images of each executed notebook are appended to ``drawn``."""
     shutil.copytree(references, out / CACHE_DIR)
     seconds = _run([str(GRADER), "grade", str(lesson_path), str(subs), "--out", str(out),
                     "--jobs", str(JOBS), "--backend", backend,
@@ -143,24 +151,32 @@ def time_grader(lesson_path: Path, subs: Path, references: Path, out: Path, back
     results = list((out / "results").glob("*.json"))
     if len(results) != len(list(subs.glob("*.ipynb"))):
         raise SystemExit(f"bench: the {backend} run wrote {len(results)} results")
+    if drawn is not None:
+        drawn.extend(images(nbformat.read(str(path), as_version=4))
+                     for path in sorted((out / "executed").glob("*.ipynb")))
     return seconds
 
 
-def time_floor(paths: Sequence[Path], work: Path) -> float:
-    """Seconds for plain nbclient to run every notebook in a fresh kernel, 2 at a time."""
+def time_floor(paths: Sequence[Path], work: Path, drawn: list[int] | None = None) -> float:
+    """Seconds for plain nbclient to run every notebook in a fresh kernel, 2 at a time; the
+    PNG images of each executed notebook are appended to ``drawn``."""
     env = _env()
 
-    def run(path: Path) -> None:
+    def run(path: Path) -> int:
         nb = nbformat.read(str(path), as_version=4)
         cwd = work / path.stem
         cwd.mkdir()
         NotebookClient(nb, timeout=CELL_TIMEOUT, kernel_name="python3", allow_errors=True,
                        resources={"metadata": {"path": str(cwd)}}).execute(env=env)
+        return images(nb)
 
     began = time.perf_counter()
     with concurrent.futures.ThreadPoolExecutor(max_workers=JOBS) as pool:
-        list(pool.map(run, paths))
-    return time.perf_counter() - began
+        counted = list(pool.map(run, paths))
+    seconds = time.perf_counter() - began
+    if drawn is not None:
+        drawn.extend(counted)
+    return seconds
 
 
 # ----------------------------------------------------------------------------- nbgrader
@@ -276,6 +292,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     load = os.getloadavg()
     work = Path(tempfile.mkdtemp(prefix="rlg-bench-"))
     rows: dict[str, list[float]] = {}
+    drawn: dict[str, list[int]] = {FIGURES: [], FLOOR: []}
     try:
         references = work / "references"
         paths = submissions(args.lesson, references, work, args.n)
@@ -286,10 +303,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             if "figures" not in args.skip:
                 rows.setdefault(FIGURES, []).append(time_grader(
                     args.lesson, subs, references, work / f"figures-{index}", "fork",
-                    ["--figures"]))
+                    ["--figures"], drawn=drawn[FIGURES] if index == 0 else None))
             floor_dir = work / f"floor-{index}"
             floor_dir.mkdir()
-            rows.setdefault(FLOOR, []).append(time_floor(paths, floor_dir))
+            rows.setdefault(FLOOR, []).append(time_floor(
+                paths, floor_dir, drawn=drawn[FLOOR] if index == 0 else None))
         if "fresh" not in args.skip:
             rows["rootlocus-grader --jobs 2 --backend fresh"] = [time_grader(
                 args.lesson, subs, references, work / "fresh", "fresh")]
@@ -304,6 +322,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     for name, runs in per.items():
         each = "" if len(runs) == 1 else "   rounds: " + ", ".join(f"{r:.3f}" for r in runs)
         print(f"  {name:<45} {np.median(runs):7.3f} s{each}")
+    if drawn[FIGURES]:
+        same = drawn[FIGURES] == drawn[FLOOR]          # both in the submissions' order
+        print(f"  PNG images in the executed notebooks (first round): --figures "
+              f"{sum(drawn[FIGURES])}, floor {sum(drawn[FLOOR])} "
+              f"({'the same count in every notebook' if same else 'NOT like for like'})")
     floor = np.median(per[FLOOR])
     for mode in (OURS, FIGURES):
         if mode not in per:
