@@ -80,6 +80,7 @@ if [ "$RLG_VM_PS_SECONDS" -gt 0 ]; then   # what runs, and where, while the grad
             echo "ps| $d: $(cat "$d/pids.current" 2>/dev/null) tasks, $(($(cat "$d/memory.current" 2>/dev/null || echo 0) / 1048576)) MiB"
         done
     done &
+    monitor=$!
 fi
 
 grade() {   # grade WHO: the whole batch into /srv/rlg/out-WHO, watched from outside, summed up
@@ -94,13 +95,17 @@ grade() {   # grade WHO: the whole batch into /srv/rlg/out-WHO, watched from out
     .venv/bin/python tests/hosts/summary.py "/srv/rlg/out-$who" 2>&1
 }
 if [ "$at_once" -gt 1 ]; then
+    running=()
     for who in "${graders[@]}"; do
         grade "$who" 2>&1 | sed -u "s/^/$who| /" | tee "/srv/rlg/log-$who.txt" &
+        running+=($!)
     done
-    wait
+    wait "${running[@]}"     # the graders only: the process monitor never ends by itself
 else
     for who in "${graders[@]}"; do grade "$who" 2>&1 | sed -u "s/^/$who| /" | tee "/srv/rlg/log-$who.txt"; done
 fi
+
+[ -z "${monitor:-}" ] || kill "$monitor" 2>/dev/null || true
 
 if [ -n "$RLG_VM_TESTS" ]; then
     say "$RLG_VM_TESTS as root (CI=true: a missing cgroup fails)"
