@@ -2,8 +2,8 @@
 
 The open loop of each exercise comes from the lesson's own locked cells, executed here; the
 answer is encoded and decoded as the grader's kernel payload is, so what is judged is what the
-grader would see. An answer that follows the text to the letter must earn full marks; the
-sparser or cluttered answers the texts warn against must not.
+grader would see. An answer that follows the text to the letter must earn full marks, and what
+the texts say of sparser or cluttered answers must be what the judge does with them.
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ import pytest
 from rootlocus_grader.codec import decode
 from rootlocus_grader.kernel.encode import encode
 from rootlocus_grader.author.spec import load_spec
+from rootlocus import OpenLoop, evans_rules
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (after choosing the backend)
@@ -90,13 +91,22 @@ def test_lesson4_q7_done_as_the_text_says_earns_full_marks(lesson4_system, style
     assert result.fraction == 1.0, result.message
 
 
-def test_lesson4_q7_without_the_meeting_gain_falls_short_as_the_tip_warns(lesson4_system):
-    num, den, _ = lesson4_system
-    gains = -np.concatenate([[0.0], np.logspace(-3, 4, 400)])
-    fig = _figure(_roots(num, den, gains, order=True), style="branches")
-    result = _judge("04", "q7", fig, num, den, -1)
-    plt.close(fig)
-    assert result.fraction < 1.0 and "missing or too sparsely sampled" in result.message
+def test_lesson4_q7_without_the_meeting_gain_jumps_across_it_as_the_tip_says(lesson4_system):
+    """A log grid alone has no root near the meeting point and still earns full marks; with the
+    meeting gain, a root lies on it."""
+    num, den, meeting = lesson4_system
+    loop = OpenLoop.from_coeffs(num=list(num), den=list(den))
+    (point,) = [p for p in evans_rules(loop).breakaway_points if float(p.gain) < 0]
+    where = complex(point.s)
+    for extra, full in (([], False), ([meeting], True)):
+        gains = -np.concatenate([[0.0], np.logspace(-3, 4, 400), extra])
+        roots = _roots(num, den, gains, order=True)
+        nearest = np.min(np.abs(roots - where)) / abs(where)
+        assert (nearest < 1e-6) if full else (nearest > 0.02)
+        fig = _figure(roots, style="branches")
+        result = _judge("04", "q7", fig, num, den, -1)
+        plt.close(fig)
+        assert result.fraction == 1.0, result.message
 
 
 @pytest.fixture(scope="module")
@@ -115,30 +125,21 @@ def test_lesson2_q11_with_150_gains_per_decade_earns_full_marks(lesson2_system, 
     assert result.fraction == 1.0, result.message
 
 
-def test_lesson2_q11_a_sweep_several_times_sparser_leaves_gaps(lesson2_system):
+@pytest.mark.parametrize("per_decade", [5, 20])
+def test_lesson2_q11_a_log_sweep_of_five_or_more_per_decade_is_joined_everywhere(lesson2_system,
+                                                                                 per_decade):
     num, den = lesson2_system
-    gains = np.concatenate([[0.0], np.logspace(-4, 4, 20 * 8 + 1)])
+    gains = np.concatenate([[0.0], np.logspace(-4, 4, per_decade * 8 + 1)])
     answer = {"gains": gains, "roots": _roots(num, den, gains, order=False)}
     result = _judge("02", "q11", answer, num, den, +1)
-    assert result.fraction < 1.0 and "missing or too sparsely sampled" in result.message
+    assert result.fraction == 1.0, result.message
 
 
-def _circle(ax):
-    theta = np.linspace(0.0, 2 * np.pi, 400)
-    ax.plot(3 * np.cos(theta), 3 * np.sin(theta), color="0.7")
-
-
-def _axis_lines(ax):
-    ax.axhline(0.0, color="0.7")
-    ax.axvline(0.0, color="0.7")
-
-
-@pytest.mark.parametrize(("extra", "full"), [(None, True), (_axis_lines, True), (_circle, False)],
-                         ids=["locus only", "with two-point axis lines", "with a dense circle"])
-def test_lesson2_q12_every_plotted_point_counts_as_the_text_says(lesson2_system, extra, full):
+@pytest.mark.parametrize("gains", [np.concatenate([[0.0], np.logspace(-4, 4, 3 * 8 + 1)]),
+                                   np.linspace(0.0, 1e4, 1201)], ids=["3 per decade", "linear"])
+def test_lesson2_q11_three_per_decade_or_an_even_sweep_draws_two_of_four_branches(lesson2_system,
+                                                                                   gains):
     num, den = lesson2_system
-    gains = -np.concatenate([[0.0], np.logspace(-4, 4, 1201)])
-    fig = _figure(_roots(num, den, gains, order=False), style="scatter", extra=extra)
-    result = _judge("02", "q12", fig, num, den, -1)
-    plt.close(fig)
-    assert (result.fraction == 1.0) is full, result.message
+    answer = {"gains": gains, "roots": _roots(num, den, gains, order=False)}
+    result = _judge("02", "q11", answer, num, den, +1)
+    assert result.fraction == 0.5 and "2 of its 4 branches" in result.message, result.message
