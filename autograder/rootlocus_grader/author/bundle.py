@@ -169,9 +169,10 @@ def _class_files(lesson: Any, options: Any, roster: Any, secret: str, cache: Pat
     import nbformat
 
     from rootlocus_grader.author.submitters import (AIRPLANES_FILE, STUDENTS_FILE,
-                                                    airplane_rows, student_rows, variant_values)
-    from rootlocus_grader.author.variants import class_variants, load_variants, variant_key
-    from rootlocus_grader.run.pipeline import released_notebook, variant_references
+                                                    airplane_rows, student_rows)
+    from rootlocus_grader.author.variants import (class_variants, load_variants, variant_key,
+                                                  variant_values)
+    from rootlocus_grader.run.pipeline import Releases, variant_references
 
     family = load_variants(lesson.spec_path)
     variants = class_variants([s.student_id for s in roster.students], secret, family)
@@ -182,21 +183,22 @@ def _class_files(lesson: Any, options: Any, roster: Any, secret: str, cache: Pat
     first: dict[str, Any] = {}
     for variant in variants.values():
         first.setdefault(variant_key(variant), variant)
-    templates: list[str] = []
+    releases = Releases(lesson)
+    templates: dict[int, tuple[int, str]] = {}      # id of a built release -> its number, text
     airplanes = []
     for key in keys:
-        template = nbformat.writes(released_notebook(lesson, references[key]))
-        if template not in templates:
-            templates.append(template)
+        built = releases.base(references[key])
+        if id(built) not in templates:
+            templates[id(built)] = (len(templates), nbformat.writes(built))
         airplanes.append({
             "values": variant_values(first[key]),
-            "released": f"released/{templates.index(template)}/{lesson.path.name}",
+            "released": f"released/{templates[id(built)][0]}/{lesson.path.name}",
             "references": references[key].encoded,
             "cell_limits": dict(references[key].cell_limits),
         })
     files = [(f"lesson/{lesson.spec_path.name}", lesson.spec_path.read_bytes(), 0o644)]
     files += [(f"lesson/released/{i}/{lesson.path.name}", text.encode(), 0o644)
-              for i, text in enumerate(templates)]
+              for i, text in templates.values()]
     files.append((f"lesson/{AIRPLANES_FILE}",
                   json.dumps({"airplanes": airplanes}).encode(), 0o600))
     files.append((f"lesson/{STUDENTS_FILE}",
@@ -350,8 +352,8 @@ def _own_airplane(root: Path, lesson_dir: Path) -> tuple[Path, Any, Any]:
     import nbformat
 
     from rootlocus_grader.author.submitters import (AIRPLANES_FILE, STUDENTS_FILE, airplane_of,
-                                                    read_submitters, variant_from_values)
-    from rootlocus_grader.author.variants import with_variant
+                                                    read_submitters)
+    from rootlocus_grader.author.variants import variant_from_values, with_variant
     from rootlocus_grader.run.pipeline import References
 
     try:

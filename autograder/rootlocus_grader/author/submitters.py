@@ -33,7 +33,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from rootlocus.variants import Variant, decimal_text
+from rootlocus.variants import Variant
 from rootlocus_grader.errors import SubmitterError
 from rootlocus_grader.run.roster import Roster, Student
 
@@ -223,32 +223,5 @@ def student_rows(roster: Roster, number: Mapping[str, int]) -> list[dict[str, An
             for s in roster.students]
 
 
-def variant_values(variant: Variant) -> list[list[str]]:
-    """A variant's values as exact decimal texts (how the bundle stores an airplane).
-
-    Examples
-    --------
-    >>> import sympy
-    >>> variant_values(Variant(values=(("M_q", sympy.Rational(-13, 10)),), attempt=1))
-    [['M_q', '-1.3']]
-    """
-    return [[name, decimal_text(value)] for name, value in variant.values]
-
-
-def variant_from_values(values: Sequence[Sequence[str]]) -> Variant:
-    """The variant whose values :func:`variant_values` wrote (read from the bundle, which the
-    instructor's machine wrote; never from a submission).
-
-    Examples
-    --------
-    >>> variant_from_values([["M_q", "-1.3"]]).values
-    (('M_q', -13/10),)
-    """
-    import sympy
-
-    return Variant(values=tuple((str(name), sympy.Rational(str(text))) for name, text in values),
-                   attempt=0)
-
-
 __all__ = ["AIRPLANES_FILE", "STUDENTS_FILE", "Submitter", "read_submitters", "airplane_of",
-           "airplane_rows", "student_rows", "variant_values", "variant_from_values"]
+           "airplane_rows", "student_rows"]

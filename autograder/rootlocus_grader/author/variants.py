@@ -216,7 +216,35 @@ def variant_key(variant: Variant) -> str:
     ...                     attempt=2))
     '[["V_N", "97"], ["M_q", "-1.3"]]'
     """
-    return json.dumps([[name, decimal_text(value)] for name, value in variant.values])
+    return json.dumps(variant_values(variant))
+
+
+def variant_values(variant: Variant) -> list[list[str]]:
+    """A variant's values as exact decimal texts, name by name (what :func:`variant_key` writes
+    and a Gradescope bundle stores of each airplane).
+
+    Examples
+    --------
+    >>> import sympy
+    >>> variant_values(Variant(values=(("M_q", sympy.Rational(-13, 10)),), attempt=1))
+    [['M_q', '-1.3']]
+    """
+    return [[name, decimal_text(value)] for name, value in variant.values]
+
+
+def variant_from_values(values: Sequence[Sequence[str]]) -> Variant:
+    """The variant whose values :func:`variant_values` wrote (read from the bundle, which the
+    instructor's machine wrote; never from a submission).
+
+    Examples
+    --------
+    >>> variant_from_values([["M_q", "-1.3"]]).values
+    (('M_q', -13/10),)
+    """
+    import sympy
+
+    return Variant(values=tuple((str(name), sympy.Rational(str(text))) for name, text in values),
+                   attempt=0)
 
 
 def variant_label(variant: Variant) -> str:
@@ -303,5 +331,6 @@ def _decimal(value: Any, label: str) -> str | int:
 
 
 __all__ = ["VARIANT_CELL_ID", "parse_variants", "load_variants", "variant_source", "with_variant",
-           "variant_key", "variant_label", "draw_class", "class_variants"]
+           "variant_key", "variant_values", "variant_from_values", "variant_label", "draw_class",
+           "class_variants"]
 

@@ -666,20 +666,26 @@ class Releases:
         self._built: dict[str, NotebookNode] = {}
         self._lock = threading.Lock()
 
+    def base(self, references: References) -> NotebookNode:
+        """The lesson's release for an airplane whose references are ``references``, before the
+        airplane is written in: one and the same object for every airplane with the same form
+        hints (do not modify it)."""
+        from rootlocus_grader.author.spec import forms
+
+        key = repr(forms(self._lesson.spec, references.values))
+        with self._lock:
+            built = self._built.get(key)
+        if built is None:
+            built = released_notebook(self._lesson, references)
+            with self._lock:
+                built = self._built.setdefault(key, built)
+        return built
+
     def of(self, variant: Variant, references: References) -> NotebookNode:
         """The student notebook of ``variant``, whose references are ``references``."""
-        from rootlocus_grader.author.spec import forms
         from rootlocus_grader.author.variants import with_variant
 
-        hints = forms(self._lesson.spec, references.values)
-        key = repr(hints)
-        with self._lock:
-            base = self._built.get(key)
-        if base is None:
-            base = released_notebook(self._lesson, references)
-            with self._lock:
-                base = self._built.setdefault(key, base)
-        return with_variant(base, variant)
+        return with_variant(self.base(references), variant)
 
 
 def release_lesson(lesson: Lesson, out_dir: Path, options: GradeOptions,
