@@ -67,7 +67,15 @@ from .errors import (
     SymbolicCoefficientsError,
     UndefinedGainError,
 )
-from .exactroots import FAST_RADICAND_BOUND, ExactRoot, is_real_root, polynomial_roots, radical
+from .exactroots import (
+    FAST_RADICAND_BOUND,
+    ExactRoot,
+    is_real_root,
+    polynomial_roots,
+    radical,
+    real_root_enclosures,
+    scaled_factor,
+)
 from .openloop import OpenLoop
 from .symbols import s
 
@@ -979,12 +987,12 @@ def _rational(value: Fraction) -> sympy.Rational:
 
 
 def _gain_at(root: ExactRoot, top: Sequence[Fraction], bottom: Sequence[Fraction],
-             known: dict[tuple[tuple[int, ...], int], list[ExactRoot]]) -> sympy.Expr:
+             known: dict[tuple[tuple[int, ...], int], _GainField]) -> sympy.Expr:
     """-top(r)/bottom(r) at a real root r, as an exact sympy number.
 
     Rational and quadratic roots give P + Q sqrt(D) from exact field arithmetic; other roots
-    give the root of the gain's minimal polynomial (see :func:`_algebraic_gain`, and there
-    for ``known``).
+    give the root of the gain's minimal polynomial (see :class:`_GainField`, and there for
+    ``known``).
     """
     if root.degree == 1:
         point = Fraction(-root.factor[1] * root.scale, root.factor[0])
@@ -993,47 +1001,97 @@ def _gain_at(root: ExactRoot, top: Sequence[Fraction], bottom: Sequence[Fraction
         p, q, d = _quadratic_parts(root)
         big_p, big_q = _quadratic_ratio(top, bottom, p, q, d)
         return radical(-big_p, -big_q, d)
+    field = _gain_field(root, top, bottom, known)
+    ranked = field.gains_at_real_roots
+    if ranked is not None:
+        return ranked[root.index]
     point = root.value
     value = -_horner([float(c) for c in top], point) / _horner([float(c) for c in bottom], point)
-    return _algebraic_gain(root, top, bottom, complex(value).real, known)
+    return field.nearest_real_gain(complex(value).real)
 
 
-def _algebraic_gain(root: ExactRoot, top: Sequence[Fraction], bottom: Sequence[Fraction],
-                    value: float,
-                    known: dict[tuple[tuple[int, ...], int], list[ExactRoot]]) -> sympy.Expr:
-    """-top(r)/bottom(r), a real number, as the root of its minimal polynomial nearest ``value``.
-
-    With r = scale rho and f(rho) = 0 (f irreducible), the gain is h(rho) for the polynomial
-    h = -top(scale y) bottom(scale y)**-1 mod f; its minimal polynomial is that of the matrix
-    of multiplication by h in Q[y]/f. ``value`` is the gain to double precision. The gains at
-    the conjugate roots of f share that polynomial: ``known`` holds its real roots by (f, scale)
-    for one pair top, bottom.
-    """
+def _gain_field(root: ExactRoot, top: Sequence[Fraction], bottom: Sequence[Fraction],
+                known: dict[tuple[tuple[int, ...], int], _GainField]) -> _GainField:
     key = (root.factor, root.scale)
     if key not in known:
-        known[key] = _real_gain_candidates(root, top, bottom)
-    return min(known[key], key=lambda g: abs(g.value.real - value)).expr
+        known[key] = _GainField(root.factor, root.scale, tuple(top), tuple(bottom))
+    return known[key]
 
 
-def _real_gain_candidates(root: ExactRoot, top: Sequence[Fraction],
-                          bottom: Sequence[Fraction]) -> list[ExactRoot]:
-    """The real roots of the minimal polynomial of -top(r)/bottom(r) (see _algebraic_gain)."""
-    f = flint.fmpq_poly(list(root.factor[::-1]))
-    degree = f.degree()
+@dataclass(frozen=True)
+class _GainField:
+    """The gains -top(r)/bottom(r) at the roots r = scale rho of one irreducible ``factor``.
 
-    def scaled(coefficients: Sequence[Fraction]) -> flint.fmpq_poly:
-        return _fmpq_poly([c * root.scale**k for k, c in enumerate(reversed(coefficients))])
+    With f(rho) = 0 the gain is h(rho) for the polynomial h = -top(scale y) bottom(scale y)**-1
+    mod f; its minimal polynomial M is that of the matrix of multiplication by h in Q[y]/f.
+    The gains at the conjugate roots of f share M, so one value serves them all (``known``
+    in :func:`_gain_at` holds it by (f, scale) for one pair top, bottom).
+    """
 
-    _, inverse, _ = scaled(bottom).xgcd(f)
-    h = (-scaled(top) * inverse) % f
-    columns, power = [], flint.fmpq_poly([1])
-    for _ in range(degree):
-        coefficients = ((h * power) % f).coeffs()
-        columns.append(coefficients + [flint.fmpq(0)] * (degree - len(coefficients)))
-        power = (power * flint.fmpq_poly([0, 1])) % f
-    matrix = flint.fmpq_mat(degree, degree, [columns[j][i] for i in range(degree)
-                                              for j in range(degree)])
-    return [g for g in polynomial_roots(_from_fmpq(matrix.minpoly())) if g.is_real]
+    factor: tuple[int, ...]
+    scale: int
+    top: tuple[Fraction, ...]
+    bottom: tuple[Fraction, ...]
+
+    @cached_property
+    def minimal_polynomial(self) -> flint.fmpq_poly:
+        """M, the minimal polynomial of the gain over Q."""
+        f = flint.fmpq_poly(list(self.factor[::-1]))
+        degree = f.degree()
+
+        def scaled(coefficients: Sequence[Fraction]) -> flint.fmpq_poly:
+            return _fmpq_poly([c * self.scale**k for k, c in enumerate(reversed(coefficients))])
+
+        _, inverse, _ = scaled(self.bottom).xgcd(f)
+        h = (-scaled(self.top) * inverse) % f
+        columns, power = [], flint.fmpq_poly([1])
+        for _ in range(degree):
+            coefficients = ((h * power) % f).coeffs()
+            columns.append(coefficients + [flint.fmpq(0)] * (degree - len(coefficients)))
+            power = (power * flint.fmpq_poly([0, 1])) % f
+        matrix = flint.fmpq_mat(degree, degree, [columns[j][i] for i in range(degree)
+                                                  for j in range(degree)])
+        return matrix.minpoly()
+
+    @cached_property
+    def gains_at_real_roots(self) -> tuple[sympy.Expr, ...] | None:
+        """The gain at each real root of f (by its index), or None when this cannot decide.
+
+        When deg M = deg f, the gains at the deg f roots of f are the deg f distinct roots of
+        M, so a gain at a non-real root of f is not real (its conjugate would repeat it): the
+        real roots of M are the gains at the real roots of f, and the rank of each among them,
+        read from FLINT's balls around the roots of f, is its index as a real root of M. None
+        when deg M < deg f or two gains' balls overlap (then :meth:`nearest_real_gain`).
+        """
+        minimal = self.minimal_polynomial
+        if minimal.degree() != len(self.factor) - 1:
+            return None
+        top = [flint.arb(flint.fmpq(c.numerator, c.denominator)) for c in self.top]
+        bottom = [flint.arb(flint.fmpq(c.numerator, c.denominator)) for c in self.bottom]
+        balls = []
+        for rho in real_root_enclosures(self.factor):
+            point = rho * self.scale
+            denominator = _horner(bottom, point)
+            if denominator.contains(0):
+                return None
+            balls.append(-_horner(top, point) / denominator)
+        order = sorted(range(len(balls)), key=lambda i: float(balls[i].mid()))
+        if any(not balls[i] < balls[j] for i, j in zip(order, order[1:])):
+            return None
+        basis, factor = scaled_factor(_from_fmpq(minimal))
+        rank = {position: index for index, position in enumerate(order)}
+        return tuple(ExactRoot(factor=factor, index=rank[i], scale=basis,
+                               value=complex(float(balls[i].mid()), 0.0), is_real=True).expr
+                     for i in range(len(balls)))
+
+    @cached_property
+    def _real_candidates(self) -> tuple[ExactRoot, ...]:
+        return tuple(g for g in polynomial_roots(_from_fmpq(self.minimal_polynomial))
+                     if g.is_real)
+
+    def nearest_real_gain(self, value: float) -> sympy.Expr:
+        """The real root of M nearest ``value`` (the gain to double precision)."""
+        return min(self._real_candidates, key=lambda g: abs(g.value.real - value)).expr
 
 
 def _exact_breakaways(den: flint.fmpq_poly, num: flint.fmpq_poly, den_coeffs: list[Fraction],
@@ -1056,7 +1114,7 @@ def _exact_breakaways(den: flint.fmpq_poly, num: flint.fmpq_poly, den_coeffs: li
         value = complex(-np.polyval(den_array, point) / np.polyval(num_array, point))
         return None if abs(value.imag) > _GAIN_IMAG_RTOL * max(abs(value), 1e-300) else value
 
-    known: dict[tuple[tuple[int, ...], int], list[ExactRoot]] = {}
+    known: dict[tuple[tuple[int, ...], int], _GainField] = {}
     _, factors = candidate.factor_squarefree()
     for factor, order in factors:
         if factor.degree() <= 0:
@@ -1072,7 +1130,8 @@ def _exact_breakaways(den: flint.fmpq_poly, num: flint.fmpq_poly, den_coeffs: li
             if root.is_real:
                 gain = _gain_at(root, den_coeffs, num_coeffs, known)
             else:
-                gain = _algebraic_gain(root, den_coeffs, num_coeffs, value.real, known)
+                gain = _gain_field(root, den_coeffs, num_coeffs, known).nearest_real_gain(
+                    value.real)
             found.append((BreakawayPoint(s=root.expr, gain=gain, multiplicity=order + 1),
                           value.real, _value_key(root.value, root.is_real)))
     found.sort(key=lambda item: (item[1], *item[2]))
@@ -1154,7 +1213,7 @@ def _exact_crossings(den: Sequence[Fraction],
     top_array = np.array([float(c) for c in top])
     bottom_array = np.array([float(c) for c in bottom])
     seen: set[tuple[tuple[int, ...], int, int]] = set()
-    known: dict[tuple[tuple[int, ...], int], list[ExactRoot]] = {}
+    known: dict[tuple[tuple[int, ...], int], _GainField] = {}
     for root in polynomial_roots(_from_fmpq(reduced)):
         key = (root.factor, root.index, root.scale)
         if not root.is_real or key in seen or root.value.real <= 0:

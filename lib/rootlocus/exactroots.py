@@ -150,6 +150,26 @@ def polynomial_roots(coefficients: Sequence[int | Fraction]) -> tuple[ExactRoot,
     return tuple(real + other)
 
 
+def scaled_factor(coefficients: Sequence[int | Fraction]) -> tuple[int, tuple[int, ...]]:
+    """The scale b and the integer polynomial q of an irreducible rational polynomial's roots.
+
+    For an irreducible p (over Q) every root is b times a root of q, and the
+    :class:`ExactRoot` objects :func:`polynomial_roots` gives for p have ``scale = b`` and
+    ``factor = q``: q is p with denominators cleared, scaled as sympy scales it, primitive,
+    with a positive leading coefficient. Nothing is factored, so p must be irreducible.
+
+    Examples
+    --------
+    >>> scaled_factor([1, 0, 8, 16])               # x**3 + 8 x + 16 = 8 (y**3 + 2 y + 2), x = 2 y
+    (2, (1, 0, 2, 2))
+    >>> scaled_factor([Fraction(-1, 2), 0, 0, 1])
+    (1, (1, 0, 0, -2))
+    """
+    scale, scaled = _integer_basis_scaled(_primitive_integers(coefficients))
+    content = math.gcd(*scaled) * (1 if scaled[0] > 0 else -1)
+    return scale, tuple(c // content for c in scaled)
+
+
 def crootof_value(root: sympy.CRootOf) -> complex:
     """The double value of a sympy ``CRootOf``, from FLINT's enclosures of its polynomial's roots.
 
@@ -193,6 +213,7 @@ def clear_cache() -> None:
     >>> clear_cache()
     """
     _isolated.cache_clear()
+    _enclosures.cache_clear()
     _crootof_root.cache_clear()
     _pure_poly.cache_clear()
 
@@ -311,20 +332,50 @@ def _isolated(factor: tuple[int, ...]) -> tuple[ExactRoot, ...]:
     if len(factor) <= 3:
         return tuple(ExactRoot(factor=factor, index=i, scale=1, value=v, is_real=real)
                      for i, (v, real) in enumerate(_low_degree_values(factor)))
-    balls = [ball for ball, _ in flint.fmpz_poly(list(factor[::-1])).complex_roots()]
-    reals = sorted((b for b in balls if b.imag.is_zero()), key=lambda b: float(b.real.mid()))
-    uppers = [b for b in balls if b.imag > 0]
+    reals, uppers = _enclosures(factor)
     upper_values = [complex(float(b.real.mid()), float(b.imag.mid())) for b in uppers]
     order = _replayed_order(factor, uppers, _on_imaginary_axis(factor, uppers))
     if order is None:
         upper_values = _sympy_ordered_uppers(factor, upper_values)
     else:
         upper_values = [upper_values[i] for i in order]
-    values: list[tuple[complex, bool]] = [(complex(float(b.real.mid()), 0.0), True) for b in reals]
+    values: list[tuple[complex, bool]] = [(complex(float(b.mid()), 0.0), True) for b in reals]
     for value in upper_values:
         values += [(value.conjugate(), False), (value, False)]
     return tuple(ExactRoot(factor=factor, index=i, scale=1, value=v, is_real=real)
                  for i, (v, real) in enumerate(values))
+
+
+@functools.lru_cache(maxsize=4096)
+def _enclosures(factor: tuple[int, ...]) -> tuple[tuple[flint.arb, ...], tuple[flint.acb, ...]]:
+    """FLINT's balls around the real roots (increasing) and the upper half-plane roots."""
+    balls = [ball for ball, _ in flint.fmpz_poly(list(factor[::-1])).complex_roots()]
+    reals = sorted((b.real for b in balls if b.imag.is_zero()), key=lambda b: float(b.mid()))
+    return tuple(reals), tuple(b for b in balls if b.imag > 0)
+
+
+def real_root_enclosures(factor: Sequence[int]) -> tuple[flint.arb, ...]:
+    """Certified enclosures of the real roots of an irreducible integer polynomial, increasing.
+
+    The i-th ball holds root number i of ``factor`` in sympy's index order (``CRootOf(f, i)``,
+    real roots first), and no other root. The balls are FLINT's, computed once per polynomial
+    and shared with :func:`polynomial_roots`.
+
+    Parameters
+    ----------
+    factor
+        The integer coefficients of an irreducible polynomial of degree >= 1, highest power
+        first (as :attr:`ExactRoot.factor` holds them).
+
+    Examples
+    --------
+    >>> [float(b.mid()) for b in real_root_enclosures((1, 0, -2))]
+    [-1.414213562373..., 1.414213562373...]
+    >>> (ball,) = real_root_enclosures((1, 0, 1, 1))    # x**3 + x + 1: one real root
+    >>> ball.mid(), float(ball.rad()) < 1e-15
+    (-0.682327803828019, True)
+    """
+    return _enclosures(tuple(int(c) for c in factor))[0]
 
 
 def _low_degree_values(factor: tuple[int, ...]) -> list[tuple[complex, bool]]:
@@ -541,4 +592,5 @@ def _private_new_known() -> bool:
 
 
 __all__ = ["ExactRoot", "FAST_RADICAND_BOUND", "SYMPY_NEW_VERSIONS", "clear_cache", "crootof_value",
-           "is_real_root", "polynomial_roots", "radical", "sympy_version_in_range", "x"]
+           "is_real_root", "polynomial_roots", "radical", "real_root_enclosures",
+           "scaled_factor", "sympy_version_in_range", "x"]
