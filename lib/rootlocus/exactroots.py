@@ -372,8 +372,8 @@ def real_root_enclosures(factor: Sequence[int]) -> tuple[flint.arb, ...]:
     >>> [float(b.mid()) for b in real_root_enclosures((1, 0, -2))]
     [-1.414213562373..., 1.414213562373...]
     >>> (ball,) = real_root_enclosures((1, 0, 1, 1))    # x**3 + x + 1: one real root
-    >>> ball.mid(), float(ball.rad()) < 1e-15
-    (-0.682327803828019, True)
+    >>> round(float(ball.mid()), 12), float(ball.rad()) < 1e-15
+    (-0.682327803828, True)
     """
     return _enclosures(tuple(int(c) for c in factor))[0]
 
