@@ -1241,7 +1241,7 @@ def _exact_sqrt(root: ExactRoot) -> sympy.Expr:
     if root.degree == 2:
         p, q, d = _quadratic_parts(root)
         common = math.lcm(p.denominator, q.denominator)
-        if p != 0 and abs(d) < FAST_RADICAND_BOUND and (common > 1 or root.scale == 1):
+        if p != 0 and abs(d) < FAST_RADICAND_BOUND:
             # p + q sqrt(d) is then a sum sympy takes the square root of without evaluating
             # anything, and sqrt(L) = k sqrt(f) a number it multiplies in front: build the
             # product as sympy's evaluation leaves it

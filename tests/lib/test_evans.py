@@ -359,6 +359,35 @@ def test_square_roots_of_quadratic_crossings_are_sympys_own() -> None:
     assert checked > 100
 
 
+def test_square_roots_of_scaled_quadratic_crossings_are_sympys_own() -> None:
+    """Quadratics that sympy scales (x = b y), many with integer p, q in p + q sqrt(d), likewise."""
+    import math
+    import random
+
+    from rootlocus.evans import _exact_sqrt, _quadratic_parts
+    from rootlocus.exactroots import polynomial_roots, radical
+
+    rng = random.Random(5)
+    integral = 0
+    for _ in range(600):
+        scale = rng.choice([2, 3, 4, 5, 6, 10])
+        coefficients = [rng.choice([1, 2, 3]), rng.randint(-9, 9) * scale,
+                        rng.randint(-9, 9) * scale**2]
+        for root in polynomial_roots(coefficients):
+            if root.degree != 2 or not root.is_real or root.value.real <= 0 or root.scale == 1:
+                continue
+            p, q, d = _quadratic_parts(root)
+            common = math.lcm(p.denominator, q.denominator)
+            if common > 1:
+                theirs = sympy.sqrt(common) * sympy.sqrt(radical(p * common, q * common, d)) / common
+            else:
+                theirs = sympy.sqrt(root.expr)
+                integral += 1
+            ours = _exact_sqrt(root)
+            assert ours == theirs and sympy.srepr(ours) == sympy.srepr(theirs)
+    assert integral > 100
+
+
 def test_a_quadratic_breakaway_with_a_huge_prime_in_its_discriminant_is_exact_and_quick() -> None:
     """s/(s^2 + s + 5 P^2), P = 2**61 - 1 prime: the breakaway points are s = +-P sqrt(5); the
     square-free part of their discriminant 20 P^2 is not found by trial division up to P."""
