@@ -74,6 +74,7 @@ from .exactroots import (
     polynomial_roots,
     radical,
     real_root_enclosures,
+    remember_real_roots,
     scaled_factor,
 )
 from .openloop import OpenLoop
@@ -87,6 +88,7 @@ _REAL_RTOL = 1e-7        # |Im r| below this (relative) makes a numeric root rea
 _GAIN_IMAG_RTOL = 1e-6   # |Im K| below this (relative) makes a numeric gain real
 _NEAR_RTOL = 1e-6        # a numeric root this close (relative) to a pole or zero is that point
 _DEDUPE_RTOL = 1e-9      # event gains closer than this (relative) are one event
+_GAIN_PRECISION = 128    # bits of the ball arithmetic that ranks gains at roots of degree >= 3
 
 Root = sympy.Expr | float | complex
 Gain = sympy.Expr | float
@@ -1062,24 +1064,29 @@ class _GainField:
         real roots of M are the gains at the real roots of f, and the rank of each among them,
         read from FLINT's balls around the roots of f, is its index as a real root of M. None
         when deg M < deg f or two gains' balls overlap (then :meth:`nearest_real_gain`).
+        The balls (:data:`_GAIN_PRECISION` bits) also give each gain's double value, which
+        :func:`rootlocus.exactroots.remember_real_roots` keeps for ``numeric``.
         """
         minimal = self.minimal_polynomial
         if minimal.degree() != len(self.factor) - 1:
             return None
-        top = [flint.arb(flint.fmpq(c.numerator, c.denominator)) for c in self.top]
-        bottom = [flint.arb(flint.fmpq(c.numerator, c.denominator)) for c in self.bottom]
-        balls = []
-        for rho in real_root_enclosures(self.factor):
-            point = rho * self.scale
-            denominator = _horner(bottom, point)
-            if denominator.contains(0):
+        with flint.ctx.workprec(_GAIN_PRECISION):
+            top = [flint.arb(flint.fmpq(c.numerator, c.denominator)) for c in self.top]
+            bottom = [flint.arb(flint.fmpq(c.numerator, c.denominator)) for c in self.bottom]
+            balls = []
+            for rho in real_root_enclosures(self.factor):
+                point = rho * self.scale
+                denominator = _horner(bottom, point)
+                if denominator.contains(0):
+                    return None
+                balls.append(-_horner(top, point) / denominator)
+            order = sorted(range(len(balls)), key=lambda i: float(balls[i].mid()))
+            if any(not balls[i] < balls[j] for i, j in zip(order, order[1:])):
                 return None
-            balls.append(-_horner(top, point) / denominator)
-        order = sorted(range(len(balls)), key=lambda i: float(balls[i].mid()))
-        if any(not balls[i] < balls[j] for i, j in zip(order, order[1:])):
-            return None
-        basis, factor = scaled_factor(_from_fmpq(minimal))
-        rank = {position: index for index, position in enumerate(order)}
+            basis, factor = scaled_factor(_from_fmpq(minimal))
+            rank = {position: index for index, position in enumerate(order)}
+            remember_real_roots(factor, {rank[i]: float((balls[i] / basis).mid())
+                                         for i in range(len(balls))})
         return tuple(ExactRoot(factor=factor, index=rank[i], scale=basis,
                                value=complex(float(balls[i].mid()), 0.0), is_real=True).expr
                      for i in range(len(balls)))

@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import cached_property
@@ -184,7 +184,48 @@ def crootof_value(root: sympy.CRootOf) -> complex:
 @functools.lru_cache(maxsize=8192)
 def _crootof_root(root: sympy.CRootOf) -> ExactRoot:
     factor = tuple(int(c) for c in root.poly.rep.to_list())
+    known = _KNOWN_REAL.get((factor, root.index))
+    if known is not None:
+        return ExactRoot(factor=factor, index=root.index, scale=1, value=complex(known, 0.0),
+                         is_real=True)
     return _isolated(factor)[root.index]
+
+
+#: How many real roots :func:`remember_real_roots` keeps (the oldest are forgotten first).
+KNOWN_ROOTS_SIZE: int = 8192
+
+_KNOWN_REAL: dict[tuple[tuple[int, ...], int], float] = {}
+
+
+def remember_real_roots(factor: Sequence[int], values: Mapping[int, float]) -> None:
+    """Record the double values of real roots of ``factor``, so none is isolated for them.
+
+    :func:`crootof_value` (and so :func:`rootlocus.approx.numeric`) then answers for
+    ``CRootOf(factor, index)`` from ``values`` instead of isolating every root of ``factor``.
+    For callers that know real roots already, certified: each value must be root number
+    ``index`` of ``factor`` (sympy's order, real roots first), rounded to the nearest double,
+    (the centre of a FLINT ball around it, as :func:`polynomial_roots` rounds its values).
+
+    Parameters
+    ----------
+    factor
+        An irreducible integer polynomial, highest power first, primitive, positive leading
+        coefficient (as :attr:`ExactRoot.factor` holds them).
+    values
+        The double value of each real root by its index.
+
+    Examples
+    --------
+    >>> remember_real_roots((1, 0, -3, -1), {2: 1.8793852415718169})
+    >>> crootof_value(sympy.CRootOf(x**3 - 3*x - 1, 2))
+    (1.8793852415718169+0j)
+    """
+    key_factor = tuple(int(c) for c in factor)
+    for index, value in values.items():
+        _KNOWN_REAL.pop((key_factor, index), None)
+        _KNOWN_REAL[(key_factor, index)] = float(value)
+    while len(_KNOWN_REAL) > KNOWN_ROOTS_SIZE:
+        del _KNOWN_REAL[next(iter(_KNOWN_REAL))]
 
 
 def is_real_root(root: sympy.Expr) -> bool:
@@ -214,6 +255,7 @@ def clear_cache() -> None:
     """
     _isolated.cache_clear()
     _enclosures.cache_clear()
+    _KNOWN_REAL.clear()
     _crootof_root.cache_clear()
     _pure_poly.cache_clear()
 
@@ -591,6 +633,7 @@ def _private_new_known() -> bool:
     return sympy_version_in_range(sympy.__version__) and hasattr(sympy.CRootOf, "_new")
 
 
-__all__ = ["ExactRoot", "FAST_RADICAND_BOUND", "SYMPY_NEW_VERSIONS", "clear_cache", "crootof_value",
+__all__ = ["ExactRoot", "FAST_RADICAND_BOUND", "KNOWN_ROOTS_SIZE", "remember_real_roots",
+           "SYMPY_NEW_VERSIONS", "clear_cache", "crootof_value",
            "is_real_root", "polynomial_roots", "radical", "real_root_enclosures",
            "scaled_factor", "sympy_version_in_range", "x"]

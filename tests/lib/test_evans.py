@@ -399,3 +399,61 @@ def test_a_quadratic_breakaway_with_a_huge_prime_in_its_discriminant_is_exact_an
     for point in points:                        # k = -d(s)/n(s) at the point, exactly
         s = point.s
         assert sympy.expand(point.gain + (s**2 + s + 5 * prime**2) / s) == 0
+
+
+def _random_exact_loops(seed: int, count: int) -> list[OpenLoop]:
+    import random
+
+    from rootlocus.errors import RootLocusError
+
+    rng = random.Random(seed)
+    loops: list[OpenLoop] = []
+    while len(loops) < count:
+        degree = rng.randint(3, 6)
+        den = [rng.choice([1, 2, 3])] + [rng.randint(-9, 9) for _ in range(degree)]
+        num = [rng.choice([1, 2, 3, -1])] + [rng.randint(-9, 9)
+                                             for _ in range(rng.randint(0, degree - 1))]
+        try:
+            loops.append(OpenLoop.from_coeffs(num=num, den=den))
+        except RootLocusError:
+            continue
+    return loops
+
+
+def _exact_gains(loop: OpenLoop) -> tuple[list[sympy.Expr], list[float]]:
+    from rootlocus.evans import _ExactLoop
+
+    exact = _ExactLoop.build(loop.den, loop.num)
+    gains = [p.gain for p in exact.breakaway_points] + [c.gain for c in exact.crossings]
+    return gains, list(exact.breakaway_gains + exact.crossing_gains)
+
+
+def test_gains_ranked_from_balls_are_the_nearest_roots_of_their_minimal_polynomials(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """A gain at a root of degree >= 3, read by its rank, is the one the isolated minimal
+    polynomial's roots give (the path taken where ranking cannot decide)."""
+    from rootlocus.evans import _GainField
+    from rootlocus.exactroots import clear_cache
+
+    loops = _random_exact_loops(seed=7, count=60)
+    clear_cache()
+    ranked = [_exact_gains(loop) for loop in loops]
+    assert sum(isinstance(g, sympy.CRootOf) or g.has(sympy.CRootOf)
+               for gains, _ in ranked for g in gains) > 40
+    monkeypatch.setattr(_GainField, "gains_at_real_roots", property(lambda self: None))
+    clear_cache()
+    isolated = [_exact_gains(loop) for loop in loops]
+    assert ranked == isolated
+
+
+def test_numeric_gains_from_the_rules_equal_those_of_isolated_roots() -> None:
+    """The double values the rules remember for algebraic gains are those isolation gives."""
+    from rootlocus.approx import numeric
+    from rootlocus.exactroots import clear_cache
+
+    for loop in _random_exact_loops(seed=8, count=40):
+        clear_cache()
+        gains, _ = _exact_gains(loop)
+        remembered = [numeric(g) for g in gains]
+        clear_cache()
+        assert [numeric(g) for g in gains] == remembered

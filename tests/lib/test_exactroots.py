@@ -152,3 +152,51 @@ def test_quadratic_and_linear_roots_are_flints_balls_rounded() -> None:
         assert [(r.value, r.is_real) for r in exactroots._isolated.__wrapped__(factor)] == expected
         checked += 1
     assert checked > 300
+
+
+@pytest.mark.parametrize("polynomial", POLYNOMIALS, ids=str)
+def test_root_values_are_correctly_rounded(polynomial: sympy.Expr) -> None:
+    """Each double is the one nearest the root (mpmath's roots at 60 digits, rounded once)."""
+    import mpmath
+
+    with mpmath.workdps(60):
+        exact = mpmath.polyroots([mpmath.mpf(c.numerator) / c.denominator
+                                  for c in coefficients(polynomial)], maxsteps=400, extraprec=400)
+        nearest = [complex(float(mpmath.re(r)), float(mpmath.im(r))) for r in exact]
+    for root in polynomial_roots(coefficients(polynomial)):
+        assert root.value in nearest, root
+        assert root.value.imag == 0.0 or not root.is_real
+
+
+def test_real_root_enclosures_hold_sympys_real_roots_in_order() -> None:
+    factor = (1, 0, -4, 1)                                   # three real roots
+    balls = exactroots.real_root_enclosures(factor)
+    for index, ball in enumerate(balls):
+        value = sympy.CRootOf(x**3 - 4 * x + 1, index).evalf(40)
+        assert ball.contains(flint.arb(str(value))) or ball.overlaps(flint.arb(str(value)))
+        assert ball.rad() < 1e-30
+    assert [float(b.mid()) for b in balls] == sorted(float(b.mid()) for b in balls)
+
+
+@pytest.mark.parametrize("polynomial", [p for p in POLYNOMIALS if sympy.Poly(p, x).is_irreducible],
+                         ids=str)
+def test_scaled_factor_is_the_factor_polynomial_roots_names(polynomial: sympy.Expr) -> None:
+    scale, factor = exactroots.scaled_factor(coefficients(polynomial))
+    for root in polynomial_roots(coefficients(polynomial)):
+        assert (root.scale, root.factor) == (scale, factor)
+
+
+def test_remembered_real_roots_answer_without_isolating(monkeypatch: pytest.MonkeyPatch) -> None:
+    exactroots.clear_cache()
+    exactroots.remember_real_roots((1, 0, -4, 1), {1: 0.2541016883650524})
+
+    def refuse(factor: tuple[int, ...]) -> object:
+        raise AssertionError(f"{factor} was isolated")
+
+    monkeypatch.setattr(exactroots, "_isolated", refuse)
+    root = sympy.CRootOf(x**3 - 4 * x + 1, 1)
+    assert exactroots.crootof_value(root) == 0.2541016883650524 + 0j
+    assert is_real_root(root)
+    monkeypatch.undo()
+    exactroots.clear_cache()
+    assert exactroots.crootof_value(root) == 0.2541016883650524 + 0j   # isolated: the same
