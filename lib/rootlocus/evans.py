@@ -930,6 +930,20 @@ def _horner(coefficients: Sequence[Fraction], point: Any) -> Any:
     return value
 
 
+def _polyval(coefficients: Sequence[float], point: float | complex) -> float | complex:
+    """``numpy.polyval`` at one point, with the same floating-point operations, less its arrays.
+
+    Examples
+    --------
+    >>> _polyval([1.0, 0.0, 2.0], 1j) == complex(np.polyval([1.0, 0.0, 2.0], 1j))
+    True
+    """
+    value: float | complex = 0j if isinstance(point, complex) else 0.0
+    for c in coefficients:
+        value = value * point + c
+    return value
+
+
 def _quadratic_parts(root: ExactRoot) -> tuple[Fraction, Fraction, int]:
     """(p, q, D), D square-free, with root = p + q sqrt(D) (a root of an irreducible quadratic)."""
     a, b, c = root.factor
@@ -1114,11 +1128,11 @@ def _exact_breakaways(den: flint.fmpq_poly, num: flint.fmpq_poly, den_coeffs: li
             break
         candidate = candidate // shared
     found: list[tuple[BreakawayPoint, float, tuple[int, float, float]]] = []
-    den_array = np.array([float(c) for c in den_coeffs])
-    num_array = np.array([float(c) for c in num_coeffs])
+    den_floats = [float(c) for c in den_coeffs]
+    num_floats = [float(c) for c in num_coeffs]
 
     def real_gain(point: complex) -> complex | None:
-        value = complex(-np.polyval(den_array, point) / np.polyval(num_array, point))
+        value = complex(-np.complex128(_polyval(den_floats, point)) / _polyval(num_floats, point))
         return None if abs(value.imag) > _GAIN_IMAG_RTOL * max(abs(value), 1e-300) else value
 
     known: dict[tuple[tuple[int, ...], int], _GainField] = {}
@@ -1217,8 +1231,7 @@ def _exact_crossings(den: Sequence[Fraction],
     if reduced.degree() <= 0:
         return finish()
     top, bottom = _from_fmpq(gain_num), _from_fmpq(gain_den)
-    top_array = np.array([float(c) for c in top])
-    bottom_array = np.array([float(c) for c in bottom])
+    top_floats, bottom_floats = [float(c) for c in top], [float(c) for c in bottom]
     seen: set[tuple[tuple[int, ...], int, int]] = set()
     known: dict[tuple[tuple[int, ...], int], _GainField] = {}
     for root in polynomial_roots(_from_fmpq(reduced)):
@@ -1228,7 +1241,7 @@ def _exact_crossings(den: Sequence[Fraction],
         seen.add(key)
         value = root.value.real
         gain = _gain_at(root, top, bottom, known)
-        gain_value = float(-np.polyval(top_array, value) / np.polyval(bottom_array, value))
+        gain_value = -_polyval(top_floats, value) / _polyval(bottom_floats, value)
         crossings.append((AxisCrossing(omega=_exact_sqrt(root), gain=gain), gain_value,
                           math.sqrt(value)))
     return finish()

@@ -51,8 +51,10 @@ from .errors import InvalidRootError
 x: sympy.Symbol = sympy.Symbol("x")
 
 #: Versions of sympy (major, minor) whose private ``CRootOf._new(poly, index)`` builds the root
-#: without isolating anything, as used here; outside this range the public ``CRootOf(f, i)``
-#: (which factors f once more) is used. Both give the same object.
+#: without isolating anything: an ``Expr`` holding the public attributes ``poly`` (a copy of the
+#: ``PurePoly``) and ``index``. In this range the root is built as ``_new`` builds it, less the
+#: copy of a ``PurePoly`` that is sympy's already; outside it the public ``CRootOf(f, i)``
+#: (which factors f once more) is used. All give the same object.
 SYMPY_NEW_VERSIONS: tuple[tuple[int, int], tuple[int, int]] = ((1, 12), (1, 14))
 
 _MAX_DEPTH = 400  # bisections of sympy's rectangle before the replay gives up
@@ -280,23 +282,23 @@ def sympy_version_in_range(version: str) -> bool:
 # ---------------------------------------------------------------------- sympy's preprocessing
 def _primitive_integers(coefficients: Sequence[int | Fraction]) -> list[int]:
     """Integer coefficients, denominators cleared and content divided out (sign kept)."""
-    values: list[Fraction] = []
+    pairs: list[tuple[int, int]] = []  # (numerator, denominator) of each coefficient
     for c in coefficients:
-        if isinstance(c, sympy.Basic):
+        if isinstance(c, (int, Fraction)) and not isinstance(c, bool):
+            pairs.append((c.numerator, c.denominator))
+        elif isinstance(c, sympy.Basic):
             if not c.is_Rational:
                 raise InvalidRootError(f"the coefficient {c} is not rational; exact roots need "
                                        "rational coefficients")
-            values.append(Fraction(int(c.p), int(c.q)))
-        elif isinstance(c, (int, Fraction)) and not isinstance(c, bool):
-            values.append(Fraction(c))
+            pairs.append((int(c.p), int(c.q)))
         else:
             raise InvalidRootError(f"the coefficient {c!r} is not rational; exact roots need "
                                    "int, Fraction or sympy.Rational coefficients")
-    if not values or values[0] == 0:
+    if not pairs or pairs[0][0] == 0:
         raise InvalidRootError("the leading coefficient is zero or missing; give the polynomial "
                                "highest power first, with a nonzero leading coefficient")
-    denominator = math.lcm(*(v.denominator for v in values))
-    integers = [int(v * denominator) for v in values]
+    denominator = math.lcm(*(q for _, q in pairs))
+    integers = [p * (denominator // q) for p, q in pairs]
     content = math.gcd(*integers)
     return [c // content for c in integers]
 
@@ -615,7 +617,9 @@ def _factor_root_expr(factor: tuple[int, ...], index: int) -> sympy.Expr:
     if sum(1 for c in factor if c) == 2 and factor[-1] != 0:
         return roots_binomial(poly)[index]
     if _private_new_known():
-        return sympy.CRootOf._new(poly, index)
+        root = sympy.Expr.__new__(sympy.CRootOf)
+        root.poly, root.index = poly, index
+        return root
     return sympy.CRootOf(poly.as_expr(), index)
 
 
@@ -629,6 +633,7 @@ def _pure_poly(factor: tuple[int, ...]) -> sympy.PurePoly:
     return sympy.PurePoly.new(DMP([sympy.ZZ(c) for c in factor], sympy.ZZ), x)
 
 
+@functools.cache
 def _private_new_known() -> bool:
     return sympy_version_in_range(sympy.__version__) and hasattr(sympy.CRootOf, "_new")
 

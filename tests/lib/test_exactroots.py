@@ -94,10 +94,20 @@ def test_private_constructor_is_used_only_in_the_tested_sympy_range() -> None:
     assert exactroots._private_new_known() == exactroots.sympy_version_in_range(sympy.__version__)
 
 
-def test_public_constructor_builds_the_same_root(monkeypatch: pytest.MonkeyPatch) -> None:
-    private = exactroots._factor_root_expr((1, 0, 1, 1), 2)
-    monkeypatch.setattr(exactroots, "_private_new_known", lambda: False)
-    assert exactroots._factor_root_expr((1, 0, 1, 1), 2) == private
+@pytest.mark.parametrize("factor", [(1, 0, 1, 1), (2, -4, -3, 1), (1, 4, 5, 9, -6, -4, -6)])
+def test_public_constructor_builds_the_same_root(monkeypatch: pytest.MonkeyPatch,
+                                                 factor: tuple[int, ...]) -> None:
+    for index in range(len(factor) - 1):
+        private = exactroots._factor_root_expr(factor, index)
+        if exactroots._private_new_known():
+            made = sympy.CRootOf._new(exactroots._pure_poly(factor), index)
+            assert private == made and hash(private) == hash(made) and private.args == made.args
+        monkeypatch.setattr(exactroots, "_private_new_known", lambda: False)
+        public = exactroots._factor_root_expr(factor, index)
+        monkeypatch.undo()
+        assert public == private and hash(public) == hash(private)
+        assert (public.poly, public.index) == (private.poly, private.index)
+        assert sympy.srepr(public) == sympy.srepr(private)
 
 
 def _sympy_sum(rational: Fraction, coefficient: Fraction, radicand: int) -> sympy.Expr:
