@@ -1026,6 +1026,24 @@ def _gain_at(root: ExactRoot, top: Sequence[Fraction], bottom: Sequence[Fraction
     return field.nearest_real_gain(complex(value).real)
 
 
+def _interpolated(points: Sequence[int], values: Sequence[flint.fmpz]) -> flint.fmpq_poly:
+    """The polynomial of degree < len(points) through (points[i], values[i]) (Newton's form).
+
+    Examples
+    --------
+    >>> _interpolated([1, 2, 3], [flint.fmpz(v) for v in (2, 5, 10)])      # x**2 + 1
+    x^2 + 1
+    """
+    differences = [flint.fmpq(v) for v in values]
+    for step in range(1, len(points)):
+        for i in range(len(points) - 1, step - 1, -1):
+            differences[i] = (differences[i] - differences[i - 1]) / (points[i] - points[i - step])
+    poly = flint.fmpq_poly([differences[-1]])
+    for i in range(len(points) - 2, -1, -1):
+        poly = poly * flint.fmpq_poly([-points[i], 1]) + differences[i]
+    return poly
+
+
 def _gain_field(root: ExactRoot, top: Sequence[Fraction], bottom: Sequence[Fraction],
                 known: dict[tuple[tuple[int, ...], int], _GainField]) -> _GainField:
     key = (root.factor, root.scale)
@@ -1039,8 +1057,8 @@ class _GainField:
     """The gains -top(r)/bottom(r) at the roots r = scale rho of one irreducible ``factor``.
 
     With f(rho) = 0 the gain is h(rho) for the polynomial h = -top(scale y) bottom(scale y)**-1
-    mod f; its minimal polynomial M is that of the matrix of multiplication by h in Q[y]/f.
-    The gains at the conjugate roots of f share M, so one value serves them all (``known``
+    mod f; its minimal polynomial M is that of the matrix of multiplication by h in Q[y]/f,
+    and M**(deg f / deg M) is the :attr:`characteristic_polynomial` of the gain. The gains at the conjugate roots of f share M, so one value serves them all (``known``
     in :func:`_gain_at` holds it by (f, scale) for one pair top, bottom).
     """
 
@@ -1070,6 +1088,33 @@ class _GainField:
         return matrix.minpoly()
 
     @cached_property
+    def characteristic_polynomial(self) -> flint.fmpq_poly:
+        """prod (t - g) over the gains g at all deg f roots of f, up to a constant factor.
+
+        It is the resultant Res_y(f(y), T(y) + t B(y)), where -T/B is -top/bottom at
+        r = scale y with denominators cleared; being of degree deg f in t, it is interpolated
+        from its values at deg f + 1 integers t where the degree of T + t B in y does not drop
+        (each value one integer resultant). The zero polynomial if B vanishes at a root of f.
+        """
+        def integral(coefficients: Sequence[Fraction]) -> flint.fmpz_poly:
+            low_first = [c * self.scale**k for k, c in enumerate(reversed(coefficients))]
+            common = math.lcm(*(c.denominator for c in low_first))
+            return flint.fmpz_poly([int(c * common) for c in low_first]), common
+
+        (top, top_common), (bottom, bottom_common) = integral(self.top), integral(self.bottom)
+        top, bottom = top * bottom_common, bottom * top_common     # -top/bottom is the gain
+        f = flint.fmpz_poly(list(self.factor[::-1]))
+        drops = top.degree() == bottom.degree()
+        points: list[int] = []
+        candidate = 1
+        while len(points) < len(self.factor):
+            if not (drops and top.leading_coefficient() + candidate * bottom.leading_coefficient()
+                    == 0):
+                points.append(candidate)
+            candidate += 1
+        return _interpolated(points, [f.resultant(top + t * bottom) for t in points])
+
+    @cached_property
     def gains_at_real_roots(self) -> tuple[sympy.Expr, ...] | None:
         """The gain at each real root of f (by its index), or None when this cannot decide.
 
@@ -1081,9 +1126,9 @@ class _GainField:
         The balls (:data:`_GAIN_PRECISION` bits) also give each gain's double value, which
         :func:`rootlocus.exactroots.remember_real_roots` keeps for ``numeric``.
         """
-        minimal = self.minimal_polynomial
-        if minimal.degree() != len(self.factor) - 1:
-            return None
+        minimal = self.characteristic_polynomial
+        if minimal.degree() != len(self.factor) - 1 or minimal.gcd(minimal.derivative()).degree():
+            return None     # deg M < deg f: M is a proper factor of it
         with flint.ctx.workprec(_GAIN_PRECISION):
             top = [flint.arb(flint.fmpq(c.numerator, c.denominator)) for c in self.top]
             bottom = [flint.arb(flint.fmpq(c.numerator, c.denominator)) for c in self.bottom]
