@@ -12,6 +12,7 @@ module                 job
 ``split``              Delta(s) = d(s) + k n(s) for a parameter k that enters affinely
 ``openloop``           ``OpenLoop(num, den)``: immutable, exact or numeric
 ``evans``              Evans' rules as exact data, for k > 0 and k < 0
+``approx``             ``numeric``: the double value of an exact root or gain, in microseconds
 ``routh``              Routh array, j-omega crossings
 ``modes``              natural frequency, damping ratio, time constant, ...
 ``response``           state transition matrix, initial-condition responses
@@ -68,6 +69,8 @@ _LAZY: dict[str, str] = {
     # evans
     "evans_rules": "evans",
     "EvansRules": "evans",
+    # approx
+    "numeric": "approx",
     # routh
     "routh_array": "routh",
     # modes

@@ -3,12 +3,19 @@
 The exact Evans' rules (:mod:`rootlocus.evans`) give roots and gains as sympy numbers:
 rationals, radicals and ``CRootOf`` objects (indexed roots of irreducible polynomials). Asking
 sympy for their decimal value (``complex(root)``, ``float(gain)``, ``root.evalf()``) refines
-isolating intervals in exact arithmetic and can take a large fraction of a second per root.
-:func:`numeric` gives the same values to double precision in microseconds: the roots of each
-irreducible polynomial are found once with ``numpy.roots`` and polished by Newton steps, a
-``CRootOf`` picks its own among them (real roots by rank, complex ones by the isolating
-rectangle sympy already holds), and the expression around the roots is evaluated in
-floating point.
+isolating intervals in exact rational arithmetic: tenths of a second per root. :func:`numeric`
+is the library's one way to turn such a number into a ``float`` or ``complex``, and takes
+microseconds:
+
+* a ``CRootOf`` takes its value from :func:`rootlocus.exactroots.crootof_value`: the centre of
+  FLINT's certified ball around the root (radius about 2**-120 relative), rounded to the nearest
+  double, so the value is correctly rounded unless the root lies within that radius of a
+  midpoint between two doubles. The balls of a polynomial are computed once and remembered,
+  and the rules hand over the values they already know (the gains of breakaway points and
+  crossings), so converting the rules' own numbers isolates nothing;
+* a rational is divided once (correctly rounded);
+* any other expression (radicals, a rational times a root) is evaluated in floating point from
+  the values of its parts, within a few units in the last place.
 
 Examples
 --------
