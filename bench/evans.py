@@ -5,8 +5,8 @@ degrees 2 to 6 of d(s), small integer coefficients, deg n < deg d), and for each
 every rule that needs roots (poles, zeros, breakaway points, imaginary-axis crossings,
 departure and arrival angles, event gains of both signs) and the conversion of every root and
 gain to a number, on the exact loop and on the same loop with float coefficients, three runs
-each way; the best run counts, both ways alike. sympy's cache and the cache of isolated roots
-(:func:`rootlocus.exactroots.clear_cache`) are cleared before each exact run, and the rules
+each way; the best run counts, both ways alike. sympy's cache and the caches of isolated and
+remembered roots (:func:`rootlocus.exactroots.clear_cache`) are cleared before each exact run, and the rules
 that :func:`rootlocus.evans.evans_rules` remembers before every run, so no run profits from an
 earlier one. Times are the CPU time of this process (``time.process_time``), so that other work
 on a shared machine does not count, with the garbage collector off while timing, as ``timeit``

@@ -249,7 +249,7 @@ def is_real_root(root: sympy.Expr) -> bool:
 
 
 def clear_cache() -> None:
-    """Forget every isolated polynomial (for benchmarks that must start cold).
+    """Forget every isolated polynomial and remembered root (for benchmarks that must start cold).
 
     Examples
     --------
