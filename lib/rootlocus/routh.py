@@ -237,9 +237,12 @@ def stable_gain_range(openloop: OpenLoop) -> sympy.Set:
     """The set of real k for which every root of d(s) + k n(s) is in the open left half-plane.
 
     Built from the Routh array of d + k n with k symbolic: the first column must keep one
-    strict sign. Exact for rational coefficients; floating-point coefficients are read as the
-    decimals they print as (2.57 as 257/100). A gain at which the degree of d + k n drops
-    (deg n = deg d) is never in the set.
+    strict sign. The real roots of the numerators and denominators of its entries cut the real
+    line into open gaps in none of which an entry changes sign, so one rational test point
+    decides each gap. Exact for rational coefficients (the ends are rationals, square roots or
+    ``CRootOf`` numbers); floating-point coefficients are read as the decimals they print as
+    (2.57 as 257/100). A gain at which the degree of d + k n drops (deg n = deg d) is never in
+    the set.
 
     Parameters
     ----------
@@ -267,6 +270,8 @@ def stable_gain_range(openloop: OpenLoop) -> sympy.Set:
     Interval.open(0, 6)
     >>> stable_gain_range(OpenLoop(num=s - 1, den=s**2 + 3*s + 2))
     Interval.open(-3, 2)
+    >>> stable_gain_range(OpenLoop(num=s, den=s**4 + s**3 + 3*s**2 + 1))
+    Interval.open(3/2 - sqrt(5)/2, sqrt(5)/2 + 3/2)
     """
     if not isinstance(openloop, OpenLoop):
         raise NotOpenLoopError(
@@ -286,15 +291,59 @@ def stable_gain_range(openloop: OpenLoop) -> sympy.Set:
     array = routh_array(sympy.Poly(den + k * num, s))
     if array.epsilon_rows or array.auxiliary_rows:
         return sympy.S.EmptySet  # a first-column entry vanishes for every k: never Hurwitz
-    column = array.first_column
-    result: sympy.Set = sympy.solveset(sympy.Ne(column[0], 0), k, sympy.S.Reals) \
-        if len(column) == 1 else sympy.S.Reals
-    for upper, lower in zip(column, column[1:]):
-        numer_a, denom_a = sympy.fraction(sympy.cancel(upper))
-        numer_b, denom_b = sympy.fraction(sympy.cancel(lower))
-        product = sympy.expand(numer_a * denom_a * numer_b * denom_b)
-        result = result.intersect(sympy.solveset(product > 0, k, sympy.S.Reals))
-    return result
+    return _one_strict_sign_set(array.first_column, k)
+
+
+def _one_strict_sign_set(column: tuple[sympy.Expr, ...], k: sympy.Symbol) -> sympy.Set:
+    """The real k at which every entry of ``column`` (rational functions of k) has one strict sign.
+
+    Every real root of a numerator or a denominator is excluded (an entry is zero or undefined
+    there); between two neighbouring roots no entry changes sign, so one rational test point
+    decides each gap exactly. The roots are exact: rationals, square roots for quadratic factors,
+    ``CRootOf`` otherwise.
+    """
+    parts = [sympy.Poly(part, k) for entry in column for part in sympy.fraction(sympy.cancel(entry))]
+    rational_roots: set[sympy.Rational] = set()
+    other = sympy.Poly(1, k)                  # the product of the distinct irreducible factors of degree >= 2
+    for part in parts:
+        for factor, _ in part.factor_list()[1]:
+            if factor.degree() == 1:
+                rational_roots.add(-factor.nth(0) / factor.nth(1))
+            elif not other.rem(factor).is_zero:
+                other = other * factor
+    points = [(root, (root, root)) for root in rational_roots]
+    if other.degree() > 0:
+        points += zip(other.real_roots(), _isolating_intervals(other, rational_roots))
+    points.sort(key=lambda point: point[1])
+    bounds = [sympy.S.NegativeInfinity, *(root for root, _ in points), sympy.S.Infinity]
+    intervals = [interval for _, interval in points]
+    tests = [(intervals[0][0] - 1 if intervals else sympy.Integer(0)),
+             *((left[1] + right[0]) / 2 for left, right in zip(intervals, intervals[1:])),
+             *([intervals[-1][1] + 1] if intervals else [])]
+    pieces = []
+    for test, low, high in zip(tests, bounds, bounds[1:]):
+        signs = {_sign(parts[i].eval(test)) * _sign(parts[i + 1].eval(test))
+                 for i in range(0, len(parts), 2)}
+        if len(signs) == 1:
+            pieces.append(sympy.Interval.open(low, high))
+    return sympy.Union(*pieces) if pieces else sympy.S.EmptySet
+
+
+def _isolating_intervals(poly: sympy.Poly,
+                         avoid: set[sympy.Rational]) -> list[tuple[sympy.Rational, sympy.Rational]]:
+    """Rational intervals (a, b), a < b, one around each real root of ``poly`` (no rational root),
+    in increasing order, refined until no number of ``avoid`` lies in any closed [a, b]."""
+    width = None
+    while True:
+        intervals = [interval for interval, _ in poly.intervals(eps=width)]
+        if not any(a <= q <= b for a, b in intervals for q in avoid):
+            return intervals
+        width = min(b - a for a, b in intervals) / 4
+
+
+def _sign(value: sympy.Rational) -> int:
+    """+1 or -1 for a nonzero rational (test points are never roots)."""
+    return 1 if value > 0 else -1
 
 
 def _sign_as_epsilon_vanishes(entry: sympy.Expr) -> int:

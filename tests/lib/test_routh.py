@@ -99,6 +99,48 @@ def test_stable_gain_range_agrees_with_evans_and_numpy(num: sympy.Expr, den: sym
         assert (sympy.Float(gain) in stable) == hurwitz
 
 
+def test_a_rational_end_next_to_an_irrational_one_splits_no_gap_wrongly() -> None:
+    # d + k n = (-5 - 6k) s**2 - k s + (8k - 5): Hurwitz when all three are negative, 0 < k < 5/8;
+    # the roots -5/6, 0, 5/8 sit where naive isolating intervals touch
+    loop = OpenLoop(num=-6 * s**2 - s + 8, den=-5 * s**2 - 5)
+    assert stable_gain_range(loop) == sympy.Interval.open(0, R(5, 8))
+
+
+def test_irrational_ends_are_exact() -> None:
+    stable = stable_gain_range(OpenLoop(num=s, den=s**4 + s**3 + 3 * s**2 + 1))
+    assert stable == sympy.Interval.open(R(3, 2) - sympy.sqrt(5) / 2, R(3, 2) + sympy.sqrt(5) / 2)
+    quintic = OpenLoop(num=s**2 + 2 * s + 3, den=s**5 + 2 * s**4 + 3 * s**3 + 4 * s**2 + s)
+    (crossing,) = evans_rules(quintic).imaginary_axis_crossings    # its gain is a cubic's CRootOf
+    assert isinstance(crossing.gain, sympy.CRootOf)
+    assert stable_gain_range(quintic) == sympy.Interval.open(0, crossing.gain)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.integers(-9, 9), min_size=1, max_size=4).filter(lambda c: c[0] != 0),
+       st.lists(st.integers(-9, 9), min_size=2, max_size=7).filter(lambda c: c[0] != 0))
+def test_stable_gain_range_is_where_numpy_finds_every_root_in_the_left_half_plane(
+        num: list[int], den: list[int]) -> None:
+    if len(num) > len(den):
+        num, den = den, num
+    loop = OpenLoop(num=sum(c * s**(len(num) - 1 - i) for i, c in enumerate(num)),
+                    den=sum(c * s**(len(den) - 1 - i) for i, c in enumerate(den)))
+    if loop.den.degree() == 0 or (loop.num.degree() == loop.den.degree()
+                                  and (loop.num * loop.den.LC() - loop.den * loop.num.LC()).is_zero):
+        return  # degenerate: refused, tested in test_edges.py
+    stable = stable_gain_range(loop)
+    pieces = [] if stable is sympy.S.EmptySet else \
+        [stable] if isinstance(stable, sympy.Interval) else list(stable.args)
+    assert all(isinstance(piece, sympy.Interval) and piece.left_open and piece.right_open
+               for piece in pieces)
+    ends = [float(end) for piece in pieces for end in (piece.start, piece.end) if end.is_finite]
+    for gain in np.concatenate([np.linspace(-30, 30, 241), [e + d for e in ends for d in (-1e-4, 1e-4)]]):
+        roots = np.roots(np.polyadd(loop.den_array, gain * loop.num_array))
+        if np.any(np.abs(roots.real) < 1e-6) or min((abs(gain - e) for e in ends), default=1.0) < 1e-6:
+            continue  # on the axis or at an end: numpy cannot decide
+        hurwitz = len(roots) == loop.order and bool(np.all(roots.real < 0))
+        assert any(float(p.start) < gain < float(p.end) for p in pieces) == hurwitz, gain
+
+
 def test_float_loop_is_read_as_decimals() -> None:
     loop = OpenLoop.from_coeffs(num=[1.0], den=[1.0, 3.0, 2.0, 0.0])
     assert stable_gain_range(loop) == sympy.Interval.open(0, 6)
