@@ -133,3 +133,8 @@ class NotOpenLoopError(TypeError):
 
 class LocusRangeError(RootLocusError):
     """A locus needs gains or roots beyond the range of double precision, even after rescaling."""
+
+
+class AssignmentCostError(RootLocusError):
+    """A cost matrix for an optimal assignment is not 2-D with at most as many rows as columns,
+    or holds NaN or infinite entries."""

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .assignment import optimal_assignment
 from .errors import DegenerateLocusError
 
 #: A leading coefficient of d + K n this small relative to |d_j| + |K n_j| is taken as zero.
@@ -153,7 +154,8 @@ def pair_permutations(before: np.ndarray, after: np.ndarray) -> np.ndarray:
     """For each row pair, the optimal assignment of the roots of ``after`` to those of ``before``.
 
     Entry [i, j] is the index in after[i] of the root that continues root before[i, j], chosen
-    to minimise the total squared displacement (scipy.optimize.linear_sum_assignment). Where
+    to minimise the total squared displacement (:func:`rootlocus.assignment.optimal_assignment`,
+    which chooses as scipy.optimize.linear_sum_assignment does, ties included). Where
     every root's nearest successor is distinct, that choice attains the lower bound of the
     total and is therefore the optimal assignment already; only the other pairs (where the
     nearest-neighbour match is ambiguous) go to the solver.
@@ -170,10 +172,8 @@ def pair_permutations(before: np.ndarray, after: np.ndarray) -> np.ndarray:
         choice = distance.argmin(axis=2)
         ambiguous = np.flatnonzero((np.sort(choice, axis=1) != np.arange(order)).any(axis=1))
         if ambiguous.size:
-            from scipy.optimize import linear_sum_assignment  # scipy.optimize takes long to import
-
             for i in ambiguous:
-                choice[i] = linear_sum_assignment(distance[i] ** 2)[1]
+                choice[i] = optimal_assignment(distance[i] ** 2)
         return choice
     finite_before, finite_after = np.isfinite(before)[:, :, None], np.isfinite(after)[:, None, :]
     both = finite_before & finite_after
@@ -186,11 +186,8 @@ def pair_permutations(before: np.ndarray, after: np.ndarray) -> np.ndarray:
     cost = np.where(both, squared, np.where(finite_before | finite_after, order + 1.0, 0.0))
     choice = np.argmin(cost, axis=2)
     distinct = (np.sort(choice, axis=1) == np.arange(order)).all(axis=1)
-    if not distinct.all():
-        from scipy.optimize import linear_sum_assignment
-
-        for i in np.flatnonzero(~distinct):
-            choice[i] = linear_sum_assignment(cost[i])[1]
+    for i in np.flatnonzero(~distinct):
+        choice[i] = optimal_assignment(cost[i])
     return choice
 
 

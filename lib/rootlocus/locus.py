@@ -50,6 +50,7 @@ from .errors import (
     LocusSignError,
     NotOpenLoopError,
 )
+from .assignment import optimal_assignment
 from .geometry import closed_loop_roots, follow_branches, pair_permutations
 from .openloop import OpenLoop
 
@@ -693,9 +694,7 @@ def _first_done(num: np.ndarray, den: np.ndarray, gains: np.ndarray, scales: _Sc
             if np.unique(cols).size < cols.size:
                 # Two zeros share a nearest root: the least total distance needs the solver
                 # (when the nearest roots are distinct, they are that assignment already).
-                from scipy.optimize import linear_sum_assignment  # slow to import: only here
-
-                cols = linear_sum_assignment(distance)[1]
+                cols = optimal_assignment(distance)
             if np.all(distance[np.arange(cols.size), cols] <= tolerance):
                 return int(i)
         return gains.size
