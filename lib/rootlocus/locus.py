@@ -439,6 +439,13 @@ class _Scales:
     scale: float
     s_ref: float
     smallest: float
+    num: np.ndarray
+    den: np.ndarray
+
+    @functools.cached_property
+    def first_gain(self) -> float:
+        """:func:`_first_gain` of the loop, the same for both signs."""
+        return _first_gain(self.num, self.den, self)
 
 
 @functools.lru_cache(maxsize=64)
@@ -454,8 +461,10 @@ def _scales(openloop: OpenLoop) -> _Scales:
     nonzero = magnitudes[magnitudes > 1e-10 * largest] if largest > 0 else magnitudes[:0]
     scale = largest if nonzero.size else 1.0
     smallest = float(nonzero.min()) if nonzero.size else 1.0
+    num, den = _padded(openloop)
+    num.flags.writeable = False
     return _Scales(poles=poles, zeros=zeros, scale=scale, s_ref=S_REF_FACTOR * smallest,
-                   smallest=smallest)
+                   smallest=smallest, num=num, den=den)
 
 
 def _evaluate(openloop: OpenLoop, sign: int, gains: np.ndarray, num: np.ndarray,
@@ -465,12 +474,15 @@ def _evaluate(openloop: OpenLoop, sign: int, gains: np.ndarray, num: np.ndarray,
 
 
 def _package(openloop: OpenLoop, sign: int, gains: np.ndarray, raw: np.ndarray,
-             permutations: np.ndarray, scales: _Scales, events: tuple[float, ...]) -> LocusData:
+             permutations: np.ndarray, scales: _Scales, events: tuple[float, ...],
+             max_step: float | None = None) -> LocusData:
+    """The LocusData of matched rows; ``max_step`` is measured here unless the caller has it."""
     roots = follow_branches(raw, permutations) if raw.shape[1] else raw
-    steps = _counted(_steps(roots[:-1], roots[1:], scales.s_ref), roots[:-1], roots[1:],
-                     REACH_FACTOR * scales.scale)
-    measured = np.isfinite(steps).any() or roots.shape[0] < 2
-    max_step = float(np.nanmax(steps)) if np.isfinite(steps).any() else (0.0 if measured else np.inf)
+    if max_step is None:
+        steps = _counted(_steps(roots[:-1], roots[1:], scales.s_ref), roots[:-1], roots[1:],
+                         REACH_FACTOR * scales.scale)
+        measured = np.isfinite(steps).any() or roots.shape[0] < 2
+        max_step = float(np.nanmax(steps)) if np.isfinite(steps).any() else (0.0 if measured else np.inf)
     finite = np.abs(roots[np.isfinite(roots)])
     reach = float(finite.max()) / scales.scale if finite.size else 0.0
     for array in (gains, roots):
@@ -487,8 +499,8 @@ def _trace(openloop: OpenLoop, sign: int, events: Sequence[float], max_gains: in
 
     ``scales`` are those of ``openloop`` when the caller has them already.
     """
-    num, den = _padded(openloop)
     scales = _scales(openloop) if scales is None else scales
+    num, den = scales.num, scales.den
     order, zeros_count = den.size - 1, openloop.num.degree()
     far = REACH_FACTOR * scales.scale
     anchors = {abs(float(k)) for k in events if np.isfinite(k) and k * sign > 0}
@@ -497,7 +509,7 @@ def _trace(openloop: OpenLoop, sign: int, events: Sequence[float], max_gains: in
     anchors = np.array(sorted(anchors))
     end = _end_gain(num, den, sign, anchors, scales, order - zeros_count)
     magnitudes = _initial_grid(np.concatenate([[0.0], anchors, [end]]),
-                               _first_gain(num, den, scales))
+                               scales.first_gain)
     if magnitudes.size > max_gains:
         magnitudes = _thinned(magnitudes, np.concatenate([[0.0], anchors, [end]]), max_gains)
     raw = closed_loop_roots(num, den, sign * magnitudes)
@@ -534,7 +546,11 @@ def _trace(openloop: OpenLoop, sign: int, events: Sequence[float], max_gains: in
         permutations, worst = permutations[owner], worst[owner]
         permutations[fresh], worst[fresh] = _assess(raw[fresh], raw[fresh + 1], scales.s_ref, far)
     sampled = tuple(float(sign * k) for k in anchors)
-    return _package(openloop, sign, sign * magnitudes, raw, permutations, scales, sampled)
+    # With every root finite, an interval's demand is its largest counted step (_assess), and
+    # the first interval (from the poles, inside the view) always counts: the largest demand
+    # is the locus' max_step.
+    max_step = float(worst.max()) if np.isfinite(raw).all() else None
+    return _package(openloop, sign, sign * magnitudes, raw, permutations, scales, sampled, max_step)
 
 
 def _interpolated(magnitudes: np.ndarray, raw: np.ndarray, permutations: np.ndarray,

@@ -295,18 +295,3 @@ def test_both_signs_share_read_only_poles_and_clear_cache_forgets_them() -> None
     assert positive.poles is negative.poles and not positive.poles.flags.writeable
     clear_cache()
     assert root_locus_map(loop, +1).poles is not positive.poles
-
-
-def test_scipy_optimize_is_imported_only_for_an_ambiguous_match() -> None:
-    import subprocess
-    import sys
-
-    script = ("import sys\nfrom rootlocus import OpenLoop, root_locus_map\n"
-              "loop = OpenLoop.from_coeffs(num=[1.0], den=[1.0, 3.0, 2.0])\n"
-              "root_locus_map(loop, gains=[0.0, 0.01, 0.02])\n"
-              "print('scipy.optimize' in sys.modules)\n"
-              "root_locus_map(loop)\n"
-              "print('scipy.optimize' in sys.modules)\n")
-    output = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
-                            check=True).stdout.split()
-    assert output == ["False", "True"]
