@@ -74,24 +74,27 @@ def optimal_assignment(cost: np.ndarray) -> np.ndarray:
     row_of_column = [-1] * columns
     column_of_row = [-1] * rows
     predecessor = [-1] * columns
+    infinity = math.inf
     for start in range(rows):
-        distance = [math.inf] * columns
-        visited_rows = [False] * rows
+        distance = [infinity] * columns
+        visited_rows: list[int] = []
         visited_columns: list[int] = []
         unvisited = list(range(columns - 1, -1, -1))
         reached = 0.0
         row = start
         while True:
-            visited_rows[row] = True
+            visited_rows.append(row)
             costs, price = table[row], row_price[row]
-            lowest, pick = math.inf, -1
-            for position, column in enumerate(unvisited):
+            lowest, pick, position = infinity, -1, 0
+            for column in unvisited:
                 reduced = reached + costs[column] - price - column_price[column]
-                if reduced < distance[column]:
-                    distance[column], predecessor[column] = reduced, row
                 here = distance[column]
+                if reduced < here:
+                    distance[column] = here = reduced
+                    predecessor[column] = row
                 if here < lowest or (here == lowest and row_of_column[column] < 0):
                     lowest, pick = here, position
+                position += 1
             reached = lowest
             column = unvisited[pick]
             visited_columns.append(column)
@@ -102,9 +105,8 @@ def optimal_assignment(cost: np.ndarray) -> np.ndarray:
             row = row_of_column[column]
         # new prices keep every reduced cost nonnegative and the matched ones zero
         row_price[start] += reached
-        for other in range(rows):
-            if visited_rows[other] and other != start:
-                row_price[other] += reached - distance[column_of_row[other]]
+        for other in visited_rows[1:]:
+            row_price[other] += reached - distance[column_of_row[other]]
         for seen in visited_columns:
             column_price[seen] -= reached - distance[seen]
         # flip the matching along the path that ends at the free column just reached

@@ -92,12 +92,16 @@ def _polished(coeffs: np.ndarray, estimates: np.ndarray) -> tuple[np.ndarray, np
     monic = coeffs / coeffs[:, :1]
     order = estimates.shape[1]
     roots = estimates.astype(complex)
+    columns = [monic[:, j, None] for j in range(order + 1)]
     with np.errstate(all="ignore"):
         for _ in range(NEWTON_STEPS):
-            value, slope = np.ones_like(roots), np.zeros_like(roots)
-            for j in range(1, order + 1):
-                slope = slope * roots + value
-                value = value * roots + monic[:, j, None]
+            # Horner's scheme for the monic polynomial and its derivative, in place
+            value, slope = roots + columns[1], np.ones_like(roots)
+            for j in range(2, order + 1):
+                slope *= roots
+                slope += value
+                value *= roots
+                value += columns[j]
             roots = roots - value / slope
         # prod (s - r_i), and the same product of the magnitudes |r_i| as the error scale
         product = np.zeros((roots.shape[0], order + 1), dtype=complex)
