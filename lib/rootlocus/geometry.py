@@ -174,10 +174,8 @@ def pair_permutations(before: np.ndarray, after: np.ndarray) -> np.ndarray:
     if np.isfinite(before).all() and np.isfinite(after).all():
         distance = np.abs(after[:, None, :] - before[:, :, None])
         choice = distance.argmin(axis=2)
-        ambiguous = np.flatnonzero((np.sort(choice, axis=1) != np.arange(order)).any(axis=1))
-        if ambiguous.size:
-            for i in ambiguous:
-                choice[i] = optimal_assignment(distance[i] ** 2)
+        for i in _not_permutations(choice):
+            choice[i] = optimal_assignment(distance[i] ** 2)
         return choice
     finite_before, finite_after = np.isfinite(before)[:, :, None], np.isfinite(after)[:, None, :]
     both = finite_before & finite_after
@@ -189,10 +187,17 @@ def pair_permutations(before: np.ndarray, after: np.ndarray) -> np.ndarray:
     squared = squared / np.maximum(squared.max(axis=(1, 2), keepdims=True), np.finfo(float).tiny)
     cost = np.where(both, squared, np.where(finite_before | finite_after, order + 1.0, 0.0))
     choice = np.argmin(cost, axis=2)
-    distinct = (np.sort(choice, axis=1) == np.arange(order)).all(axis=1)
-    for i in np.flatnonzero(~distinct):
+    for i in _not_permutations(choice):
         choice[i] = optimal_assignment(cost[i])
     return choice
+
+
+def _not_permutations(choice: np.ndarray) -> np.ndarray:
+    """Indices of the rows of ``choice`` (m, n) that are not permutations of range(n)."""
+    wrong = np.sort(choice, axis=1) != np.arange(choice.shape[1])
+    if not wrong.any():  # the usual case, settled without a reduction along the short rows
+        return np.zeros(0, dtype=np.intp)
+    return np.flatnonzero(wrong.any(axis=1))
 
 
 def follow_branches(roots: np.ndarray, permutations: np.ndarray) -> np.ndarray:
