@@ -702,18 +702,25 @@ def _first_done(num: np.ndarray, den: np.ndarray, gains: np.ndarray, scales: _Sc
     magnitude = np.abs(roots)
     done = (magnitude >= far).sum(axis=1) >= infinite
     if scales.zeros.size:
+        rows = np.flatnonzero(done)
+        if rows.size == 0:
+            return gains.size
         tolerance = _ZERO_APPROACH * np.maximum(np.abs(scales.zeros), scales.smallest)
-        for i in np.flatnonzero(done):
-            distance = np.abs(scales.zeros[:, None] - roots[i][None, :])
-            distance = np.where(np.isfinite(distance), distance, _UNMATCHABLE)
-            cols = distance.argmin(axis=1)
-            if np.unique(cols).size < cols.size:
-                # Two zeros share a nearest root: the least total distance needs the solver
-                # (when the nearest roots are distinct, they are that assignment already).
-                cols = optimal_assignment(distance)
-            if np.all(distance[np.arange(cols.size), cols] <= tolerance):
-                return int(i)
-        return gains.size
+        distance = np.abs(scales.zeros[None, :, None] - roots[rows][:, None, :])
+        distance = np.where(np.isfinite(distance), distance, _UNMATCHABLE)   # (rows, zeros, n)
+        cols = distance.argmin(axis=2)
+        nearest = np.take_along_axis(distance, cols[:, :, None], axis=2)[:, :, 0]
+        # Where the nearest roots of the zeros are distinct, they are the least-total
+        # assignment already; where two zeros share one, the solver decides (in gain order,
+        # up to the first row settled without it).
+        distinct = (np.diff(np.sort(cols, axis=1), axis=1) != 0).all(axis=1)
+        settled = distinct & (nearest <= tolerance).all(axis=1)
+        limit = int(np.argmax(settled)) if settled.any() else rows.size
+        zeros = np.arange(cols.shape[1])
+        for k in np.flatnonzero(~distinct[:limit]):
+            if np.all(distance[k, zeros, optimal_assignment(distance[k])] <= tolerance):
+                return int(rows[k])
+        return int(rows[limit]) if limit < rows.size else gains.size
     hits = np.flatnonzero(done)
     return int(hits[0]) if hits.size else gains.size
 
