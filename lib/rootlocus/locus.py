@@ -78,6 +78,8 @@ _MAX_ROUNDS = 40
 _UNMATCHABLE = 1e200
 # Points per decade of |K| in the initial geometric grid.
 _PER_DECADE = 8
+# Rungs of the end gain's ladder tried before the rest.
+_FIRST_RUNGS = 5
 
 
 @dataclass(frozen=True, eq=False)
@@ -687,9 +689,11 @@ def _end_gain(num: np.ndarray, den: np.ndarray, sign: int, anchors: np.ndarray,
         guess = max(guess, abs(den[0] / num[0]))
     guess = max(guess, np.finfo(float).tiny ** 0.5)
     ladder = guess * 10.0 ** (np.arange(0, 17) / 4)
-    first = _first_done(num, den, sign * ladder, scales, far, infinite)
-    if first < ladder.size:
-        return float(ladder[first])
+    # The first few rungs usually suffice: their roots are computed before the others'.
+    for rungs in (ladder[:_FIRST_RUNGS], ladder[_FIRST_RUNGS:]):
+        first = _first_done(num, den, sign * rungs, scales, far, infinite)
+        if first < rungs.size:
+            return float(rungs[first])
     ladder = ladder[-1] * 10.0 ** np.arange(1, 13)
     return float(ladder[min(_first_done(num, den, sign * ladder, scales, far, infinite),
                             ladder.size - 1)])
