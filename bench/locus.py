@@ -15,6 +15,7 @@ complex pairs, magnitudes 0.1 to 10), with the ratio of each, their median and t
 
 from __future__ import annotations
 
+import os
 import statistics
 import time
 from collections.abc import Callable
@@ -151,6 +152,13 @@ def compare_random() -> None:
           f"worst {max(ratios):.2f}")
 
 
+def load() -> str:
+    """The 1, 5 and 15 minute load averages, printed with the figures they affect."""
+    return "load average %.1f %.1f %.1f" % os.getloadavg()
+
+
 if __name__ == "__main__":
+    print(f"start: {load()}")
     main()
     compare_random()
+    print(f"end: {load()}")
