@@ -197,8 +197,7 @@ def root_locus_map(openloop: OpenLoop, sign: int = +1,
     if gains is None:
         scaled = _rescaled(openloop, num, den, scales)
         if scaled is None:
-            return _trace(openloop, sign, _event_gains(_float_twin(openloop), sign),
-                          scales=scales)
+            return _trace(openloop, sign, _event_gains(openloop, sign), scales=scales)
         loop_t, sigma, gain_factor = scaled
         events = _event_gains(loop_t, sign)
         return _unscaled(_trace(loop_t, sign, events), openloop, sigma, gain_factor)
@@ -396,18 +395,21 @@ def _event_gains(openloop: OpenLoop, sign: int) -> tuple[float, ...]:
 def event_gains_of_both_signs(openloop: OpenLoop) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """The event gains for k > 0 and for k < 0 of one loop, remembered for the last 64 loops.
 
-    A locus is usually traced for both signs; the rules behind both come from one set of
-    roots. :func:`clear_cache` forgets them (benchmarks do).
+    They come from the float rules of the loop's float copy (an exact loop's copy is built
+    only here, once for both signs). A locus is usually traced for both signs; the rules
+    behind both come from one set of roots. :func:`clear_cache` forgets them (benchmarks do).
 
     Examples
     --------
     >>> from rootlocus import OpenLoop, s
     >>> event_gains_of_both_signs(OpenLoop.from_coeffs(num=[1.0], den=[1.0, 3.0, 2.0, 0.0]))
     ((0.3849..., 6.0...), (-0.3849...,))
+    >>> event_gains_of_both_signs(OpenLoop(num=1, den=s * (s + 1) * (s + 2)))
+    ((0.3849..., 6.0...), (-0.3849...,))
     """
     from .evans import evans_rules
 
-    rules = evans_rules(openloop)
+    rules = evans_rules(_float_twin(openloop))
     return (tuple(float(k) for k in rules.event_gains(+1)),
             tuple(float(k) for k in rules.event_gains(-1)))
 
