@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .assignment import optimal_assignment
 from .errors import DegenerateLocusError
 
 #: A leading coefficient of d + K n this small relative to |d_j| + |K n_j| is taken as zero.
@@ -91,12 +92,16 @@ def _polished(coeffs: np.ndarray, estimates: np.ndarray) -> tuple[np.ndarray, np
     monic = coeffs / coeffs[:, :1]
     order = estimates.shape[1]
     roots = estimates.astype(complex)
+    columns = [monic[:, j, None] for j in range(order + 1)]
     with np.errstate(all="ignore"):
         for _ in range(NEWTON_STEPS):
-            value, slope = np.ones_like(roots), np.zeros_like(roots)
-            for j in range(1, order + 1):
-                slope = slope * roots + value
-                value = value * roots + monic[:, j, None]
+            # Horner's scheme for the monic polynomial and its derivative, in place
+            value, slope = roots + columns[1], np.ones_like(roots)
+            for j in range(2, order + 1):
+                slope *= roots
+                slope += value
+                value *= roots
+                value += columns[j]
             roots = roots - value / slope
         # prod (s - r_i), and the same product of the magnitudes |r_i| as the error scale
         product = np.zeros((roots.shape[0], order + 1), dtype=complex)
@@ -153,7 +158,8 @@ def pair_permutations(before: np.ndarray, after: np.ndarray) -> np.ndarray:
     """For each row pair, the optimal assignment of the roots of ``after`` to those of ``before``.
 
     Entry [i, j] is the index in after[i] of the root that continues root before[i, j], chosen
-    to minimise the total squared displacement (scipy.optimize.linear_sum_assignment). Where
+    to minimise the total squared displacement (:func:`rootlocus.assignment.optimal_assignment`,
+    which chooses as scipy.optimize.linear_sum_assignment does, ties included). Where
     every root's nearest successor is distinct, that choice attains the lower bound of the
     total and is therefore the optimal assignment already; only the other pairs (where the
     nearest-neighbour match is ambiguous) go to the solver.
@@ -168,12 +174,8 @@ def pair_permutations(before: np.ndarray, after: np.ndarray) -> np.ndarray:
     if np.isfinite(before).all() and np.isfinite(after).all():
         distance = np.abs(after[:, None, :] - before[:, :, None])
         choice = distance.argmin(axis=2)
-        ambiguous = np.flatnonzero((np.sort(choice, axis=1) != np.arange(order)).any(axis=1))
-        if ambiguous.size:
-            from scipy.optimize import linear_sum_assignment  # scipy.optimize takes long to import
-
-            for i in ambiguous:
-                choice[i] = linear_sum_assignment(distance[i] ** 2)[1]
+        for i in _not_permutations(choice):
+            choice[i] = optimal_assignment(distance[i] ** 2)
         return choice
     finite_before, finite_after = np.isfinite(before)[:, :, None], np.isfinite(after)[:, None, :]
     both = finite_before & finite_after
@@ -185,13 +187,17 @@ def pair_permutations(before: np.ndarray, after: np.ndarray) -> np.ndarray:
     squared = squared / np.maximum(squared.max(axis=(1, 2), keepdims=True), np.finfo(float).tiny)
     cost = np.where(both, squared, np.where(finite_before | finite_after, order + 1.0, 0.0))
     choice = np.argmin(cost, axis=2)
-    distinct = (np.sort(choice, axis=1) == np.arange(order)).all(axis=1)
-    if not distinct.all():
-        from scipy.optimize import linear_sum_assignment
-
-        for i in np.flatnonzero(~distinct):
-            choice[i] = linear_sum_assignment(cost[i])[1]
+    for i in _not_permutations(choice):
+        choice[i] = optimal_assignment(cost[i])
     return choice
+
+
+def _not_permutations(choice: np.ndarray) -> np.ndarray:
+    """Indices of the rows of ``choice`` (m, n) that are not permutations of range(n)."""
+    wrong = np.sort(choice, axis=1) != np.arange(choice.shape[1])
+    if not wrong.any():  # the usual case, settled without a reduction along the short rows
+        return np.zeros(0, dtype=np.intp)
+    return np.flatnonzero(wrong.any(axis=1))
 
 
 def follow_branches(roots: np.ndarray, permutations: np.ndarray) -> np.ndarray:

@@ -50,6 +50,7 @@ from .errors import (
     LocusSignError,
     NotOpenLoopError,
 )
+from .assignment import optimal_assignment
 from .geometry import closed_loop_roots, follow_branches, pair_permutations
 from .openloop import OpenLoop
 
@@ -77,6 +78,8 @@ _MAX_ROUNDS = 40
 _UNMATCHABLE = 1e200
 # Points per decade of |K| in the initial geometric grid.
 _PER_DECADE = 8
+# Rungs of the end gain's ladder tried before the rest.
+_FIRST_RUNGS = 5
 
 
 @dataclass(frozen=True, eq=False)
@@ -194,8 +197,7 @@ def root_locus_map(openloop: OpenLoop, sign: int = +1,
     if gains is None:
         scaled = _rescaled(openloop, num, den, scales)
         if scaled is None:
-            return _trace(openloop, sign, _event_gains(_float_twin(openloop), sign),
-                          scales=scales)
+            return _trace(openloop, sign, _event_gains(openloop, sign), scales=scales)
         loop_t, sigma, gain_factor = scaled
         events = _event_gains(loop_t, sign)
         return _unscaled(_trace(loop_t, sign, events), openloop, sigma, gain_factor)
@@ -393,18 +395,21 @@ def _event_gains(openloop: OpenLoop, sign: int) -> tuple[float, ...]:
 def event_gains_of_both_signs(openloop: OpenLoop) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """The event gains for k > 0 and for k < 0 of one loop, remembered for the last 64 loops.
 
-    A locus is usually traced for both signs; the rules behind both come from one set of
-    roots. :func:`clear_cache` forgets them (benchmarks do).
+    They come from the float rules of the loop's float copy (an exact loop's copy is built
+    only here, once for both signs). A locus is usually traced for both signs; the rules
+    behind both come from one set of roots. :func:`clear_cache` forgets them (benchmarks do).
 
     Examples
     --------
     >>> from rootlocus import OpenLoop, s
     >>> event_gains_of_both_signs(OpenLoop.from_coeffs(num=[1.0], den=[1.0, 3.0, 2.0, 0.0]))
     ((0.3849..., 6.0...), (-0.3849...,))
+    >>> event_gains_of_both_signs(OpenLoop(num=1, den=s * (s + 1) * (s + 2)))
+    ((0.3849..., 6.0...), (-0.3849...,))
     """
     from .evans import evans_rules
 
-    rules = evans_rules(openloop)
+    rules = evans_rules(_float_twin(openloop))
     return (tuple(float(k) for k in rules.event_gains(+1)),
             tuple(float(k) for k in rules.event_gains(-1)))
 
@@ -438,6 +443,13 @@ class _Scales:
     scale: float
     s_ref: float
     smallest: float
+    num: np.ndarray
+    den: np.ndarray
+
+    @functools.cached_property
+    def first_gain(self) -> float:
+        """:func:`_first_gain` of the loop, the same for both signs."""
+        return _first_gain(self.num, self.den, self)
 
 
 @functools.lru_cache(maxsize=64)
@@ -453,8 +465,10 @@ def _scales(openloop: OpenLoop) -> _Scales:
     nonzero = magnitudes[magnitudes > 1e-10 * largest] if largest > 0 else magnitudes[:0]
     scale = largest if nonzero.size else 1.0
     smallest = float(nonzero.min()) if nonzero.size else 1.0
+    num, den = _padded(openloop)
+    num.flags.writeable = False
     return _Scales(poles=poles, zeros=zeros, scale=scale, s_ref=S_REF_FACTOR * smallest,
-                   smallest=smallest)
+                   smallest=smallest, num=num, den=den)
 
 
 def _evaluate(openloop: OpenLoop, sign: int, gains: np.ndarray, num: np.ndarray,
@@ -464,12 +478,15 @@ def _evaluate(openloop: OpenLoop, sign: int, gains: np.ndarray, num: np.ndarray,
 
 
 def _package(openloop: OpenLoop, sign: int, gains: np.ndarray, raw: np.ndarray,
-             permutations: np.ndarray, scales: _Scales, events: tuple[float, ...]) -> LocusData:
+             permutations: np.ndarray, scales: _Scales, events: tuple[float, ...],
+             max_step: float | None = None) -> LocusData:
+    """The LocusData of matched rows; ``max_step`` is measured here unless the caller has it."""
     roots = follow_branches(raw, permutations) if raw.shape[1] else raw
-    steps = _counted(_steps(roots[:-1], roots[1:], scales.s_ref), roots[:-1], roots[1:],
-                     REACH_FACTOR * scales.scale)
-    measured = np.isfinite(steps).any() or roots.shape[0] < 2
-    max_step = float(np.nanmax(steps)) if np.isfinite(steps).any() else (0.0 if measured else np.inf)
+    if max_step is None:
+        steps = _counted(_steps(roots[:-1], roots[1:], scales.s_ref), roots[:-1], roots[1:],
+                         REACH_FACTOR * scales.scale)
+        measured = np.isfinite(steps).any() or roots.shape[0] < 2
+        max_step = float(np.nanmax(steps)) if np.isfinite(steps).any() else (0.0 if measured else np.inf)
     finite = np.abs(roots[np.isfinite(roots)])
     reach = float(finite.max()) / scales.scale if finite.size else 0.0
     for array in (gains, roots):
@@ -486,8 +503,8 @@ def _trace(openloop: OpenLoop, sign: int, events: Sequence[float], max_gains: in
 
     ``scales`` are those of ``openloop`` when the caller has them already.
     """
-    num, den = _padded(openloop)
     scales = _scales(openloop) if scales is None else scales
+    num, den = scales.num, scales.den
     order, zeros_count = den.size - 1, openloop.num.degree()
     far = REACH_FACTOR * scales.scale
     anchors = {abs(float(k)) for k in events if np.isfinite(k) and k * sign > 0}
@@ -496,7 +513,7 @@ def _trace(openloop: OpenLoop, sign: int, events: Sequence[float], max_gains: in
     anchors = np.array(sorted(anchors))
     end = _end_gain(num, den, sign, anchors, scales, order - zeros_count)
     magnitudes = _initial_grid(np.concatenate([[0.0], anchors, [end]]),
-                               _first_gain(num, den, scales))
+                               scales.first_gain)
     if magnitudes.size > max_gains:
         magnitudes = _thinned(magnitudes, np.concatenate([[0.0], anchors, [end]]), max_gains)
     raw = closed_loop_roots(num, den, sign * magnitudes)
@@ -533,7 +550,11 @@ def _trace(openloop: OpenLoop, sign: int, events: Sequence[float], max_gains: in
         permutations, worst = permutations[owner], worst[owner]
         permutations[fresh], worst[fresh] = _assess(raw[fresh], raw[fresh + 1], scales.s_ref, far)
     sampled = tuple(float(sign * k) for k in anchors)
-    return _package(openloop, sign, sign * magnitudes, raw, permutations, scales, sampled)
+    # With every root finite, an interval's demand is its largest counted step (_assess), and
+    # the first interval (from the poles, inside the view) always counts: the largest demand
+    # is the locus' max_step.
+    max_step = float(worst.max()) if np.isfinite(raw).all() else None
+    return _package(openloop, sign, sign * magnitudes, raw, permutations, scales, sampled, max_step)
 
 
 def _interpolated(magnitudes: np.ndarray, raw: np.ndarray, permutations: np.ndarray,
@@ -670,9 +691,11 @@ def _end_gain(num: np.ndarray, den: np.ndarray, sign: int, anchors: np.ndarray,
         guess = max(guess, abs(den[0] / num[0]))
     guess = max(guess, np.finfo(float).tiny ** 0.5)
     ladder = guess * 10.0 ** (np.arange(0, 17) / 4)
-    first = _first_done(num, den, sign * ladder, scales, far, infinite)
-    if first < ladder.size:
-        return float(ladder[first])
+    # The first few rungs usually suffice: their roots are computed before the others'.
+    for rungs in (ladder[:_FIRST_RUNGS], ladder[_FIRST_RUNGS:]):
+        first = _first_done(num, den, sign * rungs, scales, far, infinite)
+        if first < rungs.size:
+            return float(rungs[first])
     ladder = ladder[-1] * 10.0 ** np.arange(1, 13)
     return float(ladder[min(_first_done(num, den, sign * ladder, scales, far, infinite),
                             ladder.size - 1)])
@@ -685,20 +708,25 @@ def _first_done(num: np.ndarray, den: np.ndarray, gains: np.ndarray, scales: _Sc
     magnitude = np.abs(roots)
     done = (magnitude >= far).sum(axis=1) >= infinite
     if scales.zeros.size:
+        rows = np.flatnonzero(done)
+        if rows.size == 0:
+            return gains.size
         tolerance = _ZERO_APPROACH * np.maximum(np.abs(scales.zeros), scales.smallest)
-        for i in np.flatnonzero(done):
-            distance = np.abs(scales.zeros[:, None] - roots[i][None, :])
-            distance = np.where(np.isfinite(distance), distance, _UNMATCHABLE)
-            cols = distance.argmin(axis=1)
-            if np.unique(cols).size < cols.size:
-                # Two zeros share a nearest root: the least total distance needs the solver
-                # (when the nearest roots are distinct, they are that assignment already).
-                from scipy.optimize import linear_sum_assignment  # slow to import: only here
-
-                cols = linear_sum_assignment(distance)[1]
-            if np.all(distance[np.arange(cols.size), cols] <= tolerance):
-                return int(i)
-        return gains.size
+        distance = np.abs(scales.zeros[None, :, None] - roots[rows][:, None, :])
+        distance = np.where(np.isfinite(distance), distance, _UNMATCHABLE)   # (rows, zeros, n)
+        cols = distance.argmin(axis=2)
+        nearest = np.take_along_axis(distance, cols[:, :, None], axis=2)[:, :, 0]
+        # Where the nearest roots of the zeros are distinct, they are the least-total
+        # assignment already; where two zeros share one, the solver decides (in gain order,
+        # up to the first row settled without it).
+        distinct = (np.diff(np.sort(cols, axis=1), axis=1) != 0).all(axis=1)
+        settled = distinct & (nearest <= tolerance).all(axis=1)
+        limit = int(np.argmax(settled)) if settled.any() else rows.size
+        zeros = np.arange(cols.shape[1])
+        for k in np.flatnonzero(~distinct[:limit]):
+            if np.all(distance[k, zeros, optimal_assignment(distance[k])] <= tolerance):
+                return int(rows[k])
+        return int(rows[limit]) if limit < rows.size else gains.size
     hits = np.flatnonzero(done)
     return int(hits[0]) if hits.size else gains.size
 
