@@ -9,7 +9,8 @@ from dataclasses import dataclass
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
-from matplotlib.ticker import MaxNLocator
+from matplotlib.ticker import FuncFormatter, LogLocator, MaxNLocator, NullFormatter
+from PIL import Image
 
 
 MARGINS = {"left": 0.9, "right": 0.25, "bottom": 0.65, "top": 0.45, "gap": 0.95}
@@ -51,7 +52,7 @@ def new_axes(ax: Axes | None, size: tuple[float, float]) -> Axes:
 TICKS = 6
 """At most this many intervals between major ticks on a linear axis of the course's figures
 (matplotlib's default fills a wide axis with ten or more): tick labels are the text a figure
-spends most of its drawing time on, laying them out for the layout engine and again to draw."""
+spends most of its drawing time on, and their cost grows with every character drawn."""
 
 
 TITLE_Y = 1.0
@@ -61,9 +62,100 @@ every drawing, which costs as much as laying out the y tick labels once more (no
 has ticks on top)."""
 
 
+class ViewTicks(MaxNLocator):
+    """At most :data:`TICKS` intervals at matplotlib's usual round steps, as
+    :class:`~matplotlib.ticker.MaxNLocator` places them, but only the ticks inside the view.
+
+    matplotlib makes a tick (two lines and two texts) and formats a label for every location a
+    locator returns, and then draws only those inside the view; MaxNLocator returns one more at
+    each end, so a third of that work was never seen.
+
+    Examples
+    --------
+    >>> ViewTicks().tick_values(-7.3, 2.1).tolist()
+    [-6.0, -4.0, -2.0, 0.0, 2.0]
+    >>> MaxNLocator(nbins=TICKS, steps=[1, 2, 2.5, 5, 10]).tick_values(-7.3, 2.1).tolist()
+    [-8.0, -6.0, -4.0, -2.0, 0.0, 2.0, 4.0]
+    """
+
+    def __init__(self) -> None:
+        super().__init__(nbins=TICKS, steps=[1, 2, 2.5, 5, 10])
+
+    def tick_values(self, vmin: float, vmax: float) -> np.ndarray:
+        ticks = super().tick_values(vmin, vmax)
+        low, high = sorted((vmin, vmax))
+        slack = 1e-10 * max(high - low, abs(low), abs(high), 1e-300)
+        return ticks[(ticks >= low - slack) & (ticks <= high + slack)]
+
+
+class DecadeTicks(LogLocator):
+    """Major ticks of a log axis at whole decades inside the view, at most :data:`TICKS` of
+    them (every second or third decade on a wide axis).
+
+    Examples
+    --------
+    >>> DecadeTicks().tick_values(0.03, 2000.0).tolist()
+    [0.1, 1.0, 10.0, 100.0, 1000.0]
+    >>> DecadeTicks().tick_values(1e-6, 1e4).tolist()
+    [1e-06, 0.0001, 0.01, 1.0, 100.0, 10000.0]
+    """
+
+    def __init__(self) -> None:
+        super().__init__(base=10.0, subs=(1.0,), numticks=TICKS + 1)
+
+    def tick_values(self, vmin: float, vmax: float) -> np.ndarray:
+        low, high = sorted((vmin, vmax))
+        if not (np.isfinite(low) and np.isfinite(high)) or high <= 0:
+            return np.array([])
+        low = max(low, high * 1e-300)
+        first, last = int(np.ceil(np.log10(low) - 1e-9)), int(np.floor(np.log10(high) + 1e-9))
+        step = max(1, int(np.ceil((last - first) / TICKS)))
+        return 10.0 ** np.arange(first, last + 1, step, dtype=float)
+
+
+class BetweenDecades(LogLocator):
+    """Minor ticks of a log axis at 2 and 5 times each decade inside the view, where the view
+    spans at most three decades (on a wider axis the decades alone are read).
+
+    Examples
+    --------
+    >>> BetweenDecades().tick_values(0.3, 20.0).tolist()
+    [0.5, 2.0, 5.0, 20.0]
+    >>> BetweenDecades().tick_values(1e-3, 1e4).tolist()
+    []
+    """
+
+    def __init__(self) -> None:
+        super().__init__(base=10.0, subs=(2.0, 5.0))
+
+    def tick_values(self, vmin: float, vmax: float) -> np.ndarray:
+        low, high = sorted((vmin, vmax))
+        if not (np.isfinite(low) and np.isfinite(high)) or high <= 0:
+            return np.array([])
+        low = max(low, high * 1e-300)
+        if np.log10(high) - np.log10(low) > 3.0:
+            return np.array([])
+        decades = 10.0 ** np.arange(np.floor(np.log10(low)), np.ceil(np.log10(high)) + 1)
+        ticks = np.outer(decades, [2.0, 5.0]).ravel()
+        return ticks[(ticks >= low) & (ticks <= high)]
+
+
+def decade_label(value: float, position: int | None = None) -> str:
+    """A decade as plain text ("0.01", "1", "1000", "1e+06"), no mathtext to parse.
+
+    Examples
+    --------
+    >>> [decade_label(v) for v in (1e-5, 0.01, 1.0, 1000.0, 1e6)]
+    ['1e-05', '0.01', '1', '1000', '1e+06']
+    """
+    return f"{value:g}"
+
+
 def few_ticks(*axes: Axes) -> None:
-    """Give the linear axes of each of ``axes`` at most :data:`TICKS` intervals between ticks, at
-    matplotlib's usual round steps (a log axis keeps its own locator).
+    """Give each axis of ``axes`` at most :data:`TICKS` intervals between major ticks, only
+    those inside the view: on a linear axis at matplotlib's usual round steps
+    (:class:`ViewTicks`), on a log axis at whole decades (:class:`DecadeTicks`) labelled in
+    plain text, with unlabelled minor ticks between them (:class:`BetweenDecades`).
 
     Examples
     --------
@@ -72,18 +164,54 @@ def few_ticks(*axes: Axes) -> None:
     (-7.3, 2.1)
     >>> few_ticks(ax)
     >>> ax.get_xticks().tolist()
-    [-8.0, -6.0, -4.0, -2.0, 0.0, 2.0, 4.0]
+    [-6.0, -4.0, -2.0, 0.0, 2.0]
     """
     for ax in axes:
         for axis in (ax.xaxis, ax.yaxis):
             if axis.get_scale() == "linear":
-                axis.set_major_locator(MaxNLocator(nbins=TICKS, steps=[1, 2, 2.5, 5, 10]))
+                axis.set_major_locator(ViewTicks())
+            elif axis.get_scale() == "log":
+                axis.set_major_locator(DecadeTicks())
+                axis.set_major_formatter(FuncFormatter(decade_label))
+                axis.set_minor_locator(BetweenDecades())
+                axis.set_minor_formatter(NullFormatter())
+
+
+DPI = 100
+"""Dots per inch of every PNG a handle renders (``_repr_png_``)."""
+
+PNG_COMPRESSION = 3
+"""zlib level of those PNGs: about as small as matplotlib's default level (6) for these
+figures, at half the time."""
 
 
 def png(figure: Figure) -> bytes:
-    """The figure as PNG bytes (for ``_repr_png_``)."""
+    """The figure as PNG bytes (for ``_repr_png_``), at :data:`DPI`.
+
+    The figure is drawn by matplotlib's Agg renderer, as ``savefig`` draws it; a figure whose
+    every pixel is opaque (the course's figures are: their background is white) is stored as
+    RGB without the alpha channel, which would only repeat 255, at :data:`PNG_COMPRESSION`.
+
+    Examples
+    --------
+    >>> figure, (ax,) = new_figure((4.0, 3.0))
+    >>> data = png(figure)
+    >>> data[1:4], int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+    (b'PNG', 400, 300)
+    >>> data[25]                                      # colour type 2: RGB, no alpha channel
+    2
+    """
+    raw = io.BytesIO()
+    figure.savefig(raw, format="rgba", dpi=DPI)
+    width, height = (int(size) for size in figure.get_size_inches() * DPI)
+    pixels = np.frombuffer(raw.getbuffer(), dtype=np.uint8)
+    if pixels.size != 4 * width * height:  # sizes whose product with the dpi is not whole
+        height = pixels.size // (4 * width)
+    pixels = pixels.reshape(height, width, 4)
+    opaque = bool(np.all(pixels[:, :, 3] == 255))
+    image = Image.fromarray(np.ascontiguousarray(pixels[:, :, :3]) if opaque else pixels)
     buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=100)
+    image.save(buffer, format="png", compress_level=PNG_COMPRESSION, dpi=(DPI, DPI))
     return buffer.getvalue()
 
 
@@ -130,6 +258,41 @@ def square_view(ax: Axes, points: np.ndarray, margin: float = 0.2, aspect: float
     points = points[np.isfinite(points)]
     minimum = 1e-3 * max(1.0, float(np.abs(points).max()))
     set_limits(ax, box_around(points, margin, minimum, aspect))
+
+
+CORNERS = ("upper right", "upper left", "lower left", "lower right")
+"""Where :func:`emptiest_corner` may put a legend, in the order it prefers on a tie."""
+
+
+def emptiest_corner(ax: Axes) -> str:
+    """The corner of ``ax`` (one of :data:`CORNERS`) holding the fewest points of its lines,
+    in its current view: where a legend hides the least.
+
+    matplotlib's ``loc="best"`` answers the same question at every drawing, by testing every
+    vertex and text box against nine candidate boxes; the course's figures ask once, after
+    their limits are set, and count the lines' points in each corner quarter of the axes.
+
+    Examples
+    --------
+    >>> ax = new_axes(None, (6.0, 4.0))
+    >>> _ = ax.plot([0.0, 1.0, 2.0, 3.0], [0.0, 1.0, 4.0, 9.0])    # a curve rising to the right
+    >>> emptiest_corner(ax)
+    'upper left'
+    """
+    to_axes = ax.transScale + ax.transLimits
+    counts = dict.fromkeys(CORNERS, 0)
+    for line in ax.get_lines():
+        xy = np.asarray(line.get_xydata(), dtype=float).reshape(-1, 2)
+        if not line.get_visible() or xy.size == 0:
+            continue
+        with np.errstate(all="ignore"):
+            x, y = to_axes.transform(xy).T
+        right, left, top, bottom = x > 0.55, x < 0.45, y > 0.55, y < 0.45
+        inside = (x >= 0) & (x <= 1) & (y >= 0) & (y <= 1)
+        for corner, where in zip(CORNERS, (right & top, left & top, left & bottom,
+                                           right & bottom)):
+            counts[corner] += int(np.count_nonzero(where & inside))
+    return min(CORNERS, key=lambda corner: counts[corner])
 
 
 X_LABEL = "Real part, sigma (1/s)"

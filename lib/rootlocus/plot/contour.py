@@ -26,7 +26,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from ..contour import RootContour
-from ._common import TITLE_Y, X_LABEL, Y_LABEL, few_ticks, new_axes, png, square_view
+from ._common import (TITLE_Y, X_LABEL, Y_LABEL, emptiest_corner, few_ticks, new_axes, png,
+                      square_view)
 
 
 @dataclass(frozen=True)
@@ -115,7 +116,7 @@ def root_contour_plot(contour: RootContour, ax: Axes | None = None, *,
     which = ">=" if contour.sign > 0 else "<="
     ax.set_title(f"Root contour: loci in {contour.parameter} {which} 0, one per {contour.family}",
                  y=TITLE_Y)
-    ax.legend(fontsize=8, loc="best")
+    ax.legend(fontsize=8, loc=emptiest_corner(ax))
     return ContourPlot(figure=ax.figure, axes=ax, contour=contour, lines=tuple(lines),
                        poles=tuple(poles))
 

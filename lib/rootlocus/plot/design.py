@@ -30,7 +30,7 @@ from matplotlib.patches import Polygon, Rectangle
 
 from ..handling import DampingBand
 from ..sweep import DampingSweep
-from ._common import few_ticks, new_figure, png
+from ._common import emptiest_corner, few_ticks, new_figure, png
 
 
 @dataclass(frozen=True)
@@ -133,7 +133,7 @@ def damping_plot(sweep: DampingSweep, *, band: DampingBand | None = None,
     for ax in (damping_axes, frequency_axes):
         ax.set_xlabel(f"|k| ({sign_text})")
         ax.grid(alpha=0.3)
-    damping_axes.legend(fontsize=8, loc="best")
+    damping_axes.legend(fontsize=8, loc=emptiest_corner(damping_axes))
     return DampingPlot(figure=figure, damping_axes=damping_axes, frequency_axes=frequency_axes,
                        sweep=sweep, damping_lines=tuple(damping_lines),
                        frequency_lines=tuple(frequency_lines), branches=kept, band=patch)

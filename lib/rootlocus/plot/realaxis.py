@@ -32,7 +32,7 @@ from matplotlib.lines import Line2D
 from matplotlib.text import Text
 
 from ..realaxis import RealAxisGain, RealAxisRule
-from ._common import TITLE_Y, X_LABEL, few_ticks, new_axes, png
+from ._common import TITLE_Y, X_LABEL, emptiest_corner, few_ticks, new_axes, png
 from .locus import STYLES
 
 
@@ -206,7 +206,7 @@ def real_axis_gain_plot(curve: RealAxisGain, ax: Axes | None = None) -> RealAxis
     ax.axhline(0.0, color="0.6", linewidth=0.6, zorder=0)
     ax.set_xlabel("sigma, a point of the real axis (1/s)")
     ax.set_ylabel("gain k that puts a root at sigma")
-    ax.legend(loc="best", fontsize=8)
+    ax.legend(loc=emptiest_corner(ax), fontsize=8)
     return RealAxisGainPlot(figure=ax.figure, axes=ax, curve=curve, line=line,
                             breakaways=markers, labels=tuple(labels))
 

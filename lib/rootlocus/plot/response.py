@@ -28,7 +28,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from ._common import few_ticks, new_figure, png
+from ._common import emptiest_corner, few_ticks, new_figure, png
 from .locus import LocusPlot, root_locus_plot
 
 if TYPE_CHECKING:  # for annotations only: closedloop imports scipy.signal, a costly import
@@ -117,7 +117,7 @@ def response_plot(responses: ClosedLoopResponses, *, grid: bool = True,
                                         else "unit-step response y(t)"))
     response_axes.grid(alpha=0.3)
     few_ticks(response_axes)
-    response_axes.legend(fontsize=8)
+    response_axes.legend(fontsize=8, loc=emptiest_corner(response_axes))
     return ResponsePlot(figure=figure, locus=locus, response_axes=response_axes,
                         responses=responses, markers=tuple(markers), lines=tuple(lines))
 
