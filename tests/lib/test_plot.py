@@ -36,18 +36,33 @@ def as_complex(line) -> np.ndarray:
     return np.asarray(line.get_xdata(), float) + 1j * np.asarray(line.get_ydata(), float)
 
 
+def pieces(line) -> list[np.ndarray]:
+    """The runs of points of a line between its gaps (nan)."""
+    points = as_complex(line)
+    runs = np.split(points, np.flatnonzero(np.isnan(points)))
+    return [run[~np.isnan(run)] for run in runs if np.count_nonzero(~np.isnan(run))]
+
+
 @pytest.mark.parametrize("loop", [LECTURE_A0, LECTURE_A1, TEXTBOOK, ESCAPE])
 def test_branch_lines_equal_the_locus_data(loop: OpenLoop) -> None:
     handle = root_locus_plot(loop)
     assert sorted(handle.lines) == [-1, 1]
-    for sign, lines in handle.lines.items():
+    for sign, line in handle.lines.items():
         data = handle.data[sign]
-        assert data.sign == sign and len(lines) == loop.order
-        for column, line in enumerate(lines):
-            expected = np.where(np.isfinite(data.roots[:, column]), data.roots[:, column], np.nan)
-            np.testing.assert_array_equal(as_complex(line), expected)
-            assert line.get_color() == STYLES[sign]["color"]
-            assert line.get_linestyle() == STYLES[sign]["linestyle"]
+        assert data.sign == sign and data.roots.shape[1] == loop.order
+        # branch after branch, each followed by one gap: one line draws every branch
+        rows = data.roots.shape[0]
+        drawn = as_complex(line).reshape(loop.order, rows + 1)
+        assert np.isnan(drawn[:, -1]).all()
+        for column in range(loop.order):
+            expected = data.roots[:, column]
+            finite = np.isfinite(expected)
+            np.testing.assert_array_equal(drawn[column, :-1][finite], expected[finite])
+            assert np.isnan(drawn[column, :-1][~finite]).all()
+        assert line.get_color() == STYLES[sign]["color"]
+        assert line.get_linestyle() == STYLES[sign]["linestyle"]
+        if handle.inset is not None:   # the slow-mode axes draw the same points
+            np.testing.assert_array_equal(as_complex(handle.inset_lines[sign]), as_complex(line))
     # the two loci are told apart by colour and line style, and the legend says which is which
     assert STYLES[1]["color"] != STYLES[-1]["color"]
     assert STYLES[1]["linestyle"] != STYLES[-1]["linestyle"]
@@ -69,12 +84,13 @@ def test_asymptotes_are_rays_from_the_centroid(loop: OpenLoop) -> None:
     rules = evans_rules(loop)
     poles, zeros = np.roots(loop.den_array), np.roots(loop.num_array)
     centroid = (poles.sum().real - zeros.sum().real) / loop.relative_degree
-    for sign, rays in handle.asymptotes.items():
+    for sign, line in handle.asymptotes.items():
         angles = sorted(float(a) for a in rules.asymptotes(sign).angles)
+        rays = pieces(line)
         assert len(rays) == loop.relative_degree
         drawn = []
         for ray in rays:
-            start, end = as_complex(ray)
+            start, end = ray
             assert start == pytest.approx(centroid)
             drawn.append(np.angle(end - start) % (2 * np.pi))
         assert sorted(drawn) == pytest.approx(angles, abs=1e-9)
@@ -86,7 +102,7 @@ def test_asymptotes_are_rays_from_the_centroid(loop: OpenLoop) -> None:
 
 def test_no_asymptotes_when_degrees_are_equal() -> None:
     handle = root_locus_plot(ESCAPE)
-    assert handle.asymptotes[1] == () and handle.asymptotes[-1] == ()
+    assert handle.asymptotes[1] is None and handle.asymptotes[-1] is None
 
 
 @pytest.mark.parametrize("loop", [LECTURE_A0, LECTURE_A1, TEXTBOOK])
@@ -134,9 +150,9 @@ def test_include_widens_the_view_and_segments_reach_its_edge() -> None:
     (left, right), (bottom, top) = wide.axes.get_xlim(), wide.axes.get_ylim()
     assert left < far.real < right and bottom < -far.imag and far.imag < top
     assert (right - left) / (top - bottom) == pytest.approx(1.25)  # the view keeps its shape
-    for lines in wide.segments.values():  # each sign's unbounded segment runs past the new edge
-        ends = [float(x) for line in lines for x in line.get_xdata()]
-        assert min(ends) < left or max(ends) > right
+    for line in wide.segments.values():  # each sign's unbounded segment runs past the new edge
+        ends = np.asarray(line.get_xdata(), float)
+        assert np.nanmin(ends) < left or np.nanmax(ends) > right
     assert plain.axes.get_xlim()[0] > far.real  # without include= the point was out of view
 
 
@@ -149,16 +165,16 @@ def test_include_refuses_what_is_not_a_finite_point(include: list[object]) -> No
 def test_real_axis_segments_match_the_rules() -> None:
     handle = root_locus_plot(TEXTBOOK)
     rules = evans_rules(TEXTBOOK)
-    for sign, lines in handle.segments.items():
+    for sign, line in handle.segments.items():
         intervals = rules.real_axis_segments(sign)
-        assert len(lines) == len(intervals)
-        for line, interval in zip(lines, intervals):
-            start, end = np.asarray(line.get_xdata(), float)
+        drawn = pieces(line)
+        assert len(drawn) == len(intervals)
+        for (start, end), interval in zip(drawn, intervals):
             if interval.start.is_finite:
-                assert start == pytest.approx(float(interval.start))
+                assert start.real == pytest.approx(float(interval.start))
             if interval.end.is_finite:
-                assert end == pytest.approx(float(interval.end))
-            assert np.all(np.asarray(line.get_ydata(), float) == 0.0)
+                assert end.real == pytest.approx(float(interval.end))
+            assert start.imag == end.imag == 0.0
 
 
 def test_locus_data_draws_one_sign_into_given_axes() -> None:

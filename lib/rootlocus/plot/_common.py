@@ -264,35 +264,57 @@ CORNERS = ("upper right", "upper left", "lower left", "lower right")
 """Where :func:`emptiest_corner` may put a legend, in the order it prefers on a tie."""
 
 
-def emptiest_corner(ax: Axes) -> str:
-    """The corner of ``ax`` (one of :data:`CORNERS`) holding the fewest points of its lines,
-    in its current view: where a legend hides the least.
+def emptiest_corner(ax: Axes, labels: Sequence[str], fontsize: float = 8.0) -> str:
+    """The corner of ``ax`` (one of :data:`CORNERS`) where a legend of ``labels`` hides the
+    least of its lines, in its current view.
 
-    matplotlib's ``loc="best"`` answers the same question at every drawing, by testing every
-    vertex and text box against nine candidate boxes; the course's figures ask once, after
-    their limits are set, and count the lines' points in each corner quarter of the axes.
+    matplotlib's ``loc="best"`` answers the same question at every drawing, by laying out the
+    legend and testing every vertex against it at nine places; the course's figures ask once,
+    after their limits are set: the legend's box is estimated from its labels' lengths, and
+    the lines are sampled every 1/50 of the axes (so that a steep stretch with few data points
+    counts as much as it shows, and a line drawn with many points no more than it shows).
 
     Examples
     --------
     >>> ax = new_axes(None, (6.0, 4.0))
     >>> _ = ax.plot([0.0, 1.0, 2.0, 3.0], [0.0, 1.0, 4.0, 9.0])    # a curve rising to the right
-    >>> emptiest_corner(ax)
+    >>> emptiest_corner(ax, ["a curve"])
     'upper left'
     """
+    box = ax.get_position()
+    width_in, height_in = ax.figure.get_size_inches()
+    em_x = fontsize / 72.0 / (box.width * width_in)      # one em as a fraction of the axes
+    em_y = fontsize / 72.0 / (box.height * height_in)
+    longest = max((len(label) for label in labels), default=0)
+    width = min(1.0, (0.6 * longest + 4.0) * em_x)
+    height = min(1.0, (1.3 * len(labels) + 0.8) * em_y)
     to_axes = ax.transScale + ax.transLimits
     counts = dict.fromkeys(CORNERS, 0)
     for line in ax.get_lines():
         xy = np.asarray(line.get_xydata(), dtype=float).reshape(-1, 2)
-        if not line.get_visible() or xy.size == 0:
+        if not line.get_visible() or xy.size == 0 or line.get_transform() is not ax.transData:
             continue
         with np.errstate(all="ignore"):
             x, y = to_axes.transform(xy).T
-        right, left, top, bottom = x > 0.55, x < 0.45, y > 0.55, y < 0.45
-        inside = (x >= 0) & (x <= 1) & (y >= 0) & (y <= 1)
-        for corner, where in zip(CORNERS, (right & top, left & top, left & bottom,
-                                           right & bottom)):
-            counts[corner] += int(np.count_nonzero(where & inside))
+            if line.get_linestyle() not in ("None", "none", "", " "):
+                x, y = _along(x, y)
+        for corner in CORNERS:
+            inside_x = x >= 1.0 - width if "right" in corner else x <= width
+            inside_y = y >= 1.0 - height if "upper" in corner else y <= height
+            counts[corner] += int(np.count_nonzero(inside_x & inside_y & (x >= 0) & (x <= 1)
+                                                   & (y >= 0) & (y <= 1)))
     return min(CORNERS, key=lambda corner: counts[corner])
+
+
+def _along(x: np.ndarray, y: np.ndarray, step: float = 0.02) -> tuple[np.ndarray, np.ndarray]:
+    """Points every ``step`` (at most 200 a segment) along the finite segments of a polyline."""
+    dx, dy = np.diff(x), np.diff(y)
+    length = np.hypot(dx, dy)
+    count = np.where(np.isfinite(length), np.minimum(np.ceil(length / step), 200), 0).astype(int)
+    segment = np.repeat(np.arange(count.size), count)
+    first = np.repeat(np.cumsum(count) - count, count)
+    fraction = (np.arange(segment.size) - first) / np.repeat(np.maximum(count, 1), count)
+    return x[segment] + fraction * dx[segment], y[segment] + fraction * dy[segment]
 
 
 X_LABEL = "Real part, sigma (1/s)"

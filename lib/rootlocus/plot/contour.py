@@ -116,7 +116,8 @@ def root_contour_plot(contour: RootContour, ax: Axes | None = None, *,
     which = ">=" if contour.sign > 0 else "<="
     ax.set_title(f"Root contour: loci in {contour.parameter} {which} 0, one per {contour.family}",
                  y=TITLE_Y)
-    ax.legend(fontsize=8, loc=emptiest_corner(ax))
+    handles, names = ax.get_legend_handles_labels()
+    ax.legend(handles, names, fontsize=8, loc=emptiest_corner(ax, names))
     return ContourPlot(figure=ax.figure, axes=ax, contour=contour, lines=tuple(lines),
                        poles=tuple(poles))
 

@@ -154,6 +154,9 @@ def angle_criterion_plot(construction: AngleConstruction, ax: Axes | None = None
                               point=point, locus=tuple(locus_lines), summary=summary)
 
 
+_SUMMARY_WIDTH = 60  # characters of the summary's monospace lines that fit the axes
+
+
 def _summary_text(construction: AngleConstruction) -> str:
     zeros = [v.angle for v in construction.vectors if v.kind == "zero"]
     poles = [v.angle for v in construction.vectors if v.kind == "pole"]
@@ -163,7 +166,9 @@ def _summary_text(construction: AngleConstruction) -> str:
     lead = " + 180 (lc(n)/lc(d) < 0)" if construction.leading else ""
     first = f"{zero_text} - ({pole_text}){lead} = {raw:.1f}"
     if abs(raw - construction.total) > 1e-6:
-        first += f" = {construction.total:.1f} deg (mod 360)"
+        reduced = f" = {construction.total:.1f} deg (mod 360)"
+        # a long sum (many angles, or the 180 of a negative lc(n)/lc(d)) keeps inside the box
+        first += reduced if len(first) + len(reduced) <= _SUMMARY_WIDTH else "\n" + reduced
     else:
         first += " deg"
     which = "k > 0" if construction.sign > 0 else "k < 0"

@@ -133,7 +133,8 @@ def damping_plot(sweep: DampingSweep, *, band: DampingBand | None = None,
     for ax in (damping_axes, frequency_axes):
         ax.set_xlabel(f"|k| ({sign_text})")
         ax.grid(alpha=0.3)
-    damping_axes.legend(fontsize=8, loc=emptiest_corner(damping_axes))
+    handles, names = damping_axes.get_legend_handles_labels()
+    damping_axes.legend(handles, names, fontsize=8, loc=emptiest_corner(damping_axes, names))
     return DampingPlot(figure=figure, damping_axes=damping_axes, frequency_axes=frequency_axes,
                        sweep=sweep, damping_lines=tuple(damping_lines),
                        frequency_lines=tuple(frequency_lines), branches=kept, band=patch)

@@ -13,8 +13,10 @@ Examples
 --------
 >>> from rootlocus import OpenLoop, root_locus_plot, s
 >>> handle = root_locus_plot(OpenLoop(num=1, den=s * (s + 1) * (s + 2)))
->>> sorted(handle.lines), len(handle.lines[1])
+>>> sorted(handle.lines), handle.data[1].roots.shape[1]
 ([-1, 1], 3)
+>>> handle.lines[1].get_xdata().size == handle.data[1].roots.size + 3   # 3 branches, 3 gaps
+True
 >>> handle.axes.get_xlabel()
 'Real part, sigma (1/s)'
 """
@@ -46,6 +48,7 @@ STYLES: Mapping[int, Mapping[str, str]] = MappingProxyType({
 
 _X_LABEL = "Real part, sigma (1/s)"
 _Y_LABEL = "Imaginary part, omega (rad/s)"
+_SLOW_X_LABEL = "sigma (1/s)"  # beside the main axes, which name it in full
 # An inset is drawn when the slow modes are at least this much closer to the origin.
 _SCALE_SEPARATION = 8.0
 
@@ -61,22 +64,25 @@ class LocusPlot:
         The main axes.
     data : Mapping[int, LocusData]
         The loci drawn, by sign.
-    lines : Mapping[int, tuple of Line2D]
-        One line per branch, by sign (``inf`` drawn as a gap).
+    lines : Mapping[int, Line2D]
+        The branches of each sign as one line, branch after branch (the columns of the data's
+        ``roots``), each followed by a gap (``nan``); ``inf`` is drawn as a gap too.
     poles, zeros : Line2D
         The open-loop poles (x) and zeros (o) as marker-only lines (``zeros`` may hold no point).
-    segments : Mapping[int, tuple of Line2D]
-        The real-axis segments of each locus.
-    asymptotes : Mapping[int, tuple of Line2D]
-        One dashed ray per asymptote, from the centroid.
+    segments : Mapping[int, Line2D]
+        The real-axis segments of each locus as one line, ``[start, end, nan]`` per segment.
+    asymptotes : Mapping[int, Line2D or None]
+        The asymptotes of each locus as one line, a dashed ray ``[centroid, far, nan]`` per
+        asymptote (``None`` when deg n = deg d).
     events : tuple of Line2D
-        Markers of breakaway points and j-omega crossings.
+        Markers of breakaway points and j-omega crossings, one marker-only line for each kind
+        and sign on each axes.
     labels : tuple of Text
-        The gain labels of those events.
+        The gain labels of those events, one per event.
     inset : matplotlib.axes.Axes or None
         The axes magnifying the slow modes, if drawn.
-    inset_lines : Mapping[int, tuple of Line2D]
-        The branches drawn again in the inset.
+    inset_lines : Mapping[int, Line2D]
+        The branches drawn again in the inset (the same points as ``lines``).
 
     Examples
     --------
@@ -89,15 +95,15 @@ class LocusPlot:
     figure: Figure
     axes: Axes
     data: Mapping[int, LocusData]
-    lines: Mapping[int, tuple[Line2D, ...]]
+    lines: Mapping[int, Line2D]
     poles: Line2D
     zeros: Line2D
-    segments: Mapping[int, tuple[Line2D, ...]]
-    asymptotes: Mapping[int, tuple[Line2D, ...]]
+    segments: Mapping[int, Line2D]
+    asymptotes: Mapping[int, Line2D | None]
     events: tuple[Line2D, ...]
     labels: tuple[Text, ...]
     inset: Axes | None
-    inset_lines: Mapping[int, tuple[Line2D, ...]]
+    inset_lines: Mapping[int, Line2D]
 
     def __repr__(self) -> str:
         signs = ", ".join(STYLES[sign]["label"] for sign in sorted(self.data, reverse=True))
@@ -189,17 +195,18 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
         _damping_grid(ax, view)
     segments = {k: _real_axis_segments(ax, rules, k, view) for k in loci}
     asymptotes = {k: _asymptotes(ax, rules, k, view) for k in loci}
-    lines = {k: _branches(ax, data) for k, data in loci.items()}
+    traces = {k: gapped(data.roots) for k, data in loci.items()}
+    lines = {k: _branches(ax, k, trace) for k, trace in traces.items()}
     pole_line, zero_line = _poles_and_zeros(ax, poles, zeros)
 
-    inset_lines: dict[int, tuple[Line2D, ...]] = {}
+    inset_lines: dict[int, Line2D] = {}
     if inset is not None and slow is not None:
         if grid:
             _damping_grid(inset, slow)
         for k in loci:
             _real_axis_segments(inset, rules, k, slow)
             _asymptotes(inset, rules, k, slow)
-        inset_lines = {k: _branches(inset, data) for k, data in loci.items()}
+        inset_lines = {k: _branches(inset, k, trace) for k, trace in traces.items()}
         _poles_and_zeros(inset, poles, zeros)
         inset.axhline(0.0, color="0.6", linewidth=0.6, zorder=0)
         inset.axvline(0.0, color="0.6", linewidth=0.6, zorder=0)
@@ -210,7 +217,7 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
             ax.indicate_inset_zoom(inset, edgecolor="0.4")
         else:
             inset.set_title("slow modes (phugoid scale), magnified", y=TITLE_Y)
-            inset.set_xlabel(_X_LABEL)
+            inset.set_xlabel(_SLOW_X_LABEL)
             _mark_zoom(ax, slow)
     markers, labels = _events(ax, inset, slow, points)
 
@@ -344,53 +351,64 @@ def _mark_zoom(ax: Axes, box: Box) -> None:
             linewidth=0.8, zorder=4)
 
 
-def _branches(ax: Axes, data: LocusData) -> tuple[Line2D, ...]:
-    style = STYLES[data.sign]
-    roots = np.where(np.isfinite(data.roots), data.roots, np.nan)
-    lines = []
-    for j in range(roots.shape[1]):
-        (line,) = ax.plot(roots[:, j].real, roots[:, j].imag, color=style["color"],
-                          linestyle=style["linestyle"], linewidth=1.6, zorder=3)
-        lines.append(line)
-    return tuple(lines)
+def gapped(columns: np.ndarray) -> np.ndarray:
+    """The columns of ``columns`` (complex points, one branch a column) one after the other,
+    each followed by a gap (``nan``), non-finite points made gaps too: one line draws them all.
+
+    Examples
+    --------
+    >>> gapped(np.array([[1 + 1j, 2], [3, np.inf]])).round(1).tolist()
+    [(1+1j), (3+0j), (nan+nanj), (2+0j), (nan+nanj), (nan+nanj)]
+    """
+    rows, count = columns.shape
+    out = np.full((count, rows + 1), complex(np.nan, np.nan))
+    out[:, :rows] = np.where(np.isfinite(columns), columns, complex(np.nan, np.nan)).T
+    return out.ravel()
+
+
+def _branches(ax: Axes, sign: int, trace: np.ndarray) -> Line2D:
+    style = STYLES[sign]
+    (line,) = ax.plot(trace.real, trace.imag, color=style["color"], linestyle=style["linestyle"],
+                      linewidth=1.6, zorder=3)
+    return line
 
 
 def _poles_and_zeros(ax: Axes, poles: np.ndarray, zeros: np.ndarray) -> tuple[Line2D, Line2D]:
     (pole_line,) = ax.plot(poles.real, poles.imag, linestyle="none", marker="x", markersize=9,
-                           markeredgewidth=2.0, color="black", zorder=5, label="poles of n/d")
+                           markeredgewidth=2.0, color="black", zorder=5, label="poles")
     (zero_line,) = ax.plot(zeros.real, zeros.imag, linestyle="none", marker="o", markersize=8,
                            markeredgewidth=1.8, markerfacecolor="white", color="black",
-                           zorder=5, label="zeros of n/d")
+                           zorder=5, label="zeros")
     return pole_line, zero_line
 
 
-def _real_axis_segments(ax: Axes, rules: EvansRules, sign: int, box: Box) -> tuple[Line2D, ...]:
+def _real_axis_segments(ax: Axes, rules: EvansRules, sign: int, box: Box) -> Line2D:
     style = STYLES[sign]
     width = 2.0 * (box.right - box.left)
-    lines = []
+    x: list[float] = []
     for interval in rules.real_axis_segments(sign):
         start = _real(interval.start) if interval.start.is_finite else box.left - width
         end = _real(interval.end) if interval.end.is_finite else box.right + width
-        (line,) = ax.plot([start, end], [0.0, 0.0], color=style["color"], linewidth=7,
-                          alpha=0.22, solid_capstyle="butt", zorder=2)
-        lines.append(line)
-    return tuple(lines)
+        x += [start, end, np.nan]
+    (line,) = ax.plot(x, np.zeros(len(x)), color=style["color"], linewidth=7, alpha=0.22,
+                      solid_capstyle="butt", zorder=2)
+    return line
 
 
-def _asymptotes(ax: Axes, rules: EvansRules, sign: int, box: Box) -> tuple[Line2D, ...]:
+def _asymptotes(ax: Axes, rules: EvansRules, sign: int, box: Box) -> Line2D | None:
     asymptotes = rules.asymptotes(sign)
     if asymptotes.centroid is None:
-        return ()
+        return None
     centroid = _real(asymptotes.centroid)
     length = 3.0 * box.span
-    lines = []
-    for angle in asymptotes.angles:
-        theta = _real(angle)
-        (line,) = ax.plot([centroid, centroid + length * np.cos(theta)],
-                          [0.0, length * np.sin(theta)], color=STYLES[sign]["color"],
-                          linestyle=(0, (2, 3)), linewidth=0.9, alpha=0.8, zorder=1)
-        lines.append(line)
-    return tuple(lines)
+    theta = np.array([_real(angle) for angle in asymptotes.angles])
+    x = np.column_stack([np.full(theta.size, centroid), centroid + length * np.cos(theta),
+                         np.full(theta.size, np.nan)]).ravel()
+    y = np.column_stack([np.zeros(theta.size), length * np.sin(theta),
+                         np.full(theta.size, np.nan)]).ravel()
+    (line,) = ax.plot(x, y, color=STYLES[sign]["color"], linestyle=(0, (2, 3)), linewidth=0.9,
+                      alpha=0.8, zorder=1)
+    return line
 
 
 def _inside(box: Box | None, point: complex) -> bool:
@@ -400,55 +418,65 @@ def _inside(box: Box | None, point: complex) -> bool:
 
 def _events(ax: Axes, inset: Axes | None, slow: Box | None,
             points: tuple[_EventPoint, ...]) -> tuple[list[Line2D], list[Text]]:
-    markers: list[Line2D] = []
+    """Mark and label every event; the markers of one kind and sign on one axes are one line."""
+    groups: dict[tuple[int, str, int], list[complex]] = {}
     labels: list[Text] = []
     for number, point in enumerate(points):
-        color = STYLES[int(np.sign(point.gain))]["color"]
+        sign = int(np.sign(point.gain))
         where = [point.s] if point.kind == "breakaway" else [point.s, point.s.conjugate()]
-        style = {"marker": "D", "markersize": 6} if point.kind == "breakaway" \
-            else {"marker": "s", "markersize": 6}
         target = inset if inset is not None and _inside(slow, point.s) else ax
         for axes in {ax, target}:
-            (marker,) = axes.plot([w.real for w in where], [w.imag for w in where],
-                                  linestyle="none", markerfacecolor=color,
-                                  markeredgecolor="black", zorder=6, **style)
-            markers.append(marker)
+            groups.setdefault((id(axes), point.kind, sign), []).extend(where)
         text = f"K = {point.gain:.3g}"
         if point.kind == "crossing":
             text += f"\nomega = {point.omega:.3g}"
         offset = (8, 10 + 14 * (number % 2)) if point.kind == "crossing" else (6, -18 - 12 * (number % 2))
         label = target.annotate(text, (point.s.real, point.s.imag), xytext=offset,
                                 textcoords="offset points", fontsize=8, color="black",
-                                bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": color,
-                                      "alpha": 0.85}, zorder=7)
+                                bbox={"boxstyle": "round,pad=0.2", "fc": "white",
+                                      "ec": STYLES[sign]["color"], "alpha": 0.85}, zorder=7)
         labels.append(label)
+    axes_of = {id(a): a for a in (ax, inset) if a is not None}
+    markers: list[Line2D] = []
+    for (axes_id, kind, sign), where in groups.items():
+        (marker,) = axes_of[axes_id].plot(
+            np.real(where), np.imag(where), linestyle="none", marker="D" if kind == "breakaway"
+            else "s", markersize=6, markerfacecolor=STYLES[sign]["color"],
+            markeredgecolor="black", zorder=6)
+        markers.append(marker)
     return markers, labels
 
 
 def _damping_grid(ax: Axes, box: Box) -> None:
+    """Rays of constant damping ratio, labelled, and circles of constant natural frequency,
+    each family one line."""
     radius = np.hypot(max(abs(box.left), abs(box.right)), max(abs(box.bottom), abs(box.top)))
-    for zeta in (0.1, 0.3, 0.5, 0.7, 0.9):
-        theta = np.arccos(zeta)
-        for side in (1, -1):
-            ax.plot([0, -radius * zeta], [0, side * radius * np.sin(theta)], color="0.8",
-                    linewidth=0.6, zorder=0)
-        ax.annotate(f"zeta={zeta:g}", (-0.92 * box.span * 0.5 * zeta,
-                                       0.92 * box.span * 0.5 * np.sin(theta)),
-                    fontsize=6, color="0.5")
-    for omega in np.linspace(0, radius, 6)[1:]:
-        circle = np.exp(1j * np.linspace(np.pi / 2, 3 * np.pi / 2, 100)) * omega
-        ax.plot(circle.real, circle.imag, color="0.85", linewidth=0.6, zorder=0)
+    zetas = np.array([0.1, 0.3, 0.5, 0.7, 0.9])
+    ends = radius * (-zetas + 1j * np.sqrt(1.0 - zetas**2))
+    rays = np.column_stack([ends, np.zeros(zetas.size), ends.conjugate(),
+                            np.full(zetas.size, complex(np.nan, np.nan))]).ravel()
+    ax.plot(rays.real, rays.imag, color="0.8", linewidth=0.6, zorder=0)
+    for zeta in zetas:   # each label on its ray, inside the view, as far out as it stays so
+        sine = np.sqrt(1.0 - zeta**2)
+        reach = min(-box.left / zeta, box.top / sine)
+        if reach > 0:
+            ax.text(-0.8 * reach * zeta, 0.8 * reach * sine, f"zeta={zeta:g}", fontsize=6,
+                    color="0.5", ha="center", va="center", clip_on=True)
+    arc = np.append(np.exp(1j * np.linspace(np.pi / 2, 3 * np.pi / 2, 100)),
+                    complex(np.nan, np.nan))
+    circles = np.concatenate([omega * arc for omega in np.linspace(0, radius, 6)[1:]])
+    ax.plot(circles.real, circles.imag, color="0.85", linewidth=0.6, zorder=0)
 
 
 def _legend_handles(loci: Mapping[int, LocusData], poles: Line2D, zeros: Line2D,
-                    asymptotes: Mapping[int, tuple[Line2D, ...]],
+                    asymptotes: Mapping[int, Line2D | None],
                     markers: list[Line2D]) -> list[Line2D]:
     handles = [Line2D([], [], color=STYLES[k]["color"], linestyle=STYLES[k]["linestyle"],
                       label=STYLES[k]["label"]) for k in loci]
     handles.append(poles)
     if zeros.get_xdata().size:
         handles.append(zeros)
-    if any(asymptotes.values()):
+    if any(line is not None for line in asymptotes.values()):
         handles.append(Line2D([], [], color="0.3", linestyle=(0, (2, 3)), label="asymptotes"))
     handles.append(Line2D([], [], color="0.3", linewidth=7, alpha=0.3,
                           label="real-axis segments"))
@@ -461,4 +489,4 @@ def _legend_handles(loci: Mapping[int, LocusData], poles: Line2D, zeros: Line2D,
     return handles
 
 
-__all__ = ["LocusPlot", "STYLES", "root_locus_plot"]
+__all__ = ["LocusPlot", "STYLES", "gapped", "root_locus_plot"]

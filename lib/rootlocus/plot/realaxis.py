@@ -206,7 +206,8 @@ def real_axis_gain_plot(curve: RealAxisGain, ax: Axes | None = None) -> RealAxis
     ax.axhline(0.0, color="0.6", linewidth=0.6, zorder=0)
     ax.set_xlabel("sigma, a point of the real axis (1/s)")
     ax.set_ylabel("gain k that puts a root at sigma")
-    ax.legend(loc=emptiest_corner(ax), fontsize=8)
+    handles, names = ax.get_legend_handles_labels()
+    ax.legend(handles, names, loc=emptiest_corner(ax, names), fontsize=8)
     return RealAxisGainPlot(figure=ax.figure, axes=ax, curve=curve, line=line,
                             breakaways=markers, labels=tuple(labels))
 

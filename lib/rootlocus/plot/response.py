@@ -117,7 +117,8 @@ def response_plot(responses: ClosedLoopResponses, *, grid: bool = True,
                                         else "unit-step response y(t)"))
     response_axes.grid(alpha=0.3)
     few_ticks(response_axes)
-    response_axes.legend(fontsize=8, loc=emptiest_corner(response_axes))
+    handles, names = response_axes.get_legend_handles_labels()
+    response_axes.legend(handles, names, fontsize=8, loc=emptiest_corner(response_axes, names))
     return ResponsePlot(figure=figure, locus=locus, response_axes=response_axes,
                         responses=responses, markers=tuple(markers), lines=tuple(lines))
 
