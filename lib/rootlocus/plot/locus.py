@@ -176,6 +176,7 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
     poles = next(iter(loci.values())).poles
     zeros = next(iter(loci.values())).zeros
     points = _event_points(rules, tuple(loci))
+    numbers = {k: _RuleNumbers.of(rules, k) for k in loci}
     wants_slow = slow_mode_inset and _slow_region(poles, zeros, points, 1.0) is not None
     inset: Axes | None = None
     if ax is None:
@@ -184,7 +185,7 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
         else:
             _, (ax,) = new_figure((8.0, 6.0))
     figure = ax.figure
-    view = _view(poles, zeros, points, rules, tuple(loci), aspect=1.25, include=extra)
+    view = _view(poles, zeros, points, numbers, aspect=1.25, include=extra)
     if wants_slow and inset is None:
         inset = ax.inset_axes(_inset_position(poles, zeros, view))
     slow = None
@@ -193,8 +194,8 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
 
     if grid:
         _damping_grid(ax, view)
-    segments = {k: _real_axis_segments(ax, rules, k, view) for k in loci}
-    asymptotes = {k: _asymptotes(ax, rules, k, view) for k in loci}
+    segments = {k: _real_axis_segments(ax, numbers[k], view) for k in loci}
+    asymptotes = {k: _asymptotes(ax, numbers[k], view) for k in loci}
     traces = {k: gapped(data.roots) for k, data in loci.items()}
     lines = {k: _branches(ax, k, trace) for k, trace in traces.items()}
     pole_line, zero_line = _poles_and_zeros(ax, poles, zeros)
@@ -204,8 +205,8 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
         if grid:
             _damping_grid(inset, slow)
         for k in loci:
-            _real_axis_segments(inset, rules, k, slow)
-            _asymptotes(inset, rules, k, slow)
+            _real_axis_segments(inset, numbers[k], slow)
+            _asymptotes(inset, numbers[k], slow)
         inset_lines = {k: _branches(inset, k, trace) for k, trace in traces.items()}
         _poles_and_zeros(inset, poles, zeros)
         inset.axhline(0.0, color="0.6", linewidth=0.6, zorder=0)
@@ -300,16 +301,37 @@ def _finite_points(include: Sequence[complex]) -> np.ndarray:
     return points
 
 
+@dataclass(frozen=True)
+class _RuleNumbers:
+    """The exact values of one sign's rules that the figure draws, as doubles, converted once
+    for every panel: the real-axis segments (``None`` for an unbounded end), the centroid and
+    the angles of the asymptotes (``None`` and empty when deg n = deg d)."""
+
+    sign: int
+    segments: tuple[tuple[float | None, float | None], ...]
+    centroid: float | None
+    angles: np.ndarray
+
+    @classmethod
+    def of(cls, rules: EvansRules, sign: int) -> _RuleNumbers:
+        segments = tuple((_real(i.start) if i.start.is_finite else None,
+                          _real(i.end) if i.end.is_finite else None)
+                         for i in rules.real_axis_segments(sign))
+        asymptotes = rules.asymptotes(sign)
+        if asymptotes.centroid is None:
+            return cls(sign, segments, None, np.array([]))
+        return cls(sign, segments, _real(asymptotes.centroid),
+                   np.array([_real(angle) for angle in asymptotes.angles]))
+
+
 def _view(poles: np.ndarray, zeros: np.ndarray, points: tuple[_EventPoint, ...],
-          rules: EvansRules, signs: tuple[int, ...], aspect: float,
-          include: np.ndarray) -> Box:
+          numbers: Mapping[int, _RuleNumbers], aspect: float, include: np.ndarray) -> Box:
     """Limits that show poles, zeros, events, centroid, the origin and ``include`` (not the
     far branches)."""
     important = [poles, zeros, np.array([0.0 + 0j]), np.array([p.s for p in points]), include]
-    for k in signs:
-        centroid = rules.asymptotes(k).centroid
-        if centroid is not None:
-            important.append(np.array([complex(_real(centroid))]))
+    for rule in numbers.values():
+        if rule.centroid is not None:
+            important.append(np.array([complex(rule.centroid)]))
     everything = np.concatenate([np.asarray(a, dtype=complex).ravel() for a in important])
     everything = everything[np.isfinite(everything)]
     scale = float(np.abs(everything).max()) or 1.0
@@ -382,31 +404,28 @@ def _poles_and_zeros(ax: Axes, poles: np.ndarray, zeros: np.ndarray) -> tuple[Li
     return pole_line, zero_line
 
 
-def _real_axis_segments(ax: Axes, rules: EvansRules, sign: int, box: Box) -> Line2D:
-    style = STYLES[sign]
+def _real_axis_segments(ax: Axes, rule: _RuleNumbers, box: Box) -> Line2D:
+    style = STYLES[rule.sign]
     width = 2.0 * (box.right - box.left)
     x: list[float] = []
-    for interval in rules.real_axis_segments(sign):
-        start = _real(interval.start) if interval.start.is_finite else box.left - width
-        end = _real(interval.end) if interval.end.is_finite else box.right + width
-        x += [start, end, np.nan]
+    for start, end in rule.segments:
+        x += [box.left - width if start is None else start,
+              box.right + width if end is None else end, np.nan]
     (line,) = ax.plot(x, np.zeros(len(x)), color=style["color"], linewidth=7, alpha=0.22,
                       solid_capstyle="butt", zorder=2)
     return line
 
 
-def _asymptotes(ax: Axes, rules: EvansRules, sign: int, box: Box) -> Line2D | None:
-    asymptotes = rules.asymptotes(sign)
-    if asymptotes.centroid is None:
+def _asymptotes(ax: Axes, rule: _RuleNumbers, box: Box) -> Line2D | None:
+    if rule.centroid is None:
         return None
-    centroid = _real(asymptotes.centroid)
+    centroid, theta = rule.centroid, rule.angles
     length = 3.0 * box.span
-    theta = np.array([_real(angle) for angle in asymptotes.angles])
     x = np.column_stack([np.full(theta.size, centroid), centroid + length * np.cos(theta),
                          np.full(theta.size, np.nan)]).ravel()
     y = np.column_stack([np.zeros(theta.size), length * np.sin(theta),
                          np.full(theta.size, np.nan)]).ravel()
-    (line,) = ax.plot(x, y, color=STYLES[sign]["color"], linestyle=(0, (2, 3)), linewidth=0.9,
+    (line,) = ax.plot(x, y, color=STYLES[rule.sign]["color"], linestyle=(0, (2, 3)), linewidth=0.9,
                       alpha=0.8, zorder=1)
     return line
 
