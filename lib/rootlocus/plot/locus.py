@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
@@ -169,6 +170,16 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
     >>> bool(wide.axes.get_ylim()[1] > 9)
     True
     """
+    return draw_locus(data_or_openloop, ax, sign=sign, slow_mode_inset=slow_mode_inset,
+                      grid=grid, title=title, include=include)
+
+
+def draw_locus(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = None, *,
+               sign: int | None = None, slow_mode_inset: bool = True, grid: bool = False,
+               title: str | None = None, include: Sequence[complex] = (),
+               legend_extra: Sequence[Artist] = ()) -> LocusPlot:
+    """:func:`root_locus_plot`, its legend ending with the already drawn ``legend_extra``
+    (for the pictures built on a locus, which would otherwise build the legend twice)."""
     extra = _finite_points(include)
     loci = _loci(data_or_openloop, sign)
     openloop = next(iter(loci.values())).openloop
@@ -230,8 +241,8 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
     if title is not None:
         ax.set_title(title, y=TITLE_Y)
     few_ticks(ax, *([inset] if inset is not None else []))
-    ax.legend(handles=_legend_handles(loci, pole_line, zero_line, asymptotes, markers),
-              loc="lower left", fontsize=8, framealpha=0.9)
+    ax.legend(handles=[*_legend_handles(loci, pole_line, zero_line, asymptotes, markers),
+                       *legend_extra], loc="lower left", fontsize=8, framealpha=0.9)
     return LocusPlot(
         figure=figure, axes=ax, data=MappingProxyType(dict(loci)),
         lines=MappingProxyType(lines), poles=pole_line, zeros=zero_line,
@@ -475,11 +486,11 @@ def _damping_grid(ax: Axes, box: Box) -> None:
     rays = np.column_stack([ends, np.zeros(zetas.size), ends.conjugate(),
                             np.full(zetas.size, complex(np.nan, np.nan))]).ravel()
     ax.plot(rays.real, rays.imag, color="0.8", linewidth=0.6, zorder=0)
-    for zeta in zetas:   # each label on its ray, inside the view, as far out as it stays so
+    for number, zeta in enumerate(zetas):   # on its ray inside the view, staggered in height
         sine = np.sqrt(1.0 - zeta**2)
-        reach = min(-box.left / zeta, box.top / sine)
+        reach = (0.85 if number % 2 == 0 else 0.6) * min(-box.left / zeta, box.top / sine)
         if reach > 0:
-            ax.text(-0.8 * reach * zeta, 0.8 * reach * sine, f"zeta={zeta:g}", fontsize=6,
+            ax.text(-reach * zeta, reach * sine, f"zeta={zeta:g}", fontsize=6,
                     color="0.5", ha="center", va="center", clip_on=True)
     arc = np.append(np.exp(1j * np.linspace(np.pi / 2, 3 * np.pi / 2, 100)),
                     complex(np.nan, np.nan))
@@ -508,4 +519,4 @@ def _legend_handles(loci: Mapping[int, LocusData], poles: Line2D, zeros: Line2D,
     return handles
 
 
-__all__ = ["LocusPlot", "STYLES", "gapped", "root_locus_plot"]
+__all__ = ["LocusPlot", "STYLES", "root_locus_plot"]

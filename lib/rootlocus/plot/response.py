@@ -29,7 +29,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from ._common import emptiest_corner, few_ticks, new_figure, png
-from .locus import LocusPlot, root_locus_plot
+from .locus import LocusPlot, draw_locus
 
 if TYPE_CHECKING:  # for annotations only: closedloop imports scipy.signal, a costly import
     from ..closedloop import ClosedLoopResponses
@@ -95,9 +95,6 @@ def response_plot(responses: ClosedLoopResponses, *, grid: bool = True,
     figure, (locus_axes, response_axes) = new_figure((13.0, 5.2), columns=2,
                                                      width_ratios=[1.15, 1.0])
     signs = sorted({1 if g >= 0 else -1 for g in responses.gains}, reverse=True)
-    locus = root_locus_plot(responses.openloop, locus_axes,
-                            sign=signs[0] if len(signs) == 1 else None, slow_mode_inset=False,
-                            grid=grid, include=responses.roots.ravel())
     markers, lines = [], []
     for number, gain in enumerate(responses.gains):
         colour = _COLOURS[number % len(_COLOURS)]
@@ -108,9 +105,9 @@ def response_plot(responses: ClosedLoopResponses, *, grid: bool = True,
         (line,) = response_axes.plot(responses.times, responses.outputs[number], color=colour,
                                      linewidth=1.5, label=f"k = {gain:g}")
         lines.append(line)
-    legend = locus_axes.get_legend()
-    locus_axes.legend(handles=[*legend.legend_handles, *markers], loc="lower left", fontsize=8,
-                      framealpha=0.9)
+    locus = draw_locus(responses.openloop, locus_axes, sign=signs[0] if len(signs) == 1 else None,
+                       slow_mode_inset=False, grid=grid, include=responses.roots.ravel(),
+                       legend_extra=markers)
     response_axes.axhline(0.0, color="0.6", linewidth=0.6)
     response_axes.set_xlabel("time t (s)")
     response_axes.set_ylabel(ylabel or ("free response y(t), y(0) = 1" if responses.kind == "initial"
