@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
-from scipy import linalg, signal
+from scipy import linalg
 
 from .errors import InvalidGainsError, InvalidTimesError
 from .openloop import OpenLoop
@@ -158,19 +158,43 @@ def _propagate(matrix: np.ndarray, start: np.ndarray, times: np.ndarray) -> np.n
 
 
 def _step_response(numerator: np.ndarray, closed: np.ndarray, times: np.ndarray) -> np.ndarray:
-    """Unit-step response of numerator/closed (closed monic): the state of the realisation
-    augmented by the constant input, propagated exactly."""
+    """Unit-step response of numerator/closed (closed monic, numerator as long): the state of the
+    realisation augmented by the constant input, propagated exactly."""
     if closed.size == 1:
         return np.full_like(times, numerator[-1])
-    nonzero = np.flatnonzero(numerator)
-    a, b, c, d = signal.tf2ss(numerator[nonzero[0]:] if nonzero.size else numerator[-1:], closed)
+    a, b, c, d = _controllable_realisation(numerator, closed)
     order = a.shape[0]
     augmented = np.zeros((order + 1, order + 1))
     augmented[:order, :order], augmented[:order, order:] = a, b
     start = np.zeros(order + 1)
     start[order] = 1.0
     states = _propagate(augmented, start, times)
-    return states[:, :order] @ c[0] + d[0, 0]
+    return states[:, :order] @ c + d
+
+
+def _controllable_realisation(numerator: np.ndarray, closed: np.ndarray
+                              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """A, B, C, D of numerator(s)/closed(s) in controllable canonical form.
+
+    ``closed`` is monic of degree n >= 1 and ``numerator`` has n + 1 coefficients (leading zeros
+    for a strictly proper transfer function). The first row of A is -closed[1:], ones sit below
+    the diagonal, B = e_1 and D = numerator[0]; C is the remainder numerator - D closed without
+    its leading zero (C is 1-D, D a float). This is the realisation ``scipy.signal.tf2ss`` gives.
+
+    Examples
+    --------
+    >>> a, b, c, d = _controllable_realisation(np.array([0.0, 1.0, 3.0]), np.array([1.0, 2.0, 5.0]))
+    >>> a.tolist(), b.ravel().tolist(), c.tolist(), d
+    ([[-2.0, -5.0], [1.0, 0.0]], [1.0, 0.0], [1.0, 3.0], 0.0)
+    """
+    order = closed.size - 1
+    a = np.zeros((order, order))
+    a[0] = -closed[1:]
+    a[np.arange(1, order), np.arange(order - 1)] = 1.0
+    b = np.zeros((order, 1))
+    b[0, 0] = 1.0
+    d = float(numerator[0])
+    return a, b, numerator[1:] - d * closed[1:], d
 
 
 def real_gain(gain: Any) -> float:
