@@ -384,7 +384,8 @@ def _grade(lesson_path: Path, submissions: Sequence[Path], out: Path,  # type: i
         outcome = run_batch(lesson, entries, out, options, runner=runner, policy=policy,
                             roster=roster, on_done=lambda result: progress.step(result.name),
                             on_plan=progress.start, secret=secret,
-                            reference_jobs=jobs if dask is None else 1)
+                            reference_jobs=jobs if dask is None else 1,
+                            local_kernels=dask is None)
     finally:
         progress.close()
     print(f"{summary_line(outcome.rows, reused=outcome.reused)}; reports in {out}", file=stdout)

@@ -46,6 +46,8 @@ import errno
 import functools
 import hashlib
 import json
+import queue
+import threading
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -394,29 +396,66 @@ def grade_job(batch: Batch, job: Job, fingerprint: str,
 
 
 def local_runner(jobs: int) -> Runner:
-    """A runner grading ``jobs`` submissions at a time on this machine (threads, each driving
-    one kernel)."""
+    """A runner grading ``jobs`` submissions at a time on this machine: ``jobs`` threads each
+    drive one kernel, and one more thread judges what they ran (:func:`settle`), so that a
+    kernel slot starts its next submission while the last one is judged (judging holds no
+    kernel and is answered one request at a time by the check server anyway)."""
 
     def run(batch: Batch, pending: Sequence[Job], fingerprint: str) -> Iterator[Done]:
-        pool = concurrent.futures.ThreadPoolExecutor(max_workers=max(1, jobs))
+        kernels = concurrent.futures.ThreadPoolExecutor(max_workers=max(1, jobs),
+                                                        thread_name_prefix="grade-kernel")
+        judge = concurrent.futures.ThreadPoolExecutor(max_workers=1,
+                                                      thread_name_prefix="grade-judge")
+        finished: queue.SimpleQueue[Done | BaseException] = queue.SimpleQueue()
+
+        def judged(own: Batch, job: Job, key: str, executed: Callable[[], Executed]) -> None:
+            try:
+                finished.put(settle(own, job, key, executed))
+            except BaseException as error:  # noqa: BLE001 - raised in the batch's thread
+                finished.put(error)
+
+        def executed(own: Batch, job: Job) -> None:
+            try:
+                try:
+                    raw = read_submission_file(job.path)
+                except OSError as error:
+                    finished.put(Done(job=job, key="", result=unreadable(own, job, error)))
+                    return
+                key = submission_key(raw, student_fingerprint(fingerprint, own.variant))
+                outcome = _ran(functools.partial(execute_submission, own.plan, raw,
+                                                 name=job.name))
+                judge.submit(judged, own, job, key, outcome)
+            except BaseException as error:  # noqa: BLE001 - raised in the batch's thread
+                finished.put(error)
+
         try:
-            futures = []
             for job in pending:
-                own = batch.for_student(job.student_id)
-                futures.append(pool.submit(
-                    grade_job, own, job, fingerprint,
-                    functools.partial(execute_submission, own.plan, name=job.name)))
-            for future in concurrent.futures.as_completed(futures):
-                yield future.result()
+                kernels.submit(executed, batch.for_student(job.student_id), job)
+            for _ in pending:
+                done = finished.get()
+                if isinstance(done, BaseException):
+                    raise done
+                yield done
         finally:
             # submissions not started are dropped; those running are let finish (each within
             # its notebook time limit) and then dropped as well
-            pool.shutdown(wait=True, cancel_futures=True)
+            kernels.shutdown(wait=True, cancel_futures=True)
+            judge.shutdown(wait=True, cancel_futures=True)
 
     return run
 
 
-# ----------------------------------------------------------------------------- the batch
+def _ran(execute: Callable[[], Executed]) -> Callable[[], Executed]:
+    """Run ``execute`` now; a function that returns what it returned or raises what it
+    raised (for :func:`settle`, called later on another thread)."""
+    try:
+        value = execute()
+    except Exception as error:  # noqa: BLE001 - settle decides what becomes of it
+        def raising() -> Executed:
+            raise error
+        return raising
+    return lambda: value
+
 
 def _host_stop(out_dir: Path, job: Job, error: OSError, finished: int,
                total: int) -> OutputDirectoryError:
@@ -444,6 +483,29 @@ def _wrong_lesson(batch_lesson: Lesson, job: Job, other: str, key: str) -> Done:
     return Done(job=job, key=key, result=result)
 
 
+def start_servers(options: GradeOptions, *, kernels: bool) -> None:
+    """Start the check server, and with ``kernels`` (and the fork backend) the fork server's
+    zygote, each on a thread of its own, and return at once: both import their libraries
+    for seconds, side by side and while the batch is prepared, instead of one after the
+    other when first used. A server that fails to start here is started again where it is
+    first used, which raises the error with its words (so none is lost by starting early).
+    """
+    from rootlocus_grader.judge import limited
+    from rootlocus_grader.sandbox import forkserver
+
+    starts: list[Callable[[], object]] = [limited.shared_server]
+    if kernels and options.backend == "fork" and options.sandbox != "container":
+        starts.append(forkserver.shared_server)
+    for start in starts:
+        threading.Thread(target=_quietly, args=(start,), name="grade-server-start",
+                         daemon=True).start()
+
+
+def _quietly(start: Callable[[], object]) -> None:
+    with contextlib.suppress(SandboxSetupError, LimitedServerError, OSError):
+        start()
+
+
 def lesson_state(lesson: Lesson, policy: LatePolicy | None) -> GradebookState:
     """What ``OUT/lesson.json`` records for ``lesson``."""
     return GradebookState(lesson.name, lesson.title,
@@ -454,7 +516,7 @@ def run_batch(lesson: Lesson, entries: Sequence[Entry], out_dir: Path, options: 
               runner: Runner, policy: LatePolicy | None = None, roster: Roster | None = None,
               on_done: Callable[[SubmissionResult], None] | None = None,
               on_plan: Callable[[int, int], None] | None = None, secret: str | None = None,
-              reference_jobs: int = 1) -> BatchOutcome:
+              reference_jobs: int = 1, local_kernels: bool = False) -> BatchOutcome:
     """Grade the submissions among ``entries`` into ``out_dir``, resuming an earlier run and
     merging into the gradebook there; write ``manifest.csv`` accounting for every entry.
 
@@ -485,6 +547,10 @@ def run_batch(lesson: Lesson, entries: Sequence[Entry], out_dir: Path, options: 
         student's own airplane, and copied values are looked for over the class.
     reference_jobs
         Variants whose references are computed at a time.
+    local_kernels
+        True when ``runner`` runs the kernels in this process (:func:`local_runner`): the
+        fork server then starts alongside the check server as soon as there is something to
+        grade (:func:`start_servers`).
 
     Returns
     -------
@@ -568,6 +634,8 @@ def run_batch(lesson: Lesson, entries: Sequence[Entry], out_dir: Path, options: 
             else:
                 to_run.append(job)
         batch = None
+        if to_run:
+            start_servers(options, kernels=local_kernels)
         if to_run or variants is not None:
             try:
                 if variants is not None:
