@@ -95,6 +95,8 @@ RECOVERY_SECONDS = 5
 RECONNECT_MS = 10
 IOPUB_READY_SECONDS = 0.5
 STARTUP_SECONDS = 60
+SLOT_POLL_SECONDS = 0.005
+"""How often a started kernel waiting for one of a batch's cell slots looks again."""
 KERNEL_LOG_TAIL = 2_000
 
 LOCKED_CELL_FLOOR = 30.0
@@ -429,9 +431,11 @@ async def _recovered(client: _GraderClient, km: _PlannedKernelManager) -> bool:
 
 async def _run_cells(client: _GraderClient, km: _PlannedKernelManager, nb: NotebookNode,
                      limits: ResourceLimits, runs: list[CellRun], start: dict[str, Any],
-                     locked_limits: Mapping[str, float]) -> None:
+                     locked_limits: Mapping[str, float],
+                     cell_slots: threading.Semaphore | None = None) -> None:
     try:
-        await _run_cells_in_kernel(client, km, nb, limits, runs, start, locked_limits)
+        await _run_cells_in_kernel(client, km, nb, limits, runs, start, locked_limits,
+                                   cell_slots)
     finally:
         await _kill(client, km)
 
@@ -493,9 +497,19 @@ async def _execute_timed(client: _GraderClient, cell: NotebookNode, index: int,
     return time.monotonic() - began
 
 
+async def _take_slot(cell_slots: threading.Semaphore) -> float:
+    """Wait (without blocking the event loop, and so that a cancelled wait holds nothing)
+    until one of ``cell_slots`` is free and take it; the seconds waited."""
+    began = time.monotonic()
+    while not cell_slots.acquire(blocking=False):
+        await asyncio.sleep(SLOT_POLL_SECONDS)
+    return time.monotonic() - began
+
+
 async def _run_cells_in_kernel(client: _GraderClient, km: _PlannedKernelManager,
                                nb: NotebookNode, limits: ResourceLimits, runs: list[CellRun],
-                               start: dict[str, Any], locked_limits: Mapping[str, float]) -> None:
+                               start: dict[str, Any], locked_limits: Mapping[str, float],
+                               cell_slots: threading.Semaphore | None = None) -> None:
     deadline = time.monotonic() + limits.notebook_timeout
     async with client.async_setup_kernel(**start):
         assert client.kc is not None
@@ -503,52 +517,63 @@ async def _run_cells_in_kernel(client: _GraderClient, km: _PlannedKernelManager,
         info = await client.async_wait_for_reply(client.kc.kernel_info())
         if info is not None and "language_info" in info["content"]:
             nb.metadata["language_info"] = info["content"]["language_info"]
-        for index, cell in enumerate(nb.cells):
-            if cell.cell_type != "code" or not cell.source.strip():
-                runs.append(CellRun(index=index, status="skipped"))
-                continue
-            locked = locked_cell_limit(cell, limits, locked_limits)
-            if locked is not None:  # the instructor's cell: its time is not the student's
-                began = time.monotonic()
-                run = await _run_locked(client, km, cell, index, locked)
-                deadline += time.monotonic() - began
-                runs.append(run)
-                if run.cause == "host" and run.detail.endswith("the kernel was stopped"):
-                    _stop(runs, nb, index + 1, run.detail, "host")
-                    return
-                if run.status == "kernel_died":
-                    _stop(runs, nb, index + 1,
-                          f"the kernel died in the earlier cell {_first_line(cell)}",
-                          "kernel_died")
-                    return
-                continue
-            remaining = deadline - time.monotonic()
-            if remaining <= 0:
-                _stop(runs, nb, index, f"the notebook ran out of its {limits.notebook_timeout:g} s "
-                                       "budget before this cell", "timeout")
+        waited = 0.0 if cell_slots is None else await _take_slot(cell_slots)
+        try:          # the wait for a slot is not the notebook's time
+            await _run_each_cell(client, km, nb, limits, runs, locked_limits, deadline + waited)
+        finally:
+            if cell_slots is not None:
+                cell_slots.release()
+
+
+async def _run_each_cell(client: _GraderClient, km: _PlannedKernelManager, nb: NotebookNode,
+                         limits: ResourceLimits, runs: list[CellRun],
+                         locked_limits: Mapping[str, float], deadline: float) -> None:
+    for index, cell in enumerate(nb.cells):
+        if cell.cell_type != "code" or not cell.source.strip():
+            runs.append(CellRun(index=index, status="skipped"))
+            continue
+        locked = locked_cell_limit(cell, limits, locked_limits)
+        if locked is not None:  # the instructor's cell: its time is not the student's
+            began = time.monotonic()
+            run = await _run_locked(client, km, cell, index, locked)
+            deadline += time.monotonic() - began
+            runs.append(run)
+            if run.cause == "host" and run.detail.endswith("the kernel was stopped"):
+                _stop(runs, nb, index + 1, run.detail, "host")
                 return
-            cell_budget = min(limits.cell_timeout, remaining)
-            try:
-                took = await _execute_timed(client, cell, index, cell_budget)
-            except CellTimeoutError:
-                whole = cell_budget < limits.cell_timeout
-                why = (f"the notebook's {limits.notebook_timeout:g} s budget ran out in this cell"
-                       if whole else f"this cell ran longer than {limits.cell_timeout:g} s")
-                runs.append(CellRun(index=index, status="timeout", detail=why))
-                if whole or not await _recovered(client, km):
-                    _stop(runs, nb, index + 1, f"the kernel was stopped in the earlier cell "
-                                               f"{_first_line(cell)}: {why}", "timeout")
-                    return
-                continue
-            except DeadKernelError:
-                runs.append(CellRun(index=index, status="kernel_died",
-                                    detail="the kernel died while this cell ran (it crashed, "
-                                           "exited, or used more memory or CPU time than allowed)"))
+            if run.status == "kernel_died":
                 _stop(runs, nb, index + 1,
-                      f"the kernel died in the earlier cell {_first_line(cell)}", "kernel_died")
+                      f"the kernel died in the earlier cell {_first_line(cell)}",
+                      "kernel_died")
                 return
-            ended = _ended(index, client.replies.get(index))
-            runs.append(dataclasses.replace(ended, seconds=took))
+            continue
+        remaining = deadline - time.monotonic()
+        if remaining <= 0:
+            _stop(runs, nb, index, f"the notebook ran out of its {limits.notebook_timeout:g} s "
+                                   "budget before this cell", "timeout")
+            return
+        cell_budget = min(limits.cell_timeout, remaining)
+        try:
+            took = await _execute_timed(client, cell, index, cell_budget)
+        except CellTimeoutError:
+            whole = cell_budget < limits.cell_timeout
+            why = (f"the notebook's {limits.notebook_timeout:g} s budget ran out in this cell"
+                   if whole else f"this cell ran longer than {limits.cell_timeout:g} s")
+            runs.append(CellRun(index=index, status="timeout", detail=why))
+            if whole or not await _recovered(client, km):
+                _stop(runs, nb, index + 1, f"the kernel was stopped in the earlier cell "
+                                           f"{_first_line(cell)}: {why}", "timeout")
+                return
+            continue
+        except DeadKernelError:
+            runs.append(CellRun(index=index, status="kernel_died",
+                                detail="the kernel died while this cell ran (it crashed, "
+                                       "exited, or used more memory or CPU time than allowed)"))
+            _stop(runs, nb, index + 1,
+                  f"the kernel died in the earlier cell {_first_line(cell)}", "kernel_died")
+            return
+        ended = _ended(index, client.replies.get(index))
+        runs.append(dataclasses.replace(ended, seconds=took))
 
 
 async def _run_locked(client: _GraderClient, km: _PlannedKernelManager, cell: NotebookNode,
@@ -658,7 +683,8 @@ def execute_notebook(nb: NotebookNode, *, sandbox: SandboxMode, limits: Resource
                      submission_name: str = "submission.ipynb",
                      probe_cells: frozenset[int] = frozenset(),
                      backend: Backend = "fork", figures: bool = False,
-                     locked_limits: Mapping[str, float] | None = None) -> Execution:
+                     locked_limits: Mapping[str, float] | None = None,
+                     cell_slots: threading.Semaphore | None = None) -> Execution:
     """Run ``nb`` in a kernel of its own and record how every cell ended.
 
     Parameters
@@ -690,6 +716,13 @@ def execute_notebook(nb: NotebookNode, *, sandbox: SandboxMode, limits: Resource
         locked cell past its limit is interrupted and run once more with
         :data:`LOCKED_RETRY_FACTOR` times it, and its time does not count against the
         notebook's budget: time the instructor's code takes is not the student's.
+    cell_slots
+        Shared by the kernels of a batch so that at most its count of them run cells at a
+        time: the kernel starts (sandbox, kernel, ``kernel_info``), then waits for a slot
+        (not counted against the notebook's budget), takes it for its cells and gives it
+        back before it is stopped. A batch can so start one kernel more than it has slots,
+        and build the next sandbox, and tear down the last, while its slots run cells.
+        None: no waiting.
 
     Returns
     -------
@@ -715,7 +748,7 @@ def execute_notebook(nb: NotebookNode, *, sandbox: SandboxMode, limits: Resource
             execution = _execute_in(work, nb, bwrap, limits, submission_name, probe_cells,
                                     began, cgroup, server, isolate=sandbox == "bwrap",
                                     figures=figures, user=user,
-                                    locked_limits=locked_limits or {})
+                                    locked_limits=locked_limits or {}, cell_slots=cell_slots)
             held = limits_in_force(limits, cgroup,
                                    kernel_uid=None if user is None else user[0]).sentence()
             return _explained(execution, cgroup.pressure() if cgroup is not None else "", held)
@@ -739,7 +772,8 @@ def _execute_in(work: Path, nb: NotebookNode, bwrap: str | None, limits: Resourc
                 cgroup: Cgroup | None = None, server: ForkServer | None = None,
                 isolate: bool = True, figures: bool = False,
                 user: tuple[int, int] | None = None,
-                locked_limits: Mapping[str, float] | None = None) -> Execution:
+                locked_limits: Mapping[str, float] | None = None,
+                cell_slots: threading.Semaphore | None = None) -> Execution:
     scratch, runtime = work / "scratch", work / "run"
     scratch.mkdir()
     runtime.mkdir()
@@ -793,7 +827,8 @@ def _execute_in(work: Path, nb: NotebookNode, bwrap: str | None, limits: Resourc
             start["cwd"] = str(runtime)
             start["env"] = {"PATH": "/usr/bin:/bin"}
         try:
-            asyncio.run(_run_cells(client, km, nb, limits, runs, start, locked_limits or {}))
+            asyncio.run(_run_cells(client, km, nb, limits, runs, start, locked_limits or {},
+                                   cell_slots))
         except (DeadKernelError, RuntimeError, OSError, TimeoutError) as error:
             if not runs:
                 last_words = log.tail()

@@ -396,13 +396,19 @@ def grade_job(batch: Batch, job: Job, fingerprint: str,
 
 
 def local_runner(jobs: int) -> Runner:
-    """A runner grading ``jobs`` submissions at a time on this machine: ``jobs`` threads each
-    drive one kernel, and one more thread judges what they ran (:func:`settle`), so that a
-    kernel slot starts its next submission while the last one is judged (judging holds no
-    kernel and is answered one request at a time by the check server anyway)."""
+    """A runner grading ``jobs`` submissions at a time on this machine.
+
+    At most ``jobs`` kernels run cells at a time (the slots of
+    :func:`~rootlocus_grader.execute.notebook.execute_notebook`'s ``cell_slots``), but
+    ``jobs + 1`` threads each drive one kernel: while the slots run cells, the next kernel's
+    sandbox is built and its kernel started, and the last one's torn down, work that would
+    otherwise leave a core idle. One more thread judges what they ran (:func:`settle`), so that
+    a kernel starts its next submission while the last one is judged (judging holds no kernel,
+    and the check server answers one request at a time anyway)."""
 
     def run(batch: Batch, pending: Sequence[Job], fingerprint: str) -> Iterator[Done]:
-        kernels = concurrent.futures.ThreadPoolExecutor(max_workers=max(1, jobs),
+        slots = threading.BoundedSemaphore(max(1, jobs))
+        kernels = concurrent.futures.ThreadPoolExecutor(max_workers=max(1, jobs) + 1,
                                                         thread_name_prefix="grade-kernel")
         judge = concurrent.futures.ThreadPoolExecutor(max_workers=1,
                                                       thread_name_prefix="grade-judge")
@@ -423,7 +429,7 @@ def local_runner(jobs: int) -> Runner:
                     return
                 key = submission_key(raw, student_fingerprint(fingerprint, own.variant))
                 outcome = _ran(functools.partial(execute_submission, own.plan, raw,
-                                                 name=job.name))
+                                                 name=job.name, cell_slots=slots))
                 judge.submit(judged, own, job, key, outcome)
             except BaseException as error:  # noqa: BLE001 - raised in the batch's thread
                 finished.put(error)

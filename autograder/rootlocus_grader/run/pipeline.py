@@ -458,13 +458,14 @@ def judge_run(lesson: Lesson, checks: Mapping[str, Any], instrumented: Instrumen
 
 def _run(notebook: NotebookNode, names: Mapping[str, tuple[str, ...]], options: GradeOptions,
          file_name: str, locked_limits: Mapping[str, float] | None = None,
-         ) -> tuple[Instrumented, Execution]:
+         cell_slots: threading.Semaphore | None = None) -> tuple[Instrumented, Execution]:
     instrumented = instrument(notebook, names, nonce=secrets.token_hex(16))
     probe_cells = frozenset(p.cell_index for p in instrumented.probes)
     execution = execute_notebook(instrumented.notebook, sandbox=options.sandbox,
                                  backend=options.backend, figures=options.figures,
                                  limits=options.limits, submission_name=file_name,
-                                 probe_cells=probe_cells, locked_limits=locked_limits)
+                                 probe_cells=probe_cells, locked_limits=locked_limits,
+                                 cell_slots=cell_slots)
     return instrumented, execution
 
 
@@ -1070,9 +1071,12 @@ def kernel_started(execution: Execution) -> bool:
     return ran or not kernel_died(execution)
 
 
-def execute_submission(plan: RunPlan, raw: bytes, *, name: str) -> Executed:
+def execute_submission(plan: RunPlan, raw: bytes, *, name: str,
+                       cell_slots: threading.Semaphore | None = None) -> Executed:
     """Read, sanitize and run one submitted file's bytes; a kernel that dies is replaced by a
-    fresh one and the notebook is run once more.
+    fresh one and the notebook is run once more. ``cell_slots``: see
+    :func:`~rootlocus_grader.execute.notebook.execute_notebook` (its kernels run cells only in
+    one of these slots).
 
     Raises
     ------
@@ -1097,11 +1101,11 @@ def execute_submission(plan: RunPlan, raw: bytes, *, name: str) -> Executed:
     if is_solution_notebook(submission):
         cleaned = replace(cleaned, notes=(SOLUTION_NOTEBOOK_NOTE,))
     instrumented, execution = _run(cleaned.notebook, plan.answers, plan.options, f"{name}.ipynb",
-                                   plan.locked_limits)
+                                   plan.locked_limits, cell_slots)
     attempts = 1
     if kernel_died(execution):
         instrumented, execution = _run(cleaned.notebook, plan.answers, plan.options,
-                                       f"{name}.ipynb", plan.locked_limits)
+                                       f"{name}.ipynb", plan.locked_limits, cell_slots)
         attempts = 2
     if not kernel_started(execution):
         detail = next((run.detail for run in execution.cells if run.status == "not_run"), "")
