@@ -7,7 +7,9 @@ answers, in the ratio 2 : 1 : 1) are graded or run, side by side in one run, fou
 - ``rootlocus-grader grade --jobs 2`` with the sandbox on, with the fork server (the default
   backend) drawing no figures and drawing them (``--figures``), and with fresh kernels
   (``--backend fresh``); the lesson's references are computed once beforehand and copied into each
-  output directory, so only the submissions are timed;
+  output directory, so only the submissions are timed. At most 2 of its kernels run cells at a
+  time, as the floor runs 2 notebooks at a time; a third is started (and the last one torn
+  down) while they do;
 - ``nbgrader autograde`` (serial by design) on the same lesson authored for nbgrader: the
   lesson's answer cells are nbgrader solution cells already, and one hidden-test cell per
   question compares the answers with the reference values. nbgrader lives in the benchmark's
