@@ -221,7 +221,7 @@ def _fake_runs(monkeypatch, outcomes: list[str]) -> list[int]:
     """Make every run of a notebook end as the next of ``outcomes``: ok, died or no_start."""
     calls: list[int] = []
 
-    def run(notebook, names, options, file_name, locked_limits=None):
+    def run(notebook, names, options, file_name, locked_limits=None, cell_slots=None):
         calls.append(1)
         instrumented = grade_module.instrument(notebook, names, nonce="n" * 32)
         cells = {"ok": (CellRun(0, "ok"),),
