@@ -258,6 +258,19 @@ def test_a_kernel_that_never_starts_stops_the_batch(monkeypatch):
     assert len(calls) == 2
 
 
+def test_a_kernel_that_never_starts_stops_the_batch_from_the_judging_thread():
+    """The local runner runs a submission on one thread and judges it on another: the
+    running half's host fault must reach the judging half as itself, and stop the batch."""
+    error = KernelStartError("no kernel could be started for the submission 'anna', twice")
+
+    def never_starts():
+        raise error
+
+    with pytest.raises(KernelStartError) as raised:
+        batch_module.settle(None, None, "", batch_module._ran(never_starts))
+    assert raised.value is error
+
+
 # ----------------------------------------------------------------------------- real kernels
 
 CRASHES = {

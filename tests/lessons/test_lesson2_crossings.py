@@ -37,7 +37,7 @@ def test_lesson2_crossings_by_elimination_are_the_solutions_of_the_whole_system(
     for mine, theirs in zip(sorted(ns["crossing"], key=key), sorted(full, key=key)):
         assert set(mine) == {omega, k}
         assert sp.simplify(mine[omega] - theirs[omega]) == 0 and sp.simplify(mine[k] - theirs[k]) == 0
-    a_0, a_1, a_2, a_3 = ns["a_0"], ns["a_1"], ns["a_2"], ns["a_3"]
+    a_1, a_2, a_3 = ns["a_1"], ns["a_2"], ns["a_3"]
     (upper,) = [c for c in ns["crossing"] if c[omega].subs(ns["values"]).is_positive]
     assert sp.simplify(upper[k] - a_1 * (a_2 * a_3 - a_1) / a_3**2) == 0     # the text's formula
     assert ns["stable_a0"] == sp.Interval.open(0, upper[k].subs(ns["values"]))

@@ -457,8 +457,10 @@ def _ran(execute: Callable[[], Executed]) -> Callable[[], Executed]:
     try:
         value = execute()
     except Exception as error:  # noqa: BLE001 - settle decides what becomes of it
+        raised = error           # ``error`` itself is unbound when the except clause ends
+
         def raising() -> Executed:
-            raise error
+            raise raised
         return raising
     return lambda: value
 
