@@ -4,8 +4,9 @@ Run with ``.venv/bin/python bench/evans.py``. It builds a fixed set of random lo
 degrees 2 to 6 of d(s), small integer coefficients, deg n < deg d), and for each loop times
 every rule that needs roots (poles, zeros, breakaway points, imaginary-axis crossings,
 departure and arrival angles, event gains of both signs) and the conversion of every root and
-gain to a number, on the exact loop and on the same loop with float coefficients, three runs
-each way; the best run counts, both ways alike. sympy's cache and the caches of isolated and
+gain to a number, on the exact loop and on the same loop with float coefficients, seven runs
+each way; the best run counts, both ways alike (with three, the ratio of one loop moved by half
+from run to run). sympy's cache and the caches of isolated and
 remembered roots (:func:`rootlocus.exactroots.clear_cache`) are cleared before each exact run, and the rules
 that :func:`rootlocus.evans.evans_rules` remembers before every run, so no run profits from an
 earlier one. Times are the CPU time of this process (``time.process_time``), so that other work
@@ -34,7 +35,7 @@ from rootlocus.exactroots import clear_cache as clear_root_cache
 
 SEED = 14
 LOOPS_PER_DEGREE = 24
-RUNS = 3  # each loop is timed this many times, exact and float alike; the best run counts
+RUNS = 7  # each loop is timed this many times, exact and float alike; the best run counts
 DEGREES = range(2, 7)
 
 
