@@ -333,13 +333,27 @@ def test_rules_of_an_equal_loop_are_remembered_and_forgotten_on_request() -> Non
     assert evans_rules(OpenLoop.from_coeffs(num=[1], den=[1, 3, 2, 0])) is not exact
 
 
+def _sympys_square_root(root):
+    """sqrt of the real quadratic root ``p + q sqrt(d)`` as sympy evaluates it, and whether
+    p and q are integers (then sympy takes the square root of the expression itself)."""
+    import math
+
+    from rootlocus.evans import _quadratic_parts
+    from rootlocus.exactroots import radical
+
+    p, q, d = _quadratic_parts(root)
+    common = math.lcm(p.denominator, q.denominator)
+    if common > 1:
+        return sympy.sqrt(common) * sympy.sqrt(radical(p * common, q * common, d)) / common, False
+    return sympy.sqrt(root.expr), True
+
+
 def test_square_roots_of_quadratic_crossings_are_sympys_own() -> None:
     """omega = sqrt(x) for a quadratic irrational x > 0 is built as sympy evaluates it."""
-    import math
     import random
 
-    from rootlocus.evans import _exact_sqrt, _quadratic_parts
-    from rootlocus.exactroots import polynomial_roots, radical
+    from rootlocus.evans import _exact_sqrt
+    from rootlocus.exactroots import polynomial_roots
 
     rng = random.Random(4)
     checked = 0
@@ -347,12 +361,7 @@ def test_square_roots_of_quadratic_crossings_are_sympys_own() -> None:
         for root in polynomial_roots([rng.randint(1, 40), rng.randint(-60, 60), rng.randint(-60, 60)]):
             if root.degree != 2 or not root.is_real or root.value.real <= 0:
                 continue
-            p, q, d = _quadratic_parts(root)
-            common = math.lcm(p.denominator, q.denominator)
-            if common > 1:
-                theirs = sympy.sqrt(common) * sympy.sqrt(radical(p * common, q * common, d)) / common
-            else:
-                theirs = sympy.sqrt(root.expr)
+            theirs, _ = _sympys_square_root(root)
             ours = _exact_sqrt(root)
             assert ours == theirs and ours.args == theirs.args
             checked += 1
@@ -361,11 +370,10 @@ def test_square_roots_of_quadratic_crossings_are_sympys_own() -> None:
 
 def test_square_roots_of_scaled_quadratic_crossings_are_sympys_own() -> None:
     """Quadratics that sympy scales (x = b y), many with integer p, q in p + q sqrt(d), likewise."""
-    import math
     import random
 
-    from rootlocus.evans import _exact_sqrt, _quadratic_parts
-    from rootlocus.exactroots import polynomial_roots, radical
+    from rootlocus.evans import _exact_sqrt
+    from rootlocus.exactroots import polynomial_roots
 
     rng = random.Random(5)
     integral = 0
@@ -376,13 +384,8 @@ def test_square_roots_of_scaled_quadratic_crossings_are_sympys_own() -> None:
         for root in polynomial_roots(coefficients):
             if root.degree != 2 or not root.is_real or root.value.real <= 0 or root.scale == 1:
                 continue
-            p, q, d = _quadratic_parts(root)
-            common = math.lcm(p.denominator, q.denominator)
-            if common > 1:
-                theirs = sympy.sqrt(common) * sympy.sqrt(radical(p * common, q * common, d)) / common
-            else:
-                theirs = sympy.sqrt(root.expr)
-                integral += 1
+            theirs, integral_parts = _sympys_square_root(root)
+            integral += integral_parts
             ours = _exact_sqrt(root)
             assert ours == theirs and sympy.srepr(ours) == sympy.srepr(theirs)
     assert integral > 100
