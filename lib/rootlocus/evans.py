@@ -923,22 +923,17 @@ def _grouped(roots: Sequence[Any]) -> list[tuple[Any, int]]:
     return groups
 
 
-def _horner(coefficients: Sequence[Fraction], point: Any) -> Any:
-    value = coefficients[0] * 0
-    for c in coefficients:
-        value = value * point + c
-    return value
-
-
-def _polyval(coefficients: Sequence[float], point: float | complex) -> float | complex:
-    """``numpy.polyval`` at one point, with the same floating-point operations, less its arrays.
+def _horner(coefficients: Sequence[Any], point: Any) -> Any:
+    """The polynomial with ``coefficients`` (highest first) at ``point``, by Horner's rule, in
+    the arithmetic of its arguments (Fractions, FLINT balls, floats). On floats it performs the
+    floating-point operations of ``numpy.polyval``, less its arrays.
 
     Examples
     --------
-    >>> _polyval([1.0, 0.0, 2.0], 1j) == complex(np.polyval([1.0, 0.0, 2.0], 1j))
+    >>> _horner([1.0, 0.0, 2.0], 1j) == complex(np.polyval([1.0, 0.0, 2.0], 1j))
     True
     """
-    value: float | complex = 0j if isinstance(point, complex) else 0.0
+    value = coefficients[0] * 0
     for c in coefficients:
         value = value * point + c
     return value
@@ -1177,7 +1172,7 @@ def _exact_breakaways(den: flint.fmpq_poly, num: flint.fmpq_poly, den_coeffs: li
     num_floats = [float(c) for c in num_coeffs]
 
     def real_gain(point: complex) -> complex | None:
-        value = complex(-np.complex128(_polyval(den_floats, point)) / _polyval(num_floats, point))
+        value = complex(-np.complex128(_horner(den_floats, point)) / _horner(num_floats, point))
         return None if abs(value.imag) > _GAIN_IMAG_RTOL * max(abs(value), 1e-300) else value
 
     known: dict[tuple[tuple[int, ...], int], _GainField] = {}
@@ -1286,7 +1281,7 @@ def _exact_crossings(den: Sequence[Fraction],
         seen.add(key)
         value = root.value.real
         gain = _gain_at(root, top, bottom, known)
-        gain_value = -_polyval(top_floats, value) / _polyval(bottom_floats, value)
+        gain_value = -_horner(top_floats, value) / _horner(bottom_floats, value)
         crossings.append((AxisCrossing(omega=_exact_sqrt(root), gain=gain), gain_value,
                           math.sqrt(value)))
     return finish()

@@ -205,7 +205,7 @@ def remember_real_roots(factor: Sequence[int], values: Mapping[int, float]) -> N
     :func:`crootof_value` (and so :func:`rootlocus.approx.numeric`) then answers for
     ``CRootOf(factor, index)`` from ``values`` instead of isolating every root of ``factor``.
     For callers that know real roots already, certified: each value must be root number
-    ``index`` of ``factor`` (sympy's order, real roots first), rounded to the nearest double,
+    ``index`` of ``factor`` (sympy's order, real roots first), rounded to the nearest double
     (the centre of a FLINT ball around it, as :func:`polynomial_roots` rounds its values).
 
     Parameters
