@@ -43,6 +43,7 @@ from rootlocus.plot import (  # noqa: E402
     root_contour_plot,
     root_locus_plot,
 )
+from rootlocus.plot._common import scale_marks  # noqa: E402
 from rootlocus.realaxis import real_axis_gain, real_axis_rule  # noqa: E402
 from rootlocus.sensitivity import root_sensitivity  # noqa: E402
 from rootlocus.sweep import damping_sweep  # noqa: E402
@@ -362,17 +363,10 @@ def _layout_pictures():
 
 
 def _drawn_ticklabels(ax, which: str = "xy") -> list:
-    """The tick labels matplotlib draws: those of ticks inside the view (it keeps others)."""
-    labels = []
-    if "x" in which:
-        low, high = sorted(ax.get_xlim())
-        labels += [label for label in ax.get_xticklabels()
-                   if low <= label.get_position()[0] <= high]
-    if "y" in which:
-        low, high = sorted(ax.get_ylim())
-        labels += [label for label in ax.get_yticklabels()
-                   if low <= label.get_position()[1] <= high]
-    return labels
+    """The tick labels drawn on ``ax`` for its current view (by its ScaleMarks)."""
+    marks = scale_marks(ax)
+    assert marks is not None, "every axes of the course's figures has its ticks drawn"
+    return [label for axis in which for label in marks.labels(axis)]
 
 
 @pytest.mark.parametrize("name", list(_layout_pictures()))

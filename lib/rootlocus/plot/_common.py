@@ -8,9 +8,11 @@ from dataclasses import dataclass
 
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-from matplotlib.ticker import FuncFormatter, LogLocator, MaxNLocator, NullFormatter
 from PIL import Image
+
+from ._marks import ScaleMarks
 
 
 MARGINS = {"left": 0.9, "right": 0.25, "bottom": 0.65, "top": 0.45, "gap": 0.95}
@@ -49,12 +51,6 @@ def new_axes(ax: Axes | None, size: tuple[float, float]) -> Axes:
     return new_figure(size)[1][0]
 
 
-TICKS = 6
-"""At most this many intervals between major ticks on a linear axis of the course's figures
-(matplotlib's default fills a wide axis with ten or more): tick labels are the text a figure
-spends most of its drawing time on, and their cost grows with every character drawn."""
-
-
 TITLE_Y = 1.0
 """Where every title of the course's figures sits (axes fraction; matplotlib's pad above it).
 Given explicitly, it spares matplotlib a search of the axes' tick labels for room above them at
@@ -62,100 +58,15 @@ every drawing, which costs as much as laying out the y tick labels once more (no
 has ticks on top)."""
 
 
-class ViewTicks(MaxNLocator):
-    """At most :data:`TICKS` intervals at matplotlib's usual round steps, as
-    :class:`~matplotlib.ticker.MaxNLocator` places them, but only the ticks inside the view.
-
-    matplotlib makes a tick (two lines and two texts) and formats a label for every location a
-    locator returns, and then draws only those inside the view; MaxNLocator returns one more at
-    each end, so a third of that work was never seen.
-
-    Examples
-    --------
-    >>> ViewTicks().tick_values(-7.3, 2.1).tolist()
-    [-6.0, -4.0, -2.0, 0.0, 2.0]
-    >>> MaxNLocator(nbins=TICKS, steps=[1, 2, 2.5, 5, 10]).tick_values(-7.3, 2.1).tolist()
-    [-8.0, -6.0, -4.0, -2.0, 0.0, 2.0, 4.0]
-    """
-
-    def __init__(self) -> None:
-        super().__init__(nbins=TICKS, steps=[1, 2, 2.5, 5, 10])
-
-    def tick_values(self, vmin: float, vmax: float) -> np.ndarray:
-        ticks = super().tick_values(vmin, vmax)
-        low, high = sorted((vmin, vmax))
-        slack = 1e-10 * max(high - low, abs(low), abs(high), 1e-300)
-        return ticks[(ticks >= low - slack) & (ticks <= high + slack)]
-
-
-class DecadeTicks(LogLocator):
-    """Major ticks of a log axis at whole decades inside the view, at most :data:`TICKS` of
-    them (every second or third decade on a wide axis).
-
-    Examples
-    --------
-    >>> DecadeTicks().tick_values(0.03, 2000.0).tolist()
-    [0.1, 1.0, 10.0, 100.0, 1000.0]
-    >>> DecadeTicks().tick_values(1e-6, 1e4).tolist()
-    [1e-06, 0.0001, 0.01, 1.0, 100.0, 10000.0]
-    """
-
-    def __init__(self) -> None:
-        super().__init__(base=10.0, subs=(1.0,), numticks=TICKS + 1)
-
-    def tick_values(self, vmin: float, vmax: float) -> np.ndarray:
-        low, high = sorted((vmin, vmax))
-        if not (np.isfinite(low) and np.isfinite(high)) or high <= 0:
-            return np.array([])
-        low = max(low, high * 1e-300)
-        first, last = int(np.ceil(np.log10(low) - 1e-9)), int(np.floor(np.log10(high) + 1e-9))
-        step = max(1, int(np.ceil((last - first) / TICKS)))
-        return 10.0 ** np.arange(first, last + 1, step, dtype=float)
-
-
-class BetweenDecades(LogLocator):
-    """Minor ticks of a log axis at 2 and 5 times each decade inside the view, where the view
-    spans at most three decades (on a wider axis the decades alone are read).
-
-    Examples
-    --------
-    >>> BetweenDecades().tick_values(0.3, 20.0).tolist()
-    [0.5, 2.0, 5.0, 20.0]
-    >>> BetweenDecades().tick_values(1e-3, 1e4).tolist()
-    []
-    """
-
-    def __init__(self) -> None:
-        super().__init__(base=10.0, subs=(2.0, 5.0))
-
-    def tick_values(self, vmin: float, vmax: float) -> np.ndarray:
-        low, high = sorted((vmin, vmax))
-        if not (np.isfinite(low) and np.isfinite(high)) or high <= 0:
-            return np.array([])
-        low = max(low, high * 1e-300)
-        if np.log10(high) - np.log10(low) > 3.0:
-            return np.array([])
-        decades = 10.0 ** np.arange(np.floor(np.log10(low)), np.ceil(np.log10(high)) + 1)
-        ticks = np.outer(decades, [2.0, 5.0]).ravel()
-        return ticks[(ticks >= low) & (ticks <= high)]
-
-
-def decade_label(value: float, position: int | None = None) -> str:
-    """A decade as plain text ("0.01", "1", "1000", "1e+06"), no mathtext to parse.
-
-    Examples
-    --------
-    >>> [decade_label(v) for v in (1e-5, 0.01, 1.0, 1000.0, 1e6)]
-    ['1e-05', '0.01', '1', '1000', '1e+06']
-    """
-    return f"{value:g}"
-
-
-def few_ticks(*axes: Axes) -> None:
-    """Give each axis of ``axes`` at most :data:`TICKS` intervals between major ticks, only
-    those inside the view: on a linear axis at matplotlib's usual round steps
-    (:class:`ViewTicks`), on a log axis at whole decades (:class:`DecadeTicks`) labelled in
-    plain text, with unlabelled minor ticks between them (:class:`BetweenDecades`).
+def few_ticks(*axes: Axes, grid: bool = False, fontsize: float | None = None) -> None:
+    """Give each axes of ``axes`` its ticks, tick labels and (with ``grid``) grid lines as one
+    :class:`~rootlocus.plot._marks.ScaleMarks` artist instead of matplotlib's Tick objects: at
+    most :data:`~rootlocus.plot._locators.TICKS` intervals between major ticks, only those
+    inside the view, on a linear axis at matplotlib's usual round steps
+    (:class:`~rootlocus.plot._locators.ViewTicks`), on a log axis at whole decades
+    (:class:`~rootlocus.plot._locators.DecadeTicks`) labelled in plain text, with unlabelled
+    minor ticks between them (:class:`~rootlocus.plot._locators.BetweenDecades`). Set the
+    axes' scales first.
 
     Examples
     --------
@@ -163,18 +74,16 @@ def few_ticks(*axes: Axes) -> None:
     >>> ax.set_xlim(-7.3, 2.1)
     (-7.3, 2.1)
     >>> few_ticks(ax)
-    >>> ax.get_xticks().tolist()
+    >>> scale_marks(ax).ticks("x").tolist()
     [-6.0, -4.0, -2.0, 0.0, 2.0]
     """
     for ax in axes:
-        for axis in (ax.xaxis, ax.yaxis):
-            if axis.get_scale() == "linear":
-                axis.set_major_locator(ViewTicks())
-            elif axis.get_scale() == "log":
-                axis.set_major_locator(DecadeTicks())
-                axis.set_major_formatter(FuncFormatter(decade_label))
-                axis.set_minor_locator(BetweenDecades())
-                axis.set_minor_formatter(NullFormatter())
+        ScaleMarks(ax, grid=grid, fontsize=fontsize)
+
+
+def scale_marks(ax: Axes) -> ScaleMarks | None:
+    """The :class:`~rootlocus.plot._marks.ScaleMarks` of ``ax`` (None if it has none)."""
+    return next((child for child in ax.get_children() if isinstance(child, ScaleMarks)), None)
 
 
 DPI = 100
@@ -188,9 +97,11 @@ figures, at half the time."""
 def png(figure: Figure) -> bytes:
     """The figure as PNG bytes (for ``_repr_png_``), at :data:`DPI`.
 
-    The figure is drawn by matplotlib's Agg renderer, as ``savefig`` draws it; a figure whose
-    every pixel is opaque (the course's figures are: their background is white) is stored as
-    RGB without the alpha channel, which would only repeat 255, at :data:`PNG_COMPRESSION`.
+    The figure is drawn by matplotlib's Agg renderer, as ``savefig`` draws it, but on a canvas
+    the figure keeps (``savefig`` makes a new canvas and a new pixel buffer for a figure that has
+    none at every call); a figure whose every pixel is opaque (the course's figures are: their
+    background is white) is stored as RGB without the alpha channel, which would only repeat
+    255, at :data:`PNG_COMPRESSION`.
 
     Examples
     --------
@@ -200,16 +111,21 @@ def png(figure: Figure) -> bytes:
     (b'PNG', 400, 300)
     >>> data[25]                                      # colour type 2: RGB, no alpha channel
     2
+    >>> png(figure) == data                           # drawn again on the same canvas
+    True
     """
-    raw = io.BytesIO()
-    figure.savefig(raw, format="rgba", dpi=DPI)
-    width, height = (int(size) for size in figure.get_size_inches() * DPI)
-    pixels = np.frombuffer(raw.getbuffer(), dtype=np.uint8)
-    if pixels.size != 4 * width * height:  # sizes whose product with the dpi is not whole
-        height = pixels.size // (4 * width)
-    pixels = pixels.reshape(height, width, 4)
-    opaque = bool(np.all(pixels[:, :, 3] == 255))
-    image = Image.fromarray(np.ascontiguousarray(pixels[:, :, :3]) if opaque else pixels)
+    canvas = figure.canvas if isinstance(figure.canvas, FigureCanvasAgg) \
+        else FigureCanvasAgg(figure)
+    dpi = figure.dpi
+    figure.dpi = DPI
+    try:
+        canvas.draw()
+        pixels = np.asarray(canvas.buffer_rgba())
+        opaque = bool(np.all(pixels[:, :, 3] == 255))
+        image = Image.fromarray(np.ascontiguousarray(pixels[:, :, :3]) if opaque
+                                else pixels.copy())
+    finally:
+        figure.dpi = dpi
     buffer = io.BytesIO()
     image.save(buffer, format="png", compress_level=PNG_COMPRESSION, dpi=(DPI, DPI))
     return buffer.getvalue()

@@ -125,14 +125,13 @@ def damping_plot(sweep: DampingSweep, *, band: DampingBand | None = None,
     omega = sweep.frequency[np.isfinite(sweep.frequency) & (sweep.frequency > 0)]
     if omega.size and omega.max() > 100 * omega.min():
         frequency_axes.set_yscale("log")
-    few_ticks(damping_axes, frequency_axes)
+    few_ticks(damping_axes, frequency_axes, grid=True)
     sign_text = "k > 0" if sweep.data.sign > 0 else "k < 0"
     damping_axes.set_ylim(-0.2, 1.08)
     damping_axes.set_ylabel("damping ratio zeta")
     frequency_axes.set_ylabel("natural frequency omega_n (rad/s)")
     for ax in (damping_axes, frequency_axes):
         ax.set_xlabel(f"|k| ({sign_text})")
-        ax.grid(alpha=0.3)
     handles, names = damping_axes.get_legend_handles_labels()
     damping_axes.legend(handles, names, fontsize=8, loc=emptiest_corner(damping_axes, names))
     return DampingPlot(figure=figure, damping_axes=damping_axes, frequency_axes=frequency_axes,

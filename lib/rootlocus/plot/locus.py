@@ -224,7 +224,6 @@ def draw_locus(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = None, *
         inset.axvline(0.0, color="0.6", linewidth=0.6, zorder=0)
         set_limits(inset, slow)
         if inset in ax.child_axes:
-            inset.tick_params(labelsize=7)
             inset.set_title("slow modes (magnified)", fontsize=8, y=TITLE_Y)
             ax.indicate_inset_zoom(inset, edgecolor="0.4")
         else:
@@ -240,7 +239,9 @@ def draw_locus(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = None, *
     ax.set_ylabel(_Y_LABEL)
     if title is not None:
         ax.set_title(title, y=TITLE_Y)
-    few_ticks(ax, *([inset] if inset is not None else []))
+    few_ticks(ax)
+    if inset is not None:
+        few_ticks(inset, fontsize=7.0 if inset in ax.child_axes else None)
     ax.legend(handles=[*_legend_handles(loci, pole_line, zero_line, asymptotes, markers),
                        *legend_extra], loc="lower left", fontsize=8, framealpha=0.9)
     return LocusPlot(

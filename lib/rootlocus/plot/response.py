@@ -112,8 +112,7 @@ def response_plot(responses: ClosedLoopResponses, *, grid: bool = True,
     response_axes.set_xlabel("time t (s)")
     response_axes.set_ylabel(ylabel or ("free response y(t), y(0) = 1" if responses.kind == "initial"
                                         else "unit-step response y(t)"))
-    response_axes.grid(alpha=0.3)
-    few_ticks(response_axes)
+    few_ticks(response_axes, grid=True)
     handles, names = response_axes.get_legend_handles_labels()
     response_axes.legend(handles, names, fontsize=8, loc=emptiest_corner(response_axes, names))
     return ResponsePlot(figure=figure, locus=locus, response_axes=response_axes,

@@ -62,8 +62,7 @@ class SliderFigure:
         self.response_axes.axhline(0.0, color="0.6", linewidth=0.6)
         self.response_axes.set_xlabel("time t (s)")
         self.response_axes.set_ylabel("free response y(t), y(0) = 1")
-        self.response_axes.grid(alpha=0.3)
-        few_ticks(self.response_axes)
+        few_ticks(self.response_axes, grid=True)
         self.show(state)
 
     def show(self, state: SliderState) -> None:

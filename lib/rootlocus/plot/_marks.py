@@ -1,0 +1,250 @@
+"""The ticks, tick labels and grid of the course's axes, drawn by one artist per axes.
+
+matplotlib draws an axis's ticks as :class:`~matplotlib.axis.Tick` objects, each two lines, a
+grid line and two texts with all their properties, made again whenever an axis needs more of
+them than it has: in the course's figures that costs more than any curve. :class:`ScaleMarks`
+draws the same marks with a handful of artists: per axis one marker-only line for the major
+ticks and one for the minor ticks (matplotlib's own tick markers, at its sizes), one line for
+the grid (``nan`` between its segments), and one plain :class:`~matplotlib.text.Text` per
+label, kept and reused from one drawing to the next. Where the ticks go is decided at each
+drawing from the axes' current view, so limits set after a figure is built (``ax.set_xlim``)
+get ticks of their own, as with matplotlib's.
+
+The axes keep a :class:`~matplotlib.ticker.NullLocator` for their own ticks; an axis given
+ticks of its own afterwards (``ax.set_xticks``, a new scale) is left to matplotlib.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from matplotlib.artist import Artist
+from matplotlib.axes import Axes
+from matplotlib.lines import TICKDOWN, TICKLEFT, Line2D
+from matplotlib.text import Text
+from matplotlib.ticker import Locator, NullFormatter, NullLocator
+from matplotlib.transforms import Bbox, offset_copy
+
+from ._locators import BetweenDecades, DecadeTicks, ViewTicks, decade_label
+
+MAJOR_LENGTH, MINOR_LENGTH = 3.5, 2.0
+"""Tick lengths in points (matplotlib's defaults)."""
+MAJOR_WIDTH, MINOR_WIDTH = 0.8, 0.6
+"""Tick line widths in points (matplotlib's defaults)."""
+PAD = 3.5
+"""Points between a tick and its label (matplotlib's default)."""
+LABEL_GAP = 4.0
+"""Points between the tick labels and the axis label (matplotlib's default ``labelpad``)."""
+GRID_STYLE = {"color": "#b0b0b0", "linewidth": 0.8, "alpha": 0.3}
+"""The grid's lines: matplotlib's grid colour and width, at the course's alpha."""
+MINUS = "\N{MINUS SIGN}"
+
+
+class MarksDrawn(NullLocator):
+    """The locator of an axis whose ticks a :class:`ScaleMarks` draws: none of matplotlib's."""
+
+
+def linear_labels(values: Sequence[float]) -> list[str]:
+    """Labels of evenly spaced ticks with the decimals their step needs, a true minus sign, no
+    mathtext ("0.0", "2.5", "5.0"; "1e-05" style where fixed decimals would not do).
+
+    Examples
+    --------
+    >>> linear_labels([-4.0, -2.0, 0.0, 2.0])
+    ['−4', '−2', '0', '2']
+    >>> linear_labels([0.0, 2.5, 5.0]), linear_labels([-0.2, 0.0, 0.2])
+    (['0.0', '2.5', '5.0'], ['−0.2', '0.0', '0.2'])
+    >>> linear_labels([0.0, 0.25, 0.5]), linear_labels([0.0, 1e6, 2e6]), linear_labels([1.0])
+    (['0.00', '0.25', '0.50'], ['0', '1e+06', '2e+06'], ['1'])
+    """
+    values = [float(v) for v in values]
+    steps = [b - a for a, b in zip(values, values[1:]) if b != a]
+    step = min((abs(s) for s in steps), default=abs(values[0]) if values else 1.0) or 1.0
+    biggest = max((abs(v) for v in values), default=0.0)
+    if biggest >= 1e6 or step < 1e-4:
+        texts = [f"{v:.3g}" for v in values]
+    else:
+        decimals = max(0, -math.floor(math.log10(step) + 1e-9))
+        while decimals < 8 and abs(round(step * 10**decimals) - step * 10**decimals) > 1e-6:
+            decimals += 1
+        texts = [f"{v:.{decimals}f}" for v in values]
+    return [MINUS + t[1:] if t.startswith("-") and t.strip("-0.") else t.lstrip("-")
+            for t in texts]
+
+
+class _Axis:
+    """The marks of one axis (x or y) of the axes: locators, lines and reused label texts."""
+
+    def __init__(self, marks: ScaleMarks, name: str) -> None:
+        ax = marks.axes
+        self.name = name
+        self.axis = ax.xaxis if name == "x" else ax.yaxis
+        log = self.axis.get_scale() == "log"
+        self.major: Locator = DecadeTicks() if log else ViewTicks()
+        self.minor: Locator | None = BetweenDecades() if log else None
+        self.log = log
+        self.axis.set_major_locator(MarksDrawn())
+        self.axis.set_minor_locator(NullLocator())
+        self.axis.set_major_formatter(NullFormatter())
+        self.axis.set_minor_formatter(NullFormatter())
+        base = ax.get_xaxis_transform() if name == "x" else ax.get_yaxis_transform()
+        marker = TICKDOWN if name == "x" else TICKLEFT
+        self.ticks = Line2D([], [], linestyle="none", marker=marker, markersize=MAJOR_LENGTH,
+                            markeredgewidth=MAJOR_WIDTH, color="black", transform=base,
+                            clip_on=False)
+        self.minor_ticks = Line2D([], [], linestyle="none", marker=marker,
+                                  markersize=MINOR_LENGTH, markeredgewidth=MINOR_WIDTH,
+                                  color="black", transform=base, clip_on=False)
+        self.grid = Line2D([], [], transform=base, **GRID_STYLE) if marks.grid else None
+        offset = MAJOR_LENGTH + PAD
+        self.label_transform = (offset_copy(base, ax.figure, y=-offset, units="points")
+                                if name == "x" else
+                                offset_copy(base, ax.figure, x=-offset, units="points"))
+        self.texts: list[Text] = []
+        self.fontsize = marks.fontsize
+        for line in (self.ticks, self.minor_ticks, self.grid):
+            if line is not None:
+                line.set_figure(ax.figure)
+        if self.grid is not None:
+            self.grid.set_clip_path(ax.patch)
+
+    @property
+    def active(self) -> bool:
+        """False once the axis was given ticks of its own (then matplotlib draws them)."""
+        return isinstance(self.axis.get_major_locator(), MarksDrawn) and self.axis.get_visible()
+
+    def update(self) -> None:
+        """Place the ticks and labels for the current view."""
+        low, high = self.axis.get_view_interval()
+        locations = np.asarray(self.major.tick_values(low, high), dtype=float)
+        minor = (np.asarray(self.minor.tick_values(low, high), dtype=float)
+                 if self.minor is not None else np.array([]))
+        minor = minor[~np.isin(minor, locations)]
+        zeros = np.zeros(locations.size)
+        if self.name == "x":
+            self.ticks.set_data(locations, zeros)
+            self.minor_ticks.set_data(minor, np.zeros(minor.size))
+        else:
+            self.ticks.set_data(zeros, locations)
+            self.minor_ticks.set_data(np.zeros(minor.size), minor)
+        if self.grid is not None:
+            across = np.tile([0.0, 1.0, np.nan], locations.size)
+            along = np.repeat(locations, 3)
+            along[2::3] = np.nan
+            self.grid.set_data((along, across) if self.name == "x" else (across, along))
+        labels = ([decade_label(v) for v in locations] if self.log
+                  else linear_labels(locations))
+        while len(self.texts) < len(labels):
+            text = Text(0.0, 0.0, "", fontsize=self.fontsize, color="black",
+                        transform=self.label_transform, clip_on=False,
+                        ha="center" if self.name == "x" else "right",
+                        va="top" if self.name == "x" else "center_baseline")
+            text.set_figure(self.axis.axes.figure)
+            self.texts.append(text)
+        for text, value, label in zip(self.texts, locations, labels):
+            text.set_position((value, 0.0) if self.name == "x" else (0.0, value))
+            text.set_text(label)
+        for text in self.texts[len(labels):]:
+            text.set_text("")
+
+    def shown(self) -> list[Text]:
+        return [text for text in self.texts if text.get_text()]
+
+    def extents(self, renderer) -> list[Bbox]:
+        return [text.get_window_extent(renderer) for text in self.shown()]
+
+    def artists(self) -> list[Artist]:
+        return [a for a in (self.grid, self.minor_ticks, self.ticks) if a is not None] \
+            + self.shown()
+
+    def place_label(self, renderer) -> None:
+        """Put the axis label :data:`LABEL_GAP` clear of the tick labels, as matplotlib does."""
+        extents = self.extents(renderer) if self.active else []
+        if not extents:
+            self.axis.labelpad = LABEL_GAP
+            return
+        box = Bbox.union(extents)
+        spine = self.axis.axes.spines["bottom" if self.name == "x" else "left"]
+        edge = spine.get_window_extent(renderer)
+        gap = (edge.y0 - box.y0) if self.name == "x" else (edge.x0 - box.x0)
+        self.axis.labelpad = max(gap, 0.0) * 72.0 / self.axis.axes.figure.dpi + LABEL_GAP
+
+
+class ScaleMarks(Artist):
+    """Ticks, tick labels and (optionally) the grid of one axes, both axes' worth.
+
+    Made by :func:`rootlocus.plot._common.few_ticks`; drawn beneath the axes' lines (at
+    matplotlib's own zorder for ticks and grid), so the grid stays behind every curve.
+
+    Parameters
+    ----------
+    ax
+        The axes; its own ticks are switched off (:class:`~matplotlib.ticker.NullLocator`).
+    grid
+        Draw grid lines at the major ticks.
+    fontsize
+        Size of the tick labels (matplotlib's default, 10 points, when None).
+
+    Examples
+    --------
+    >>> from rootlocus.plot._common import new_axes
+    >>> ax = new_axes(None, (6.0, 4.0))
+    >>> ax.set_xlim(-7.3, 2.1)
+    (-7.3, 2.1)
+    >>> marks = ScaleMarks(ax)
+    >>> [text.get_text() for text in marks.labels("x")]
+    ['−6', '−4', '−2', '0', '2']
+    >>> list(ax.get_xticks())                     # matplotlib's own ticks are off
+    []
+    """
+
+    zorder = 1.5
+
+    def __init__(self, ax: Axes, *, grid: bool = False, fontsize: float | None = None) -> None:
+        super().__init__()
+        self.grid = grid
+        self.fontsize = fontsize if fontsize is not None else 10.0
+        ax.add_artist(self)
+        self.set_clip_on(False)
+        self._axes = {name: _Axis(self, name) for name in ("x", "y")}
+
+    def labels(self, which: str) -> list[Text]:
+        """The tick labels of axis ``which`` ("x" or "y") for the current view."""
+        axis = self._axes[which]
+        axis.update()
+        return axis.shown() if axis.active else []
+
+    def ticks(self, which: str) -> np.ndarray:
+        """The major tick locations of axis ``which`` for the current view."""
+        axis = self._axes[which]
+        axis.update()
+        line = axis.ticks
+        return np.asarray(line.get_xdata() if which == "x" else line.get_ydata(), dtype=float)
+
+    def _active(self) -> list[_Axis]:
+        for axis in self._axes.values():
+            axis.update()
+        return [axis for axis in self._axes.values() if axis.active]
+
+    def draw(self, renderer) -> None:
+        if not self.get_visible():
+            return
+        active = self._active()
+        for axis in self._axes.values():
+            axis.place_label(renderer)
+        for axis in active:
+            for artist in axis.artists():
+                artist.draw(renderer)
+        self.stale = False
+
+    def get_window_extent(self, renderer=None) -> Bbox:
+        extents = [box for axis in self._active() for box in axis.extents(renderer)]
+        return Bbox.union(extents) if extents else Bbox.null()
+
+    def get_tightbbox(self, renderer=None) -> Bbox:
+        return self.get_window_extent(renderer)
+
+
+__all__ = ["MarksDrawn", "ScaleMarks", "linear_labels"]
