@@ -58,9 +58,10 @@ every drawing, which costs as much as laying out the y tick labels once more (no
 has ticks on top)."""
 
 
-def few_ticks(*axes: Axes, grid: bool = False, fontsize: float | None = None) -> None:
+def few_ticks(*axes: Axes, grid: bool | None = None, fontsize: float | None = None) -> None:
     """Give each axes of ``axes`` its ticks, tick labels and (with ``grid``) grid lines as one
-    :class:`~rootlocus.plot._marks.ScaleMarks` artist instead of matplotlib's Tick objects: at
+    :class:`~rootlocus.plot._marks.ScaleMarks` artist instead of matplotlib's Tick objects (a
+    grid where ``grid`` is True, or, when None, where matplotlib's ``axes.grid`` says): at
     most :data:`~rootlocus.plot._locators.TICKS` intervals between major ticks, only those
     inside the view, on a linear axis at matplotlib's usual round steps
     (:class:`~rootlocus.plot._locators.ViewTicks`), on a log axis at whole decades

@@ -10,8 +10,9 @@ label, kept and reused from one drawing to the next. Where the ticks go is decid
 drawing from the axes' current view, so limits set after a figure is built (``ax.set_xlim``)
 get ticks of their own, as with matplotlib's.
 
-The axes keep a :class:`~matplotlib.ticker.NullLocator` for their own ticks; an axis given
-ticks of its own afterwards (``ax.set_xticks``, a new scale) is left to matplotlib.
+The axes keep a :class:`~matplotlib.ticker.NullLocator` for their own ticks (their formatters
+are left as they are); an axis given ticks of its own afterwards (``ax.set_xticks``, a new
+scale) is left to matplotlib, which then draws and labels them as it would have.
 """
 
 from __future__ import annotations
@@ -20,25 +21,19 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+from matplotlib import rcParams
 from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.lines import TICKDOWN, TICKLEFT, Line2D
 from matplotlib.text import Text
-from matplotlib.ticker import Locator, NullFormatter, NullLocator
+from matplotlib.ticker import Locator, NullLocator
 from matplotlib.transforms import Bbox, offset_copy
 
 from ._locators import BetweenDecades, DecadeTicks, ViewTicks, decade_label
 
-MAJOR_LENGTH, MINOR_LENGTH = 3.5, 2.0
-"""Tick lengths in points (matplotlib's defaults)."""
-MAJOR_WIDTH, MINOR_WIDTH = 0.8, 0.6
-"""Tick line widths in points (matplotlib's defaults)."""
-PAD = 3.5
-"""Points between a tick and its label (matplotlib's default)."""
-LABEL_GAP = 4.0
-"""Points between the tick labels and the axis label (matplotlib's default ``labelpad``)."""
-GRID_STYLE = {"color": "#b0b0b0", "linewidth": 0.8, "alpha": 0.3}
-"""The grid's lines: matplotlib's grid colour and width, at the course's alpha."""
+GRID_ALPHA = 0.3
+"""Opacity of the grid lines a figure of the course asks for (``grid=True``); a grid that comes
+from matplotlib's settings (``axes.grid``) keeps its own (``grid.alpha``)."""
 MINUS = "\N{MINUS SIGN}"
 
 
@@ -77,33 +72,39 @@ def linear_labels(values: Sequence[float]) -> list[str]:
 class _Axis:
     """The marks of one axis (x or y) of the axes: locators, lines and reused label texts."""
 
-    def __init__(self, marks: ScaleMarks, name: str) -> None:
+    def __init__(self, marks: ScaleMarks, name: str, grid: dict | None) -> None:
         ax = marks.axes
         self.name = name
+        tick = rcParams[f"{name}tick.major.size"], rcParams[f"{name}tick.minor.size"]
+        width = rcParams[f"{name}tick.major.width"], rcParams[f"{name}tick.minor.width"]
+        colour = rcParams[f"{name}tick.color"]
+        self.pad = tick[0] + rcParams[f"{name}tick.major.pad"]
         self.axis = ax.xaxis if name == "x" else ax.yaxis
         log = self.axis.get_scale() == "log"
         self.major: Locator = DecadeTicks() if log else ViewTicks()
         self.minor: Locator | None = BetweenDecades() if log else None
         self.log = log
+        self.labelpad = self.axis.labelpad
         self.axis.set_major_locator(MarksDrawn())
         self.axis.set_minor_locator(NullLocator())
-        self.axis.set_major_formatter(NullFormatter())
-        self.axis.set_minor_formatter(NullFormatter())
         base = ax.get_xaxis_transform() if name == "x" else ax.get_yaxis_transform()
         marker = TICKDOWN if name == "x" else TICKLEFT
-        self.ticks = Line2D([], [], linestyle="none", marker=marker, markersize=MAJOR_LENGTH,
-                            markeredgewidth=MAJOR_WIDTH, color="black", transform=base,
+        self.ticks = Line2D([], [], linestyle="none", marker=marker, markersize=tick[0],
+                            markeredgewidth=width[0], color=colour, transform=base,
                             clip_on=False)
-        self.minor_ticks = Line2D([], [], linestyle="none", marker=marker,
-                                  markersize=MINOR_LENGTH, markeredgewidth=MINOR_WIDTH,
-                                  color="black", transform=base, clip_on=False)
-        self.grid = Line2D([], [], transform=base, **GRID_STYLE) if marks.grid else None
-        offset = MAJOR_LENGTH + PAD
-        self.label_transform = (offset_copy(base, ax.figure, y=-offset, units="points")
+        self.minor_ticks = Line2D([], [], linestyle="none", marker=marker, markersize=tick[1],
+                                  markeredgewidth=width[1], color=colour, transform=base,
+                                  clip_on=False)
+        self.grid = Line2D([], [], transform=base, **grid) if grid is not None else None
+        self.label_transform = (offset_copy(base, ax.figure, y=-self.pad, units="points")
                                 if name == "x" else
-                                offset_copy(base, ax.figure, x=-offset, units="points"))
+                                offset_copy(base, ax.figure, x=-self.pad, units="points"))
         self.texts: list[Text] = []
-        self.fontsize = marks.fontsize
+        self.fontsize = (marks.fontsize if marks.fontsize is not None
+                         else rcParams[f"{name}tick.labelsize"])
+        self.label_colour = rcParams[f"{name}tick.labelcolor"]
+        if self.label_colour == "inherit":
+            self.label_colour = colour
         for line in (self.ticks, self.minor_ticks, self.grid):
             if line is not None:
                 line.set_figure(ax.figure)
@@ -137,7 +138,7 @@ class _Axis:
         labels = ([decade_label(v) for v in locations] if self.log
                   else linear_labels(locations))
         while len(self.texts) < len(labels):
-            text = Text(0.0, 0.0, "", fontsize=self.fontsize, color="black",
+            text = Text(0.0, 0.0, "", fontsize=self.fontsize, color=self.label_colour,
                         transform=self.label_transform, clip_on=False,
                         ha="center" if self.name == "x" else "right",
                         va="top" if self.name == "x" else "center_baseline")
@@ -160,32 +161,36 @@ class _Axis:
             + self.shown()
 
     def place_label(self, renderer) -> None:
-        """Put the axis label :data:`LABEL_GAP` clear of the tick labels, as matplotlib does."""
+        """Put the axis label its ``axes.labelpad`` clear of the tick labels, as matplotlib
+        does."""
         extents = self.extents(renderer) if self.active else []
         if not extents:
-            self.axis.labelpad = LABEL_GAP
+            self.axis.labelpad = self.labelpad
             return
         box = Bbox.union(extents)
         spine = self.axis.axes.spines["bottom" if self.name == "x" else "left"]
         edge = spine.get_window_extent(renderer)
         gap = (edge.y0 - box.y0) if self.name == "x" else (edge.x0 - box.x0)
-        self.axis.labelpad = max(gap, 0.0) * 72.0 / self.axis.axes.figure.dpi + LABEL_GAP
+        self.axis.labelpad = max(gap, 0.0) * 72.0 / self.axis.axes.figure.dpi + self.labelpad
 
 
 class ScaleMarks(Artist):
     """Ticks, tick labels and (optionally) the grid of one axes, both axes' worth.
 
     Made by :func:`rootlocus.plot._common.few_ticks`; drawn beneath the axes' lines (at
-    matplotlib's own zorder for ticks and grid), so the grid stays behind every curve.
+    matplotlib's own zorder for ticks and grid), so the grid stays behind every curve. Sizes,
+    widths, pads and colours are matplotlib's settings (``xtick.major.size`` and so on) at the
+    time the marks are made.
 
     Parameters
     ----------
     ax
         The axes; its own ticks are switched off (:class:`~matplotlib.ticker.NullLocator`).
     grid
-        Draw grid lines at the major ticks.
+        Draw grid lines at the major ticks (at :data:`GRID_ALPHA`); by default as matplotlib's
+        settings ``axes.grid`` and ``axes.grid.axis`` say (at ``grid.alpha``).
     fontsize
-        Size of the tick labels (matplotlib's default, 10 points, when None).
+        Size of the tick labels (``xtick.labelsize``, ``ytick.labelsize`` when None).
 
     Examples
     --------
@@ -202,13 +207,23 @@ class ScaleMarks(Artist):
 
     zorder = 1.5
 
-    def __init__(self, ax: Axes, *, grid: bool = False, fontsize: float | None = None) -> None:
+    def __init__(self, ax: Axes, *, grid: bool | None = None,
+                 fontsize: float | None = None) -> None:
         super().__init__()
-        self.grid = grid
-        self.fontsize = fontsize if fontsize is not None else 10.0
+        self.fontsize = fontsize
         ax.add_artist(self)
         self.set_clip_on(False)
-        self._axes = {name: _Axis(self, name) for name in ("x", "y")}
+        style = {"color": rcParams["grid.color"], "linestyle": rcParams["grid.linestyle"],
+                 "linewidth": rcParams["grid.linewidth"]}
+        if grid is None:
+            on = rcParams["axes.grid"] and rcParams["axes.grid.which"] in ("major", "both")
+            which = rcParams["axes.grid.axis"]
+            axes = ("x", "y") if which == "both" else (which,)
+            grids = {name: ({**style, "alpha": rcParams["grid.alpha"]} if on and name in axes
+                            else None) for name in ("x", "y")}
+        else:
+            grids = dict.fromkeys(("x", "y"), {**style, "alpha": GRID_ALPHA} if grid else None)
+        self._axes = {name: _Axis(self, name, grids[name]) for name in ("x", "y")}
 
     def labels(self, which: str) -> list[Text]:
         """The tick labels of axis ``which`` ("x" or "y") for the current view."""

@@ -1,0 +1,144 @@
+"""Tests of rootlocus.plot._marks: ticks, tick labels and grid drawn by one artist per axes look
+as matplotlib's own would, follow the view, and step aside for ticks a user sets."""
+
+from __future__ import annotations
+
+import io
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from PIL import Image  # noqa: E402
+
+from rootlocus import OpenLoop, root_locus_map, root_locus_plot  # noqa: E402
+from rootlocus.plot import damping_plot  # noqa: E402
+from rootlocus.plot._common import few_ticks, new_axes, png, scale_marks  # noqa: E402
+from rootlocus.plot._locators import BetweenDecades, DecadeTicks, ViewTicks, decade_label  # noqa: E402
+from rootlocus.plot._marks import ScaleMarks, linear_labels  # noqa: E402
+from rootlocus.sweep import damping_sweep  # noqa: E402
+
+LECTURE_A0 = OpenLoop.from_coeffs(num=[1.0], den=[1.0, 2.57, 9.68, 0.202, 0.0])
+
+
+def pixels(figure: Figure) -> np.ndarray:
+    return np.asarray(Image.open(io.BytesIO(png(figure))).convert("RGB"))
+
+
+def matplotlib_twin(limits: tuple[tuple[float, float], tuple[float, float]], scale: str = "linear",
+                    grid: bool = False, fontsize: float | None = None) -> Figure:
+    """The same axes with matplotlib's own ticks at the same places and labels."""
+    ax = new_axes(None, (6.0, 4.0))
+    ax.set_xscale(scale)
+    ax.set_yscale(scale)
+    ax.set_xlim(*limits[0])
+    ax.set_ylim(*limits[1])
+    for axis, (low, high) in zip((ax.xaxis, ax.yaxis), limits):
+        major = (DecadeTicks() if scale == "log" else ViewTicks()).tick_values(low, high)
+        labels = [decade_label(v) for v in major] if scale == "log" else linear_labels(major)
+        axis.set_ticks(major, labels)
+        if scale == "log":
+            minor = BetweenDecades().tick_values(low, high)
+            axis.set_ticks(minor[~np.isin(minor, major)], minor=True)
+            axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    if fontsize is not None:
+        ax.tick_params(labelsize=fontsize)
+    if grid:
+        ax.grid(alpha=0.3)
+    ax.set_xlabel("sigma")
+    ax.set_ylabel("omega")
+    return ax.figure
+
+
+def ours(limits, scale: str = "linear", grid: bool = False, fontsize: float | None = None) -> Figure:
+    ax = new_axes(None, (6.0, 4.0))
+    ax.set_xscale(scale)
+    ax.set_yscale(scale)
+    ax.set_xlim(*limits[0])
+    ax.set_ylim(*limits[1])
+    few_ticks(ax, grid=grid, fontsize=fontsize)
+    ax.set_xlabel("sigma")
+    ax.set_ylabel("omega")
+    return ax.figure
+
+
+@pytest.mark.parametrize("case", [
+    {"limits": ((-7.3, 2.1), (-0.35, 0.35))},
+    {"limits": ((-7.3, 2.1), (-0.35, 0.35)), "grid": True},
+    {"limits": ((-0.05, 0.03), (-1234.0, 20.0)), "fontsize": 7.0},
+    {"limits": ((0.03, 2000.0), (0.3, 20.0)), "scale": "log", "grid": True},
+])
+def test_marks_draw_the_pixels_matplotlibs_ticks_draw(case: dict) -> None:
+    # same ticks, labels, grid and axis-label places: the picture is the same, pixel for pixel
+    np.testing.assert_array_equal(pixels(ours(**case)), pixels(matplotlib_twin(**case)))
+
+
+def test_marks_follow_limits_set_after_the_figure_is_built() -> None:
+    handle = root_locus_plot(LECTURE_A0, slow_mode_inset=False)
+    marks = scale_marks(handle.axes)
+    handle.axes.set(xlim=(-0.05, 0.03), ylim=(-0.2, 0.2))
+    np.testing.assert_allclose(marks.ticks("x"), [-0.04, -0.02, 0.0, 0.02], atol=1e-15)
+    assert [text.get_text() for text in marks.labels("y")] == ["−0.2", "−0.1", "0.0", "0.1", "0.2"]
+    png(handle.figure)   # drawn at the new view, the texts are the same ones, moved
+    assert [text.get_text() for text in marks.labels("x")] == ["−0.04", "−0.02", "0.00", "0.02"]
+
+
+def test_an_axis_given_its_own_ticks_is_left_to_matplotlib() -> None:
+    ax = new_axes(None, (6.0, 4.0))
+    ax.set_xlim(-4.0, 4.0)
+    ax.set_ylim(-4.0, 4.0)
+    few_ticks(ax)
+    ax.set_xticks([-4, 0, 4])
+    marks = scale_marks(ax)
+    assert marks.labels("x") == [] and [t.get_text() for t in marks.labels("y")][0] == "−4"
+    assert ax.get_xticks().tolist() == [-4, 0, 4]
+    plain = new_axes(None, (6.0, 4.0))       # matplotlib's x ticks, the y ticks set by hand
+    plain.set_xlim(-4.0, 4.0)
+    plain.set_ylim(-4.0, 4.0)
+    plain.set_xticks([-4, 0, 4])
+    major = ViewTicks().tick_values(-4.0, 4.0)
+    plain.set_yticks(major, linear_labels(major))
+    np.testing.assert_array_equal(pixels(ax.figure), pixels(plain.figure))
+
+
+def test_grid_follows_matplotlibs_setting_unless_asked() -> None:
+    with plt.rc_context({"axes.grid": True, "grid.alpha": 0.5}):
+        ax = new_axes(None, (6.0, 4.0))
+        few_ticks(ax)
+    grid = [line for line in scale_marks(ax)._axes["x"].artists() if line.get_alpha() == 0.5]
+    assert len(grid) == 1
+    ax = new_axes(None, (6.0, 4.0))
+    few_ticks(ax)
+    assert all(axis.grid is None for axis in scale_marks(ax)._axes.values())
+
+
+def test_tight_bounding_box_keeps_the_tick_labels() -> None:
+    ax = new_axes(None, (6.0, 4.0))
+    ax.set_ylim(-12345.0, 12345.0)
+    few_ticks(ax)
+    figure = ax.figure
+    renderer = FigureCanvasAgg(figure).get_renderer()
+    figure.draw(renderer)
+    tight = figure.get_tightbbox(renderer)
+    labels = [text.get_window_extent(renderer) for text in scale_marks(ax).labels("y")]
+    assert labels and all(tight.x0 * figure.dpi <= box.x0 + 1 for box in labels)
+
+
+def test_shared_axes_each_draw_their_marks() -> None:
+    # damping_plot's two panels share |k|; both show its ticks
+    handle = damping_plot(damping_sweep(root_locus_map(LECTURE_A0, +1)))
+    for ax in (handle.damping_axes, handle.frequency_axes):
+        assert len(scale_marks(ax).labels("x")) >= 2
+
+
+def test_marks_are_one_artist_per_axes_and_no_ticks_of_matplotlib() -> None:
+    handle = root_locus_plot(LECTURE_A0)
+    png(handle.figure)
+    for ax in (handle.axes, handle.inset):
+        assert sum(isinstance(child, ScaleMarks) for child in ax.get_children()) == 1
+        assert len(ax.xaxis.get_major_locator()()) == 0
