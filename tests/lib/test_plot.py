@@ -212,3 +212,21 @@ def test_handle_renders_as_png_for_notebooks():
 def test_handle_repr_is_short_and_names_the_signs():
     handle = root_locus_plot(OpenLoop(num=1, den=s * (s + 1) * (s + 2)))
     assert repr(handle) == "<LocusPlot of k > 0, k < 0>"
+
+
+def test_legend_false_draws_none_and_handles_build_the_same_legend() -> None:
+    from rootlocus.plot._common import png
+
+    drawn = root_locus_plot(LECTURE_A1, title="k = a1")
+    assert [h.get_label() for h in drawn.axes.get_legend().legend_handles] == \
+        [h.get_label() for h in drawn.legend_handles]
+    bare = root_locus_plot(LECTURE_A1, title="k = a1", legend=False)
+    assert bare.axes.get_legend() is None
+    # a caller's own legend from the handle's entries, as a lesson adds one of its own
+    star, = drawn.axes.plot([-1.0], [0.5], "*", color="crimson", label="nominal")
+    drawn.axes.legend(handles=[*drawn.axes.get_legend().legend_handles, star], loc="lower left",
+                      fontsize=8, framealpha=0.9)
+    star, = bare.axes.plot([-1.0], [0.5], "*", color="crimson", label="nominal")
+    bare.axes.legend(handles=[*bare.legend_handles, star], loc="lower left", fontsize=8,
+                     framealpha=0.9)
+    assert png(drawn.figure) == png(bare.figure)

@@ -84,6 +84,10 @@ class LocusPlot:
         The axes magnifying the slow modes, if drawn.
     inset_lines : Mapping[int, Line2D]
         The branches drawn again in the inset (the same points as ``lines``).
+    legend_handles : tuple of Artist
+        The entries of the legend, in its order: the legend drawn (with ``legend=True``) shows
+        them, and a legend of one's own can start from them
+        (``ax.legend(handles=[*handle.legend_handles, mine])``) without building ours first.
 
     Examples
     --------
@@ -105,6 +109,7 @@ class LocusPlot:
     labels: tuple[Text, ...]
     inset: Axes | None
     inset_lines: Mapping[int, Line2D]
+    legend_handles: tuple[Artist, ...]
 
     def __repr__(self) -> str:
         signs = ", ".join(STYLES[sign]["label"] for sign in sorted(self.data, reverse=True))
@@ -119,7 +124,7 @@ class LocusPlot:
 def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = None, *,
                     sign: int | None = None, slow_mode_inset: bool = True,
                     grid: bool = False, title: str | None = None,
-                    include: Sequence[complex] = ()) -> LocusPlot:
+                    include: Sequence[complex] = (), legend: bool = True) -> LocusPlot:
     """Draw a root locus with the features Evans' rules predict.
 
     Parameters
@@ -145,6 +150,10 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
         roots of the nominal airplane, drawn afterwards); the view always shows the poles,
         zeros, events, centroids and the origin, and the real-axis segments and asymptotes
         reach its edges.
+    legend
+        Draw the legend (lower left). False draws none, for a caller that draws its own from
+        the handle's ``legend_handles`` or wants none (a grid of small loci): a legend is the
+        costliest single artist of the figure, and one replaced is built for nothing.
 
     Returns
     -------
@@ -169,14 +178,17 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
     >>> wide = root_locus_plot(loop, slow_mode_inset=False, include=[-1.3 + 9j])
     >>> bool(wide.axes.get_ylim()[1] > 9)
     True
+    >>> bare = root_locus_plot(loop, legend=False)
+    >>> bare.axes.get_legend() is None, [h.get_label() for h in bare.legend_handles][:3]
+    (True, ['k > 0', 'k < 0', 'poles'])
     """
     return draw_locus(data_or_openloop, ax, sign=sign, slow_mode_inset=slow_mode_inset,
-                      grid=grid, title=title, include=include)
+                      grid=grid, title=title, include=include, legend=legend)
 
 
 def draw_locus(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = None, *,
                sign: int | None = None, slow_mode_inset: bool = True, grid: bool = False,
-               title: str | None = None, include: Sequence[complex] = (),
+               title: str | None = None, include: Sequence[complex] = (), legend: bool = True,
                legend_extra: Sequence[Artist] = ()) -> LocusPlot:
     """:func:`root_locus_plot`, its legend ending with the already drawn ``legend_extra``
     (for the pictures built on a locus, which would otherwise build the legend twice)."""
@@ -242,14 +254,15 @@ def draw_locus(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = None, *
     few_ticks(ax)
     if inset is not None:
         few_ticks(inset, fontsize=7.0 if inset in ax.child_axes else None)
-    ax.legend(handles=[*_legend_handles(loci, pole_line, zero_line, asymptotes, markers),
-                       *legend_extra], loc="lower left", fontsize=8, framealpha=0.9)
+    handles = (*_legend_handles(loci, pole_line, zero_line, asymptotes, markers), *legend_extra)
+    if legend:
+        ax.legend(handles=list(handles), loc="lower left", fontsize=8, framealpha=0.9)
     return LocusPlot(
         figure=figure, axes=ax, data=MappingProxyType(dict(loci)),
         lines=MappingProxyType(lines), poles=pole_line, zeros=zero_line,
         segments=MappingProxyType(segments), asymptotes=MappingProxyType(asymptotes),
         events=tuple(markers), labels=tuple(labels), inset=inset,
-        inset_lines=MappingProxyType(inset_lines))
+        inset_lines=MappingProxyType(inset_lines), legend_handles=handles)
 
 
 def _loci(data_or_openloop: LocusData | OpenLoop, sign: int | None) -> dict[int, LocusData]:
