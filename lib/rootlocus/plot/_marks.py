@@ -162,8 +162,13 @@ class _Axis:
 
     def place_label(self, renderer) -> None:
         """Put the axis label its ``axes.labelpad`` clear of the tick labels, as matplotlib
-        does."""
-        extents = self.extents(renderer) if self.active else []
+        does. Every single-line label of one font has the same height in matplotlib's layout
+        (each line is as tall as "lp"), so below the x axis one label says how far down they
+        reach; beside the y axis the widest one counts, and every label is measured."""
+        shown = self.shown() if self.active else []
+        if self.name == "x":
+            shown = shown[:1]
+        extents = [text.get_window_extent(renderer) for text in shown]
         if not extents:
             self.axis.labelpad = self.labelpad
             return
