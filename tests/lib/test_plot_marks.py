@@ -19,11 +19,17 @@ from PIL import Image  # noqa: E402
 from rootlocus import OpenLoop, root_locus_map, root_locus_plot  # noqa: E402
 from rootlocus.plot import damping_plot  # noqa: E402
 from rootlocus.plot._common import few_ticks, new_axes, png, scale_marks  # noqa: E402
-from rootlocus.plot._locators import BetweenDecades, DecadeTicks, ViewTicks, decade_label  # noqa: E402
+from rootlocus.plot._locators import (  # noqa: E402
+    BetweenDecades,
+    DecadeTicks,
+    ViewTicks,
+    decade_label,
+)
 from rootlocus.plot._marks import ScaleMarks, linear_labels  # noqa: E402
 from rootlocus.sweep import damping_sweep  # noqa: E402
 
 LECTURE_A0 = OpenLoop.from_coeffs(num=[1.0], den=[1.0, 2.57, 9.68, 0.202, 0.0])
+LABELPAD = matplotlib.rcParams["axes.labelpad"]
 
 
 def pixels(figure: Figure) -> np.ndarray:
@@ -55,7 +61,8 @@ def matplotlib_twin(limits: tuple[tuple[float, float], tuple[float, float]], sca
     return ax.figure
 
 
-def ours(limits, scale: str = "linear", grid: bool = False, fontsize: float | None = None) -> Figure:
+def ours(limits, scale: str = "linear", grid: bool = False,
+         fontsize: float | None = None) -> Figure:
     ax = new_axes(None, (6.0, 4.0))
     ax.set_xscale(scale)
     ax.set_yscale(scale)
@@ -83,7 +90,8 @@ def test_marks_follow_limits_set_after_the_figure_is_built() -> None:
     marks = scale_marks(handle.axes)
     handle.axes.set(xlim=(-0.05, 0.03), ylim=(-0.2, 0.2))
     np.testing.assert_allclose(marks.ticks("x"), [-0.04, -0.02, 0.0, 0.02], atol=1e-15)
-    assert [text.get_text() for text in marks.labels("y")] == ["−0.2", "−0.1", "0.0", "0.1", "0.2"]
+    assert [text.get_text() for text in marks.labels("y")] == \
+        ["−0.2", "−0.1", "0.0", "0.1", "0.2"]
     png(handle.figure)   # drawn at the new view, the texts are the same ones, moved
     assert [text.get_text() for text in marks.labels("x")] == ["−0.04", "−0.02", "0.00", "0.02"]
 
@@ -142,3 +150,15 @@ def test_marks_are_one_artist_per_axes_and_no_ticks_of_matplotlib() -> None:
     for ax in (handle.axes, handle.inset):
         assert sum(isinstance(child, ScaleMarks) for child in ax.get_children()) == 1
         assert len(ax.xaxis.get_major_locator()()) == 0
+
+
+def test_a_second_locus_on_the_same_axes_keeps_one_set_of_marks() -> None:
+    once = root_locus_plot(LECTURE_A0, slow_mode_inset=False)
+    twice = root_locus_plot(LECTURE_A0, slow_mode_inset=False)
+    png(twice.figure)
+    root_locus_plot(LECTURE_A0, ax=twice.axes, slow_mode_inset=False)
+    assert sum(isinstance(child, ScaleMarks) for child in twice.axes.get_children()) == 1
+    assert twice.axes.xaxis.labelpad == once.axes.xaxis.labelpad == LABELPAD
+    png(once.figure)
+    png(twice.figure)
+    assert twice.axes.yaxis.labelpad == once.axes.yaxis.labelpad

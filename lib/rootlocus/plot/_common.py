@@ -79,6 +79,9 @@ def few_ticks(*axes: Axes, grid: bool | None = None, fontsize: float | None = No
     [-6.0, -4.0, -2.0, 0.0, 2.0]
     """
     for ax in axes:
+        drawn = scale_marks(ax)
+        if drawn is not None:   # a second picture on the same axes: one set of marks
+            drawn.remove()
         ScaleMarks(ax, grid=grid, fontsize=fontsize)
 
 

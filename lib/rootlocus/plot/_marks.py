@@ -230,6 +230,12 @@ class ScaleMarks(Artist):
             grids = dict.fromkeys(("x", "y"), {**style, "alpha": GRID_ALPHA} if grid else None)
         self._axes = {name: _Axis(self, name, grids[name]) for name in ("x", "y")}
 
+    def remove(self) -> None:
+        """Take the marks off the axes, their axis labels back where they were."""
+        for axis in self._axes.values():
+            axis.axis.labelpad = axis.labelpad
+        super().remove()
+
     def labels(self, which: str) -> list[Text]:
         """The tick labels of axis ``which`` ("x" or "y") for the current view."""
         axis = self._axes[which]
