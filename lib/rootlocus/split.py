@@ -162,6 +162,51 @@ def _candidates(parameter: sympy.Expr, solve_for: sympy.Symbol | None) -> list[s
 
 def _affine_split(expr: sympy.Expr, k: sympy.Symbol, shown: sympy.Expr) -> tuple[sympy.Poly, sympy.Poly]:
     """d(s), n(s) of ``expr`` affine in the symbol ``k``; ``shown`` names the parameter in messages."""
+    terms = _affine_terms_by_polynomial(expr, k)
+    if terms is None:
+        terms = _affine_terms_by_cancel(expr, k, shown)
+    d_terms, n_terms = terms
+    n = sympy.Poly(sympy.Add(*n_terms), s)
+    if n.is_zero:
+        raise ParameterNotFoundError(
+            f"{shown} cancels out of the polynomial (its n(s) is 0); it does not move any root")
+    return sympy.Poly(sympy.Add(*d_terms), s), n
+
+
+def _affine_terms_by_polynomial(expr: sympy.Expr,
+                                k: sympy.Symbol) -> tuple[list[sympy.Expr], list[sympy.Expr]] | None:
+    """The terms of d(s) and n(s) read off ``expr`` as one polynomial in ``s`` and ``k``.
+
+    Over integer or rational coefficients, or polynomials or rational functions of other symbols
+    with such coefficients, sympy's polynomial form is canonical: ``expr`` is affine in ``k``
+    exactly when its degree in ``k`` is at most 1. ``None`` when that form does not apply (``k``
+    in a denominator or inside a function, floats, sympy's catch-all domain) or the degree is
+    higher; the caller then decides coefficient by coefficient, and words the error.
+    """
+    try:
+        both = sympy.Poly(expr, s, k)
+    except sympy.PolynomialError:
+        return None
+    domain = both.domain
+    ground = domain.dom if (domain.is_PolynomialRing or domain.is_FractionField) else domain
+    if not (ground.is_ZZ or ground.is_QQ):
+        return None
+    if (domain.is_PolynomialRing or domain.is_FractionField) and any(
+            {s, k} & symbol.free_symbols for symbol in domain.symbols):
+        return None
+    if both.degree(k) > 1:
+        return None
+    d_terms: list[sympy.Expr] = []
+    n_terms: list[sympy.Expr] = []
+    for (power, k_power), coefficient in both.terms():
+        term = sympy.expand(domain.to_sympy(coefficient)) * s**power
+        (n_terms if k_power else d_terms).append(term)
+    return d_terms, n_terms
+
+
+def _affine_terms_by_cancel(expr: sympy.Expr, k: sympy.Symbol,
+                            shown: sympy.Expr) -> tuple[list[sympy.Expr], list[sympy.Expr]]:
+    """The terms of d(s) and n(s), each coefficient of ``expr`` cancelled and differentiated in ``k``."""
     poly = sympy.Poly(expr, s)
     degree = poly.degree()
     d_terms: list[sympy.Expr] = []
@@ -176,11 +221,7 @@ def _affine_split(expr: sympy.Expr, k: sympy.Symbol, shown: sympy.Expr) -> tuple
             d_i = sympy.simplify(d_i)
         d_terms.append(sympy.expand(d_i) * s**power)
         n_terms.append(sympy.expand(n_i) * s**power)
-    n = sympy.Poly(sympy.Add(*n_terms), s)
-    if n.is_zero:
-        raise ParameterNotFoundError(
-            f"{shown} cancels out of the polynomial (its n(s) is 0); it does not move any root")
-    return sympy.Poly(sympy.Add(*d_terms), s), n
+    return d_terms, n_terms
 
 
 def _is_zero(expr: sympy.Expr) -> bool:

@@ -225,3 +225,67 @@ def test_split_recovers_any_affine_construction(d0: sympy.Expr, n0: sympy.Expr) 
     k = L_alpha / V_N
     d, n = split(s**5 + d0 + k * n0 + V_N * s, k)
     assert same(d, s**5 + d0 + V_N * s) and same(n, n0)
+
+
+def _both_ways(expr: sympy.Expr, k: sympy.Symbol) -> tuple[tuple[sympy.Poly, sympy.Poly],
+                                                            tuple[sympy.Poly, sympy.Poly]]:
+    """(d, n) read off the polynomial in s and k, and (d, n) by cancelling each coefficient."""
+    from rootlocus.split import _affine_terms_by_cancel, _affine_terms_by_polynomial
+
+    read = _affine_terms_by_polynomial(expr, k)
+    assert read is not None
+    cancelled = _affine_terms_by_cancel(expr, k, k)
+    as_polys = [tuple(sympy.Poly(sympy.Add(*terms), s) for terms in pair) for pair in (read, cancelled)]
+    return as_polys[0], as_polys[1]
+
+
+LECTURE_POLYNOMIALS = {"Delta_Lon": DELTA_LON, "short period": short_period_polynomial(),
+                       "phugoid": phugoid_polynomial()}
+
+
+@pytest.mark.parametrize("name", LECTURE_POLYNOMIALS)
+def test_the_polynomial_reading_gives_the_cancelled_split_on_every_lecture_symbol(name: str) -> None:
+    poly = LECTURE_POLYNOMIALS[name]
+    for k in sorted(poly.free_symbols - {s, V_N}, key=str):     # V_N: in a denominator, below
+        fast, slow = _both_ways(poly.as_expr(), k)
+        assert fast == slow
+        assert all(p.domain == q.domain for p, q in zip(fast, slow))
+
+
+def test_the_polynomial_reading_gives_the_cancelled_split_of_a_ratio() -> None:
+    """L_alpha = k V_N in Delta_Lon, the substitution split() makes for k = L_alpha/V_N."""
+    k = sympy.Dummy("k")
+    expr = sympy.expand(DELTA_LON.as_expr().subs(L_alpha, k * V_N))
+    fast, slow = _both_ways(expr, k)
+    assert fast == slow
+    assert split(DELTA_LON, L_alpha / V_N) == fast
+
+
+@pytest.mark.parametrize("expr", [
+    s**2 + sympy.Float(0.5) * M_q * s + 1,      # floats: no canonical form to trust
+    s**2 + s / M_q + 1,                          # k in a denominator
+    s**2 + sympy.exp(M_q) * s + M_q,             # k inside a function
+    s**2 + M_q**2 * s + 1,                       # degree 2 in k
+    s**2 + sympy.sqrt(M_q) * s + 1,
+], ids=["float", "denominator", "function", "quadratic", "root"])
+def test_the_polynomial_reading_declines_what_it_cannot_decide(expr: sympy.Expr) -> None:
+    from rootlocus.split import _affine_terms_by_polynomial
+
+    assert _affine_terms_by_polynomial(expr, M_q) is None
+
+
+def test_the_polynomial_reading_declines_the_airspeed_of_delta_lon() -> None:
+    from rootlocus.split import _affine_terms_by_polynomial
+
+    assert _affine_terms_by_polynomial(DELTA_LON.as_expr(), V_N) is None
+
+
+def test_a_float_coefficient_still_splits_by_cancelling() -> None:
+    d, n = split(s**2 + sympy.Float(0.5) * M_q * s + M_alpha, M_q)
+    assert same(d, s**2 + M_alpha) and same(n, sympy.Float(0.5) * s)
+
+
+def test_a_cancelling_denominator_is_still_affine() -> None:
+    """(M_q^2 - 1)/(M_q - 1) = M_q + 1: not a polynomial as written, affine once cancelled."""
+    d, n = split(s**2 + (M_q**2 - 1) / (M_q - 1) * s + 1, M_q)
+    assert same(d, s**2 + s + 1) and same(n, s)
