@@ -461,24 +461,30 @@ def phugoid_airspeed_substitution(lift_to_drag: sympy.Expr) -> dict[sympy.Symbol
 def phugoid_approximate_parameters(lift_to_drag: sympy.Expr) -> tuple[sympy.Expr, sympy.Expr]:
     """(omega_n, zeta) of the phugoid approximation after :func:`phugoid_airspeed_substitution`.
 
-    The result is simplified taking g, V_N and the lift-to-drag ratio as positive.
+    g, V_N and the symbols of the lift-to-drag ratio are taken as positive, so the square root
+    of (g / V_N)^2 that the substitution leaves is g / V_N; nothing else is rewritten (a
+    lift-to-drag expression stays as it is given).
 
     Examples
     --------
     >>> phugoid_approximate_parameters(sympy.Symbol("E"))
     (sqrt(2)*g/V_N, sqrt(2)/(2*E))
+    >>> phugoid_approximate_parameters(10)
+    (sqrt(2)*g/V_N, sqrt(2)/20)
     """
     omega_n, zeta = second_order_parameters(phugoid_polynomial())
     substitution = phugoid_airspeed_substitution(lift_to_drag)
-    return (_simplify_positive(omega_n.subs(substitution)),
-            _simplify_positive(zeta.subs(substitution)))
+    return (_as_positive(omega_n.subs(substitution)), _as_positive(zeta.subs(substitution)))
 
 
-def _simplify_positive(expr: sympy.Expr) -> sympy.Expr:
-    """Simplify ``expr`` as if all its symbols were positive, returning it in the original symbols."""
+def _as_positive(expr: sympy.Expr) -> sympy.Expr:
+    """``expr`` evaluated as if all its symbols were positive, returned in the original symbols.
+
+    sympy's automatic evaluation does the work: sqrt(x**2) is x for a positive x.
+    """
     positive = {x: sympy.Dummy(x.name, positive=True) for x in expr.free_symbols}
     back = {dummy: x for x, dummy in positive.items()}
-    return sympy.simplify(expr.subs(positive)).subs(back)
+    return expr.subs(positive).subs(back)
 
 
 def _positive(value: Any, name: str) -> float:

@@ -216,6 +216,34 @@ def test_phugoid_estimates_follow_from_the_phugoid_polynomial() -> None:
     assert row.damping_ratio == pytest.approx(float(zeta.subs(values)), rel=1e-14)
 
 
+def _simplified_positive(expr: sympy.Expr) -> sympy.Expr:
+    # sympy's simplify with every symbol taken as positive: the form the estimates must have
+    positive = {x: sympy.Dummy(x.name, positive=True) for x in expr.free_symbols}
+    return sympy.simplify(expr.subs(positive)).subs({d: x for x, d in positive.items()})
+
+
+@pytest.mark.parametrize("lift_to_drag", [
+    sympy.Symbol("E"), sympy.Symbol("E", positive=True), sympy.Symbol("LD"), 10, sympy.Rational(21, 2),
+    sympy.Float(10.0), 2 * sympy.Symbol("x"), sympy.Symbol("x") ** 2, sympy.sqrt(sympy.Symbol("x") ** 2),
+    sympy.Symbol("a") / sympy.Symbol("b")], ids=str)
+def test_phugoid_estimates_are_in_simplest_form_without_simplify(lift_to_drag) -> None:
+    """The same expressions, node for node, as simplify gives the substituted second-order parameters."""
+    substitution = {D_V: 2 * g / (V_N * lift_to_drag), L_V: 2 * g / V_N}
+    omega_n, zeta = second_order_parameters(phugoid_polynomial())
+    ours = phugoid_approximate_parameters(lift_to_drag)
+    simplified = (_simplified_positive(omega_n.subs(substitution)), _simplified_positive(zeta.subs(substitution)))
+    assert [sympy.srepr(e) for e in ours] == [sympy.srepr(e) for e in simplified]
+    assert ours[0] == sympy.sqrt(2) * g / V_N
+
+
+def test_phugoid_estimates_keep_a_lift_to_drag_expression_as_given() -> None:
+    x = sympy.Symbol("x")
+    ratio = (x**2 - 1) / (x - 1)
+    _, zeta = phugoid_approximate_parameters(ratio)
+    assert zeta == sympy.sqrt(2) / (2 * ratio)
+    assert sympy.simplify(zeta - sympy.sqrt(2) / (2 * (x + 1))) == 0
+
+
 def test_phugoid_table_rejects_bad_flight_conditions() -> None:
     with pytest.raises(FlightConditionError, match="3 airspeeds but 2"):
         phugoid_table(airspeeds=(50, 100, 200), lift_to_drag=(5, 10))
