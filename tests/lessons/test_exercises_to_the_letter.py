@@ -70,7 +70,7 @@ def _figure(roots: np.ndarray, *, style: str, extra=None):
 @pytest.fixture(scope="module")
 def lesson4_system():
     _, nb = _lesson("04")
-    ns = _run_cells(nb, ["l04-02", "flight-condition", "l04-04", "l04-44"])
+    ns = _run_cells(nb, ["l04-02", "flight-condition", "l04-04", "l04-31", "l04-36", "l04-44"])
     loop = ns["rl"].OpenLoop.from_coeffs(num=ns["num_mq"], den=ns["den_mq"])
     meeting = [abs(float(p.gain)) for p in ns["rl"].evans_rules(loop).breakaway_points
                if float(p.gain) < 0]

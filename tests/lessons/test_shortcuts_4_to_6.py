@@ -2,10 +2,10 @@
 
 Lessons 4, 5 and 6 substitute the airplane's numbers before building a characteristic polynomial or
 a transfer function (instead of deriving it symbolically and substituting after), find the roots of
-quadratic and linear equations with ``sympy.roots`` (instead of ``sympy.solve``), and trace
-floating-point copies of exact loops. Each pair is checked here on the nominal airplane and on two
-students' variants: the same exact polynomials, the same roots (exactly, or to the last bits for
-floating-point coefficients), the same breakaway gains.
+quadratic and linear equations with ``sympy.roots`` (lesson 4's linear one as -c0/c1) instead of
+``sympy.solve``, and trace floating-point copies of exact loops. Each pair is checked here on the
+nominal airplane and on two students' variants: the same exact polynomials, the same roots (exactly,
+or to the last bits for floating-point coefficients), the same breakaway gains.
 """
 
 from __future__ import annotations
@@ -58,7 +58,8 @@ def test_lesson_4_exact_roots_are_the_solvers(condition):
     speed, E = sp.Symbol("speed", positive=True), sp.Symbol("E", positive=True)
     omega_est, _ = rl.aircraft.phugoid_approximate_parameters(E)
     period = 2 * sp.pi / omega_est.subs({V_N: speed, g: sp.Rational(981, 100)})
-    assert sp.roots(sp.Poly(period - 60, speed), multiple=True) == sp.solve(sp.Eq(period, 60), speed)
+    c1, c0 = sp.Poly(period - 60, speed).all_coeffs()
+    assert [-c0 / c1] == sp.solve(sp.Eq(period, 60), speed)
     omega_sp, _ = rl.second_order_parameters(short)
     squared = omega_sp.subs({M_q: condition[M_q], L_alpha: condition[L_alpha], V_N: condition[V_N]}) ** 2
     assert sp.roots(sp.Poly(squared - 16, M_alpha), multiple=True) == sp.solve(sp.Eq(squared, 16), M_alpha)
