@@ -10,6 +10,9 @@ or to the last bits for floating-point coefficients), the same breakaway gains.
 
 from __future__ import annotations
 
+from pathlib import Path
+
+import nbformat
 import numpy as np
 import pytest
 import sympy as sp
@@ -80,6 +83,21 @@ def test_lessons_5_and_6_damping_quadratics_have_the_solvers_roots(condition):
     (ours,) = sp.roots(sp.Poly(c1**2 - 4 * zeta**2 * c0.subs(M_alpha, ma), ma), multiple=True)
     (theirs,) = sp.solve(sp.Eq(c1**2, 4 * zeta**2 * c0.subs(M_alpha, ma)), ma)
     assert sp.simplify(ours - theirs) == 0
+
+
+def test_lesson_4_section_2_curves_are_the_library_estimates_bit_for_bit():
+    (path,) = (Path(__file__).resolve().parents[2] / "lessons").glob("04_*.ipynb")
+    (source,) = [cell.source for cell in nbformat.read(path, as_version=4).cells if cell.get("id") == "l04-18"]
+    arrays = source[:source.index("fig, ")]            # the sweeps and their three curves, before the figure
+    g_value = float(rl.example_flight_condition()[g])
+    namespace = {"np": np, "g_value": g_value}
+    exec(compile(arrays, "<l04-18>", "exec"), namespace)  # noqa: S102 - the kit's own lesson
+    assert len(namespace["speeds"]) == len(namespace["ratios"]) == 200
+    for speed, omega_n, period in zip(namespace["speeds"], namespace["omega_curve"], namespace["period_curve"]):
+        row = rl.phugoid_airspeed_approximation(speed, 10.0, g=g_value)
+        assert (omega_n, period) == (row.natural_frequency, row.period)
+    for ratio, zeta in zip(namespace["ratios"], namespace["zeta_curve"]):
+        assert zeta == rl.phugoid_airspeed_approximation(100.0, ratio, g=g_value).damping_ratio
 
 
 def test_lesson_4_breakaway_gains_of_the_float_loops_are_the_exact_ones(condition):
