@@ -2,14 +2,17 @@
 
 Lessons 4, 5 and 6 substitute the airplane's numbers before building a characteristic polynomial or
 a transfer function (instead of deriving it symbolically and substituting after), find the roots of
-quadratic and linear equations with ``sympy.roots`` (instead of ``sympy.solve``), and trace
-floating-point copies of exact loops. Each pair is checked here on the nominal airplane and on two
-students' variants: the same exact polynomials, the same roots (exactly, or to the last bits for
-floating-point coefficients), the same breakaway gains.
+quadratic and linear equations with ``sympy.roots`` (lesson 4's linear one as -c0/c1) instead of
+``sympy.solve``, and trace floating-point copies of exact loops. Each pair is checked here on the
+nominal airplane and on two students' variants: the same exact polynomials, the same roots (exactly,
+or to the last bits for floating-point coefficients), the same breakaway gains.
 """
 
 from __future__ import annotations
 
+from pathlib import Path
+
+import nbformat
 import numpy as np
 import pytest
 import sympy as sp
@@ -58,7 +61,8 @@ def test_lesson_4_exact_roots_are_the_solvers(condition):
     speed, E = sp.Symbol("speed", positive=True), sp.Symbol("E", positive=True)
     omega_est, _ = rl.aircraft.phugoid_approximate_parameters(E)
     period = 2 * sp.pi / omega_est.subs({V_N: speed, g: sp.Rational(981, 100)})
-    assert sp.roots(sp.Poly(period - 60, speed), multiple=True) == sp.solve(sp.Eq(period, 60), speed)
+    c1, c0 = sp.Poly(period - 60, speed).all_coeffs()
+    assert [-c0 / c1] == sp.solve(sp.Eq(period, 60), speed)
     omega_sp, _ = rl.second_order_parameters(short)
     squared = omega_sp.subs({M_q: condition[M_q], L_alpha: condition[L_alpha], V_N: condition[V_N]}) ** 2
     assert sp.roots(sp.Poly(squared - 16, M_alpha), multiple=True) == sp.solve(sp.Eq(squared, 16), M_alpha)
@@ -79,6 +83,21 @@ def test_lessons_5_and_6_damping_quadratics_have_the_solvers_roots(condition):
     (ours,) = sp.roots(sp.Poly(c1**2 - 4 * zeta**2 * c0.subs(M_alpha, ma), ma), multiple=True)
     (theirs,) = sp.solve(sp.Eq(c1**2, 4 * zeta**2 * c0.subs(M_alpha, ma)), ma)
     assert sp.simplify(ours - theirs) == 0
+
+
+def test_lesson_4_section_2_curves_are_the_library_estimates_bit_for_bit():
+    (path,) = (Path(__file__).resolve().parents[2] / "lessons").glob("04_*.ipynb")
+    (source,) = [cell.source for cell in nbformat.read(path, as_version=4).cells if cell.get("id") == "l04-18"]
+    arrays = source[:source.index("fig, ")]            # the sweeps and their three curves, before the figure
+    g_value = float(rl.example_flight_condition()[g])
+    namespace = {"np": np, "g_value": g_value}
+    exec(compile(arrays, "<l04-18>", "exec"), namespace)  # noqa: S102 - the kit's own lesson
+    assert len(namespace["speeds"]) == len(namespace["ratios"]) == 200
+    for speed, omega_n, period in zip(namespace["speeds"], namespace["omega_curve"], namespace["period_curve"]):
+        row = rl.phugoid_airspeed_approximation(speed, 10.0, g=g_value)
+        assert (omega_n, period) == (row.natural_frequency, row.period)
+    for ratio, zeta in zip(namespace["ratios"], namespace["zeta_curve"]):
+        assert zeta == rl.phugoid_airspeed_approximation(100.0, ratio, g=g_value).damping_ratio
 
 
 def test_lesson_4_breakaway_gains_of_the_float_loops_are_the_exact_ones(condition):
