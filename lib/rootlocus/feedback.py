@@ -66,7 +66,11 @@ def closed_loop_transfer_function(K: Any, loop: OpenLoop) -> tuple[sympy.Poly, s
 def siso_transfer_function(F: Any, b: Any, c: Any) -> OpenLoop:
     """y(s)/u(s) = c (sI - F)^-1 b of dx/dt = F x + b u, y = c x, exactly, as an OpenLoop.
 
-    Computed as c adj(sI - F) b / det(sI - F), so no common factor is cancelled.
+    The numerator c adj(sI - F) b comes from the matrix determinant lemma,
+    det(A + b c) = det(A) + c adj(A) b, with A = sI - F: it is det(sI - (F - b c)) - det(sI - F),
+    the characteristic polynomial of the loop closed by u = -y less the open loop's, so two
+    characteristic polynomials replace the n^2 cofactors of the adjugate. No common factor of
+    numerator and denominator is cancelled.
 
     Parameters
     ----------
@@ -91,8 +95,9 @@ def siso_transfer_function(F: Any, b: Any, c: Any) -> OpenLoop:
     size = matrix.shape[0]
     column = _vector(b, size, "b")
     row = _vector(c, size, "c").T
-    numerator = sympy.expand((row * (s * sympy.eye(size) - matrix).adjugate() * column)[0, 0])
-    return OpenLoop(num=numerator, den=characteristic_polynomial(matrix))
+    open_loop = characteristic_polynomial(matrix)
+    numerator = characteristic_polynomial(matrix - column * row) - open_loop
+    return OpenLoop(num=numerator.as_expr(), den=open_loop)
 
 
 def pitch_rate_loop() -> OpenLoop:

@@ -9,7 +9,7 @@ import sympy
 
 from rootlocus import OpenLoop, s
 from rootlocus.aircraft import short_period_matrix, short_period_polynomial
-from rootlocus.errors import MatrixShapeError
+from rootlocus.errors import MatrixShapeError, ZeroDenominatorError
 from rootlocus.feedback import (
     closed_loop_transfer_function,
     pitch_rate_loop,
@@ -97,3 +97,38 @@ def test_siso_transfer_function_checks_shapes() -> None:
         siso_transfer_function([[0, 1]], [0, 1], [1, 0])
     loop = siso_transfer_function([[0, 1], [-2, -3]], [[0], [1]], [[0, 1]])
     assert loop.num.as_expr() == s and loop.den.as_expr() == s**2 + 3 * s + 2
+
+
+def _by_adjugate(F: sympy.Matrix, b: sympy.Matrix, c: sympy.Matrix) -> sympy.Expr:
+    """c adj(sI - F) b, the numerator's definition, cofactor by cofactor."""
+    return sympy.expand((c * (s * sympy.eye(F.shape[0]) - F).adjugate() * b)[0, 0])
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_siso_numerator_is_c_adj_b_on_random_integer_systems(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    size = 1 + seed % 5
+    F = sympy.Matrix(rng.integers(-4, 5, (size, size)).tolist())
+    b = sympy.Matrix(rng.integers(-3, 4, (size, 1)).tolist())
+    c = sympy.Matrix(rng.integers(-3, 4, (1, size)).tolist())
+    if b[0] == 0:
+        b[0] = 1                                    # a nonzero input column
+    c[0] = c[0] or 1
+    numerator = _by_adjugate(F, b, c)
+    if numerator == 0:
+        with pytest.raises(ZeroDenominatorError, match="num is identically zero"):
+            siso_transfer_function(F, b, c)
+        return
+    loop = siso_transfer_function(F, b, c)
+    assert loop.num == sympy.Poly(numerator, s)
+    assert loop.den == sympy.Poly((s * sympy.eye(size) - F).det(), s)
+
+
+def test_siso_numerator_is_c_adj_b_on_the_symbolic_longitudinal_model() -> None:
+    from rootlocus.aircraft import longitudinal_matrix
+
+    F = longitudinal_matrix()
+    b = sympy.Matrix([0, L_dE / V_N, M_dE, -L_dE / V_N])
+    c = sympy.Matrix([[0, 0, 1, 0]])
+    loop = siso_transfer_function(F, b, c)
+    assert sympy.expand(loop.num.as_expr() - _by_adjugate(F, b, c)) == 0
