@@ -161,6 +161,7 @@ class GainSlider:
         self.slider = None
         self._image = None
         self._table = None
+        self._png: bytes | None = None
         if widgets is not None:
             self._build_widget(widgets)
 
@@ -172,7 +173,7 @@ class GainSlider:
             description="|k|" if self.sign > 0 else "|k|, k < 0", continuous_update=False,
             readout_format=".4g", layout=widgets.Layout(width="70%"),
             style={"description_width": "initial"})
-        self._image = widgets.Image(value=self._drawing.png(), format="png",
+        self._image = widgets.Image(value=self._picture(), format="png",
                                     layout=widgets.Layout(width="76%", height="auto"))
         self._table = widgets.HTML(value=_table_html(self.state),
                                    layout=widgets.Layout(width="23%", margin="0 0 0 1%"))
@@ -198,8 +199,9 @@ class GainSlider:
                                     f"{self.gains[0]:g} .. {self.gains[1]:g}")
         self.state = slider_state(self.openloop, gain, self.times)
         self._drawing.show(self.state)
+        self._png = None
         if self._image is not None:
-            self._image.value = self._drawing.png()
+            self._image.value = self._picture()
             self._table.value = _table_html(self.state)
         return self.state
 
@@ -208,9 +210,16 @@ class GainSlider:
         if self.widget is not None:
             bundle.update(self.widget._repr_mimebundle_(include=include, exclude=exclude) or {})
         if _png_wanted():
-            bundle["image/png"] = self._drawing.png()
+            bundle["image/png"] = self._picture()
         bundle["text/plain"] = repr(self)
         return bundle
+
+    def _picture(self) -> bytes:
+        """The figure at the current gain as PNG, rendered once per gain (the widget's image and
+        the display's static copy are the same picture)."""
+        if self._png is None:
+            self._png = self._drawing.png()
+        return self._png
 
     def __repr__(self) -> str:
         return (f"<GainSlider k = {self.state.gain:.4g} in {self.gains[0]:g} .. {self.gains[1]:g}, "

@@ -68,6 +68,22 @@ def test_widget_slider_callback_updates_state_picture_and_table() -> None:
     assert "application/vnd.jupyter.widget-view+json" in bundle and "image/png" in bundle
 
 
+def test_widget_and_display_share_one_rendering_per_gain(monkeypatch) -> None:
+    pytest.importorskip("ipywidgets")
+    slider = gain_slider(PITCH, gains=(-0.01, -10.0), value=-0.1, times=TIMES, static=False)
+    drawing = slider._drawing
+    renders = []
+    render = type(drawing).png
+    monkeypatch.setattr(drawing, "png", lambda: renders.append(1) or render(drawing))
+    first = slider._repr_mimebundle_()["image/png"]
+    assert first == slider._image.value and renders == []      # drawn once, when the widget was built
+    slider.set_gain(-2.0)
+    assert len(renders) == 1
+    second = slider._repr_mimebundle_()["image/png"]
+    assert second == slider._image.value != first and len(renders) == 1
+    assert second == render(drawing)                            # the picture of the figure as it is now
+
+
 def test_default_range_spans_the_event_gains() -> None:
     slider = gain_slider(PITCH, sign=-1, static=True, times=TIMES)
     events = [abs(g) for g in rl.evans_rules(PITCH).event_gains(-1)]
