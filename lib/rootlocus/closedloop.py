@@ -62,6 +62,19 @@ class ClosedLoopResponses:
     outputs: np.ndarray
     roots: np.ndarray
 
+    def __repr__(self) -> str:
+        """A one-line summary; the arrays are the attributes.
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, s
+        >>> closed_loop_responses(OpenLoop(num=1, den=s + 1), [1, 2], [0, 0.5, 1])
+        <ClosedLoopResponses (initial) at k = 1, 2; 3 times from 0 to 1>
+        """
+        gains = ", ".join(f"{gain:g}" for gain in self.gains)
+        return (f"<ClosedLoopResponses ({self.kind}) at k = {gains}; {len(self.times)} times "
+                f"from {self.times[0]:g} to {self.times[-1]:g}>")
+
 
 def closed_loop_responses(openloop: OpenLoop, gains: Sequence[float] | np.ndarray,
                           times: Sequence[float] | np.ndarray, *,

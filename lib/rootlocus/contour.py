@@ -54,6 +54,21 @@ class RootContour:
     sign: int
     loci: tuple[LocusData, ...]
 
+    def __repr__(self) -> str:
+        """A one-line summary; the loci are the attributes.
+
+        Examples
+        --------
+        >>> import sympy
+        >>> from rootlocus import s
+        >>> a, b = sympy.symbols("a b")
+        >>> root_contour(s**2 + b*s + a, a, b, [1, 2])
+        <RootContour of 2 loci in a >= 0, b = 1, 2>
+        """
+        values = ", ".join(f"{value:g}" for value in self.values)
+        return (f"<RootContour of {len(self.loci)} loci in {self.parameter} "
+                f"{'>=' if self.sign > 0 else '<='} 0, {self.family} = {values}>")
+
 
 def root_contour(polynomial: sympy.Poly | sympy.Expr, parameter: sympy.Expr,
                  family: sympy.Symbol, values: Sequence[float], *,

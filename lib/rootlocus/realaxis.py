@@ -111,6 +111,19 @@ class RealAxisGain:
     real_zeros: tuple[float, ...]
     breakaways: tuple[RealAxisBreakaway, ...]
 
+    def __repr__(self) -> str:
+        """A one-line summary; the samples are the attributes.
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, s
+        >>> curve = real_axis_gain(OpenLoop(num=1, den=s * (s + 2)))
+        >>> repr(curve).startswith("<RealAxisGain: k(sigma) at "), curve.breakaways
+        (True, (RealAxisBreakaway(sigma=-1.0, gain=1.0),))
+        """
+        return (f"<RealAxisGain: k(sigma) at {len(self.sigma)} points, "
+                f"{len(self.breakaways)} breakaway points>")
+
 
 def real_axis_rule(openloop: OpenLoop) -> RealAxisRule:
     """The intervals between the real poles and zeros, their counts and their locus.

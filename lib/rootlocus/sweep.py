@@ -48,6 +48,19 @@ class DampingSweep:
     frequency: np.ndarray
     oscillatory: np.ndarray
 
+    def __repr__(self) -> str:
+        """A one-line summary; the arrays are the attributes.
+
+        Examples
+        --------
+        >>> from rootlocus import OpenLoop, root_locus_map, s
+        >>> damping_sweep(root_locus_map(OpenLoop(num=1, den=s**2 + 2*s + 4), gains=[0, 1, 2]))
+        <DampingSweep of k > 0: 3 gains, 2 branches>
+        """
+        gains, branches = self.damping.shape
+        side = ">" if self.data.sign > 0 else "<"
+        return f"<DampingSweep of k {side} 0: {gains} gains, {branches} branches>"
+
 
 def damping_sweep(data: LocusData) -> DampingSweep:
     """zeta and omega_n of every root of a computed locus.
