@@ -26,7 +26,7 @@ import sympy
 
 from .errors import InvalidParameterError
 from .locus import LocusData, root_locus_map
-from .openloop import OpenLoop, as_polynomial
+from .openloop import OpenLoop, as_coefficient, as_polynomial
 from .split import split
 
 
@@ -124,10 +124,12 @@ def root_contour(polynomial: sympy.Poly | sympy.Expr, parameter: sympy.Expr,
     array = np.asarray(values, dtype=float).ravel()
     if array.size == 0 or not np.all(np.isfinite(array)):
         raise InvalidParameterError("values must hold at least one finite number for the family")
-    den, num = split(expr, parameter)
-    others = {key: value for key, value in (fixed or {}).items()
+    others = {key: as_coefficient(value, f"the value for {key}")
+              for key, value in (fixed or {}).items()
               if key != family and key not in parameter.free_symbols}
-    loop = OpenLoop(num=num, den=den).subs(others)
+    # numbers in before the split, which then separates a polynomial in fewer symbols
+    den, num = split(expr.subs(others), parameter)
+    loop = OpenLoop(num=num, den=den)
     loci = tuple(root_locus_map(loop.subs({family: float(value)}), sign) for value in array)
     return RootContour(parameter=parameter, family=family,
                        values=tuple(float(v) for v in array), sign=sign, loci=loci)
