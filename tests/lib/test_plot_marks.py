@@ -162,3 +162,21 @@ def test_a_second_locus_on_the_same_axes_keeps_one_set_of_marks() -> None:
     png(once.figure)
     png(twice.figure)
     assert twice.axes.yaxis.labelpad == once.axes.yaxis.labelpad
+
+
+def test_tick_styling_applies_once_an_axis_has_ticks_of_its_own() -> None:
+    # as root_locus_plot's notes say: Axes.grid and Axes.tick_params do not reach the marks,
+    # and an axis given its own ticks is styled by matplotlib again
+    with plt.rc_context({"axes.grid": True}):
+        handle = root_locus_plot(LECTURE_A0, slow_mode_inset=False)
+    before = pixels(handle.figure)
+    handle.axes.grid(False)
+    handle.axes.tick_params(labelsize=14)
+    np.testing.assert_array_equal(pixels(handle.figure), before)
+    handle.axes.set_xticks([-2.0, -1.0, 0.0])
+    handle.axes.set_yticks([-2.0, 0.0, 2.0])
+    plain = pixels(handle.figure)
+    handle.axes.grid(True)
+    gridded = pixels(handle.figure)
+    handle.axes.tick_params(labelsize=6)
+    assert (plain != gridded).any() and (gridded != pixels(handle.figure)).any()

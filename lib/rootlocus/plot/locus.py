@@ -166,6 +166,14 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
     InvalidRootError
         If a point of ``include`` is not a finite number.
 
+    Notes
+    -----
+    The ticks, tick labels and background grid of the figure's axes are drawn by one artist
+    per axes (much cheaper than matplotlib's tick objects), so matplotlib's ``Axes.grid`` and
+    ``Axes.tick_params`` do not change them. Give an axis ticks of its own
+    (``handle.axes.set_xticks(...)``, ``set_yticks``) and matplotlib draws that axis again,
+    after which both apply.
+
     Examples
     --------
     >>> from rootlocus import OpenLoop, root_locus_map, root_locus_plot
