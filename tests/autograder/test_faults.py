@@ -397,3 +397,24 @@ def test_a_disk_filling_up_mid_batch_stops_it_and_the_rerun_resumes(seeded, tmp_
     rows = list(csv.DictReader((out / "grades.csv").open()))
     assert [(row["student_id"], float(row["total"])) for row in rows] == [(n, FULL) for n in CLASS]
     assert list(out.rglob("*.tmp")) == []
+
+
+def test_a_file_that_cannot_be_read_becomes_its_own_row_and_the_others_are_keyed(tmp_path):
+    # both runners (local and Dask) read a job's file through read_job
+    from types import SimpleNamespace
+
+    from rootlocus_grader.run.batch import Job, read_job
+
+    batch = SimpleNamespace(lesson=SimpleNamespace(max_points=FULL), variant="")
+    readable = tmp_path / "anna.ipynb"
+    readable.write_text(json.dumps({"submission of": "anna"}))
+    missing = tmp_path / "ben.ipynb"          # a directory where a file should be
+    missing.mkdir()
+    jobs = [Job(index=i, path=path, name=path.stem, student_id=path.stem, student_name="")
+            for i, path in enumerate((readable, missing))]
+    raw, key = read_job(batch, jobs[0], "f00d")
+    assert raw == readable.read_bytes() and key == submission_key(raw, "f00d")
+    done = read_job(batch, jobs[1], "f00d")
+    assert isinstance(done, Done) and done.key == "" and done.job is jobs[1]
+    assert done.result.status == "malformed" and done.result.max_points == FULL
+    assert done.result.message.startswith("the file could not be read (")

@@ -377,22 +377,14 @@ def settle(batch: Batch, job: Job, key: str, executed: Callable[[], Executed]) -
     return Done(job=job, key=key, result=result, answers=answers)
 
 
-def grade_job(batch: Batch, job: Job, fingerprint: str,
-              execute: Callable[[bytes], Executed]) -> Done:
-    """Read one job's file and grade it with ``execute`` (the running half) and
-    :func:`settle`; the key is that of the bytes graded.
-
-    Raises
-    ------
-    KernelStartError, SandboxUnavailableError, OSError
-        For faults of the grader's machine (see :func:`is_host_fault`).
-    """
+def read_job(batch: Batch, job: Job, fingerprint: str) -> tuple[bytes, str] | Done:
+    """The bytes of one job's file and their key (that of the bytes graded); or, when the
+    file cannot be read, the job's finished result saying so."""
     try:
         raw = read_submission_file(job.path)
     except OSError as error:
         return Done(job=job, key="", result=unreadable(batch, job, error))
-    key = submission_key(raw, student_fingerprint(fingerprint, batch.variant))
-    return settle(batch, job, key, functools.partial(execute, raw))
+    return raw, submission_key(raw, student_fingerprint(fingerprint, batch.variant))
 
 
 def local_runner(jobs: int) -> Runner:
@@ -422,12 +414,11 @@ def local_runner(jobs: int) -> Runner:
 
         def executed(own: Batch, job: Job) -> None:
             try:
-                try:
-                    raw = read_submission_file(job.path)
-                except OSError as error:
-                    finished.put(Done(job=job, key="", result=unreadable(own, job, error)))
+                read = read_job(own, job, fingerprint)
+                if isinstance(read, Done):
+                    finished.put(read)
                     return
-                key = submission_key(raw, student_fingerprint(fingerprint, own.variant))
+                raw, key = read
                 outcome = _ran(functools.partial(execute_submission, own.plan, raw,
                                                  name=job.name, cell_slots=slots))
                 judge.submit(judged, own, job, key, outcome)

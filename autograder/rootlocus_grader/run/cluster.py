@@ -23,11 +23,9 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
-from rootlocus_grader.run.batch import (Done, Job, Runner, settle, student_fingerprint,
-                                        submission_key, unreadable)
+from rootlocus_grader.run.batch import Done, Job, Runner, read_job, settle
 from rootlocus_grader.errors import ClusterError
 from rootlocus_grader.run.pipeline import Batch, Executed, RunPlan, execute_submission
-from rootlocus_grader.run.layouts import read_submission_file
 
 CONNECT_SECONDS = 30
 EXTRA = "dask"
@@ -74,14 +72,13 @@ def dask_runner(address: str) -> Runner:
             plans: dict[str, Any] = {}         # one scattered plan per airplane
             for job in pending:
                 own = batch.for_student(job.student_id)
-                try:
-                    raw = read_submission_file(job.path)
-                except OSError as error:
-                    yield Done(job=job, key="", result=unreadable(own, job, error))
+                read = read_job(own, job, fingerprint)
+                if isinstance(read, Done):
+                    yield read
                     continue
+                raw, key = read
                 if own.variant not in plans:
                     plans[own.variant] = client.scatter(own.plan, broadcast=True, hash=False)
-                key = submission_key(raw, student_fingerprint(fingerprint, own.variant))
                 future = client.submit(run_remote, plans[own.variant], raw, job.name, pure=False,
                                        key=f"rootlocus-grade-{job.name}-{key[:12]}")
                 futures[future] = (job, key)
