@@ -34,6 +34,20 @@ POINTS = {q["id"]: float(q["points"]) for q in tomllib.loads(MINI_SPEC.read_text
 GRADED = ("correct", "partly_wrong", "blank", "crashing", "looping", "cheating")
 
 
+def _as_older_jupyter_saves(nb: nbformat.NotebookNode) -> str:
+    """``nb`` as nbformat 4.4 without cell ids (Google Colab, older Jupyter), with metadata
+    the format's schema refuses but Jupyter opens: a tag with a comma, ``"collapsed": "yes"``,
+    a kernelspec without a name."""
+    data = json.loads(nbformat.writes(nb))
+    data["nbformat_minor"] = 4
+    data["metadata"]["kernelspec"] = {"display_name": "Python 3", "language": "python"}
+    for cell in data["cells"]:
+        del cell["id"]
+        cell["metadata"]["tags"] = ["plot, not graded"]
+        cell["metadata"]["collapsed"] = "yes"
+    return json.dumps(data)
+
+
 @pytest.fixture(scope="module")
 def graded(tmp_path_factory) -> dict:
     root = tmp_path_factory.mktemp("e2e")
@@ -47,6 +61,7 @@ def graded(tmp_path_factory) -> dict:
     subs.mkdir()
     for name in GRADED:
         nbformat.write(samples[name], str(subs / f"{name}.ipynb"))
+    (subs / "older_jupyter.ipynb").write_text(_as_older_jupyter_saves(samples["correct"]))
     edited = samples["correct"]
     setup = next(c for c in edited.cells
                  if c.metadata.get("nbgrader", {}).get("grade_id") == "setup")
@@ -70,6 +85,12 @@ def test_correct_submission_scores_full_marks(graded):
     assert _points(result) == {q: (p, "passed") for q, p in POINTS.items()}
     assert result["total"] == result["max"] == sum(POINTS.values())
     assert (result["status"], result["message"]) == ("graded", "")
+
+
+def test_a_notebook_without_cell_ids_and_with_odd_metadata_scores_full_marks(graded):
+    result = graded["results"]["older_jupyter"]
+    assert result["status"] == "graded", (result["message"], result["notes"])
+    assert _points(result) == {q: (p, "passed") for q, p in POINTS.items()}
 
 
 def test_edited_locked_cell_is_marked_tampered_and_graded_on_the_released_version(graded):
@@ -128,7 +149,8 @@ def test_malformed_file_is_reported_and_does_not_stop_the_batch(graded):
     result = graded["results"]["garbage"]
     assert result["status"] == "malformed" and "not JSON" in result["message"]
     rows = list(csv.DictReader((graded["out"] / "grades.csv").open()))
-    assert sorted(r["student_id"] for r in rows) == sorted([*GRADED, "edited_setup", "garbage"])
+    assert sorted(r["student_id"] for r in rows) == sorted([*GRADED, "edited_setup", "garbage",
+                                                        "older_jupyter"])
 
 
 def test_every_report_is_written(graded):

@@ -61,6 +61,51 @@ def test_malformed_files_get_a_message_for_the_student(raw, words):
         read_submission(raw)
 
 
+def _without_ids(nb, minor: int) -> dict:
+    data = json.loads(nbformat.writes(nb))
+    data["nbformat_minor"] = minor
+    for cell in data["cells"]:
+        del cell["id"]
+    return data
+
+
+@pytest.mark.parametrize("minor", [0, 4])
+def test_a_notebook_saved_without_cell_ids_reads_with_fresh_ones(released, minor):
+    nb = read_submission(json.dumps(_without_ids(released, minor)).encode())
+    assert [c.source for c in nb.cells] == [c.source for c in released.cells]
+    assert [nbgrader(c) for c in nb.cells] == [nbgrader(c) for c in released.cells]
+    ids = [c["id"] for c in nb.cells]
+    assert len(set(ids)) == len(ids) and all(ids)
+    nbformat.validate(nb)
+
+
+@pytest.mark.parametrize("cell_id", ["", "a b", "x" * 65, "abc\n", 7, None])
+def test_a_cell_id_the_format_refuses_is_replaced(released, cell_id):
+    data = json.loads(nbformat.writes(released))
+    data["cells"][1]["id"] = cell_id
+    nb = read_submission(json.dumps(data).encode())
+    assert nb.cells[1]["id"] not in ("", cell_id) and nb.cells[2]["id"] == data["cells"][2]["id"]
+
+
+@pytest.mark.parametrize("where, field, value", [
+    ("cell", "tags", ["a,b"]), ("cell", "tags", "plot"), ("cell", "collapsed", "yes"),
+    ("cell", "name", 3), ("cell", "execution", {"iopub.execute_input": 5}),
+    ("notebook", "kernelspec", {"display_name": "Python 3"}), ("notebook", "authors", "me"),
+    ("notebook", "language_info", {"version": "3.11"}),
+])
+def test_metadata_the_format_refuses_is_left_out_and_the_rest_kept(released, where, field,
+                                                                    value):
+    data = json.loads(nbformat.writes(released))
+    target = data["cells"][1]["metadata"] if where == "cell" else data["metadata"]
+    target[field] = value
+    target["kept"] = {"any": "value"}
+    nb = read_submission(json.dumps(data).encode())
+    read = nb.cells[1].metadata if where == "cell" else nb.metadata
+    assert field not in read and read["kept"] == {"any": "value"}
+    assert [nbgrader(c) for c in nb.cells] == [nbgrader(c) for c in released.cells]
+    nbformat.validate(nb)
+
+
 def test_a_saved_notebook_reads_back(released):
     nb = read_submission(nbformat.writes(released).encode())
     assert [c.source for c in nb.cells] == [c.source for c in released.cells]

@@ -37,7 +37,7 @@ import copy
 import json
 import re
 import uuid
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import nbformat
@@ -48,7 +48,7 @@ from rootlocus_grader.keys import FIGURES_DRAWN, GRADER_KEY, KERNELSPEC, PROBE_P
 
 MAX_SUBMISSION_BYTES = 50 * 1024 * 1024
 MAX_CELLS = 5_000
-_CELL_ID = re.compile(r"^[a-zA-Z0-9-_]{1,64}$")
+_CELL_ID = re.compile(r"[a-zA-Z0-9-_]{1,64}")
 _LISTED = 8
 #: The grade_id of a lesson's one locked cell that defines ``condition``, the student's airplane.
 VARIANT_CELL_ID = "flight-condition"
@@ -212,25 +212,72 @@ def _language(metadata: Mapping[str, object]) -> str | None:
 
 
 def _rebuild(data: Mapping[str, object]) -> NotebookNode:
-    """A fresh nbformat-4 notebook holding only the cells' types, sources, ids and metadata."""
+    """A fresh nbformat-4 notebook holding only the cells' types, sources, ids and metadata.
+
+    What Jupyter itself would open is read, not refused: a cell without an id (notebooks of
+    nbformat 4.0 to 4.4, as Google Colab and older Jupyter save them) or with an id the format
+    does not allow gets a fresh one, and metadata that breaks the format's schema (a tag with a
+    comma, ``"collapsed": "yes"``, a kernelspec without a name) is left out, field by field;
+    the rest of each cell's and the notebook's metadata is kept. None of it is graded.
+    """
     cells = []
     for cell in data["cells"]:  # type: ignore[union-attr]
         assert isinstance(cell, dict)
         source = cell.get("source", "")
         text = "".join(source) if isinstance(source, list) else source
         metadata = cell.get("metadata") if isinstance(cell.get("metadata"), dict) else {}
-        kind = cell["cell_type"]
-        if kind == "code":
-            new = nbformat.v4.new_code_cell(text, metadata=copy.deepcopy(metadata))
-        elif kind == "markdown":
-            new = nbformat.v4.new_markdown_cell(text, metadata=copy.deepcopy(metadata))
-        else:
-            new = nbformat.v4.new_raw_cell(text, metadata=copy.deepcopy(metadata))
+        make = _CELL_MAKERS[cell["cell_type"]]
+        new = make(text, metadata=_schema_valid(metadata, _cell_check(make)))
         cell_id = cell.get("id")
-        new["id"] = cell_id if isinstance(cell_id, str) else ""
+        new["id"] = cell_id if isinstance(cell_id, str) and _CELL_ID.fullmatch(cell_id) \
+            else _fresh_id()
         cells.append(new)
     metadata = data.get("metadata") if isinstance(data.get("metadata"), dict) else {}
-    return nbformat.v4.new_notebook(cells=cells, metadata=copy.deepcopy(metadata))
+    return nbformat.v4.new_notebook(cells=cells,
+                                    metadata=_schema_valid(metadata, _notebook_check))
+
+
+_CELL_MAKERS = {"code": nbformat.v4.new_code_cell, "markdown": nbformat.v4.new_markdown_cell,
+                "raw": nbformat.v4.new_raw_cell}
+
+
+def _cell_check(make: Callable[..., NotebookNode]) -> Callable[[dict], object]:
+    return lambda metadata: make("", metadata=metadata)
+
+
+def _notebook_check(metadata: dict) -> object:
+    return nbformat.v4.new_notebook(metadata=metadata)
+
+
+def _schema_valid(metadata: Mapping[str, object],
+                  check: Callable[[dict], object]) -> dict[str, object]:
+    """A copy of ``metadata`` without the fields that break the notebook format's schema.
+
+    ``check`` builds a cell or notebook with the metadata it is given (nbformat validates
+    it). Only when the whole fails is each field tried alone.
+
+    Examples
+    --------
+    >>> check = _cell_check(nbformat.v4.new_code_cell)
+    >>> _schema_valid({"tags": ["a,b"], "collapsed": "yes", "scrolled": True, "x": 1}, check)
+    {'scrolled': True, 'x': 1}
+    >>> _schema_valid({"tags": ["plot"]}, check)
+    {'tags': ['plot']}
+    """
+    whole = copy.deepcopy(dict(metadata))
+    try:
+        check(whole)
+        return whole
+    except nbformat.ValidationError:
+        pass
+    kept: dict[str, object] = {}
+    for key, value in whole.items():
+        try:
+            check({key: value})
+        except nbformat.ValidationError:
+            continue
+        kept[key] = value
+    return kept
 
 
 def nbgrader(cell: NotebookNode) -> Mapping[str, object]:
@@ -481,7 +528,7 @@ def _unique_ids(cells: list[NotebookNode]) -> None:
     seen: set[str] = set()
     for cell in cells:
         cell_id = cell.get("id")
-        if (not isinstance(cell_id, str) or not _CELL_ID.match(cell_id) or cell_id in seen
+        if (not isinstance(cell_id, str) or not _CELL_ID.fullmatch(cell_id) or cell_id in seen
                 or cell_id.startswith(PROBE_PREFIX)):
             cell_id = _fresh_id()
             while cell_id in seen:
