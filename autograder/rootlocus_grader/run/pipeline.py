@@ -1201,6 +1201,5 @@ def _without_probes(notebook: NotebookNode, instrumented: Instrumented) -> Noteb
     import copy
 
     ids = {p.cell_id for p in instrumented.probes}
-    clean = copy.deepcopy(notebook)
-    clean.cells = [cell for cell in clean.cells if cell.get("id") not in ids]
-    return clean
+    kept = [cell for cell in notebook.cells if cell.get("id") not in ids]
+    return copy.deepcopy(NotebookNode({**notebook, "cells": kept}))  # the probes' payloads uncopied
