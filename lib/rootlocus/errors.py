@@ -138,3 +138,8 @@ class LocusRangeError(RootLocusError):
 class AssignmentCostError(RootLocusError):
     """A cost matrix for an optimal assignment is not 2-D with at most as many rows as columns,
     or holds NaN or infinite entries."""
+
+
+class TickMarksError(RootLocusError):
+    """Tick places or labels given for a figure's axes do not fit together: labels without
+    places, a different number of labels than places, or places that are not finite numbers."""

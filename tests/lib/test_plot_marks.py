@@ -17,7 +17,8 @@ from matplotlib.figure import Figure  # noqa: E402
 from PIL import Image  # noqa: E402
 
 from rootlocus import OpenLoop, root_locus_map, root_locus_plot  # noqa: E402
-from rootlocus.plot import damping_plot  # noqa: E402
+from rootlocus.errors import TickMarksError  # noqa: E402
+from rootlocus.plot import damping_plot, tick_marks  # noqa: E402
 from rootlocus.plot._common import few_ticks, new_axes, png, scale_marks  # noqa: E402
 from rootlocus.plot._locators import (  # noqa: E402
     BetweenDecades,
@@ -180,3 +181,62 @@ def test_tick_styling_applies_once_an_axis_has_ticks_of_its_own() -> None:
     gridded = pixels(handle.figure)
     handle.axes.tick_params(labelsize=6)
     assert (plain != gridded).any() and (gridded != pixels(handle.figure)).any()
+
+
+def given_ticks(ours_too: bool, grid: bool) -> Figure:
+    """Log and linear axes with ticks at given places, as ``tick_marks`` or matplotlib draw them."""
+    figure = Figure(figsize=(9.0, 3.5))
+    figure.subplots_adjust(left=0.08, right=0.98, bottom=0.15, top=0.9, wspace=0.35)
+    log, linear = figure.subplots(1, 2)
+    log.set(xscale="log", yscale="log", xlim=(40.0, 450.0), ylim=(0.03, 0.3))
+    linear.set(xlim=(-0.3, 2.3), ylim=(4.0, 45.0))
+    x, x_labels = [50, 100, 200, 400], ["50", "100", "200", "400"]
+    y, y_labels = [0.035, 0.07, 0.14, 0.28], ["0.035", "0.07", "0.14", "0.28"]
+    if ours_too:   # a place outside the view is left out (matplotlib would widen the view)
+        tick_marks(log, x=[*x, 800], x_labels=[*x_labels, "800"], y=y, y_labels=y_labels,
+                   grid=grid)
+        tick_marks(linear, x=[0.0, 0.5, 1.0, 1.5, 2.0], y=[10, 20, 30, 40], grid=grid)
+    else:
+        log.set_xticks(x, x_labels)
+        log.set_yticks(y, y_labels)
+        log.minorticks_off()
+        linear.set_xticks([0.0, 0.5, 1.0, 1.5, 2.0])
+        linear.set_yticks([10, 20, 30, 40])
+        if grid:
+            for ax in (log, linear):
+                ax.grid(alpha=0.3)
+    for ax in (log, linear):
+        ax.set_xlabel("airspeed V_N (m/s)")
+        ax.set_ylabel("ωₙ (rad/s)")
+    return figure
+
+
+@pytest.mark.parametrize("grid", [False, True])
+def test_given_ticks_draw_the_pixels_matplotlibs_fixed_ticks_draw(grid: bool) -> None:
+    np.testing.assert_array_equal(pixels(given_ticks(True, grid)), pixels(given_ticks(False, grid)))
+
+
+def test_given_ticks_inside_the_view_only_and_labels_may_be_empty() -> None:
+    ax = new_axes(None, (6.0, 4.0))
+    ax.set(xscale="log", xlim=(0.1, 10.0))
+    tick_marks(ax, x=[0.1, 1.0, 10.0, 100.0], x_labels=["", "", "", ""], y=[0.0, 1.0])
+    marks = scale_marks(ax)
+    assert marks.ticks("x").tolist() == [0.1, 1.0, 10.0]        # 100 is outside the view
+    assert marks.labels("x") == []                               # ticks without labels
+    ax.set_ylim(-0.5, 0.5)
+    assert [text.get_text() for text in marks.labels("y")] == ["0"]
+    tick_marks(ax)                                               # again: one set of marks, placed for the view
+    assert sum(isinstance(child, ScaleMarks) for child in ax.get_children()) == 1
+    assert scale_marks(ax).ticks("x").tolist() == [0.1, 1.0, 10.0]
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    ({"x_labels": ["1"]}, "x_labels given without x"),
+    ({"y": [1.0, 2.0], "y_labels": ["1"]}, "1 y_labels for 2 places"),
+    ({"x": [1.0, float("nan")]}, "not a finite number"),
+    ({"y": ["one"]}, "not a list of numbers"),
+])
+def test_tick_marks_rejects_labels_and_places_that_do_not_fit(kwargs: dict, words: str) -> None:
+    ax = new_axes(None, (6.0, 4.0))
+    with pytest.raises(TickMarksError, match=words):
+        tick_marks(ax, **kwargs)

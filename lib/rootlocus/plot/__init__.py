@@ -12,6 +12,8 @@ module              picture
 ``contour``         :func:`root_contour_plot`: loci in one parameter for values of another
 ``slider``          :class:`~rootlocus.plot.slider.SliderFigure`: the picture behind
                     :func:`rootlocus.interactive.gain_slider`
+``ticks``           :func:`tick_marks`: the course's tick marks on axes a lesson draws
+                    with matplotlib itself
 ==================  ==================================================================
 
 Each function takes the data object its compute function returns (for example
@@ -41,6 +43,7 @@ _MODULES: dict[str, str] = {
     "RealAxisGainPlot": "realaxis", "RealAxisRulePlot": "realaxis",
     "real_axis_gain_plot": "realaxis", "real_axis_rule_plot": "realaxis",
     "ResponsePlot": "response", "response_plot": "response",
+    "tick_marks": "ticks",
 }
 
 

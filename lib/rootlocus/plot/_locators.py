@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.ticker import LogLocator, MaxNLocator
+from matplotlib.ticker import Locator, LogLocator, MaxNLocator
 
 
 TICKS = 6
@@ -90,6 +90,28 @@ class BetweenDecades(LogLocator):
         return ticks[(ticks >= low) & (ticks <= high)]
 
 
+class GivenTicks(Locator):
+    """Ticks at the places given, only those inside the view (matplotlib's own fixed ticks are
+    made, as Tick objects, at every place given, and drawn only inside the view).
+
+    Examples
+    --------
+    >>> GivenTicks([50.0, 100.0, 200.0, 400.0]).tick_values(40.0, 300.0).tolist()
+    [50.0, 100.0, 200.0]
+    """
+
+    def __init__(self, values) -> None:  # noqa: ANN001 - any sequence of numbers
+        self.values = np.sort(np.asarray(values, dtype=float).ravel())
+
+    def __call__(self) -> np.ndarray:
+        return self.tick_values(*self.axis.get_view_interval())
+
+    def tick_values(self, vmin: float, vmax: float) -> np.ndarray:
+        low, high = sorted((vmin, vmax))
+        slack = 1e-10 * max(high - low, abs(low), abs(high), 1e-300)
+        return self.values[(self.values >= low - slack) & (self.values <= high + slack)]
+
+
 def decade_label(value: float, position: int | None = None) -> str:
     """A decade as plain text ("0.01", "1", "1000", "1e+06"), no mathtext to parse.
 
@@ -101,4 +123,4 @@ def decade_label(value: float, position: int | None = None) -> str:
     return f"{value:g}"
 
 
-__all__ = ["TICKS", "BetweenDecades", "DecadeTicks", "ViewTicks", "decade_label"]
+__all__ = ["TICKS", "BetweenDecades", "DecadeTicks", "GivenTicks", "ViewTicks", "decade_label"]

@@ -29,7 +29,7 @@ from matplotlib.text import Text
 from matplotlib.ticker import Locator, NullLocator
 from matplotlib.transforms import Bbox, offset_copy
 
-from ._locators import BetweenDecades, DecadeTicks, ViewTicks, decade_label
+from ._locators import BetweenDecades, DecadeTicks, GivenTicks, ViewTicks, decade_label
 
 GRID_ALPHA = 0.3
 """Opacity of the grid lines a figure of the course asks for (``grid=True``); a grid that comes
@@ -72,7 +72,9 @@ def linear_labels(values: Sequence[float]) -> list[str]:
 class _Axis:
     """The marks of one axis (x or y) of the axes: locators, lines and reused label texts."""
 
-    def __init__(self, marks: ScaleMarks, name: str, grid: dict | None) -> None:
+    def __init__(self, marks: ScaleMarks, name: str, grid: dict | None,
+                 given: Sequence[float] | None = None,
+                 given_labels: Sequence[str] | None = None) -> None:
         ax = marks.axes
         self.name = name
         tick = rcParams[f"{name}tick.major.size"], rcParams[f"{name}tick.minor.size"]
@@ -81,8 +83,12 @@ class _Axis:
         self.pad = tick[0] + rcParams[f"{name}tick.major.pad"]
         self.axis = ax.xaxis if name == "x" else ax.yaxis
         log = self.axis.get_scale() == "log"
-        self.major: Locator = DecadeTicks() if log else ViewTicks()
-        self.minor: Locator | None = BetweenDecades() if log else None
+        self.major: Locator = (GivenTicks(given) if given is not None
+                               else DecadeTicks() if log else ViewTicks())
+        self.minor: Locator | None = BetweenDecades() if log and given is None else None
+        self.given_labels = (None if given_labels is None else
+                             dict(zip(np.asarray(given, dtype=float).ravel().tolist(),
+                                      given_labels)))
         self.log = log
         self.labelpad = self.axis.labelpad
         self.axis.set_major_locator(MarksDrawn())
@@ -135,8 +141,11 @@ class _Axis:
             along = np.repeat(locations, 3)
             along[2::3] = np.nan
             self.grid.set_data((along, across) if self.name == "x" else (across, along))
-        labels = ([decade_label(v) for v in locations] if self.log
-                  else linear_labels(locations))
+        if self.given_labels is not None:
+            labels = [self.given_labels[v] for v in locations.tolist()]
+        else:
+            labels = ([decade_label(v) for v in locations] if self.log
+                      else linear_labels(locations))
         while len(self.texts) < len(labels):
             text = Text(0.0, 0.0, "", fontsize=self.fontsize, color=self.label_colour,
                         transform=self.label_transform, clip_on=False,
@@ -196,6 +205,12 @@ class ScaleMarks(Artist):
         settings ``axes.grid`` and ``axes.grid.axis`` say (at ``grid.alpha``).
     fontsize
         Size of the tick labels (``xtick.labelsize``, ``ytick.labelsize`` when None).
+    x, y
+        Major ticks at these places of the x or y axis (those inside the view), with no minor
+        ticks; by default placed for the view (see :func:`~rootlocus.plot._common.few_ticks`).
+    x_labels, y_labels
+        Their labels, one per place (empty strings for ticks without labels); by default the
+        values written as the axis's own ticks would be.
 
     Examples
     --------
@@ -213,7 +228,9 @@ class ScaleMarks(Artist):
     zorder = 1.5
 
     def __init__(self, ax: Axes, *, grid: bool | None = None,
-                 fontsize: float | None = None) -> None:
+                 fontsize: float | None = None, x: Sequence[float] | None = None,
+                 y: Sequence[float] | None = None, x_labels: Sequence[str] | None = None,
+                 y_labels: Sequence[str] | None = None) -> None:
         super().__init__()
         self.fontsize = fontsize
         ax.add_artist(self)
@@ -228,7 +245,8 @@ class ScaleMarks(Artist):
                             else None) for name in ("x", "y")}
         else:
             grids = dict.fromkeys(("x", "y"), {**style, "alpha": GRID_ALPHA} if grid else None)
-        self._axes = {name: _Axis(self, name, grids[name]) for name in ("x", "y")}
+        given = {"x": (x, x_labels), "y": (y, y_labels)}
+        self._axes = {name: _Axis(self, name, grids[name], *given[name]) for name in ("x", "y")}
 
     def remove(self) -> None:
         """Take the marks off the axes, their axis labels back where they were."""

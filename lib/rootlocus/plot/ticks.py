@@ -1,0 +1,99 @@
+"""Tick marks for axes a lesson draws with matplotlib itself (``plt.subplots``).
+
+:func:`tick_marks` gives such axes the ticks, tick labels and grid of the course's own figures:
+one :class:`~rootlocus.plot._marks.ScaleMarks` artist per axes instead of matplotlib's Tick
+objects (each two lines, a grid line and two texts, made for every place at once), drawing
+the same pixels. It takes the places of the ticks, and their labels, as ``ax.set_xticks``
+does, or leaves them to the view.
+
+Examples
+--------
+>>> from matplotlib.figure import Figure
+>>> from rootlocus.plot import tick_marks
+>>> ax = Figure(figsize=(6.0, 4.0)).subplots()
+>>> ax.set(xscale="log", xlim=(40.0, 450.0), ylim=(0.0, 2.0))
+[None, (40.0, 450.0), (0.0, 2.0)]
+>>> tick_marks(ax, x=[50, 100, 200, 400], x_labels=["50", "100", "200", "400"])
+>>> list(ax.get_xticks())                     # matplotlib makes no ticks of its own
+[]
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from matplotlib.axes import Axes
+
+from ..errors import TickMarksError
+from ._common import scale_marks
+from ._marks import ScaleMarks
+
+
+def tick_marks(*axes: Axes, x: Sequence[float] | None = None, y: Sequence[float] | None = None,
+               x_labels: Sequence[str] | None = None, y_labels: Sequence[str] | None = None,
+               grid: bool | None = None) -> None:
+    """Draw the ticks, tick labels and grid of each of ``axes`` as the course's figures do.
+
+    Set the axes' scales (``xscale="log"``) first; limits may be set before or after.
+
+    Parameters
+    ----------
+    *axes
+        The axes (from ``plt.subplots`` or any other matplotlib call).
+    x, y
+        Major ticks at these places, no minor ticks, as after ``ax.set_xticks(x)`` and
+        ``ax.minorticks_off()``, except that only those inside the view are drawn (matplotlib
+        widens the view to show them all). None (default): at most six
+        intervals at matplotlib's round steps on a linear axis, whole decades (with unlabelled
+        ticks at 2 and 5 times each, over at most three decades) on a log axis, placed anew
+        for the view at every drawing.
+    x_labels, y_labels
+        One label per place of ``x`` or ``y`` (empty strings: ticks without labels); None
+        (default): the values written out, with a true minus sign.
+    grid
+        Grid lines at the major ticks; None (default) as matplotlib's ``axes.grid`` setting
+        says.
+
+    Raises
+    ------
+    TickMarksError
+        If labels come without places, their number differs from the number of places, or a
+        place is not a finite number.
+
+    Notes
+    -----
+    matplotlib's ``Axes.tick_params`` and ``Axes.grid`` do not reach these marks; ticks set
+    afterwards with ``ax.set_xticks`` give that axis back to matplotlib.
+    """
+    places = {"x": _places("x", x, x_labels), "y": _places("y", y, y_labels)}
+    for ax in axes:
+        drawn = scale_marks(ax)
+        if drawn is not None:
+            drawn.remove()
+        ScaleMarks(ax, grid=grid, x=places["x"], y=places["y"],
+                   x_labels=None if x_labels is None else list(x_labels),
+                   y_labels=None if y_labels is None else list(y_labels))
+
+
+def _places(name: str, values: Sequence[float] | None,
+            labels: Sequence[str] | None) -> list[float] | None:
+    if values is None:
+        if labels is not None:
+            raise TickMarksError(f"{name}_labels given without {name}: pass the places of the "
+                                 f"ticks as {name}=[...] with their labels")
+        return None
+    try:
+        places = np.asarray(values, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise TickMarksError(f"{name}={values!r} is not a list of numbers; pass the places "
+                             "of the ticks as numbers") from None
+    if not np.all(np.isfinite(places)):
+        raise TickMarksError(f"{name}={values!r} holds a value that is not a finite number")
+    if labels is not None and len(labels) != places.size:
+        raise TickMarksError(f"{len(labels)} {name}_labels for {places.size} places in {name}; "
+                             "give one label per place")
+    return places.tolist()
+
+
+__all__ = ["tick_marks"]
