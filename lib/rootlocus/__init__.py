@@ -107,6 +107,7 @@ _LAZY: dict[str, str] = {
     "damping_band": "plot",
     "response_plot": "plot",
     "root_contour_plot": "plot",
+    "tick_marks": "plot",
     "gain_slider": "interactive",
 }
 
