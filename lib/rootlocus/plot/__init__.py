@@ -30,34 +30,17 @@ True
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from .contour import ContourPlot, root_contour_plot
+from .criterion import AngleCriterionPlot, angle_criterion_plot
+from .design import DampingPlot, damping_band, damping_plot
+from .locus import STYLES, LocusPlot, root_locus_plot
+from .realaxis import RealAxisGainPlot, RealAxisRulePlot, real_axis_gain_plot, real_axis_rule_plot
+from .response import ResponsePlot, response_plot
+from .ticks import tick_marks
 
-# Each name is loaded from its module on first use, so that a lesson drawing only loci does not
-# load (and, where no bytecode is cached, compile) the modules of the pictures it never draws.
-_MODULES: dict[str, str] = {
-    "ContourPlot": "contour", "root_contour_plot": "contour",
-    "AngleCriterionPlot": "criterion", "angle_criterion_plot": "criterion",
-    "DampingPlot": "design", "damping_band": "design", "damping_plot": "design",
-    "STYLES": "locus", "LocusPlot": "locus", "root_locus_plot": "locus",
-    "RealAxisGainPlot": "realaxis", "RealAxisRulePlot": "realaxis",
-    "real_axis_gain_plot": "realaxis", "real_axis_rule_plot": "realaxis",
-    "ResponsePlot": "response", "response_plot": "response",
-    "tick_marks": "ticks",
-}
-
-
-def __getattr__(name: str) -> Any:
-    module_name = _MODULES.get(name)
-    if module_name is None:
-        raise AttributeError(f"module 'rootlocus.plot' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module_name}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_MODULES))
-
-
-__all__ = sorted(_MODULES)
+__all__ = [
+    "STYLES", "AngleCriterionPlot", "ContourPlot", "DampingPlot", "LocusPlot", "RealAxisGainPlot",
+    "RealAxisRulePlot", "ResponsePlot", "angle_criterion_plot", "damping_band", "damping_plot",
+    "real_axis_gain_plot", "real_axis_rule_plot", "response_plot", "root_contour_plot",
+    "root_locus_plot", "tick_marks",
+]
