@@ -12,6 +12,8 @@ module              picture
 ``contour``         :func:`root_contour_plot`: loci in one parameter for values of another
 ``slider``          :class:`~rootlocus.plot.slider.SliderFigure`: the picture behind
                     :func:`rootlocus.interactive.gain_slider`
+``ticks``           :func:`tick_marks`: the course's tick marks on axes a lesson draws
+                    with matplotlib itself
 ==================  ==================================================================
 
 Each function takes the data object its compute function returns (for example
@@ -34,10 +36,11 @@ from .design import DampingPlot, damping_band, damping_plot
 from .locus import STYLES, LocusPlot, root_locus_plot
 from .realaxis import RealAxisGainPlot, RealAxisRulePlot, real_axis_gain_plot, real_axis_rule_plot
 from .response import ResponsePlot, response_plot
+from .ticks import tick_marks
 
 __all__ = [
     "STYLES", "AngleCriterionPlot", "ContourPlot", "DampingPlot", "LocusPlot", "RealAxisGainPlot",
     "RealAxisRulePlot", "ResponsePlot", "angle_criterion_plot", "damping_band", "damping_plot",
     "real_axis_gain_plot", "real_axis_rule_plot", "response_plot", "root_contour_plot",
-    "root_locus_plot",
+    "root_locus_plot", "tick_marks",
 ]
