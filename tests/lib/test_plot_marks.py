@@ -235,6 +235,8 @@ def test_given_ticks_inside_the_view_only_and_labels_may_be_empty() -> None:
     ({"y": [1.0, 2.0], "y_labels": ["1"]}, "1 y_labels for 2 places"),
     ({"x": [1.0, float("nan")]}, "not a finite number"),
     ({"y": ["one"]}, "not a list of numbers"),
+    ({"x": [[1.0, 2.0], [3.0, 4.0]]}, "shape \\(2, 2\\)"),
+    ({"y": 2.0}, "shape \\(\\)"),
 ])
 def test_tick_marks_rejects_labels_and_places_that_do_not_fit(kwargs: dict, words: str) -> None:
     ax = new_axes(None, (6.0, 4.0))

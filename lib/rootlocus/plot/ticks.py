@@ -84,10 +84,13 @@ def _places(name: str, values: Sequence[float] | None,
                                  f"ticks as {name}=[...] with their labels")
         return None
     try:
-        places = np.asarray(values, dtype=float).ravel()
+        places = np.asarray(values, dtype=float)
     except (TypeError, ValueError):
         raise TickMarksError(f"{name}={values!r} is not a list of numbers; pass the places "
                              "of the ticks as numbers") from None
+    if places.ndim != 1:
+        raise TickMarksError(f"{name} has shape {places.shape}; pass the places of the ticks "
+                             "as one flat list of numbers")
     if not np.all(np.isfinite(places)):
         raise TickMarksError(f"{name}={values!r} holds a value that is not a finite number")
     if labels is not None and len(labels) != places.size:
