@@ -106,6 +106,11 @@ def test_metadata_the_format_refuses_is_left_out_and_the_rest_kept(released, whe
     nbformat.validate(nb)
 
 
+def test_a_notebook_saved_with_a_byte_order_mark_reads(released):
+    nb = read_submission(b"\xef\xbb\xbf" + nbformat.writes(released).encode())
+    assert [c.source for c in nb.cells] == [c.source for c in released.cells]
+
+
 def test_a_saved_notebook_reads_back(released):
     nb = read_submission(nbformat.writes(released).encode())
     assert [c.source for c in nb.cells] == [c.source for c in released.cells]

@@ -152,7 +152,7 @@ def read_submission(raw: bytes) -> NotebookNode:
             "the file is empty; hand in the .ipynb file saved by Jupyter (File > Save Notebook "
             "first, then upload it again)")
     try:
-        data = json.loads(raw.decode("utf-8"))
+        data = json.loads(raw.decode("utf-8-sig"))   # a byte-order mark some editors add
     except RecursionError:
         raise MalformedSubmissionError(
             "the file is not a Jupyter notebook: its JSON is nested far too deeply; hand in the "
