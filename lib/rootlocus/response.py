@@ -82,15 +82,21 @@ def state_transition_matrix(F: Any, t: sympy.Expr) -> sympy.Matrix:
     sigma = sympy.cancel(matrix.trace() / 2)
     A = matrix - sigma * sympy.eye(2)
     D = sympy.cancel(sigma**2 - matrix.det())
+    growth = sympy.exp(sigma * time)
+    # Phi(t) = even(t) I + odd(t) A: e^(sigma t) [cos I + A sin / w], [cosh I + A sinh / r] or [I + A t]
     if D == 0:
-        bracket = sympy.eye(2) + A * time
+        even, odd = growth, growth * time
     elif D.is_number and D.is_negative:
         w = sympy.sqrt(-D)
-        bracket = sympy.cos(w * time) * sympy.eye(2) + A * (sympy.sin(w * time) / w)
+        even, odd, A = growth * sympy.cos(w * time), growth * sympy.sin(w * time), A / w
     else:
         r = sympy.sqrt(D)
-        bracket = sympy.cosh(r * time) * sympy.eye(2) + A * (sympy.sinh(r * time) / r)
-    return (sympy.exp(sigma * time) * bracket).applyfunc(sympy.expand)
+        even, odd, A = growth * sympy.cosh(r * time), growth * sympy.sinh(r * time), A / r
+    phi = sympy.Matrix(2, 2, lambda i, j: (even if i == j else 0) + A[i, j] * odd)
+    if time.is_Symbol and all(entry.is_Rational for entry in matrix):
+        # every term is already a number times functions of a number times t: nothing to expand
+        return phi
+    return phi.applyfunc(sympy.expand)
 
 
 def transition_matrix_numeric(F: Any, times: Sequence[float] | np.ndarray) -> np.ndarray:

@@ -40,6 +40,15 @@ def test_phi_equals_the_matrix_exponential(F: list[list[int]]) -> None:
     assert all(e.is_real is not False for e in phi.subs(t, 1))
 
 
+@pytest.mark.parametrize("F", [*NUMERIC_2X2.values(), [[0, 0], [0, 0]], [[1, 0], [0, 3]],
+                               [[sympy.Rational(-1301, 1000), sympy.Rational(-1997, 250)], [1, sympy.Rational(-5, 4)]]])
+def test_phi_of_a_rational_matrix_comes_out_expanded(F: list[list[int]]) -> None:
+    """Each entry a sum of products, exactly as sympy.expand leaves it, also where nothing is expanded."""
+    for time in (t, sympy.Symbol("t", nonnegative=True)):
+        phi = state_transition_matrix(F, time)
+        assert phi == phi.applyfunc(sympy.expand)
+
+
 def test_phi_is_the_inverse_laplace_transform_of_the_resolvent() -> None:
     F = sympy.Matrix(NUMERIC_2X2["oscillatory"])
     phi = state_transition_matrix(F, t)
