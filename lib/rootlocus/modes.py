@@ -248,8 +248,7 @@ def factor_quartic(quartic: sympy.Poly | sympy.Expr) -> tuple[sympy.Poly, sympy.
     quadratics = [_factor(m) for m in found if m.kind == "oscillatory"]
     real = sorted((m.roots[0].real for m in found if m.kind == "real"), key=lambda r: (abs(r), r))
     for first, second in zip(real[::2], real[1::2]):
-        quadratics.append(sympy.Poly(
-            s**2 - sympy.Float(first + second) * s + sympy.Float(first * second), s))
+        quadratics.append(sympy.Poly([1, _coefficient(-(first + second)), _coefficient(first * second)], s))
     slow, fast = sorted(quadratics, key=lambda q: (abs(float(q.all_coeffs()[-1])),
                                                    float(q.all_coeffs()[1])))
     return slow, fast
@@ -257,9 +256,14 @@ def factor_quartic(quartic: sympy.Poly | sympy.Expr) -> tuple[sympy.Poly, sympy.
 
 def _factor(mode: Mode) -> sympy.Poly:
     if mode.kind == "real":
-        return sympy.Poly(s - sympy.Float(mode.real_part), s)
+        return sympy.Poly([1, _coefficient(-mode.real_part)], s)
     _, a1, a0 = mode.quadratic
-    return sympy.Poly(s**2 + sympy.Float(a1) * s + sympy.Float(a0), s)
+    return sympy.Poly([1, _coefficient(a1), _coefficient(a0)], s)
+
+
+def _coefficient(value: float) -> sympy.Expr:
+    # a Float, but an exact 0 for zero, as sympy makes of a term 0.0 * s^k
+    return sympy.Float(value) if value != 0.0 else sympy.Integer(0)
 
 
 def _quartic(quartic: sympy.Poly | sympy.Expr, caller: str) -> sympy.Poly:
