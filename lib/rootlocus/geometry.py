@@ -200,12 +200,18 @@ def _not_permutations(choice: np.ndarray) -> np.ndarray:
     return np.flatnonzero(wrong.any(axis=1))
 
 
+#: Up to this many matchings other than the identity, :func:`follow_branches` composes them
+#: one by one; more are composed by doubling.
+FEW_REORDERINGS: int = 32
+
+
 def follow_branches(roots: np.ndarray, permutations: np.ndarray) -> np.ndarray:
     """Reorder each row so that column j follows one branch (composing the pair matchings).
 
     Row 0 is sorted by real, then imaginary part; row i + 1 takes, for each branch, the root
-    that ``permutations[i]`` pairs with it. The matchings are composed by doubling (log2 m
-    vectorised steps, no loop over rows).
+    that ``permutations[i]`` pairs with it. A locus' matchings are mostly the identity: the
+    others (at most :data:`FEW_REORDERINGS` of them) are composed one by one and each
+    composition holds until the next; more are composed by doubling (log2 m vectorised steps).
 
     Examples
     --------
@@ -217,8 +223,19 @@ def follow_branches(roots: np.ndarray, permutations: np.ndarray) -> np.ndarray:
     [[1.0, 2.0], [1.1, 2.1], [1.2, 2.2]]
     """
     rows, order = roots.shape
+    first = np.lexsort((roots[0].imag, roots[0].real))
+    reordering = np.flatnonzero((permutations != np.arange(order)).any(axis=1))
+    if reordering.size <= FEW_REORDERINGS:
+        # index[i] = permutations[i - 1][index[i - 1]] changes only after a reordering row
+        states = [first]
+        for row in reordering:
+            states.append(permutations[row][states[-1]])
+        changes = np.zeros(rows, dtype=np.intp)
+        changes[reordering + 1] = 1
+        index = np.array(states)[np.cumsum(changes)]
+        return np.take(roots.ravel(), index + (order * np.arange(rows))[:, None])
     index = np.empty((rows, order), dtype=np.intp)
-    index[0] = np.lexsort((roots[0].imag, roots[0].real))
+    index[0] = first
     index[1:] = permutations
     span = 1
     while span < rows:

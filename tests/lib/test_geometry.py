@@ -3,8 +3,15 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
-from rootlocus.geometry import POLISH_MIN_ROWS, closed_loop_roots, pair_permutations
+from rootlocus.geometry import (
+    FEW_REORDERINGS,
+    POLISH_MIN_ROWS,
+    closed_loop_roots,
+    follow_branches,
+    pair_permutations,
+)
 
 
 def matched_error(roots: np.ndarray, reference: np.ndarray) -> float:
@@ -62,3 +69,32 @@ def test_polished_roots_are_exact_conjugate_pairs_and_exact_reals() -> None:
         assert sorted(row.tolist(), key=lambda z: (z.real, z.imag)) == \
             sorted(row.conj().tolist(), key=lambda z: (z.real, z.imag))
     assert (roots.imag == 0).sum() == (reference.imag == 0).sum()
+
+
+def _composed_row_by_row(roots: np.ndarray, permutations: np.ndarray) -> np.ndarray:
+    """follow_branches' definition, one row at a time."""
+    index = np.lexsort((roots[0].imag, roots[0].real))
+    rows = [roots[0][index]]
+    for i, permutation in enumerate(permutations):
+        index = permutation[index]
+        rows.append(roots[i + 1][index])
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("reorderings", [0, 1, 5, FEW_REORDERINGS, FEW_REORDERINGS + 1, 199])
+def test_follow_branches_composes_few_and_many_reorderings_alike(reorderings: int) -> None:
+    rng = np.random.default_rng(reorderings)
+    roots = rng.normal(size=(200, 4)) + 1j * rng.normal(size=(200, 4))
+    permutations = np.tile(np.arange(4), (199, 1))
+    for row in rng.choice(199, size=reorderings, replace=False):
+        permutations[row] = rng.permutation(4)
+        while (permutations[row] == np.arange(4)).all():
+            permutations[row] = rng.permutation(4)
+    followed = follow_branches(roots, permutations)
+    assert np.array_equal(followed, _composed_row_by_row(roots, permutations))
+
+
+def test_follow_branches_of_one_row_sorts_it() -> None:
+    roots = np.array([[2.0 + 1j, -1.0, 2.0 - 1j]])
+    assert follow_branches(roots, np.zeros((0, 3), dtype=np.intp)).tolist() == [
+        [-1.0 + 0j, 2.0 - 1j, 2.0 + 1j]]
