@@ -89,37 +89,38 @@ BACKWARD_TOLERANCE: float = 1e-10
 
 def _polished(coeffs: np.ndarray, estimates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Newton-polished roots of the rows of ``coeffs``, and which rows pass the backward check."""
-    monic = coeffs / coeffs[:, :1]
+    # Roots and coefficients are held transposed, one row per root or power, so that every
+    # operation runs over contiguous rows of all polynomials at once.
+    monic = (coeffs / coeffs[:, :1]).T.astype(complex, order="C")
     order = estimates.shape[1]
-    roots = estimates.astype(complex)
-    columns = [monic[:, j, None] for j in range(order + 1)]
+    roots = estimates.T.astype(complex, order="C")
     with np.errstate(all="ignore"):
         for _ in range(NEWTON_STEPS):
             # Horner's scheme for the monic polynomial and its derivative, in place
-            value, slope = roots + columns[1], np.ones_like(roots)
+            value, slope = roots + monic[1], np.ones_like(roots)
             for j in range(2, order + 1):
                 slope *= roots
                 slope += value
                 value *= roots
-                value += columns[j]
+                value += monic[j]
             roots = roots - value / slope
         # prod (s - r_i), and the same product of the magnitudes |r_i| as the error scale
-        product = np.zeros((roots.shape[0], order + 1), dtype=complex)
-        scale = np.zeros((roots.shape[0], order + 1))
-        product[:, 0], scale[:, 0] = 1.0, 1.0
+        product = np.zeros((order + 1, roots.shape[1]), dtype=complex)
+        scale = np.zeros((order + 1, roots.shape[1]))
+        product[0], scale[0] = 1.0, 1.0
         magnitudes = np.abs(roots)
         for i in range(order):
-            product[:, 1:i + 2] -= roots[:, i, None] * product[:, :i + 1]
-            scale[:, 1:i + 2] += magnitudes[:, i, None] * scale[:, :i + 1]
-        accepted = (np.abs(product - monic) <= BACKWARD_TOLERANCE * scale).all(axis=1)
+            product[1:i + 2] -= roots[i] * product[:i + 1]
+            scale[1:i + 2] += magnitudes[i] * scale[:i + 1]
+        accepted = (np.abs(product - monic) <= BACKWARD_TOLERANCE * scale).all(axis=0)
     # Real coefficients: each root is paired with the nearest conjugate of a root (itself for a
     # real one) and both are made exact conjugates (a real root exactly real), as eigenvalues
     # come; a row whose pairing is not mutual goes to eigenvalues.
-    partner = np.abs(roots[:, :, None] - roots.conj()[:, None, :]).argmin(axis=2)
-    rows = np.arange(roots.shape[0])[:, None]
-    accepted &= (partner[rows, partner] == np.arange(order)).all(axis=1)
-    roots = (roots + roots[rows, partner].conj()) / 2
-    return roots, accepted
+    partner = np.abs(roots[:, None, :] - roots.conj()[None, :, :]).argmin(axis=1)
+    accepted &= (np.take_along_axis(partner, partner, axis=0)
+                 == np.arange(order)[:, None]).all(axis=0)
+    roots = (roots + np.take_along_axis(roots, partner, axis=0).conj()) / 2
+    return roots.T, accepted
 
 
 def _eigen_roots(coeffs: np.ndarray, gains: np.ndarray, num: np.ndarray, den: np.ndarray,
