@@ -714,8 +714,7 @@ def _first_done(num: np.ndarray, den: np.ndarray, gains: np.ndarray, scales: _Sc
         tolerance = _ZERO_APPROACH * np.maximum(np.abs(scales.zeros), scales.smallest)
         distance = np.abs(scales.zeros[None, :, None] - roots[rows][:, None, :])
         distance = np.where(np.isfinite(distance), distance, _UNMATCHABLE)   # (rows, zeros, n)
-        cols = distance.argmin(axis=2)
-        nearest = np.take_along_axis(distance, cols[:, :, None], axis=2)[:, :, 0]
+        cols, nearest = distance.argmin(axis=2), distance.min(axis=2)
         # Where the nearest roots of the zeros are distinct, they are the least-total
         # assignment already; where two zeros share one, the solver decides (in gain order,
         # up to the first row settled without it).
