@@ -195,10 +195,15 @@ def pair_permutations(before: np.ndarray, after: np.ndarray) -> np.ndarray:
 
 def _not_permutations(choice: np.ndarray) -> np.ndarray:
     """Indices of the rows of ``choice`` (m, n) that are not permutations of range(n)."""
-    wrong = np.sort(choice, axis=1) != np.arange(choice.shape[1])
-    if not wrong.any():  # the usual case, settled without a reduction along the short rows
-        return np.zeros(0, dtype=np.intp)
-    return np.flatnonzero(wrong.any(axis=1))
+    order = choice.shape[1]
+    if order >= 63:
+        return np.flatnonzero((np.sort(choice, axis=1) != np.arange(order)).any(axis=1))
+    # A row is a permutation when its entries, as bits, fill the lowest ``order`` bits: the
+    # columns are added one by one (no reduction along the short rows).
+    bits = np.zeros(choice.shape[0], dtype=np.int64)
+    for column in choice.T:
+        bits |= np.left_shift(1, column)
+    return np.flatnonzero(bits != (1 << order) - 1)
 
 
 #: Up to this many matchings other than the identity, :func:`follow_branches` composes them

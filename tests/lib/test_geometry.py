@@ -98,3 +98,15 @@ def test_follow_branches_of_one_row_sorts_it() -> None:
     roots = np.array([[2.0 + 1j, -1.0, 2.0 - 1j]])
     assert follow_branches(roots, np.zeros((0, 3), dtype=np.intp)).tolist() == [
         [-1.0 + 0j, 2.0 - 1j, 2.0 + 1j]]
+
+
+@pytest.mark.parametrize("order", [1, 2, 4, 62, 63, 70])
+def test_rows_that_are_not_permutations_are_found_at_any_degree(order: int) -> None:
+    from rootlocus.geometry import _not_permutations
+
+    rng = np.random.default_rng(order)
+    choice = np.array([rng.permutation(order) for _ in range(40)])
+    broken = [3, 17, 39] if order > 1 else []
+    for row in broken:
+        choice[row, 0] = choice[row, -1] if order > 1 else 0
+    assert _not_permutations(choice).tolist() == broken
