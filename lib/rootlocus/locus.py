@@ -80,6 +80,8 @@ _UNMATCHABLE = 1e200
 _PER_DECADE = 8
 # Rungs of the end gain's ladder tried before the rest.
 _FIRST_RUNGS = 5
+# Event gains this close (relative) are one event computed twice.
+_SAME_GAIN = 1e-12
 
 
 @dataclass(frozen=True, eq=False)
@@ -509,7 +511,10 @@ def _trace(openloop: OpenLoop, sign: int, events: Sequence[float], max_gains: in
     far = REACH_FACTOR * scales.scale
     anchors = {abs(float(k)) for k in events if np.isfinite(k) and k * sign > 0}
     if zeros_count == order and den[0] / num[0] * sign < 0:
-        anchors.add(abs(den[0] / num[0]))
+        # the escape gain, unless Evans' rules report it already (to within rounding)
+        escape = abs(den[0] / num[0])
+        if not any(abs(k - escape) <= _SAME_GAIN * escape for k in anchors):
+            anchors.add(escape)
     anchors = np.array(sorted(anchors))
     end = _end_gain(num, den, sign, anchors, scales, order - zeros_count)
     magnitudes = _initial_grid(np.concatenate([[0.0], anchors, [end]]),

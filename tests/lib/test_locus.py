@@ -295,3 +295,13 @@ def test_both_signs_share_read_only_poles_and_clear_cache_forgets_them() -> None
     assert positive.poles is negative.poles and not positive.poles.flags.writeable
     clear_cache()
     assert root_locus_map(loop, +1).poles is not positive.poles
+
+
+def test_an_escape_gain_reported_by_the_rules_is_sampled_once() -> None:
+    # Evans' rules give this loop's escape gain 1/0.7 one rounding away from den[0]/num[0]
+    loop = OpenLoop.from_coeffs(num=[-0.7, -0.9770330030079205, -0.39375000000000004],
+                                den=[1.0, 1.316373842835596, 0.5625])
+    data = root_locus_map(loop, +1)
+    near_escape = [k for k in data.event_gains if abs(k - 1 / 0.7) < 1e-9]
+    assert len(near_escape) == 1
+    check_locus(data, loop, +1)
