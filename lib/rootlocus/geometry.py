@@ -89,37 +89,38 @@ BACKWARD_TOLERANCE: float = 1e-10
 
 def _polished(coeffs: np.ndarray, estimates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Newton-polished roots of the rows of ``coeffs``, and which rows pass the backward check."""
-    monic = coeffs / coeffs[:, :1]
+    # Roots and coefficients are held transposed, one row per root or power, so that every
+    # operation runs over contiguous rows of all polynomials at once.
+    monic = (coeffs / coeffs[:, :1]).T.astype(complex, order="C")
     order = estimates.shape[1]
-    roots = estimates.astype(complex)
-    columns = [monic[:, j, None] for j in range(order + 1)]
+    roots = estimates.T.astype(complex, order="C")
     with np.errstate(all="ignore"):
         for _ in range(NEWTON_STEPS):
             # Horner's scheme for the monic polynomial and its derivative, in place
-            value, slope = roots + columns[1], np.ones_like(roots)
+            value, slope = roots + monic[1], np.ones_like(roots)
             for j in range(2, order + 1):
                 slope *= roots
                 slope += value
                 value *= roots
-                value += columns[j]
+                value += monic[j]
             roots = roots - value / slope
         # prod (s - r_i), and the same product of the magnitudes |r_i| as the error scale
-        product = np.zeros((roots.shape[0], order + 1), dtype=complex)
-        scale = np.zeros((roots.shape[0], order + 1))
-        product[:, 0], scale[:, 0] = 1.0, 1.0
+        product = np.zeros((order + 1, roots.shape[1]), dtype=complex)
+        scale = np.zeros((order + 1, roots.shape[1]))
+        product[0], scale[0] = 1.0, 1.0
         magnitudes = np.abs(roots)
         for i in range(order):
-            product[:, 1:i + 2] -= roots[:, i, None] * product[:, :i + 1]
-            scale[:, 1:i + 2] += magnitudes[:, i, None] * scale[:, :i + 1]
-        accepted = (np.abs(product - monic) <= BACKWARD_TOLERANCE * scale).all(axis=1)
+            product[1:i + 2] -= roots[i] * product[:i + 1]
+            scale[1:i + 2] += magnitudes[i] * scale[:i + 1]
+        accepted = (np.abs(product - monic) <= BACKWARD_TOLERANCE * scale).all(axis=0)
     # Real coefficients: each root is paired with the nearest conjugate of a root (itself for a
     # real one) and both are made exact conjugates (a real root exactly real), as eigenvalues
     # come; a row whose pairing is not mutual goes to eigenvalues.
-    partner = np.abs(roots[:, :, None] - roots.conj()[:, None, :]).argmin(axis=2)
-    rows = np.arange(roots.shape[0])[:, None]
-    accepted &= (partner[rows, partner] == np.arange(order)).all(axis=1)
-    roots = (roots + roots[rows, partner].conj()) / 2
-    return roots, accepted
+    partner = np.abs(roots[:, None, :] - roots.conj()[None, :, :]).argmin(axis=1)
+    accepted &= (np.take_along_axis(partner, partner, axis=0)
+                 == np.arange(order)[:, None]).all(axis=0)
+    roots = (roots + np.take_along_axis(roots, partner, axis=0).conj()) / 2
+    return roots.T, accepted
 
 
 def _eigen_roots(coeffs: np.ndarray, gains: np.ndarray, num: np.ndarray, den: np.ndarray,
@@ -194,18 +195,29 @@ def pair_permutations(before: np.ndarray, after: np.ndarray) -> np.ndarray:
 
 def _not_permutations(choice: np.ndarray) -> np.ndarray:
     """Indices of the rows of ``choice`` (m, n) that are not permutations of range(n)."""
-    wrong = np.sort(choice, axis=1) != np.arange(choice.shape[1])
-    if not wrong.any():  # the usual case, settled without a reduction along the short rows
-        return np.zeros(0, dtype=np.intp)
-    return np.flatnonzero(wrong.any(axis=1))
+    order = choice.shape[1]
+    if order >= 63:
+        return np.flatnonzero((np.sort(choice, axis=1) != np.arange(order)).any(axis=1))
+    # A row is a permutation when its entries, as bits, fill the lowest ``order`` bits: the
+    # columns are added one by one (no reduction along the short rows).
+    bits = np.zeros(choice.shape[0], dtype=np.int64)
+    for column in choice.T:
+        bits |= np.left_shift(1, column)
+    return np.flatnonzero(bits != (1 << order) - 1)
+
+
+#: Up to this many matchings other than the identity, :func:`follow_branches` composes them
+#: one by one; more are composed by doubling.
+FEW_REORDERINGS: int = 32
 
 
 def follow_branches(roots: np.ndarray, permutations: np.ndarray) -> np.ndarray:
     """Reorder each row so that column j follows one branch (composing the pair matchings).
 
     Row 0 is sorted by real, then imaginary part; row i + 1 takes, for each branch, the root
-    that ``permutations[i]`` pairs with it. The matchings are composed by doubling (log2 m
-    vectorised steps, no loop over rows).
+    that ``permutations[i]`` pairs with it. A locus' matchings are mostly the identity: the
+    others (at most :data:`FEW_REORDERINGS` of them) are composed one by one and each
+    composition holds until the next; more are composed by doubling (log2 m vectorised steps).
 
     Examples
     --------
@@ -217,8 +229,19 @@ def follow_branches(roots: np.ndarray, permutations: np.ndarray) -> np.ndarray:
     [[1.0, 2.0], [1.1, 2.1], [1.2, 2.2]]
     """
     rows, order = roots.shape
+    first = np.lexsort((roots[0].imag, roots[0].real))
+    reordering = np.flatnonzero((permutations != np.arange(order)).any(axis=1))
+    if reordering.size <= FEW_REORDERINGS:
+        # index[i] = permutations[i - 1][index[i - 1]] changes only after a reordering row
+        states = [first]
+        for row in reordering:
+            states.append(permutations[row][states[-1]])
+        changes = np.zeros(rows, dtype=np.intp)
+        changes[reordering + 1] = 1
+        index = np.array(states)[np.cumsum(changes)]
+        return np.take(roots.ravel(), index + (order * np.arange(rows))[:, None])
     index = np.empty((rows, order), dtype=np.intp)
-    index[0] = np.lexsort((roots[0].imag, roots[0].real))
+    index[0] = first
     index[1:] = permutations
     span = 1
     while span < rows:
