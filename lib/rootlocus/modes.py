@@ -248,7 +248,8 @@ def factor_quartic(quartic: sympy.Poly | sympy.Expr) -> tuple[sympy.Poly, sympy.
     quadratics = [_factor(m) for m in found if m.kind == "oscillatory"]
     real = sorted((m.roots[0].real for m in found if m.kind == "real"), key=lambda r: (abs(r), r))
     for first, second in zip(real[::2], real[1::2]):
-        quadratics.append(sympy.Poly([1, _coefficient(-(first + second)), _coefficient(first * second)], s))
+        quadratics.append(sympy.Poly(
+            [1, _coefficient(-(first + second)), _coefficient(first * second)], s))
     slow, fast = sorted(quadratics, key=lambda q: (abs(float(q.all_coeffs()[-1])),
                                                    float(q.all_coeffs()[1])))
     return slow, fast

@@ -83,7 +83,8 @@ def state_transition_matrix(F: Any, t: sympy.Expr) -> sympy.Matrix:
     A = matrix - sigma * sympy.eye(2)
     D = sympy.cancel(sigma**2 - matrix.det())
     growth = sympy.exp(sigma * time)
-    # Phi(t) = even(t) I + odd(t) A: e^(sigma t) [cos I + A sin / w], [cosh I + A sinh / r] or [I + A t]
+    # Phi(t) = even(t) I + odd(t) A:
+    # e^(sigma t) [cos I + A sin / w], [cosh I + A sinh / r] or [I + A t]
     if D == 0:
         even, odd = growth, growth * time
     elif D.is_number and D.is_negative:
