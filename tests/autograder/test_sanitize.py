@@ -24,6 +24,8 @@ from rootlocus_grader.prepare.sanitize import (
     is_answer,
     is_locked,
     nbgrader,
+    _schema_valid,
+    _typed_fields,
     read_submission,
     sanitize,
 )
@@ -104,6 +106,20 @@ def test_metadata_the_format_refuses_is_left_out_and_the_rest_kept(released, whe
     assert field not in read and read["kept"] == {"any": "value"}
     assert [nbgrader(c) for c in nb.cells] == [nbgrader(c) for c in released.cells]
     nbformat.validate(nb)
+
+
+def test_metadata_is_checked_a_bounded_number_of_times_however_many_fields_it_has():
+    checked = []
+
+    def check(metadata: dict) -> None:
+        checked.append(len(metadata))
+        nbformat.v4.new_code_cell("", metadata=metadata)
+
+    typed = _typed_fields()["code"]
+    metadata = {f"field{i}": i for i in range(5000)} | {"tags": ["a,b"], "collapsed": True}
+    kept = _schema_valid(metadata, check, typed)
+    assert "tags" not in kept and kept["collapsed"] is True and len(kept) == 5001
+    assert len(checked) == 3 and len(checked) <= len(typed) + 1   # the whole, then each typed field
 
 
 def test_a_notebook_saved_with_a_byte_order_mark_reads(released):

@@ -34,11 +34,13 @@ Examples
 from __future__ import annotations
 
 import copy
+import functools
 import json
 import re
 import uuid
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import nbformat
 from nbformat import NotebookNode
@@ -227,14 +229,15 @@ def _rebuild(data: Mapping[str, object]) -> NotebookNode:
         text = "".join(source) if isinstance(source, list) else source
         metadata = cell.get("metadata") if isinstance(cell.get("metadata"), dict) else {}
         make = _CELL_MAKERS[cell["cell_type"]]
-        new = make(text, metadata=_schema_valid(metadata, _cell_check(make)))
+        new = make(text, metadata=_schema_valid(metadata, _cell_check(make),
+                                                _typed_fields()[cell["cell_type"]]))
         cell_id = cell.get("id")
         new["id"] = cell_id if isinstance(cell_id, str) and _CELL_ID.fullmatch(cell_id) \
             else _fresh_id()
         cells.append(new)
     metadata = data.get("metadata") if isinstance(data.get("metadata"), dict) else {}
-    return nbformat.v4.new_notebook(cells=cells,
-                                    metadata=_schema_valid(metadata, _notebook_check))
+    return nbformat.v4.new_notebook(cells=cells, metadata=_schema_valid(
+        metadata, _notebook_check, _typed_fields()["notebook"]))
 
 
 _CELL_MAKERS = {"code": nbformat.v4.new_code_cell, "markdown": nbformat.v4.new_markdown_cell,
@@ -249,19 +252,36 @@ def _notebook_check(metadata: dict) -> object:
     return nbformat.v4.new_notebook(metadata=metadata)
 
 
-def _schema_valid(metadata: Mapping[str, object],
-                  check: Callable[[dict], object]) -> dict[str, object]:
+@functools.cache
+def _typed_fields() -> dict[str, frozenset[str]]:
+    """The metadata fields to which the notebook format's schema (the version nbformat
+    writes) gives a type, for each cell type and for the notebook: all other fields may hold
+    any JSON."""
+    schema_file = nbformat.v4.nbformat_schema[(nbformat.v4.nbformat, nbformat.v4.nbformat_minor)]
+    schema = json.loads((Path(nbformat.v4.__file__).parent / schema_file).read_text())
+    fields = {kind: frozenset(schema["definitions"][f"{kind}_cell"]["properties"]["metadata"]
+                              .get("properties", {}))
+              for kind in _CELL_MAKERS}
+    fields["notebook"] = frozenset(schema["properties"]["metadata"].get("properties", {}))
+    return fields
+
+
+def _schema_valid(metadata: Mapping[str, object], check: Callable[[dict], object],
+                  typed: frozenset[str]) -> dict[str, object]:
     """A copy of ``metadata`` without the fields that break the notebook format's schema.
 
-    ``check`` builds a cell or notebook with the metadata it is given (nbformat validates
-    it). Only when the whole fails is each field tried alone.
+    ``check`` builds a cell or notebook with the metadata it is given (nbformat validates it);
+    ``typed`` are the fields the schema gives a type (:func:`_typed_fields`). Only when the
+    whole fails is each typed field tried alone, so a check runs at most ``len(typed) + 1``
+    times however many fields the metadata has.
 
     Examples
     --------
     >>> check = _cell_check(nbformat.v4.new_code_cell)
-    >>> _schema_valid({"tags": ["a,b"], "collapsed": "yes", "scrolled": True, "x": 1}, check)
+    >>> typed = _typed_fields()["code"]
+    >>> _schema_valid({"tags": ["a,b"], "collapsed": "yes", "scrolled": True, "x": 1}, check, typed)
     {'scrolled': True, 'x': 1}
-    >>> _schema_valid({"tags": ["plot"]}, check)
+    >>> _schema_valid({"tags": ["plot"]}, check, typed)
     {'tags': ['plot']}
     """
     whole = copy.deepcopy(dict(metadata))
@@ -272,10 +292,11 @@ def _schema_valid(metadata: Mapping[str, object],
         pass
     kept: dict[str, object] = {}
     for key, value in whole.items():
-        try:
-            check({key: value})
-        except nbformat.ValidationError:
-            continue
+        if key in typed:
+            try:
+                check({key: value})
+            except nbformat.ValidationError:
+                continue
         kept[key] = value
     return kept
 
