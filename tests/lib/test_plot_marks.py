@@ -242,3 +242,17 @@ def test_tick_marks_rejects_labels_and_places_that_do_not_fit(kwargs: dict, word
     ax = new_axes(None, (6.0, 4.0))
     with pytest.raises(TickMarksError, match=words):
         tick_marks(ax, **kwargs)
+
+
+def test_tick_marks_names_what_is_not_an_axes() -> None:
+    ax = new_axes(None, (6.0, 4.0))
+    grid = np.array([[ax, ax]], dtype=object)
+    with pytest.raises(TickMarksError, match=r"not ndarray \(for the array plt.subplots returns"):
+        tick_marks(grid, x=[0.0, 1.0])
+    with pytest.raises(TickMarksError, match="not Figure"):
+        tick_marks(ax.figure, x=[0.0, 1.0])
+    with pytest.raises(TickMarksError, match="no axes"):
+        tick_marks(x=[0.0, 1.0])
+    with pytest.raises(TickMarksError, match="not NoneType"):
+        tick_marks(ax, None)
+    assert scale_marks(ax) is None                       # nothing half-done on the good axes

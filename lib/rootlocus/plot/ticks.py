@@ -58,14 +58,24 @@ def tick_marks(*axes: Axes, x: Sequence[float] | None = None, y: Sequence[float]
     Raises
     ------
     TickMarksError
-        If labels come without places, their number differs from the number of places, or a
-        place is not a finite number.
+        If no axes are given or one is not a matplotlib Axes, labels come without places,
+        their number differs from the number of places, or the places are not one flat list
+        of finite numbers.
 
     Notes
     -----
     matplotlib's ``Axes.tick_params`` and ``Axes.grid`` do not reach these marks; ticks set
     afterwards with ``ax.set_xticks`` give that axis back to matplotlib.
     """
+    if not axes:
+        raise TickMarksError("tick_marks was given no axes; pass the axes to mark, for example "
+                             "tick_marks(ax, x=[...])")
+    for ax in axes:
+        if not isinstance(ax, Axes):
+            hint = (" (for the array plt.subplots returns, pass *axes.flat)"
+                    if isinstance(ax, np.ndarray) else "")
+            raise TickMarksError(f"tick_marks takes matplotlib Axes, not {type(ax).__name__}"
+                                 f"{hint}")
     places = {"x": _places("x", x, x_labels), "y": _places("y", y, y_labels)}
     for ax in axes:
         drawn = scale_marks(ax)
