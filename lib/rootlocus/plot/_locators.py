@@ -12,6 +12,19 @@ TICKS = 6
 spends most of its drawing time on, and their cost grows with every character drawn."""
 
 
+def inside_view(ticks: np.ndarray, vmin: float, vmax: float) -> np.ndarray:
+    """The ticks between ``vmin`` and ``vmax`` (either order), ends included to within rounding.
+
+    Examples
+    --------
+    >>> inside_view(np.array([-8.0, -6.0, 0.0, 2.0, 4.0]), 2.1, -7.3).tolist()
+    [-6.0, 0.0, 2.0]
+    """
+    low, high = sorted((vmin, vmax))
+    slack = 1e-10 * max(high - low, abs(low), abs(high), 1e-300)
+    return ticks[(ticks >= low - slack) & (ticks <= high + slack)]
+
+
 class ViewTicks(MaxNLocator):
     """At most :data:`TICKS` intervals at matplotlib's usual round steps, as
     :class:`~matplotlib.ticker.MaxNLocator` places them, but only the ticks inside the view.
@@ -32,10 +45,7 @@ class ViewTicks(MaxNLocator):
         super().__init__(nbins=TICKS, steps=[1, 2, 2.5, 5, 10])
 
     def tick_values(self, vmin: float, vmax: float) -> np.ndarray:
-        ticks = super().tick_values(vmin, vmax)
-        low, high = sorted((vmin, vmax))
-        slack = 1e-10 * max(high - low, abs(low), abs(high), 1e-300)
-        return ticks[(ticks >= low - slack) & (ticks <= high + slack)]
+        return inside_view(super().tick_values(vmin, vmax), vmin, vmax)
 
 
 class DecadeTicks(LogLocator):
@@ -107,9 +117,7 @@ class GivenTicks(Locator):
         return self.tick_values(*self.axis.get_view_interval())
 
     def tick_values(self, vmin: float, vmax: float) -> np.ndarray:
-        low, high = sorted((vmin, vmax))
-        slack = 1e-10 * max(high - low, abs(low), abs(high), 1e-300)
-        return self.values[(self.values >= low - slack) & (self.values <= high + slack)]
+        return inside_view(self.values, vmin, vmax)
 
 
 def decade_label(value: float, position: int | None = None) -> str:
@@ -123,4 +131,5 @@ def decade_label(value: float, position: int | None = None) -> str:
     return f"{value:g}"
 
 
-__all__ = ["TICKS", "BetweenDecades", "DecadeTicks", "GivenTicks", "ViewTicks", "decade_label"]
+__all__ = ["TICKS", "BetweenDecades", "DecadeTicks", "GivenTicks", "ViewTicks", "decade_label",
+           "inside_view"]
