@@ -24,8 +24,8 @@ from rootlocus_grader.prepare.sanitize import (
     is_answer,
     is_locked,
     nbgrader,
-    _schema_valid,
     _typed_fields,
+    _with_valid_metadata,
     read_submission,
     sanitize,
 )
@@ -115,11 +115,16 @@ def test_metadata_is_checked_a_bounded_number_of_times_however_many_fields_it_ha
         checked.append(len(metadata))
         nbformat.v4.new_code_cell("", metadata=metadata)
 
+    def build(metadata: dict) -> nbformat.NotebookNode:
+        checked.append(len(metadata))
+        return nbformat.v4.new_code_cell("x = 1", metadata=metadata)
+
     typed = _typed_fields()["code"]
     metadata = {f"field{i}": i for i in range(5000)} | {"tags": ["a,b"], "collapsed": True}
-    kept = _schema_valid(metadata, check, typed)
+    kept = _with_valid_metadata(build, metadata, check, typed).metadata
     assert "tags" not in kept and kept["collapsed"] is True and len(kept) == 5001
-    assert len(checked) == 3 and len(checked) <= len(typed) + 1   # the whole, then each typed field
+    # the whole, each typed field alone, then the cell without the field that broke the schema
+    assert checked == [5002, 1, 1, 5001] and len(checked) <= len(typed) + 2
 
 
 def test_a_notebook_saved_with_a_byte_order_mark_reads(released):

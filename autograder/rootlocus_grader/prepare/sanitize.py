@@ -229,15 +229,16 @@ def _rebuild(data: Mapping[str, object]) -> NotebookNode:
         text = "".join(source) if isinstance(source, list) else source
         metadata = cell.get("metadata") if isinstance(cell.get("metadata"), dict) else {}
         make = _CELL_MAKERS[cell["cell_type"]]
-        new = make(text, metadata=_schema_valid(metadata, _cell_check(make),
-                                                _typed_fields()[cell["cell_type"]]))
+        new = _with_valid_metadata(lambda fields: make(text, metadata=fields), metadata,
+                                   _cell_check(make), _typed_fields()[cell["cell_type"]])
         cell_id = cell.get("id")
         new["id"] = cell_id if isinstance(cell_id, str) and _CELL_ID.fullmatch(cell_id) \
             else _fresh_id()
         cells.append(new)
     metadata = data.get("metadata") if isinstance(data.get("metadata"), dict) else {}
-    return nbformat.v4.new_notebook(cells=cells, metadata=_schema_valid(
-        metadata, _notebook_check, _typed_fields()["notebook"]))
+    return _with_valid_metadata(lambda fields: nbformat.v4.new_notebook(cells=cells,
+                                                                        metadata=fields),
+                                metadata, _notebook_check, _typed_fields()["notebook"])
 
 
 _CELL_MAKERS = {"code": nbformat.v4.new_code_cell, "markdown": nbformat.v4.new_markdown_cell,
@@ -266,14 +267,26 @@ def _typed_fields() -> dict[str, frozenset[str]]:
     return fields
 
 
+def _with_valid_metadata(build: Callable[[dict], NotebookNode], metadata: Mapping[str, object],
+                         check: Callable[[dict], object],
+                         typed: frozenset[str]) -> NotebookNode:
+    """``build`` (a cell or notebook maker, which nbformat validates) given a copy of
+    ``metadata``; when the schema refuses it, given the metadata without the fields that break
+    the schema (:func:`_schema_valid`)."""
+    try:
+        return build(copy.deepcopy(dict(metadata)))
+    except nbformat.ValidationError:
+        return build(_schema_valid(metadata, check, typed))
+
+
 def _schema_valid(metadata: Mapping[str, object], check: Callable[[dict], object],
                   typed: frozenset[str]) -> dict[str, object]:
     """A copy of ``metadata`` without the fields that break the notebook format's schema.
 
     ``check`` builds a cell or notebook with the metadata it is given (nbformat validates it);
-    ``typed`` are the fields the schema gives a type (:func:`_typed_fields`). Only when the
-    whole fails is each typed field tried alone, so a check runs at most ``len(typed) + 1``
-    times however many fields the metadata has.
+    ``typed`` are the fields the schema gives a type (:func:`_typed_fields`), the only ones that
+    can break it: each of them is tried alone, so a check runs at most ``len(typed)`` times
+    however many fields the metadata has.
 
     Examples
     --------
@@ -284,14 +297,8 @@ def _schema_valid(metadata: Mapping[str, object], check: Callable[[dict], object
     >>> _schema_valid({"tags": ["plot"]}, check, typed)
     {'tags': ['plot']}
     """
-    whole = copy.deepcopy(dict(metadata))
-    try:
-        check(whole)
-        return whole
-    except nbformat.ValidationError:
-        pass
     kept: dict[str, object] = {}
-    for key, value in whole.items():
+    for key, value in copy.deepcopy(dict(metadata)).items():
         if key in typed:
             try:
                 check({key: value})
