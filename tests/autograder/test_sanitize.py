@@ -127,6 +127,17 @@ def test_metadata_is_checked_a_bounded_number_of_times_however_many_fields_it_ha
     assert checked == [5002, 1, 1, 5001] and len(checked) <= len(typed) + 2
 
 
+@pytest.mark.parametrize("where", ["cell", "notebook"])
+def test_metadata_nested_far_too_deeply_gets_a_message_for_the_student(released, where):
+    data = json.loads(nbformat.writes(released))
+    deep: object = 1
+    for _ in range(700):
+        deep = {"a": deep}
+    (data["cells"][1]["metadata"] if where == "cell" else data["metadata"])["deep"] = deep
+    with pytest.raises(MalformedSubmissionError, match="nested far too deeply"):
+        read_submission(json.dumps(data).encode())
+
+
 def test_a_notebook_saved_with_a_byte_order_mark_reads(released):
     nb = read_submission(b"\xef\xbb\xbf" + nbformat.writes(released).encode())
     assert [c.source for c in nb.cells] == [c.source for c in released.cells]

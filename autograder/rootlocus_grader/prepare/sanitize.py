@@ -202,7 +202,13 @@ def read_submission(raw: bytes) -> NotebookNode:
             raise MalformedSubmissionError(
                 f"the source of cell {position + 1} is damaged; open the notebook in "
                 "JupyterLab, save it, and hand it in again")
-    return _rebuild(data)
+    try:
+        return _rebuild(data)
+    except RecursionError:
+        raise MalformedSubmissionError(
+            "the file is not a Jupyter notebook as Jupyter saves it: the metadata of a cell or "
+            "of the notebook is nested far too deeply; hand in the .ipynb file saved by "
+            "Jupyter") from None
 
 
 def _language(metadata: Mapping[str, object]) -> str | None:
