@@ -9,7 +9,11 @@ of the lesson costs on top. In every round each lesson runs right after its floo
 slow stretch of the machine hits both; the script prints each lesson's median seconds, its
 floor's median, their ratio (target at most 1.5x) and the total against the course's targets
 (under 60 s each, under 180 s for all on a 2-core machine). With ``--cells`` it also prints,
-for each lesson, the seconds of its five slowest cells in the last run; ``--rounds N`` sets the number of rounds (3).
+for each lesson, the seconds of its five slowest cells in the last run and what the kernel itself
+charges for running that many cells at all: the seconds of the cells after the first in a notebook
+of the first cell followed by one cell that only says ``pass`` for each other code cell, run in the
+same round; ``--rounds N`` sets the number
+of rounds (3).
 It measures, it asserts nothing.
 """
 
@@ -39,6 +43,14 @@ def floor_notebook(lesson: nbformat.NotebookNode) -> nbformat.NotebookNode:
     return notebook
 
 
+def cells_floor_notebook(lesson: nbformat.NotebookNode) -> nbformat.NotebookNode:
+    """The floor notebook followed by one ``pass`` cell for each other code cell of the lesson."""
+    notebook = floor_notebook(lesson)
+    others = sum(cell.cell_type == "code" for cell in lesson.cells) - 1
+    notebook.cells.extend(nbformat.v4.new_code_cell("pass") for _ in range(others))
+    return notebook
+
+
 def run(notebook: nbformat.NotebookNode) -> tuple[float, list[tuple[float, int]]]:
     """Seconds to execute ``notebook`` in a fresh kernel, and (seconds, index) per cell."""
     cells: list[tuple[float, int]] = []
@@ -64,11 +76,15 @@ def main() -> None:
     lessons = sorted(LESSONS.glob("[0-9][0-9]_*.ipynb"))
     floor_times: dict[str, list[float]] = {path.stem: [] for path in lessons}
     lesson_times: dict[str, list[float]] = {path.stem: [] for path in lessons}
+    cells_floor_times: dict[str, list[float]] = {path.stem: [] for path in lessons}
     slowest: dict[str, list[tuple[float, int]]] = {}
     for _ in range(rounds):
         for path in lessons:
             lesson = nbformat.read(path, as_version=4)
             floor_times[path.stem].append(run(floor_notebook(lesson))[0])
+            if show_cells:
+                empty_cells = run(cells_floor_notebook(lesson))[1]
+                cells_floor_times[path.stem].append(sum(t for t, index in empty_cells if index))
             seconds, cells = run(lesson)
             lesson_times[path.stem].append(seconds)
             slowest[path.stem] = sorted(cells, reverse=True)[:5]
@@ -83,6 +99,10 @@ def main() -> None:
         print(f"{name:<32} {seconds:8.2f} {floor:7.2f} {seconds / floor:8.2f}   {pairs}{flag}")
         if show_cells:
             print("    slowest cells: " + ", ".join(f"[{i}] {t:.2f} s" for t, i in slowest[name]))
+            others = len(cells_floor_notebook(nbformat.read(LESSONS / f"{name}.ipynb", as_version=4)).cells) - 1
+            empty = statistics.median(cells_floor_times[name])
+            print(f"    the kernel's own cost of {others} more cells: {empty:.2f} s "
+                  f"({others} cells that only pass, after the first)")
     print(f"{'all lessons':<32} {total:8.2f}                    ({total / TARGET_ALL_S:.2f} of the "
           f"{TARGET_ALL_S:.0f} s target; each under {TARGET_EACH_S:.0f} s)")
 
