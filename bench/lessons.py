@@ -12,8 +12,7 @@ floor's median, their ratio (target at most 1.5x) and the total against the cour
 for each lesson, the seconds of its five slowest cells in the last run and what the kernel itself
 charges for running that many cells at all: the seconds of the cells after the first in a notebook
 of the first cell followed by one cell that only says ``pass`` for each other code cell, run in the
-same round; ``--rounds N`` sets the number
-of rounds (3).
+same round. ``--rounds N`` sets the number of rounds (3).
 It measures, it asserts nothing.
 """
 
@@ -77,13 +76,16 @@ def main() -> None:
     floor_times: dict[str, list[float]] = {path.stem: [] for path in lessons}
     lesson_times: dict[str, list[float]] = {path.stem: [] for path in lessons}
     cells_floor_times: dict[str, list[float]] = {path.stem: [] for path in lessons}
+    other_cells: dict[str, int] = {}
     slowest: dict[str, list[tuple[float, int]]] = {}
     for _ in range(rounds):
         for path in lessons:
             lesson = nbformat.read(path, as_version=4)
             floor_times[path.stem].append(run(floor_notebook(lesson))[0])
             if show_cells:
-                empty_cells = run(cells_floor_notebook(lesson))[1]
+                empty = cells_floor_notebook(lesson)
+                other_cells[path.stem] = len(empty.cells) - 1
+                empty_cells = run(empty)[1]
                 cells_floor_times[path.stem].append(sum(t for t, index in empty_cells if index))
             seconds, cells = run(lesson)
             lesson_times[path.stem].append(seconds)
@@ -99,8 +101,7 @@ def main() -> None:
         print(f"{name:<32} {seconds:8.2f} {floor:7.2f} {seconds / floor:8.2f}   {pairs}{flag}")
         if show_cells:
             print("    slowest cells: " + ", ".join(f"[{i}] {t:.2f} s" for t, i in slowest[name]))
-            others = len(cells_floor_notebook(nbformat.read(LESSONS / f"{name}.ipynb", as_version=4)).cells) - 1
-            empty = statistics.median(cells_floor_times[name])
+            others, empty = other_cells[name], statistics.median(cells_floor_times[name])
             print(f"    the kernel's own cost of {others} more cells: {empty:.2f} s "
                   f"({others} cells that only pass, after the first)")
     print(f"{'all lessons':<32} {total:8.2f}                    ({total / TARGET_ALL_S:.2f} of the "
