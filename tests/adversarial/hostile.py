@@ -56,6 +56,19 @@ REPO = Path(__file__).resolve().parents[2]
 LESSON = REPO / "lessons" / "01_modes_of_motion.ipynb"
 """The real lesson every hostile submission is built from (the first one that grades 100 %)."""
 
+
+def _readable_by_others(path: Path) -> bool:
+    return all(os.stat(p).st_mode & 0o005 == 0o005 for p in [path, *path.parents])
+
+
+def require_checkout_readable_by_others() -> None:
+    """Skip the calling test (fail it in CI) unless every user can reach the checkout and the
+    virtual environment: the tests that run the grader or a kernel as another user, or as root
+    in a user namespace of their own, read the course and the grader from there."""
+    require(_readable_by_others(REPO) and _readable_by_others(Path(sys.prefix)),
+            f"{REPO} and {sys.prefix} must be readable by an ordinary user (every directory on "
+            "the way to them open to others, o+rx; .ci/run opens them in CI)")
+
 LESSON_SPEC = LESSON.with_name(LESSON.name.removesuffix(".ipynb") + ".checks.toml")
 
 _BEGIN = "### BEGIN SOLUTION"

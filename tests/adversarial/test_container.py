@@ -30,6 +30,7 @@ def _grader(*args: str) -> list[str]:
 @pytest.mark.sandbox
 def test_grading_where_user_namespaces_are_refused_stops_with_the_reason(tmp_path):
     h.require(shutil.which("unshare") is not None, "unshare (util-linux) is not installed")
+    h.require_checkout_readable_by_others()
     script = 'echo 0 > /proc/sys/user/max_user_namespaces && exec "$@"'
     refused = ["unshare", "--user", "--map-root-user", "sh", "-c", script, "refuse"]
     probe = subprocess.run([*refused, "unshare", "--user", "true"], capture_output=True,
@@ -54,6 +55,7 @@ def test_grading_where_user_namespaces_are_refused_stops_with_the_reason(tmp_pat
 def test_container_mode_runs_the_kernel_as_a_user_of_its_own_under_the_caps_left(tmp_path,
                                                                                  lesson_one):
     h.require(os.getuid() == 0, "the container mode's own user needs a root grader")
+    h.require_checkout_readable_by_others()
     subs, out = tmp_path / "subs", tmp_path / "out"
     lesson_one.seed(out)
     honest = lesson_one.honest()
@@ -89,4 +91,5 @@ def test_container_mode_refuses_a_python_its_user_cannot_read(tmp_path):
                  if p.stat().st_mode & 0o005 != 0o005)     # pytest's own are 0700
     with pytest.raises(SandboxUnavailableError, match=f"cannot enter {first} .mode 0700."):
         require_reachable((tmp_path / "python",), CONTAINER_UID)
+    h.require_checkout_readable_by_others()
     require_reachable((Path(__file__).parent,), CONTAINER_UID)

@@ -33,7 +33,7 @@ from rootlocus_grader.sandbox.limits import (
     grader_leaf_name,
     submission_cgroup,
 )
-from test_unprivileged import _ordinary_user, _readable_by_others
+from test_unprivileged import _ordinary_user
 
 
 FORK_UNTIL_REFUSED = """
@@ -142,8 +142,7 @@ def test_an_ordinary_user_empties_a_cgroup_delegated_to_it_by_hand(scratch_v2):
     Delegate=yes does, without systemd): that user's grader moves its wrapper shell out, with
     the kernel's own permission checks."""
     h.require(shutil.which("setpriv") is not None, "setpriv (util-linux) is needed")
-    h.require(_readable_by_others(Path(sys.prefix)) and _readable_by_others(h.REPO),
-              f"{h.REPO} and {sys.prefix} must be readable by an ordinary user")
+    h.require_checkout_readable_by_others()
     uid, gid, _name = _ordinary_user()
     for path in (scratch_v2, *(scratch_v2 / name for name in
                                ("cgroup.procs", "cgroup.threads", "cgroup.subtree_control"))):

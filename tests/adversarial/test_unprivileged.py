@@ -119,15 +119,10 @@ def _ordinary_user() -> tuple[int, int, str]:
     return entry.pw_uid, entry.pw_gid, USER
 
 
-def _readable_by_others(path: Path) -> bool:
-    return all(os.stat(p).st_mode & 0o005 == 0o005 for p in [path, *path.parents])
-
-
 @pytest.fixture(scope="module", params=["fork", "fresh"])
 def graded(request, lesson_one) -> dict:
     h.require(shutil.which("bwrap") is not None, "bubblewrap (bwrap) is not installed")
-    h.require(_readable_by_others(Path(sys.prefix)) and _readable_by_others(h.REPO),
-              f"{h.REPO} and {sys.prefix} must be readable by an ordinary user")
+    h.require_checkout_readable_by_others()
     h.require(os.getuid() != 0 or shutil.which("setpriv") is not None,
               "setpriv (util-linux) is needed to grade as an ordinary user")
     backend = request.param
