@@ -52,26 +52,48 @@ def ensure_environment(extras: tuple[str, ...], where: Path = VENV) -> None:
 
     The kit goes in with uv (installed into the environment by pip), compiled to bytecode
     at install time: a kernel that compiles what it imports keeps nothing in a read-only
-    sandbox or under ``PYTHONDONTWRITEBYTECODE``, and pays for it at every start.
+    sandbox or under ``PYTHONDONTWRITEBYTECODE``, and pays for it at every start. The kit's
+    own modules are compiled by :func:`compile_sources`, at every call.
     """
     if sys.version_info < (3, 11):
         sys.exit(f"rootlocus-kit needs Python >= 3.11; this is {sys.version.split()[0]}.")
     python = where / "bin" / "python"
     stamp = where / ".rootlocus-kit-installed"
     wanted = _install_fingerprint(extras)
-    if python.exists() and stamp.exists() and stamp.read_text().strip() == wanted:
+    if not (python.exists() and stamp.exists() and stamp.read_text().strip() == wanted):
+        if not python.exists():
+            print(f"kit: creating {where.relative_to(ROOT)} ...", flush=True)
+            venv.EnvBuilder(with_pip=True).create(where)
+        target = "." + (f"[{','.join(extras)}]" if extras else "")
+        print(f"kit: installing rootlocus-kit{target[1:]} into {where.relative_to(ROOT)} ...",
+              flush=True)
+        _run([str(python), "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
+              INSTALLER])
+        _run([str(python), "-m", "uv", "pip", "install", "--quiet", "--python", str(python),
+              "--compile-bytecode", "--editable", target])
+        stamp.write_text(wanted + "\n")
+    compile_sources(python, where / ".rootlocus-kit-compiled")
+
+
+SOURCES = (ROOT / "lib", ROOT / "autograder")
+"""Where the kit's own packages are. They are installed editable, so the installer compiles
+none of their modules."""
+
+
+def compile_sources(python: Path, stamp: Path) -> None:
+    """Write the bytecode of the kit's own modules (``__pycache__``, git-ignored) with
+    ``python`` whenever one of them changed since ``stamp`` was written.
+
+    Python writes none where ``PYTHONDONTWRITEBYTECODE`` is set (as in many container and CI
+    images) or the checkout is read-only (the grader's sandbox), and a kernel would compile
+    the course library again at every start.
+    """
+    newest = str(max(path.stat().st_mtime_ns
+                     for source in SOURCES for path in source.rglob("*.py")))
+    if stamp.exists() and stamp.read_text().strip() == newest:
         return
-    if not python.exists():
-        print(f"kit: creating {where.relative_to(ROOT)} ...", flush=True)
-        venv.EnvBuilder(with_pip=True).create(where)
-    target = "." + (f"[{','.join(extras)}]" if extras else "")
-    print(f"kit: installing rootlocus-kit{target[1:]} into {where.relative_to(ROOT)} ...",
-          flush=True)
-    _run([str(python), "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
-          INSTALLER])
-    _run([str(python), "-m", "uv", "pip", "install", "--quiet", "--python", str(python),
-          "--compile-bytecode", "--editable", target])
-    stamp.write_text(wanted + "\n")
+    if _run([str(python), "-m", "compileall", "-q", *map(str, SOURCES)]) == 0:
+        stamp.write_text(newest + "\n")
 
 
 def _run(command: list[str], env: dict[str, str] | None = None) -> int:

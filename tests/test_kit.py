@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import importlib.util
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -62,3 +65,42 @@ def test_named_tests_run_in_one_process_as_asked(kit, monkeypatch):
     assert kit.test(["tests/lib", "-k", "plot"]) == 0
     (pytest_run,) = kit.ran
     assert pytest_run[1:] == ["-m", "pytest", "tests/lib", "-k", "plot"]
+
+
+def test_the_kits_own_modules_are_compiled_again_only_when_one_changed(kit, tmp_path, monkeypatch):
+    source = tmp_path / "lib" / "package"
+    source.mkdir(parents=True)
+    (source / "module.py").write_text("ANSWER = 42\n")
+    monkeypatch.setattr(kit, "SOURCES", (tmp_path / "lib",))
+    stamp = tmp_path / "compiled"
+    kit.compile_sources(Path(sys.executable), stamp)
+    kit.compile_sources(Path(sys.executable), stamp)
+    (compiled,) = kit.ran
+    assert compiled == [sys.executable, "-m", "compileall", "-q", str(tmp_path / "lib")]
+    later = (source / "module.py").stat().st_mtime_ns + 10**9
+    os.utime(source / "module.py", ns=(later, later))
+    kit.compile_sources(Path(sys.executable), stamp)
+    assert len(kit.ran) == 2
+
+
+def test_a_failed_compile_is_tried_again_next_time(kit, tmp_path, monkeypatch):
+    (tmp_path / "lib").mkdir()
+    (tmp_path / "lib" / "broken.py").write_text("def (:\n")
+    monkeypatch.setattr(kit, "SOURCES", (tmp_path / "lib",))
+    monkeypatch.setattr(kit, "_run", lambda command, env=None: kit.ran.append(command) or 1)
+    kit.compile_sources(Path(sys.executable), tmp_path / "compiled")
+    kit.compile_sources(Path(sys.executable), tmp_path / "compiled")
+    assert len(kit.ran) == 2 and not (tmp_path / "compiled").exists()
+
+
+def test_compiling_writes_the_bytecode_python_then_reads(kit, tmp_path, monkeypatch):
+    source = tmp_path / "lib"
+    source.mkdir()
+    (source / "module.py").write_text("ANSWER = 42\n")
+    monkeypatch.setattr(kit, "SOURCES", (source,))
+    monkeypatch.setattr(kit, "_run",
+                        lambda command, env=None: subprocess.run(command, check=False).returncode)
+    kit.compile_sources(Path(sys.executable), tmp_path / "compiled")
+    assert (source / "__pycache__" / f"module.{sys.implementation.cache_tag}.pyc").is_file()
+    written = (source / "module.py").stat().st_mtime_ns
+    assert (tmp_path / "compiled").read_text().strip() == str(written)
