@@ -38,7 +38,8 @@ from typing import Any
 
 import sympy
 
-from .errors import FlightConditionError, MatrixShapeError, NotPolynomialError, PolynomialDegreeError
+from .errors import (FlightConditionError, MatrixShapeError, NaturalFrequencyError, NotPolynomialError,
+                     PolynomialDegreeError)
 from .openloop import as_polynomial
 from .symbols import s
 
@@ -322,6 +323,8 @@ def second_order_parameters(poly: sympy.Poly | sympy.Expr) -> tuple[sympy.Expr, 
     ------
     PolynomialDegreeError
         If ``poly`` is not of degree 2 or not monic.
+    NaturalFrequencyError
+        If ``a0`` is known to be zero or negative (no natural frequency).
     NotPolynomialError
         If ``poly`` is not a polynomial in ``s``.
 
@@ -342,6 +345,11 @@ def second_order_parameters(poly: sympy.Poly | sympy.Expr) -> tuple[sympy.Expr, 
         raise PolynomialDegreeError(
             f"{quadratic.as_expr()} has leading coefficient {lead}; divide by it first "
             "(second_order_parameters needs a monic quadratic)")
+    if a0.is_nonpositive:
+        raise NaturalFrequencyError(
+            f"{quadratic.as_expr()} has a0 = {a0} <= 0: its roots are real, one of them at or "
+            "right of the origin, so it has no natural frequency omega_n = sqrt(a0); its modes "
+            "are real (modes(poly) gives their time constants)")
     omega_n = sympy.sqrt(a0)
     return omega_n, a1 / (2 * omega_n)
 

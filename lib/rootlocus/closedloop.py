@@ -30,9 +30,10 @@ from typing import Any, Literal
 import numpy as np
 from scipy import linalg
 
-from .errors import InvalidGainsError, InvalidTimesError
+from .arguments import require_openloop
+from .errors import InvalidGainsError, InvalidTimesError, ResponseKindError
 from .openloop import OpenLoop
-from .scalars import finite_real
+from .scalars import finite_real, finite_reals
 
 ResponseKind = Literal["initial", "step"]
 
@@ -98,11 +99,13 @@ def closed_loop_responses(openloop: OpenLoop, gains: Sequence[float] | np.ndarra
 
     Raises
     ------
+    NotOpenLoopError
+        If ``openloop`` is not an OpenLoop.
     InvalidGainsError
         If ``gains`` is empty or not finite, or a gain makes the leading coefficient vanish.
     InvalidTimesError
         If ``times`` is not an increasing sequence of at least two finite times >= 0.
-    ValueError
+    ResponseKindError
         If ``kind`` is neither ``"initial"`` nor ``"step"``.
 
     Examples
@@ -115,8 +118,10 @@ def closed_loop_responses(openloop: OpenLoop, gains: Sequence[float] | np.ndarra
     >>> bool(responses.outputs[1].min() < 0 < responses.outputs[0].min())   # k = 10 overshoots
     True
     """
+    require_openloop(openloop, "closed_loop_responses")
+    require_openloop(openloop, "closed_loop_responses")
     if kind not in ("initial", "step"):
-        raise ValueError(f"kind is {kind!r}; pass 'initial' (free response) or 'step'")
+        raise ResponseKindError(f"kind is {kind!r}; pass 'initial' (free response) or 'step'")
     gain_array = _gains(gains)
     time_array = _times(times)
     den, num = openloop.den_array, openloop.num_array
@@ -226,22 +231,12 @@ def real_gain(gain: Any) -> float:
 
 
 def _gains(gains: Any) -> np.ndarray:
-    try:
-        array = np.asarray(gains, dtype=float).ravel()
-    except (TypeError, ValueError):
-        raise InvalidGainsError(f"gains is {gains!r}; pass a list of real numbers") from None
-    if array.size == 0 or not np.all(np.isfinite(array)):
-        raise InvalidGainsError("gains must be a non-empty list of finite real numbers")
-    return array
+    return finite_reals(gains, "gains", InvalidGainsError)
 
 
 def _times(times: Any) -> np.ndarray:
-    try:
-        array = np.asarray(times, dtype=float).ravel()
-    except (TypeError, ValueError):
-        raise InvalidTimesError(f"times is {times!r}; pass increasing times in seconds") from None
-    if array.size < 2 or not np.all(np.isfinite(array)) or array[0] < 0 \
-            or np.any(np.diff(array) <= 0):
+    array = finite_reals(times, "times", InvalidTimesError, at_least=2)
+    if array[0] < 0 or np.any(np.diff(array) <= 0):
         raise InvalidTimesError("times must hold at least two finite, non-negative, strictly "
                                 "increasing values (for example numpy.linspace(0, 10, 501))")
     return array

@@ -21,12 +21,12 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
 import sympy
 
 from .errors import InvalidParameterError
 from .locus import LocusData, root_locus_map
 from .openloop import OpenLoop, as_coefficient, as_polynomial
+from .scalars import finite_reals
 from .split import split
 
 
@@ -121,9 +121,7 @@ def root_contour(polynomial: sympy.Poly | sympy.Expr, parameter: sympy.Expr,
     if not isinstance(family, sympy.Symbol) or family not in expr.free_symbols:
         raise InvalidParameterError(f"family is {family!r}, which is not a symbol of the "
                                     f"polynomial; pass one of {sorted(map(str, expr.free_symbols))}")
-    array = np.asarray(values, dtype=float).ravel()
-    if array.size == 0 or not np.all(np.isfinite(array)):
-        raise InvalidParameterError("values must hold at least one finite number for the family")
+    array = finite_reals(values, "values (of the family)", InvalidParameterError)
     others = {key: as_coefficient(value, f"the value for {key}")
               for key, value in (fixed or {}).items()
               if key != family and key not in parameter.free_symbols}

@@ -27,6 +27,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from .arguments import require_openloop
 from .errors import InvalidRootError, LocusSignError, UndefinedGainError
 from .openloop import OpenLoop
 from .scalars import finite_complex
@@ -113,6 +114,8 @@ def angle_construction(openloop: OpenLoop, point: Any, sign: int = +1) -> AngleC
 
     Raises
     ------
+    NotOpenLoopError
+        If ``openloop`` is not an OpenLoop.
     LocusSignError
         If ``sign`` is not +1 or -1.
     InvalidRootError
@@ -134,6 +137,8 @@ def angle_construction(openloop: OpenLoop, point: Any, sign: int = +1) -> AngleC
     >>> round(off.error, 1)
     -25.3
     """
+    require_openloop(openloop, "angle_construction")
+    require_openloop(openloop, "angle_construction")
     if isinstance(sign, bool) or sign not in (1, -1):
         raise LocusSignError(f"sign is {sign!r}; pass +1 (target 180 deg) or -1 (target 0 deg)")
     s0 = finite_complex(point, "the test point", InvalidRootError)

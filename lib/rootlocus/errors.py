@@ -62,6 +62,11 @@ class PolynomialDegreeError(RootLocusError):
     """A polynomial has the wrong degree (or is not monic) for what was asked of it."""
 
 
+class NaturalFrequencyError(RootLocusError):
+    """A quadratic s^2 + a1 s + a0 with a0 <= 0 has no natural frequency (its roots are real,
+    one at or right of the origin)."""
+
+
 class UnpairedRootError(RootLocusError):
     """A complex root was given without its complex conjugate."""
 
@@ -103,6 +108,11 @@ class InvalidTimesError(RootLocusError):
     """Times for a response are empty, not finite, negative or not increasing."""
 
 
+class ResponseKindError(RootLocusError):
+    """A response was asked for of a kind the library does not compute (neither the free
+    response to an initial condition nor the step response)."""
+
+
 # --- variants of the flight condition ---
 
 
@@ -123,12 +133,18 @@ class NonFiniteCoefficientError(NotPolynomialError):
     """A coefficient is NaN or infinite (a float or a sympy value such as ``nan``, ``oo``, ``zoo``)."""
 
 
-class NotOpenLoopError(TypeError):
-    """Something other than an :class:`~rootlocus.openloop.OpenLoop` was given where one is needed.
+class ArgumentTypeError(TypeError):
+    """A function was given a value of the wrong type where it needs one of the library's own
+    objects (an :class:`~rootlocus.openloop.OpenLoop`, the data a computation returned) or a
+    matplotlib Axes; the message names the function, what it takes and how to make one.
 
     A TypeError rather than a :class:`RootLocusError`: the value is of the wrong type, not a
     wrong value of the right type.
     """
+
+
+class NotOpenLoopError(ArgumentTypeError):
+    """Something other than an :class:`~rootlocus.openloop.OpenLoop` was given where one is needed."""
 
 
 class LocusRangeError(RootLocusError):

@@ -59,11 +59,11 @@ import numpy as np
 import sympy
 
 from .approx import numeric
+from .arguments import require_openloop
 from .errors import (
     DegenerateLocusError,
     InvalidRootError,
     LocusSignError,
-    NotOpenLoopError,
     SymbolicCoefficientsError,
     UndefinedGainError,
 )
@@ -202,9 +202,7 @@ def evans_rules(openloop: OpenLoop) -> EvansRules:
     >>> rules.real_axis_segments(+1)
     (Interval(-oo, -3), Interval(-1, 0))
     """
-    if not isinstance(openloop, OpenLoop):
-        raise NotOpenLoopError(f"evans_rules takes an OpenLoop, not {type(openloop).__name__}; "
-                               "build one with OpenLoop(num=..., den=...)")
+    require_openloop(openloop, "evans_rules")
     return _remembered_rules(openloop)
 
 

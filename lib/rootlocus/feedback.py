@@ -30,6 +30,7 @@ import sympy
 
 from .aircraft import as_square_matrix, characteristic_polynomial, short_period_control_vector, \
     short_period_matrix
+from .arguments import require_openloop
 from .errors import MatrixShapeError
 from .openloop import OpenLoop, as_coefficient
 from .symbols import s
@@ -59,6 +60,8 @@ def closed_loop_transfer_function(K: Any, loop: OpenLoop) -> tuple[sympy.Poly, s
     >>> num.as_expr(), den.as_expr()
     (3*K, 3*K + s + 1)
     """
+    require_openloop(loop, "closed_loop_transfer_function")
+    require_openloop(loop, "closed_loop_transfer_function")
     gain = as_coefficient(K, "K")
     return sympy.Poly(gain * loop.num.as_expr(), s), loop.closed_loop_polynomial(gain)
 

@@ -99,7 +99,10 @@ def short_period_damping(level: int, category: str) -> DampingBand:
     ...
     rootlocus.errors.RequirementError: no short-period damping requirement for level 1, category 'D'; levels are 1, 2, 3 and categories 'A', 'B', 'C'
     """
-    bounds = _BANDS.get((level, category)) if not isinstance(level, bool) else None
+    try:
+        bounds = _BANDS.get((level, category)) if not isinstance(level, bool) else None
+    except TypeError:  # a list or another unhashable value
+        bounds = None
     if bounds is None:
         raise RequirementError(
             f"no short-period damping requirement for level {level!r}, category {category!r}; "

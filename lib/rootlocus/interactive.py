@@ -36,10 +36,12 @@ from typing import Any
 
 import numpy as np
 
+from .arguments import require_openloop
 from .closedloop import closed_loop_responses, real_gain
-from .errors import InvalidGainsError, LocusSignError
+from .errors import InvalidGainsError, InvalidTimesError, LocusSignError
 from .evans import evans_rules
 from .openloop import OpenLoop
+from .scalars import finite_reals
 
 #: Times of the free response when none are given: about five time constants of the slowest
 #: nonzero pole, at most 600 s, in 401 points.
@@ -258,6 +260,8 @@ def gain_slider(openloop: OpenLoop, *, sign: int = +1, gains: tuple[float, float
 
     Raises
     ------
+    NotOpenLoopError
+        If ``openloop`` is not an OpenLoop.
     LocusSignError
         If ``sign`` is not +1 or -1.
     InvalidGainsError
@@ -265,6 +269,8 @@ def gain_slider(openloop: OpenLoop, *, sign: int = +1, gains: tuple[float, float
     ModuleNotFoundError
         If ``static=False`` and ipywidgets is not installed (``pip install ipywidgets``).
     """
+    require_openloop(openloop, "gain_slider")
+    require_openloop(openloop, "gain_slider")
     if gains is None:
         if isinstance(sign, bool) or sign not in (1, -1):
             raise LocusSignError(f"sign is {sign!r}; pass +1 (k > 0) or -1 (k < 0)")
@@ -278,7 +284,8 @@ def gain_slider(openloop: OpenLoop, *, sign: int = +1, gains: tuple[float, float
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
             or value * gains[0] <= 0 or not (low <= abs(value) <= high):
         raise InvalidGainsError(f"value={value!r} is not a gain within {gains[0]:g} .. {gains[1]:g}")
-    grid = np.asarray(times, dtype=float) if times is not None else _default_times(openloop)
+    grid = (finite_reals(times, "times", InvalidTimesError, at_least=2) if times is not None
+            else _default_times(openloop))
     widgets = None
     if static is not True:
         widgets = _widgets(required=static is False)

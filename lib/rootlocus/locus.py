@@ -43,16 +43,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .arguments import require_openloop
 from .errors import (
     DegenerateLocusError,
     InvalidGainsError,
     LocusRangeError,
     LocusSignError,
-    NotOpenLoopError,
 )
 from .assignment import optimal_assignment
 from .geometry import closed_loop_roots, follow_branches, pair_permutations
 from .openloop import OpenLoop
+from .scalars import finite_reals
 
 #: Largest relative displacement allowed between consecutive roots of a branch.
 STEP_BOUND: float = 0.05
@@ -165,6 +166,8 @@ def root_locus_map(openloop: OpenLoop, sign: int = +1,
 
     Raises
     ------
+    NotOpenLoopError
+        If ``openloop`` is not an OpenLoop.
     LocusSignError
         If ``sign`` is not +1 or -1.
     InvalidGainsError
@@ -189,10 +192,7 @@ def root_locus_map(openloop: OpenLoop, sign: int = +1,
     >>> bool((negative.gains <= 0).all()), len(negative.gains) <= 2000
     (True, True)
     """
-    if not isinstance(openloop, OpenLoop):
-        raise NotOpenLoopError(
-            f"root_locus_map takes an OpenLoop, not {type(openloop).__name__}; build one with "
-            "OpenLoop(num=..., den=...) or OpenLoop.from_coeffs(num=[...], den=[...])")
+    require_openloop(openloop, "root_locus_map")
     sign = _checked_sign(sign)
     num, den = _aligned_coefficients(openloop)
     scales = _scales(openloop)
@@ -342,20 +342,7 @@ def _checked_sign(sign: int) -> int:
 
 
 def _checked_gains(gains: Sequence[float] | np.ndarray, sign: int) -> np.ndarray:
-    try:
-        values = np.array(gains, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InvalidGainsError(
-            f"gains must be a 1-D sequence of real numbers; converting {gains!r} failed ({exc})"
-        ) from None
-    if values.ndim != 1 or values.size == 0:
-        raise InvalidGainsError(
-            f"gains must be a non-empty 1-D sequence of numbers, got shape {values.shape}")
-    bad = values[~np.isfinite(values)]
-    if bad.size:
-        raise InvalidGainsError(
-            f"gains must be finite, but {bad[0]} is among them; give finite gains (a root "
-            "locus at infinite gain is its asymptotes and zeros)")
+    values = finite_reals(gains, "gains", InvalidGainsError)
     wrong = values[values * sign < 0]
     if wrong.size:
         other = "-1" if sign > 0 else "+1"

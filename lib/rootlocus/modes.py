@@ -159,7 +159,10 @@ def modes(poly_or_roots: sympy.Poly | sympy.Expr | Sequence[complex] | np.ndarra
     >>> undamped.damping_ratio, undamped.time_constant, round(undamped.period, 4)
     (0.0, None, 3.1416)
     """
-    roots = _roots_of(poly_or_roots)
+    return _modes_of(_roots_of(poly_or_roots, "modes"))
+
+
+def _modes_of(roots: list[complex]) -> tuple[Mode, ...]:
     found = [_real_mode(r) for r in roots if abs(r.imag) <= _REAL_TOLERANCE * max(1.0, abs(r))]
     upper = [r for r in roots if r.imag > _REAL_TOLERANCE * max(1.0, abs(r))]
     lower = [r for r in roots if -r.imag > _REAL_TOLERANCE * max(1.0, abs(r))]
@@ -222,7 +225,7 @@ def real_factors(poly: sympy.Poly | sympy.Expr | Sequence[complex]) -> tuple[sym
     >>> [[round(float(c), 9) for c in f.all_coeffs()] for f in real_factors(s**3 + 3*s**2 + 4*s + 2)]
     [[1.0, 1.0], [1.0, 2.0, 2.0]]
     """
-    return tuple(_factor(mode) for mode in modes(poly))
+    return tuple(_factor(mode) for mode in _modes_of(_roots_of(poly, "real_factors")))
 
 
 def factor_quartic(quartic: sympy.Poly | sympy.Expr) -> tuple[sympy.Poly, sympy.Poly]:
@@ -279,7 +282,8 @@ def _quartic(quartic: sympy.Poly | sympy.Expr, caller: str) -> sympy.Poly:
     return poly
 
 
-def _roots_of(value: sympy.Poly | sympy.Expr | Sequence[complex] | np.ndarray) -> list[complex]:
+def _roots_of(value: sympy.Poly | sympy.Expr | Sequence[complex] | np.ndarray,
+              caller: str) -> list[complex]:
     if isinstance(value, (sympy.Poly, sympy.Basic)):
         poly = as_polynomial(value, "the polynomial")
         if poly.degree() < 1:
@@ -288,7 +292,7 @@ def _roots_of(value: sympy.Poly | sympy.Expr | Sequence[complex] | np.ndarray) -
         return [complex(r) for r in np.roots(coefficient_array(poly, "the polynomial"))]
     if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
         raise InvalidRootError(
-            f"modes takes a polynomial in s or a sequence of roots, not {type(value).__name__}")
+            f"{caller} takes a polynomial in s or a sequence of roots, not {type(value).__name__}")
     if isinstance(value, np.ndarray) and value.ndim != 1:
         raise InvalidRootError(
             f"the roots are an array of shape {value.shape}; give a 1-D sequence of roots")

@@ -27,9 +27,11 @@ from typing import Any
 import numpy as np
 
 from .approx import numeric
+from .arguments import require_openloop
 from .errors import InvalidGainsError
 from .evans import evans_rules
 from .openloop import OpenLoop
+from .scalars import finite_reals
 
 #: A root whose imaginary part is below this, relative to its magnitude (or 1), is real.
 _REAL_RTOL = 1e-7
@@ -139,6 +141,8 @@ def real_axis_rule(openloop: OpenLoop) -> RealAxisRule:
 
     Raises
     ------
+    NotOpenLoopError
+        If ``openloop`` is not an OpenLoop.
     SymbolicCoefficientsError
         If the open loop holds symbols.
 
@@ -149,6 +153,8 @@ def real_axis_rule(openloop: OpenLoop) -> RealAxisRule:
     >>> rule.leading_sign, [(i.count_right, i.sign) for i in rule.intervals]
     (-1, [(1, -1), (0, 1)])
     """
+    require_openloop(openloop, "real_axis_rule")
+    require_openloop(openloop, "real_axis_rule")
     poles, zeros = _real_roots(openloop.den_array), _real_roots(openloop.num_array)
     num, den = openloop.num_array, openloop.den_array
     leading_sign = 1 if num[np.flatnonzero(num)[0]] / den[0] > 0 else -1
@@ -183,6 +189,8 @@ def real_axis_gain(openloop: OpenLoop, sigma: Any = None) -> RealAxisGain:
 
     Raises
     ------
+    NotOpenLoopError
+        If ``openloop`` is not an OpenLoop.
     InvalidGainsError
         If ``sigma`` is not a non-empty, increasing sequence of finite numbers.
     SymbolicCoefficientsError
@@ -197,6 +205,8 @@ def real_axis_gain(openloop: OpenLoop, sigma: Any = None) -> RealAxisGain:
     >>> bool(np.nanmax(curve.gain[(curve.sigma > -2) & (curve.sigma < 0)]) == 1.0)
     True
     """
+    require_openloop(openloop, "real_axis_gain")
+    require_openloop(openloop, "real_axis_gain")
     rules = evans_rules(openloop)
     points = [(complex(numeric(p.s)), complex(numeric(p.gain))) for p in rules.breakaway_points]
     breakaways = [RealAxisBreakaway(sigma=point.real, gain=gain.real)
@@ -209,11 +219,8 @@ def real_axis_gain(openloop: OpenLoop, sigma: Any = None) -> RealAxisGain:
             if high > low else 1.0
         grid = np.union1d(np.linspace(low - margin, high + margin, _GRID_POINTS), marks)
     else:
-        try:
-            grid = np.asarray(sigma, dtype=float).ravel()
-        except (TypeError, ValueError):
-            raise InvalidGainsError(f"sigma is {sigma!r}; pass increasing real numbers") from None
-        if grid.size == 0 or not np.all(np.isfinite(grid)) or np.any(np.diff(grid) <= 0):
+        grid = finite_reals(sigma, "sigma", InvalidGainsError)
+        if np.any(np.diff(grid) <= 0):
             raise InvalidGainsError("sigma must be a non-empty, strictly increasing sequence of "
                                     "finite real numbers")
     den, num = openloop.den_array, openloop.num_array

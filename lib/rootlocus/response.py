@@ -39,6 +39,7 @@ import sympy
 from .aircraft import as_square_matrix
 from .errors import DefectiveMatrixError, MatrixShapeError, SymbolicCoefficientsError
 from .modes import Mode, modes
+from .scalars import finite_reals
 
 #: Largest condition number of the eigenvector matrix accepted for a modal superposition.
 _MAX_EIGENVECTOR_CONDITION = 1e10
@@ -191,9 +192,10 @@ def initial_condition_response(F: Any, x0: Sequence[float] | np.ndarray,
     """
     matrix = _numeric_matrix(F)
     size = matrix.shape[0]
-    initial = np.asarray(x0, dtype=float).ravel()
-    if initial.shape != (size,) or not np.all(np.isfinite(initial)):
-        raise MatrixShapeError(f"x0 has {initial.size} entries; F is {size}x{size}, give {size} finite numbers")
+    initial = finite_reals(x0, "x0", MatrixShapeError)
+    if initial.size != size:
+        raise MatrixShapeError(f"x0 has {initial.size} entries; F is {size}x{size}, give {size} "
+                               "finite numbers")
     grid = _times(times)
     eigenvalues, vectors = np.linalg.eig(matrix)
     if np.linalg.cond(vectors) > _MAX_EIGENVECTOR_CONDITION:
@@ -237,10 +239,7 @@ def _numeric_matrix(F: Any) -> np.ndarray:
 
 
 def _times(times: Sequence[float] | np.ndarray) -> np.ndarray:
-    grid = np.array(times, dtype=float)
-    if grid.ndim != 1 or not np.all(np.isfinite(grid)):
-        raise MatrixShapeError(f"times has shape {grid.shape}; give a one-dimensional sequence of finite times")
-    return grid
+    return finite_reals(times, "times", MatrixShapeError)
 
 
 __all__ = ["state_transition_matrix", "transition_matrix_numeric", "InitialConditionResponse",

@@ -39,7 +39,8 @@ from functools import cached_property
 
 import sympy
 
-from .errors import NotOpenLoopError, NotPolynomialError, SymbolicCoefficientsError
+from .arguments import BUILD_OPENLOOP, require_openloop
+from .errors import NotPolynomialError, SymbolicCoefficientsError
 from .evans import check_not_degenerate
 from .openloop import OpenLoop, PolynomialLike, as_polynomial
 from .symbols import s
@@ -273,10 +274,8 @@ def stable_gain_range(openloop: OpenLoop) -> sympy.Set:
     >>> stable_gain_range(OpenLoop(num=s, den=s**4 + s**3 + 3*s**2 + 1))
     Interval.open(3/2 - sqrt(5)/2, sqrt(5)/2 + 3/2)
     """
-    if not isinstance(openloop, OpenLoop):
-        raise NotOpenLoopError(
-            f"stable_gain_range takes an OpenLoop, not {type(openloop).__name__}; build one with "
-            "OpenLoop(num=..., den=...) (for one polynomial use routh_array(poly).is_hurwitz)")
+    require_openloop(openloop, "stable_gain_range",
+                     BUILD_OPENLOOP + " (for one polynomial use routh_array(poly).is_hurwitz)")
     check_not_degenerate(openloop)
     if not openloop.is_numeric:
         names = ", ".join(sorted(str(x) for x in openloop.symbols))

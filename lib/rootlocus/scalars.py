@@ -1,20 +1,26 @@
-"""Reading one number that a user passed in: the library's one reader of a scalar input.
+"""Reading the numbers a user passed in: the library's one reader of a scalar input and of a
+flat list of numbers.
 
 Strings and booleans are refused (never parsed), as are sequences and arrays with more than
 one element's worth of dimensions (a one-element list or array is not a number); everything
-else is converted with ``float()`` or ``complex()`` and must be finite. Each caller names the
-value and the narrow error type of :mod:`rootlocus.errors` it raises.
+else is converted with ``float()`` or ``complex()`` and must be finite. A list of numbers
+(:func:`finite_reals`, :func:`finite_complexes`) must be one flat list or 1-D array (never
+flattened from rows) whose every element passes the same rules. Each caller names the value
+and the narrow error type of :mod:`rootlocus.errors` it raises.
 
 Examples
 --------
 >>> from rootlocus.errors import InvalidGainsError
 >>> finite_real(2, "the gain", InvalidGainsError), finite_complex(1j, "s0", InvalidGainsError)
 (2.0, 1j)
+>>> finite_reals([0, 0.5, 1], "gains", InvalidGainsError)
+array([0. , 0.5, 1. ])
 """
 
 from __future__ import annotations
 
 import cmath
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -79,4 +85,83 @@ def _read(value: Any, what: str, error: type[RootLocusError], kind: str) -> comp
     return number
 
 
-__all__ = ["finite_complex", "finite_real"]
+def finite_reals(values: Any, what: str, error: type[RootLocusError], *,
+                 at_least: int = 1) -> np.ndarray:
+    """``values`` as a 1-D float array of at least ``at_least`` finite numbers, or ``error``
+    naming what was wrong with ``what``.
+
+    Examples
+    --------
+    >>> from rootlocus.errors import InvalidTimesError
+    >>> finite_reals((0, 1, 2), "times", InvalidTimesError)
+    array([0., 1., 2.])
+    >>> finite_reals([[0, 1], [2, 3]], "times", InvalidTimesError)
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.InvalidTimesError: times has shape (2, 2); pass one flat list of numbers
+    >>> finite_reals(["0", "1"], "times", InvalidTimesError)
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.InvalidTimesError: times holds the string '0'; pass numbers (strings are never parsed)
+    """
+    array = finite_complexes(values, what, error, at_least=at_least)
+    complex_at = np.flatnonzero(array.imag != 0)
+    if complex_at.size:
+        raise error(f"{what} holds {array[complex_at[0]]}, which is not real; pass real numbers")
+    return array.real.copy()
+
+
+def finite_complexes(values: Any, what: str, error: type[RootLocusError], *,
+                     at_least: int = 1) -> np.ndarray:
+    """``values`` as a 1-D complex array of at least ``at_least`` finite numbers, or ``error``
+    naming what was wrong with ``what``.
+
+    Examples
+    --------
+    >>> from rootlocus.errors import InvalidRootError
+    >>> finite_complexes([-1 + 1j, 2], "include", InvalidRootError)
+    array([-1.+1.j,  2.+0.j])
+    >>> finite_complexes([1, float("inf")], "include", InvalidRootError)
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.InvalidRootError: include holds inf, which is not finite; pass finite numbers
+    """
+    if isinstance(values, (str, bytes)) or not (
+            isinstance(values, (Sequence, np.ndarray)) or hasattr(values, "__array__")):
+        raise error(f"{what} is {values!r}; pass a list or 1-D array of numbers")
+    try:
+        array = np.asarray(values)
+    except (TypeError, ValueError):
+        raise error(f"{what} is not one flat list of numbers (its rows differ in length); "
+                    "pass a list or 1-D array of numbers") from None
+    if array.ndim == 0:
+        raise error(f"{what} is the one number {values!r}; pass a list or 1-D array of numbers")
+    if array.ndim != 1:
+        raise error(f"{what} has shape {array.shape}; pass one flat list of numbers")
+    if array.size < at_least:
+        raise error(f"{what} holds {array.size} value{'s' if array.size != 1 else ''}; pass at "
+                    f"least {at_least}")
+    if array.dtype.kind in "iufc":
+        numbers = array.astype(complex)
+    elif array.dtype.kind in "US":
+        string = next((value for value in values if isinstance(value, (str, bytes, np.str_))),
+                      array[0].item())
+        raise error(f"{what} holds the string {str(string)!r}; pass numbers (strings are never "
+                    "parsed)")
+    elif array.dtype.kind == "b":
+        raise error(f"{what} holds booleans ({array[0].item()!r}); pass numbers")
+    else:
+        numbers = np.array([_read(value, f"{what}[{index}]", error, "a number")
+                            for index, value in enumerate(array.tolist())], dtype=complex)
+    bad = np.flatnonzero(~np.isfinite(numbers))
+    if bad.size:
+        raise error(f"{what} holds {_shown(numbers[bad[0]])}, which is not finite; pass finite "
+                    "numbers")
+    return numbers
+
+
+def _shown(number: complex) -> str:
+    return str(number.real) if number.imag == 0 else str(number)
+
+
+__all__ = ["finite_complex", "finite_complexes", "finite_real", "finite_reals"]

@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from .arguments import require_openloop
 from .closedloop import real_gain
 from .openloop import OpenLoop
 
@@ -64,6 +65,8 @@ def root_sensitivity(openloop: OpenLoop, gain: Any) -> RootSensitivity:
 
     Raises
     ------
+    NotOpenLoopError
+        If ``openloop`` is not an OpenLoop.
     InvalidGainsError
         If ``gain`` is not a finite real number.
 
@@ -75,6 +78,8 @@ def root_sensitivity(openloop: OpenLoop, gain: Any) -> RootSensitivity:
     >>> root_sensitivity(OpenLoop(num=1, den=s * (s + 2)), 1.0).derivatives
     array([inf+0.j, inf+0.j])
     """
+    require_openloop(openloop, "root_sensitivity")
+    require_openloop(openloop, "root_sensitivity")
     k = real_gain(gain)
     den, num = openloop.den_array, openloop.num_array
     closed = np.polyadd(den, k * num)

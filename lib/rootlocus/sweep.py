@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .arguments import require
 from .locus import LocusData
 
 
@@ -81,6 +82,8 @@ def damping_sweep(data: LocusData) -> DampingSweep:
     >>> sweep.damping[0].tolist(), sweep.frequency[0].tolist(), sweep.oscillatory[0].tolist()
     ([0.5, 0.5], [2.0, 2.0], [True, True])
     """
+    require(data, LocusData, "damping_sweep", "make one with root_locus_map(openloop)")
+    require(data, LocusData, "damping_sweep", "make one with root_locus_map(openloop)")
     roots = data.roots
     finite = np.isfinite(roots)
     frequency = np.where(finite, np.abs(np.where(finite, roots, 0.0)), np.nan)

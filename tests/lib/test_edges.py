@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -12,6 +13,7 @@ from rootlocus import OpenLoop, root_locus_map, s
 from rootlocus.closedloop import real_gain
 from rootlocus.criterion import angle_construction
 from rootlocus.errors import (
+    ArgumentTypeError,
     DegenerateLocusError,
     InvalidGainsError,
     InvalidParameterError,
@@ -251,3 +253,171 @@ def test_real_gain_reads_numbers_of_every_kind() -> None:
 def test_one_reader_of_a_test_point(bad: object) -> None:
     with pytest.raises(InvalidRootError, match="the test point"):
         angle_construction(OpenLoop(num=1, den=s * (s + 2)), bad)
+
+
+def _library_objects():
+    """One of each object the library's functions take, and how to get one."""
+    from rootlocus.closedloop import closed_loop_responses
+    from rootlocus.contour import root_contour
+    from rootlocus.criterion import angle_construction
+    from rootlocus.handling import short_period_damping
+    from rootlocus.realaxis import real_axis_gain, real_axis_rule
+    from rootlocus.sweep import damping_sweep
+
+    loop = OpenLoop(num=s + 3, den=s * (s + 1) * (s + 2))
+    a, b = sympy.symbols("a b")
+    return {"loop": loop, "data": root_locus_map(loop), "rule": real_axis_rule(loop),
+            "curve": real_axis_gain(loop), "construction": angle_construction(loop, -1 + 1j),
+            "sweep": damping_sweep(root_locus_map(loop)),
+            "responses": closed_loop_responses(loop, [1.0], [0.0, 1.0]),
+            "contour": root_contour(s**2 + a * s + b, a, b, [1.0]),
+            "band": short_period_damping(1, "A")}
+
+
+def _takers():
+    """(name, call with the bad value in the place of the library's object)."""
+    from rootlocus import plot
+    from rootlocus.closedloop import closed_loop_responses
+    from rootlocus.criterion import angle_construction
+    from rootlocus.feedback import closed_loop_transfer_function
+    from rootlocus.interactive import gain_slider
+    from rootlocus.realaxis import real_axis_gain, real_axis_rule
+    from rootlocus.sensitivity import root_sensitivity
+    from rootlocus.sweep import damping_sweep
+
+    return [
+        ("root_locus_map", lambda bad: root_locus_map(bad)),
+        ("evans_rules", lambda bad: evans_rules(bad)),
+        ("stable_gain_range", lambda bad: stable_gain_range(bad)),
+        ("angle_construction", lambda bad: angle_construction(bad, -1 + 1j)),
+        ("real_axis_rule", lambda bad: real_axis_rule(bad)),
+        ("real_axis_gain", lambda bad: real_axis_gain(bad)),
+        ("root_sensitivity", lambda bad: root_sensitivity(bad, 1.0)),
+        ("closed_loop_transfer_function", lambda bad: closed_loop_transfer_function(2, bad)),
+        ("closed_loop_responses", lambda bad: closed_loop_responses(bad, [1.0], [0.0, 1.0])),
+        ("gain_slider", lambda bad: gain_slider(bad, static=True)),
+        ("damping_sweep", lambda bad: damping_sweep(bad)),
+        ("root_locus_plot", lambda bad: plot.root_locus_plot(bad)),
+        ("real_axis_rule_plot", lambda bad: plot.real_axis_rule_plot(bad)),
+        ("real_axis_gain_plot", lambda bad: plot.real_axis_gain_plot(bad)),
+        ("angle_criterion_plot", lambda bad: plot.angle_criterion_plot(bad)),
+        ("damping_plot", lambda bad: plot.damping_plot(bad)),
+        ("response_plot", lambda bad: plot.response_plot(bad)),
+        ("root_contour_plot", lambda bad: plot.root_contour_plot(bad)),
+        ("damping_band", lambda bad: plot.damping_band(plot.root_locus_plot(
+            _library_objects()["data"]).axes, bad)),
+    ]
+
+
+@pytest.mark.parametrize("bad", [None, "1/(s+1)", 3.5, [1, 2], np.array([1.0, 2.0])])
+def test_every_function_taking_a_library_object_refuses_other_types_by_name(bad: object) -> None:
+    for name, call in _takers():
+        with pytest.raises(ArgumentTypeError, match=rf"^{name} takes .*not {type(bad).__name__};"):
+            call(bad)
+    assert issubclass(NotOpenLoopError, ArgumentTypeError)
+    assert issubclass(ArgumentTypeError, TypeError)
+
+
+def test_the_library_objects_of_the_type_check_are_accepted() -> None:
+    from rootlocus import plot
+
+    made = _library_objects()
+    assert plot.root_locus_plot(made["data"]).axes is not None
+    assert plot.real_axis_rule_plot(made["rule"]).axes is not None
+    assert plot.damping_plot(made["sweep"], band=made["band"]) is not None
+    assert plot.response_plot(made["responses"]) is not None
+    assert plot.root_contour_plot(made["contour"]) is not None
+    assert plot.angle_criterion_plot(made["construction"]) is not None
+    assert plot.real_axis_gain_plot(made["curve"]) is not None
+
+
+@pytest.mark.parametrize("bad", [3, "ax", np.empty(2, dtype=object)])
+def test_plots_refuse_an_ax_that_is_not_a_matplotlib_axes(bad: object) -> None:
+    from rootlocus import plot
+
+    made = _library_objects()
+    calls = [lambda: plot.root_locus_plot(made["data"], ax=bad),
+             lambda: plot.real_axis_rule_plot(made["rule"], ax=bad),
+             lambda: plot.real_axis_gain_plot(made["curve"], ax=bad),
+             lambda: plot.angle_criterion_plot(made["construction"], ax=bad),
+             lambda: plot.root_contour_plot(made["contour"], ax=bad),
+             lambda: plot.damping_band(bad, made["band"])]
+    hint = "axes\\[0\\]" if isinstance(bad, np.ndarray) else "leave ax out"
+    for call in calls:
+        with pytest.raises(ArgumentTypeError, match=rf"ax is a {type(bad).__name__}, not a matplotlib Axes.*{hint}"):
+            call()
+
+
+def _list_takers():
+    """(what, narrow error, call with the bad list where the function reads a list of numbers)."""
+    from rootlocus import plot
+    from rootlocus.closedloop import closed_loop_responses
+    from rootlocus.contour import root_contour
+    from rootlocus.errors import InvalidTimesError, MatrixShapeError
+    from rootlocus.interactive import gain_slider
+    from rootlocus.realaxis import real_axis_gain
+    from rootlocus.response import initial_condition_response, transition_matrix_numeric
+
+    loop = OpenLoop(num=s + 3, den=s * (s + 1) * (s + 2))
+    a, b = sympy.symbols("a b")
+    spring = [[0.0, 1.0], [-1.0, -0.5]]
+    return [
+        ("gains", InvalidGainsError, lambda bad: root_locus_map(loop, gains=bad)),
+        ("gains", InvalidGainsError, lambda bad: closed_loop_responses(loop, bad, [0.0, 1.0])),
+        ("times", InvalidTimesError, lambda bad: closed_loop_responses(loop, [1.0], bad)),
+        ("times", InvalidTimesError, lambda bad: gain_slider(loop, times=bad, static=True)),
+        ("sigma", InvalidGainsError, lambda bad: real_axis_gain(loop, bad)),
+        ("values", InvalidParameterError, lambda bad: root_contour(s**2 + a * s + b, a, b, bad)),
+        ("x0", MatrixShapeError, lambda bad: initial_condition_response(spring, bad, [0.0, 1.0])),
+        ("times", MatrixShapeError, lambda bad: initial_condition_response(spring, [1.0, 0.0], bad)),
+        ("times", MatrixShapeError, lambda bad: transition_matrix_numeric(spring, bad)),
+        ("include", InvalidRootError, lambda bad: plot.root_locus_plot(loop, include=bad)),
+    ]
+
+
+@pytest.mark.parametrize(("bad", "words"), [
+    (["0", "1"], "the string '0'"),
+    ([0.0, "1"], "the string '1'"),
+    ([[0.0, 1.0], [2.0, 3.0]], r"shape \(2, 2\)"),
+    ([[0.0, 1.0], [2.0]], "rows differ in length"),
+    ([False, True], "booleans"),
+    ("0 1", "pass a list"),
+    (5.0, "pass a list"),
+    ([0.0, math.nan], "nan, which is not finite"),
+    ([0.0, None], r"\[1\] is None"),
+])
+def test_every_list_of_numbers_is_read_one_way(bad: object, words: str) -> None:
+    for what, error, call in _list_takers():
+        with pytest.raises(error, match=rf"{re.escape(what)}.*{words}"):
+            call(bad)
+
+
+def test_second_order_parameters_refuse_a_quadratic_without_natural_frequency() -> None:
+    from rootlocus.aircraft import second_order_parameters
+    from rootlocus.errors import NaturalFrequencyError
+
+    for quadratic in (s**2 - 1, s**2 + 3 * s, s**2 + s - sympy.Rational(1, 2)):
+        with pytest.raises(NaturalFrequencyError, match="no natural frequency"):
+            second_order_parameters(quadratic)
+    a = sympy.Symbol("a")
+    assert second_order_parameters(s**2 + s + a) == (sympy.sqrt(a), 1 / (2 * sympy.sqrt(a)))
+
+
+def test_a_response_of_an_unknown_kind_and_a_level_that_is_a_list_are_refused_narrowly() -> None:
+    from rootlocus.closedloop import closed_loop_responses
+    from rootlocus.errors import RequirementError, ResponseKindError
+    from rootlocus.handling import short_period_damping
+
+    with pytest.raises(ResponseKindError, match="'impulse'"):
+        closed_loop_responses(OpenLoop(num=1, den=s + 1), [1.0], [0.0, 1.0], kind="impulse")
+    with pytest.raises(RequirementError, match=r"level \[1\]"):
+        short_period_damping([1], "A")
+
+
+def test_real_factors_names_itself_when_refusing() -> None:
+    from rootlocus.modes import real_factors
+
+    with pytest.raises(InvalidRootError, match="^real_factors takes"):
+        real_factors("s + 1")
+    with pytest.raises(InvalidRootError, match="^modes takes"):
+        modes("s + 1")

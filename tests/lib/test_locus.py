@@ -215,10 +215,15 @@ def test_explicit_gains_are_used_exactly() -> None:
     ([0.0, 1.0], -1, "sign=+1"),
     ([0.0, np.inf], +1, "finite"),
     ([0.0, np.nan], +1, "finite"),
-    ([], +1, "non-empty"),
-    ([[0.0, 1.0]], +1, "1-D"),
+    ([], +1, "at least 1"),
+    ([[0.0, 1.0]], +1, "one flat list"),
+    ([[0.0, 1.0], [2.0]], +1, "one flat list"),
+    (2.0, +1, "a list or 1-D array"),
     ([2.0, 1.0], +1, "ordered"),
-    (["a"], +1, "real numbers"),
+    (["a"], +1, "strings are never parsed"),
+    ([0.0, "1"], +1, "the string '1'"),
+    ([False, True], +1, "booleans"),
+    ([0.0, 1j], +1, "not real"),
 ])
 def test_bad_gains_are_refused(gains: list, sign: int, words: str) -> None:
     with pytest.raises(InvalidGainsError, match=re.escape(words)):

@@ -12,6 +12,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from PIL import Image
 
+from ..errors import ArgumentTypeError
 from ._marks import ScaleMarks
 
 
@@ -45,10 +46,30 @@ def new_figure(size: tuple[float, float], columns: int = 1,
 
 
 def new_axes(ax: Axes | None, size: tuple[float, float]) -> Axes:
-    """``ax`` itself, or the axes of a new Figure (:func:`new_figure`)."""
+    """``ax`` itself (:func:`checked_axes`), or the axes of a new Figure (:func:`new_figure`)."""
     if ax is not None:
-        return ax
+        return checked_axes(ax)
     return new_figure(size)[1][0]
+
+
+def checked_axes(ax: object) -> Axes:
+    """``ax`` itself if it is a matplotlib Axes, else :class:`~rootlocus.errors.ArgumentTypeError`
+    saying what to pass.
+
+    Examples
+    --------
+    >>> checked_axes([1, 2])
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.ArgumentTypeError: ax is a list, not a matplotlib Axes; pass one Axes (for example ax from fig, ax = plt.subplots()) or leave ax out for a figure of its own
+    """
+    if isinstance(ax, Axes):
+        return ax
+    hint = " (plt.subplots gave an array of them: pass one, such as axes[0])" \
+        if isinstance(ax, np.ndarray) else ""
+    raise ArgumentTypeError(
+        f"ax is a {type(ax).__name__}, not a matplotlib Axes{hint}; pass one Axes (for example "
+        "ax from fig, ax = plt.subplots()) or leave ax out for a figure of its own")
 
 
 TITLE_Y = 1.0

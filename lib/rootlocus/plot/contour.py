@@ -25,6 +25,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
+from ..arguments import require
 from ..contour import RootContour
 from ._common import (TITLE_Y, X_LABEL, Y_LABEL, emptiest_corner, few_ticks, new_axes, png,
                       square_view)
@@ -82,6 +83,8 @@ def root_contour_plot(contour: RootContour, ax: Axes | None = None, *,
     >>> [line.get_label() for line in handle.axes.get_legend().get_lines()]
     ['b = 2', 'b = 4']
     """
+    require(contour, RootContour, "root_contour_plot",
+            "make one with root_contour(polynomial, parameter, family, values)")
     ax = new_axes(ax, (8.5, 6.5))
     cmap = colormaps["viridis"]
     count = len(contour.loci)

@@ -28,6 +28,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.text import Text
 
+from ..arguments import require
 from ..criterion import AngleConstruction
 from ..locus import root_locus_map
 from ._common import TITLE_Y, X_LABEL, Y_LABEL, few_ticks, new_axes, png, square_view
@@ -96,6 +97,8 @@ def angle_criterion_plot(construction: AngleConstruction, ax: Axes | None = None
     >>> on.summary.get_text().splitlines()[1]
     'target 180 deg (k > 0): on the locus, K = 5'
     """
+    require(construction, AngleConstruction, "angle_criterion_plot",
+            "make one with angle_construction(openloop, point)")
     ax = new_axes(ax, (7.0, 6.0))
     style = STYLES[construction.sign]
     locus_lines: list[Line2D] = []

@@ -28,9 +28,10 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Polygon, Rectangle
 
+from ..arguments import require
 from ..handling import DampingBand
 from ..sweep import DampingSweep
-from ._common import emptiest_corner, few_ticks, new_figure, png
+from ._common import checked_axes, emptiest_corner, few_ticks, new_figure, png
 
 
 @dataclass(frozen=True)
@@ -91,6 +92,7 @@ def damping_plot(sweep: DampingSweep, *, band: DampingBand | None = None,
     >>> handle.branches, round(float(handle.damping_lines[0].get_ydata()[0]), 6)
     ((1,), 0.25)
     """
+    require(sweep, DampingSweep, "damping_plot", "make one with damping_sweep(root_locus_map(openloop))")
     figure, (damping_axes, frequency_axes) = new_figure((11.0, 4.2), columns=2)
     frequency_axes.sharex(damping_axes)
     magnitude = np.abs(sweep.gains)
@@ -172,6 +174,8 @@ def damping_band(ax: Axes, band: DampingBand, *, radius: float | None = None,
     >>> len(sectors), round(float(sectors[0].get_xy()[1][1]), 4)       # the ray zeta = 0.35
     (1, 9.3675)
     """
+    ax = checked_axes(ax)
+    require(band, DampingBand, "damping_band", "make one with short_period_damping(level, category)")
     if radius is None:
         x0, x1 = ax.get_xlim()
         y0, y1 = ax.get_ylim()

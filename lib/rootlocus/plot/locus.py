@@ -34,12 +34,15 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.text import Text
 
+from ..arguments import BUILD_OPENLOOP
 from ..approx import numeric
-from ..errors import InvalidRootError, LocusSignError
+from ..errors import ArgumentTypeError, InvalidRootError, LocusSignError
 from ..evans import EvansRules, evans_rules
 from ..locus import LocusData, root_locus_map
 from ..openloop import OpenLoop
-from ._common import TITLE_Y, Box, box_around, few_ticks, new_figure, png, set_limits
+from ..scalars import finite_complexes
+from ._common import (TITLE_Y, Box, box_around, checked_axes, few_ticks, new_figure, png,
+                      set_limits)
 
 #: Colour and line style of each locus: k > 0 solid blue, k < 0 dashed orange.
 STYLES: Mapping[int, Mapping[str, str]] = MappingProxyType({
@@ -161,6 +164,8 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
 
     Raises
     ------
+    ArgumentTypeError
+        If ``data_or_openloop`` is neither LocusData nor an OpenLoop, or ``ax`` is not an Axes.
     LocusSignError
         If ``sign`` is not None, +1 or -1, or contradicts the LocusData given.
     InvalidRootError
@@ -201,6 +206,8 @@ def draw_locus(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = None, *
     """:func:`root_locus_plot`, its legend ending with the already drawn ``legend_extra``
     (for the pictures built on a locus, which would otherwise build the legend twice)."""
     extra = _finite_points(include)
+    if ax is not None:
+        ax = checked_axes(ax)
     loci = _loci(data_or_openloop, sign)
     openloop = next(iter(loci.values())).openloop
     rules = evans_rules(openloop)
@@ -283,8 +290,9 @@ def _loci(data_or_openloop: LocusData | OpenLoop, sign: int | None) -> dict[int,
                 f"{data_or_openloop.sign:+d}; leave sign out, or pass the open loop instead")
         return {data_or_openloop.sign: data_or_openloop}
     if not isinstance(data_or_openloop, OpenLoop):
-        raise TypeError(
-            f"root_locus_plot takes LocusData or an OpenLoop, not {type(data_or_openloop).__name__}")
+        raise ArgumentTypeError(
+            f"root_locus_plot takes LocusData or an OpenLoop, not {type(data_or_openloop).__name__}; "
+            f"{BUILD_OPENLOOP}, or pass what root_locus_map(openloop) returns")
     signs = (+1, -1) if sign is None else (int(sign),)
     return {k: root_locus_map(data_or_openloop, k) for k in signs}
 
@@ -322,16 +330,8 @@ def _real(value: object) -> float:
 
 def _finite_points(include: Sequence[complex]) -> np.ndarray:
     """``include`` as a complex array, or a clear error naming the point that is not usable."""
-    try:
-        points = np.asarray(list(include), dtype=complex).ravel()
-    except (TypeError, ValueError) as error:
-        raise InvalidRootError(f"include= takes points of the s-plane (complex numbers); "
-                               f"{include!r} is not a list of numbers ({error})") from None
-    bad = points[~np.isfinite(points)]
-    if bad.size:
-        raise InvalidRootError(f"include= holds {bad[0]!r}, which is not a finite point; pass "
-                               "finite complex numbers only")
-    return points
+    return finite_complexes(include, "include= (points of the s-plane)", InvalidRootError,
+                            at_least=0)
 
 
 @dataclass(frozen=True)

@@ -31,6 +31,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.text import Text
 
+from ..arguments import require
 from ..realaxis import RealAxisGain, RealAxisRule
 from ._common import TITLE_Y, X_LABEL, emptiest_corner, few_ticks, new_axes, png
 from .locus import STYLES
@@ -109,6 +110,7 @@ def real_axis_rule_plot(rule: RealAxisRule, ax: Axes | None = None) -> RealAxisR
     >>> [band.get_color() for band in handle.bands]
     ['tab:blue', 'tab:orange']
     """
+    require(rule, RealAxisRule, "real_axis_rule_plot", "make one with real_axis_rule(openloop)")
     ax = new_axes(ax, (9.0, 3.2))
     loop = rule.openloop
     poles, zeros = np.roots(loop.den_array), np.roots(loop.num_array)
@@ -174,6 +176,7 @@ def real_axis_gain_plot(curve: RealAxisGain, ax: Axes | None = None) -> RealAxis
     >>> handle.breakaways.get_xdata().tolist(), handle.breakaways.get_ydata().tolist()
     ([-1.0], [1.0])
     """
+    require(curve, RealAxisGain, "real_axis_gain_plot", "make one with real_axis_gain(openloop)")
     ax = new_axes(ax, (8.0, 4.5))
     (line,) = ax.plot(curve.sigma, curve.gain, color="black", linewidth=1.4, zorder=3,
                       label="k(sigma) = -d(sigma)/n(sigma)")

@@ -28,6 +28,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
+from ..arguments import require
 from ._common import emptiest_corner, few_ticks, new_figure, png
 from .locus import LocusPlot, draw_locus
 
@@ -92,6 +93,10 @@ def response_plot(responses: ClosedLoopResponses, *, grid: bool = True,
     >>> [line.get_ydata()[-1].round(4) for line in handle.lines]      # 1/2 (1 - e^-2), 3/4 (1 - e^-4)
     [np.float64(0.4323), np.float64(0.7363)]
     """
+    from ..closedloop import ClosedLoopResponses  # here, not at the top: see TYPE_CHECKING
+
+    require(responses, ClosedLoopResponses, "response_plot",
+            "make one with closed_loop_responses(openloop, gains, times)")
     figure, (locus_axes, response_axes) = new_figure((13.0, 5.2), columns=2,
                                                      width_ratios=[1.15, 1.0])
     signs = sorted({1 if g >= 0 else -1 for g in responses.gains}, reverse=True)
