@@ -36,6 +36,7 @@ import sympy
 
 from .errors import (
     ImproperSystemError,
+    InvalidParameterError,
     NonFiniteCoefficientError,
     NotPolynomialError,
     NotSISOError,
@@ -351,7 +352,24 @@ class OpenLoop:
         >>> M_q = sympy.Symbol("M_q")
         >>> OpenLoop(num=s, den=s**2 - M_q*s + 4).subs({M_q: -2}).den.as_expr()
         s**2 + 2*s + 4
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``values`` is not a mapping, or one of its keys is not a sympy Symbol other
+            than ``s``.
+        NotPolynomialError
+            If a value is not a real number or expression free of ``s``.
         """
+        if not isinstance(values, Mapping):
+            raise InvalidParameterError(
+                f"subs takes a mapping of symbols to values, such as {{M_q: -2}}, not "
+                f"{type(values).__name__}")
+        for symbol in values:
+            if not isinstance(symbol, sympy.Symbol) or symbol == s:
+                raise InvalidParameterError(
+                    f"subs was given the key {symbol!r}; its keys are the sympy Symbols of the "
+                    "loop's coefficients (s itself stays)")
         mapping = {symbol: as_coefficient(value, f"the value for {symbol}")
                    for symbol, value in values.items()}
         return OpenLoop(num=self.num.as_expr().subs(mapping), den=self.den.as_expr().subs(mapping))

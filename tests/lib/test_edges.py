@@ -421,3 +421,14 @@ def test_real_factors_names_itself_when_refusing() -> None:
         real_factors("s + 1")
     with pytest.raises(InvalidRootError, match="^modes takes"):
         modes("s + 1")
+
+
+@pytest.mark.parametrize(("values", "words"), [
+    (None, "not NoneType"), ([(sympy.Symbol("a"), 1)], "not list"),
+    ({1: 2}, "the key 1"), ({"a": 2}, "the key 'a'"), ({s: 0}, "the key s"),
+])
+def test_substituting_takes_symbols_only(values: object, words: str) -> None:
+    loop = OpenLoop(num=1, den=s**2 + sympy.Symbol("a") * s + 1)
+    with pytest.raises(InvalidParameterError, match=words):
+        loop.subs(values)  # type: ignore[arg-type]
+    assert loop.subs({sympy.Symbol("a"): 2}).den.as_expr() == s**2 + 2 * s + 1
