@@ -343,6 +343,21 @@ def test_root_contour_loci_are_the_splits_of_the_polynomial() -> None:
         root_contour(delta, M_alpha, M_q, [], fixed=condition)
 
 
+def test_root_contour_legend_false_draws_none_and_the_callers_legend_is_the_same() -> None:
+    from rootlocus.plot._common import png
+
+    contour = root_contour(rl.short_period_polynomial(), M_alpha, M_q, [-0.5, -3.0],
+                           fixed=example_flight_condition(), sign=-1)
+    drawn = root_contour_plot(contour)
+    bare = root_contour_plot(contour, legend=False)
+    assert drawn.axes.get_legend() is not None and bare.axes.get_legend() is None
+    assert bare.axes.get_legend_handles_labels()[1] == ["M_q = -0.5", "M_q = -3"]
+    # a caller adds a point of its own and draws one legend of everything: the same picture
+    for handle in (drawn, bare):
+        handle.axes.plot([-1.0], [2.0], "o", color="crimson", label="nominal")
+        handle.axes.legend(fontsize=8, loc="upper right")
+    assert png(drawn.figure) == png(bare.figure)
+
 def _layout_pictures():
     loop = OpenLoop.from_coeffs(num=[1.0], den=[1.0, 2.57, 9.68, 0.202, 0.0])
     pitch = OpenLoop.from_coeffs(num=PITCH.num_array, den=PITCH.den_array)

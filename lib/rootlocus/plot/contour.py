@@ -2,7 +2,8 @@
 
 :func:`root_contour_plot` draws a :class:`rootlocus.contour.RootContour`: each locus (all its
 branches) in one colour of a sequential map, its open-loop poles (where the first parameter is
-zero) as crosses of the same colour, and a legend naming the second parameter's value.
+zero) as crosses of the same colour, and (unless told not to) a legend naming the second
+parameter's value.
 
 Examples
 --------
@@ -55,7 +56,7 @@ class ContourPlot:
 
 
 def root_contour_plot(contour: RootContour, ax: Axes | None = None, *,
-                      view: tuple[complex, ...] = ()) -> ContourPlot:
+                      view: tuple[complex, ...] = (), legend: bool = True) -> ContourPlot:
     """Draw every locus of a root contour, coloured by the second parameter.
 
     Parameters
@@ -67,6 +68,11 @@ def root_contour_plot(contour: RootContour, ax: Axes | None = None, *,
     view
         Points the view must show; by default the open-loop poles and zeros of every locus and
         the roots within 1.5 times the largest of their magnitudes.
+    legend
+        Draw the legend (in the corner where it hides the least of the loci). False draws
+        none, for a caller that draws its own (``handle.axes.legend(...)`` finds the loci's
+        labels, and those of whatever the caller added): a legend is the costliest single
+        artist of the figure, and one replaced is built for nothing.
 
     Returns
     -------
@@ -81,6 +87,9 @@ def root_contour_plot(contour: RootContour, ax: Axes | None = None, *,
     >>> handle = root_contour_plot(root_contour(s**2 + b*s + a, a, b, [2.0, 4.0]))
     >>> [line.get_label() for line in handle.axes.get_legend().get_lines()]
     ['b = 2', 'b = 4']
+    >>> bare = root_contour_plot(root_contour(s**2 + b*s + a, a, b, [2.0, 4.0]), legend=False)
+    >>> bare.axes.get_legend() is None, bare.axes.get_legend_handles_labels()[1]
+    (True, ['b = 2', 'b = 4'])
     """
     ax = new_axes(ax, (8.5, 6.5))
     cmap = colormaps["viridis"]
@@ -116,8 +125,9 @@ def root_contour_plot(contour: RootContour, ax: Axes | None = None, *,
     which = ">=" if contour.sign > 0 else "<="
     ax.set_title(f"Root contour: loci in {contour.parameter} {which} 0, one per {contour.family}",
                  y=TITLE_Y)
-    handles, names = ax.get_legend_handles_labels()
-    ax.legend(handles, names, fontsize=8, loc=emptiest_corner(ax, names))
+    if legend:
+        handles, names = ax.get_legend_handles_labels()
+        ax.legend(handles, names, fontsize=8, loc=emptiest_corner(ax, names))
     return ContourPlot(figure=ax.figure, axes=ax, contour=contour, lines=tuple(lines),
                        poles=tuple(poles))
 
