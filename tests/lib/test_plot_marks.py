@@ -123,8 +123,20 @@ def test_grid_follows_matplotlibs_setting_unless_asked() -> None:
     assert len(grid) == 1
     ax = new_axes(None, (6.0, 4.0))
     few_ticks(ax)
-    assert all(axis.grid is None for axis in scale_marks(ax)._axes.values())
+    assert all(axis.lines()[2] is None for axis in scale_marks(ax)._axes.values())
 
+
+def test_marks_never_drawn_make_no_lines_and_drawn_ones_keep_the_settings_they_were_made_with() -> None:
+    with plt.rc_context({"xtick.major.size": 9.0, "axes.grid": True}):
+        ax = new_axes(None, (6.0, 4.0))
+        ax.set_xlim(-4.0, 4.0)
+        few_ticks(ax)
+    marks = scale_marks(ax)
+    assert all(axis._lines is None for axis in marks._axes.values())   # a figure never drawn
+    png(ax.figure)
+    ticks, _, grid = marks._axes["x"].lines()
+    assert ticks.get_markersize() == 9.0 and grid is not None
+    assert list(ticks.get_xdata()) == [-4.0, -2.0, 0.0, 2.0, 4.0]
 
 def test_tight_bounding_box_keeps_the_tick_labels() -> None:
     ax = new_axes(None, (6.0, 4.0))

@@ -27,7 +27,7 @@ from matplotlib.axes import Axes
 from matplotlib.lines import TICKDOWN, TICKLEFT, Line2D
 from matplotlib.text import Text
 from matplotlib.ticker import Locator, NullLocator
-from matplotlib.transforms import Bbox, offset_copy
+from matplotlib.transforms import Bbox, Transform, offset_copy
 
 from ._locators import BetweenDecades, DecadeTicks, GivenTicks, ViewTicks, decade_label
 
@@ -93,29 +93,38 @@ class _Axis:
         self.labelpad = self.axis.labelpad
         self.axis.set_major_locator(MarksDrawn())
         self.axis.set_minor_locator(NullLocator())
-        base = ax.get_xaxis_transform() if name == "x" else ax.get_yaxis_transform()
-        marker = TICKDOWN if name == "x" else TICKLEFT
-        self.ticks = Line2D([], [], linestyle="none", marker=marker, markersize=tick[0],
-                            markeredgewidth=width[0], color=colour, transform=base,
-                            clip_on=False)
-        self.minor_ticks = Line2D([], [], linestyle="none", marker=marker, markersize=tick[1],
-                                  markeredgewidth=width[1], color=colour, transform=base,
-                                  clip_on=False)
-        self.grid = Line2D([], [], transform=base, **grid) if grid is not None else None
-        self.label_transform = (offset_copy(base, ax.figure, y=-self.pad, units="points")
-                                if name == "x" else
-                                offset_copy(base, ax.figure, x=-self.pad, units="points"))
+        self.marker = TICKDOWN if name == "x" else TICKLEFT
+        self.sizes, self.widths, self.colour = tick, width, colour
+        self.grid_style = grid
+        self._lines: tuple[Line2D, Line2D, Line2D | None] | None = None
+        self.label_transform: Transform | None = None
         self.texts: list[Text] = []
         self.fontsize = (marks.fontsize if marks.fontsize is not None
                          else rcParams[f"{name}tick.labelsize"])
         self.label_colour = rcParams[f"{name}tick.labelcolor"]
         if self.label_colour == "inherit":
             self.label_colour = colour
-        for line in (self.ticks, self.minor_ticks, self.grid):
-            if line is not None:
-                line.set_figure(ax.figure)
-        if self.grid is not None:
-            self.grid.set_clip_path(ax.patch)
+
+    def lines(self) -> tuple[Line2D, Line2D, Line2D | None]:
+        """The major ticks, the minor ticks and the grid (None: no grid), each one line, made
+        on first use, with the settings of the time the marks were made: a figure that is
+        never drawn (as in a notebook graded without figures) makes none."""
+        if self._lines is None:
+            ax = self.axis.axes
+            base = ax.get_xaxis_transform() if self.name == "x" else ax.get_yaxis_transform()
+            ticks, minor = (Line2D([], [], linestyle="none", marker=self.marker, markersize=size,
+                                   markeredgewidth=width, color=self.colour, transform=base,
+                                   clip_on=False)
+                            for size, width in zip(self.sizes, self.widths))
+            grid = (Line2D([], [], transform=base, **self.grid_style)
+                    if self.grid_style is not None else None)
+            for line in (ticks, minor, grid):
+                if line is not None:
+                    line.set_figure(ax.figure)
+            if grid is not None:
+                grid.set_clip_path(ax.patch)
+            self._lines = (ticks, minor, grid)
+        return self._lines
 
     @property
     def active(self) -> bool:
@@ -130,22 +139,29 @@ class _Axis:
                  if self.minor is not None else np.array([]))
         minor = minor[~np.isin(minor, locations)]
         zeros = np.zeros(locations.size)
+        ticks, minor_ticks, grid = self.lines()
         if self.name == "x":
-            self.ticks.set_data(locations, zeros)
-            self.minor_ticks.set_data(minor, np.zeros(minor.size))
+            ticks.set_data(locations, zeros)
+            minor_ticks.set_data(minor, np.zeros(minor.size))
         else:
-            self.ticks.set_data(zeros, locations)
-            self.minor_ticks.set_data(np.zeros(minor.size), minor)
-        if self.grid is not None:
+            ticks.set_data(zeros, locations)
+            minor_ticks.set_data(np.zeros(minor.size), minor)
+        if grid is not None:
             across = np.tile([0.0, 1.0, np.nan], locations.size)
             along = np.repeat(locations, 3)
             along[2::3] = np.nan
-            self.grid.set_data((along, across) if self.name == "x" else (across, along))
+            grid.set_data((along, across) if self.name == "x" else (across, along))
         if self.given_labels is not None:
             labels = [self.given_labels[v] for v in locations.tolist()]
         else:
             labels = ([decade_label(v) for v in locations] if self.log
                       else linear_labels(locations))
+        if self.label_transform is None and labels:
+            ax = self.axis.axes
+            base = ax.get_xaxis_transform() if self.name == "x" else ax.get_yaxis_transform()
+            self.label_transform = (offset_copy(base, ax.figure, y=-self.pad, units="points")
+                                    if self.name == "x" else
+                                    offset_copy(base, ax.figure, x=-self.pad, units="points"))
         while len(self.texts) < len(labels):
             text = Text(0.0, 0.0, "", fontsize=self.fontsize, color=self.label_colour,
                         transform=self.label_transform, clip_on=False,
@@ -166,8 +182,8 @@ class _Axis:
         return [text.get_window_extent(renderer) for text in self.shown()]
 
     def artists(self) -> list[Artist]:
-        return [a for a in (self.grid, self.minor_ticks, self.ticks) if a is not None] \
-            + self.shown()
+        ticks, minor_ticks, grid = self.lines()
+        return [a for a in (grid, minor_ticks, ticks) if a is not None] + self.shown()
 
     def place_label(self, renderer) -> None:
         """Put the axis label its ``axes.labelpad`` clear of the tick labels, as matplotlib
@@ -264,7 +280,7 @@ class ScaleMarks(Artist):
         """The major tick locations of axis ``which`` for the current view."""
         axis = self._axes[which]
         axis.update()
-        line = axis.ticks
+        line = axis.lines()[0]
         return np.asarray(line.get_xdata() if which == "x" else line.get_ydata(), dtype=float)
 
     def _active(self) -> list[_Axis]:
