@@ -176,7 +176,7 @@ def preload(modules: Sequence[str] = PRELOAD) -> None:
 
     import rootlocus
 
-    for info in pkgutil.iter_modules(rootlocus.__path__, "rootlocus."):
+    for info in pkgutil.walk_packages(rootlocus.__path__, "rootlocus."):   # rootlocus.plot's too
         if not info.name.endswith(".demo"):
             importlib.import_module(info.name)
     if "matplotlib_inline" in sys.modules:

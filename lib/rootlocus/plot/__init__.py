@@ -30,17 +30,35 @@ True
 
 from __future__ import annotations
 
-from .contour import ContourPlot, root_contour_plot
-from .criterion import AngleCriterionPlot, angle_criterion_plot
-from .design import DampingPlot, damping_band, damping_plot
-from .locus import STYLES, LocusPlot, root_locus_plot
-from .realaxis import RealAxisGainPlot, RealAxisRulePlot, real_axis_gain_plot, real_axis_rule_plot
-from .response import ResponsePlot, response_plot
-from .ticks import tick_marks
+import importlib
+from typing import Any
 
-__all__ = [
-    "STYLES", "AngleCriterionPlot", "ContourPlot", "DampingPlot", "LocusPlot", "RealAxisGainPlot",
-    "RealAxisRulePlot", "ResponsePlot", "angle_criterion_plot", "damping_band", "damping_plot",
-    "real_axis_gain_plot", "real_axis_rule_plot", "response_plot", "root_contour_plot",
-    "root_locus_plot", "tick_marks",
-]
+_LAZY: dict[str, str] = {
+    "ContourPlot": "contour", "root_contour_plot": "contour",
+    "AngleCriterionPlot": "criterion", "angle_criterion_plot": "criterion",
+    "DampingPlot": "design", "damping_band": "design", "damping_plot": "design",
+    "STYLES": "locus", "LocusPlot": "locus", "root_locus_plot": "locus",
+    "RealAxisGainPlot": "realaxis", "RealAxisRulePlot": "realaxis",
+    "real_axis_gain_plot": "realaxis", "real_axis_rule_plot": "realaxis",
+    "ResponsePlot": "response", "response_plot": "response",
+    "tick_marks": "ticks",
+}
+"""Each name of the package -> the module defining it, imported when the name is first used:
+a lesson that only marks its own axes (:func:`tick_marks`) or draws loci imports neither the
+other pictures nor the computations behind them."""
+
+
+def __getattr__(name: str) -> Any:
+    module_name = _LAZY.get(name)
+    if module_name is None:
+        raise AttributeError(f"module 'rootlocus.plot' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module_name}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
+
+__all__ = sorted(_LAZY)
