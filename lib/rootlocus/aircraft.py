@@ -332,7 +332,7 @@ def second_order_parameters(poly: sympy.Poly | sympy.Expr) -> tuple[sympy.Expr, 
     >>> second_order_parameters(s**2 + 2*s + 4)
     (2, 1/2)
     """
-    quadratic = as_polynomial(poly, "poly")
+    quadratic = as_polynomial(poly, "poly", "second_order_parameters(poly)")
     if quadratic.degree() != 2:
         raise PolynomialDegreeError(
             f"{quadratic.as_expr()} has degree {quadratic.degree()}; second_order_parameters "

@@ -114,7 +114,7 @@ def root_contour(polynomial: sympy.Poly | sympy.Expr, parameter: sympy.Expr,
     >>> contour.loci[0].roots[0].tolist()
     [(-2+0j), 0j]
     """
-    expr = as_polynomial(polynomial, "polynomial").as_expr()
+    expr = as_polynomial(polynomial, "polynomial", "root_contour(polynomial, ...)").as_expr()
     if not isinstance(parameter, sympy.Expr):
         raise InvalidParameterError(f"parameter is {parameter!r}; pass a sympy symbol or a "
                                     "product or ratio of symbols")

@@ -272,7 +272,7 @@ def _quartic(quartic: sympy.Poly | sympy.Expr, caller: str) -> sympy.Poly:
         raise NotPolynomialError(
             f"{caller} takes a quartic in s (a sympy Poly or expression), not a "
             f"{type(quartic).__name__}; for a list of roots use modes(...)")
-    poly = as_polynomial(quartic, "quartic")
+    poly = as_polynomial(quartic, "quartic", f"{caller}(quartic)")
     if poly.degree() != 4:
         raise PolynomialDegreeError(
             f"{poly.as_expr()} has degree {poly.degree()}; {caller} needs a quartic")
@@ -281,7 +281,7 @@ def _quartic(quartic: sympy.Poly | sympy.Expr, caller: str) -> sympy.Poly:
 
 def _roots_of(value: sympy.Poly | sympy.Expr | Sequence[complex] | np.ndarray) -> list[complex]:
     if isinstance(value, (sympy.Poly, sympy.Basic)):
-        poly = as_polynomial(value, "the polynomial")
+        poly = as_polynomial(value, "the polynomial", "modes(poly_or_roots)")
         if poly.degree() < 1:
             raise PolynomialDegreeError(
                 f"{poly.as_expr()} is a constant; it has no roots and so no modes")

@@ -24,6 +24,7 @@ s**2 + 8*s + 10
 
 from __future__ import annotations
 
+import math
 import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -33,6 +34,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import sympy
+from sympy.polys.polyutils import _sort_gens
 
 from .errors import (
     ImproperSystemError,
@@ -48,6 +50,9 @@ if TYPE_CHECKING:  # pragma: no cover
     import control
 
 PolynomialLike = sympy.Poly | sympy.Expr | numbers.Number | Fraction
+
+_OPENLOOP = "OpenLoop(num=..., den=...)"
+_FROM_COEFFS = "OpenLoop.from_coeffs(num=[...], den=[...])"
 
 
 def as_coefficient(value: Any, where: str) -> sympy.Expr:
@@ -106,6 +111,8 @@ def as_coefficient(value: Any, where: str) -> sympy.Expr:
 
 def _check_real_and_finite(expr: sympy.Expr, where: str) -> None:
     """Refuse NaN and infinite values, and numbers or symbols known not to be real."""
+    if expr.is_Rational:
+        return  # an integer or a fraction: finite and real
     if expr.has(sympy.nan, sympy.oo, -sympy.oo, sympy.zoo) or (
             expr.is_Float and not np.isfinite(float(expr))):
         raise NonFiniteCoefficientError(
@@ -117,7 +124,79 @@ def _check_real_and_finite(expr: sympy.Expr, where: str) -> None:
             "(declare symbols with real=True, or leave them without assumptions)")
 
 
-def as_polynomial(value: Any, where: str) -> sympy.Poly:
+def _check_coefficients(poly: sympy.Poly, where: str) -> None:
+    """Refuse ``poly`` (in ``s``) if a coefficient is NaN, infinite or known not to be real."""
+    if _finite_and_possibly_real(poly):
+        return
+    coefficients = poly.all_coeffs()
+    for power, coefficient in zip(range(len(coefficients) - 1, -1, -1), coefficients):
+        _check_real_and_finite(coefficient, f"the coefficient of s**{power} in {where}")
+
+
+def _finite_and_possibly_real(poly: sympy.Poly) -> bool:
+    """True when the domain of ``poly`` alone shows that no coefficient can be refused.
+
+    Integers and fractions are finite and real; a float is, unless it overflows a float. A
+    polynomial or a ratio of polynomials with integer or rational coefficients in symbols each
+    of which may be real (and is not known to be zero) holds no NaN or infinity, and sympy cannot
+    know it not to be real: at real values of its symbols it is real. Anything else (symbols
+    declared imaginary, sympy's catch-all domain, algebraic numbers) is checked coefficient by
+    coefficient.
+    """
+    domain = poly.domain
+    if domain.is_ZZ or domain.is_QQ:
+        return True
+    if domain.is_RR:
+        return all(math.isfinite(float(c)) for c in poly.rep.to_list())
+    if (domain.is_PolynomialRing or domain.is_FractionField) and (
+            domain.domain.is_ZZ or domain.domain.is_QQ):
+        return all(isinstance(x, sympy.Symbol) and x.is_real is not False and x.is_zero is not True
+                   for x in domain.symbols)
+    return False
+
+
+def _is_canonical(poly: sympy.Poly) -> bool:
+    """True when ``poly`` (in ``s``) is exactly what ``sympy.Poly(poly.as_expr(), s)`` builds.
+
+    That is: its domain is the one sympy picks for its coefficients (integers, then fractions,
+    then floats; polynomials, then ratios of polynomials in the symbols that occur, in sympy's
+    order of generators). Polys the library and sympy's constructor build are canonical; a Poly
+    built with an explicit or a unified domain may not be, and is then rebuilt.
+    """
+    domain = poly.domain
+    coefficients = poly.rep.to_list()
+    if domain.is_ZZ:
+        return True
+    if domain.is_QQ:
+        return any(c.denominator != 1 for c in coefficients)
+    if domain.is_RR:
+        return domain == sympy.RR and bool(coefficients)
+    ring_over = domain.is_PolynomialRing and (domain.domain.is_ZZ or domain.domain.is_QQ)
+    field_over = domain.is_FractionField and domain.domain.is_ZZ
+    if not (ring_over or field_over):
+        return False
+    symbols = tuple(domain.symbols)
+    if not all(isinstance(x, sympy.Symbol) for x in symbols) or s in symbols or \
+            tuple(_sort_gens(symbols)) != symbols:
+        return False
+    used = [False] * len(symbols)
+    if domain.is_PolynomialRing:
+        parts = coefficients
+        if domain.domain.is_QQ and not any(c.denominator != 1 for element in coefficients
+                                           for c in element.values()):
+            return False
+    else:
+        if not any(not element.denom.is_ground for element in coefficients):
+            return False
+        parts = [part for element in coefficients for part in (element.numer, element.denom)]
+    for part in parts:
+        for i, degree in enumerate(part.degrees()):
+            if degree > 0:
+                used[i] = True
+    return all(used)
+
+
+def as_polynomial(value: Any, where: str, caller: str, *, instead: str | None = None) -> sympy.Poly:
     """Turn a polynomial-like value into a sympy ``Poly`` in ``s``.
 
     Parameters
@@ -126,36 +205,52 @@ def as_polynomial(value: Any, where: str) -> sympy.Poly:
         A sympy ``Poly`` or expression that is a polynomial in ``s``, or a plain number.
     where
         Words naming the value (``"num"``, ``"den"``), used in the error message.
+    caller
+        The call that was given ``value`` (``"routh_array(poly)"``), named when ``value`` is a
+        sequence.
+    instead
+        What to call instead with a sequence of coefficients; by default ``sympy.Poly`` of
+        that sequence and ``rl.s``.
 
     Returns
     -------
     sympy.Poly
+        ``value`` itself when it is already a ``Poly`` in ``s`` in the domain sympy picks for
+        its coefficients; otherwise ``sympy.Poly(expression, s)``.
 
     Raises
     ------
     NotPolynomialError
         When ``value`` is not a polynomial in ``s`` (``1/s``, ``sin(s)``), or is a sequence.
+    NonFiniteCoefficientError
+        When a coefficient is NaN or infinite.
 
     Examples
     --------
-    >>> as_polynomial(s**2 + 1, "den")
+    >>> as_polynomial(s**2 + 1, "den", "OpenLoop(num=..., den=...)")
     Poly(s**2 + 1, s, domain='ZZ')
-    >>> as_polynomial(1/s, "den")
+    >>> as_polynomial(1/s, "den", "OpenLoop(num=..., den=...)")
     Traceback (most recent call last):
     ...
     rootlocus.errors.NotPolynomialError: den is 1/s, which is not a polynomial in s
+    >>> as_polynomial([1, 2, 3], "poly", "routh_array(poly)")
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.NotPolynomialError: poly is a sequence; routh_array(poly) takes polynomials in s, use sympy.Poly([1, 2, 3], rl.s) for coefficient lists (highest power first)
     """
     if isinstance(value, sympy.Poly):
         if value.gens != (s,):
             value = sympy.Poly(value.as_expr(), s)
+        if _is_canonical(value):
+            _check_coefficients(value, where)
+            return value
         expr = value.as_expr()
     elif isinstance(value, (str, bytes)):
         expr = as_coefficient(value, where)  # raises with the message about strings
     elif isinstance(value, (Sequence, np.ndarray)):
         raise NotPolynomialError(
-            f"{where} is a sequence; OpenLoop(num=..., den=...) takes polynomials in s, use "
-            "OpenLoop.from_coeffs(num=[...], den=[...]) for coefficient lists (highest power first)"
-        )
+            f"{where} is a sequence; {caller} takes polynomials in s, use "
+            f"{instead or _poly_call(value)} for coefficient lists (highest power first)")
     elif isinstance(value, sympy.Basic):
         expr = value
     else:
@@ -163,10 +258,19 @@ def as_polynomial(value: Any, where: str) -> sympy.Poly:
     if not isinstance(expr, sympy.Expr) or not expr.is_polynomial(s):
         raise NotPolynomialError(f"{where} is {value}, which is not a polynomial in s")
     poly = sympy.Poly(expr, s)
-    coefficients = poly.all_coeffs()
-    for power, coefficient in zip(range(len(coefficients) - 1, -1, -1), coefficients):
-        _check_real_and_finite(coefficient, f"the coefficient of s**{power} in {where}")
+    _check_coefficients(poly, where)
     return poly
+
+
+def _poly_call(coefficients: Sequence[Any] | np.ndarray) -> str:
+    """``sympy.Poly([...], rl.s)``, showing the given coefficients when they are a few numbers."""
+    values = coefficients.tolist() if isinstance(coefficients, np.ndarray) else coefficients
+    if isinstance(values, (list, tuple)) and 0 < len(values) <= 8 and all(
+            isinstance(c, (int, float, Fraction)) and not isinstance(c, bool) for c in values):
+        shown = repr(list(values))
+        if len(shown) <= 60:
+            return f"sympy.Poly({shown}, rl.s)"
+    return "sympy.Poly([...], rl.s)"
 
 
 def coefficient_array(poly: sympy.Poly, where: str) -> np.ndarray:
@@ -235,8 +339,8 @@ class OpenLoop:
     den: sympy.Poly
 
     def __init__(self, num: PolynomialLike, den: PolynomialLike) -> None:
-        num_poly = as_polynomial(num, "num")
-        den_poly = as_polynomial(den, "den")
+        num_poly = as_polynomial(num, "num", _OPENLOOP, instead=_FROM_COEFFS)
+        den_poly = as_polynomial(den, "den", _OPENLOOP, instead=_FROM_COEFFS)
         if den_poly.is_zero:
             raise ZeroDenominatorError("den is identically zero; d(s) must be a nonzero polynomial")
         if num_poly.is_zero:

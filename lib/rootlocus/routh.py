@@ -195,7 +195,7 @@ def routh_array(poly: PolynomialLike) -> RouthArray:
     >>> routh_array(s**3 + 2*s**2 + 4*s + 8).auxiliary_rows
     (2,)
     """
-    polynomial = as_polynomial(poly, "poly")
+    polynomial = as_polynomial(poly, "poly", "routh_array(poly)")
     if polynomial.is_zero:
         raise NotPolynomialError("poly is identically zero; a Routh array needs a nonzero polynomial")
     coefficients = [sympy.cancel(c) for c in polynomial.all_coeffs()]

@@ -83,7 +83,7 @@ def split(poly: sympy.Poly | sympy.Expr, k: sympy.Expr, *,
     ...
     rootlocus.errors.NonlinearParameterError: V_N does not enter the polynomial affinely: in the coefficient of s, 1/V_N, it appears in a denominator; a root locus needs Delta(s) = d(s) + V_N n(s) with d and n free of V_N (try a ratio in which it occurs, such as 1/V_N or (symbol)/V_N)
     """
-    polynomial = as_polynomial(poly, "poly")
+    polynomial = as_polynomial(poly, "poly", "split(poly, k)")
     parameter = _as_parameter(k)
     present = polynomial.free_symbols - {s}
     missing = sorted((str(x) for x in parameter.free_symbols - present))
