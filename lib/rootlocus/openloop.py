@@ -468,7 +468,7 @@ class OpenLoop:
         return f"OpenLoop(num={self.num.as_expr()}, den={self.den.as_expr()})"
 
 
-def _from_sequence(coefficients: Sequence[Any], where: str) -> sympy.Expr:
+def _from_sequence(coefficients: Sequence[Any], where: str) -> sympy.Poly | sympy.Expr:
     if isinstance(coefficients, (str, bytes)) or not isinstance(coefficients, (Sequence, np.ndarray)):
         raise NotPolynomialError(
             f"{where} must be a sequence of coefficients, highest power first, not {coefficients!r}"
@@ -480,9 +480,14 @@ def _from_sequence(coefficients: Sequence[Any], where: str) -> sympy.Expr:
     values = list(coefficients)
     if not values:
         raise NotPolynomialError(f"{where} is an empty sequence; give at least one coefficient")
-    degree = len(values) - 1
-    return sum((as_coefficient(c, f"{where}[{i}]") * s ** (degree - i) for i, c in enumerate(values)),
-               sympy.Integer(0))
+    checked = [as_coefficient(c, f"{where}[{i}]") for i, c in enumerate(values)]
+    if all(c.is_Rational or c.is_Float for c in checked):
+        # the Poly that sympy builds of the sum below, without building the sum: a term 0.0 s^k
+        # vanishes from it, and the domain is picked from the other coefficients
+        return sympy.Poly.from_list(
+            [sympy.Integer(0) if c.is_Float and c.is_zero else c for c in checked], s)
+    degree = len(checked) - 1
+    return sum((c * s ** (degree - i) for i, c in enumerate(checked)), sympy.Integer(0))
 
 
 __all__ = ["OpenLoop", "as_coefficient", "as_polynomial", "coefficient_array"]
