@@ -9,7 +9,9 @@ import pytest
 import sympy
 
 from rootlocus import OpenLoop, root_locus_map, s
+from rootlocus.aircraft import second_order_parameters
 from rootlocus.closedloop import real_gain
+from rootlocus.contour import root_contour
 from rootlocus.criterion import angle_construction
 from rootlocus.errors import (
     DegenerateLocusError,
@@ -251,3 +253,43 @@ def test_real_gain_reads_numbers_of_every_kind() -> None:
 def test_one_reader_of_a_test_point(bad: object) -> None:
     with pytest.raises(InvalidRootError, match="the test point"):
         angle_construction(OpenLoop(num=1, den=s * (s + 2)), bad)
+
+
+SEQUENCE_TAKERS = [
+    (lambda value: routh_array(value), "routh_array(poly)"),
+    (lambda value: split(value, sympy.Symbol("a_0")), "split(poly, k)"),
+    (lambda value: second_order_parameters(value), "second_order_parameters(poly)"),
+    (lambda value: root_contour(value, sympy.Symbol("a_0"), sympy.Symbol("a_1"), [1.0]),
+     "root_contour(polynomial, ...)"),
+]
+
+
+@pytest.mark.parametrize("call, words", SEQUENCE_TAKERS)
+def test_a_sequence_is_refused_in_the_words_of_the_call_it_was_given_to(call, words: str) -> None:
+    for sequence, shown in (([1, 2, 3], "[1, 2, 3]"), ((1.0, -2.5), "[1.0, -2.5]"),
+                            (np.array([1.0, 2.0]), "[1.0, 2.0]"), (list(range(1, 12)), "[...]"),
+                            ([sympy.Symbol("a_0"), 1], "[...]")):
+        with pytest.raises(NotPolynomialError) as refused:
+            call(sequence)
+        assert str(refused.value).endswith(
+            f"is a sequence; {words} takes polynomials in s, use sympy.Poly({shown}, rl.s) for "
+            "coefficient lists (highest power first)")
+        assert "OpenLoop" not in str(refused.value)
+
+
+def test_the_advice_for_a_sequence_is_a_call_that_works() -> None:
+    with pytest.raises(NotPolynomialError, match=r"sympy\.Poly\(\[1, 2, 3\], rl\.s\)"):
+        routh_array([1, 2, 3])
+    assert routh_array(sympy.Poly([1, 2, 3], s)).rows == routh_array(s**2 + 2 * s + 3).rows
+    a_0, a_1 = sympy.symbols("a_0 a_1")
+    assert split(sympy.Poly([1, a_1, a_0], s), a_0) == split(s**2 + a_1 * s + a_0, a_0)
+
+
+def test_open_loop_refuses_a_sequence_pointing_at_from_coeffs() -> None:
+    for where, build in (("num", lambda: OpenLoop(num=[1, 2], den=s**2)),
+                         ("den", lambda: OpenLoop(num=1, den=(1, 2)))):
+        with pytest.raises(NotPolynomialError) as refused:
+            build()
+        assert str(refused.value) == (
+            f"{where} is a sequence; OpenLoop(num=..., den=...) takes polynomials in s, use "
+            "OpenLoop.from_coeffs(num=[...], den=[...]) for coefficient lists (highest power first)")
