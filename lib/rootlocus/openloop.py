@@ -113,6 +113,8 @@ def _check_real_and_finite(expr: sympy.Expr, where: str) -> None:
     """Refuse NaN and infinite values, and numbers or symbols known not to be real."""
     if expr.is_Rational:
         return  # an integer or a fraction: finite and real
+    if expr.is_Float and np.isfinite(float(expr)):
+        return  # a float is real; sympy makes NaN and infinities of its own kinds
     if expr.has(sympy.nan, sympy.oo, -sympy.oo, sympy.zoo) or (
             expr.is_Float and not np.isfinite(float(expr))):
         raise NonFiniteCoefficientError(
@@ -138,10 +140,11 @@ def _finite_and_possibly_real(poly: sympy.Poly) -> bool:
 
     Integers and fractions are finite and real; a float is, unless it overflows a float. A
     polynomial or a ratio of polynomials with integer or rational coefficients in symbols each
-    of which may be real (and is not known to be zero) holds no NaN or infinity, and sympy cannot
-    know it not to be real: at real values of its symbols it is real. Anything else (symbols
-    declared imaginary, sympy's catch-all domain, algebraic numbers) is checked coefficient by
-    coefficient.
+    of which may be real holds no NaN or infinity, and sympy cannot know it not to be real: at
+    real values of its symbols it is real. A symbol declared zero is left to the full check
+    (sympy finds ``1/z`` not real). Anything else (symbols declared imaginary or infinite,
+    sympy's catch-all domain, algebraic numbers) is checked coefficient by coefficient with
+    :func:`_check_real_and_finite`.
     """
     domain = poly.domain
     if domain.is_ZZ or domain.is_QQ:
@@ -482,12 +485,21 @@ def _from_sequence(coefficients: Sequence[Any], where: str) -> sympy.Poly | symp
         raise NotPolynomialError(f"{where} is an empty sequence; give at least one coefficient")
     checked = [as_coefficient(c, f"{where}[{i}]") for i, c in enumerate(values)]
     if all(c.is_Rational or c.is_Float for c in checked):
-        # the Poly that sympy builds of the sum below, without building the sum: a term 0.0 s^k
-        # vanishes from it, and the domain is picked from the other coefficients
-        return sympy.Poly.from_list(
-            [sympy.Integer(0) if c.is_Float and c.is_zero else c for c in checked], s)
+        return _number_polynomial(checked)
     degree = len(checked) - 1
     return sum((c * s ** (degree - i) for i, c in enumerate(checked)), sympy.Integer(0))
+
+
+def _number_polynomial(coefficients: list[sympy.Expr]) -> sympy.Poly:
+    """The Poly that sympy builds of the sum of ``c s^k`` for integers, fractions and floats
+    ``c`` (highest power first), without building the sum: a term ``0.0 s^k`` vanishes from it,
+    and the domain is picked from the other coefficients (floats of double precision: ``RR``)."""
+    kept = [sympy.Integer(0) if c.is_Float and float(c) == 0.0 and c.is_zero else c
+            for c in coefficients]
+    floats = [c for c in kept if c.is_Float]
+    if floats and all(c._prec == sympy.RR.precision for c in floats):
+        return sympy.Poly.from_list(kept, s, domain=sympy.RR)
+    return sympy.Poly.from_list(kept, s)
 
 
 __all__ = ["OpenLoop", "as_coefficient", "as_polynomial", "coefficient_array"]
