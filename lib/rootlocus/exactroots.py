@@ -46,16 +46,11 @@ from sympy.polys.polyroots import roots_binomial
 from sympy.polys.rootisolation import dup_isolate_complex_roots_sqf
 
 from .errors import InvalidRootError
+from .sympyversions import is_tested_sympy
 
 #: The variable of sympy's root objects (``CRootOf(x**3 + x + 1, 0)``).
 x: sympy.Symbol = sympy.Symbol("x")
 
-#: Versions of sympy (major, minor) whose private ``CRootOf._new(poly, index)`` builds the root
-#: without isolating anything: an ``Expr`` holding the public attributes ``poly`` (a copy of the
-#: ``PurePoly``) and ``index``. In this range the root is built as ``_new`` builds it, less the
-#: copy of a ``PurePoly`` that is sympy's already; outside it the public ``CRootOf(f, i)``
-#: (which factors f once more) is used. All give the same object.
-SYMPY_NEW_VERSIONS: tuple[tuple[int, int], tuple[int, int]] = ((1, 12), (1, 14))
 
 _MAX_DEPTH = 400  # bisections of sympy's rectangle before the replay gives up
 
@@ -260,23 +255,6 @@ def clear_cache() -> None:
     _KNOWN_REAL.clear()
     _crootof_root.cache_clear()
     _pure_poly.cache_clear()
-
-
-def sympy_version_in_range(version: str) -> bool:
-    """True when ``version`` is within :data:`SYMPY_NEW_VERSIONS` (inclusive).
-
-    Examples
-    --------
-    >>> sympy_version_in_range("1.14.0"), sympy_version_in_range("1.15.0rc1")
-    (True, False)
-    """
-    parts = version.split(".")
-    try:
-        key = (int(parts[0]), int("".join(ch for ch in parts[1] if ch.isdigit()) or "0"))
-    except (IndexError, ValueError):
-        return False
-    low, high = SYMPY_NEW_VERSIONS
-    return low <= key <= high
 
 
 # ---------------------------------------------------------------------- sympy's preprocessing
@@ -635,10 +613,14 @@ def _pure_poly(factor: tuple[int, ...]) -> sympy.PurePoly:
 
 @functools.cache
 def _private_new_known() -> bool:
-    return sympy_version_in_range(sympy.__version__) and hasattr(sympy.CRootOf, "_new")
+    """Whether to build roots as the private ``CRootOf._new(poly, index)`` does (without
+    isolating anything: an ``Expr`` holding the public attributes ``poly``, sympy's own
+    ``PurePoly``, and ``index``), less its copy of the ``PurePoly``; otherwise the public
+    ``CRootOf(f, i)`` (which factors f once more) is used. Both give the same object."""
+    return is_tested_sympy(sympy.__version__) and hasattr(sympy.CRootOf, "_new")
 
 
 __all__ = ["ExactRoot", "FAST_RADICAND_BOUND", "KNOWN_ROOTS_SIZE", "remember_real_roots",
-           "SYMPY_NEW_VERSIONS", "clear_cache", "crootof_value",
+           "clear_cache", "crootof_value",
            "is_real_root", "polynomial_roots", "radical", "real_root_enclosures",
-           "scaled_factor", "sympy_version_in_range", "x"]
+           "scaled_factor", "x"]

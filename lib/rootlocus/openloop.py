@@ -34,7 +34,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import sympy
-from sympy.polys.polyutils import _sort_gens
+from sympy.polys import polyutils
 
 from .errors import (
     ImproperSystemError,
@@ -46,11 +46,20 @@ from .errors import (
     ZeroDenominatorError,
 )
 from .symbols import s
+from .sympyversions import is_tested_sympy
 
 if TYPE_CHECKING:  # pragma: no cover
     import control
 
 PolynomialLike = sympy.Poly | sympy.Expr | numbers.Number | Fraction
+
+SYMPY_SHORTCUTS = is_tested_sympy(sympy.__version__)
+"""Whether this sympy is one whose domains, generator order (the private
+``sympy.polys.polyutils._sort_gens``) and float precision (``Float._prec``) the shortcuts of
+:func:`as_polynomial` and :meth:`OpenLoop.from_coeffs` were checked against
+(:data:`rootlocus.sympyversions.TESTED_SYMPY`). With any other sympy they are not taken:
+every Poly is built by sympy's public constructor and every coefficient checked, as the
+shortcuts give the same results with a tested sympy (tests/lib/test_polynomial_corpus.py)."""
 
 _OPENLOOP = "OpenLoop(num=..., den=...)"
 _FROM_COEFFS = "OpenLoop.from_coeffs(num=[...], den=[...])"
@@ -129,7 +138,7 @@ def _check_real_and_finite(expr: sympy.Expr, where: str) -> None:
 
 def _check_coefficients(poly: sympy.Poly, where: str) -> None:
     """Refuse ``poly`` (in ``s``) if a coefficient is NaN, infinite or known not to be real."""
-    if _finite_and_possibly_real(poly):
+    if SYMPY_SHORTCUTS and _finite_and_possibly_real(poly):
         return
     coefficients = poly.all_coeffs()
     for power, coefficient in zip(range(len(coefficients) - 1, -1, -1), coefficients):
@@ -181,7 +190,7 @@ def _is_canonical(poly: sympy.Poly) -> bool:
         return False
     symbols = tuple(domain.symbols)
     if not all(isinstance(x, sympy.Symbol) for x in symbols) or s in symbols or \
-            tuple(_sort_gens(symbols)) != symbols:
+            tuple(polyutils._sort_gens(symbols)) != symbols:
         return False
     used = [False] * len(symbols)
     if domain.is_PolynomialRing:
@@ -245,7 +254,7 @@ def as_polynomial(value: Any, where: str, caller: str, *, instead: str | None = 
     if isinstance(value, sympy.Poly):
         if value.gens != (s,):
             value = sympy.Poly(value.as_expr(), s)
-        if _is_canonical(value):
+        if SYMPY_SHORTCUTS and _is_canonical(value):
             _check_coefficients(value, where)
             return value
         expr = value.as_expr()
@@ -502,7 +511,7 @@ def _from_sequence(coefficients: Sequence[Any], where: str) -> sympy.Poly | symp
     if not values:
         raise NotPolynomialError(f"{where} is an empty sequence; give at least one coefficient")
     checked = [as_coefficient(c, f"{where}[{i}]") for i, c in enumerate(values)]
-    if all(c.is_Rational or c.is_Float for c in checked):
+    if SYMPY_SHORTCUTS and all(c.is_Rational or c.is_Float for c in checked):
         return _number_polynomial(checked)
     degree = len(checked) - 1
     return sum((c * s ** (degree - i) for i, c in enumerate(checked)), sympy.Integer(0))

@@ -13,6 +13,7 @@ from sympy.polys.polyroots import preprocess_roots
 from rootlocus import exactroots
 from rootlocus.errors import InvalidRootError
 from rootlocus.exactroots import is_real_root, polynomial_roots, x
+from rootlocus.sympyversions import is_tested_sympy
 
 POLYNOMIALS = [
     x**3 + x + 1,
@@ -88,10 +89,10 @@ def test_non_rational_or_missing_leading_coefficients_are_refused(bad: list[obje
 
 
 def test_private_constructor_is_used_only_in_the_tested_sympy_range() -> None:
-    assert exactroots.sympy_version_in_range("1.12.1") and exactroots.sympy_version_in_range("1.14.0")
-    assert not exactroots.sympy_version_in_range("1.15.0")
-    assert not exactroots.sympy_version_in_range("nonsense")
-    assert exactroots._private_new_known() == exactroots.sympy_version_in_range(sympy.__version__)
+    assert is_tested_sympy("1.12.1") and is_tested_sympy("1.14.0")
+    assert not is_tested_sympy("1.15.0") and not is_tested_sympy("1.11.3")
+    assert not is_tested_sympy("nonsense")
+    assert exactroots._private_new_known() == is_tested_sympy(sympy.__version__)
 
 
 @pytest.mark.parametrize("factor", [(1, 0, 1, 1), (2, -4, -3, 1), (1, 4, 5, 9, -6, -4, -6)])

@@ -38,8 +38,10 @@ from rootlocus.aircraft import (
     short_period_polynomial,
 )
 from rootlocus.aircraft import L_alpha
+from rootlocus import openloop
 from rootlocus.openloop import as_polynomial
 from rootlocus.split import split
+from rootlocus.sympyversions import is_tested_sympy
 
 I = sympy.I
 PLAIN = sympy.symbols("a b")
@@ -246,3 +248,21 @@ def test_splits_are_the_oracles(poly: Any, parameters: tuple[sympy.Expr, ...],
                             lambda value, where, caller: oracle.as_polynomial(value, where))
             old = outcome(lambda: split(poly, k))
         assert new == old and new[0] == "built", k
+
+
+def test_without_the_shortcuts_every_value_is_built_as_by_the_oracle(
+        expected: list[tuple], monkeypatch: pytest.MonkeyPatch) -> None:
+    """What a sympy outside the tested versions gets: sympy's own construction, same results."""
+    monkeypatch.setattr(openloop, "SYMPY_SHORTCUTS", False)
+    for value, old in zip(CORPUS, expected):
+        assert outcome(lambda: as_polynomial(value, "den", "OpenLoop(num=..., den=...)",
+                                             instead="OpenLoop.from_coeffs(num=[...], den=[...])")
+                       ) == old, value
+    assert all(outcome(lambda: OpenLoop.from_coeffs(num=num, den=den))
+               == outcome(lambda: oracle.from_coeffs(num, den))
+               for num, den in [([1], [1, 2.57, 9.68, 0.202, 0]), ([0.0, 1], [1.0, 0.0, 2]),
+                                ([sympy.Float(0.5, 40)], [1, Fraction(1, 3)])])
+
+
+def test_the_shortcuts_are_taken_with_a_tested_sympy() -> None:
+    assert openloop.SYMPY_SHORTCUTS == is_tested_sympy(sympy.__version__)
