@@ -245,10 +245,11 @@ def test_given_ticks_inside_the_view_only_and_labels_may_be_empty() -> None:
 @pytest.mark.parametrize("kwargs, words", [
     ({"x_labels": ["1"]}, "x_labels given without x"),
     ({"y": [1.0, 2.0], "y_labels": ["1"]}, "1 y_labels for 2 places"),
-    ({"x": [1.0, float("nan")]}, "not a finite number"),
-    ({"y": ["one"]}, "not a list of numbers"),
+    ({"x": [1.0, float("nan")]}, "nan, which is not finite"),
+    ({"y": ["one"]}, "the string 'one'"),
+    ({"y": ["0.5", "1"]}, "strings are never parsed"),
     ({"x": [[1.0, 2.0], [3.0, 4.0]]}, "shape \\(2, 2\\)"),
-    ({"y": 2.0}, "shape \\(\\)"),
+    ({"y": 2.0}, "pass a list"),
 ])
 def test_tick_marks_rejects_labels_and_places_that_do_not_fit(kwargs: dict, words: str) -> None:
     ax = new_axes(None, (6.0, 4.0))

@@ -26,6 +26,7 @@ import numpy as np
 from matplotlib.axes import Axes
 
 from ..errors import TickMarksError
+from ..scalars import finite_reals
 from ._common import scale_marks
 from ._marks import ScaleMarks
 
@@ -93,16 +94,8 @@ def _places(name: str, values: Sequence[float] | None,
             raise TickMarksError(f"{name}_labels given without {name}: pass the places of the "
                                  f"ticks as {name}=[...] with their labels")
         return None
-    try:
-        places = np.asarray(values, dtype=float)
-    except (TypeError, ValueError):
-        raise TickMarksError(f"{name}={values!r} is not a list of numbers; pass the places "
-                             "of the ticks as numbers") from None
-    if places.ndim != 1:
-        raise TickMarksError(f"{name} has shape {places.shape}; pass the places of the ticks "
-                             "as one flat list of numbers")
-    if not np.all(np.isfinite(places)):
-        raise TickMarksError(f"{name}={values!r} holds a value that is not a finite number")
+    places = finite_reals(values, f"{name} (the places of the ticks)", TickMarksError,
+                          at_least=0)
     if labels is not None and len(labels) != places.size:
         raise TickMarksError(f"{len(labels)} {name}_labels for {places.size} places in {name}; "
                              "give one label per place")
