@@ -27,6 +27,10 @@ module                 job
 ``handling``           handling-qualities bands of the short-period damping ratio
 ``interactive``        ``gain_slider``: drag k, the closed-loop roots move (ipywidgets)
 ``plot``               every picture (the only package that imports matplotlib)
+``scalars``            the one reader of a number, or a list of numbers, a user passed in
+``arguments``          the check that a function was given the kind of object it works on
+``sympyversions``      the sympy versions whose internals two shortcuts may read
+``lazy``               the package names imported from their modules on first use
 =====================  ===========================================================
 
 Coefficient arrays are highest power first throughout (the ``numpy.roots`` convention).
@@ -40,9 +44,7 @@ s
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
-
+from .lazy import lazy_names
 from .modes import modes
 from .split import split
 from .symbols import s
@@ -112,17 +114,7 @@ _LAZY: dict[str, str] = {
 }
 
 
-def __getattr__(name: str) -> Any:
-    module_name = _LAZY.get(name)
-    if module_name is None:
-        raise AttributeError(f"module 'rootlocus' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module_name}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_LAZY))
+__getattr__, __dir__ = lazy_names(__name__, _LAZY, globals())
 
 
 __all__ = ["s", "split", "modes", *_LAZY]

@@ -30,8 +30,7 @@ True
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from ..lazy import lazy_names
 
 _LAZY: dict[str, str] = {
     "ContourPlot": "contour", "root_contour_plot": "contour",
@@ -48,17 +47,7 @@ a lesson that only marks its own axes (:func:`tick_marks`) or draws loci imports
 other pictures nor the computations behind them."""
 
 
-def __getattr__(name: str) -> Any:
-    module_name = _LAZY.get(name)
-    if module_name is None:
-        raise AttributeError(f"module 'rootlocus.plot' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module_name}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_LAZY))
+__getattr__, __dir__ = lazy_names(__name__, _LAZY, globals())
 
 
 __all__ = sorted(_LAZY)
