@@ -96,3 +96,19 @@ def test_tmpfs_comes_before_binds_under_tmp_and_the_repository_is_not_bound():
     assert "--unshare-all" in argv and "--die-with-parent" in argv and "--clearenv" in argv
     assert argv[argv.index("--uid") + 1] != "0"
     assert "JPY_PARENT_PID" not in argv
+
+
+def test_pieces_of_one_stream_are_one_output_and_other_outputs_keep_their_place():
+    nb = new_notebook(cells=[new_code_cell("print")])
+    client = _GraderClient(nb, None, frozenset())  # type: ignore[arg-type]
+    client.clear_before_next_output = False
+    outs: list = []
+    for piece in ("FILL-REPORT", " ", '{"shm": 1}\n'):
+        client.output(outs, _stream(piece), None, 0)
+    client.output(outs, {**_stream("oops\n"), "content": {"name": "stderr", "text": "oops\n"}},
+                  None, 0)
+    client.output(outs, _figure(10), None, 0)
+    client.output(outs, _stream("after\n"), None, 0)
+    assert [(o["output_type"], o.get("name"), o.get("text")) for o in outs] == [
+        ("stream", "stdout", 'FILL-REPORT {"shm": 1}\n'), ("stream", "stderr", "oops\n"),
+        ("display_data", None, None), ("stream", "stdout", "after\n")]

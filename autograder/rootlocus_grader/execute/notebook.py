@@ -347,7 +347,8 @@ class _GraderClient(NotebookClient):
                 and room > 0:
             content = dict(msg["content"])
             content["text"] = str(content.get("text", ""))[:room]
-            super().output(outs, {**msg, "content": content}, None, cell_index)
+            if super().output(outs, {**msg, "content": content}, None, cell_index) is not None:
+                _merged_stream(outs)
         if over:
             if cell_index not in self._capped:
                 self._capped.add(cell_index)
@@ -357,7 +358,8 @@ class _GraderClient(NotebookClient):
                          f"{words}]\n"))
             return None
         # display ids are dropped: no cell may rewrite another cell's outputs
-        return super().output(outs, msg, None, cell_index)
+        out = super().output(outs, msg, None, cell_index)
+        return _merged_stream(outs) if out is not None and outs and outs[-1] is out else out
 
     def handle_comm_msg(self, outs: list[NotebookNode], msg: dict[str, Any],
                         cell_index: int) -> None:
@@ -413,6 +415,30 @@ def _ended(index: int, reply: dict[str, Any] | None) -> CellRun:
         value = str(reply.get("evalue", ""))[:500]
         return CellRun(index=index, status="error", detail=f"{name}: {value}" if value else name)
     return CellRun(index=index, status="ok")
+
+
+def _merged_stream(outs: list[NotebookNode]) -> NotebookNode:
+    r"""The last output, appended to the one before when both are text of the same stream.
+
+    The kernel sends what a cell prints in pieces, cut wherever its output thread flushes
+    (``print("a", x)`` may arrive as ``"a"`` and ``" x"``); JupyterLab shows, and saves,
+    consecutive pieces of one stream as one output, and so does the executed notebook, so that
+    a printed line is never split across two outputs.
+
+    Examples
+    --------
+    >>> from nbformat.v4 import new_output
+    >>> outs = [new_output("stream", name="stdout", text="FILL"),
+    ...         new_output("stream", name="stdout", text=" 1\n")]
+    >>> _merged_stream(outs)["text"], len(outs)
+    ('FILL 1\n', 1)
+    """
+    last = outs[-1]
+    if len(outs) >= 2 and last.get("output_type") == "stream" \
+            and outs[-2].get("output_type") == "stream" and outs[-2].get("name") == last.get("name"):
+        outs.pop()
+        outs[-1]["text"] = str(outs[-1].get("text", "")) + str(last.get("text", ""))
+    return outs[-1]
 
 
 async def _recovered(client: _GraderClient, km: _PlannedKernelManager) -> bool:
