@@ -119,7 +119,6 @@ def closed_loop_responses(openloop: OpenLoop, gains: Sequence[float] | np.ndarra
     True
     """
     require_openloop(openloop, "closed_loop_responses")
-    require_openloop(openloop, "closed_loop_responses")
     if kind not in ("initial", "step"):
         raise ResponseKindError(f"kind is {kind!r}; pass 'initial' (free response) or 'step'")
     gain_array = _gains(gains)

@@ -138,7 +138,6 @@ def angle_construction(openloop: OpenLoop, point: Any, sign: int = +1) -> AngleC
     -25.3
     """
     require_openloop(openloop, "angle_construction")
-    require_openloop(openloop, "angle_construction")
     if isinstance(sign, bool) or sign not in (1, -1):
         raise LocusSignError(f"sign is {sign!r}; pass +1 (target 180 deg) or -1 (target 0 deg)")
     s0 = finite_complex(point, "the test point", InvalidRootError)

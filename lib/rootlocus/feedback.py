@@ -61,7 +61,6 @@ def closed_loop_transfer_function(K: Any, loop: OpenLoop) -> tuple[sympy.Poly, s
     (3*K, 3*K + s + 1)
     """
     require_openloop(loop, "closed_loop_transfer_function")
-    require_openloop(loop, "closed_loop_transfer_function")
     gain = as_coefficient(K, "K")
     return sympy.Poly(gain * loop.num.as_expr(), s), loop.closed_loop_polynomial(gain)
 

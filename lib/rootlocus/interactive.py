@@ -270,7 +270,6 @@ def gain_slider(openloop: OpenLoop, *, sign: int = +1, gains: tuple[float, float
         If ``static=False`` and ipywidgets is not installed (``pip install ipywidgets``).
     """
     require_openloop(openloop, "gain_slider")
-    require_openloop(openloop, "gain_slider")
     if gains is None:
         if isinstance(sign, bool) or sign not in (1, -1):
             raise LocusSignError(f"sign is {sign!r}; pass +1 (k > 0) or -1 (k < 0)")

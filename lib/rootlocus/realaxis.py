@@ -154,7 +154,6 @@ def real_axis_rule(openloop: OpenLoop) -> RealAxisRule:
     (-1, [(1, -1), (0, 1)])
     """
     require_openloop(openloop, "real_axis_rule")
-    require_openloop(openloop, "real_axis_rule")
     poles, zeros = _real_roots(openloop.den_array), _real_roots(openloop.num_array)
     num, den = openloop.num_array, openloop.den_array
     leading_sign = 1 if num[np.flatnonzero(num)[0]] / den[0] > 0 else -1
@@ -205,7 +204,6 @@ def real_axis_gain(openloop: OpenLoop, sigma: Any = None) -> RealAxisGain:
     >>> bool(np.nanmax(curve.gain[(curve.sigma > -2) & (curve.sigma < 0)]) == 1.0)
     True
     """
-    require_openloop(openloop, "real_axis_gain")
     require_openloop(openloop, "real_axis_gain")
     rules = evans_rules(openloop)
     points = [(complex(numeric(p.s)), complex(numeric(p.gain))) for p in rules.breakaway_points]

@@ -79,7 +79,6 @@ def root_sensitivity(openloop: OpenLoop, gain: Any) -> RootSensitivity:
     array([inf+0.j, inf+0.j])
     """
     require_openloop(openloop, "root_sensitivity")
-    require_openloop(openloop, "root_sensitivity")
     k = real_gain(gain)
     den, num = openloop.den_array, openloop.num_array
     closed = np.polyadd(den, k * num)

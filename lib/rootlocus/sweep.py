@@ -83,7 +83,6 @@ def damping_sweep(data: LocusData) -> DampingSweep:
     ([0.5, 0.5], [2.0, 2.0], [True, True])
     """
     require(data, LocusData, "damping_sweep", "make one with root_locus_map(openloop)")
-    require(data, LocusData, "damping_sweep", "make one with root_locus_map(openloop)")
     roots = data.roots
     finite = np.isfinite(roots)
     frequency = np.where(finite, np.abs(np.where(finite, roots, 0.0)), np.nan)
