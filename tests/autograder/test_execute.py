@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import nbformat
 from nbformat.v4 import new_code_cell, new_notebook
 
 from rootlocus_grader.execute.notebook import (
@@ -11,6 +12,7 @@ from rootlocus_grader.execute.notebook import (
     IMAGE_CHARS_PER_CELL,
     OUTPUT_CHARS_PER_CELL,
     _GraderClient,
+    joined_streams,
 )
 from rootlocus_grader.sandbox.plan import KernelPlan, ResourceLimits, bwrap_command
 
@@ -109,6 +111,10 @@ def test_pieces_of_one_stream_are_one_output_and_other_outputs_keep_their_place(
                   None, 0)
     client.output(outs, _figure(10), None, 0)
     client.output(outs, _stream("after\n"), None, 0)
+    outs = joined_streams(outs)
     assert [(o["output_type"], o.get("name"), o.get("text")) for o in outs] == [
         ("stream", "stdout", 'FILL-REPORT {"shm": 1}\n'), ("stream", "stderr", "oops\n"),
         ("display_data", None, None), ("stream", "stdout", "after\n")]
+    many = joined_streams([nbformat.v4.new_output("stream", name="stdout", text="x")
+                           for _ in range(20_000)])
+    assert len(many) == 1 and many[0]["text"] == "x" * 20_000

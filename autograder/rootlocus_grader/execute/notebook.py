@@ -347,8 +347,7 @@ class _GraderClient(NotebookClient):
                 and room > 0:
             content = dict(msg["content"])
             content["text"] = str(content.get("text", ""))[:room]
-            if super().output(outs, {**msg, "content": content}, None, cell_index) is not None:
-                _merged_stream(outs)
+            super().output(outs, {**msg, "content": content}, None, cell_index)
         if over:
             if cell_index not in self._capped:
                 self._capped.add(cell_index)
@@ -358,8 +357,7 @@ class _GraderClient(NotebookClient):
                          f"{words}]\n"))
             return None
         # display ids are dropped: no cell may rewrite another cell's outputs
-        out = super().output(outs, msg, None, cell_index)
-        return _merged_stream(outs) if out is not None and outs and outs[-1] is out else out
+        return super().output(outs, msg, None, cell_index)
 
     def handle_comm_msg(self, outs: list[NotebookNode], msg: dict[str, Any],
                         cell_index: int) -> None:
@@ -417,28 +415,37 @@ def _ended(index: int, reply: dict[str, Any] | None) -> CellRun:
     return CellRun(index=index, status="ok")
 
 
-def _merged_stream(outs: list[NotebookNode]) -> NotebookNode:
-    r"""The last output, appended to the one before when both are text of the same stream.
+def joined_streams(outputs: list[NotebookNode]) -> list[NotebookNode]:
+    r"""``outputs`` with each run of consecutive pieces of one stream joined into one output.
 
     The kernel sends what a cell prints in pieces, cut wherever its output thread flushes
     (``print("a", x)`` may arrive as ``"a"`` and ``" x"``); JupyterLab shows, and saves,
     consecutive pieces of one stream as one output, and so does the executed notebook, so that
-    a printed line is never split across two outputs.
+    a printed line is never split across two outputs. One pass, each piece copied once,
+    however many pieces a kernel sends.
 
     Examples
     --------
     >>> from nbformat.v4 import new_output
-    >>> outs = [new_output("stream", name="stdout", text="FILL"),
-    ...         new_output("stream", name="stdout", text=" 1\n")]
-    >>> _merged_stream(outs)["text"], len(outs)
-    ('FILL 1\n', 1)
+    >>> joined = joined_streams([new_output("stream", name="stdout", text="FILL"),
+    ...                          new_output("stream", name="stdout", text=" 1\n")])
+    >>> [out["text"] for out in joined]
+    ['FILL 1\n']
     """
-    last = outs[-1]
-    if len(outs) >= 2 and last.get("output_type") == "stream" \
-            and outs[-2].get("output_type") == "stream" and outs[-2].get("name") == last.get("name"):
-        outs.pop()
-        outs[-1]["text"] = str(outs[-1].get("text", "")) + str(last.get("text", ""))
-    return outs[-1]
+    joined: list[NotebookNode] = []
+    pieces: list[list[str] | None] = []
+    for out in outputs:
+        stream = out.get("output_type") == "stream"
+        if stream and joined and pieces[-1] is not None \
+                and joined[-1].get("name") == out.get("name"):
+            pieces[-1].append(str(out.get("text", "")))
+            continue
+        joined.append(out)
+        pieces.append([str(out.get("text", ""))] if stream else None)
+    for out, parts in zip(joined, pieces):
+        if parts is not None and len(parts) > 1:
+            out["text"] = "".join(parts)
+    return joined
 
 
 async def _recovered(client: _GraderClient, km: _PlannedKernelManager) -> bool:
@@ -867,6 +874,9 @@ def _execute_in(work: Path, nb: NotebookNode, bwrap: str | None, limits: Resourc
                       "kernel_died")
     finally:
         log.close()
+    for cell in nb.cells:
+        if cell.get("outputs"):
+            cell.outputs = joined_streams(cell.outputs)
     nb.metadata[GRADER_KEY] = {FIGURES_DRAWN: figures}
     return Execution(notebook=nb, cells=tuple(runs), seconds=time.monotonic() - began)
 
