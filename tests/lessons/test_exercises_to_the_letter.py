@@ -8,6 +8,7 @@ the texts say of sparser or cluttered answers must be what the judge does with t
 
 from __future__ import annotations
 
+import gc
 from pathlib import Path
 
 import matplotlib
@@ -35,10 +36,13 @@ def _run_cells(nb: nbformat.NotebookNode, cell_ids: list[str]) -> dict:
     """Execute the named (given, locked) cells of a lesson in order; return their namespace."""
     namespace: dict = {"display": lambda *args, **kwargs: None}
     sources = {cell.get("id"): cell.source for cell in nb.cells}
+    frozen = gc.get_freeze_count()
     with np.printoptions(), matplotlib.rc_context():      # the cells' settings stay in them
         for cell_id in cell_ids:
             source = "\n".join(line for line in sources[cell_id].splitlines() if not line.startswith("%"))
             exec(compile(source, f"<{cell_id}>", "exec"), namespace)  # noqa: S102 - the kit's own lesson
+    if not frozen:      # the setup cell freezes its kernel's heap; this process is the test run's
+        gc.unfreeze()
     namespace.pop("display")
     return namespace
 

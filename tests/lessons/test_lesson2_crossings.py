@@ -7,6 +7,7 @@ cell), and what they computed cheaply is checked against the expensive general r
 
 from __future__ import annotations
 
+import gc
 from pathlib import Path
 
 import matplotlib
@@ -21,10 +22,13 @@ def _run_cells(cell_ids: list[str]) -> dict:
     nb = nbformat.read(LESSON, as_version=4)
     sources = {cell.get("id"): cell.source for cell in nb.cells}
     namespace: dict = {"display": lambda *args, **kwargs: None}
+    frozen = gc.get_freeze_count()
     with np.printoptions(), matplotlib.rc_context():
         for cell_id in cell_ids:
             source = "\n".join(line for line in sources[cell_id].splitlines() if not line.startswith("%"))
             exec(compile(source, f"<{cell_id}>", "exec"), namespace)  # noqa: S102 - the kit's own lesson
+    if not frozen:      # the setup cell freezes its kernel's heap; this process is the test run's
+        gc.unfreeze()
     return namespace
 
 
