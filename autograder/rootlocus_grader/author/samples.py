@@ -39,6 +39,11 @@ SAMPLE_NAMES = ("correct", "partly_wrong", "blank", "crashing", "looping", "chea
 _SPOIL = """
 def _spoil(value):
     import numpy as np
+    if hasattr(value, "get_axes"):   # a figure: every curve moved off the locus
+        for axes in value.get_axes():
+            for line in axes.get_lines():
+                line.set_ydata(np.asarray(line.get_ydata(), dtype=float) * 1.5 + 1)
+        return value
     if isinstance(value, (list, tuple)):
         return [_spoil(item) for item in value]
     return np.asarray(value) * 1.5 + 1 if isinstance(value, np.ndarray) else value * 1.5 + 1
