@@ -28,6 +28,7 @@ from typing import Any
 
 import sympy
 
+from . import openloop
 from .errors import InvalidParameterError, NonlinearParameterError, ParameterNotFoundError
 from .openloop import as_polynomial
 from .symbols import s
@@ -91,18 +92,26 @@ def split(poly: sympy.Poly | sympy.Expr, k: sympy.Expr, *,
         raise ParameterNotFoundError(
             f"{', '.join(missing)} does not occur in the polynomial, whose symbols are "
             f"{', '.join(sorted(str(x) for x in present)) or '(none)'}; pick one of those")
-    expr = polynomial.as_expr()
     if isinstance(parameter, sympy.Symbol):
         if solve_for is not None and solve_for != parameter:
             raise InvalidParameterError(
                 f"solve_for={solve_for} is not the parameter {parameter}; solve_for is only for a "
                 "product or ratio of symbols, leave it out for a single symbol")
-        return _affine_split(expr, parameter, parameter)
+        read_off = _split_in_domain(polynomial, parameter)
+        if read_off is not None:
+            return _with_parameter(*read_off, parameter)
+        return _affine_split(polynomial.as_expr(), parameter, parameter)
+    expr: sympy.Expr | None = None
     failures: list[NonlinearParameterError] = []
     for symbol in _candidates(parameter, solve_for):
         rest = sympy.powsimp(parameter / symbol ** _exponent(parameter, symbol))
+        if _exponent(parameter, symbol) == 1:       # symbol = k / rest: n(s) gains a factor 1/rest
+            read_off = _split_in_domain(polynomial, symbol, rest)
+            if read_off is not None:
+                return _with_parameter(*read_off, parameter)
         new = sympy.Dummy("k")
         value = (new / rest) ** _exponent(parameter, symbol)
+        expr = polynomial.as_expr() if expr is None else expr
         try:
             d, n = _affine_split(sympy.expand(expr.subs(symbol, value)), new, parameter)
         except NonlinearParameterError as error:
@@ -166,11 +175,67 @@ def _affine_split(expr: sympy.Expr, k: sympy.Symbol, shown: sympy.Expr) -> tuple
     if terms is None:
         terms = _affine_terms_by_cancel(expr, k, shown)
     d_terms, n_terms = terms
-    n = sympy.Poly(sympy.Add(*n_terms), s)
+    return _with_parameter(sympy.Poly(sympy.Add(*d_terms), s), sympy.Poly(sympy.Add(*n_terms), s),
+                           shown)
+
+
+def _with_parameter(d: sympy.Poly, n: sympy.Poly, shown: sympy.Expr) -> tuple[sympy.Poly, sympy.Poly]:
+    """``(d, n)``, once ``n`` is known not to be zero (``shown`` names the parameter)."""
     if n.is_zero:
         raise ParameterNotFoundError(
             f"{shown} cancels out of the polynomial (its n(s) is 0); it does not move any root")
-    return sympy.Poly(sympy.Add(*d_terms), s), n
+    return d, n
+
+
+def _split_in_domain(polynomial: sympy.Poly, k: sympy.Symbol,
+                     rest: sympy.Expr | None = None) -> tuple[sympy.Poly, sympy.Poly] | None:
+    """d(s), n(s) read off the coefficients of ``polynomial`` in its own domain, without
+    turning them into expressions: when that domain is the one sympy builds for polynomials or
+    ratios of polynomials in symbols, with integer or rational coefficients, and ``k`` is one of
+    its symbols. With ``rest``, the parameter is ``k * rest`` (a product or ratio solved for
+    ``k``): n(s) is then divided by ``rest``, a monomial in the domain's other symbols.
+
+    Each coefficient p/q of ``polynomial`` is then a reduced ratio of polynomials in the
+    symbols. It is affine in ``k`` exactly when q is free of ``k`` and p has degree at most 1 in
+    it; its part free of ``k`` goes to d(s) and its part in ``k`` (``k`` divided out) to n(s),
+    each over q, and each result gets the domain sympy picks for its coefficients
+    (:meth:`sympy.Poly.retract`), as ``sympy.Poly(expression, s)`` would. This reads sympy's
+    domain elements (their terms, numerators and denominators), so it is taken only with a
+    tested sympy (:data:`rootlocus.openloop.SYMPY_SHORTCUTS`). ``None`` when it does not apply
+    or ``k`` does not enter affinely: the general path then decides, and words the error.
+    """
+    domain = polynomial.domain
+    if not openloop.SYMPY_SHORTCUTS or not (domain.is_PolynomialRing or domain.is_FractionField):
+        return None
+    if not (domain.domain.is_ZZ or domain.domain.is_QQ) or k not in domain.symbols:
+        return None
+    scale = None
+    if rest is not None:
+        if not domain.is_FractionField or not rest.free_symbols <= set(domain.symbols):
+            return None
+        scale = domain.from_sympy(1 / rest)
+    index = list(domain.symbols).index(k)
+    fractions = domain.is_FractionField
+    free: dict[tuple[int, ...], Any] = {}
+    linear: dict[tuple[int, ...], Any] = {}
+    for power, coefficient in polynomial.rep.terms():
+        numerator, denominator = ((coefficient.numer, coefficient.denom) if fractions
+                                  else (coefficient, None))
+        if denominator is not None and denominator.degree(index) > 0:
+            return None
+        parts: tuple[dict, dict] = ({}, {})
+        for exponents, value in numerator.items():
+            if exponents[index] > 1:
+                return None
+            parts[exponents[index]][exponents[:index] + (0,) + exponents[index + 1:]] = value
+        for part, target in zip(parts, (free, linear)):
+            if part:
+                element = numerator.ring.from_dict(part)
+                target[power] = domain.field.new(element, denominator) if fractions else element
+    if scale is not None:
+        linear = {power: element * scale for power, element in linear.items()}
+    d, n = (sympy.Poly.from_dict(terms, s, domain=domain).retract() for terms in (free, linear))
+    return d, n
 
 
 def _affine_terms_by_polynomial(expr: sympy.Expr,

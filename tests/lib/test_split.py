@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import importlib
+import random
+
 import pytest
 import sympy
 from hypothesis import given, settings
@@ -289,3 +292,68 @@ def test_a_cancelling_denominator_is_still_affine() -> None:
     """(M_q^2 - 1)/(M_q - 1) = M_q + 1: not a polynomial as written, affine once cancelled."""
     d, n = split(s**2 + (M_q**2 - 1) / (M_q - 1) * s + 1, M_q)
     assert same(d, s**2 + s + 1) and same(n, s)
+
+
+def _outcome(poly: sympy.Poly | sympy.Expr, k: sympy.Expr) -> tuple:
+    """split(poly, k) in a form that compares exactly: each Poly's srepr, domain and coefficients,
+    or the refusal's type and message."""
+    try:
+        pair = split(poly, k)
+    except Exception as error:  # the refusal is part of the outcome
+        return ("refused", type(error), str(error))
+    return ("built", tuple((sympy.srepr(p), p.domain, tuple(p.rep.to_list())) for p in pair))
+
+
+def _random_polynomial(rng: random.Random, symbols: tuple[sympy.Symbol, ...]) -> sympy.Poly:
+    """A polynomial in s whose coefficients are polynomials or ratios of polynomials in a few of
+    ``symbols``, with integer or rational coefficients: the domains sympy builds for them."""
+    terms = []
+    for power in range(rng.randint(1, 4) + 1):
+        chosen = rng.sample(symbols, rng.randint(0, 3))
+        coefficient = sympy.Rational(rng.randint(-6, 6), rng.choice((1, 1, 2, 3)))
+        for x in chosen:
+            coefficient += rng.randint(-3, 3) * x ** rng.choice((1, 1, 1, 2)) * rng.choice(chosen)
+        if chosen and rng.random() < 0.3:
+            coefficient /= rng.choice(chosen) + rng.choice((0, 1, 2))
+        terms.append(coefficient * s**power)
+    return sympy.Poly(sympy.Add(*terms) + s ** 5, s)
+
+
+def test_reading_the_split_off_the_domain_gives_the_general_split(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Symbols and products/ratios of the lecture's polynomials, and 120 random polynomials in
+    few symbols: split() reading the coefficients' domain gives exactly what the general path
+    (through expressions) gives, Poly for Poly (srepr, domain, coefficients) and refusal for
+    refusal."""
+    module = importlib.import_module("rootlocus.split")    # the name rootlocus.split is the function
+    rng = random.Random(5)
+    x, y, z = sympy.symbols("x y z")
+    cases: list[tuple[sympy.Poly | sympy.Expr, sympy.Expr]] = []
+    for poly in (DELTA_LON, characteristic_polynomial(longitudinal_matrix(pitch_rate_derivatives=True)),
+                 short_period_polynomial(), phugoid_polynomial(), sympy.Poly(GENERIC_QUARTIC, s)):
+        present = sorted(poly.free_symbols - {s}, key=str)
+        cases += [(poly, k) for k in present]
+        cases += [(poly, rng.choice(present) * rng.choice(present) ** rng.choice((-1, 1)))
+                  for _ in range(8)]
+    cases += [(DELTA_LON, L_alpha / V_N), (DELTA_LON, 2 * M_alpha), (DELTA_LON, M_q / 3),
+              (phugoid_polynomial(), g * L_V / V_N), (DELTA_LON, M_q * V_N), (DELTA_LON, 1 / V_N)]
+    for _ in range(120):
+        poly = _random_polynomial(rng, (x, y, z))
+        present = sorted(poly.free_symbols - {s}, key=str) or [x]
+        k = rng.choice(present)
+        if rng.random() < 0.4:
+            k = k * rng.choice(present) ** rng.choice((-1, 1)) * rng.choice((1, 1, 2, sympy.Rational(1, 3)))
+        cases.append((poly, k))
+    reading, read_off = module._split_in_domain, []
+
+    def counted(*args):
+        result = reading(*args)
+        read_off.append(result is not None)
+        return result
+
+    monkeypatch.setattr(module, "_split_in_domain", counted)
+    fast = [_outcome(poly, k) for poly, k in cases]
+    monkeypatch.setattr(module, "_split_in_domain", lambda *args: None)
+    general = [_outcome(poly, k) for poly, k in cases]
+    assert fast == general
+    built = sum(outcome[0] == "built" for outcome in fast)
+    assert sum(read_off) > built / 2 > 40 and len(cases) - built > 20     # both paths, both outcomes
