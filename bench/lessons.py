@@ -12,12 +12,17 @@ floor's median, their ratio (target at most 1.5x) and the total against the cour
 for each lesson, the seconds of its five slowest cells in the last run and what the kernel itself
 charges for running that many cells at all: the seconds of the cells after the first in a notebook
 of the first cell followed by one cell that only says ``pass`` for each other code cell, run in the
-same round. ``--rounds N`` sets the number of rounds (3).
+same round; and the kernel's CPU seconds after its first cell (user + system of the kernel process,
+read from ``/proc`` by the benchmark between cells, so the kernel runs nothing extra), for the
+lesson and for those ``pass`` cells: on a machine shared with others, CPU seconds move far less
+from round to round than wall-clock seconds, so they show what a change to a lesson did.
+``--rounds N`` sets the number of rounds (3).
 It measures, it asserts nothing.
 """
 
 from __future__ import annotations
 
+import os
 import statistics
 import sys
 import time
@@ -50,23 +55,38 @@ def cells_floor_notebook(lesson: nbformat.NotebookNode) -> nbformat.NotebookNode
     return notebook
 
 
-def run(notebook: nbformat.NotebookNode) -> tuple[float, list[tuple[float, int]]]:
-    """Seconds to execute ``notebook`` in a fresh kernel, and (seconds, index) per cell."""
+def kernel_cpu_seconds(pid: int | None) -> float | None:
+    """User + system CPU seconds of the process ``pid`` so far (all its threads), read from
+    ``/proc`` by this process, so that the kernel runs nothing extra; None where there is none."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except (OSError, IndexError, TypeError):
+        return None
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def run(notebook: nbformat.NotebookNode) -> tuple[float, list[tuple[float, int]], float | None]:
+    """Seconds to execute ``notebook`` in a fresh kernel, (seconds, index) per cell, and the
+    kernel's CPU seconds from the end of its first cell to the end of its last (None when the
+    kernel's process cannot be read)."""
     cells: list[tuple[float, int]] = []
     starts: dict[int, float] = {}
+    cpu: list[float | None] = []
 
     def on_execute(cell, cell_index):  # noqa: ANN001 - nbclient's hook signature
         starts[cell_index] = time.perf_counter()
 
     def on_executed(cell, cell_index, execute_reply):  # noqa: ANN001
         cells.append((time.perf_counter() - starts.pop(cell_index, time.perf_counter()), cell_index))
+        cpu.append(kernel_cpu_seconds(getattr(client.km.provisioner, "pid", None)))
 
     client = NotebookClient(notebook, timeout=300, kernel_name="python3",
                             resources={"metadata": {"path": str(LESSONS)}},
                             on_cell_execute=on_execute, on_cell_executed=on_executed)
     started = time.perf_counter()
     client.execute()
-    return time.perf_counter() - started, cells
+    after_first = cpu[-1] - cpu[0] if cpu and None not in (cpu[0], cpu[-1]) else None
+    return time.perf_counter() - started, cells, after_first
 
 
 def main() -> None:
@@ -78,6 +98,8 @@ def main() -> None:
     cells_floor_times: dict[str, list[float]] = {path.stem: [] for path in lessons}
     other_cells: dict[str, int] = {}
     slowest: dict[str, list[tuple[float, int]]] = {}
+    lesson_cpu: dict[str, list[float]] = {path.stem: [] for path in lessons}
+    cells_floor_cpu: dict[str, list[float]] = {path.stem: [] for path in lessons}
     for _ in range(rounds):
         for path in lessons:
             lesson = nbformat.read(path, as_version=4)
@@ -85,10 +107,14 @@ def main() -> None:
             if show_cells:
                 empty = cells_floor_notebook(lesson)
                 other_cells[path.stem] = len(empty.cells) - 1
-                empty_cells = run(empty)[1]
+                _, empty_cells, empty_cpu = run(empty)
                 cells_floor_times[path.stem].append(sum(t for t, index in empty_cells if index))
-            seconds, cells = run(lesson)
+                if empty_cpu is not None:
+                    cells_floor_cpu[path.stem].append(empty_cpu)
+            seconds, cells, cpu = run(lesson)
             lesson_times[path.stem].append(seconds)
+            if cpu is not None:
+                lesson_cpu[path.stem].append(cpu)
             slowest[path.stem] = sorted(cells, reverse=True)[:5]
     print("floor of each lesson: a fresh kernel running only the lesson's first cell (its imports)")
     print(f"{'lesson':<32} {'seconds':>8} {'floor':>7} {'x floor':>8}   rounds (lesson / floor)")
@@ -104,6 +130,10 @@ def main() -> None:
             others, empty = other_cells[name], statistics.median(cells_floor_times[name])
             print(f"    the kernel's own cost of {others} more cells: {empty:.2f} s "
                   f"({others} cells that only pass, after the first)")
+            if lesson_cpu[name] and cells_floor_cpu[name]:
+                print(f"    kernel CPU after the first cell: {statistics.median(lesson_cpu[name]):.2f} s "
+                      f"(rounds {', '.join(f'{c:.2f}' for c in lesson_cpu[name])}); for the cells "
+                      f"that only pass {statistics.median(cells_floor_cpu[name]):.2f} s")
     print(f"{'all lessons':<32} {total:8.2f}                    ({total / TARGET_ALL_S:.2f} of the "
           f"{TARGET_ALL_S:.0f} s target; each under {TARGET_EACH_S:.0f} s)")
 
