@@ -30,6 +30,7 @@ from typing import Any, Literal
 import numpy as np
 from scipy import linalg
 
+from . import doubles
 from .arguments import require_openloop
 from .errors import InvalidGainsError, InvalidTimesError, ResponseKindError
 from .openloop import OpenLoop
@@ -133,8 +134,8 @@ def closed_loop_responses(openloop: OpenLoop, gains: Sequence[float] | np.ndarra
             raise InvalidGainsError(
                 f"at k = {gain:g} the leading coefficient of d(s) + k n(s) vanishes (a root is at "
                 "infinity); choose another gain")
+        roots[row] = doubles.roots(closed, f"d(s) + k n(s) at k = {gain:g}")   # first: refuses overflow
         closed = closed / closed[0]
-        roots[row] = np.roots(closed)
         if kind == "initial":
             outputs[row] = _free_response(closed, time_array)
         else:

@@ -27,6 +27,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from . import doubles
 from .arguments import require_openloop
 from .errors import InvalidRootError, LocusSignError, UndefinedGainError
 from .openloop import OpenLoop
@@ -142,7 +143,7 @@ def angle_construction(openloop: OpenLoop, point: Any, sign: int = +1) -> AngleC
         raise LocusSignError(f"sign is {sign!r}; pass +1 (target 180 deg) or -1 (target 0 deg)")
     s0 = finite_complex(point, "the test point", InvalidRootError)
     den, num = openloop.den_array, openloop.num_array
-    poles, zeros = np.roots(den), np.roots(num)
+    poles, zeros = doubles.roots(den, "d(s)"), doubles.roots(num, "n(s)")
     scale = max(1.0, float(np.abs(np.concatenate([poles, zeros])).max(initial=0.0)))
     vectors: list[AngleVector] = []
     for kind, roots in (("pole", poles), ("zero", zeros)):

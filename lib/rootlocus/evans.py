@@ -58,11 +58,13 @@ import flint
 import numpy as np
 import sympy
 
+from . import doubles
 from .approx import numeric
 from .arguments import require_openloop
 from .errors import (
     DegenerateLocusError,
     InvalidRootError,
+    LocusRangeError,
     LocusSignError,
     SymbolicCoefficientsError,
     UndefinedGainError,
@@ -1329,10 +1331,25 @@ class _FloatLoop:
     zeros_moving: list[tuple[Root, int]]
     den1: np.ndarray
     num1: np.ndarray
+    gain_exponent: int
+    """d(s) and n(s) are kept divided by powers of two (:func:`rootlocus.doubles.normalized`),
+    so that multiplying them neither underflows nor overflows: a gain computed from them is the
+    loop's gain divided by ``2**gain_exponent``."""
 
     @classmethod
     def build(cls, den: np.ndarray, num: np.ndarray) -> _FloatLoop:
-        poles, zeros = _float_roots(den), _float_roots(num)
+        (den, den_exponent), (num, num_exponent) = doubles.normalized(den), doubles.normalized(num)
+        with np.errstate(over="ignore"):
+            products = float(np.max(np.abs(den))) * float(np.max(np.abs(num))) * (den.size + 1) ** 2
+        if not math.isfinite(products):
+            raise LocusRangeError(
+                "the coefficients of d(s) and n(s) span more orders of magnitude than double "
+                "precision holds (the rules multiply them: d(s) from "
+                f"{_smallest(den):g} to {float(np.max(np.abs(den))):g} times 2**{den_exponent}, "
+                f"n(s) from {_smallest(num):g} to {float(np.max(np.abs(num))):g} times "
+                f"2**{num_exponent}); rescale the model (change the units of time, s -> c s, or "
+                "multiply n(s) or d(s) by a constant) and try again")
+        poles, zeros = _float_roots(den, "d(s)"), _float_roots(num, "n(s)")
         moving_poles = list(poles)
         moving_zeros: list[tuple[Root, int]] = []
         fixed: list[tuple[Root, int]] = []
@@ -1355,7 +1372,24 @@ class _FloatLoop:
         else:
             den1, num1 = den[_leading(den):], num[_leading(num):]
         return cls(poles=poles, zeros=zeros, fixed=fixed, poles_moving=moving_poles,
-                   zeros_moving=moving_zeros, den1=np.atleast_1d(den1), num1=np.atleast_1d(num1))
+                   zeros_moving=moving_zeros, den1=np.atleast_1d(den1), num1=np.atleast_1d(num1),
+                   gain_exponent=den_exponent - num_exponent)
+
+    def gain(self, value: float) -> float:
+        """The loop's gain for ``value``, a gain computed from :attr:`den1` and :attr:`num1`.
+
+        Raises
+        ------
+        LocusRangeError
+            If that gain lies beyond the range of double precision.
+        """
+        gain = float(np.ldexp(value, self.gain_exponent))
+        if not math.isfinite(gain) or (gain == 0.0) != (value == 0.0):
+            raise LocusRangeError(
+                f"a gain of this loop, {value:g} * 2**{self.gain_exponent}, lies beyond the range "
+                "of double precision; rescale the model (multiply n(s) or d(s) by a constant) "
+                "and try again")
+        return gain
 
     @property
     def real_critical_points(self) -> list[tuple[float, int]]:
@@ -1380,7 +1414,7 @@ class _FloatLoop:
             value = complex(-np.polyval(den, root) / np.polyval(num, root))
             if abs(value.imag) > _GAIN_IMAG_RTOL * abs(value) or value == 0:
                 continue
-            points.append(BreakawayPoint(s=root, gain=value.real, multiplicity=order + 1))
+            points.append(BreakawayPoint(s=root, gain=self.gain(value.real), multiplicity=order + 1))
         return tuple(sorted(points, key=lambda p: (p.gain, *_root_key(p.s))))
 
     @cached_property
@@ -1388,7 +1422,7 @@ class _FloatLoop:
         den, num = self.den1, self.num1
         crossings = []
         if den.size > 1 and den[-1] != 0 and num[-1] != 0:
-            crossings.append(AxisCrossing(omega=0.0, gain=float(-den[-1] / num[-1])))
+            crossings.append(AxisCrossing(omega=0.0, gain=self.gain(-den[-1] / num[-1])))
         d_re, d_im = _float_jw_parts(den)
         n_re, n_im = _float_jw_parts(num)
         polynomial = _trim(np.polysub(_polymul(d_im, n_re), _polymul(d_re, n_im)))
@@ -1402,14 +1436,14 @@ class _FloatLoop:
                 if abs(n_value) <= _NEAR_RTOL * _scale(num, point) or \
                         abs(d_value) <= _NEAR_RTOL * _scale(den, point):
                     continue
-                crossings.append(AxisCrossing(omega=root, gain=float((-d_value / n_value).real)))
+                crossings.append(AxisCrossing(omega=root, gain=self.gain((-d_value / n_value).real)))
         return tuple(sorted(crossings, key=lambda c: (c.omega, c.gain)))
 
     @cached_property
     def event_gains(self) -> list[float]:
         gains = [p.gain for p in self.breakaway_points] + [c.gain for c in self.crossings]
         if self.den1.size == self.num1.size:
-            gains.append(float(-self.den1[0] / self.num1[0]))
+            gains.append(self.gain(-self.den1[0] / self.num1[0]))
         return gains
 
 
@@ -1449,9 +1483,21 @@ def _without_leading_zeros(coefficients: np.ndarray) -> np.ndarray:
     return coefficients[nonzero[0]:] if nonzero.size else np.zeros(1, coefficients.dtype)
 
 
+def _smallest(coefficients: np.ndarray) -> float:
+    """The smallest nonzero magnitude among ``coefficients`` (0.0 if all are zero)."""
+    magnitudes = np.abs(coefficients)
+    return float(np.min(magnitudes[magnitudes > 0])) if np.any(magnitudes > 0) else 0.0
+
+
 def _trim(coefficients: np.ndarray) -> np.ndarray:
     """Drop leading coefficients that are rounding noise (relative to the largest one)."""
     coefficients = np.atleast_1d(np.asarray(coefficients, dtype=float))
+    if not np.all(np.isfinite(coefficients)):
+        raise LocusRangeError(
+            "a polynomial of the rules (the breakaway condition n d' - n' d, or the imaginary-axis "
+            "condition) leaves the range of double precision for this loop: its roots span too "
+            "many orders of magnitude; rescale the model (change the units of time, s -> c s) "
+            "and try again")
     top = float(np.max(np.abs(coefficients))) if coefficients.size else 0.0
     if top == 0.0:
         return coefficients[:1] * 0.0
@@ -1474,14 +1520,15 @@ def _float_jw_parts(coefficients: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.real(rotated).copy(), np.imag(rotated).copy()
 
 
-def _float_roots(coefficients: np.ndarray) -> list[tuple[Root, int]]:
-    """Distinct roots with multiplicities: real ones as float, complex ones as complex.
+def _float_roots(coefficients: np.ndarray, what: str = "a polynomial of the rules") -> list[tuple[Root, int]]:
+    """Distinct roots with multiplicities: real ones as float, complex ones as complex
+    (``what`` names the polynomial should a root lie beyond double precision's range).
 
     Copies of an m-fold root, which numpy returns spread over about eps**(1/m), are merged
     when they agree to within 100 eps**(1/m) relative and the first m - 1 derivatives vanish
     at their mean as well; conjugate pairs are made exact.
     """
-    raw = np.roots(coefficients)
+    raw = doubles.roots(coefficients, what)
     if raw.size == 0:
         return []
     values = [complex(r) for r in raw]

@@ -36,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from . import doubles
 from .arguments import require_openloop
 from .closedloop import closed_loop_responses, real_gain
 from .errors import InvalidGainsError, InvalidTimesError, LocusSignError
@@ -305,7 +306,7 @@ def _checked_range(gains: Any) -> tuple[float, float]:
 
 
 def _default_times(openloop: OpenLoop) -> np.ndarray:
-    poles = np.roots(openloop.den_array)
+    poles = doubles.roots(openloop.den_array, "d(s)")
     stable = -poles.real[poles.real < 0]
     slowest = float(stable.min()) if stable.size else 1.0
     return np.linspace(0.0, min(5.0 / slowest, 600.0), _DEFAULT_POINTS)

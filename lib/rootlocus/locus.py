@@ -43,6 +43,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import doubles
 from .arguments import require_openloop
 from .errors import (
     DegenerateLocusError,
@@ -445,8 +446,8 @@ class _Scales:
 def _scales(openloop: OpenLoop) -> _Scales:
     """Poles, zeros and the scales of the step metric, shared by both signs' loci of a loop."""
     with np.errstate(all="ignore"):
-        poles = np.roots(openloop.den_array).astype(complex)
-        zeros = np.roots(openloop.num_array).astype(complex)
+        poles = doubles.roots(openloop.den_array, "d(s)").astype(complex)
+        zeros = doubles.roots(openloop.num_array, "n(s)").astype(complex)
     for array in (poles, zeros):
         array.flags.writeable = False
     magnitudes = np.abs(np.concatenate([poles, zeros]))

@@ -37,6 +37,7 @@ from typing import Literal
 import numpy as np
 import sympy
 
+from . import doubles
 from .errors import (
     InvalidRootError,
     ModeIdentificationError,
@@ -289,7 +290,8 @@ def _roots_of(value: sympy.Poly | sympy.Expr | Sequence[complex] | np.ndarray,
         if poly.degree() < 1:
             raise PolynomialDegreeError(
                 f"{poly.as_expr()} is a constant; it has no roots and so no modes")
-        return [complex(r) for r in np.roots(coefficient_array(poly, "the polynomial"))]
+        return [complex(r) for r in doubles.roots(coefficient_array(poly, "the polynomial"),
+                                                  "the polynomial")]
     if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
         raise InvalidRootError(
             f"{caller} takes a polynomial in s or a sequence of roots, not {type(value).__name__}")

@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from . import doubles
 from .approx import numeric
 from .arguments import require_openloop
 from .errors import InvalidGainsError
@@ -154,7 +155,7 @@ def real_axis_rule(openloop: OpenLoop) -> RealAxisRule:
     (-1, [(1, -1), (0, 1)])
     """
     require_openloop(openloop, "real_axis_rule")
-    poles, zeros = _real_roots(openloop.den_array), _real_roots(openloop.num_array)
+    poles, zeros = _real_roots(openloop.den_array, "d(s)"), _real_roots(openloop.num_array, "n(s)")
     num, den = openloop.num_array, openloop.den_array
     leading_sign = 1 if num[np.flatnonzero(num)[0]] / den[0] > 0 else -1
     points = sorted(set(poles) | set(zeros))
@@ -209,7 +210,7 @@ def real_axis_gain(openloop: OpenLoop, sigma: Any = None) -> RealAxisGain:
     points = [(complex(numeric(p.s)), complex(numeric(p.gain))) for p in rules.breakaway_points]
     breakaways = [RealAxisBreakaway(sigma=point.real, gain=gain.real)
                   for point, gain in points if point.imag == 0.0]
-    poles, zeros = _real_roots(openloop.den_array), _real_roots(openloop.num_array)
+    poles, zeros = _real_roots(openloop.den_array, "d(s)"), _real_roots(openloop.num_array, "n(s)")
     if sigma is None:
         marks = np.array([*poles, *zeros, *(b.sigma for b in breakaways), 0.0])
         low, high = float(marks.min()), float(marks.max())
@@ -230,9 +231,9 @@ def real_axis_gain(openloop: OpenLoop, sigma: Any = None) -> RealAxisGain:
                         real_zeros=tuple(zeros), breakaways=inside)
 
 
-def _real_roots(coefficients: np.ndarray) -> list[float]:
-    """The real roots of a polynomial, increasing, repeated by multiplicity."""
-    roots = np.roots(coefficients)
+def _real_roots(coefficients: np.ndarray, what: str) -> list[float]:
+    """The real roots of a polynomial (``what`` names it), increasing, repeated by multiplicity."""
+    roots = doubles.roots(coefficients, what)
     real = [float(r.real) for r in roots if abs(r.imag) <= _REAL_RTOL * max(1.0, abs(r))]
     return sorted(real)
 

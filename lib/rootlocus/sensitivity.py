@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from . import doubles
 from .arguments import require_openloop
 from .closedloop import real_gain
 from .openloop import OpenLoop
@@ -82,7 +83,7 @@ def root_sensitivity(openloop: OpenLoop, gain: Any) -> RootSensitivity:
     k = real_gain(gain)
     den, num = openloop.den_array, openloop.num_array
     closed = np.polyadd(den, k * num)
-    roots = np.roots(closed).astype(complex)
+    roots = doubles.roots(closed, f"d(s) + k n(s) at k = {k:g}").astype(complex)
     roots = roots[np.lexsort((roots.imag, roots.real))]
     slope = np.polyval(np.polyder(closed), roots)
     n_values = np.polyval(num, roots)

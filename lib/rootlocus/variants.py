@@ -69,7 +69,7 @@ from types import MappingProxyType
 import numpy as np
 import sympy
 
-from . import aircraft
+from . import aircraft, doubles
 from .aircraft import (D_V, L_alpha, L_V, M_alpha, M_dE, M_q, V_N, characteristic_polynomial,
                        example_flight_condition, g, longitudinal_matrix, phugoid_polynomial,
                        short_period_polynomial)
@@ -549,7 +549,7 @@ def _delta_lon() -> sympy.Poly:
 
 
 def _roots(poly: sympy.Poly, condition: Mapping[sympy.Symbol, sympy.Expr]) -> list[complex]:
-    return [complex(r) for r in np.roots(numeric_coefficients(poly, condition))]
+    return [complex(r) for r in doubles.roots(numeric_coefficients(poly, condition), "the polynomial")]
 
 
 @functools.cache

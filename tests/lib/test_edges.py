@@ -11,7 +11,7 @@ import sympy
 
 from rootlocus import OpenLoop, root_locus_map, s
 from rootlocus.aircraft import second_order_parameters
-from rootlocus.closedloop import real_gain
+from rootlocus.closedloop import closed_loop_responses, real_gain
 from rootlocus.contour import root_contour
 from rootlocus.criterion import angle_construction
 from rootlocus.errors import (
@@ -26,12 +26,15 @@ from rootlocus.errors import (
     NotPolynomialError,
     ParameterNotFoundError,
     PolynomialDegreeError,
+    RootLocusError,
     SymbolicCoefficientsError,
     UnpairedRootError,
 )
 from rootlocus.evans import evans_rules
 from rootlocus.modes import factor_quartic, longitudinal_modes, modes
+from rootlocus.realaxis import real_axis_gain
 from rootlocus.routh import routh_array, stable_gain_range
+from rootlocus.sensitivity import root_sensitivity
 from rootlocus.split import split
 
 
@@ -129,6 +132,75 @@ def test_tiny_and_huge_coefficients_are_rescaled_and_traced(num: list[float],
 def test_a_locus_beyond_double_precision_says_so() -> None:
     with pytest.raises(LocusRangeError, match="double precision"):
         root_locus_map(OpenLoop.from_coeffs(num=[1], den=[1, 1e200, 1e200]))
+
+
+EXTREME = (5e-324, 1e-310, 1e-300, 1e-200, 1e-100, 1e-20, 1.0, 1e20, 1e100, 1e200, 1e300, 1.7e308)
+
+
+def _extreme_loops(count: int) -> list[OpenLoop]:
+    """Loops whose float coefficients are drawn from :data:`EXTREME` (degree 1 to 4, both signs)."""
+    rng = np.random.default_rng(7)
+    loops = []
+    while len(loops) < count:
+        degree = int(rng.integers(1, 5))
+        den = [float(rng.choice(EXTREME)) * float(rng.choice((1, -1))) for _ in range(degree + 1)]
+        num = [float(rng.choice(EXTREME)) for _ in range(int(rng.integers(1, degree + 2)))]
+        try:
+            loops.append(OpenLoop.from_coeffs(num=num, den=den))
+        except RootLocusError:   # an improper or degenerate draw
+            continue
+    return loops
+
+
+def test_coefficients_at_the_ends_of_double_precision_get_answers_or_the_librarys_errors() -> None:
+    """Coefficients from 5e-324 to 1.7e308: every float computation of a loop either answers or
+    says which root or gain lies beyond double precision (LocusRangeError), never numpy's
+    LinAlgError, an IndexError or a silent zero gain."""
+    answered = refused = 0
+    with np.errstate(all="ignore"):
+        for loop in _extreme_loops(60):
+            calls = (lambda: evans_rules(loop).breakaway_points,
+                     lambda: evans_rules(loop).imaginary_axis_crossings,
+                     lambda: evans_rules(loop).departure_angles(+1),
+                     lambda: evans_rules(loop).summary(),
+                     lambda: root_locus_map(loop, sign=-1),
+                     lambda: real_axis_gain(loop),
+                     lambda: closed_loop_responses(loop, [0.5, 2.0], np.linspace(0.0, 1.0, 11)),
+                     lambda: angle_construction(loop, -1 + 1j, +1),
+                     lambda: root_sensitivity(loop, 1.0))
+            for call in calls:
+                try:
+                    result = call()
+                except RootLocusError as error:
+                    assert "double precision" in str(error) or not isinstance(error, LocusRangeError)
+                    refused += 1
+                else:
+                    answered += 1
+                    if isinstance(result, tuple) and result and hasattr(result[0], "gain"):
+                        assert all(p.gain != 0.0 and math.isfinite(p.gain) for p in result)
+    assert answered > 100 and refused > 50      # both outcomes are exercised
+
+
+@pytest.mark.parametrize("factor", [1e-200, 1e-150, 1e150, 1e200])
+def test_the_rules_of_a_loop_whose_num_and_den_are_both_scaled_are_the_loops(factor: float) -> None:
+    """n and d both multiplied by 1e-200 (or 1e200): their products would underflow (overflow),
+    yet the poles, breakaway points, crossings and gains are those of the plain loop."""
+    plain = evans_rules(OpenLoop.from_coeffs(num=[1.0, 4.0], den=[1.0, 3.0, 2.0, 0.0]))
+    scaled = evans_rules(OpenLoop.from_coeffs(num=[factor, 4 * factor],
+                                              den=[factor, 3 * factor, 2 * factor, 0.0]))
+    assert len(scaled.breakaway_points) == len(plain.breakaway_points) == 3
+    for mine, theirs in zip(scaled.breakaway_points, plain.breakaway_points):
+        assert mine.s == pytest.approx(theirs.s, rel=1e-9)
+        assert mine.gain == pytest.approx(theirs.gain, rel=1e-9)
+    assert scaled.event_gains(+1) == pytest.approx(plain.event_gains(+1), rel=1e-9)
+
+
+def test_a_root_beyond_double_precision_says_so() -> None:
+    loop = OpenLoop.from_coeffs(num=[1.0], den=[5e-324, 1.0, 1.0])   # a root near -2e323
+    for call in (lambda: evans_rules(loop).breakaway_points, lambda: root_locus_map(loop),
+                 lambda: closed_loop_responses(loop, [1.0], [0.0, 1.0])):
+        with pytest.raises(LocusRangeError, match="beyond the range of double precision"):
+            call()
 
 
 # --- split, modes, routh and the one reader of a single number ----------------------------

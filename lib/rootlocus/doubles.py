@@ -1,0 +1,89 @@
+"""Floating-point polynomials kept within double precision's range: the library's one way to take
+the roots of a float polynomial, and to scale one exactly before multiplying it with another.
+
+numpy finds the roots of a polynomial as the eigenvalues of its companion matrix, whose entries
+are its coefficients divided by the leading one. When one of those quotients overflows (a
+leading coefficient of 5e-324 before 1, or 1e-300 before 1e10), a root lies beyond the range of
+double precision and numpy stops with ``LinAlgError``; :func:`roots` says so instead, with what
+to do. Multiplying two polynomials whose coefficients are both tiny (1e-200 each) underflows
+to zero, and both huge ones overflow, though the roots of every factor are ordinary numbers:
+:func:`normalized` scales a polynomial by a power of two, which changes no digit of any
+coefficient and none of its roots, so that its largest coefficient lies in [0.5, 1).
+
+Examples
+--------
+>>> import numpy as np
+>>> roots(np.array([1e-200, 3e-200, 2e-200]), "d(s)").tolist()
+[-2.0, -1.0]
+>>> unit, exponent = normalized(np.array([1e-200, 3e-200, 2e-200]))
+>>> bool(np.all(np.ldexp(unit, exponent) == [1e-200, 3e-200, 2e-200])), float(abs(unit).max()) < 1
+(True, True)
+>>> roots(np.array([5e-324, 1.0, 1.0]), "d(s)")
+Traceback (most recent call last):
+...
+rootlocus.errors.LocusRangeError: a root of d(s) = 4.94066e-324*s**2 + 1*s + 1 lies beyond the range of double precision (its coefficient of s**1 is more than 1e308 times its leading one); rescale the model (change the units of time, s -> c s, or multiply n(s) or d(s) by a constant) and try again
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import LocusRangeError
+
+
+def normalized(coefficients: np.ndarray) -> tuple[np.ndarray, int]:
+    """``coefficients`` divided by a power of two, ``2**exponent``, so that the largest in
+    magnitude lies in [0.5, 1), or as close to it as keeps every digit: scaling down stops where
+    the smallest nonzero coefficient would leave the normal numbers (below 2**-1022, where
+    halving drops bits). ``(coefficients, 0)`` when they are all zero. Exact:
+    ``np.ldexp(result, exponent)`` gives the coefficients back.
+
+    Examples
+    --------
+    >>> normalized(np.array([5e-324, 1.0, 1.0]))[1]           # 5e-324 cannot be halved
+    0
+    >>> normalized(np.array([1e-300, 1e300]))[1], normalized(np.array([3e-200, 1e-200]))[1]
+    (25, -662)
+    """
+    array = np.asarray(coefficients, dtype=float)
+    magnitudes = np.abs(array)
+    top = float(np.max(magnitudes)) if array.size else 0.0
+    if top == 0.0 or not np.isfinite(top):
+        return array, 0
+    exponent = int(np.frexp(top)[1])
+    if exponent > 0:
+        smallest = float(np.min(magnitudes[magnitudes > 0]))
+        exponent = min(exponent, max(0, int(np.frexp(smallest)[1]) - 1 + 1022))
+    return np.ldexp(array, -exponent), exponent
+
+
+def roots(coefficients: np.ndarray, what: str) -> np.ndarray:
+    """``np.roots(coefficients)``, or :class:`~rootlocus.errors.LocusRangeError` naming ``what``
+    (``"d(s)"``) when a root lies beyond double precision's range.
+
+    Leading zeros are dropped first, as numpy drops them. The roots are those of the
+    polynomial scaled by :func:`normalized`, which are its own.
+    """
+    array = np.atleast_1d(np.asarray(coefficients, dtype=float))
+    nonzero = np.flatnonzero(array)
+    if nonzero.size == 0:
+        return np.roots(array)
+    trimmed = normalized(array[nonzero[0]:])[0]
+    with np.errstate(over="ignore", divide="ignore"):
+        quotients = np.abs(trimmed[1:]) / abs(trimmed[0])
+    beyond = np.flatnonzero(~np.isfinite(quotients) | (quotients > 1e308))
+    if beyond.size:
+        degree = trimmed.size - 1
+        shown = array[nonzero[0]:]
+        powers = {0: "", 1: "*s"}
+        written = " + ".join(f"{c:g}{powers.get(degree - i, f'*s**{degree - i}')}"
+                             for i, c in enumerate(shown) if c != 0)
+        raise LocusRangeError(
+            f"a root of {what} = {written} lies beyond the range of double precision (its "
+            f"coefficient of s**{degree - 1 - int(beyond[0])} is more than 1e308 times its "
+            "leading one); rescale the model (change the units of time, s -> c s, or multiply "
+            "n(s) or d(s) by a constant) and try again")
+    return np.roots(trimmed)
+
+
+__all__ = ["normalized", "roots"]
