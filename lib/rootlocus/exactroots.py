@@ -321,16 +321,20 @@ def _integer_root(value: int, degree: int) -> int | None:
 
 
 def _divisors(n: int) -> list[int]:
-    """The positive divisors of n >= 1, increasing."""
-    small, large = [], []
-    d = 1
-    while d * d <= n:
-        if n % d == 0:
-            small.append(d)
-            if d * d != n:
-                large.append(n // d)
-        d += 1
-    return small + large[::-1]
+    """The positive divisors of n >= 1, increasing, from FLINT's factorisation of n (trial
+    division up to sqrt(n) never ended on the gcd of coefficients that floats such as 1e-30
+    become when made exact, 2**100 * 5**30 and larger).
+
+    Examples
+    --------
+    >>> _divisors(12), _divisors(1), len(_divisors(2**1000 * 5**30))
+    ([1, 2, 3, 4, 6, 12], [1], 31031)
+    """
+    divisors = [1]
+    for prime, exponent in flint.fmpz(n).factor():
+        powers = [int(prime) ** k for k in range(int(exponent) + 1)]
+        divisors = [d * power for d in divisors for power in powers]
+    return sorted(divisors)
 
 
 def _factor(coefficients: list[int]) -> list[tuple[tuple[int, ...], int]]:

@@ -77,6 +77,26 @@ def test_scaling_is_sympys(polynomial: sympy.Expr) -> None:
     assert scale == coeff and [abs(c) for c in scaled] == [abs(int(c)) for c in poly.all_coeffs()]
 
 
+@pytest.mark.parametrize("polynomial", [
+    x**3 + 2**300 * x**2 + 2**600 * x + 2**900 + 1,     # sympy scales by divisors of 2**300
+    x**2 + 2**500 * 3**40 * x + 2**1000 * 3**80 + 7,
+    x**3 + 10**90 * x + 10**150,
+], ids=["powers of two", "powers of two and three", "powers of ten"])
+def test_coefficients_with_huge_common_factors_are_scaled_as_sympy_scales_them(
+        polynomial: sympy.Expr) -> None:
+    """The divisors of a gcd of 90 to 300 digits come from its factorisation (trial division up
+    to its square root never ended): the same scale as sympy's, every root found (sympy's own
+    isolation takes 4 to 11 s on the first two, so the roots are compared on the third only)."""
+    integers = exactroots._primitive_integers(coefficients(polynomial))
+    scale, _ = exactroots._integer_basis_scaled(integers)
+    assert scale == preprocess_roots(sympy.Poly(integers, x))[0]
+    ours = polynomial_roots(coefficients(polynomial))
+    assert len(ours) == sympy.degree(polynomial, x)
+    if max(len(str(c)) for c in integers) < 160:
+        assert sorted(map(sympy.srepr, (r.expr for r in ours))) == \
+            sorted(map(sympy.srepr, sympy.Poly(polynomial, x).all_roots()))
+
+
 def test_crootof_values_come_without_sympy_refining() -> None:
     root = sympy.CRootOf(x**5 - x - 1, 3)
     assert exactroots.crootof_value(root) == pytest.approx(complex(root.evalf(20)), rel=1e-14)
