@@ -66,7 +66,6 @@ from dataclasses import dataclass, field
 from decimal import Decimal
 from types import MappingProxyType
 
-import numpy as np
 import sympy
 
 from . import aircraft, doubles
