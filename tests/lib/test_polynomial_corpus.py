@@ -15,13 +15,14 @@ import importlib
 import math
 import random
 from fractions import Fraction
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import pytest
 import sympy
 
 import polynomial_oracle as oracle
+from outcomes import described, outcome
 from rootlocus import OpenLoop, s
 from rootlocus.aircraft import (
     D_V,
@@ -57,26 +58,6 @@ ODD_NUMBERS = (I, sympy.sqrt(-1), sympy.exp(I * sympy.pi / 3), sympy.sqrt(2), sy
                ASSUMED[6] ** 2, ASSUMED[6] * ASSUMED[7], 1 / ASSUMED[8], sympy.nan, sympy.oo,
                -sympy.oo, sympy.zoo, sympy.Float(10) ** 400, sympy.Float("1.5", 40),
                sympy.Rational(1, 3) + I, sympy.exp(PLAIN[0]), sympy.sin(PLAIN[1]) + 1)
-
-
-def outcome(build: Callable[[], Any]) -> tuple:
-    """What a call gives, in a form that compares exactly: Polys by srepr, domain and rep."""
-    try:
-        value = build()
-    except Exception as error:  # the refusal is part of the outcome
-        return ("refused", type(error), str(error))
-    return ("built", described(value))
-
-
-def described(value: Any) -> Any:
-    if isinstance(value, sympy.Poly):
-        return (sympy.srepr(value), str(value.domain), value.domain, value.gens,
-                tuple(value.rep.to_list()))
-    if isinstance(value, OpenLoop):
-        return (described(value.num), described(value.den))
-    if isinstance(value, tuple):
-        return tuple(described(v) for v in value)
-    return value
 
 
 def lesson_polynomials() -> list[Any]:

@@ -10,6 +10,7 @@ import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from outcomes import outcome
 from rootlocus import OpenLoop, s
 from rootlocus.aircraft import (
     characteristic_polynomial,
@@ -294,16 +295,6 @@ def test_a_cancelling_denominator_is_still_affine() -> None:
     assert same(d, s**2 + s + 1) and same(n, s)
 
 
-def _outcome(poly: sympy.Poly | sympy.Expr, k: sympy.Expr) -> tuple:
-    """split(poly, k) in a form that compares exactly: each Poly's srepr, domain and coefficients,
-    or the refusal's type and message."""
-    try:
-        pair = split(poly, k)
-    except Exception as error:  # the refusal is part of the outcome
-        return ("refused", type(error), str(error))
-    return ("built", tuple((sympy.srepr(p), p.domain, tuple(p.rep.to_list())) for p in pair))
-
-
 def _random_polynomial(rng: random.Random, symbols: tuple[sympy.Symbol, ...]) -> sympy.Poly:
     """A polynomial in s whose coefficients are polynomials or ratios of polynomials in a few of
     ``symbols``, with integer or rational coefficients: the domains sympy builds for them."""
@@ -351,9 +342,9 @@ def test_reading_the_split_off_the_domain_gives_the_general_split(monkeypatch: p
         return result
 
     monkeypatch.setattr(module, "_split_in_domain", counted)
-    fast = [_outcome(poly, k) for poly, k in cases]
+    fast = [outcome(lambda: split(poly, k)) for poly, k in cases]
     monkeypatch.setattr(module, "_split_in_domain", lambda *args: None)
-    general = [_outcome(poly, k) for poly, k in cases]
+    general = [outcome(lambda: split(poly, k)) for poly, k in cases]
     assert fast == general
     built = sum(outcome[0] == "built" for outcome in fast)
     assert sum(read_off) > built / 2 > 40 and len(cases) - built > 20     # both paths, both outcomes
