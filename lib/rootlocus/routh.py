@@ -34,7 +34,9 @@ Examples
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
+from fractions import Fraction
 from functools import cached_property
 
 import sympy
@@ -299,50 +301,142 @@ def _one_strict_sign_set(column: tuple[sympy.Expr, ...], k: sympy.Symbol) -> sym
     Every real root of a numerator or a denominator is excluded (an entry is zero or undefined
     there); between two neighbouring roots no entry changes sign, so one rational test point
     decides each gap exactly. The roots are exact: rationals, square roots for quadratic factors,
-    ``CRootOf`` otherwise.
+    ``CRootOf`` otherwise; an irrational root is built only where it ends a piece of the set.
+    Signs are taken in integer arithmetic (:func:`_sign_at`), the gaps are found by
+    :func:`_isolating_intervals`.
     """
-    parts = [sympy.Poly(part, k) for entry in column for part in sympy.fraction(sympy.cancel(entry))]
-    rational_roots: set[sympy.Rational] = set()
-    other = sympy.Poly(1, k)                  # the product of the distinct irreducible factors of degree >= 2
+    parts = [_integer_coefficients(sympy.Poly(part, k))
+             for entry in column for part in sympy.fraction(sympy.cancel(entry))]
+    rational_roots: set[Fraction] = set()
+    factors: list[sympy.Poly] = []             # the distinct irreducible factors of degree >= 2
     for part in parts:
-        for factor, _ in part.factor_list()[1]:
+        for factor, _ in sympy.Poly(part[::-1], k).factor_list()[1]:
             if factor.degree() == 1:
-                rational_roots.add(-factor.nth(0) / factor.nth(1))
-            elif not other.rem(factor).is_zero:
-                other = other * factor
-    points = [(root, (root, root)) for root in rational_roots]
-    if other.degree() > 0:
-        points += zip(other.real_roots(), _isolating_intervals(other, rational_roots))
-    points.sort(key=lambda point: point[1])
-    bounds = [sympy.S.NegativeInfinity, *(root for root, _ in points), sympy.S.Infinity]
-    intervals = [interval for _, interval in points]
-    tests = [(intervals[0][0] - 1 if intervals else sympy.Integer(0)),
-             *((left[1] + right[0]) / 2 for left, right in zip(intervals, intervals[1:])),
-             *([intervals[-1][1] + 1] if intervals else [])]
+                rational_roots.add(Fraction(int(-factor.nth(0)), int(factor.nth(1))))
+            elif not any(known.degree() == factor.degree() and known.rem(factor).is_zero
+                         for known in factors):
+                factors.append(factor)
+    points: list[tuple[Fraction, Fraction, int | None]] = [(q, q, None) for q in rational_roots]
+    if factors:
+        points += _isolating_intervals(factors, rational_roots)
+    points.sort(key=lambda point: point[:2])
+    tests = [(points[0][0] - 1 if points else Fraction(0)),
+             *((left[1] + right[0]) / 2 for left, right in zip(points, points[1:])),
+             *([points[-1][1] + 1] if points else [])]
+    ends = _Ends(factors, points)
     pieces = []
-    for test, low, high in zip(tests, bounds, bounds[1:]):
-        signs = {_sign(parts[i].eval(test)) * _sign(parts[i + 1].eval(test))
+    for gap, test in enumerate(tests):
+        signs = {_sign_at(parts[i], test) * _sign_at(parts[i + 1], test)
                  for i in range(0, len(parts), 2)}
         if len(signs) == 1:
-            pieces.append(sympy.Interval.open(low, high))
+            pieces.append(sympy.Interval.open(ends.at(gap - 1), ends.at(gap)))
     return sympy.Union(*pieces) if pieces else sympy.S.EmptySet
 
 
-def _isolating_intervals(poly: sympy.Poly,
-                         avoid: set[sympy.Rational]) -> list[tuple[sympy.Rational, sympy.Rational]]:
-    """Rational intervals (a, b), a < b, one around each real root of ``poly`` (no rational root),
-    in increasing order, refined until no number of ``avoid`` lies in any closed [a, b]."""
-    width = None
+class _Ends:
+    """The exact real roots of the sorted ``points`` by index (-1 and len(points): -oo and oo).
+
+    A point (q, q, None) is the rational q; a point (a, b, i) is the one root of ``factors[i]``
+    in (a, b), the j-th real root of that factor when j points before it belong to it too. Each
+    factor's real roots are built (sympy's radicals or ``CRootOf``) when one is first asked for.
+    """
+
+    def __init__(self, factors: list[sympy.Poly], points: list[tuple[Fraction, Fraction, int | None]]):
+        self.factors = factors
+        self.points = points
+        self.roots: dict[int, list[sympy.Expr]] = {}
+
+    def at(self, index: int) -> sympy.Expr:
+        if index < 0:
+            return sympy.S.NegativeInfinity
+        if index >= len(self.points):
+            return sympy.S.Infinity
+        low, _, owner = self.points[index]
+        if owner is None:
+            return sympy.Rational(low.numerator, low.denominator)
+        if owner not in self.roots:
+            self.roots[owner] = self.factors[owner].real_roots()
+        rank = sum(point[2] == owner for point in self.points[:index])
+        return self.roots[owner][rank]
+
+
+def _isolating_intervals(factors: list[sympy.Poly], avoid: set[Fraction]
+                         ) -> list[tuple[Fraction, Fraction, int]]:
+    """(a, b, i) for each real root of the product of ``factors`` (distinct, irreducible, of degree
+    >= 2): a < b rational, the root the one of ``factors[i]`` in (a, b), no number of ``avoid``
+    in the closed [a, b], the closed intervals disjoint, in increasing order.
+
+    sympy isolates each factor's real roots (``Poly.intervals``: disjoint for one factor). Where
+    two factors' intervals meet, the wider is halved, keeping the half where its factor changes
+    sign, until they part; an interval that holds a number to avoid is cut there and halved
+    towards its root. Both end, because distinct irreducible factors share no root and none of
+    their roots is rational, and each step costs one exact evaluation: the cost grows with the
+    digits of the coefficients and with how close the closest two roots are, not with how far
+    apart in scale the roots are (refining every interval to the narrowest one's width, as this
+    function did before, took 10 to 28 s on loops with coefficients from 5e-324 to 1.7e308).
+    """
+    coefficients = [_integer_coefficients(factor) for factor in factors]
+    found = sorted((Fraction(int(a.p), int(a.q)), Fraction(int(b.p), int(b.q)), owner)
+                   for owner, factor in enumerate(factors) for (a, b), _ in factor.intervals())
+    index = 0                          # the intervals before found[index] are disjoint
+    while index + 1 < len(found):
+        (low, high, _), (next_low, next_high, _) = found[index], found[index + 1]
+        if high < next_low:
+            index += 1
+            continue
+        low, high, owner = found.pop(index if high - low >= next_high - next_low else index + 1)
+        bisect.insort(found, (*_halved(coefficients[owner], low, high), owner))
+        index = max(index - 1, 0)
+    separated = []
+    for low, high, owner in found:
+        for q in sorted(avoid):
+            if low <= q <= high:
+                low, high = _without(coefficients[owner], low, high, q)
+        separated.append((low, high, owner))
+    return separated
+
+
+def _halved(coefficients: list[int], low: Fraction, high: Fraction) -> tuple[Fraction, Fraction]:
+    """The half of [low, high] that holds the one root there of the polynomial (which changes
+    sign once on [low, high], at an irrational root)."""
+    middle = (low + high) / 2
+    if _sign_at(coefficients, middle) == _sign_at(coefficients, low):
+        return middle, high
+    return low, middle
+
+
+def _without(coefficients: list[int], low: Fraction, high: Fraction, q: Fraction
+             ) -> tuple[Fraction, Fraction]:
+    """A part of [low, high] that still holds the one root there of the polynomial, and not q.
+
+    The polynomial changes sign once on [low, high], at an irrational root, and low <= q <= high:
+    its sign at q says on which side of q the root is, and that side is halved towards q until a
+    midpoint falls between q and the root.
+    """
+    far = high if _sign_at(coefficients, q) == _sign_at(coefficients, low) else low
+    sign_at_q = _sign_at(coefficients, q)
     while True:
-        intervals = [interval for interval, _ in poly.intervals(eps=width)]
-        if not any(a <= q <= b for a, b in intervals for q in avoid):
-            return intervals
-        width = min(b - a for a, b in intervals) / 4
+        middle = (q + far) / 2
+        if _sign_at(coefficients, middle) == sign_at_q:   # the root is between middle and far
+            return (middle, far) if middle < far else (far, middle)
+        far = middle
 
 
-def _sign(value: sympy.Rational) -> int:
-    """+1 or -1 for a nonzero rational (test points are never roots)."""
-    return 1 if value > 0 else -1
+def _integer_coefficients(poly: sympy.Poly) -> list[int]:
+    """Integer coefficients of a positive multiple of ``poly``, constant term first."""
+    _, cleared = poly.clear_denoms()
+    return [int(c) for c in reversed(cleared.all_coeffs())]
+
+
+def _sign_at(coefficients: list[int], x: Fraction) -> int:
+    """The sign (-1, 0 or 1) of the polynomial with these coefficients (constant first) at x,
+    in integer arithmetic: q**n p(p/q) for x = p/q, q > 0."""
+    numerator, denominator = x.numerator, x.denominator
+    total, power = 0, 1
+    for coefficient in reversed(coefficients):  # Horner on the homogenised polynomial
+        total = total * numerator + coefficient * power
+        power *= denominator
+    return (total > 0) - (total < 0)
 
 
 def _sign_as_epsilon_vanishes(entry: sympy.Expr) -> int:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from fractions import Fraction
+
 import numpy as np
 import pytest
 import sympy
@@ -11,7 +13,7 @@ from hypothesis import strategies as st
 from rootlocus.errors import NotPolynomialError, SymbolicCoefficientsError
 from rootlocus.evans import evans_rules
 from rootlocus.openloop import OpenLoop
-from rootlocus.routh import epsilon, routh_array, stable_gain_range
+from rootlocus.routh import _isolating_intervals, _sign_at, epsilon, routh_array, stable_gain_range
 from rootlocus.symbols import s
 
 R = sympy.Rational
@@ -139,6 +141,67 @@ def test_stable_gain_range_is_where_numpy_finds_every_root_in_the_left_half_plan
             continue  # on the axis or at an end: numpy cannot decide
         hurwitz = len(roots) == loop.order and bool(np.all(roots.real < 0))
         assert any(float(p.start) < gain < float(p.end) for p in pieces) == hurwitz, gain
+
+
+def _decimal(value: float) -> sympy.Rational:
+    return sympy.nsimplify(value, rational=True)
+
+
+def _pieces(stable: sympy.Set) -> list[sympy.Interval]:
+    return [] if stable is sympy.S.EmptySet else \
+        [stable] if isinstance(stable, sympy.Interval) else list(stable.args)
+
+
+@pytest.mark.parametrize("num, den", [
+    # coefficients from 5e-324 to 1e200: sympy's refinement of every isolating interval to the
+    # narrowest one's width took 16 to 28 s on the first, 22 s on the second
+    ([1e200, 5e-324, 1, 5e-324], [-1e-310, 1e-100, 1e-200, -1e-310, 1e-310]),
+    ([1e-310, 1e100, 1e-200, 1.0], [-1e-20, 1e20, 1e-310, -1e-310, -1e-310]),
+])
+def test_stable_gain_range_of_coefficients_across_the_double_range(num: list[float],
+                                                                     den: list[float]) -> None:
+    # checked against the Routh array of d + q n at rational gains q: powers of ten from 1e-330
+    # to 1e330 of both signs and a point inside each piece of the answer
+    n = sum(_decimal(c) * s**(len(num) - 1 - i) for i, c in enumerate(num))
+    d = sum(_decimal(c) * s**(len(den) - 1 - i) for i, c in enumerate(den))
+    stable = stable_gain_range(OpenLoop.from_coeffs(num=num, den=den))
+    gains = [R(0)] + [sign * R(10)**j for j in range(-330, 331, 15) for sign in (1, -1)]
+    for piece in _pieces(stable):
+        low, high = (R(end.evalf(3000)) if end.is_finite else None for end in (piece.start, piece.end))
+        gains.append(high - abs(high) - 1 if low is None else
+                     low + abs(low) + 1 if high is None else (low + high) / 2)
+    checked = 0
+    for gain in gains:
+        poly = sympy.Poly(d + gain * n, s)
+        if poly.degree() == len(den) - 1:              # (a gain that drops the degree is never in)
+            assert bool(stable.contains(gain)) == routh_array(poly).is_hurwitz, gain
+            checked += 1
+    assert checked >= len(gains) - 1
+
+
+def test_isolating_intervals_part_close_roots_of_different_factors_and_rationals() -> None:
+    x = sympy.Symbol("x")
+    factors = [sympy.Poly(x**2 - 2, x),
+               sympy.Poly(10**60 * x**2 - 2 * 10**60 - 1, x),   # a root sqrt(2) + 3.5e-61
+               sympy.Poly(x**3 - 2, x),
+               sympy.Poly(x**4 - R(1, 10**200) * x - 1, x)]  # roots 1 + 2.5e-201, -1 + 2.5e-201
+    avoid = {Fraction(665857, 470832), Fraction(1), Fraction(-1), Fraction(0), Fraction(5, 4)}
+    found = _isolating_intervals(factors, avoid)
+    assert all(low < high for low, high, _ in found)
+    assert all(left[1] < right[0] for left, right in zip(found, found[1:]))
+    assert not any(low <= q <= high for low, high, _ in found for q in avoid)
+    for owner, factor in enumerate(factors):
+        mine = [(low, high) for low, high, who in found if who == owner]
+        roots = factor.real_roots()
+        assert len(mine) == len(roots)
+        for (low, high), root in zip(mine, roots):
+            value = R(root.evalf(400))
+            assert R(low.numerator, low.denominator) < value < R(high.numerator, high.denominator)
+    for low, high, owner in found:
+        for other, factor in enumerate(factors):
+            integers = [int(c) for c in reversed(factor.clear_denoms()[1].all_coeffs())]
+            changes = _sign_at(integers, low) != _sign_at(integers, high)
+            assert changes == (other == owner)
 
 
 def test_float_loop_is_read_as_decimals() -> None:
