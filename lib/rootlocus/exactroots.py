@@ -15,7 +15,10 @@ sympy's bisection of its isolating rectangle on those balls. When a ball touches
 bisection lines (a root exactly on it, such as a root on the imaginary axis), the replay
 cannot tell which side sympy puts it on, and sympy's own public ``CRootOf`` decides instead.
 Each root also carries its double-precision value (the ball's centre), so nothing has to ask
-sympy for decimals.
+sympy for decimals. FLINT's root finder runs in C, where no interrupt reaches it, and its time
+grows steeply with the size of the coefficients when roots are close: a factor whose degree
+times the bits of its largest coefficient exceeds :data:`FLINT_ROOT_BITS` is isolated by sympy
+instead (slower, exact, interruptible).
 
 Examples
 --------
@@ -53,6 +56,15 @@ x: sympy.Symbol = sympy.Symbol("x")
 
 
 _MAX_DEPTH = 400  # bisections of sympy's rectangle before the replay gives up
+
+#: FLINT isolates the roots of an irreducible factor when its degree times the bits of its
+#: largest coefficient is at most this; sympy isolates the others. Measured on this project's
+#: 2-core machine, FLINT took 0.02 to 0.24 s at this size on Mignotte's polynomials and on
+#: clustered ones ((x - 1)**2 (x - 10**e) ... + 1) of degree 3 to 20, 7.5 s on a clustered cubic
+#: of size 4 000, and never ended on a cubic of 1 432-digit coefficients (from the Routh array of
+#: a loop with coefficients across the double range), which sympy isolates in 2 s. Factors of
+#: the course's loops have sizes below 500.
+FLINT_ROOT_BITS: int = 1500
 
 
 @dataclass(frozen=True)
@@ -252,6 +264,7 @@ def clear_cache() -> None:
     """
     _isolated.cache_clear()
     _enclosures.cache_clear()
+    _sympy_real_enclosures.cache_clear()
     _KNOWN_REAL.clear()
     _crootof_root.cache_clear()
     _pure_poly.cache_clear()
@@ -358,6 +371,10 @@ def _isolated(factor: tuple[int, ...]) -> tuple[ExactRoot, ...]:
     if len(factor) <= 3:
         return tuple(ExactRoot(factor=factor, index=i, scale=1, value=v, is_real=real)
                      for i, (v, real) in enumerate(_low_degree_values(factor)))
+    if not _flint_isolates(factor):
+        roots = [sympy.CRootOf(_pure_poly(factor), i) for i in range(len(factor) - 1)]
+        return tuple(ExactRoot(factor=factor, index=i, scale=1, value=complex(root.evalf(17)),
+                               is_real=bool(root.is_real)) for i, root in enumerate(roots))
     reals, uppers = _enclosures(factor)
     upper_values = [complex(float(b.real.mid()), float(b.imag.mid())) for b in uppers]
     order = _replayed_order(factor, uppers, _on_imaginary_axis(factor, uppers))
@@ -401,7 +418,119 @@ def real_root_enclosures(factor: Sequence[int]) -> tuple[flint.arb, ...]:
     >>> round(float(ball.mid()), 12), float(ball.rad()) < 1e-15
     (-0.682327803828, True)
     """
-    return _enclosures(tuple(int(c) for c in factor))[0]
+    factor = tuple(int(c) for c in factor)
+    return _enclosures(factor)[0] if _flint_isolates(factor) else _sympy_real_enclosures(factor)
+
+
+def _flint_isolates(factor: tuple[int, ...]) -> bool:
+    """Whether FLINT isolates the roots of ``factor`` (see :data:`FLINT_ROOT_BITS`)."""
+    return (len(factor) - 1) * max(abs(c).bit_length() for c in factor) <= FLINT_ROOT_BITS
+
+
+@functools.lru_cache(maxsize=1024)
+def _sympy_real_enclosures(factor: tuple[int, ...]) -> tuple[flint.arb, ...]:
+    """Disjoint balls around the real roots of an irreducible factor, increasing, from sympy's
+    isolating intervals.
+
+    sympy's intervals may share an end (never a root); each such end is first moved into its
+    left interval, on the same side of the root there. The ball of an interval [a, b] is then the
+    union of FLINT's balls of a and b, which may reach a little beyond [a, b]: its exact ends
+    must lie within the nearer halves of the gaps next to [a, b], which hold no root, or [a, b]
+    is halved (on the factor's sign) and its ball taken again.
+    """
+    intervals = [[_fraction(a), _fraction(b)] for (a, b), _ in _pure_poly(factor).intervals()]
+    for left, right in zip(intervals, intervals[1:]):
+        if left[1] == right[0]:
+            left[1] = _moved_towards(factor, left[1], left[0])
+    balls = []
+    for i, (low, high) in enumerate(intervals):
+        floor = (intervals[i - 1][1] + low) / 2 if i else None         # the gaps' midpoints
+        ceiling = (high + intervals[i + 1][0]) / 2 if i + 1 < len(intervals) else None
+        while True:
+            ball = _ball_around(low, high)
+            below, above = _ball_ends(ball)
+            if (floor is None or below > floor) and (ceiling is None or above < ceiling):
+                break
+            low, high = halved(factor, low, high)
+        balls.append(ball)
+    return tuple(balls)
+
+
+def _moved_towards(factor: tuple[int, ...], end: Fraction, other: Fraction) -> Fraction:
+    """A point between ``end`` and ``other`` (ends of an interval holding one simple root of
+    ``factor``, ``end`` not a root) with no root between it and ``end``."""
+    point = (end + other) / 2
+    while sign_at(factor, point) != sign_at(factor, end):
+        point = (point + end) / 2
+    return point
+
+
+def _fraction(value: sympy.Rational) -> Fraction:
+    return Fraction(int(value.p), int(value.q))
+
+
+def _ball_around(low: Fraction, high: Fraction) -> flint.arb:
+    """A ball holding [low, high], to more bits than the ends' numerators and denominators."""
+    bits = 64 + 2 * max(abs(v).bit_length() for v in (low.numerator, low.denominator,
+                                                       high.numerator, high.denominator))
+    with flint.ctx.workprec(bits):
+        return flint.arb(flint.fmpq(low.numerator, low.denominator)).union(
+            flint.arb(flint.fmpq(high.numerator, high.denominator)))
+
+
+def _ball_ends(ball: flint.arb) -> tuple[Fraction, Fraction]:
+    """The ends mid - rad and mid + rad of a real ball, exactly (both are dyadic rationals)."""
+    middle = _dyadic(*ball.mid().man_exp())
+    radius = _dyadic(*flint.arb(ball.rad()).man_exp())
+    return middle - radius, middle + radius
+
+
+def _dyadic(mantissa: flint.fmpz, exponent: flint.fmpz) -> Fraction:
+    """mantissa * 2**exponent as a Fraction."""
+    mantissa, exponent = int(mantissa), int(exponent)
+    return Fraction(mantissa << exponent) if exponent >= 0 else Fraction(mantissa, 1 << -exponent)
+
+
+def halved(coefficients: Sequence[int], low: Fraction, high: Fraction) -> tuple[Fraction, Fraction]:
+    """The half of [low, high] that holds the one root there of an integer polynomial.
+
+    The polynomial (coefficients highest power first) must change sign once on [low, high], at
+    a root that is not the midpoint (an irrational root, for example).
+
+    Examples
+    --------
+    >>> halved([1, 0, -2], Fraction(1), Fraction(2))      # sqrt(2) is in [1, 3/2]
+    (Fraction(1, 1), Fraction(3, 2))
+    """
+    middle = (low + high) / 2
+    if sign_at(coefficients, middle) == sign_at(coefficients, low):
+        return middle, high
+    return low, middle
+
+
+def sign_at(coefficients: Sequence[int], value: Fraction) -> int:
+    """The sign (-1, 0 or 1) of an integer polynomial at a rational, in integer arithmetic.
+
+    With ``value`` = p/q (q > 0) it is the sign of q**n f(p/q), a sum of integers.
+
+    Parameters
+    ----------
+    coefficients
+        Integer coefficients, highest power first.
+    value
+        The rational point.
+
+    Examples
+    --------
+    >>> [sign_at([1, 0, -2], Fraction(v)) for v in (1, Fraction(3, 2), Fraction(-7, 5))]
+    [-1, 1, -1]
+    """
+    numerator, denominator = value.numerator, value.denominator
+    total, power = 0, 1
+    for coefficient in coefficients:        # Horner's rule on the homogenised polynomial
+        total = total * numerator + coefficient * power
+        power *= denominator
+    return (total > 0) - (total < 0)
 
 
 def _low_degree_values(factor: tuple[int, ...]) -> list[tuple[complex, bool]]:
@@ -624,7 +753,7 @@ def _private_new_known() -> bool:
     return is_tested_sympy(sympy.__version__) and hasattr(sympy.CRootOf, "_new")
 
 
-__all__ = ["ExactRoot", "FAST_RADICAND_BOUND", "KNOWN_ROOTS_SIZE", "remember_real_roots",
+__all__ = ["ExactRoot", "FAST_RADICAND_BOUND", "FLINT_ROOT_BITS", "KNOWN_ROOTS_SIZE", "remember_real_roots",
            "clear_cache", "crootof_value",
            "is_real_root", "polynomial_roots", "radical", "real_root_enclosures",
-           "scaled_factor", "x"]
+           "halved", "scaled_factor", "sign_at", "x"]

@@ -44,6 +44,7 @@ import sympy
 from .arguments import BUILD_OPENLOOP, require_openloop
 from .errors import NotPolynomialError, SymbolicCoefficientsError
 from .evans import check_not_degenerate
+from .exactroots import halved, sign_at
 from .openloop import OpenLoop, PolynomialLike, as_polynomial
 from .symbols import s
 
@@ -302,7 +303,7 @@ def _one_strict_sign_set(column: tuple[sympy.Expr, ...], k: sympy.Symbol) -> sym
     there); between two neighbouring roots no entry changes sign, so one rational test point
     decides each gap exactly. The roots are exact: rationals, square roots for quadratic factors,
     ``CRootOf`` otherwise; an irrational root is built only where it ends a piece of the set.
-    Signs are taken in integer arithmetic (:func:`_sign_at`), the gaps are found by
+    Signs are taken in integer arithmetic (:func:`rootlocus.exactroots.sign_at`), the gaps are found by
     :func:`_isolating_intervals`.
     """
     parts = [_integer_coefficients(sympy.Poly(part, k))
@@ -310,7 +311,7 @@ def _one_strict_sign_set(column: tuple[sympy.Expr, ...], k: sympy.Symbol) -> sym
     rational_roots: set[Fraction] = set()
     factors: list[sympy.Poly] = []             # the distinct irreducible factors of degree >= 2
     for part in parts:
-        for factor, _ in sympy.Poly(part[::-1], k).factor_list()[1]:
+        for factor, _ in sympy.Poly(part, k).factor_list()[1]:
             if factor.degree() == 1:
                 rational_roots.add(Fraction(int(-factor.nth(0)), int(factor.nth(1))))
             elif not any(known.degree() == factor.degree() and known.rem(factor).is_zero
@@ -326,7 +327,7 @@ def _one_strict_sign_set(column: tuple[sympy.Expr, ...], k: sympy.Symbol) -> sym
     ends = _Ends(factors, points)
     pieces = []
     for gap, test in enumerate(tests):
-        signs = {_sign_at(parts[i], test) * _sign_at(parts[i + 1], test)
+        signs = {sign_at(parts[i], test) * sign_at(parts[i + 1], test)
                  for i in range(0, len(parts), 2)}
         if len(signs) == 1:
             pieces.append(sympy.Interval.open(ends.at(gap - 1), ends.at(gap)))
@@ -385,7 +386,7 @@ def _isolating_intervals(factors: list[sympy.Poly], avoid: set[Fraction]
             index += 1
             continue
         low, high, owner = found.pop(index if high - low >= next_high - next_low else index + 1)
-        bisect.insort(found, (*_halved(coefficients[owner], low, high), owner))
+        bisect.insort(found, (*halved(coefficients[owner], low, high), owner))
         index = max(index - 1, 0)
     separated = []
     for low, high, owner in found:
@@ -396,15 +397,6 @@ def _isolating_intervals(factors: list[sympy.Poly], avoid: set[Fraction]
     return separated
 
 
-def _halved(coefficients: list[int], low: Fraction, high: Fraction) -> tuple[Fraction, Fraction]:
-    """The half of [low, high] that holds the one root there of the polynomial (which changes
-    sign once on [low, high], at an irrational root)."""
-    middle = (low + high) / 2
-    if _sign_at(coefficients, middle) == _sign_at(coefficients, low):
-        return middle, high
-    return low, middle
-
-
 def _without(coefficients: list[int], low: Fraction, high: Fraction, q: Fraction
              ) -> tuple[Fraction, Fraction]:
     """A part of [low, high] that still holds the one root there of the polynomial, and not q.
@@ -413,30 +405,19 @@ def _without(coefficients: list[int], low: Fraction, high: Fraction, q: Fraction
     its sign at q says on which side of q the root is, and that side is halved towards q until a
     midpoint falls between q and the root.
     """
-    far = high if _sign_at(coefficients, q) == _sign_at(coefficients, low) else low
-    sign_at_q = _sign_at(coefficients, q)
+    far = high if sign_at(coefficients, q) == sign_at(coefficients, low) else low
+    sign_at_q = sign_at(coefficients, q)
     while True:
         middle = (q + far) / 2
-        if _sign_at(coefficients, middle) == sign_at_q:   # the root is between middle and far
+        if sign_at(coefficients, middle) == sign_at_q:   # the root is between middle and far
             return (middle, far) if middle < far else (far, middle)
         far = middle
 
 
 def _integer_coefficients(poly: sympy.Poly) -> list[int]:
-    """Integer coefficients of a positive multiple of ``poly``, constant term first."""
+    """Integer coefficients of a positive multiple of ``poly``, highest power first."""
     _, cleared = poly.clear_denoms()
-    return [int(c) for c in reversed(cleared.all_coeffs())]
-
-
-def _sign_at(coefficients: list[int], x: Fraction) -> int:
-    """The sign (-1, 0 or 1) of the polynomial with these coefficients (constant first) at x,
-    in integer arithmetic: q**n p(p/q) for x = p/q, q > 0."""
-    numerator, denominator = x.numerator, x.denominator
-    total, power = 0, 1
-    for coefficient in reversed(coefficients):  # Horner on the homogenised polynomial
-        total = total * numerator + coefficient * power
-        power *= denominator
-    return (total > 0) - (total < 0)
+    return [int(c) for c in cleared.all_coeffs()]
 
 
 def _sign_as_epsilon_vanishes(entry: sympy.Expr) -> int:

@@ -231,3 +231,43 @@ def test_remembered_real_roots_answer_without_isolating(monkeypatch: pytest.Monk
     monkeypatch.undo()
     exactroots.clear_cache()
     assert exactroots.crootof_value(root) == 0.2541016883650524 + 0j   # isolated: the same
+
+
+@pytest.mark.parametrize("polynomial", POLYNOMIALS, ids=str)
+def test_sympy_isolates_large_factors_to_the_same_roots(monkeypatch: pytest.MonkeyPatch,
+                                                         polynomial: sympy.Expr) -> None:
+    flint_roots = polynomial_roots(coefficients(polynomial))
+    exactroots.clear_cache()
+    monkeypatch.setattr(exactroots, "FLINT_ROOT_BITS", 0)       # every factor is large
+    sympy_roots = polynomial_roots(coefficients(polynomial))
+    exactroots.clear_cache()
+    assert [(r.factor, r.index, r.scale, r.is_real) for r in sympy_roots] == \
+        [(r.factor, r.index, r.scale, r.is_real) for r in flint_roots]
+    for ours, theirs in zip(sympy_roots, flint_roots):
+        assert abs(ours.value - theirs.value) <= 1e-15 * max(1.0, abs(theirs.value))
+
+
+@pytest.mark.parametrize("factor", [(1, 0, -4, 1), (1, 0, -2), (2, 0, -7, 0, 1),
+                                    (10**60, -2 * 10**60, 10**60 - 1, 7)])
+def test_sympys_real_enclosures_are_disjoint_balls_around_each_root(
+        monkeypatch: pytest.MonkeyPatch, factor: tuple[int, ...]) -> None:
+    monkeypatch.setattr(exactroots, "FLINT_ROOT_BITS", 0)
+    exactroots.clear_cache()
+    balls = exactroots.real_root_enclosures(factor)
+    exactroots.clear_cache()
+    poly = sympy.Poly(factor, x)
+    assert len(balls) == poly.count_roots()
+    assert all(left < right for left, right in zip(balls, balls[1:]))   # disjoint, increasing
+    for index, ball in enumerate(balls):
+        assert ball.contains(flint.arb(str(sympy.CRootOf(poly, index).evalf(80))))
+
+
+def test_clustered_roots_of_huge_coefficients_are_isolated_by_sympy() -> None:
+    # (x - 1)**2 (x - 10**600) + 1: two roots 1 +- 1e-300, far beyond what FLINT's root finder
+    # (which no interrupt reaches) isolates in a minute; sympy takes about a second
+    factor = sympy.Poly((x - 1)**2 * (x - 10**600) + 1, x)
+    assert not exactroots._flint_isolates(tuple(int(c) for c in factor.all_coeffs()))
+    ours = polynomial_roots(coefficients(factor.as_expr()))
+    assert [sympy.srepr(r.expr) for r in ours] == [sympy.srepr(r) for r in factor.all_roots()]
+    assert [r.is_real for r in ours] == [True, True, True]
+    assert [r.value for r in ours[:2]] == [1.0, 1.0]             # 1 -+ 1e-300 in doubles

@@ -13,7 +13,8 @@ from hypothesis import strategies as st
 from rootlocus.errors import NotPolynomialError, SymbolicCoefficientsError
 from rootlocus.evans import evans_rules
 from rootlocus.openloop import OpenLoop
-from rootlocus.routh import _isolating_intervals, _sign_at, epsilon, routh_array, stable_gain_range
+from rootlocus.exactroots import sign_at
+from rootlocus.routh import _isolating_intervals, epsilon, routh_array, stable_gain_range
 from rootlocus.symbols import s
 
 R = sympy.Rational
@@ -199,8 +200,8 @@ def test_isolating_intervals_part_close_roots_of_different_factors_and_rationals
             assert R(low.numerator, low.denominator) < value < R(high.numerator, high.denominator)
     for low, high, owner in found:
         for other, factor in enumerate(factors):
-            integers = [int(c) for c in reversed(factor.clear_denoms()[1].all_coeffs())]
-            changes = _sign_at(integers, low) != _sign_at(integers, high)
+            integers = [int(c) for c in factor.clear_denoms()[1].all_coeffs()]
+            changes = sign_at(integers, low) != sign_at(integers, high)
             assert changes == (other == owner)
 
 
