@@ -40,6 +40,7 @@ from typing import Any
 import numpy as np
 import sympy
 
+from . import doubles
 from .errors import InvalidRootError, SymbolicCoefficientsError
 from .exactroots import crootof_value
 
@@ -63,6 +64,8 @@ def numeric(value: Any) -> float | complex:
         If ``value`` holds a symbol.
     InvalidRootError
         If ``value`` is not a number (a string, ``None``, a sequence), or is not finite.
+    LocusRangeError
+        If ``value`` holds a rational beyond double precision's range.
 
     Examples
     --------
@@ -99,7 +102,7 @@ def numeric(value: Any) -> float | complex:
 def _evaluate(expr: sympy.Expr) -> complex:
     """Evaluate a numeric sympy expression in complex floating point, roots from numpy."""
     if expr.is_Rational:
-        return complex(int(expr.p) / int(expr.q))
+        return complex(doubles.double(expr, "the rational number"))
     if isinstance(expr, sympy.CRootOf):
         return crootof_value(expr)
     if expr is sympy.I:

@@ -26,9 +26,17 @@ rootlocus.errors.LocusRangeError: a root of d(s) = 4.94066e-324*s**2 + 1*s + 1 l
 
 from __future__ import annotations
 
+import math
+from numbers import Real
+
 import numpy as np
+import sympy
 
 from .errors import LocusRangeError
+
+#: What every range error of this module tells the user to do.
+RESCALE = ("rescale the model (change the units of time, s -> c s, or multiply n(s) or d(s) by a "
+           "constant) and try again")
 
 
 def normalized(coefficients: np.ndarray) -> tuple[np.ndarray, int]:
@@ -57,6 +65,49 @@ def normalized(coefficients: np.ndarray) -> tuple[np.ndarray, int]:
     return np.ldexp(array, -exponent), exponent
 
 
+def double(value: Real, what: str) -> float:
+    """An exact real number as the nearest double, or ``LocusRangeError`` when it has none.
+
+    A nonzero number beyond 1.8e308 in magnitude would become infinity, and one below 5e-324
+    zero: the float computations of the rules would then be about another polynomial.
+
+    Parameters
+    ----------
+    value
+        An ``int``, ``Fraction``, sympy rational or float.
+    what
+        What the number is, for the message ("the coefficient of s**2 of d(s)").
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> double(Fraction(1, 3), "x")
+    0.3333333333333333
+    >>> double(10**400, "the coefficient of s**0 of d(s)")
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.LocusRangeError: the coefficient of s**0 of d(s), about 1e+400, lies beyond the range of double precision (5e-324 to 1.8e308 in magnitude), which the library's float computations use; rescale the model (change the units of time, s -> c s, or multiply n(s) or d(s) by a constant) and try again
+    """
+    try:
+        result = float(value)
+    except OverflowError:
+        result = math.inf
+    if math.isfinite(result) and (result != 0.0 or not _provably_nonzero(value)):
+        return result
+    exact = sympy.nsimplify(value, rational=True) if isinstance(value, float) else sympy.sympify(value)
+    power = int(sympy.floor(sympy.log(abs(exact), 10).evalf(30)))
+    raise LocusRangeError(f"{what}, about {'-' if exact.is_negative else ''}1e{power:+d}, lies "
+                          "beyond the range of double precision (5e-324 to 1.8e308 in magnitude), "
+                          f"which the library's float computations use; {RESCALE}")
+
+
+def _provably_nonzero(value: Real) -> bool:
+    """Whether ``value`` is certainly not zero (a sympy expression may not say)."""
+    if hasattr(value, "free_symbols"):                       # a sympy number
+        return value.is_zero is False
+    return value != 0
+
+
 def roots(coefficients: np.ndarray, what: str) -> np.ndarray:
     """``np.roots(coefficients)``, or :class:`~rootlocus.errors.LocusRangeError` naming ``what``
     (``"d(s)"``) when a root lies beyond double precision's range.
@@ -81,9 +132,8 @@ def roots(coefficients: np.ndarray, what: str) -> np.ndarray:
         raise LocusRangeError(
             f"a root of {what} = {written} lies beyond the range of double precision (its "
             f"coefficient of s**{degree - 1 - int(beyond[0])} is more than 1e308 times its "
-            "leading one); rescale the model (change the units of time, s -> c s, or multiply "
-            "n(s) or d(s) by a constant) and try again")
+            f"leading one); {RESCALE}")
     return np.roots(trimmed)
 
 
-__all__ = ["normalized", "roots"]
+__all__ = ["RESCALE", "double", "normalized", "roots"]

@@ -79,7 +79,7 @@ from .exactroots import (
     remember_real_roots,
     scaled_factor,
 )
-from .openloop import OpenLoop
+from .openloop import OpenLoop, coefficient_array
 from .symbols import s
 
 #: The frequency variable of the imaginary-axis polynomial, s = j omega.
@@ -836,6 +836,7 @@ class _ExactLoop:
 
     @classmethod
     def build(cls, den: sympy.Poly, num: sympy.Poly) -> _ExactLoop:
+        coefficient_array(den, "d(s)"), coefficient_array(num, "n(s)")   # refused beyond doubles
         den_q, num_q, common = _rational_polys(den, num)
         if common.degree() > 0:
             den1, num1 = den_q // common, num_q // common
@@ -899,7 +900,12 @@ def _exact_roots(poly: flint.fmpq_poly) -> tuple[ExactRoot, ...]:
     """All roots of a rational polynomial, repeated by multiplicity; real first, increasing."""
     if poly.degree() <= 0:
         return ()
-    return polynomial_roots(_from_fmpq(poly))
+    roots = polynomial_roots(_from_fmpq(poly))
+    if not all(math.isfinite(abs(root.value)) for root in roots):
+        raise LocusRangeError(f"a root of the loop's polynomial of degree {poly.degree()} lies "
+                              "beyond the range of double precision, which the exact rules use "
+                              f"to order the roots and gains; {doubles.RESCALE}")
+    return roots
 
 
 def _exprs(roots: Sequence[ExactRoot]) -> tuple[sympy.Expr, ...]:
@@ -1016,9 +1022,54 @@ def _gain_at(root: ExactRoot, top: Sequence[Fraction], bottom: Sequence[Fraction
     ranked = field.gains_at_real_roots
     if ranked is not None:
         return ranked[root.index]
-    point = root.value
-    value = -_horner([float(c) for c in top], point) / _horner([float(c) for c in bottom], point)
-    return field.nearest_real_gain(complex(value).real)
+    gain = field.nearest_real_gain(_gain_value(top, bottom, root.value).real)
+    if gain is None:        # at a real root of f the gain is real: doubles could not follow it
+        raise LocusRangeError("the gain at a real root of the loop's rules is beyond what double "
+                              f"precision resolves; {doubles.RESCALE}")
+    return gain
+
+
+def _gain_value(top: Sequence[Fraction], bottom: Sequence[Fraction],
+                point: float | complex) -> complex:
+    """-top(point)/bottom(point) in double precision, at a double ``point``.
+
+    Evaluated in floats when every coefficient is a double and the result is finite; otherwise
+    exactly, in Fractions (the products of d(s) and n(s) in a gain's numerator and denominator
+    can pass 1e308 though the gain does not), then rounded: a real part beyond double precision
+    raises :class:`~rootlocus.errors.LocusRangeError`.
+    """
+    try:
+        top_floats, bottom_floats = [float(c) for c in top], [float(c) for c in bottom]
+    except OverflowError:
+        top_floats = bottom_floats = None
+    underflowed = top_floats is not None and any(
+        f == 0.0 and c != 0 for f, c in zip(top_floats + bottom_floats, [*top, *bottom]))
+    if top_floats is not None and not underflowed:
+        with np.errstate(all="ignore"):
+            below = _horner(bottom_floats, point)
+            value = complex(-_horner(top_floats, point) / below) if below else complex(math.inf)
+        if math.isfinite(value.real) and math.isfinite(value.imag):
+            return value
+    x = (Fraction(point.real), Fraction(point.imag))
+    (t_re, t_im), (b_re, b_im) = _complex_horner(top, x), _complex_horner(bottom, x)
+    size = b_re * b_re + b_im * b_im
+    if size == 0:
+        raise LocusRangeError(f"the gain at {point} is undefined in double precision (the point "
+                              f"rounds to a zero of its denominator); {doubles.RESCALE}")
+    real = -(t_re * b_re + t_im * b_im) / size
+    imag = -(t_im * b_re - t_re * b_im) / size
+    return complex(doubles.double(real, "a gain") if real else 0.0,
+                   float(imag) if abs(imag) < 2**1000 else math.copysign(math.inf, imag))
+
+
+def _complex_horner(coefficients: Sequence[Fraction], point: tuple[Fraction, Fraction]
+                    ) -> tuple[Fraction, Fraction]:
+    """The polynomial (coefficients highest first) at the complex point (real, imaginary), in
+    Fractions."""
+    real, imag = Fraction(0), Fraction(0)
+    for coefficient in coefficients:
+        real, imag = real * point[0] - imag * point[1] + coefficient, real * point[1] + imag * point[0]
+    return real, imag
 
 
 def _interpolated(points: Sequence[int], values: Sequence[flint.fmpz]) -> flint.fmpq_poly:
@@ -1150,8 +1201,11 @@ class _GainField:
         return tuple(g for g in polynomial_roots(_from_fmpq(self.minimal_polynomial))
                      if g.is_real)
 
-    def nearest_real_gain(self, value: float) -> sympy.Expr:
-        """The real root of M nearest ``value`` (the gain to double precision)."""
+    def nearest_real_gain(self, value: float) -> sympy.Expr | None:
+        """The real root of M nearest ``value`` (the gain to double precision); None when M has
+        no real root (the gain is not real, though its double value looked real)."""
+        if not self._real_candidates:
+            return None
         return min(self._real_candidates, key=lambda g: abs(g.value.real - value)).expr
 
 
@@ -1168,8 +1222,8 @@ def _exact_breakaways(den: flint.fmpq_poly, num: flint.fmpq_poly, den_coeffs: li
             break
         candidate = candidate // shared
     found: list[tuple[BreakawayPoint, float, tuple[int, float, float]]] = []
-    den_floats = [float(c) for c in den_coeffs]
-    num_floats = [float(c) for c in num_coeffs]
+    den_floats = [doubles.double(c, "a coefficient of d(s)") for c in den_coeffs]
+    num_floats = [doubles.double(c, "a coefficient of n(s)") for c in num_coeffs]
 
     def real_gain(point: complex) -> complex | None:
         value = complex(-np.complex128(_horner(den_floats, point)) / _horner(num_floats, point))
@@ -1193,6 +1247,8 @@ def _exact_breakaways(den: flint.fmpq_poly, num: flint.fmpq_poly, den_coeffs: li
             else:
                 gain = _gain_field(root, den_coeffs, num_coeffs, known).nearest_real_gain(
                     value.real)
+                if gain is None:                # not real after all: no point of the locus
+                    continue
             found.append((BreakawayPoint(s=root.expr, gain=gain, multiplicity=order + 1),
                           value.real, _value_key(root.value, root.is_real)))
     found.sort(key=lambda item: (item[1], *item[2]))
@@ -1248,7 +1304,8 @@ def _exact_crossings(den: Sequence[Fraction],
     d0, n0 = den[-1], num[-1]
     if len(den) > 1 and d0 != 0 and n0 != 0:
         gain = _rational(-d0 / n0)
-        crossings.append((AxisCrossing(omega=sympy.Integer(0), gain=gain), float(-d0 / n0), 0.0))
+        crossings.append((AxisCrossing(omega=sympy.Integer(0), gain=gain),
+                          doubles.double(-d0 / n0, "the gain of the crossing at s = 0"), 0.0))
 
     def finish() -> list[tuple[AxisCrossing, float]]:
         crossings.sort(key=lambda item: (item[2], item[1]))
@@ -1271,7 +1328,6 @@ def _exact_crossings(den: Sequence[Fraction],
     if reduced.degree() <= 0:
         return finish()
     top, bottom = _from_fmpq(gain_num), _from_fmpq(gain_den)
-    top_floats, bottom_floats = [float(c) for c in top], [float(c) for c in bottom]
     seen: set[tuple[tuple[int, ...], int, int]] = set()
     known: dict[tuple[tuple[int, ...], int], _GainField] = {}
     for root in polynomial_roots(_from_fmpq(reduced)):
@@ -1281,7 +1337,7 @@ def _exact_crossings(den: Sequence[Fraction],
         seen.add(key)
         value = root.value.real
         gain = _gain_at(root, top, bottom, known)
-        gain_value = -_horner(top_floats, value) / _horner(bottom_floats, value)
+        gain_value = _gain_value(top, bottom, value).real
         crossings.append((AxisCrossing(omega=_exact_sqrt(root), gain=gain), gain_value,
                           math.sqrt(value)))
     return finish()

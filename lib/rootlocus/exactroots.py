@@ -151,12 +151,19 @@ def polynomial_roots(coefficients: Sequence[int | Fraction]) -> tuple[ExactRoot,
     for factor, multiplicity in _factor(scaled):
         for root in _isolated(factor):
             scaled_root = root if scale == 1 else ExactRoot(
-                factor=root.factor, index=root.index, scale=scale, value=scale * root.value,
-                is_real=root.is_real)
+                factor=root.factor, index=root.index, scale=scale,
+                value=_scaled_value(root.value, scale), is_real=root.is_real)
             (real if root.is_real else other).extend([scaled_root] * multiplicity)
     real.sort(key=lambda r: r.value.real)
     other.sort(key=lambda r: (r.value.real, r.value.imag))
     return tuple(real + other)
+
+
+def _scaled_value(value: complex, scale: int) -> complex:
+    """``scale * value``, infinite (not an OverflowError) in a part beyond double precision."""
+    factor = float(scale) if scale.bit_length() <= 1023 else math.inf
+    return complex(value.real * factor if value.real else 0.0,
+                   value.imag * factor if value.imag else 0.0)
 
 
 def scaled_factor(coefficients: Sequence[int | Fraction]) -> tuple[int, tuple[int, ...]]:
@@ -324,13 +331,10 @@ def _integer_basis_scaled(coefficients: list[int]) -> tuple[int, list[int]]:
 
 def _integer_root(value: int, degree: int) -> int | None:
     """The integer r >= 0 with r**degree == value, or None."""
-    if degree <= 0:
+    if degree <= 0 or value < 0:
         return None
-    guess = round(value ** (1.0 / degree))
-    for candidate in (guess - 1, guess, guess + 1):
-        if candidate >= 0 and candidate**degree == value:
-            return candidate
-    return None
+    root, exact = sympy.integer_nthroot(value, degree)
+    return int(root) if exact else None
 
 
 def _divisors(n: int) -> list[int]:
@@ -544,16 +548,25 @@ def _low_degree_values(factor: tuple[int, ...]) -> list[tuple[complex, bool]]:
     """
     if len(factor) == 2:
         a, b = factor
-        return [(complex(float(Fraction(-b, a)), 0.0), True)]
+        return [(complex(_float(Fraction(-b, a)), 0.0), True)]
     a, b, c = factor
     discriminant = b * b - 4 * a * c
     bits = 128 + a.bit_length() + abs(b).bit_length() + abs(c).bit_length()
     root = Fraction(math.isqrt(abs(discriminant) << (2 * bits)), 1 << bits)  # sqrt(|D|), floor
     if discriminant > 0:
-        return [(complex(float((-b - root) / (2 * a)), 0.0), True),
-                (complex(float((-b + root) / (2 * a)), 0.0), True)]
-    real, imag = float(Fraction(-b, 2 * a)), float(root / (2 * a))
+        return [(complex(_float((-b - root) / (2 * a)), 0.0), True),
+                (complex(_float((-b + root) / (2 * a)), 0.0), True)]
+    real, imag = _float(Fraction(-b, 2 * a)), _float(root / (2 * a))
     return [(complex(real, -imag), False), (complex(real, imag), False)]
+
+
+def _float(value: Fraction) -> float:
+    """The nearest double, or infinity of the value's sign beyond double precision's range (as
+    FLINT's ball centres become)."""
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf if value > 0 else -math.inf
 
 
 def _on_imaginary_axis(factor: tuple[int, ...], uppers: list[flint.acb]) -> frozenset[int]:

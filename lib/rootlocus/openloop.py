@@ -45,6 +45,7 @@ from .errors import (
     SymbolicCoefficientsError,
     ZeroDenominatorError,
 )
+from .doubles import double
 from .symbols import s
 from .sympyversions import is_tested_sympy
 
@@ -293,6 +294,9 @@ def coefficient_array(poly: sympy.Poly, where: str) -> np.ndarray:
     ------
     SymbolicCoefficientsError
         When a coefficient still holds a symbol.
+    LocusRangeError
+        When a nonzero coefficient is beyond the range of double precision (it would become
+        infinity or zero).
 
     Examples
     --------
@@ -306,7 +310,9 @@ def coefficient_array(poly: sympy.Poly, where: str) -> np.ndarray:
             f"{where} has symbolic coefficients ({', '.join(symbols)}); substitute numbers first, "
             "for example loop.subs({...})"
         )
-    return np.array([float(c) for c in coefficients], dtype=float)
+    degree = len(coefficients) - 1
+    return np.array([double(c, f"the coefficient of s**{degree - i} of {where}")
+                     for i, c in enumerate(coefficients)], dtype=float)
 
 
 @dataclass(frozen=True, init=False)

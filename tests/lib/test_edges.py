@@ -181,6 +181,66 @@ def test_coefficients_at_the_ends_of_double_precision_get_answers_or_the_library
     assert answered > 100 and refused > 50      # both outcomes are exercised
 
 
+WITHIN = (sympy.Rational(1, 10**20), sympy.Rational(3, 10**7), sympy.Integer(1), sympy.Integer(7),
+          sympy.Integer(10)**20)
+"""Exact coefficients well within double precision's range."""
+BEYOND = (sympy.Rational(1, 10**400), sympy.Integer(10)**310, sympy.Integer(3)**700)
+"""Exact coefficients beyond it."""
+
+
+def _exact_extreme_loops(pool: tuple[sympy.Expr, ...], count: int, seed: int) -> list[OpenLoop]:
+    """Exact loops of degree 1 to 3 whose coefficients are drawn from ``pool``, both signs."""
+    rng = np.random.default_rng(seed)
+    loops = []
+    while len(loops) < count:
+        degree = int(rng.integers(1, 4))
+        den = [pool[int(rng.integers(len(pool)))] * int(rng.choice((1, -1))) for _ in range(degree + 1)]
+        num = [pool[int(rng.integers(len(pool)))] for _ in range(int(rng.integers(1, degree + 2)))]
+        try:
+            loops.append(OpenLoop(num=sum(c * s**(len(num) - 1 - i) for i, c in enumerate(num)),
+                                  den=sum(c * s**(len(den) - 1 - i) for i, c in enumerate(den))))
+        except RootLocusError:
+            continue
+    return loops
+
+
+def test_exact_coefficients_beyond_the_ends_of_double_precision_get_answers_or_the_librarys_errors(
+        ) -> None:
+    """Exact coefficients from 1e-400 to 3**700: the float computations, and the exact rules
+    (which order roots and gains in doubles), answer or raise LocusRangeError naming double
+    precision. Before, such loops leaked OverflowError (float() of a coefficient, of a root, of
+    an integer root's guess), numpy's LinAlgError and an IndexError."""
+    outcomes = {"answered": 0, "refused": 0}
+    with np.errstate(all="ignore"):
+        for loop in _exact_extreme_loops(WITHIN + BEYOND, 40, seed=11):
+            for call in (lambda: evans_rules(loop).summary(), lambda: root_locus_map(loop, sign=1),
+                         lambda: real_axis_gain(loop), lambda: angle_construction(loop, -1 + 1j, +1)):
+                try:
+                    call()
+                except LocusRangeError as error:
+                    assert "double precision" in str(error)
+                    outcomes["refused"] += 1
+                except RootLocusError:
+                    outcomes["refused"] += 1
+                else:
+                    outcomes["answered"] += 1
+    assert min(outcomes.values()) >= 8, outcomes            # both outcomes are exercised
+
+
+def test_an_exact_coefficient_beyond_double_precision_is_named() -> None:
+    loop = OpenLoop(num=1, den=s**2 + sympy.Integer(10)**400)
+    with pytest.raises(LocusRangeError, match=r"s\*\*0 of den, about 1e\+400, lies beyond"):
+        loop.den_array
+    with pytest.raises(LocusRangeError, match=r"s\*\*0 of d\(s\), about 1e\+400"):
+        evans_rules(loop).poles
+    tiny = OpenLoop(num=sympy.Rational(1, 10**400), den=s + 1)
+    with pytest.raises(LocusRangeError, match=r"s\*\*0 of num, about 1e-400"):
+        root_locus_map(tiny)
+    far = OpenLoop(num=1, den=sympy.Rational(1, 10**300) * s + sympy.Integer(10)**300)  # root -1e600
+    with pytest.raises(LocusRangeError, match="a root of the loop's polynomial of degree 1 lies beyond"):
+        evans_rules(far).poles
+
+
 @pytest.mark.parametrize("factor", [1e-200, 1e-150, 1e150, 1e200])
 def test_the_rules_of_a_loop_whose_num_and_den_are_both_scaled_are_the_loops(factor: float) -> None:
     """n and d both multiplied by 1e-200 (or 1e200): their products would underflow (overflow),
