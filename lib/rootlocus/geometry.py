@@ -22,7 +22,8 @@ from __future__ import annotations
 import numpy as np
 
 from .assignment import optimal_assignment
-from .errors import DegenerateLocusError
+from .doubles import RESCALE
+from .errors import DegenerateLocusError, LocusRangeError
 
 #: A leading coefficient of d + K n this small relative to |d_j| + |K n_j| is taken as zero.
 DEGREE_DROP: float = 16 * np.finfo(float).eps
@@ -127,7 +128,7 @@ def _eigen_roots(coeffs: np.ndarray, gains: np.ndarray, num: np.ndarray, den: np
                  full_degree: np.ndarray) -> np.ndarray:
     """Roots of the rows of ``coeffs`` from eigenvalues, ``inf`` where the degree drops."""
     if full_degree.all():
-        return np.linalg.eigvals(companion_matrices(coeffs))
+        return _finite_eigvals(companion_matrices(coeffs))
     order = den.size - 1
     size = np.abs(den)[None, :] + np.abs(gains)[:, None] * np.abs(num)[None, :]
     vanishing = np.abs(coeffs) <= DEGREE_DROP * size
@@ -142,8 +143,19 @@ def _eigen_roots(coeffs: np.ndarray, gains: np.ndarray, num: np.ndarray, den: np
                 "multiple of n(s) there, so the locus is not defined: cancel the common factor")
         if degree == 0:
             continue
-        roots[rows, :degree] = np.linalg.eigvals(companion_matrices(coeffs[rows, int(drop):]))
+        roots[rows, :degree] = _finite_eigvals(companion_matrices(coeffs[rows, int(drop):]))
     return roots
+
+
+def _finite_eigvals(matrices: np.ndarray) -> np.ndarray:
+    """The eigenvalues of a stack of companion matrices, or :class:`LocusRangeError` when one
+    holds an infinity or a NaN (a coefficient of d(s) + K n(s) over the leading one passed
+    double precision's range at that gain; numpy raised ``LinAlgError``)."""
+    if not np.isfinite(matrices).all():
+        raise LocusRangeError(
+            "at a gain of the trace a root of d(s) + K n(s) lies beyond the range of double "
+            f"precision (a coefficient over the leading one passes 1e308); {RESCALE}")
+    return np.linalg.eigvals(matrices)
 
 
 def companion_matrices(coeffs: np.ndarray) -> np.ndarray:

@@ -132,6 +132,10 @@ def test_tiny_and_huge_coefficients_are_rescaled_and_traced(num: list[float],
 def test_a_locus_beyond_double_precision_says_so() -> None:
     with pytest.raises(LocusRangeError, match="double precision"):
         root_locus_map(OpenLoop.from_coeffs(num=[1], den=[1, 1e200, 1e200]))
+    # K n(s) passes 1e308 along the trace: numpy's eigvals raised LinAlgError
+    far = OpenLoop.from_coeffs(num=[1.7e308], den=[-1.0, -1.0, 1.0, -1e-100, -1e-310])
+    with np.errstate(all="ignore"), pytest.raises(LocusRangeError, match="beyond the range of double"):
+        root_locus_map(far)
 
 
 EXTREME = (5e-324, 1e-310, 1e-300, 1e-200, 1e-100, 1e-20, 1.0, 1e20, 1e100, 1e200, 1e300, 1.7e308)
