@@ -1,5 +1,6 @@
-"""Floating-point polynomials kept within double precision's range: the library's one way to take
-the roots of a float polynomial, and to scale one exactly before multiplying it with another.
+"""Floating-point numbers and polynomials kept within double precision's range: the library's one
+way to turn an exact number into a float (:func:`double`), to take the roots of a float
+polynomial, and to scale one exactly before multiplying it with another.
 
 numpy finds the roots of a polynomial as the eigenvalues of its companion matrix, whose entries
 are its coefficients divided by the leading one. When one of those quotients overflows (a
@@ -94,7 +95,9 @@ def double(value: Real, what: str) -> float:
         result = math.inf
     if math.isfinite(result) and (result != 0.0 or not _provably_nonzero(value)):
         return result
-    exact = sympy.nsimplify(value, rational=True) if isinstance(value, float) else sympy.sympify(value)
+    if isinstance(value, float):
+        raise LocusRangeError(f"{what} is {value}, not a finite number")
+    exact = sympy.sympify(value)
     power = int(sympy.floor(sympy.log(abs(exact), 10).evalf(30)))
     raise LocusRangeError(f"{what}, about {'-' if exact.is_negative else ''}1e{power:+d}, lies "
                           "beyond the range of double precision (5e-324 to 1.8e308 in magnitude), "
