@@ -104,6 +104,23 @@ def double(value: Real, what: str) -> float:
                           f"which the library's float computations use; {RESCALE}")
 
 
+def saturated(value: Real) -> float:
+    """The nearest double to an exact real number, or an infinity of its sign beyond double
+    precision's range (where ``float()`` raises ``OverflowError``), as FLINT's ball centres and
+    numpy's arithmetic become; below the range it is 0.0, as ``float()`` gives.
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> saturated(Fraction(1, 3)), saturated(-10**400), saturated(Fraction(1, 10**400))
+    (0.3333333333333333, -inf, 0.0)
+    """
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf if value > 0 else -math.inf
+
+
 def _provably_nonzero(value: Real) -> bool:
     """Whether ``value`` is certainly not zero (a sympy expression may not say)."""
     if hasattr(value, "free_symbols"):                       # a sympy number
@@ -139,4 +156,4 @@ def roots(coefficients: np.ndarray, what: str) -> np.ndarray:
     return np.roots(trimmed)
 
 
-__all__ = ["RESCALE", "double", "normalized", "roots"]
+__all__ = ["RESCALE", "double", "normalized", "roots", "saturated"]

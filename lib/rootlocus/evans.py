@@ -1059,7 +1059,7 @@ def _gain_value(top: Sequence[Fraction], bottom: Sequence[Fraction],
     real = -(t_re * b_re + t_im * b_im) / size
     imag = -(t_im * b_re - t_re * b_im) / size
     return complex(doubles.double(real, "a gain") if real else 0.0,
-                   float(imag) if abs(imag) < 2**1000 else math.copysign(math.inf, imag))
+                   doubles.saturated(imag))
 
 
 def _complex_horner(coefficients: Sequence[Fraction], point: tuple[Fraction, Fraction]
@@ -1403,8 +1403,7 @@ class _FloatLoop:
                 "precision holds (the rules multiply them: d(s) from "
                 f"{_smallest(den):g} to {float(np.max(np.abs(den))):g} times 2**{den_exponent}, "
                 f"n(s) from {_smallest(num):g} to {float(np.max(np.abs(num))):g} times "
-                f"2**{num_exponent}); rescale the model (change the units of time, s -> c s, or "
-                "multiply n(s) or d(s) by a constant) and try again")
+                f"2**{num_exponent}); {doubles.RESCALE}")
         poles, zeros = _float_roots(den, "d(s)"), _float_roots(num, "n(s)")
         moving_poles = list(poles)
         moving_zeros: list[tuple[Root, int]] = []

@@ -48,6 +48,7 @@ from sympy.polys.polyclasses import DMP
 from sympy.polys.polyroots import roots_binomial
 from sympy.polys.rootisolation import dup_isolate_complex_roots_sqf
 
+from .doubles import saturated
 from .errors import InvalidRootError
 from .sympyversions import is_tested_sympy
 
@@ -161,7 +162,7 @@ def polynomial_roots(coefficients: Sequence[int | Fraction]) -> tuple[ExactRoot,
 
 def _scaled_value(value: complex, scale: int) -> complex:
     """``scale * value``, infinite (not an OverflowError) in a part beyond double precision."""
-    factor = float(scale) if scale.bit_length() <= 1023 else math.inf
+    factor = saturated(scale)
     return complex(value.real * factor if value.real else 0.0,
                    value.imag * factor if value.imag else 0.0)
 
@@ -548,25 +549,16 @@ def _low_degree_values(factor: tuple[int, ...]) -> list[tuple[complex, bool]]:
     """
     if len(factor) == 2:
         a, b = factor
-        return [(complex(_float(Fraction(-b, a)), 0.0), True)]
+        return [(complex(saturated(Fraction(-b, a)), 0.0), True)]
     a, b, c = factor
     discriminant = b * b - 4 * a * c
     bits = 128 + a.bit_length() + abs(b).bit_length() + abs(c).bit_length()
     root = Fraction(math.isqrt(abs(discriminant) << (2 * bits)), 1 << bits)  # sqrt(|D|), floor
     if discriminant > 0:
-        return [(complex(_float((-b - root) / (2 * a)), 0.0), True),
-                (complex(_float((-b + root) / (2 * a)), 0.0), True)]
-    real, imag = _float(Fraction(-b, 2 * a)), _float(root / (2 * a))
+        return [(complex(saturated((-b - root) / (2 * a)), 0.0), True),
+                (complex(saturated((-b + root) / (2 * a)), 0.0), True)]
+    real, imag = saturated(Fraction(-b, 2 * a)), saturated(root / (2 * a))
     return [(complex(real, -imag), False), (complex(real, imag), False)]
-
-
-def _float(value: Fraction) -> float:
-    """The nearest double, or infinity of the value's sign beyond double precision's range (as
-    FLINT's ball centres become)."""
-    try:
-        return float(value)
-    except OverflowError:
-        return math.inf if value > 0 else -math.inf
 
 
 def _on_imaginary_axis(factor: tuple[int, ...], uppers: list[flint.acb]) -> frozenset[int]:

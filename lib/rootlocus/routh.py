@@ -405,8 +405,8 @@ def _without(coefficients: list[int], low: Fraction, high: Fraction, q: Fraction
     its sign at q says on which side of q the root is, and that side is halved towards q until a
     midpoint falls between q and the root.
     """
-    far = high if sign_at(coefficients, q) == sign_at(coefficients, low) else low
     sign_at_q = sign_at(coefficients, q)
+    far = high if sign_at_q == sign_at(coefficients, low) else low
     while True:
         middle = (q + far) / 2
         if sign_at(coefficients, middle) == sign_at_q:   # the root is between middle and far

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import re
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -30,7 +31,7 @@ from rootlocus.errors import (
     SymbolicCoefficientsError,
     UnpairedRootError,
 )
-from rootlocus.evans import evans_rules
+from rootlocus.evans import _gain_value, evans_rules
 from rootlocus.modes import factor_quartic, longitudinal_modes, modes
 from rootlocus.realaxis import real_axis_gain
 from rootlocus.routh import routh_array, stable_gain_range
@@ -229,6 +230,12 @@ def test_exact_coefficients_beyond_the_ends_of_double_precision_get_answers_or_t
                 else:
                     outcomes["answered"] += 1
     assert min(outcomes.values()) >= 8, outcomes            # both outcomes are exercised
+
+
+def test_a_gain_value_with_an_imaginary_part_beyond_double_precision_is_infinite() -> None:
+    # -10**400 / j = 10**400 j: the exact evaluation rounds the imaginary part to infinity (it
+    # raised OverflowError) and keeps the real part, 0, exact
+    assert _gain_value([Fraction(10**400)], [Fraction(1), Fraction(0)], 1j) == complex(0.0, math.inf)
 
 
 def test_an_exact_coefficient_beyond_double_precision_is_named() -> None:
