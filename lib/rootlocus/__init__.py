@@ -29,7 +29,7 @@ module                 job
 ``plot``               every picture (the only package that imports matplotlib)
 ``scalars``            the one reader of a number, or a list of numbers, a user passed in
 ``arguments``          the check that a function was given the kind of object it works on
-``doubles``            roots of float polynomials, refused beyond double precision's range
+``doubles``            exact numbers as floats, and roots of float polynomials, within double range
 ``sympyversions``      the sympy versions whose internals two shortcuts may read
 ``lazy``               the package names imported from their modules on first use
 =====================  ===========================================================
