@@ -30,7 +30,7 @@ module                 job
 ``scalars``            the one reader of a number, or a list of numbers, a user passed in
 ``arguments``          the check that a function was given the kind of object it works on
 ``doubles``            exact numbers as floats, and roots of float polynomials, within double range
-``sympyversions``      the sympy versions whose internals two shortcuts may read
+``sympyversions``      the sympy versions whose internals two shortcuts may read; a sympy mend
 ``lazy``               the package names imported from their modules on first use
 =====================  ===========================================================
 
@@ -49,6 +49,9 @@ from .lazy import lazy_names
 from .modes import modes
 from .split import split
 from .symbols import s
+from .sympyversions import mend_factor_cache
+
+mend_factor_cache()  # sympy 1.14's factor cache raises on some integers' square roots
 
 # ``split`` and ``modes`` share their names with their modules, so they are imported here
 # eagerly: a lazy name would be shadowed by the submodule as soon as anything imports it.
