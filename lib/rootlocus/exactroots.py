@@ -321,10 +321,7 @@ def _integer_basis_scaled(coefficients: list[int]) -> tuple[int, list[int]]:
             root = _integer_root(magnitudes[0], monoms[0])
             basis = root
         else:
-            for div in reversed(_divisors(math.gcd(*magnitudes))[1:]):
-                if all(c % div**m == 0 for m, c in zip(monoms, magnitudes)):
-                    basis = div
-                    break
+            basis = _largest_basis(monoms, magnitudes)
     if basis is None:
         return 1, coefficients
     return basis, [c // basis**i for i, c in enumerate(coefficients)]
@@ -338,21 +335,66 @@ def _integer_root(value: int, degree: int) -> int | None:
     return int(root) if exact else None
 
 
-def _divisors(n: int) -> list[int]:
-    """The positive divisors of n >= 1, increasing, from FLINT's factorisation of n (trial
-    division up to sqrt(n) never ended on the gcd of coefficients that floats such as 1e-30
-    become when made exact, 2**100 * 5**30 and larger).
+def _largest_basis(monoms: list[int], magnitudes: list[int]) -> int | None:
+    """The largest b > 1 with b**m dividing c for every pair (m >= 1, c), None when there is none.
+
+    sympy's ``_integer_basis`` tries the divisors of gcd(c) from the largest down. A divisor b
+    passes exactly when, for each prime p, its exponent in b is at most the least of
+    floor(v_p(c) / m); so the largest passing divisor is the product of p to that least
+    exponent, found from the primes of the gcd without listing its divisors (10**400 * 3**50
+    has 8 million).
 
     Examples
     --------
-    >>> _divisors(12), _divisors(1), len(_divisors(2**1000 * 5**30))
-    ([1, 2, 3, 4, 6, 12], [1], 31031)
+    >>> _largest_basis([1, 2], [12, 144]), _largest_basis([1, 3], [6, 16]), _largest_basis([2], [7])
+    (12, 2, None)
+    >>> _largest_basis([1, 2], [10**400 * 3**50, 10**800 * 3**101]) == 10**400 * 3**50
+    True
     """
-    divisors = [1]
-    for prime, exponent in flint.fmpz(n).factor():
-        powers = [int(prime) ** k for k in range(int(exponent) + 1)]
-        divisors = [d * power for d in divisors for power in powers]
-    return sorted(divisors)
+    basis = 1
+    for prime, _ in prime_factors(math.gcd(*magnitudes)):
+        basis *= prime ** min(_valuation(c, prime) // m for m, c in zip(monoms, magnitudes))
+    return basis if basis > 1 else None
+
+
+def _valuation(n: int, prime: int) -> int:
+    """The exponent of ``prime`` in ``n`` > 0."""
+    exponent = 0
+    while n % prime == 0:
+        n //= prime
+        exponent += 1
+    return exponent
+
+
+#: :func:`prime_factors` takes the primes below about 2**SMOOTH_BITS from FLINT.
+SMOOTH_BITS: int = 16
+
+
+def prime_factors(n: int) -> list[tuple[int, int]]:
+    """The prime factorisation of n >= 1, as (prime, exponent) pairs, increasing.
+
+    FLINT's ``factor_smooth`` takes out the small primes (below about 2**:data:`SMOOTH_BITS`)
+    and recognises a cofactor that is a prime or a power of one, in a millisecond. A cofactor
+    made of larger primes is factored by sympy's ``factorint``, as sympy would factor it:
+    FLINT's full factoriser runs in C, where no interrupt reaches it, and on a product of two
+    50-digit primes it would run for hours.
+
+    Examples
+    --------
+    >>> prime_factors(12), prime_factors(1), prime_factors(2**1000 * 5**30)[1]
+    ([(2, 2), (3, 1)], [], (5, 30))
+    >>> prime_factors(65537 * 65539 * 7**2)
+    [(7, 2), (65537, 1), (65539, 1)]
+    """
+    found: dict[int, int] = {}
+    for base, exponent in flint.fmpz(n).factor_smooth(SMOOTH_BITS):
+        base, exponent = int(base), int(exponent)
+        if flint.fmpz(base).is_probable_prime():
+            found[base] = found.get(base, 0) + exponent
+        else:
+            for prime, inner in sympy.factorint(base).items():
+                found[int(prime)] = found.get(int(prime), 0) + int(inner) * exponent
+    return sorted(found.items())
 
 
 def _factor(coefficients: list[int]) -> list[tuple[tuple[int, ...], int]]:

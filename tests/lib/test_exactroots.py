@@ -97,6 +97,48 @@ def test_coefficients_with_huge_common_factors_are_scaled_as_sympy_scales_them(
             sorted(map(sympy.srepr, sympy.Poly(polynomial, x).all_roots()))
 
 
+def _sympys_integer_basis(monoms: list[int], magnitudes: list[int]) -> int | None:
+    """sympy's search: the largest divisor d > 1 of gcd(c) with d**m | c for every (m, c)."""
+    for divisor in reversed(sympy.divisors(sympy.gcd_list(magnitudes))[1:]):
+        if all(c % divisor**m == 0 for m, c in zip(monoms, magnitudes)):
+            return int(divisor)
+    return None
+
+
+def test_the_largest_basis_is_the_divisor_sympy_finds() -> None:
+    rng = random.Random(11)
+    primes = [2, 3, 5, 7, 11, 13, 65537]
+    checked = 0
+    for _ in range(300):
+        size = rng.randint(2, 4)
+        monoms = sorted(rng.sample(range(1, 7), size))
+        base = 1
+        for prime in rng.sample(primes, rng.randint(0, 3)):
+            base *= prime ** rng.randint(1, 3)
+        magnitudes = [base**m * rng.choice([1, 2, 3, 4, 8, 9, 25, 6, 12]) for m in monoms]
+        expected = _sympys_integer_basis(monoms, magnitudes)
+        assert exactroots._largest_basis(monoms, magnitudes) == expected, (monoms, magnitudes)
+        checked += expected is not None
+    assert checked > 200
+
+
+def test_a_gcd_with_millions_of_divisors_scales_at_once() -> None:
+    """10**400 * 3**50 has 8.2 million divisors, which sympy's search and the kit's former
+    one listed; the basis follows from its two primes."""
+    basis = 10**400 * 3**50
+    scale, scaled = exactroots._integer_basis_scaled([1, 3 * basis, 5 * basis**2])
+    assert (scale, scaled) == (basis, [1, 3, 5])
+    assert len(polynomial_roots([1, 3 * basis, 5 * basis**2])) == 2
+
+
+def test_prime_factors_of_cofactors_flint_leaves_composite_come_from_sympy() -> None:
+    first, second = int(sympy.nextprime(2**40)), int(sympy.nextprime(3 * 2**41))
+    assert not flint.fmpz(first * second).is_probable_prime()
+    assert exactroots.prime_factors(2**5 * first * second) == [(2, 5), (first, 1), (second, 1)]
+    assert exactroots.prime_factors((first * second) ** 3 * 7) == [(7, 1), (first, 3), (second, 3)]
+    assert exactroots.prime_factors(first**4) == [(first, 4)]
+
+
 def test_crootof_values_come_without_sympy_refining() -> None:
     root = sympy.CRootOf(x**5 - x - 1, 3)
     assert exactroots.crootof_value(root) == pytest.approx(complex(root.evalf(20)), rel=1e-14)
