@@ -67,8 +67,11 @@ class RealAxisRule:
     Attributes
     ----------
     openloop : OpenLoop
+    poles, zeros : tuple of complex
+        Every root of d(s) and of n(s), as :func:`rootlocus.doubles.roots` gives them (the
+        complex ones too: a picture of the rule shows them).
     real_poles, real_zeros : tuple of float
-        Increasing, repeated by multiplicity.
+        The real ones among them, increasing, repeated by multiplicity.
     leading_sign : int
         The sign of lc(n)/lc(d); -1 swaps odd and even in the rule.
     intervals : tuple of RealAxisInterval
@@ -76,6 +79,8 @@ class RealAxisRule:
     """
 
     openloop: OpenLoop
+    poles: tuple[complex, ...]
+    zeros: tuple[complex, ...]
     real_poles: tuple[float, ...]
     real_zeros: tuple[float, ...]
     leading_sign: int
@@ -155,8 +160,9 @@ def real_axis_rule(openloop: OpenLoop) -> RealAxisRule:
     (-1, [(1, -1), (0, 1)])
     """
     require_openloop(openloop, "real_axis_rule")
-    poles, zeros = _real_roots(openloop.den_array, "d(s)"), _real_roots(openloop.num_array, "n(s)")
     num, den = openloop.num_array, openloop.den_array
+    all_poles, all_zeros = doubles.roots(den, "d(s)"), doubles.roots(num, "n(s)")
+    poles, zeros = _real(all_poles), _real(all_zeros)
     leading_sign = 1 if num[np.flatnonzero(num)[0]] / den[0] > 0 else -1
     points = sorted(set(poles) | set(zeros))
     edges = [-np.inf, *points, np.inf]
@@ -167,7 +173,9 @@ def real_axis_rule(openloop: OpenLoop) -> RealAxisRule:
         sign = leading_sign if count % 2 == 1 else -leading_sign
         intervals.append(RealAxisInterval(start=float(start), end=float(end), count_right=count,
                                           sign=sign))
-    return RealAxisRule(openloop=openloop, real_poles=tuple(poles), real_zeros=tuple(zeros),
+    return RealAxisRule(openloop=openloop, poles=tuple(complex(p) for p in all_poles),
+                        zeros=tuple(complex(z) for z in all_zeros),
+                        real_poles=tuple(poles), real_zeros=tuple(zeros),
                         leading_sign=leading_sign, intervals=tuple(intervals))
 
 
@@ -210,7 +218,8 @@ def real_axis_gain(openloop: OpenLoop, sigma: Any = None) -> RealAxisGain:
     points = [(complex(numeric(p.s)), complex(numeric(p.gain))) for p in rules.breakaway_points]
     breakaways = [RealAxisBreakaway(sigma=point.real, gain=gain.real)
                   for point, gain in points if point.imag == 0.0]
-    poles, zeros = _real_roots(openloop.den_array, "d(s)"), _real_roots(openloop.num_array, "n(s)")
+    poles = _real(doubles.roots(openloop.den_array, "d(s)"))
+    zeros = _real(doubles.roots(openloop.num_array, "n(s)"))
     if sigma is None:
         marks = np.array([*poles, *zeros, *(b.sigma for b in breakaways), 0.0])
         low, high = float(marks.min()), float(marks.max())
@@ -231,11 +240,9 @@ def real_axis_gain(openloop: OpenLoop, sigma: Any = None) -> RealAxisGain:
                         real_zeros=tuple(zeros), breakaways=inside)
 
 
-def _real_roots(coefficients: np.ndarray, what: str) -> list[float]:
-    """The real roots of a polynomial (``what`` names it), increasing, repeated by multiplicity."""
-    roots = doubles.roots(coefficients, what)
-    real = [float(r.real) for r in roots if abs(r.imag) <= _REAL_RTOL * max(1.0, abs(r))]
-    return sorted(real)
+def _real(roots: np.ndarray) -> list[float]:
+    """The real ones of a polynomial's roots, increasing, repeated by multiplicity."""
+    return sorted(float(r.real) for r in roots if abs(r.imag) <= _REAL_RTOL * max(1.0, abs(r)))
 
 
 __all__ = ["RealAxisBreakaway", "RealAxisGain", "RealAxisInterval", "RealAxisRule",

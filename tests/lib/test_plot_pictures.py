@@ -151,6 +151,21 @@ def test_real_axis_rule_agrees_with_evans_segments_and_the_gain(loop: OpenLoop) 
         assert (interval.sign == rule.leading_sign) == parity
 
 
+@pytest.mark.parametrize("loop", LOOPS)
+def test_real_axis_rule_holds_every_pole_and_zero_and_its_picture_marks_them(loop: OpenLoop) -> None:
+    rule = real_axis_rule(loop)
+    for held, coefficients, real in ((rule.poles, loop.den_array, rule.real_poles),
+                                     (rule.zeros, loop.num_array, rule.real_zeros)):
+        np.testing.assert_allclose(np.sort_complex(np.array(held)),
+                                   np.sort_complex(np.roots(coefficients)), atol=1e-9)
+        assert sorted(r.real for r in held if abs(r.imag) <= 1e-7 * max(1.0, abs(r))) == list(real)
+    handle = real_axis_rule_plot(rule)
+    marked = [complex(x, y) for line in handle.axes.lines if line.get_marker() in ("x", "o")
+              for x, y in zip(line.get_xdata(), line.get_ydata())]
+    assert sorted(marked, key=lambda z: (z.real, z.imag)) == \
+        sorted([*rule.poles, *rule.zeros], key=lambda z: (z.real, z.imag))
+
+
 def test_real_axis_rule_plot_draws_each_interval_in_its_locus_colour() -> None:
     rule = real_axis_rule(LOOPS[0])
     handle = real_axis_rule_plot(rule)

@@ -31,7 +31,6 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.text import Text
 
-from .. import doubles
 from ..arguments import require
 from ..realaxis import RealAxisGain, RealAxisRule
 from ._common import TITLE_Y, X_LABEL, emptiest_corner, few_ticks, new_axes, png
@@ -113,8 +112,7 @@ def real_axis_rule_plot(rule: RealAxisRule, ax: Axes | None = None) -> RealAxisR
     """
     require(rule, RealAxisRule, "real_axis_rule_plot", "make one with real_axis_rule(openloop)")
     ax = new_axes(ax, (9.0, 3.2))
-    loop = rule.openloop
-    poles, zeros = doubles.roots(loop.den_array, "d(s)"), doubles.roots(loop.num_array, "n(s)")
+    poles, zeros = np.array(rule.poles, dtype=complex), np.array(rule.zeros, dtype=complex)
     marks = np.array([*rule.real_poles, *rule.real_zeros, 0.0])
     low, high = float(marks.min()), float(marks.max())
     width = max(high - low, 1.0)
