@@ -352,7 +352,7 @@ def _largest_basis(monoms: list[int], magnitudes: list[int]) -> int | None:
     True
     """
     basis = 1
-    for prime, _ in prime_factors(math.gcd(*magnitudes)):
+    for prime, _ in _prime_factors(math.gcd(*magnitudes)):
         basis *= prime ** min(_valuation(c, prime) // m for m, c in zip(monoms, magnitudes))
     return basis if basis > 1 else None
 
@@ -366,28 +366,29 @@ def _valuation(n: int, prime: int) -> int:
     return exponent
 
 
-#: :func:`prime_factors` takes the primes below about 2**SMOOTH_BITS from FLINT.
-SMOOTH_BITS: int = 16
+#: :func:`_prime_factors` takes the primes below about 2 ** _SMOOTH_BITS from FLINT.
+_SMOOTH_BITS: int = 16
 
 
-def prime_factors(n: int) -> list[tuple[int, int]]:
+def _prime_factors(n: int) -> list[tuple[int, int]]:
     """The prime factorisation of n >= 1, as (prime, exponent) pairs, increasing.
 
-    FLINT's ``factor_smooth`` takes out the small primes (below about 2**:data:`SMOOTH_BITS`)
+    FLINT's ``factor_smooth`` takes out the small primes (below about 2 ** _SMOOTH_BITS)
     and recognises a cofactor that is a prime or a power of one, in a millisecond. A cofactor
     made of larger primes is factored by sympy's ``factorint``, as sympy would factor it:
-    FLINT's full factoriser runs in C, where no interrupt reaches it, and on a product of two
-    50-digit primes it would run for hours.
+    FLINT's full factoriser runs in C, where no interrupt reaches it, and on this project's
+    machine it took 4.6 s on a product of two 30-digit primes and more than a minute on one of
+    two 40-digit primes.
 
     Examples
     --------
-    >>> prime_factors(12), prime_factors(1), prime_factors(2**1000 * 5**30)[1]
+    >>> _prime_factors(12), _prime_factors(1), _prime_factors(2**1000 * 5**30)[1]
     ([(2, 2), (3, 1)], [], (5, 30))
-    >>> prime_factors(65537 * 65539 * 7**2)
+    >>> _prime_factors(65537 * 65539 * 7**2)
     [(7, 2), (65537, 1), (65539, 1)]
     """
     found: dict[int, int] = {}
-    for base, exponent in flint.fmpz(n).factor_smooth(SMOOTH_BITS):
+    for base, exponent in flint.fmpz(n).factor_smooth(_SMOOTH_BITS):
         base, exponent = int(base), int(exponent)
         if flint.fmpz(base).is_probable_prime():
             found[base] = found.get(base, 0) + exponent

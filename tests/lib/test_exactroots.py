@@ -134,9 +134,9 @@ def test_a_gcd_with_millions_of_divisors_scales_at_once() -> None:
 def test_prime_factors_of_cofactors_flint_leaves_composite_come_from_sympy() -> None:
     first, second = int(sympy.nextprime(2**40)), int(sympy.nextprime(3 * 2**41))
     assert not flint.fmpz(first * second).is_probable_prime()
-    assert exactroots.prime_factors(2**5 * first * second) == [(2, 5), (first, 1), (second, 1)]
-    assert exactroots.prime_factors((first * second) ** 3 * 7) == [(7, 1), (first, 3), (second, 3)]
-    assert exactroots.prime_factors(first**4) == [(first, 4)]
+    assert exactroots._prime_factors(2**5 * first * second) == [(2, 5), (first, 1), (second, 1)]
+    assert exactroots._prime_factors((first * second) ** 3 * 7) == [(7, 1), (first, 3), (second, 3)]
+    assert exactroots._prime_factors(first**4) == [(first, 4)]
 
 
 def test_crootof_values_come_without_sympy_refining() -> None:
