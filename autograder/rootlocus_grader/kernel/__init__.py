@@ -257,6 +257,36 @@ def _number(encoded: Any) -> tuple[str, complex | None] | None:
     return None
 
 
+def _is_zero(encoded: Any) -> bool:
+    """Whether an encoded number is a literal zero in any of its encodings: 0 and -0.0, a
+    complex, a 0-d array, a sympy Integer or Float."""
+    if isinstance(encoded, bool):
+        return False
+    if isinstance(encoded, (int, float)):
+        return encoded == 0
+    if not isinstance(encoded, dict) or len(encoded) != 1:
+        return False
+    key, body = next(iter(encoded.items()))
+    if key == "$complex":
+        return isinstance(body, list) and len(body) == 2 and all(
+            isinstance(part, (int, float)) and not isinstance(part, bool) and part == 0
+            for part in body)
+    if key == "$array":
+        if not isinstance(body, dict) or body.get("shape") != []:
+            return False
+        data = body.get("data")
+        if not isinstance(data, list) or len(data) != 1:
+            return False
+        return _is_zero({"$complex": data[0]} if body.get("dtype") == "complex" else data[0])
+    if key == "$sympy" and isinstance(body, list) and len(body) == 2 and \
+            body[0] in ("Integer", "Float") and isinstance(body[1], str):
+        try:
+            return float(body[1]) == 0
+        except ValueError:
+            return False
+    return False
+
+
 def _items(encoded: Any) -> list[Any] | None:
     """The elements of a list or 1-d array (encoded like scalars), else None."""
     if isinstance(encoded, list):
@@ -448,7 +478,7 @@ def form_report(form: Mapping[str, Any], encoded: Any) -> tuple[bool, str]:
                                "power first), a sympy Poly or an expression in s")
             if not all(_number(item) is not None for item in items):
                 return False, "some coefficients are not numbers"
-            while items and items[0] == 0:
+            while items and _is_zero(items[0]):   # leading zeros, as the judge trims them
                 items = items[1:]
             degree = len(items) - 1
         if form.get("degree") is not None and degree != form["degree"]:

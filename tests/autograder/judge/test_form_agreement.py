@@ -118,3 +118,21 @@ def test_an_interval_end_beyond_floats_is_refused_by_both(value):
     assert _judge_reads("intervals", value) is False
     ok, words = form_report(build("intervals", {}).form(REFERENCES["intervals"]), encode(value))
     assert "beyond the range of floats" in words
+
+
+ZEROS = [0, -0.0, 0j, complex(-0.0, 0.0), sympy.Integer(0), sympy.Float(0), sympy.Rational(0, 7),
+         sympy.sqrt(0), np.float64(0), np.int64(0), np.float32(0), np.complex128(0), np.array(0.0),
+         np.array(0j)]
+
+
+@pytest.mark.parametrize("zero", ZEROS, ids=repr)
+@pytest.mark.parametrize("shape", ["zero polynomial", "one leading zero", "two leading zeros",
+                                   "a zero inside"])
+def test_both_trim_a_polynomials_leading_zeros_in_every_encoding_of_zero(zero, shape):
+    """Hypothesis found [sympy.Integer(0), 0.0, 0.0]: the self-check trimmed only a plain 0,
+    so it took the list for a quadratic while the judge read the zero polynomial."""
+    value = {"zero polynomial": [zero, 0.0, 0.0], "one leading zero": [zero, 1.0, 3.0, 2.0],
+             "two leading zeros": [zero, zero, 1.0, 3.0, 2.0], "a zero inside": [1.0, zero, 2.0]}[shape]
+    expected = shape != "zero polynomial"   # the reference is a quadratic
+    assert _judge_reads("polynomial", value) is expected
+    assert _form_says("polynomial", value) is expected
