@@ -17,8 +17,9 @@ cannot tell which side sympy puts it on, and sympy's own public ``CRootOf`` deci
 Each root also carries its double-precision value (the ball's centre), so nothing has to ask
 sympy for decimals. FLINT's root finder runs in C, where no interrupt reaches it, and its time
 grows steeply with the size of the coefficients when roots are close: a factor whose degree
-times the bits of its largest coefficient exceeds :data:`FLINT_ROOT_BITS` is isolated by sympy
-instead (slower, exact, interruptible).
+times the bits of its largest coefficient exceeds :data:`FLINT_ROOT_BITS` gets a search whose
+precision is capped (:data:`CAPPED_PRECISION`), so that it ends soon, found or not; where it
+does not isolate every root, sympy does (slower, exact, interruptible).
 
 Examples
 --------
@@ -66,6 +67,13 @@ _MAX_DEPTH = 400  # bisections of sympy's rectangle before the replay gives up
 #: a loop with coefficients across the double range), which sympy isolates in 2 s. Factors of
 #: the course's loops have sizes below 500.
 FLINT_ROOT_BITS: int = 1500
+
+#: A larger factor's roots are searched for at a precision of at most this many times its
+#: coefficients' bits (plus 64): a few milliseconds, found or not. Measured on this project's
+#: machine: 46 of 49 irreducible factors of degree 3 to 6 with coefficients from 10**-150 to
+#: 10**300 isolated in at most 3 ms (sympy took up to minutes on them); the clustered cubic
+#: (x - 1)**2 (x - 10**e) + 1 gave up in 1 to 50 ms for e = 100 to 600. 0 turns the search off.
+CAPPED_PRECISION: int = 16
 
 
 @dataclass(frozen=True)
@@ -419,13 +427,16 @@ def _isolated(factor: tuple[int, ...]) -> tuple[ExactRoot, ...]:
     if len(factor) <= 3:
         return tuple(ExactRoot(factor=factor, index=i, scale=1, value=v, is_real=real)
                      for i, (v, real) in enumerate(_low_degree_values(factor)))
-    if not _flint_isolates(factor):
+    found = _enclosures(factor)
+    if found is None:
         roots = [sympy.CRootOf(_pure_poly(factor), i) for i in range(len(factor) - 1)]
         return tuple(ExactRoot(factor=factor, index=i, scale=1, value=complex(root.evalf(17)),
                                is_real=bool(root.is_real)) for i, root in enumerate(roots))
-    reals, uppers = _enclosures(factor)
-    upper_values = [complex(float(b.real.mid()), float(b.imag.mid())) for b in uppers]
-    order = _replayed_order(factor, uppers, _on_imaginary_axis(factor, uppers))
+    reals, uppers = found
+    on_axis = _on_imaginary_axis(factor, uppers)
+    upper_values = [complex(0.0 if i in on_axis else float(b.real.mid()), float(b.imag.mid()))
+                    for i, b in enumerate(uppers)]
+    order = _replayed_order(factor, uppers, on_axis)
     if order is None:
         upper_values = _sympy_ordered_uppers(factor, upper_values)
     else:
@@ -437,12 +448,55 @@ def _isolated(factor: tuple[int, ...]) -> tuple[ExactRoot, ...]:
                  for i, (v, real) in enumerate(values))
 
 
+Enclosures = tuple[tuple[flint.arb, ...], tuple[flint.acb, ...]]
+
+
 @functools.lru_cache(maxsize=4096)
-def _enclosures(factor: tuple[int, ...]) -> tuple[tuple[flint.arb, ...], tuple[flint.acb, ...]]:
-    """FLINT's balls around the real roots (increasing) and the upper half-plane roots."""
-    balls = [ball for ball, _ in flint.fmpz_poly(list(factor[::-1])).complex_roots()]
-    reals = sorted((b.real for b in balls if b.imag.is_zero()), key=lambda b: float(b.mid()))
-    return tuple(reals), tuple(b for b in balls if b.imag > 0)
+def _enclosures(factor: tuple[int, ...]) -> Enclosures | None:
+    """FLINT's balls around the real roots (increasing) and the upper half-plane roots of an
+    irreducible factor, or None where FLINT is not asked (a large factor whose capped search
+    did not isolate every root)."""
+    if (len(factor) - 1) * max(abs(c).bit_length() for c in factor) > FLINT_ROOT_BITS:
+        found = _capped_enclosures(factor)
+        if found is None:
+            return None
+        reals, uppers = found
+    else:
+        balls = [ball for ball, _ in flint.fmpz_poly(list(factor[::-1])).complex_roots()]
+        reals = [b.real for b in balls if b.imag.is_zero()]
+        uppers = [b for b in balls if b.imag > 0]
+    return tuple(sorted(reals, key=lambda b: float(b.mid()))), tuple(uppers)
+
+
+def _capped_enclosures(factor: tuple[int, ...]) -> tuple[list[flint.arb], list[flint.acb]] | None:
+    """The balls of :func:`_enclosures` from a search of capped precision, or None.
+
+    The polynomial is taken exactly (at a working precision above its coefficients' bits), and
+    FLINT's ``acb_poly.roots`` either isolates every root (disjoint boxes, each holding exactly
+    one root) to within 2**-60 of the smallest root's magnitude (Cauchy's lower bound
+    |a_0| / (|a_0| + max |a_i|)), so that every box's centre is its root to double precision,
+    or gives up at :data:`CAPPED_PRECISION` times that working precision. A real root's box
+    meets the real axis; so when exactly as many boxes meet it as the factor has real roots
+    (sympy's exact count, by Sturm's theorem), those boxes hold the real roots and every other
+    box lies off the axis. Otherwise None.
+    """
+    if CAPPED_PRECISION <= 0:
+        return None
+    bits = max(abs(c).bit_length() for c in factor) + 64
+    smallest = flint.fmpq(abs(factor[-1]), abs(factor[-1]) + max(abs(c) for c in factor[:-1]))
+    with flint.ctx.workprec(bits):
+        try:
+            boxes = flint.acb_poly(flint.fmpz_poly(list(factor[::-1]))).roots(
+                tol=flint.arb(smallest) * flint.arb(2) ** -60, maxprec=CAPPED_PRECISION * bits)
+        except ValueError:  # not isolated within the cap
+            return None
+    meeting = [box for box in boxes if box.imag.contains(0)]
+    if len(meeting) != _pure_poly(factor).count_roots():
+        return None
+    uppers = [box for box in boxes if box.imag > 0]
+    if len(meeting) + 2 * len(uppers) != len(factor) - 1:
+        return None
+    return [box.real for box in meeting], uppers
 
 
 def real_root_enclosures(factor: Sequence[int]) -> tuple[flint.arb, ...]:
@@ -467,12 +521,8 @@ def real_root_enclosures(factor: Sequence[int]) -> tuple[flint.arb, ...]:
     (-0.682327803828, True)
     """
     factor = tuple(int(c) for c in factor)
-    return _enclosures(factor)[0] if _flint_isolates(factor) else _sympy_real_enclosures(factor)
-
-
-def _flint_isolates(factor: tuple[int, ...]) -> bool:
-    """Whether FLINT isolates the roots of ``factor`` (see :data:`FLINT_ROOT_BITS`)."""
-    return (len(factor) - 1) * max(abs(c).bit_length() for c in factor) <= FLINT_ROOT_BITS
+    found = _enclosures(factor)
+    return found[0] if found is not None else _sympy_real_enclosures(factor)
 
 
 @functools.lru_cache(maxsize=1024)
@@ -609,13 +659,13 @@ def _on_imaginary_axis(factor: tuple[int, ...], uppers: list[flint.acb]) -> froz
 
     An irreducible polynomial with a root j y is even, f(x) = g(x**2), and then its roots on
     the axis are the square roots of the negative real roots of g: as many in the upper
-    half-plane as g has negative real roots. Those are the roots whose real part's ball holds 0
-    when the counts agree; otherwise none is certain.
+    half-plane as g has negative real roots (counted exactly, by Sturm's theorem; g(0) is not
+    0). Those are the roots whose real part's ball holds 0 when the counts agree; otherwise
+    none is certain.
     """
     if any(c for c in factor[1::2]):
         return frozenset()
-    g = flint.fmpz_poly(list(factor[::-2]))
-    negative = sum(1 for root, _ in g.complex_roots() if root.imag.is_zero() and root.real < 0)
+    negative = _pure_poly(tuple(factor[::2])).count_roots(sup=0)
     touching = frozenset(i for i, b in enumerate(uppers) if b.real.contains(0))
     return touching if len(touching) == negative else frozenset()
 
@@ -801,7 +851,7 @@ def _private_new_known() -> bool:
     return is_tested_sympy(sympy.__version__) and hasattr(sympy.CRootOf, "_new")
 
 
-__all__ = ["ExactRoot", "FAST_RADICAND_BOUND", "FLINT_ROOT_BITS", "KNOWN_ROOTS_SIZE", "remember_real_roots",
+__all__ = ["CAPPED_PRECISION", "ExactRoot", "FAST_RADICAND_BOUND", "FLINT_ROOT_BITS", "KNOWN_ROOTS_SIZE", "remember_real_roots",
            "clear_cache", "crootof_value",
            "is_real_root", "polynomial_roots", "radical", "real_root_enclosures",
            "halved", "scaled_factor", "sign_at", "x"]

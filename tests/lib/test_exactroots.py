@@ -275,12 +275,15 @@ def test_remembered_real_roots_answer_without_isolating(monkeypatch: pytest.Monk
     assert exactroots.crootof_value(root) == 0.2541016883650524 + 0j   # isolated: the same
 
 
+@pytest.mark.parametrize("route", ["capped search", "sympy"])
 @pytest.mark.parametrize("polynomial", POLYNOMIALS, ids=str)
-def test_sympy_isolates_large_factors_to_the_same_roots(monkeypatch: pytest.MonkeyPatch,
-                                                         polynomial: sympy.Expr) -> None:
+def test_large_factors_get_the_same_roots_by_either_route(monkeypatch: pytest.MonkeyPatch,
+                                                          polynomial: sympy.Expr, route: str) -> None:
     flint_roots = polynomial_roots(coefficients(polynomial))
     exactroots.clear_cache()
     monkeypatch.setattr(exactroots, "FLINT_ROOT_BITS", 0)       # every factor is large
+    if route == "sympy":
+        monkeypatch.setattr(exactroots, "CAPPED_PRECISION", 0)  # and no capped search
     sympy_roots = polynomial_roots(coefficients(polynomial))
     exactroots.clear_cache()
     assert [(r.factor, r.index, r.scale, r.is_real) for r in sympy_roots] == \
@@ -294,6 +297,7 @@ def test_sympy_isolates_large_factors_to_the_same_roots(monkeypatch: pytest.Monk
 def test_sympys_real_enclosures_are_disjoint_balls_around_each_root(
         monkeypatch: pytest.MonkeyPatch, factor: tuple[int, ...]) -> None:
     monkeypatch.setattr(exactroots, "FLINT_ROOT_BITS", 0)
+    monkeypatch.setattr(exactroots, "CAPPED_PRECISION", 0)
     exactroots.clear_cache()
     balls = exactroots.real_root_enclosures(factor)
     exactroots.clear_cache()
@@ -304,11 +308,60 @@ def test_sympys_real_enclosures_are_disjoint_balls_around_each_root(
         assert ball.contains(flint.arb(str(sympy.CRootOf(poly, index).evalf(80))))
 
 
+def _wide_range_factors() -> list[tuple[int, ...]]:
+    """Irreducible factors of degree 3 to 6 whose coefficients span 10**-150 .. 10**300 (made
+    integer): beyond FLINT_ROOT_BITS, where sympy took seconds to minutes."""
+    rng = random.Random(5)
+    found = []
+    while len(found) < 8:
+        degree = rng.randint(3, 6)
+        coefficients = [Fraction(rng.randint(1, 999) * rng.choice([1, -1])) * Fraction(10) ** rng.randint(-150, 300)
+                        for _ in range(degree + 1)]
+        for factor, _ in exactroots._factor(exactroots._primitive_integers(coefficients)):
+            if len(factor) >= 4 and (len(factor) - 1) * max(abs(c).bit_length() for c in factor) \
+                    > exactroots.FLINT_ROOT_BITS:
+                found.append(factor)
+    return found
+
+
+WIDE_RANGE = _wide_range_factors()
+CAPPED = [factor for factor in WIDE_RANGE if exactroots._capped_enclosures(factor) is not None]
+
+
+def test_most_wide_ranging_factors_are_isolated_by_the_capped_search() -> None:
+    assert len(CAPPED) >= len(WIDE_RANGE) - 2   # the others go to sympy
+
+
+@pytest.mark.parametrize("factor", CAPPED, ids=lambda f: f"degree {len(f) - 1}")
+def test_the_capped_search_gives_the_roots_flints_unbounded_one_gives(
+        monkeypatch: pytest.MonkeyPatch, factor: tuple[int, ...]) -> None:
+    """Checked against FLINT's own ``complex_roots`` (no cap; about a millisecond on these, and
+    certified), forced by a threshold above the factor's size: the same real balls' roots, the
+    same number of upper roots, and the same roots in the same order, to double precision."""
+    found = exactroots._capped_enclosures(factor)
+    exactroots.clear_cache()
+    capped = exactroots._isolated(factor)
+    monkeypatch.setattr(exactroots, "FLINT_ROOT_BITS", 10**9)
+    exactroots.clear_cache()
+    unbounded_reals, unbounded_uppers = exactroots._enclosures(factor)
+    unbounded = exactroots._isolated(factor)
+    exactroots.clear_cache()
+    reals, uppers = found
+    assert len(reals) == len(unbounded_reals) == sympy.Poly(factor, x).count_roots()
+    assert len(uppers) == len(unbounded_uppers) and all(ball.imag > 0 for ball in uppers)
+    with flint.ctx.workprec(max(abs(c).bit_length() for c in factor) + 200):
+        for ball, other in zip(sorted(reals, key=lambda b: float(b.mid())), unbounded_reals):
+            assert ball.overlaps(other)   # the i-th real root is in both
+    assert [(r.index, r.is_real) for r in capped] == [(r.index, r.is_real) for r in unbounded]
+    for mine, theirs in zip(capped, unbounded):   # the capped boxes are the tighter ones
+        assert mine.value == theirs.value or abs(mine.value - theirs.value) <= 1e-15 * abs(theirs.value)
+
+
 def test_clustered_roots_of_huge_coefficients_are_isolated_by_sympy() -> None:
     # (x - 1)**2 (x - 10**600) + 1: two roots 1 +- 1e-300, far beyond what FLINT's root finder
     # (which no interrupt reaches) isolates in a minute; sympy takes about a second
     factor = sympy.Poly((x - 1)**2 * (x - 10**600) + 1, x)
-    assert not exactroots._flint_isolates(tuple(int(c) for c in factor.all_coeffs()))
+    assert exactroots._enclosures(tuple(int(c) for c in factor.all_coeffs())) is None  # gave up
     ours = polynomial_roots(coefficients(factor.as_expr()))
     assert [sympy.srepr(r.expr) for r in ours] == [sympy.srepr(r) for r in factor.all_roots()]
     assert [r.is_real for r in ours] == [True, True, True]
