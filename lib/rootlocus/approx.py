@@ -41,7 +41,7 @@ import numpy as np
 import sympy
 
 from . import doubles
-from .errors import InvalidRootError, SymbolicCoefficientsError
+from .errors import InvalidRootError, LocusRangeError, SymbolicCoefficientsError
 from .exactroots import crootof_value
 
 def numeric(value: Any) -> float | complex:
@@ -65,7 +65,8 @@ def numeric(value: Any) -> float | complex:
     InvalidRootError
         If ``value`` is not a number (a string, ``None``, a sequence), or is not finite.
     LocusRangeError
-        If ``value`` holds a rational beyond double precision's range.
+        If ``value`` is exact and finite but beyond double precision's range, or holds a
+        rational beyond it.
 
     Examples
     --------
@@ -95,6 +96,11 @@ def numeric(value: Any) -> float | complex:
             f"{value!r} of type {type(value).__name__} is not a number; numeric() takes one "
             "sympy or Python number (map it over a sequence)")
     if not (math.isfinite(result.real) and math.isfinite(result.imag)):
+        if isinstance(value, sympy.Basic) and not value.has(sympy.oo, sympy.zoo, sympy.nan):
+            written = str(value)
+            written = written if len(written) <= 80 else f"{written[:60]}... ({len(written)} characters)"
+            raise LocusRangeError(f"the exact number {written} lies beyond the range of double "
+                                  f"precision (5e-324 to 1.8e308 in magnitude); {doubles.RESCALE}")
         raise InvalidRootError(f"{value} is not finite; numeric() takes finite numbers")
     return float(result.real) + 0.0 if result.imag == 0 else complex(result)
 

@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rootlocus.approx import numeric
-from rootlocus.errors import InvalidRootError, SymbolicCoefficientsError
+from rootlocus.errors import InvalidRootError, LocusRangeError, SymbolicCoefficientsError
 
 x = sympy.Symbol("x")
 POLYNOMIALS = [x**3 + x + 1, x**5 - x - 1, x**6 + 6*x**4 + 4*x**3 + 3*x**2 - x - 1,
@@ -58,6 +58,19 @@ def test_symbols_and_infinities_are_refused() -> None:
         numeric(sympy.oo)
     with pytest.raises(InvalidRootError, match="not finite"):
         numeric(float("nan"))
+
+
+def test_a_finite_exact_number_beyond_double_precision_is_named_as_such() -> None:
+    """A root near 1e300 times 10**100: finite and exact, so not "not finite" but beyond the
+    doubles (as a rational beyond them is), in a message of bounded length."""
+    x = sympy.Symbol("x")
+    root = sympy.CRootOf(x**3 - 10**900 - 1, 0)
+    assert numeric(root) == 1e300
+    with pytest.raises(LocusRangeError, match=r"\.\.\. \(\d+ characters\) lies beyond the range") as raised:
+        numeric(10**100 * root)
+    assert len(str(raised.value)) < 300
+    with pytest.raises(InvalidRootError, match="not finite"):
+        numeric(sympy.oo * root)
 
 
 @settings(max_examples=15, deadline=None)
