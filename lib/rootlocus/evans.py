@@ -1222,11 +1222,12 @@ def _exact_breakaways(den: flint.fmpq_poly, num: flint.fmpq_poly, den_coeffs: li
             break
         candidate = candidate // shared
     found: list[tuple[BreakawayPoint, float, tuple[int, float, float]]] = []
-    den_floats = [doubles.double(c, "a coefficient of d(s)") for c in den_coeffs]
-    num_floats = [doubles.double(c, "a coefficient of n(s)") for c in num_coeffs]
 
     def real_gain(point: complex) -> complex | None:
-        value = complex(-np.complex128(_horner(den_floats, point)) / _horner(num_floats, point))
+        if not cmath.isfinite(point):
+            raise LocusRangeError("a breakaway point lies beyond the range of double precision "
+                                  f"(5e-324 to 1.8e308 in magnitude); {doubles.RESCALE}")
+        value = _gain_value(den_coeffs, num_coeffs, point)   # exactly where floats overflow
         return None if abs(value.imag) > _GAIN_IMAG_RTOL * max(abs(value), 1e-300) else value
 
     known: dict[tuple[tuple[int, ...], int], _GainField] = {}

@@ -252,6 +252,23 @@ def test_an_exact_coefficient_beyond_double_precision_is_named() -> None:
         evans_rules(far).poles
 
 
+def test_breakaway_gains_whose_float_evaluation_overflows_are_exact_or_named(recwarn) -> None:
+    """d = (s + 10**300)(s + 1)(s + 2): the breakaway points near -1.7e150 have gains near
+    -1e300, which Horner's rule in floats passed through infinity to NaN on the way (numpy's
+    RuntimeWarning, and a NaN gain); they are evaluated exactly instead. With n = 1 one gain is
+    about -1e899, beyond double precision, and is named."""
+    den = (s + sympy.Integer(10)**300) * (s + 1) * (s + 2)
+    rules = evans_rules(OpenLoop(num=s**2 + 1, den=den))
+    assert len(rules.breakaway_points) == 4
+    for point in rules.breakaway_points:
+        exact = sympy.N(-(den / (s**2 + 1)).subs(s, point.s), 30)
+        assert complex(point.gain if not isinstance(point.gain, sympy.Expr) else sympy.N(point.gain, 30)) \
+            == pytest.approx(complex(exact), rel=1e-12)
+    with pytest.raises(LocusRangeError, match=r"a gain, about -1e\+899, lies beyond"):
+        evans_rules(OpenLoop(num=1, den=den)).breakaway_points
+    assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]
+
+
 @pytest.mark.parametrize("factor", [1e-200, 1e-150, 1e150, 1e200])
 def test_the_rules_of_a_loop_whose_num_and_den_are_both_scaled_are_the_loops(factor: float) -> None:
     """n and d both multiplied by 1e-200 (or 1e200): their products would underflow (overflow),
