@@ -71,8 +71,8 @@ FLINT_ROOT_BITS: int = 1500
 #: A larger factor's roots are searched for at a precision of at most this many times its
 #: coefficients' bits (plus 64): a few milliseconds, found or not. Measured on this project's
 #: machine: 46 of 49 irreducible factors of degree 3 to 6 with coefficients from 10**-150 to
-#: 10**300 isolated in at most 3 ms (sympy took up to minutes on them); the clustered cubic
-#: (x - 1)**2 (x - 10**e) + 1 gave up in 1 to 50 ms for e = 100 to 600. 0 turns the search off.
+#: 10**300 isolated in at most 6 ms (sympy took up to minutes on them); the clustered cubic
+#: (x - 1)**2 (x - 10**e) + 1 gave up in 3 to 60 ms for e = 100 to 600. 0 turns the search off.
 CAPPED_PRECISION: int = 16
 
 
