@@ -89,6 +89,8 @@ def numeric(value: Any) -> float | complex:
             raise SymbolicCoefficientsError(
                 f"{value} holds the symbols {names}; substitute numbers for them first")
         result = _evaluate(value)
+    elif isinstance(value, numbers.Rational) and not isinstance(value, np.integer):
+        result = complex(doubles.double(value, "the rational number"))   # int, Fraction
     elif isinstance(value, numbers.Number) or isinstance(value, np.number):
         result = complex(value)
     else:

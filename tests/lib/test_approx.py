@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -58,6 +59,16 @@ def test_symbols_and_infinities_are_refused() -> None:
         numeric(sympy.oo)
     with pytest.raises(InvalidRootError, match="not finite"):
         numeric(float("nan"))
+
+
+@pytest.mark.parametrize("value", [10**400, -10**400, Fraction(10**400, 3), Fraction(1, 10**400)],
+                         ids=["10**400", "-10**400", "10**400/3", "1/10**400"])
+def test_python_rationals_beyond_double_precision_are_named_as_sympys_are(value) -> None:
+    """A Python int or Fraction went through complex(): OverflowError beyond 1.8e308, and a
+    silent 0.0 below 5e-324; now as sympy's rationals, LocusRangeError naming the number."""
+    with pytest.raises(LocusRangeError, match=r"the rational number, about -?1e[+-]\d+, lies beyond"):
+        numeric(value)
+    assert numeric(Fraction(1, 3)) == 1 / 3 and numeric(-7) == -7.0
 
 
 def test_a_finite_exact_number_beyond_double_precision_is_named_as_such() -> None:
