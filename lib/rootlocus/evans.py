@@ -1036,8 +1036,13 @@ def _gain_value(top: Sequence[Fraction], bottom: Sequence[Fraction],
     Evaluated in floats when every coefficient is a double and the result is finite; otherwise
     exactly, in Fractions (the products of d(s) and n(s) in a gain's numerator and denominator
     can pass 1e308 though the gain does not), then rounded: a real part beyond double precision
-    raises :class:`~rootlocus.errors.LocusRangeError`.
+    raises :class:`~rootlocus.errors.LocusRangeError`, and so does a point beyond it (an
+    infinite double, as the value of an exact root beyond the range is).
     """
+    if not cmath.isfinite(point):
+        raise LocusRangeError("a point of the locus (a breakaway point or an imaginary-axis "
+                              "crossing) lies beyond the range of double precision (5e-324 to "
+                              f"1.8e308 in magnitude); {doubles.RESCALE}")
     try:
         top_floats, bottom_floats = [float(c) for c in top], [float(c) for c in bottom]
     except OverflowError:
@@ -1224,9 +1229,6 @@ def _exact_breakaways(den: flint.fmpq_poly, num: flint.fmpq_poly, den_coeffs: li
     found: list[tuple[BreakawayPoint, float, tuple[int, float, float]]] = []
 
     def real_gain(point: complex) -> complex | None:
-        if not cmath.isfinite(point):
-            raise LocusRangeError("a breakaway point lies beyond the range of double precision "
-                                  f"(5e-324 to 1.8e308 in magnitude); {doubles.RESCALE}")
         value = _gain_value(den_coeffs, num_coeffs, point)   # exactly where floats overflow
         return None if abs(value.imag) > _GAIN_IMAG_RTOL * max(abs(value), 1e-300) else value
 

@@ -238,6 +238,34 @@ def test_a_gain_value_with_an_imaginary_part_beyond_double_precision_is_infinite
     assert _gain_value([Fraction(10**400)], [Fraction(1), Fraction(0)], 1j) == complex(0.0, math.inf)
 
 
+def test_a_gain_at_a_point_beyond_double_precision_is_refused_by_name() -> None:
+    # an exact root beyond the doubles has an infinite double value: Fraction(inf) raised
+    # OverflowError from the imaginary-axis crossings of an exact loop
+    with pytest.raises(LocusRangeError, match="a point of the locus .* lies beyond the range"):
+        _gain_value([Fraction(1), Fraction(2)], [Fraction(1)], complex(math.inf, 0.0))
+
+
+@pytest.mark.parametrize("loop", [
+    OpenLoop(num=s + 1, den=(s + sympy.Integer(10)**150) * (s + 2) * (s + 3)),
+    OpenLoop.from_coeffs(num=[1.0], den=[1.0, 1e300, 1e300]),
+], ids=["exact, a pole at -1e150", "float, coefficients 1e300"])
+def test_loops_whose_values_pass_the_doubles_far_out_warn_of_nothing(loop: OpenLoop, recwarn) -> None:
+    """numpy's overflow RuntimeWarnings reached the user from k(sigma) far from the poles, from
+    the tracer's rescaling back to s and from the check that d is a multiple of n; the values
+    are infinite there (k(sigma)) or refused (the tracer), and nothing warns."""
+    curve = real_axis_gain(loop)
+    finite = np.isfinite(curve.gain)
+    assert finite.any() and not finite.all()
+    with np.errstate(all="ignore"):
+        expected = -np.polyval(loop.den_array, curve.sigma) / np.polyval(loop.num_array, curve.sigma)
+    np.testing.assert_allclose(curve.gain[finite], expected[finite], rtol=1e-12)
+    try:
+        root_locus_map(loop)
+    except LocusRangeError as refused:
+        assert "beyond the range of double" in str(refused) or "orders of magnitude" in str(refused)
+    assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]
+
+
 def test_an_exact_coefficient_beyond_double_precision_is_named() -> None:
     loop = OpenLoop(num=1, den=s**2 + sympy.Integer(10)**400)
     with pytest.raises(LocusRangeError, match=r"s\*\*0 of den, about 1e\+400, lies beyond"):
