@@ -289,8 +289,9 @@ def _log_root_bound(den: np.ndarray, num: np.ndarray) -> float:
 
 def _unscaled(data: LocusData, openloop: OpenLoop, sigma: float, gain_factor: float) -> LocusData:
     """A locus traced in t = s / sigma and K_t = K / gain_factor, back in s and K."""
-    gains = data.gains * gain_factor
-    roots = data.roots * sigma
+    with np.errstate(over="ignore", invalid="ignore"):   # beyond the doubles: refused below
+        gains = data.gains * gain_factor
+        roots = data.roots * sigma
     if not (np.isfinite(gains).all() and np.isfinite(roots[np.isfinite(data.roots)]).all()):
         raise LocusRangeError(
             f"the locus of {openloop!r} needs gains or roots beyond the range of double "
@@ -368,7 +369,9 @@ def _padded(openloop: OpenLoop) -> tuple[np.ndarray, np.ndarray]:
 def _aligned_coefficients(openloop: OpenLoop) -> tuple[np.ndarray, np.ndarray]:
     """n(s) padded to the length of d(s), and d(s), for a loop whose locus is defined."""
     num, den = _padded(openloop)
-    if num[0] != 0 and np.allclose(den, num * (den[0] / num[0]), rtol=1e-13, atol=0):
+    with np.errstate(over="ignore", invalid="ignore"):   # a multiple beyond the doubles is none
+        proportional = num[0] != 0 and np.allclose(den, num * (den[0] / num[0]), rtol=1e-13, atol=0)
+    if proportional:
         raise DegenerateLocusError(
             f"d(s) = {openloop.den.as_expr()} is a constant multiple of n(s) = "
             f"{openloop.num.as_expr()}: the gain moves no root, and at K = {-den[0] / num[0]:g} "

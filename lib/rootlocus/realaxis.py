@@ -105,7 +105,8 @@ class RealAxisGain:
     sigma : numpy.ndarray
         Increasing sample points, the breakaway points among them exactly.
     gain : numpy.ndarray
-        k(sigma); ``nan`` at a zero of n (where k is infinite).
+        k(sigma); ``nan`` at a zero of n (where k is infinite); where d(sigma) or n(sigma)
+        passes double precision's range (1.8e308) it is infinite, or ``nan`` when both do.
     real_poles, real_zeros : tuple of float
         Where k(sigma) = 0 and where it is infinite.
     breakaways : tuple of RealAxisBreakaway
@@ -232,8 +233,8 @@ def real_axis_gain(openloop: OpenLoop, sigma: Any = None) -> RealAxisGain:
             raise InvalidGainsError("sigma must be a non-empty, strictly increasing sequence of "
                                     "finite real numbers")
     den, num = openloop.den_array, openloop.num_array
-    n_values = np.polyval(num, grid)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(all="ignore"):   # beyond the doubles far out: infinite, or NaN (inf / inf)
+        n_values = np.polyval(num, grid)
         gain = np.where(n_values != 0.0, -np.polyval(den, grid) / n_values, np.nan)
     inside = tuple(b for b in breakaways if grid[0] <= b.sigma <= grid[-1])
     return RealAxisGain(openloop=openloop, sigma=grid, gain=gain, real_poles=tuple(poles),
