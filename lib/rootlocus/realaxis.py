@@ -219,8 +219,8 @@ def real_axis_gain(openloop: OpenLoop, sigma: Any = None) -> RealAxisGain:
     points = [(complex(numeric(p.s)), complex(numeric(p.gain))) for p in rules.breakaway_points]
     breakaways = [RealAxisBreakaway(sigma=point.real, gain=gain.real)
                   for point, gain in points if point.imag == 0.0]
-    poles = _real(doubles.roots(openloop.den_array, "d(s)"))
-    zeros = _real(doubles.roots(openloop.num_array, "n(s)"))
+    rule = real_axis_rule(openloop)
+    poles, zeros = rule.real_poles, rule.real_zeros
     if sigma is None:
         marks = np.array([*poles, *zeros, *(b.sigma for b in breakaways), 0.0])
         low, high = float(marks.min()), float(marks.max())
@@ -237,8 +237,8 @@ def real_axis_gain(openloop: OpenLoop, sigma: Any = None) -> RealAxisGain:
         n_values = np.polyval(num, grid)
         gain = np.where(n_values != 0.0, -np.polyval(den, grid) / n_values, np.nan)
     inside = tuple(b for b in breakaways if grid[0] <= b.sigma <= grid[-1])
-    return RealAxisGain(openloop=openloop, sigma=grid, gain=gain, real_poles=tuple(poles),
-                        real_zeros=tuple(zeros), breakaways=inside)
+    return RealAxisGain(openloop=openloop, sigma=grid, gain=gain, real_poles=poles,
+                        real_zeros=zeros, breakaways=inside)
 
 
 def _real(roots: np.ndarray) -> list[float]:
