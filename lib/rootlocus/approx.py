@@ -101,8 +101,8 @@ def numeric(value: Any) -> float | complex:
         if isinstance(value, sympy.Basic) and not value.has(sympy.oo, sympy.zoo, sympy.nan):
             written = str(value)
             written = written if len(written) <= 80 else f"{written[:60]}... ({len(written)} characters)"
-            raise LocusRangeError(f"the exact number {written} lies beyond the range of double "
-                                  f"precision (5e-324 to 1.8e308 in magnitude); {doubles.RESCALE}")
+            raise LocusRangeError(f"the exact number {written} lies beyond {doubles.RANGE}; "
+                                  f"{doubles.RESCALE}")
         raise InvalidRootError(f"{value} is not finite; numeric() takes finite numbers")
     return float(result.real) + 0.0 if result.imag == 0 else complex(result)
 

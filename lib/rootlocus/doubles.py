@@ -35,6 +35,9 @@ import sympy
 
 from .errors import LocusRangeError
 
+#: The range every range error names.
+RANGE = "the range of double precision (5e-324 to 1.8e308 in magnitude)"
+
 #: What every range error of this module tells the user to do.
 RESCALE = ("rescale the model (change the units of time, s -> c s, or multiply n(s) or d(s) by a "
            "constant) and try again")
@@ -100,8 +103,7 @@ def double(value: Real, what: str) -> float:
     exact = sympy.sympify(value)
     power = int(sympy.floor(sympy.log(abs(exact), 10).evalf(30)))
     raise LocusRangeError(f"{what}, about {'-' if exact.is_negative else ''}1e{power:+d}, lies "
-                          "beyond the range of double precision (5e-324 to 1.8e308 in magnitude), "
-                          f"which the library's float computations use; {RESCALE}")
+                          f"beyond {RANGE}, which the library's float computations use; {RESCALE}")
 
 
 def saturated(value: Real) -> float:
@@ -156,4 +158,4 @@ def roots(coefficients: np.ndarray, what: str) -> np.ndarray:
     return np.roots(trimmed)
 
 
-__all__ = ["RESCALE", "double", "normalized", "roots", "saturated"]
+__all__ = ["RANGE", "RESCALE", "double", "normalized", "roots", "saturated"]

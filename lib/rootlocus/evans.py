@@ -1041,8 +1041,7 @@ def _gain_value(top: Sequence[Fraction], bottom: Sequence[Fraction],
     """
     if not cmath.isfinite(point):
         raise LocusRangeError("a point of the locus (a breakaway point or an imaginary-axis "
-                              "crossing) lies beyond the range of double precision (5e-324 to "
-                              f"1.8e308 in magnitude); {doubles.RESCALE}")
+                              f"crossing) lies beyond {doubles.RANGE}; {doubles.RESCALE}")
     try:
         top_floats, bottom_floats = [float(c) for c in top], [float(c) for c in bottom]
     except OverflowError:
