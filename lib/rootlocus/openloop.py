@@ -124,10 +124,9 @@ def _check_real_and_finite(expr: sympy.Expr, where: str) -> None:
     """Refuse NaN and infinite values, and numbers or symbols known not to be real."""
     if expr.is_Rational:
         return  # an integer or a fraction: finite and real
-    if expr.is_Float and np.isfinite(float(expr)):
-        return  # a float is real; sympy makes NaN and infinities of its own kinds
-    if expr.has(sympy.nan, sympy.oo, -sympy.oo, sympy.zoo) or (
-            expr.is_Float and not np.isfinite(float(expr))):
+    if expr.is_Float:
+        return  # real and finite, beyond 1e308 too: sympy's NaN and infinities are not Floats
+    if expr.has(sympy.nan, sympy.oo, -sympy.oo, sympy.zoo):
         raise NonFiniteCoefficientError(
             f"{where} is {expr}; coefficients must be finite numbers (NaN and infinity have no "
             "root locus), check how they were computed")

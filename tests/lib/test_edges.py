@@ -266,6 +266,19 @@ def test_loops_whose_values_pass_the_doubles_far_out_warn_of_nothing(loop: OpenL
     assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]
 
 
+def test_a_sympy_float_beyond_double_precision_is_finite_and_named_as_out_of_range() -> None:
+    # sympy.Float("1e400") is a finite real number (sympy's NaN and infinities are not Floats):
+    # the loop is built, and its float computations name double precision's range; it was
+    # refused as "NaN and infinity" when it was built
+    loop = OpenLoop(num=1, den=s**2 + sympy.Float("1e400"))
+    with pytest.raises(LocusRangeError, match=r"s\*\*0 of den, about 1e\+400, lies beyond"):
+        loop.den_array
+    with pytest.raises(LocusRangeError, match="double precision"):
+        root_locus_map(loop)
+    with pytest.raises(NonFiniteCoefficientError):
+        OpenLoop(num=1, den=s**2 + sympy.Float("inf"))
+
+
 def test_an_exact_coefficient_beyond_double_precision_is_named() -> None:
     loop = OpenLoop(num=1, den=s**2 + sympy.Integer(10)**400)
     with pytest.raises(LocusRangeError, match=r"s\*\*0 of den, about 1e\+400, lies beyond"):
