@@ -50,8 +50,7 @@ def as_coefficient(value: Any, where: str) -> sympy.Expr:
 
 
 def check_real_and_finite(expr: sympy.Expr, where: str) -> None:
-    if expr.has(sympy.nan, sympy.oo, -sympy.oo, sympy.zoo) or (
-            expr.is_Float and not np.isfinite(float(expr))):
+    if expr.has(sympy.nan, sympy.oo, -sympy.oo, sympy.zoo):   # a sympy Float is finite
         raise NonFiniteCoefficientError(
             f"{where} is {expr}; coefficients must be finite numbers (NaN and infinity have no "
             "root locus), check how they were computed")
