@@ -26,7 +26,7 @@ import sympy
 from .errors import InvalidParameterError
 from .locus import LocusData, root_locus_map
 from .openloop import OpenLoop, as_coefficient, as_polynomial
-from .scalars import finite_reals
+from .scalars import finite_reals, locus_sign
 from .split import split
 
 
@@ -104,6 +104,8 @@ def root_contour(polynomial: sympy.Poly | sympy.Expr, parameter: sympy.Expr,
         If ``parameter`` does not enter affinely.
     SymbolicCoefficientsError
         If a symbol is left without a number.
+    LocusSignError
+        If ``sign`` is not +1 or -1.
 
     Examples
     --------
@@ -122,6 +124,7 @@ def root_contour(polynomial: sympy.Poly | sympy.Expr, parameter: sympy.Expr,
         raise InvalidParameterError(f"family is {family!r}, which is not a symbol of the "
                                     f"polynomial; pass one of {sorted(map(str, expr.free_symbols))}")
     array = finite_reals(values, "values (of the family)", InvalidParameterError)
+    sign = locus_sign(sign, "pass +1 for parameter >= 0 or -1 for parameter <= 0")
     others = {key: as_coefficient(value, f"the value for {key}")
               for key, value in (fixed or {}).items()
               if key != family and key not in parameter.free_symbols}

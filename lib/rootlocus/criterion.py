@@ -29,9 +29,9 @@ import numpy as np
 
 from . import doubles
 from .arguments import require_openloop
-from .errors import InvalidRootError, LocusSignError, UndefinedGainError
+from .errors import InvalidRootError, UndefinedGainError
 from .openloop import OpenLoop
-from .scalars import finite_complex
+from .scalars import finite_complex, locus_sign
 
 #: A test point closer than this (relative to the largest pole or zero) to one of them is on it.
 _AT_SINGULARITY = 1e-9
@@ -139,8 +139,7 @@ def angle_construction(openloop: OpenLoop, point: Any, sign: int = +1) -> AngleC
     -25.3
     """
     require_openloop(openloop, "angle_construction")
-    if isinstance(sign, bool) or sign not in (1, -1):
-        raise LocusSignError(f"sign is {sign!r}; pass +1 (target 180 deg) or -1 (target 0 deg)")
+    sign = locus_sign(sign, "pass +1 (target 180 deg) or -1 (target 0 deg)")
     s0 = finite_complex(point, "the test point", InvalidRootError)
     den, num = openloop.den_array, openloop.num_array
     poles, zeros = doubles.roots(den, "d(s)"), doubles.roots(num, "n(s)")

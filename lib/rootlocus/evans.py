@@ -65,7 +65,6 @@ from .errors import (
     DegenerateLocusError,
     InvalidRootError,
     LocusRangeError,
-    LocusSignError,
     SymbolicCoefficientsError,
     UndefinedGainError,
 )
@@ -80,6 +79,7 @@ from .exactroots import (
     scaled_factor,
 )
 from .openloop import OpenLoop, coefficient_array
+from .scalars import locus_sign
 from .symbols import s
 
 #: The frequency variable of the imaginary-axis polynomial, s = j omega.
@@ -418,7 +418,7 @@ class EvansRules:
 
     def _effective_sign(self, sign: int) -> int:
         """sign * sign(lc(n)/lc(d)): +1 when the odd-multiple rules of k > 0 apply."""
-        _check_sign(sign)
+        sign = _check_sign(sign)
         ratio = self._leading_ratio
         if ratio.is_positive:
             return sign
@@ -715,7 +715,7 @@ class EvansRules:
         >>> rules.phase_error(2j, +1), rules.phase_error(2j, -1)
         (0.0, 3.141592653589793)
         """
-        _check_sign(sign)
+        sign = _check_sign(sign)
         _check_point(s0)
         self._require_numbers("the angle criterion")
         point = complex(s0)
@@ -772,7 +772,7 @@ class EvansRules:
         >>> evans_rules(OpenLoop(num=s**2, den=s**2 + 3*s + 2)).event_gains(-1)
         (-1.0,)
         """
-        _check_sign(sign)
+        sign = _check_sign(sign)
         self._require_numbers("the event gains")
         if self.kind == "float":
             gains = self._float.event_gains
@@ -1678,9 +1678,8 @@ def _check_point(s0: Any) -> None:
         raise InvalidRootError(f"s0 is {s0!r}; give a finite point of the s-plane")
 
 
-def _check_sign(sign: int) -> None:
-    if isinstance(sign, bool) or sign not in (1, -1):
-        raise LocusSignError(f"sign is {sign!r}; pass +1 for the locus of k > 0 or -1 for k < 0")
+def _check_sign(sign: Any) -> int:
+    return locus_sign(sign, "pass +1 for the locus of k > 0 or -1 for k < 0")
 
 
 def _select_gains(gains: Sequence[float], sign: int) -> tuple[float, ...]:

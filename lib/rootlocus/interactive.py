@@ -39,10 +39,10 @@ import numpy as np
 from . import doubles
 from .arguments import require_openloop
 from .closedloop import closed_loop_responses, real_gain
-from .errors import InvalidGainsError, InvalidTimesError, LocusSignError
+from .errors import InvalidGainsError, InvalidTimesError
 from .evans import evans_rules
 from .openloop import OpenLoop
-from .scalars import finite_reals
+from .scalars import finite_reals, locus_sign
 
 #: Times of the free response when none are given: about five time constants of the slowest
 #: nonzero pole, at most 600 s, in 401 points.
@@ -271,9 +271,8 @@ def gain_slider(openloop: OpenLoop, *, sign: int = +1, gains: tuple[float, float
         If ``static=False`` and ipywidgets is not installed (``pip install ipywidgets``).
     """
     require_openloop(openloop, "gain_slider")
+    sign = locus_sign(sign, "pass +1 (k > 0) or -1 (k < 0)")
     if gains is None:
-        if isinstance(sign, bool) or sign not in (1, -1):
-            raise LocusSignError(f"sign is {sign!r}; pass +1 (k > 0) or -1 (k < 0)")
         events = [abs(g) for g in evans_rules(openloop).event_gains(sign)]
         reference = max(events) if events else 1.0
         gains = (sign * reference / 100.0, sign * reference * 100.0)

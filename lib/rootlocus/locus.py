@@ -40,6 +40,7 @@ from __future__ import annotations
 import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -49,12 +50,11 @@ from .errors import (
     DegenerateLocusError,
     InvalidGainsError,
     LocusRangeError,
-    LocusSignError,
 )
 from .assignment import optimal_assignment
 from .geometry import closed_loop_roots, follow_branches, pair_permutations
 from .openloop import OpenLoop
-from .scalars import finite_reals
+from .scalars import finite_reals, locus_sign
 
 #: Largest relative displacement allowed between consecutive roots of a branch.
 STEP_BOUND: float = 0.05
@@ -335,12 +335,9 @@ def relative_steps(roots: np.ndarray, s_ref: float) -> np.ndarray:
     return _steps(roots[:-1], roots[1:], float(s_ref))
 
 
-def _checked_sign(sign: int) -> int:
-    if isinstance(sign, bool) or sign not in (1, -1):
-        raise LocusSignError(
-            f"sign is {sign!r}; pass sign=+1 for the locus K >= 0 or sign=-1 for the "
-            "complementary locus K <= 0")
-    return int(sign)
+def _checked_sign(sign: Any) -> int:
+    return locus_sign(sign, "pass sign=+1 for the locus K >= 0 or sign=-1 for the complementary "
+                            "locus K <= 0")
 
 
 def _checked_gains(gains: Sequence[float] | np.ndarray, sign: int) -> np.ndarray:

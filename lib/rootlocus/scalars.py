@@ -20,12 +20,16 @@ array([0. , 0.5, 1. ])
 from __future__ import annotations
 
 import cmath
+import numbers
 from collections.abc import Sequence
+from decimal import Decimal
 from typing import Any
 
 import numpy as np
 
-from .errors import RootLocusError
+from .errors import LocusSignError, RootLocusError
+
+SIGN_CHOICES = "pass +1 for the locus of k >= 0 or -1 for the complementary locus k <= 0"
 
 
 def finite_real(value: Any, what: str, error: type[RootLocusError]) -> float:
@@ -68,6 +72,67 @@ def finite_complex(value: Any, what: str, error: type[RootLocusError]) -> comple
     rootlocus.errors.InvalidRootError: the test point is nan, which is not finite; pass a finite complex number
     """
     return _read(value, what, error, "a complex number")
+
+
+def locus_sign(value: Any, choices: str = SIGN_CHOICES) -> int:
+    """``value`` read as the sign of a locus: the int +1 or -1, or LocusSignError naming it.
+
+    The library's one reader of a ``sign`` argument. A real number equal to +1 or -1 is a sign
+    (a Python or numpy integer, a float such as ``1.0``, a Fraction, a Decimal, a sympy
+    Integer); a boolean, a complex number (even ``1+0j``), an array of any shape but 0-d, a
+    string and a time (numpy ``timedelta64``, ``datetime64``) are not.
+
+    Parameters
+    ----------
+    value
+        What was passed as ``sign``.
+    choices
+        What to pass instead, in the caller's words, ending the message.
+
+    Returns
+    -------
+    int
+        +1 or -1.
+
+    Raises
+    ------
+    LocusSignError
+        If ``value`` is not a real number equal to +1 or -1.
+
+    Examples
+    --------
+    >>> locus_sign(np.int64(-1)), locus_sign(1.0)
+    (-1, 1)
+    >>> locus_sign(1 + 0j)
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.LocusSignError: sign is (1+0j), a complex number; pass +1 for the locus of k >= 0 or -1 for the complementary locus k <= 0
+    >>> locus_sign(np.array([1, -1]))
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.LocusSignError: sign is an array of shape (2,); pass +1 for the locus of k >= 0 or -1 for the complementary locus k <= 0
+    """
+    number = value
+    if isinstance(value, np.ndarray):
+        if value.ndim != 0:
+            raise LocusSignError(f"sign is an array of shape {value.shape}; {choices}")
+        number = value[()]
+    if isinstance(number, (bool, np.bool_)):
+        raise LocusSignError(f"sign is {value!r}, a boolean; {choices}")
+    if isinstance(number, (np.timedelta64, np.datetime64)):
+        raise LocusSignError(f"sign is {value!r}, a time, not a number; {choices}")
+    if isinstance(number, numbers.Complex) and not isinstance(number, numbers.Real):
+        raise LocusSignError(f"sign is {value!r}, a complex number; {choices}")
+    if isinstance(number, (numbers.Real, Decimal)) and _is_unit(number):
+        return 1 if number > 0 else -1
+    raise LocusSignError(f"sign is {value!r}; {choices}")
+
+
+def _is_unit(number: numbers.Real | Decimal) -> bool:
+    try:
+        return number in (1, -1)
+    except (TypeError, ValueError, ArithmeticError):
+        return False
 
 
 def _read(value: Any, what: str, error: type[RootLocusError], kind: str) -> complex:
@@ -164,4 +229,5 @@ def _shown(number: complex) -> str:
     return str(number.real) if number.imag == 0 else str(number)
 
 
-__all__ = ["finite_complex", "finite_complexes", "finite_real", "finite_reals"]
+__all__ = ["SIGN_CHOICES", "finite_complex", "finite_complexes", "finite_real", "finite_reals",
+           "locus_sign"]

@@ -40,7 +40,7 @@ from ..errors import ArgumentTypeError, InvalidRootError, LocusSignError
 from ..evans import EvansRules, evans_rules
 from ..locus import LocusData, root_locus_map
 from ..openloop import OpenLoop
-from ..scalars import finite_complexes
+from ..scalars import finite_complexes, locus_sign
 from ._common import (TITLE_Y, Box, box_around, checked_axes, few_ticks, new_figure, png,
                       set_limits)
 
@@ -281,8 +281,8 @@ def draw_locus(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = None, *
 
 
 def _loci(data_or_openloop: LocusData | OpenLoop, sign: int | None) -> dict[int, LocusData]:
-    if sign is not None and (isinstance(sign, bool) or sign not in (1, -1)):
-        raise LocusSignError(f"sign is {sign!r}; pass +1, -1 or None (both loci)")
+    if sign is not None:
+        sign = locus_sign(sign, "pass +1, -1 or None (both loci)")
     if isinstance(data_or_openloop, LocusData):
         if sign is not None and sign != data_or_openloop.sign:
             raise LocusSignError(
@@ -293,7 +293,7 @@ def _loci(data_or_openloop: LocusData | OpenLoop, sign: int | None) -> dict[int,
         raise ArgumentTypeError(
             f"root_locus_plot takes LocusData or an OpenLoop, not {type(data_or_openloop).__name__}; "
             f"{BUILD_OPENLOOP}, or pass what root_locus_map(openloop) returns")
-    signs = (+1, -1) if sign is None else (int(sign),)
+    signs = (+1, -1) if sign is None else (sign,)
     return {k: root_locus_map(data_or_openloop, k) for k in signs}
 
 

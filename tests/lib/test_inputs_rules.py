@@ -1,0 +1,96 @@
+"""Reading the inputs of Evans' rules, the locus map, the angle construction and the root
+contour: the sign of a locus, numbers that are booleans or times, tolerances, test points,
+extreme finite values and the fixed values of a contour."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import warnings  # noqa: E402
+from decimal import Decimal  # noqa: E402
+from fractions import Fraction  # noqa: E402
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+import sympy  # noqa: E402
+
+import rootlocus as rl  # noqa: E402
+from rootlocus import OpenLoop, s  # noqa: E402
+from rootlocus.errors import LocusSignError  # noqa: E402
+
+L3 = OpenLoop(num=1, den=s * (s + 1) * (s + 3))
+A, B = sympy.symbols("a b")
+
+
+@pytest.fixture(autouse=True)
+def warnings_are_errors():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        yield
+    plt.close("all")
+
+
+# ---------------------------------------------------------------------------- the sign of a locus
+SIGN_TAKERS = {
+    "asymptotes": lambda sign: rl.evans_rules(L3).asymptotes(sign),
+    "real_axis_segments": lambda sign: rl.evans_rules(L3).real_axis_segments(sign),
+    "departure_angles": lambda sign: rl.evans_rules(L3).departure_angles(sign),
+    "phase_error": lambda sign: rl.evans_rules(L3).phase_error(-2 + 1j, sign),
+    "angle_criterion": lambda sign: rl.evans_rules(L3).angle_criterion(-2 + 1j, sign),
+    "event_gains": lambda sign: rl.evans_rules(L3).event_gains(sign),
+    "root_locus_map": lambda sign: rl.root_locus_map(L3, sign),
+    "angle_construction": lambda sign: rl.angle_construction(L3, -0.5 + 1j, sign),
+    "gain_slider": lambda sign: rl.gain_slider(L3, sign=sign, static=True),
+    "gain_slider with gains": lambda sign: rl.gain_slider(L3, sign=sign, gains=(0.1, 10.0),
+                                                          static=True),
+    "root_locus_plot": lambda sign: rl.root_locus_plot(L3, sign=sign),
+    "root_contour": lambda sign: rl.root_contour(s**2 + B * s + A, A, B, [1.0], sign=sign),
+}
+
+NOT_SIGNS = {
+    "complex 1+0j": 1 + 0j,
+    "numpy complex64": np.complex64(1),
+    "numpy bool": np.bool_(True),
+    "bool": True,
+    "one-element array": np.array([1]),
+    "two-element array": np.array([1, -1]),
+    "list": [1],
+    "string": "1",
+    "timedelta64": np.timedelta64(1),
+    "two": 2,
+    "a half": 0.5,
+    "nan": float("nan"),
+    "Decimal nan": Decimal("nan"),
+    "symbol": sympy.Symbol("x"),
+    "huge int": 10**400,
+}
+
+SIGNS = {"int": 1, "float -1.0": -1.0, "numpy int8": np.int8(-1), "numpy float32": np.float32(1),
+         "sympy Integer": sympy.Integer(-1), "Fraction": Fraction(1), "Decimal": Decimal(-1),
+         "0-d array": np.array(1)}
+
+
+@pytest.mark.parametrize("taker", SIGN_TAKERS.values(), ids=SIGN_TAKERS.keys())
+@pytest.mark.parametrize("sign", NOT_SIGNS.values(), ids=NOT_SIGNS.keys())
+def test_what_is_not_a_sign_is_refused_by_name(taker, sign):
+    with pytest.raises(LocusSignError, match="sign is"):
+        taker(sign)
+
+
+@pytest.mark.parametrize("taker", SIGN_TAKERS.values(), ids=SIGN_TAKERS.keys())
+@pytest.mark.parametrize("sign", SIGNS.values(), ids=SIGNS.keys())
+def test_a_real_unit_is_a_sign_and_acts_as_the_int(taker, sign):
+    as_int = 1 if sign > 0 else -1
+    result, expected = taker(sign), taker(as_int)
+    if hasattr(expected, "sign"):
+        assert type(result.sign) is int and result.sign == expected.sign
+    if isinstance(expected, (float, tuple)):
+        assert result == expected
+
+
+def test_a_sign_contradicting_the_locus_data_is_named_for_any_real_unit():
+    with pytest.raises(LocusSignError, match="sign=-1 contradicts"):
+        rl.root_locus_plot(rl.root_locus_map(L3), sign=-1.0)
