@@ -1,11 +1,13 @@
 """Reading the numbers a user passed in: the library's one reader of a scalar input and of a
 flat list of numbers.
 
-Strings and booleans are refused (never parsed), as are sequences and arrays with more than
-one element's worth of dimensions (a one-element list or array is not a number); everything
-else is converted with ``float()`` or ``complex()`` and must be finite. A list of numbers
+Strings and booleans are refused (never parsed), as are numpy's times (``timedelta64`` and
+``datetime64``, which numpy counts as integers) and sequences and arrays with more than one
+element's worth of dimensions (a one-element list or array is not a number); everything else
+is converted with ``float()`` or ``complex()`` and must be finite. A list of numbers
 (:func:`finite_reals`, :func:`finite_complexes`) must be one flat list or 1-D array (never
-flattened from rows) whose every element passes the same rules. Each caller names the value
+flattened from rows) whose every element passes the same rules: one boolean among numbers
+(``[True, 2]``, which numpy turns into integers) is refused as a boolean. Each caller names the value
 and the narrow error type of :mod:`rootlocus.errors` it raises.
 
 Examples
@@ -135,11 +137,17 @@ def _is_unit(number: numbers.Real | Decimal) -> bool:
         return False
 
 
+_NOT_NUMBERS = (bool, np.bool_, np.timedelta64, np.datetime64)
+"""Types whose values ``complex()`` reads as numbers, though they are truth values or times."""
+
+
 def _read(value: Any, what: str, error: type[RootLocusError], kind: str) -> complex:
-    if isinstance(value, (bool, np.bool_, str, bytes)):
+    if isinstance(value, (str, bytes)):
         raise error(f"{what} is {value!r}; pass {kind} (strings are never parsed)")
     if isinstance(value, np.ndarray) and value.ndim != 0:
         raise error(f"{what} is an array of shape {value.shape}; pass one number, not an array")
+    if isinstance(value[()] if isinstance(value, np.ndarray) else value, _NOT_NUMBERS):
+        raise error(f"{what} is {value!r}, {_not_a_number(value)}; pass {kind}")
     try:
         number = complex(value)
     except (TypeError, ValueError, OverflowError):
@@ -206,8 +214,12 @@ def finite_complexes(values: Any, what: str, error: type[RootLocusError], *,
     if array.size < at_least:
         raise error(f"{what} holds {array.size} value{'s' if array.size != 1 else ''}; pass at "
                     f"least {at_least}")
+    if array.dtype.kind in "iufc" and not isinstance(values, np.ndarray):
+        _refuse_hidden_non_numbers(values, what, error)
     if array.dtype.kind in "iufc":
         numbers = array.astype(complex)
+    elif array.dtype.kind in "mM":
+        raise error(f"{what} holds times ({array[0]!r}), not numbers; pass numbers")
     elif array.dtype.kind in "US":
         string = next((value for value in values if isinstance(value, (str, bytes, np.str_))),
                       array[0].item())
@@ -223,6 +235,25 @@ def finite_complexes(values: Any, what: str, error: type[RootLocusError], *,
         raise error(f"{what} holds {_shown(numbers[bad[0]])}, which is not finite; pass finite "
                     "numbers")
     return numbers
+
+
+def _refuse_hidden_non_numbers(values: Any, what: str, error: type[RootLocusError]) -> None:
+    """Refuse a boolean or a time that numpy turned into a number of a sequence's numeric array.
+
+    Only sequences are scanned (by the set of their elements' types, then element by element
+    when one of those is suspect): an array of a numeric dtype holds numbers.
+    """
+    if not any(issubclass(kind, (*_NOT_NUMBERS, np.ndarray)) for kind in set(map(type, values))):
+        return
+    for index, value in enumerate(values):
+        if isinstance(value[()] if isinstance(value, np.ndarray) else value, _NOT_NUMBERS):
+            raise error(f"{what}[{index}] is {value!r}, {_not_a_number(value)}; pass numbers")
+
+
+def _not_a_number(value: Any) -> str:
+    if isinstance(value, np.ndarray):
+        value = value[()]
+    return "a boolean" if isinstance(value, (bool, np.bool_)) else "a time, not a number"
 
 
 def _shown(number: complex) -> str:

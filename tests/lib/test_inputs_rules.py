@@ -94,3 +94,53 @@ def test_a_real_unit_is_a_sign_and_acts_as_the_int(taker, sign):
 def test_a_sign_contradicting_the_locus_data_is_named_for_any_real_unit():
     with pytest.raises(LocusSignError, match="sign=-1 contradicts"):
         rl.root_locus_plot(rl.root_locus_map(L3), sign=-1.0)
+
+
+# ------------------------------------------------------------- booleans and times among numbers
+from rootlocus.errors import RootLocusError  # noqa: E402
+from rootlocus.scalars import finite_complex, finite_complexes, finite_real, finite_reals  # noqa: E402,I001
+
+LIST_TAKERS = {
+    "finite_reals": lambda values: finite_reals(values, "values", RootLocusError),
+    "finite_complexes": lambda values: finite_complexes(values, "values", RootLocusError),
+    "root_locus_map gains": lambda values: rl.root_locus_map(L3, gains=values),
+    "closed_loop_responses gains": lambda values: rl.closed_loop_responses(L3, values, [0, 1]),
+    "closed_loop_responses times": lambda values: rl.closed_loop_responses(L3, [1], values),
+    "real_axis_gain sigma": lambda values: rl.real_axis_gain(L3, values),
+    "root_contour values": lambda values: rl.root_contour(s**2 + B * s + A, A, B, values),
+    "root_locus_plot include": lambda values: rl.root_locus_plot(L3, include=values),
+    "tick_marks x": lambda values: rl.tick_marks(plt.figure().add_subplot(), x=values),
+}
+
+HIDDEN_NON_NUMBERS = {
+    "True among ints": [True, 2],
+    "numpy False among floats": [1.0, np.bool_(False), 3.0],
+    "0-d bool array among ints": (1, np.array(True)),
+    "a timedelta64 among ints": [1, np.timedelta64(2)],
+    "a timedelta64 array": np.array([1, 2], dtype="m8[s]"),
+    "a datetime64 array": np.array(["2020-01-01", "2020-01-02"], dtype="M8[D]"),
+}
+
+
+@pytest.mark.parametrize("taker", LIST_TAKERS.values(), ids=LIST_TAKERS.keys())
+@pytest.mark.parametrize("values", HIDDEN_NON_NUMBERS.values(), ids=HIDDEN_NON_NUMBERS.keys())
+def test_a_boolean_or_time_among_numbers_is_refused(taker, values):
+    with pytest.raises(RootLocusError, match=r"boolean|a time|times \("):
+        taker(values)
+
+
+@pytest.mark.parametrize("reader", [finite_real, finite_complex], ids=["real", "complex"])
+@pytest.mark.parametrize("value", [np.timedelta64(1), np.datetime64("2020-01-01"),
+                                   np.array(True), np.array(np.timedelta64(3))],
+                         ids=["timedelta64", "datetime64", "0-d bool", "0-d timedelta"])
+def test_a_time_or_boolean_is_not_a_number(reader, value):
+    with pytest.raises(RootLocusError, match=r"boolean|a time|times \("):
+        reader(value, "the value", RootLocusError)
+
+
+@pytest.mark.parametrize("values", [[1, 2.5], (np.int64(1), np.float32(2)), np.arange(3),
+                                    [np.array(1.0), 2]], ids=["list", "numpy scalars", "array",
+                                                               "0-d array among floats"])
+def test_numbers_in_a_sequence_still_read(values):
+    assert finite_reals(values, "values", RootLocusError).tolist() == \
+        np.asarray(values, dtype=float).tolist()
