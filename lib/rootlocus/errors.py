@@ -159,3 +159,8 @@ class AssignmentCostError(RootLocusError):
 class TickMarksError(RootLocusError):
     """Tick places or labels given for a figure's axes do not fit together: labels without
     places, a different number of labels than places, or places that are not finite numbers."""
+
+
+class InvalidToleranceError(RootLocusError):
+    """A tolerance is not a finite number at least zero (NaN, infinite, negative, complex, a
+    boolean, an array or a symbol)."""

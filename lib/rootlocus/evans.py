@@ -64,6 +64,7 @@ from .arguments import require_openloop
 from .errors import (
     DegenerateLocusError,
     InvalidRootError,
+    InvalidToleranceError,
     LocusRangeError,
     SymbolicCoefficientsError,
     UndefinedGainError,
@@ -79,7 +80,7 @@ from .exactroots import (
     scaled_factor,
 )
 from .openloop import OpenLoop, coefficient_array
-from .scalars import locus_sign
+from .scalars import finite_real, locus_sign
 from .symbols import s
 
 #: The frequency variable of the imaginary-axis polynomial, s = j omega.
@@ -739,7 +740,14 @@ class EvansRules:
         sign
             +1 for k > 0, -1 for k < 0.
         tol
-            The largest accepted :meth:`phase_error`, in radians.
+            The largest accepted :meth:`phase_error`, in radians: a finite real number >= 0.
+
+        Raises
+        ------
+        InvalidToleranceError
+            If ``tol`` is not a finite real number >= 0.
+        UndefinedGainError
+            If ``s0`` is a root of n(s) or of d(s), where the phase is not defined.
 
         Examples
         --------
@@ -747,8 +755,13 @@ class EvansRules:
         >>> rules = evans_rules(OpenLoop(num=1, den=s**2 + 1))
         >>> rules.angle_criterion(2j, +1), rules.angle_criterion(2j, -1)
         (True, False)
+        >>> rules.angle_criterion(2j, +1, tol=-1)
+        Traceback (most recent call last):
+        ...
+        rootlocus.errors.InvalidToleranceError: tol is -1, which is negative; pass a finite angle >= 0 in radians, such as 1e-6
         """
-        return abs(self.phase_error(s0, sign)) <= tol
+        limit = _tolerance(tol)
+        return bool(abs(self.phase_error(s0, sign)) <= limit)
 
     def _float_arrays(self) -> tuple[np.ndarray, np.ndarray]:
         return self.openloop.den_array, self.openloop.num_array
@@ -1676,6 +1689,15 @@ def _check_point(s0: Any) -> None:
             "number (int, float, complex, Fraction or a sympy number); strings are never parsed")
     if not cmath.isfinite(complex(s0)):
         raise InvalidRootError(f"s0 is {s0!r}; give a finite point of the s-plane")
+
+
+def _tolerance(tol: Any) -> float:
+    """``tol`` as a finite float >= 0, or InvalidToleranceError naming it."""
+    limit = finite_real(tol, "tol", InvalidToleranceError)
+    if limit < 0:
+        raise InvalidToleranceError(f"tol is {tol!r}, which is negative; pass a finite angle >= 0 "
+                                    "in radians, such as 1e-6")
+    return limit
 
 
 def _check_sign(sign: Any) -> int:

@@ -144,3 +144,24 @@ def test_a_time_or_boolean_is_not_a_number(reader, value):
 def test_numbers_in_a_sequence_still_read(values):
     assert finite_reals(values, "values", RootLocusError).tolist() == \
         np.asarray(values, dtype=float).tolist()
+
+
+# ------------------------------------------------------------------ the angle criterion's tol
+from rootlocus.errors import InvalidToleranceError  # noqa: E402
+
+NOT_TOLERANCES = {"nan": float("nan"), "inf": float("inf"), "negative": -1e-3, "bool": True,
+                  "array": np.array([1.0]), "symbol": sympy.Symbol("x"), "complex": 2j,
+                  "Decimal nan": Decimal("nan"), "sympy nan": sympy.nan, "string": "0.1"}
+
+
+@pytest.mark.parametrize("tol", NOT_TOLERANCES.values(), ids=NOT_TOLERANCES.keys())
+def test_angle_criterion_refuses_a_tolerance_that_is_not_a_finite_angle(tol):
+    with pytest.raises(InvalidToleranceError, match="tol is"):
+        rl.evans_rules(L3).angle_criterion(-2 + 1j, +1, tol)
+
+
+@pytest.mark.parametrize("tol", [0, 4, np.float32(4.0), sympy.Rational(1, 10), Fraction(4)])
+def test_angle_criterion_reads_a_real_tolerance(tol):
+    rules = rl.evans_rules(L3)
+    assert rules.angle_criterion(-2 + 1j, +1, tol) is (abs(rules.phase_error(-2 + 1j, 1)) <=
+                                                       float(tol))
