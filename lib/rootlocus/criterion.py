@@ -30,6 +30,7 @@ import numpy as np
 from . import doubles
 from .arguments import require_openloop
 from .errors import InvalidRootError, UndefinedGainError
+from .evans import evans_rules
 from .openloop import OpenLoop
 from .scalars import finite_complex, locus_sign
 
@@ -123,6 +124,8 @@ def angle_construction(openloop: OpenLoop, point: Any, sign: int = +1) -> AngleC
         If ``point`` is not a finite number.
     UndefinedGainError
         If ``point`` is a pole or a zero (an angle from it is not defined).
+    LocusRangeError
+        If the gain at ``point`` (or ``point`` itself) lies beyond double precision's range.
     SymbolicCoefficientsError
         If the open loop holds symbols.
 
@@ -160,7 +163,7 @@ def angle_construction(openloop: OpenLoop, point: Any, sign: int = +1) -> AngleC
                   - sum(v.angle for v in vectors if v.kind == "pole") + leading)
     target = 180.0 if sign > 0 else 0.0
     error = _wrap(total - target)
-    gain = complex(-np.polyval(den, s0) / np.polyval(num, s0))
+    gain = evans_rules(openloop).gain_at(s0)
     return AngleConstruction(openloop=openloop, point=s0, sign=sign, vectors=tuple(vectors),
                              leading=leading, total=total, target=target, error=error,
                              gain=gain, on_locus=abs(error) <= 1e-6)

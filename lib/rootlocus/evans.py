@@ -666,8 +666,12 @@ class EvansRules:
 
         Raises
         ------
+        InvalidRootError
+            If ``s0`` is not one finite number (or holds a symbol where a number is needed).
         UndefinedGainError
             If ``s0`` is a root of n(s) (no finite gain puts a root there).
+        LocusRangeError
+            If a numeric gain, or ``s0`` itself, lies beyond double precision's range.
 
         Examples
         --------
@@ -689,14 +693,19 @@ class EvansRules:
                     "where branches end as |k| grows)")
             return sympy.simplify(-self.openloop.den.as_expr().subs(s, point) / num)
         self._require_numbers("a numeric gain")
-        point = complex(s0)
+        point = _numeric_point(s0, "a numeric gain")
         den, num = self._float_arrays()
-        n_value = np.polyval(num, point)
-        if abs(n_value) <= _EPS * _scale(num, point):
+        if _ScaledValue.of(num, point).is_zero:
             raise UndefinedGainError(
                 f"s0 = {point} is a zero of n(s); no finite gain puts a root there (it is where "
                 "branches end as |k| grows)")
-        gain = complex(-np.polyval(den, point) / n_value)
+        try:
+            gain = _gain_value([Fraction(c) for c in den], [Fraction(c) for c in num], point)
+        except LocusRangeError:
+            gain = complex(math.inf)
+        if not cmath.isfinite(gain):
+            raise LocusRangeError(f"the gain at s0 = {point} lies beyond {doubles.RANGE}; "
+                                  f"{doubles.RESCALE}")
         return complex(gain.real + 0.0, gain.imag + 0.0)
 
     def phase_error(self, s0: Any, sign: int) -> float:
@@ -706,8 +715,12 @@ class EvansRules:
 
         Raises
         ------
+        InvalidRootError
+            If ``s0`` is not one finite number (a symbol, a string, NaN, ...).
         UndefinedGainError
             If ``s0`` is a root of n(s) or of d(s), where the phase is not defined.
+        LocusRangeError
+            If ``s0`` lies beyond double precision's range.
 
         Examples
         --------
@@ -719,15 +732,15 @@ class EvansRules:
         sign = _check_sign(sign)
         _check_point(s0)
         self._require_numbers("the angle criterion")
-        point = complex(s0)
+        point = _numeric_point(s0, "the angle criterion")
         den, num = self._float_arrays()
-        n_value, d_value = np.polyval(num, point), np.polyval(den, point)
-        for value, array, name in ((n_value, num, "n"), (d_value, den, "d")):
-            if abs(value) <= _EPS * _scale(array, point):
+        n_value, d_value = _ScaledValue.of(num, point), _ScaledValue.of(den, point)
+        for value, name in ((n_value, "n"), (d_value, "d")):
+            if value.is_zero:
                 raise UndefinedGainError(
                     f"s0 = {point} is a root of {name}(s), where the phase of n(s)/d(s) is not "
                     "defined; test a point near it instead")
-        error = cmath.phase(-sign * n_value / d_value)
+        error = _quotient_phase(n_value, d_value, point, sign)
         return float(error + 2 * math.pi if error <= -math.pi else error) + 0.0
 
     def angle_criterion(self, s0: Any, sign: int, tol: float = 1e-6) -> bool:
@@ -1676,19 +1689,102 @@ def _value_key(value: complex, real: bool) -> tuple[int, float, float]:
 
 # ====================================================================== shared helpers
 def _check_point(s0: Any) -> None:
-    """Refuse anything but one finite number (strings are never parsed)."""
+    """Refuse anything but one finite number (strings are never parsed).
+
+    A Python int or Fraction is finite however large (as a sympy Integer is); whether it fits
+    in a double is asked only where a double is needed, by :func:`_numeric_point`.
+    """
     if isinstance(s0, sympy.Basic):
         if not isinstance(s0, sympy.Expr) or s in s0.free_symbols:
             raise InvalidRootError(f"s0 is {s0!r}; give a point of the s-plane, a number")
         if s0.is_number and s0.has(sympy.nan, sympy.oo, -sympy.oo, sympy.zoo):
             raise InvalidRootError(f"s0 is {s0}; give a finite point of the s-plane")
         return
-    if isinstance(s0, (bool, str, bytes)) or not isinstance(s0, (numbers.Number, np.number)):
+    if isinstance(s0, (bool, str, bytes, np.timedelta64, np.datetime64)) \
+            or not isinstance(s0, (numbers.Number, np.number)):
         raise InvalidRootError(
             f"s0 is {s0!r} of type {type(s0).__name__}; give one point of the s-plane as a "
             "number (int, float, complex, Fraction or a sympy number); strings are never parsed")
-    if not cmath.isfinite(complex(s0)):
+    if isinstance(s0, (int, Fraction)):
+        return
+    try:
+        finite = cmath.isfinite(complex(s0))
+    except (OverflowError, TypeError, ValueError):
+        finite = False
+    if not finite:
         raise InvalidRootError(f"s0 is {s0!r}; give a finite point of the s-plane")
+
+
+def _numeric_point(s0: Any, purpose: str) -> complex:
+    """A checked ``s0`` as a complex double, for ``purpose``, which computes in doubles.
+
+    Raises InvalidRootError for an ``s0`` holding symbols and LocusRangeError for one beyond
+    double precision's range.
+    """
+    if isinstance(s0, sympy.Basic) and s0.free_symbols:
+        names = ", ".join(sorted(map(str, s0.free_symbols)))
+        raise InvalidRootError(f"s0 is {s0}, which holds the symbol(s) {names}; {purpose} needs a "
+                               "number: substitute a value for each")
+    try:
+        point = complex(s0)
+    except OverflowError:
+        point = complex(math.inf)
+    except (TypeError, ValueError):
+        raise InvalidRootError(f"s0 is {s0!r}, which is not a number; give a point of the "
+                               "s-plane, a number") from None
+    if not cmath.isfinite(point):
+        shown = sympy.N(sympy.sympify(s0), 4) if isinstance(s0, (int, sympy.Basic)) else s0
+        raise LocusRangeError(f"s0, about {shown}, lies beyond {doubles.RANGE}, which "
+                              f"{purpose} uses; {doubles.RESCALE}")
+    return point
+
+
+@dataclass(frozen=True)
+class _ScaledValue:
+    """A polynomial's value at a point as point**power * mantissa, without overflow.
+
+    Far from the origin (abs(point) > 1 and the plain value overflows) the polynomial is
+    evaluated in w = 1/point, ``mantissa = sum c_j w**j`` for the coefficients c_j highest
+    first, with ``power`` its degree; elsewhere ``power`` is 0 and ``mantissa`` the plain value
+    (``numpy.polyval``'s). ``size`` is the same scaling of sum abs(c_j) abs(point)**j, the
+    size against which the value counts as zero.
+    """
+
+    mantissa: complex
+    size: float
+    power: int
+
+    @classmethod
+    def of(cls, coefficients: np.ndarray, point: complex) -> _ScaledValue:
+        with np.errstate(all="ignore"):
+            value, size = complex(np.polyval(coefficients, point)), _scale(coefficients, point)
+            if cmath.isfinite(value) and math.isfinite(size) or abs(point) <= 1:
+                return cls(mantissa=value, size=size, power=0)
+            reversed_ = coefficients[::-1]
+            return cls(mantissa=complex(np.polyval(reversed_, 1 / point)),
+                       size=_scale(reversed_, 1 / abs(point)), power=len(coefficients) - 1)
+
+    @property
+    def is_zero(self) -> bool:
+        return abs(self.mantissa) <= _EPS * self.size
+
+
+def _quotient_phase(n_value: _ScaledValue, d_value: _ScaledValue, point: complex,
+                    sign: int) -> float:
+    """The phase in (-pi, pi] of -sign n/d from the scaled values of n and d at ``point``.
+
+    The quotient of the plain values when it is a finite nonzero double; otherwise the phases
+    of n and d, which stay defined where their values or their quotient overflow.
+    """
+    if n_value.power == d_value.power == 0:
+        with np.errstate(all="ignore"):
+            quotient = -sign * n_value.mantissa / d_value.mantissa
+        if cmath.isfinite(quotient) and quotient != 0:
+            return cmath.phase(quotient)
+    angle = (cmath.phase(-sign * n_value.mantissa) - cmath.phase(d_value.mantissa)
+             + (n_value.power - d_value.power) * cmath.phase(point))
+    wrapped = math.remainder(angle, 2 * math.pi)
+    return math.pi if wrapped <= -math.pi else wrapped
 
 
 def _tolerance(tol: Any) -> float:

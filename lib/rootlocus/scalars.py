@@ -28,7 +28,9 @@ from decimal import Decimal
 from typing import Any
 
 import numpy as np
+import sympy
 
+from .doubles import RANGE
 from .errors import LocusSignError, RootLocusError
 
 SIGN_CHOICES = "pass +1 for the locus of k >= 0 or -1 for the complementary locus k <= 0"
@@ -150,8 +152,14 @@ def _read(value: Any, what: str, error: type[RootLocusError], kind: str) -> comp
         raise error(f"{what} is {value!r}, {_not_a_number(value)}; pass {kind}")
     try:
         number = complex(value)
-    except (TypeError, ValueError, OverflowError):
+    except OverflowError:
+        raise error(f"{what} is about {float_text(value)}, beyond {RANGE}; pass {kind} "
+                    "within it") from None
+    except (TypeError, ValueError):
         raise error(f"{what} is {value!r}; pass {kind}") from None
+    if not cmath.isfinite(number) and _is_finite(value):
+        raise error(f"{what} is about {float_text(value)}, beyond {RANGE}; pass {kind} "
+                    "within it")
     if not cmath.isfinite(number):
         raise error(f"{what} is {value!r}, which is not finite; pass a finite "
                     f"{kind.removeprefix('a ')}")
@@ -254,6 +262,21 @@ def _not_a_number(value: Any) -> str:
     if isinstance(value, np.ndarray):
         value = value[()]
     return "a boolean" if isinstance(value, (bool, np.bool_)) else "a time, not a number"
+
+
+def _is_finite(value: Any) -> bool:
+    """Whether an exact number whose double is infinite is finite itself (too large)."""
+    if isinstance(value, sympy.Basic):
+        return value.is_finite is True
+    return isinstance(value, Decimal) and value.is_finite()
+
+
+def float_text(value: Any) -> str:
+    """A short text of a number too large for a double (its exact digits may be thousands)."""
+    try:
+        return f"{sympy.N(sympy.sympify(value), 4)}"
+    except (TypeError, ValueError, sympy.SympifyError):
+        return type(value).__name__
 
 
 def _shown(number: complex) -> str:

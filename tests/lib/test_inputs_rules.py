@@ -165,3 +165,82 @@ def test_angle_criterion_reads_a_real_tolerance(tol):
     rules = rl.evans_rules(L3)
     assert rules.angle_criterion(-2 + 1j, +1, tol) is (abs(rules.phase_error(-2 + 1j, 1)) <=
                                                        float(tol))
+
+
+# ------------------------------------------------------------------------------ the test point
+import cmath  # noqa: E402
+
+from rootlocus.errors import InvalidRootError, LocusRangeError  # noqa: E402
+
+FLOAT_LOOP = OpenLoop.from_coeffs([1], [1, 2.57, 9.68, 0.202, 0])
+X = sympy.Symbol("x")
+
+
+@pytest.mark.parametrize("point", [10**400, -(10**400), Fraction(10**401, 7)],
+                         ids=["int", "negative int", "Fraction"])
+def test_a_huge_exact_point_gives_the_exact_gain_as_sympy_would(point):
+    rules = rl.evans_rules(L3)
+    assert rules.gain_at(point) == rules.gain_at(sympy.nsimplify(point))
+
+
+POINT_USERS = {
+    "gain_at of a float loop": lambda point: rl.evans_rules(FLOAT_LOOP).gain_at(point),
+    "phase_error": lambda point: rl.evans_rules(L3).phase_error(point, 1),
+    "angle_criterion": lambda point: rl.evans_rules(L3).angle_criterion(point, -1),
+    "angle_construction": lambda point: rl.angle_construction(L3, point),
+}
+
+
+@pytest.mark.parametrize("user", POINT_USERS.values(), ids=POINT_USERS.keys())
+@pytest.mark.parametrize("point", [X, X + 1j, np.timedelta64(1), np.datetime64("2020-01-01")],
+                         ids=["symbol", "symbol plus j", "timedelta64", "datetime64"])
+def test_a_point_that_is_no_number_is_refused_by_name(user, point):
+    with pytest.raises(InvalidRootError):
+        user(point)
+
+
+@pytest.mark.parametrize("user", POINT_USERS.values(), ids=POINT_USERS.keys())
+@pytest.mark.parametrize("point", [10**400, sympy.Integer(-(10**400)), sympy.I * 10**400],
+                         ids=["int", "sympy Integer", "imaginary sympy"])
+def test_a_point_beyond_the_doubles_is_named(user, point):
+    with pytest.raises((LocusRangeError, InvalidRootError), match="range of double precision"):
+        user(point)
+
+
+# ------------------------------------------------------------------------- far and near points
+@pytest.mark.parametrize("scale", [1e150, 1e200, 1e300])
+@pytest.mark.parametrize("direction", [1, -1, 1j, -1 + 1j, 0.3 - 2j])
+@pytest.mark.parametrize("sign", [1, -1])
+def test_phase_error_far_away_is_the_phase_of_the_leading_terms(scale, direction, sign):
+    expected = cmath.phase(-sign / complex(direction) ** 3)
+    got = rl.evans_rules(L3).phase_error(direction * scale, sign)
+    assert abs(cmath.exp(1j * got) - cmath.exp(1j * expected)) < 1e-12
+
+
+@pytest.mark.parametrize("point", [1e-320, -1e-310, 1e-315j])
+def test_phase_error_next_to_a_pole_is_that_of_the_nearest_term(point):
+    # d(s) = 3 s near s = 0, so -n/d = -1/(3 s)
+    assert rl.evans_rules(L3).phase_error(point, 1) == pytest.approx(
+        cmath.phase(-1 / (3 * complex(point) * 1e300)), abs=1e-12)
+
+
+@pytest.mark.parametrize("rules_of", [lambda: rl.evans_rules(L3),
+                                      lambda: rl.evans_rules(FLOAT_LOOP)], ids=["exact", "float"])
+@pytest.mark.parametrize("point", [1e150, 1e200, -1e300, 1e150j])
+def test_a_gain_beyond_the_doubles_is_named(rules_of, point):
+    with pytest.raises(LocusRangeError, match="the gain at s0"):
+        rules_of().gain_at(point)
+
+
+@pytest.mark.parametrize("point", [1e200, 1e300, -1e250 + 1e250j])
+def test_angle_construction_far_away_names_its_gain_beyond_the_doubles(point):
+    with pytest.raises(LocusRangeError, match="the gain at s0"):
+        rl.angle_construction(L3, point)
+
+
+def test_a_gain_within_the_doubles_at_a_far_point_is_computed_exactly():
+    loop = OpenLoop(num=(s + 2) * (s + 5), den=s**3 * (s + 1) * (s + 3))
+    gain = rl.evans_rules(OpenLoop.from_coeffs(loop.num_array, loop.den_array)).gain_at(1e100)
+    assert gain == pytest.approx(complex(rl.evans_rules(loop).gain_at(sympy.Integer(10**100))),
+                                 rel=1e-12)
+    assert rl.angle_construction(loop, 1e100).gain == pytest.approx(gain, rel=1e-12)
