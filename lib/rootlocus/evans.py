@@ -1458,18 +1458,21 @@ class _FloatLoop:
                    zeros_moving=moving_zeros, den1=np.atleast_1d(den1), num1=np.atleast_1d(num1),
                    gain_exponent=den_exponent - num_exponent)
 
-    def gain(self, value: float) -> float:
-        """The loop's gain for ``value``, a gain computed from :attr:`den1` and :attr:`num1`.
+    def gain(self, value: float, exponent: int = 0) -> float:
+        """The loop's gain for ``value * 2**exponent``, a gain computed from :attr:`den1` and
+        :attr:`num1`.
 
         Raises
         ------
         LocusRangeError
             If that gain lies beyond the range of double precision.
         """
-        gain = float(np.ldexp(value, self.gain_exponent))
+        power = self.gain_exponent + exponent
+        with np.errstate(over="ignore"):   # beyond the doubles: refused just below
+            gain = float(np.ldexp(value, power))
         if not math.isfinite(gain) or (gain == 0.0) != (value == 0.0):
             raise LocusRangeError(
-                f"a gain of this loop, {value:g} * 2**{self.gain_exponent}, lies beyond the range "
+                f"a gain of this loop, about {_decimal_text(value, power)}, lies beyond the range "
                 "of double precision; rescale the model (multiply n(s) or d(s) by a constant) "
                 "and try again")
         return gain
@@ -1505,7 +1508,9 @@ class _FloatLoop:
         den, num = self.den1, self.num1
         crossings = []
         if den.size > 1 and den[-1] != 0 and num[-1] != 0:
-            crossings.append(AxisCrossing(omega=0.0, gain=self.gain(-den[-1] / num[-1])))
+            (top, top_exponent), (bottom, bottom_exponent) = map(math.frexp, (den[-1], num[-1]))
+            gain = self.gain(-top / bottom, top_exponent - bottom_exponent)
+            crossings.append(AxisCrossing(omega=0.0, gain=gain))
         d_re, d_im = _float_jw_parts(den)
         n_re, n_im = _float_jw_parts(num)
         polynomial = _trim(np.polysub(_polymul(d_im, n_re), _polymul(d_re, n_im)))
@@ -1688,6 +1693,19 @@ def _value_key(value: complex, real: bool) -> tuple[int, float, float]:
 
 
 # ====================================================================== shared helpers
+def _decimal_text(value: float, power: int) -> str:
+    """``value * 2**power`` written in decimal, though it may lie beyond the doubles.
+
+    >>> _decimal_text(-0.75, 1065)
+    '-3.034e+320'
+    """
+    if value == 0:
+        return "0"
+    exponent10 = math.log10(abs(value)) + power * math.log10(2)
+    whole = math.floor(exponent10)
+    return f"{math.copysign(10 ** (exponent10 - whole), value):.4g}e{whole:+d}"
+
+
 def _check_point(s0: Any) -> None:
     """Refuse anything but one finite number (strings are never parsed).
 

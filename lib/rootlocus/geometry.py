@@ -63,7 +63,8 @@ def closed_loop_roots(num: np.ndarray, den: np.ndarray, gains: np.ndarray,
     True
     """
     order = den.size - 1
-    coeffs = den[None, :] + gains[:, None] * num[None, :]
+    with np.errstate(over="ignore"):   # beyond the doubles: the eigenvalues then name the range
+        coeffs = den[None, :] + gains[:, None] * num[None, :]
     full_degree = np.abs(coeffs[:, 0]) > DEGREE_DROP * (abs(den[0]) + np.abs(gains) * abs(num[0]))
     if near is None or order == 0 or gains.size < POLISH_MIN_ROWS:
         return _eigen_roots(coeffs, gains, num, den, full_degree)
@@ -167,6 +168,18 @@ def companion_matrices(coeffs: np.ndarray) -> np.ndarray:
     return companion.reshape(rows, degree, degree)
 
 
+_SQUARE_LIMIT = 1e150   # distances below this square well within the doubles, n at a time
+
+
+def _squared(distance: np.ndarray) -> np.ndarray:
+    """The squares of ``distance``, divided by the square of its largest entry where they would
+    overflow (the same assignment minimises both totals)."""
+    largest = float(distance.max(initial=0.0))
+    if largest < _SQUARE_LIMIT:
+        return distance ** 2
+    return (distance / largest) ** 2
+
+
 def pair_permutations(before: np.ndarray, after: np.ndarray) -> np.ndarray:
     """For each row pair, the optimal assignment of the roots of ``after`` to those of ``before``.
 
@@ -188,7 +201,7 @@ def pair_permutations(before: np.ndarray, after: np.ndarray) -> np.ndarray:
         distance = np.abs(after[:, None, :] - before[:, :, None])
         choice = distance.argmin(axis=2)
         for i in _not_permutations(choice):
-            choice[i] = optimal_assignment(distance[i] ** 2)
+            choice[i] = optimal_assignment(_squared(distance[i]))
         return choice
     finite_before, finite_after = np.isfinite(before)[:, :, None], np.isfinite(after)[:, None, :]
     both = finite_before & finite_after

@@ -229,7 +229,7 @@ def real_axis_gain(openloop: OpenLoop, sigma: Any = None) -> RealAxisGain:
         grid = np.union1d(np.linspace(low - margin, high + margin, _GRID_POINTS), marks)
     else:
         grid = finite_reals(sigma, "sigma", InvalidGainsError)
-        if np.any(np.diff(grid) <= 0):
+        if np.any(grid[1:] <= grid[:-1]):
             raise InvalidGainsError("sigma must be a non-empty, strictly increasing sequence of "
                                     "finite real numbers")
     den, num = openloop.den_array, openloop.num_array

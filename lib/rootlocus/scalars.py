@@ -225,7 +225,11 @@ def finite_complexes(values: Any, what: str, error: type[RootLocusError], *,
     if array.dtype.kind in "iufc" and not isinstance(values, np.ndarray):
         _refuse_hidden_non_numbers(values, what, error)
     if array.dtype.kind in "iufc":
-        numbers = array.astype(complex)
+        with np.errstate(over="ignore"):   # a long double beyond the doubles: named below
+            numbers = array.astype(complex)
+        beyond = np.flatnonzero(~np.isfinite(numbers) & np.isfinite(array))
+        if beyond.size:
+            raise error(f"{what} holds {str(array[beyond[0]])}, beyond {RANGE}; pass numbers within it")
     elif array.dtype.kind in "mM":
         raise error(f"{what} holds times ({array[0]!r}), not numbers; pass numbers")
     elif array.dtype.kind in "US":

@@ -244,3 +244,46 @@ def test_a_gain_within_the_doubles_at_a_far_point_is_computed_exactly():
     assert gain == pytest.approx(complex(rl.evans_rules(loop).gain_at(sympy.Integer(10**100))),
                                  rel=1e-12)
     assert rl.angle_construction(loop, 1e100).gain == pytest.approx(gain, rel=1e-12)
+
+
+# --------------------------------------------------------- extreme finite values, no overflow
+LC = rl.pitch_rate_loop().subs(rl.example_flight_condition())
+
+
+@pytest.mark.parametrize("low", [1e-320, 1e-310, 5e-324])
+def test_a_subnormal_coefficient_names_the_gain_beyond_the_doubles(low):
+    loop = OpenLoop.from_coeffs([1.0, low], [1.0, 2.0, 3.0])
+    for compute in (lambda: rl.evans_rules(loop).summary(), lambda: rl.root_locus_map(loop)):
+        with pytest.raises(LocusRangeError, match="a gain of this loop, about -"):
+            compute()
+
+
+def test_a_zero_near_the_origin_within_the_doubles_gives_its_crossing_gain():
+    crossings = rl.evans_rules(OpenLoop.from_coeffs([1.0, 1e-300], [1.0, 2.0, 3.0])
+                               ).imaginary_axis_crossings
+    assert crossings[0].gain == pytest.approx(-3e300)
+
+
+@pytest.mark.parametrize("far", [1e160, 1e200, 1e300])
+def test_gains_far_apart_are_traced_without_overflow(far):
+    roots = rl.root_locus_map(LC, gains=[0, far]).roots
+    assert np.isfinite(roots).all() and np.abs(roots[-1]).max() == pytest.approx(
+        far / abs(LC.den_array[0] / LC.num_array[np.flatnonzero(LC.num_array)[0]]), rel=1e-6)
+
+
+@pytest.mark.parametrize("gain", [1.7e308, -1.7e308])
+def test_a_gain_whose_polynomial_leaves_the_doubles_is_named(gain):
+    with pytest.raises(LocusRangeError, match="range of double precision"):
+        rl.root_locus_map(LC, 1 if gain > 0 else -1, gains=[gain])
+
+
+@pytest.mark.parametrize("sigma", [[-1e308, 1e308], [-1.7e308, 1.7e308]])
+def test_real_axis_gain_over_the_whole_range(sigma):
+    gain = rl.real_axis_gain(L3, sigma).gain
+    assert np.isinf(gain[0]) and np.isinf(gain[-1])
+
+
+@pytest.mark.parametrize("reader", [finite_reals, finite_complexes], ids=["real", "complex"])
+def test_a_long_double_beyond_the_doubles_is_named(reader):
+    with pytest.raises(RootLocusError, match="beyond the range of double precision"):
+        reader(np.array([1, np.longdouble("1e400")]), "sigma", RootLocusError)
