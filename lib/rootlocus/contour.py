@@ -99,7 +99,8 @@ def root_contour(polynomial: sympy.Poly | sympy.Expr, parameter: sympy.Expr,
     Raises
     ------
     InvalidParameterError
-        If ``family`` is not a symbol of ``polynomial``, or ``values`` is empty or not finite.
+        If ``family`` is not a symbol of ``polynomial``, ``values`` is empty or not finite, or
+        ``fixed`` is not a mapping from sympy symbols to numbers.
     NonlinearParameterError
         If ``parameter`` does not enter affinely.
     SymbolicCoefficientsError
@@ -126,7 +127,7 @@ def root_contour(polynomial: sympy.Poly | sympy.Expr, parameter: sympy.Expr,
     array = finite_reals(values, "values (of the family)", InvalidParameterError)
     sign = locus_sign(sign, "pass +1 for parameter >= 0 or -1 for parameter <= 0")
     others = {key: as_coefficient(value, f"the value for {key}")
-              for key, value in (fixed or {}).items()
+              for key, value in _fixed_values(fixed).items()
               if key != family and key not in parameter.free_symbols}
     # numbers in before the split, which then separates a polynomial in fewer symbols
     den, num = split(expr.subs(others), parameter)
@@ -134,6 +135,22 @@ def root_contour(polynomial: sympy.Poly | sympy.Expr, parameter: sympy.Expr,
     loci = tuple(root_locus_map(loop.subs({family: float(value)}), sign) for value in array)
     return RootContour(parameter=parameter, family=family,
                        values=tuple(float(v) for v in array), sign=sign, loci=loci)
+
+
+def _fixed_values(fixed: Any) -> Mapping[sympy.Symbol, Any]:
+    """``fixed`` checked to be a mapping whose keys are sympy symbols (names are never parsed)."""
+    if fixed is None:
+        return {}
+    if not isinstance(fixed, Mapping):
+        raise InvalidParameterError(
+            f"fixed is a {type(fixed).__name__}, not a mapping; pass a dict from sympy symbols to "
+            "numbers, such as example_flight_condition()")
+    for key in fixed:
+        if not isinstance(key, sympy.Symbol):
+            raise InvalidParameterError(
+                f"fixed has the key {key!r}, which is not a sympy symbol; key each number by "
+                "its symbol (sympy.Symbol, as in example_flight_condition()), not by a name")
+    return fixed
 
 
 __all__ = ["RootContour", "root_contour"]

@@ -287,3 +287,21 @@ def test_real_axis_gain_over_the_whole_range(sigma):
 def test_a_long_double_beyond_the_doubles_is_named(reader):
     with pytest.raises(RootLocusError, match="beyond the range of double precision"):
         reader(np.array([1, np.longdouble("1e400")]), "sigma", RootLocusError)
+
+
+# ------------------------------------------------------------------------ root_contour's fixed
+from rootlocus.errors import InvalidParameterError  # noqa: E402
+
+C = sympy.Symbol("c")
+
+
+@pytest.mark.parametrize("fixed", [[1], (C, 1), "c=1", {"c": 1}, {1: 2}, {(C,): 1}],
+                         ids=["list", "tuple", "string", "string key", "int key", "tuple key"])
+def test_root_contour_refuses_fixed_values_not_keyed_by_symbols(fixed):
+    with pytest.raises(InvalidParameterError, match="fixed"):
+        rl.root_contour(s**2 + B * s + A + C, A, B, [1.0], fixed=fixed)
+
+
+def test_root_contour_takes_fixed_values_keyed_by_symbols():
+    contour = rl.root_contour(s**2 + B * s + A + C, A, B, [1.0], fixed={C: 2})
+    assert np.allclose(np.sort_complex(contour.loci[0].poles), np.sort_complex(np.roots([1, 1, 2])))
