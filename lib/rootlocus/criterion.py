@@ -29,9 +29,10 @@ import numpy as np
 
 from . import doubles
 from .arguments import require_openloop
-from .errors import InvalidRootError, LocusSignError, UndefinedGainError
+from .errors import InvalidRootError, UndefinedGainError
+from .evans import evans_rules
 from .openloop import OpenLoop
-from .scalars import finite_complex
+from .scalars import finite_complex, locus_sign
 
 #: A test point closer than this (relative to the largest pole or zero) to one of them is on it.
 _AT_SINGULARITY = 1e-9
@@ -123,6 +124,8 @@ def angle_construction(openloop: OpenLoop, point: Any, sign: int = +1) -> AngleC
         If ``point`` is not a finite number.
     UndefinedGainError
         If ``point`` is a pole or a zero (an angle from it is not defined).
+    LocusRangeError
+        If the gain at ``point`` (or ``point`` itself) lies beyond double precision's range.
     SymbolicCoefficientsError
         If the open loop holds symbols.
 
@@ -139,8 +142,7 @@ def angle_construction(openloop: OpenLoop, point: Any, sign: int = +1) -> AngleC
     -25.3
     """
     require_openloop(openloop, "angle_construction")
-    if isinstance(sign, bool) or sign not in (1, -1):
-        raise LocusSignError(f"sign is {sign!r}; pass +1 (target 180 deg) or -1 (target 0 deg)")
+    sign = locus_sign(sign, "pass +1 (target 180 deg) or -1 (target 0 deg)")
     s0 = finite_complex(point, "the test point", InvalidRootError)
     den, num = openloop.den_array, openloop.num_array
     poles, zeros = doubles.roots(den, "d(s)"), doubles.roots(num, "n(s)")
@@ -161,7 +163,7 @@ def angle_construction(openloop: OpenLoop, point: Any, sign: int = +1) -> AngleC
                   - sum(v.angle for v in vectors if v.kind == "pole") + leading)
     target = 180.0 if sign > 0 else 0.0
     error = _wrap(total - target)
-    gain = complex(-np.polyval(den, s0) / np.polyval(num, s0))
+    gain = evans_rules(openloop).gain_at(s0)
     return AngleConstruction(openloop=openloop, point=s0, sign=sign, vectors=tuple(vectors),
                              leading=leading, total=total, target=target, error=error,
                              gain=gain, on_locus=abs(error) <= 1e-6)

@@ -64,8 +64,8 @@ from .arguments import require_openloop
 from .errors import (
     DegenerateLocusError,
     InvalidRootError,
+    InvalidToleranceError,
     LocusRangeError,
-    LocusSignError,
     SymbolicCoefficientsError,
     UndefinedGainError,
 )
@@ -80,6 +80,7 @@ from .exactroots import (
     scaled_factor,
 )
 from .openloop import OpenLoop, coefficient_array
+from .scalars import finite_real, locus_sign
 from .symbols import s
 
 #: The frequency variable of the imaginary-axis polynomial, s = j omega.
@@ -418,7 +419,7 @@ class EvansRules:
 
     def _effective_sign(self, sign: int) -> int:
         """sign * sign(lc(n)/lc(d)): +1 when the odd-multiple rules of k > 0 apply."""
-        _check_sign(sign)
+        sign = _check_sign(sign)
         ratio = self._leading_ratio
         if ratio.is_positive:
             return sign
@@ -665,8 +666,12 @@ class EvansRules:
 
         Raises
         ------
+        InvalidRootError
+            If ``s0`` is not one finite number (or holds a symbol where a number is needed).
         UndefinedGainError
             If ``s0`` is a root of n(s) (no finite gain puts a root there).
+        LocusRangeError
+            If a numeric gain, or ``s0`` itself, lies beyond double precision's range.
 
         Examples
         --------
@@ -688,14 +693,19 @@ class EvansRules:
                     "where branches end as |k| grows)")
             return sympy.simplify(-self.openloop.den.as_expr().subs(s, point) / num)
         self._require_numbers("a numeric gain")
-        point = complex(s0)
+        point = _numeric_point(s0, "a numeric gain")
         den, num = self._float_arrays()
-        n_value = np.polyval(num, point)
-        if abs(n_value) <= _EPS * _scale(num, point):
+        if _ScaledValue.of(num, point).is_zero:
             raise UndefinedGainError(
                 f"s0 = {point} is a zero of n(s); no finite gain puts a root there (it is where "
                 "branches end as |k| grows)")
-        gain = complex(-np.polyval(den, point) / n_value)
+        try:
+            gain = _gain_value([Fraction(c) for c in den], [Fraction(c) for c in num], point)
+        except LocusRangeError:
+            gain = complex(math.inf)
+        if not cmath.isfinite(gain):
+            raise LocusRangeError(f"the gain at s0 = {point} lies beyond {doubles.RANGE}; "
+                                  f"{doubles.RESCALE}")
         return complex(gain.real + 0.0, gain.imag + 0.0)
 
     def phase_error(self, s0: Any, sign: int) -> float:
@@ -705,8 +715,12 @@ class EvansRules:
 
         Raises
         ------
+        InvalidRootError
+            If ``s0`` is not one finite number (a symbol, a string, NaN, ...).
         UndefinedGainError
             If ``s0`` is a root of n(s) or of d(s), where the phase is not defined.
+        LocusRangeError
+            If ``s0`` lies beyond double precision's range.
 
         Examples
         --------
@@ -715,18 +729,18 @@ class EvansRules:
         >>> rules.phase_error(2j, +1), rules.phase_error(2j, -1)
         (0.0, 3.141592653589793)
         """
-        _check_sign(sign)
+        sign = _check_sign(sign)
         _check_point(s0)
         self._require_numbers("the angle criterion")
-        point = complex(s0)
+        point = _numeric_point(s0, "the angle criterion")
         den, num = self._float_arrays()
-        n_value, d_value = np.polyval(num, point), np.polyval(den, point)
-        for value, array, name in ((n_value, num, "n"), (d_value, den, "d")):
-            if abs(value) <= _EPS * _scale(array, point):
+        n_value, d_value = _ScaledValue.of(num, point), _ScaledValue.of(den, point)
+        for value, name in ((n_value, "n"), (d_value, "d")):
+            if value.is_zero:
                 raise UndefinedGainError(
                     f"s0 = {point} is a root of {name}(s), where the phase of n(s)/d(s) is not "
                     "defined; test a point near it instead")
-        error = cmath.phase(-sign * n_value / d_value)
+        error = _quotient_phase(n_value, d_value, point, sign)
         return float(error + 2 * math.pi if error <= -math.pi else error) + 0.0
 
     def angle_criterion(self, s0: Any, sign: int, tol: float = 1e-6) -> bool:
@@ -739,7 +753,14 @@ class EvansRules:
         sign
             +1 for k > 0, -1 for k < 0.
         tol
-            The largest accepted :meth:`phase_error`, in radians.
+            The largest accepted :meth:`phase_error`, in radians: a finite real number >= 0.
+
+        Raises
+        ------
+        InvalidToleranceError
+            If ``tol`` is not a finite real number >= 0.
+        UndefinedGainError
+            If ``s0`` is a root of n(s) or of d(s), where the phase is not defined.
 
         Examples
         --------
@@ -747,8 +768,13 @@ class EvansRules:
         >>> rules = evans_rules(OpenLoop(num=1, den=s**2 + 1))
         >>> rules.angle_criterion(2j, +1), rules.angle_criterion(2j, -1)
         (True, False)
+        >>> rules.angle_criterion(2j, +1, tol=-1)
+        Traceback (most recent call last):
+        ...
+        rootlocus.errors.InvalidToleranceError: tol is -1, which is negative; pass a finite angle >= 0 in radians, such as 1e-6
         """
-        return abs(self.phase_error(s0, sign)) <= tol
+        limit = _tolerance(tol)
+        return bool(abs(self.phase_error(s0, sign)) <= limit)
 
     def _float_arrays(self) -> tuple[np.ndarray, np.ndarray]:
         return self.openloop.den_array, self.openloop.num_array
@@ -772,7 +798,7 @@ class EvansRules:
         >>> evans_rules(OpenLoop(num=s**2, den=s**2 + 3*s + 2)).event_gains(-1)
         (-1.0,)
         """
-        _check_sign(sign)
+        sign = _check_sign(sign)
         self._require_numbers("the event gains")
         if self.kind == "float":
             gains = self._float.event_gains
@@ -1432,18 +1458,21 @@ class _FloatLoop:
                    zeros_moving=moving_zeros, den1=np.atleast_1d(den1), num1=np.atleast_1d(num1),
                    gain_exponent=den_exponent - num_exponent)
 
-    def gain(self, value: float) -> float:
-        """The loop's gain for ``value``, a gain computed from :attr:`den1` and :attr:`num1`.
+    def gain(self, value: float, exponent: int = 0) -> float:
+        """The loop's gain for ``value * 2**exponent``, a gain computed from :attr:`den1` and
+        :attr:`num1`.
 
         Raises
         ------
         LocusRangeError
             If that gain lies beyond the range of double precision.
         """
-        gain = float(np.ldexp(value, self.gain_exponent))
+        power = self.gain_exponent + exponent
+        with np.errstate(over="ignore"):   # beyond the doubles: refused just below
+            gain = float(np.ldexp(value, power))
         if not math.isfinite(gain) or (gain == 0.0) != (value == 0.0):
             raise LocusRangeError(
-                f"a gain of this loop, {value:g} * 2**{self.gain_exponent}, lies beyond the range "
+                f"a gain of this loop, about {_decimal_text(value, power)}, lies beyond the range "
                 "of double precision; rescale the model (multiply n(s) or d(s) by a constant) "
                 "and try again")
         return gain
@@ -1479,7 +1508,9 @@ class _FloatLoop:
         den, num = self.den1, self.num1
         crossings = []
         if den.size > 1 and den[-1] != 0 and num[-1] != 0:
-            crossings.append(AxisCrossing(omega=0.0, gain=self.gain(-den[-1] / num[-1])))
+            (top, top_exponent), (bottom, bottom_exponent) = map(math.frexp, (den[-1], num[-1]))
+            gain = self.gain(-top / bottom, top_exponent - bottom_exponent)
+            crossings.append(AxisCrossing(omega=0.0, gain=gain))
         d_re, d_im = _float_jw_parts(den)
         n_re, n_im = _float_jw_parts(num)
         polynomial = _trim(np.polysub(_polymul(d_im, n_re), _polymul(d_re, n_im)))
@@ -1662,25 +1693,129 @@ def _value_key(value: complex, real: bool) -> tuple[int, float, float]:
 
 
 # ====================================================================== shared helpers
+def _decimal_text(value: float, power: int) -> str:
+    """``value * 2**power`` written in decimal, though it may lie beyond the doubles.
+
+    >>> _decimal_text(-0.75, 1065)
+    '-3.034e+320'
+    """
+    if value == 0:
+        return "0"
+    exponent10 = math.log10(abs(value)) + power * math.log10(2)
+    whole = math.floor(exponent10)
+    return f"{math.copysign(10 ** (exponent10 - whole), value):.4g}e{whole:+d}"
+
+
 def _check_point(s0: Any) -> None:
-    """Refuse anything but one finite number (strings are never parsed)."""
+    """Refuse anything but one finite number (strings are never parsed).
+
+    A Python int or Fraction is finite however large (as a sympy Integer is); whether it fits
+    in a double is asked only where a double is needed, by :func:`_numeric_point`.
+    """
     if isinstance(s0, sympy.Basic):
         if not isinstance(s0, sympy.Expr) or s in s0.free_symbols:
             raise InvalidRootError(f"s0 is {s0!r}; give a point of the s-plane, a number")
         if s0.is_number and s0.has(sympy.nan, sympy.oo, -sympy.oo, sympy.zoo):
             raise InvalidRootError(f"s0 is {s0}; give a finite point of the s-plane")
         return
-    if isinstance(s0, (bool, str, bytes)) or not isinstance(s0, (numbers.Number, np.number)):
+    if isinstance(s0, (bool, str, bytes, np.timedelta64, np.datetime64)) \
+            or not isinstance(s0, (numbers.Number, np.number)):
         raise InvalidRootError(
             f"s0 is {s0!r} of type {type(s0).__name__}; give one point of the s-plane as a "
             "number (int, float, complex, Fraction or a sympy number); strings are never parsed")
-    if not cmath.isfinite(complex(s0)):
+    if isinstance(s0, (int, Fraction)):
+        return
+    try:
+        finite = cmath.isfinite(complex(s0))
+    except (OverflowError, TypeError, ValueError):
+        finite = False
+    if not finite:
         raise InvalidRootError(f"s0 is {s0!r}; give a finite point of the s-plane")
 
 
-def _check_sign(sign: int) -> None:
-    if isinstance(sign, bool) or sign not in (1, -1):
-        raise LocusSignError(f"sign is {sign!r}; pass +1 for the locus of k > 0 or -1 for k < 0")
+def _numeric_point(s0: Any, purpose: str) -> complex:
+    """A checked ``s0`` as a complex double, for ``purpose``, which computes in doubles.
+
+    Raises InvalidRootError for an ``s0`` holding symbols and LocusRangeError for one beyond
+    double precision's range.
+    """
+    if isinstance(s0, sympy.Basic) and s0.free_symbols:
+        names = ", ".join(sorted(map(str, s0.free_symbols)))
+        raise InvalidRootError(f"s0 is {s0}, which holds the symbol(s) {names}; {purpose} needs a "
+                               "number: substitute a value for each")
+    try:
+        point = complex(s0)
+    except OverflowError:
+        point = complex(math.inf)
+    except (TypeError, ValueError):
+        raise InvalidRootError(f"s0 is {s0!r}, which is not a number; give a point of the "
+                               "s-plane, a number") from None
+    if not cmath.isfinite(point):
+        shown = sympy.N(sympy.sympify(s0), 4) if isinstance(s0, (int, sympy.Basic)) else s0
+        raise LocusRangeError(f"s0, about {shown}, lies beyond {doubles.RANGE}, which "
+                              f"{purpose} uses; {doubles.RESCALE}")
+    return point
+
+
+@dataclass(frozen=True)
+class _ScaledValue:
+    """A polynomial's value at a point as point**power * mantissa, without overflow.
+
+    Far from the origin (abs(point) > 1 and the plain value overflows) the polynomial is
+    evaluated in w = 1/point, ``mantissa = sum c_j w**j`` for the coefficients c_j highest
+    first, with ``power`` its degree; elsewhere ``power`` is 0 and ``mantissa`` the plain value
+    (``numpy.polyval``'s). ``size`` is the same scaling of sum abs(c_j) abs(point)**j, the
+    size against which the value counts as zero.
+    """
+
+    mantissa: complex
+    size: float
+    power: int
+
+    @classmethod
+    def of(cls, coefficients: np.ndarray, point: complex) -> _ScaledValue:
+        with np.errstate(all="ignore"):
+            value, size = complex(np.polyval(coefficients, point)), _scale(coefficients, point)
+            if cmath.isfinite(value) and math.isfinite(size) or abs(point) <= 1:
+                return cls(mantissa=value, size=size, power=0)
+            reversed_ = coefficients[::-1]
+            return cls(mantissa=complex(np.polyval(reversed_, 1 / point)),
+                       size=_scale(reversed_, 1 / abs(point)), power=len(coefficients) - 1)
+
+    @property
+    def is_zero(self) -> bool:
+        return abs(self.mantissa) <= _EPS * self.size
+
+
+def _quotient_phase(n_value: _ScaledValue, d_value: _ScaledValue, point: complex,
+                    sign: int) -> float:
+    """The phase in (-pi, pi] of -sign n/d from the scaled values of n and d at ``point``.
+
+    The quotient of the plain values when it is a finite nonzero double; otherwise the phases
+    of n and d, which stay defined where their values or their quotient overflow.
+    """
+    if n_value.power == d_value.power == 0:
+        with np.errstate(all="ignore"):
+            quotient = -sign * n_value.mantissa / d_value.mantissa
+        if cmath.isfinite(quotient) and quotient != 0:
+            return cmath.phase(quotient)
+    angle = (cmath.phase(-sign * n_value.mantissa) - cmath.phase(d_value.mantissa)
+             + (n_value.power - d_value.power) * cmath.phase(point))
+    wrapped = math.remainder(angle, 2 * math.pi)
+    return math.pi if wrapped <= -math.pi else wrapped
+
+
+def _tolerance(tol: Any) -> float:
+    """``tol`` as a finite float >= 0, or InvalidToleranceError naming it."""
+    limit = finite_real(tol, "tol", InvalidToleranceError)
+    if limit < 0:
+        raise InvalidToleranceError(f"tol is {tol!r}, which is negative; pass a finite angle >= 0 "
+                                    "in radians, such as 1e-6")
+    return limit
+
+
+def _check_sign(sign: Any) -> int:
+    return locus_sign(sign, "pass +1 for the locus of k > 0 or -1 for k < 0")
 
 
 def _select_gains(gains: Sequence[float], sign: int) -> tuple[float, ...]:

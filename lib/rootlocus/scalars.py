@@ -1,11 +1,13 @@
 """Reading the numbers a user passed in: the library's one reader of a scalar input and of a
 flat list of numbers.
 
-Strings and booleans are refused (never parsed), as are sequences and arrays with more than
-one element's worth of dimensions (a one-element list or array is not a number); everything
-else is converted with ``float()`` or ``complex()`` and must be finite. A list of numbers
+Strings and booleans are refused (never parsed), as are numpy's times (``timedelta64`` and
+``datetime64``, which numpy counts as integers) and sequences and arrays with more than one
+element's worth of dimensions (a one-element list or array is not a number); everything else
+is converted with ``float()`` or ``complex()`` and must be finite. A list of numbers
 (:func:`finite_reals`, :func:`finite_complexes`) must be one flat list or 1-D array (never
-flattened from rows) whose every element passes the same rules. Each caller names the value
+flattened from rows) whose every element passes the same rules: one boolean among numbers
+(``[True, 2]``, which numpy turns into integers) is refused as a boolean. Each caller names the value
 and the narrow error type of :mod:`rootlocus.errors` it raises.
 
 Examples
@@ -20,12 +22,18 @@ array([0. , 0.5, 1. ])
 from __future__ import annotations
 
 import cmath
+import numbers
 from collections.abc import Sequence
+from decimal import Decimal
 from typing import Any
 
 import numpy as np
+import sympy
 
-from .errors import RootLocusError
+from .doubles import RANGE
+from .errors import LocusSignError, RootLocusError
+
+SIGN_CHOICES = "pass +1 for the locus of k >= 0 or -1 for the complementary locus k <= 0"
 
 
 def finite_real(value: Any, what: str, error: type[RootLocusError]) -> float:
@@ -70,15 +78,88 @@ def finite_complex(value: Any, what: str, error: type[RootLocusError]) -> comple
     return _read(value, what, error, "a complex number")
 
 
+def locus_sign(value: Any, choices: str = SIGN_CHOICES) -> int:
+    """``value`` read as the sign of a locus: the int +1 or -1, or LocusSignError naming it.
+
+    The library's one reader of a ``sign`` argument. A real number equal to +1 or -1 is a sign
+    (a Python or numpy integer, a float such as ``1.0``, a Fraction, a Decimal, a sympy
+    Integer); a boolean, a complex number (even ``1+0j``), an array of any shape but 0-d, a
+    string and a time (numpy ``timedelta64``, ``datetime64``) are not.
+
+    Parameters
+    ----------
+    value
+        What was passed as ``sign``.
+    choices
+        What to pass instead, in the caller's words, ending the message.
+
+    Returns
+    -------
+    int
+        +1 or -1.
+
+    Raises
+    ------
+    LocusSignError
+        If ``value`` is not a real number equal to +1 or -1.
+
+    Examples
+    --------
+    >>> locus_sign(np.int64(-1)), locus_sign(1.0)
+    (-1, 1)
+    >>> locus_sign(1 + 0j)
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.LocusSignError: sign is (1+0j), a complex number; pass +1 for the locus of k >= 0 or -1 for the complementary locus k <= 0
+    >>> locus_sign(np.array([1, -1]))
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.LocusSignError: sign is an array of shape (2,); pass +1 for the locus of k >= 0 or -1 for the complementary locus k <= 0
+    """
+    number = value
+    if isinstance(value, np.ndarray):
+        if value.ndim != 0:
+            raise LocusSignError(f"sign is an array of shape {value.shape}; {choices}")
+        number = value[()]
+    if isinstance(number, (bool, np.bool_)):
+        raise LocusSignError(f"sign is {value!r}, a boolean; {choices}")
+    if isinstance(number, (np.timedelta64, np.datetime64)):
+        raise LocusSignError(f"sign is {value!r}, a time, not a number; {choices}")
+    if isinstance(number, numbers.Complex) and not isinstance(number, numbers.Real):
+        raise LocusSignError(f"sign is {value!r}, a complex number; {choices}")
+    if isinstance(number, (numbers.Real, Decimal)) and _is_unit(number):
+        return 1 if number > 0 else -1
+    raise LocusSignError(f"sign is {value!r}; {choices}")
+
+
+def _is_unit(number: numbers.Real | Decimal) -> bool:
+    try:
+        return number in (1, -1)
+    except (TypeError, ValueError, ArithmeticError):
+        return False
+
+
+_NOT_NUMBERS = (bool, np.bool_, np.timedelta64, np.datetime64)
+"""Types whose values ``complex()`` reads as numbers, though they are truth values or times."""
+
+
 def _read(value: Any, what: str, error: type[RootLocusError], kind: str) -> complex:
-    if isinstance(value, (bool, np.bool_, str, bytes)):
+    if isinstance(value, (str, bytes)):
         raise error(f"{what} is {value!r}; pass {kind} (strings are never parsed)")
     if isinstance(value, np.ndarray) and value.ndim != 0:
         raise error(f"{what} is an array of shape {value.shape}; pass one number, not an array")
+    if isinstance(value[()] if isinstance(value, np.ndarray) else value, _NOT_NUMBERS):
+        raise error(f"{what} is {value!r}, {_not_a_number(value)}; pass {kind}")
     try:
         number = complex(value)
-    except (TypeError, ValueError, OverflowError):
+    except OverflowError:
+        raise error(f"{what} is about {float_text(value)}, beyond {RANGE}; pass {kind} "
+                    "within it") from None
+    except (TypeError, ValueError):
         raise error(f"{what} is {value!r}; pass {kind}") from None
+    if not cmath.isfinite(number) and _is_finite(value):
+        raise error(f"{what} is about {float_text(value)}, beyond {RANGE}; pass {kind} "
+                    "within it")
     if not cmath.isfinite(number):
         raise error(f"{what} is {value!r}, which is not finite; pass a finite "
                     f"{kind.removeprefix('a ')}")
@@ -141,8 +222,16 @@ def finite_complexes(values: Any, what: str, error: type[RootLocusError], *,
     if array.size < at_least:
         raise error(f"{what} holds {array.size} value{'s' if array.size != 1 else ''}; pass at "
                     f"least {at_least}")
+    if array.dtype.kind in "iufc" and not isinstance(values, np.ndarray):
+        _refuse_hidden_non_numbers(values, what, error)
     if array.dtype.kind in "iufc":
-        numbers = array.astype(complex)
+        with np.errstate(over="ignore"):   # a long double beyond the doubles: named below
+            numbers = array.astype(complex)
+        beyond = np.flatnonzero(~np.isfinite(numbers) & np.isfinite(array))
+        if beyond.size:
+            raise error(f"{what} holds {str(array[beyond[0]])}, beyond {RANGE}; pass numbers within it")
+    elif array.dtype.kind in "mM":
+        raise error(f"{what} holds times ({array[0]!r}), not numbers; pass numbers")
     elif array.dtype.kind in "US":
         string = next((value for value in values if isinstance(value, (str, bytes, np.str_))),
                       array[0].item())
@@ -160,8 +249,43 @@ def finite_complexes(values: Any, what: str, error: type[RootLocusError], *,
     return numbers
 
 
+def _refuse_hidden_non_numbers(values: Any, what: str, error: type[RootLocusError]) -> None:
+    """Refuse a boolean or a time that numpy turned into a number of a sequence's numeric array.
+
+    Only sequences are scanned (by the set of their elements' types, then element by element
+    when one of those is suspect): an array of a numeric dtype holds numbers.
+    """
+    if not any(issubclass(kind, (*_NOT_NUMBERS, np.ndarray)) for kind in set(map(type, values))):
+        return
+    for index, value in enumerate(values):
+        if isinstance(value[()] if isinstance(value, np.ndarray) else value, _NOT_NUMBERS):
+            raise error(f"{what}[{index}] is {value!r}, {_not_a_number(value)}; pass numbers")
+
+
+def _not_a_number(value: Any) -> str:
+    if isinstance(value, np.ndarray):
+        value = value[()]
+    return "a boolean" if isinstance(value, (bool, np.bool_)) else "a time, not a number"
+
+
+def _is_finite(value: Any) -> bool:
+    """Whether an exact number whose double is infinite is finite itself (too large)."""
+    if isinstance(value, sympy.Basic):
+        return value.is_finite is True
+    return isinstance(value, Decimal) and value.is_finite()
+
+
+def float_text(value: Any) -> str:
+    """A short text of a number too large for a double (its exact digits may be thousands)."""
+    try:
+        return f"{sympy.N(sympy.sympify(value), 4)}"
+    except (TypeError, ValueError, sympy.SympifyError):
+        return type(value).__name__
+
+
 def _shown(number: complex) -> str:
     return str(number.real) if number.imag == 0 else str(number)
 
 
-__all__ = ["finite_complex", "finite_complexes", "finite_real", "finite_reals"]
+__all__ = ["SIGN_CHOICES", "finite_complex", "finite_complexes", "finite_real", "finite_reals",
+           "locus_sign"]
