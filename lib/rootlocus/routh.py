@@ -211,12 +211,12 @@ def routh_array(poly: PolynomialLike) -> RouthArray:
 
     def fix(index: int) -> None:
         row = rows[index]
-        if all(entry == 0 for entry in row):
+        if all(_vanishes(entry) for entry in row):
             above = rows[index - 1]
             power = degree - (index - 1)
             rows[index] = [sympy.cancel((power - 2 * j) * above[j]) for j in range(len(row))]
             auxiliary_rows.append(index)
-        if rows[index][0] == 0:
+        if _vanishes(rows[index][0]):
             rows[index][0] = epsilon
             epsilon_rows.append(index)
 
@@ -412,6 +412,18 @@ def _without(coefficients: list[int], low: Fraction, high: Fraction, q: Fraction
         if sign_at(coefficients, middle) == sign_at_q:   # the root is between middle and far
             return (middle, far) if middle < far else (far, middle)
         far = middle
+
+
+def _vanishes(entry: sympy.Expr) -> bool:
+    """Whether an array entry (already cancelled) is zero: exactly, as a float (``Float(0.0)``,
+    which sympy does not count as equal to ``0``), or identically in its symbols.
+
+    Examples
+    --------
+    >>> _vanishes(sympy.Float(0.0)), _vanishes(sympy.Integer(0)), _vanishes(epsilon)
+    (True, True, False)
+    """
+    return entry.is_zero is True
 
 
 def _integer_coefficients(poly: sympy.Poly) -> list[int]:
