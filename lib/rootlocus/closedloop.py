@@ -23,6 +23,7 @@ array([[0.      , 0.432332]])
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
@@ -32,7 +33,7 @@ from scipy import linalg
 
 from . import doubles
 from .arguments import require_openloop
-from .errors import InvalidGainsError, InvalidTimesError, ResponseKindError
+from .errors import InvalidGainsError, InvalidTimesError, LocusRangeError, ResponseKindError
 from .openloop import OpenLoop
 from .scalars import finite_real, finite_reals
 
@@ -104,6 +105,10 @@ def closed_loop_responses(openloop: OpenLoop, gains: Sequence[float] | np.ndarra
         If ``openloop`` is not an OpenLoop.
     InvalidGainsError
         If ``gains`` is empty or not finite, or a gain makes the leading coefficient vanish.
+    LocusRangeError
+        If at a gain the closed loop is unstable and y(t) passes :data:`LIMIT` (1e308, near the
+        end of double precision) within ``times``; the message gives the time it does, about.
+        A root of d + k n beyond double precision is refused by name too.
     InvalidTimesError
         If ``times`` is not an increasing sequence of at least two finite times >= 0.
     ResponseKindError
@@ -124,31 +129,120 @@ def closed_loop_responses(openloop: OpenLoop, gains: Sequence[float] | np.ndarra
         raise ResponseKindError(f"kind is {kind!r}; pass 'initial' (free response) or 'step'")
     gain_array = _gains(gains)
     time_array = _times(times)
-    den, num = openloop.den_array, openloop.num_array
-    num = np.concatenate([np.zeros(den.size - num.size), num])
     outputs = np.empty((gain_array.size, time_array.size))
-    roots = np.empty((gain_array.size, den.size - 1), dtype=complex)
+    roots = np.empty((gain_array.size, openloop.den_array.size - 1), dtype=complex)
     for row, gain in enumerate(gain_array):
-        closed = den + gain * num
-        if abs(closed[0]) <= 1e-12 * (abs(den[0]) + abs(gain * num[0])):
-            raise InvalidGainsError(
-                f"at k = {gain:g} the leading coefficient of d(s) + k n(s) vanishes (a root is at "
-                "infinity); choose another gain")
-        roots[row] = doubles.roots(closed, f"d(s) + k n(s) at k = {gain:g}")   # first: refuses overflow
-        closed = closed / closed[0]
-        if kind == "initial":
-            outputs[row] = _free_response(closed, time_array)
-        else:
-            outputs[row] = _step_response(gain * num / (den[0] + gain * num[0]), closed, time_array)
+        outputs[row], roots[row], within = _response(openloop, gain, time_array, kind)
+        if within < time_array.size:
+            raise LocusRangeError(_beyond_range_message(gain, time_array, outputs[row], within,
+                                                        roots[row]))
     return ClosedLoopResponses(openloop=openloop, kind=kind, gains=gain_array, times=time_array,
                                outputs=outputs, roots=roots)
 
 
-def _free_response(closed: np.ndarray, times: np.ndarray) -> np.ndarray:
-    """y(t) of p(D) y = 0, y(0) = 1, other derivatives 0 (state: y and its derivatives)."""
+#: The largest |y(t)| (and |state|) a response holds: beyond it y(t) has left double precision's
+#: range, or is about to (the largest double is 1.8e308).
+LIMIT = 1e308
+
+
+def responses_within_range(openloop: OpenLoop, gain: Any, times: Sequence[float] | np.ndarray, *,
+                           kind: ResponseKind = "initial") -> tuple[ClosedLoopResponses, float | None]:
+    """The response at one gain up to the last of ``times`` at which |y(t)| stays within
+    :data:`LIMIT`, and the time, about, at which it passes it (None when it never does).
+
+    The response of an unstable closed loop grows without bound; where
+    :func:`closed_loop_responses` refuses times beyond the range, this gives what is in range.
+
+    Raises
+    ------
+    The errors of :func:`closed_loop_responses`, except the LocusRangeError of a response
+    leaving the range.
+
+    Examples
+    --------
+    >>> from rootlocus import OpenLoop, s
+    >>> responses, leaves = responses_within_range(OpenLoop(num=1, den=s - 1), 0.0, [0, 100, 1000])
+    >>> responses.times.tolist(), round(leaves, 1)                # y = exp(t) passes 1e308 at 709.2
+    ([0.0, 100.0], 709.2)
+    """
+    require_openloop(openloop, "responses_within_range")
+    if kind not in ("initial", "step"):
+        raise ResponseKindError(f"kind is {kind!r}; pass 'initial' (free response) or 'step'")
+    k = real_gain(gain)
+    time_array = _times(times)
+    output, roots, within = _response(openloop, k, time_array, kind)
+    leaves = None if within == time_array.size else _leaving_time(time_array, output, within, roots)
+    responses = ClosedLoopResponses(openloop=openloop, kind=kind, gains=np.array([k]),
+                                    times=time_array[:within], outputs=output[None, :within],
+                                    roots=roots[None, :])
+    return responses, leaves
+
+
+def _response(openloop: OpenLoop, gain: float, times: np.ndarray, kind: ResponseKind
+              ) -> tuple[np.ndarray, np.ndarray, int]:
+    """y at ``times``, the closed-loop roots, and how many of the first times y stays within
+    :data:`LIMIT` (the outputs after them are NaN)."""
+    den, num = openloop.den_array, openloop.num_array
+    num = np.concatenate([np.zeros(den.size - num.size), num])
+    with np.errstate(over="ignore", invalid="ignore"):
+        closed = den + gain * num
+    scale = 1.0
+    if not np.all(np.isfinite(closed)):          # the same polynomial divided by |k|
+        scale = abs(gain)
+        closed = den / scale + (gain / scale) * num
+    if abs(closed[0]) <= 1e-12 * (abs(den[0]) / scale + abs(gain / scale * num[0])):
+        raise InvalidGainsError(
+            f"at k = {gain:g} the leading coefficient of d(s) + k n(s) vanishes (a root is at "
+            "infinity); choose another gain")
+    roots = doubles.roots(closed, f"d(s) + k n(s) at k = {gain:g}")   # first: refuses overflow
+    leading = closed[0]
+    closed = closed / leading
+    if kind == "initial":
+        output = _free_response(closed, times, roots)
+    else:
+        output = _step_response((gain / scale) * num / leading, closed, times)
+    out = ~(np.abs(output) <= LIMIT)
+    within = int(np.argmax(out)) if out.any() else times.size
+    output[within:] = np.nan
+    return output, roots, within
+
+
+def _leaving_time(times: np.ndarray, output: np.ndarray, within: int, roots: np.ndarray) -> float:
+    """About when |y| passes :data:`LIMIT`: from the last time within it, growing as the fastest
+    root does (at the first time beyond it when that root does not grow)."""
+    growth = float(roots.real.max(initial=0.0))
+    if within == 0 or growth <= 0:
+        return float(times[within])
+    last = max(abs(float(output[within - 1])), 1.0)
+    estimate = float(times[within - 1]) + math.log(LIMIT / last) / growth
+    return min(estimate, float(times[within]))
+
+
+def _beyond_range_message(gain: float, times: np.ndarray, output: np.ndarray, within: int,
+                          roots: np.ndarray) -> str:
+    leaves = _leaving_time(times, output, within, roots)
+    fastest = roots[int(np.argmax(roots.real))] if roots.size else 0j
+    cause = (f"the closed loop is unstable (its root {fastest:.4g} grows as "
+             f"exp({fastest.real:.4g} t)), so " if fastest.real > 0 else "")
+    return (f"at k = {gain:g} {cause}y(t) passes {LIMIT:g}, the end of double precision's range, "
+            f"at about t = {leaves:.4g} (times run to {times[-1]:g}); pass times that end "
+            f"before {leaves:.4g}, or a gain at which the closed loop is stable")
+
+
+def _free_response(closed: np.ndarray, times: np.ndarray, roots: np.ndarray) -> np.ndarray:
+    """y(t) of p(D) y = 0, y(0) = 1, other derivatives 0 (state: y and its derivatives).
+
+    Where a step of ``times`` is too long for the roots to take exp(A t) as it is (see
+    :data:`_DIRECT_NORM`), y is the sum of its modes, y(t) = sum_i c_i exp(r_i t) with
+    c_i = prod_(j != i) r_j / (r_j - r_i), when the roots are distinct enough for the products
+    to be finite: a slow mode beside a fast one (roots -1 and -1e200) keeps its weight there.
+    """
     order = closed.size - 1
     if order == 0:
         return np.zeros_like(times)
+    modal = _modal_free_response(roots, times) if _beyond_direct(closed, times) else None
+    if modal is not None:
+        return modal
     matrix = np.zeros((order, order))
     matrix[np.arange(order - 1), np.arange(1, order)] = 1.0
     matrix[-1, :] = -closed[:0:-1]
@@ -157,22 +251,99 @@ def _free_response(closed: np.ndarray, times: np.ndarray) -> np.ndarray:
     return _propagate(matrix, start, times)[:, 0]
 
 
+def _beyond_direct(closed: np.ndarray, times: np.ndarray) -> bool:
+    """Whether some step of ``times`` (from 0) times the companion matrix's 1-norm passes
+    :data:`_DIRECT_NORM`."""
+    norm = max(1.0, float(np.abs(closed[1:]).max(initial=0.0)) + 1.0)
+    longest = float(max(times[0], np.diff(times).max()))
+    return norm * longest > _DIRECT_NORM
+
+
+def _modal_free_response(roots: np.ndarray, times: np.ndarray) -> np.ndarray | None:
+    """sum_i c_i exp(r_i t), c_i = prod_(j != i) r_j / (r_j - r_i); None when the roots are too
+    close for the weights to be finite and the sum within range."""
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        differences = roots[None, :] - roots[:, None]
+        np.fill_diagonal(differences, 1.0)
+        ratios = roots[None, :] / differences
+        np.fill_diagonal(ratios, 1.0)
+        weights = ratios.prod(axis=1)
+        if not np.all(np.isfinite(weights)) or np.abs(weights).max() > 1e8:
+            return None
+        output = np.array([np.sum(weights * _exponentials(roots, float(t))) for t in times])
+    if np.any(np.abs(output.imag) > 1e-9 * np.maximum(1.0, np.abs(output.real))):
+        return None
+    return output.real
+
+
 def _propagate(matrix: np.ndarray, start: np.ndarray, times: np.ndarray) -> np.ndarray:
     """exp(matrix t) start at every time, shape (t, n): one matrix exponential per distinct step.
 
     Uniformly spaced times (the usual numpy.linspace) need a single exponential, applied step by
-    step; others get one per step.
+    step; others get one per step. Once the state leaves :data:`LIMIT` (an unstable matrix) the
+    states after it are NaN.
     """
-    states = np.empty((times.size, start.size))
-    state = linalg.expm(matrix * times[0]) @ start if times[0] != 0 else start.copy()
-    states[0] = state
+    states = np.full((times.size, start.size), np.nan)
+    with np.errstate(over="ignore", invalid="ignore"):
+        state = _transition(matrix, float(times[0])) @ start if times[0] != 0 else start.copy()
     steps = np.diff(times)
     uniform = bool(np.allclose(steps, steps[0], rtol=1e-9, atol=0.0))
-    transition = linalg.expm(matrix * steps[0]) if uniform else None
-    for i, step in enumerate(steps, start=1):
-        state = (transition if uniform else linalg.expm(matrix * step)) @ state
+    transition = _transition(matrix, float(steps[0])) if uniform else None
+    for i in range(times.size):
+        if i:
+            with np.errstate(over="ignore", invalid="ignore"):
+                state = (transition if uniform else _transition(matrix, float(steps[i - 1]))) @ state
+        if not np.all(np.abs(state) <= LIMIT):
+            break
         states[i] = state
     return states
+
+
+#: Up to this 1-norm of matrix * step, scipy's expm is used as it is; beyond it (where its own
+#: powers of the matrix may overflow, and scaling and squaring loses a slow mode beside a fast
+#: one) the exponential is taken from the eigenvectors when they are well conditioned.
+_DIRECT_NORM = 2.0 ** 30
+
+#: The largest condition number of the eigenvectors for which exp(matrix step) is taken from them.
+_EIGENVECTOR_CONDITION = 1e8
+
+
+def _transition(matrix: np.ndarray, step: float) -> np.ndarray:
+    """exp(matrix step), with no overflow on the way where the result is within range (a stable
+    matrix over a long step, a stiff one over a short step); entries beyond the range are
+    infinite or NaN, without numpy's warnings.
+
+    Examples
+    --------
+    >>> slow = np.array([[0.0, 1.0], [-2.0, -3.0]])                   # roots -1 and -2
+    >>> _transition(slow, 1e300).tolist(), bool(np.isfinite(_transition(-slow, 1e300)).any())
+    ([[0.0, 0.0], [0.0, 0.0]], False)
+    """
+    norm = float(np.linalg.norm(matrix, 1))
+    if norm == 0.0 or step == 0.0:
+        return np.eye(matrix.shape[0])
+    with np.errstate(over="ignore", invalid="ignore"):
+        if norm * step <= _DIRECT_NORM:
+            return linalg.expm(matrix * step)
+        values, vectors = np.linalg.eig(matrix)
+        if np.linalg.cond(vectors) <= _EIGENVECTOR_CONDITION:
+            return (vectors * _exponentials(values, step) @ np.linalg.inv(vectors)).real
+        norm_exponent, step_exponent = int(np.frexp(norm)[1]), int(np.frexp(step)[1])
+        result = linalg.expm(np.ldexp(matrix, -norm_exponent) * np.ldexp(step, -step_exponent))
+        for _ in range(norm_exponent + step_exponent):        # squared back to the whole step
+            result = result @ result
+            if not np.all(np.isfinite(result)):
+                break
+    return result
+
+
+def _exponentials(values: np.ndarray, step: float) -> np.ndarray:
+    """exp(value step) for complex values: zero where the modulus underflows, whatever the phase
+    (whose product with a long step may overflow), infinite where it overflows."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        modulus = np.exp(values.real * step)
+        phase = np.remainder(values.imag * step, 2 * np.pi)
+        return np.where(modulus == 0.0, 0.0, modulus * np.exp(1j * np.nan_to_num(phase)))
 
 
 def _step_response(numerator: np.ndarray, closed: np.ndarray, times: np.ndarray) -> np.ndarray:
@@ -187,7 +358,8 @@ def _step_response(numerator: np.ndarray, closed: np.ndarray, times: np.ndarray)
     start = np.zeros(order + 1)
     start[order] = 1.0
     states = _propagate(augmented, start, times)
-    return states[:, :order] @ c + d
+    with np.errstate(over="ignore", invalid="ignore"):
+        return states[:, :order] @ c + d
 
 
 def _controllable_realisation(numerator: np.ndarray, closed: np.ndarray
@@ -242,4 +414,5 @@ def _times(times: Any) -> np.ndarray:
     return array
 
 
-__all__ = ["ClosedLoopResponses", "ResponseKind", "closed_loop_responses", "real_gain"]
+__all__ = ["LIMIT", "ClosedLoopResponses", "ResponseKind", "closed_loop_responses", "real_gain",
+           "responses_within_range"]

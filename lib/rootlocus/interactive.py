@@ -38,7 +38,7 @@ import numpy as np
 
 from . import doubles
 from .arguments import require_openloop
-from .closedloop import closed_loop_responses, real_gain
+from .closedloop import real_gain, responses_within_range
 from .errors import InvalidGainsError, InvalidTimesError, LocusSignError
 from .evans import evans_rules
 from .openloop import OpenLoop
@@ -63,8 +63,12 @@ class SliderState:
     frequency : numpy.ndarray
         omega_n = |root| of each root.
     times : numpy.ndarray
+        The times asked for, up to the last at which the response stays within 1e308.
     response : numpy.ndarray
-        The free response y(t) of the closed loop, y(0) = 1.
+        The free response y(t) of the closed loop, y(0) = 1, at ``times``.
+    leaves_range_at : float or None
+        About when the response of an unstable closed loop passes 1e308, the end of double
+        precision's range, before the last time asked for (None when it stays within).
     """
 
     gain: float
@@ -73,6 +77,7 @@ class SliderState:
     frequency: np.ndarray
     times: np.ndarray
     response: np.ndarray
+    leaves_range_at: float | None = None
 
     def table(self) -> list[dict[str, float]]:
         """One row per root in the upper half-plane or on the real axis: its parts, zeta, omega_n.
@@ -95,6 +100,10 @@ class SliderState:
 def slider_state(openloop: OpenLoop, gain: Any, times: Sequence[float] | np.ndarray) -> SliderState:
     """The closed-loop roots, their zeta and omega_n and the free response at one gain.
 
+    The response of an unstable closed loop is given up to the last time at which it stays
+    within 1e308 (:func:`rootlocus.closedloop.responses_within_range`), and the state says about
+    when it passes it.
+
     Parameters
     ----------
     openloop
@@ -114,9 +123,16 @@ def slider_state(openloop: OpenLoop, gain: Any, times: Sequence[float] | np.ndar
         If ``gain`` is not a finite real number.
     InvalidTimesError
         If ``times`` is not usable.
+
+    Examples
+    --------
+    >>> from rootlocus import OpenLoop, s
+    >>> state = slider_state(OpenLoop(num=1, den=s - 1), 0.5, [0, 1000, 2000, 3000])
+    >>> state.times.tolist(), round(state.leaves_range_at)          # y = exp(t / 2)
+    ([0.0, 1000.0], 1418)
     """
     k = real_gain(gain)
-    responses = closed_loop_responses(openloop, [k], times, kind="initial")
+    responses, leaves = responses_within_range(openloop, k, times, kind="initial")
     roots = responses.roots[0].astype(complex)
     roots = roots[np.lexsort((roots.imag, roots.real))]
     scale = max(1.0, float(np.abs(roots).max(initial=0.0)))
@@ -126,7 +142,8 @@ def slider_state(openloop: OpenLoop, gain: Any, times: Sequence[float] | np.ndar
         damping = np.where(frequency > 0, -roots.real / np.where(frequency > 0, frequency, 1.0),
                            np.nan)
     return SliderState(gain=k, roots=roots, damping=damping, frequency=frequency,
-                       times=responses.times, response=responses.outputs[0])
+                       times=responses.times, response=responses.outputs[0],
+                       leaves_range_at=leaves)
 
 
 class GainSlider:

@@ -57,3 +57,50 @@ def test_float_routh_array_of_s2_plus_1_has_its_auxiliary_row():
 def test_routh_array_of_a_float_loop_denominator():
     array = rl.routh_array(OpenLoop.from_coeffs([1], [1.0, 0.0, 1.0]).den)
     assert array.auxiliary_rows == (1,) and array.right_half_plane_roots == 0
+
+
+# --- closed-loop responses: finite where the loop is stable, refused by name where not ---
+
+L3 = OpenLoop(num=1, den=s * (s + 1) * (s + 3))
+L1 = OpenLoop(num=1, den=s + 1)
+LC = rl.pitch_rate_loop().subs(rl.example_flight_condition())
+
+
+@pytest.mark.parametrize("loop, gain, times, kind, expected", [
+    (L3, 1.0, [0, 1e300], "initial", [1.0, 0.0]),
+    (L3, 1.0, [0, 1e300], "step", [0.0, 1.0]),
+    (L3, 2.0, [0, 1e200, 2e200], "initial", [1.0, 0.0, 0.0]),
+    (LC, -1e200, [0, 1], "initial", [1.0, 0.336136]),
+    (LC, -1e200, [0, 1], "step", [0.0, 1.0]),
+], ids=str)
+def test_stable_responses_are_finite_over_long_times_and_stiff_loops(loop, gain, times, kind,
+                                                                      expected):
+    outputs = rl.closed_loop_responses(loop, [gain], times, kind=kind).outputs[0]
+    assert outputs.round(6).tolist() == expected
+
+
+@pytest.mark.parametrize("loop, gain, times, kind", [
+    (L3, 100.0, [0, 1000], "initial"),
+    (L3, 100.0, [0, 500, 1000], "step"),
+    (L1, -1e6, [0, 1], "step"),
+    (L1, -1e6, [0, 1], "initial"),
+    (LC, 176.0, [0, 1, 2, 3], "initial"),
+], ids=str)
+def test_responses_leaving_the_doubles_name_the_gain_and_time(loop, gain, times, kind):
+    with pytest.raises(rl.errors.LocusRangeError, match=r"at k = .* passes 1e\+308.*about t ="):
+        rl.closed_loop_responses(loop, [gain], times, kind=kind)
+
+
+def test_a_gain_whose_closed_loop_overflows_is_refused_by_name():
+    with pytest.raises(rl.errors.LocusRangeError, match="beyond the range of double precision"):
+        rl.closed_loop_responses(LC, [1e308], [0, 1])
+
+
+def test_slider_at_an_unstable_gain_draws_the_response_while_in_range():
+    slider = rl.gain_slider(LC, static=True)
+    state = slider.set_gain(slider.gains[1])
+    assert state.leaves_range_at is not None and 0 < state.leaves_range_at < slider.times[-1]
+    assert state.times.size == state.response.size and abs(state.response).max() <= 1e308
+    bottom, top = slider._drawing.response_axes.get_ylim()
+    assert max(abs(bottom), abs(top)) < 1.8e308
+    assert "passes 1e308" in slider._drawing.response_axes.get_title()

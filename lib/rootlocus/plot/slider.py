@@ -76,7 +76,11 @@ class SliderFigure:
         self.response.set_data(state.times, state.response)
         self.response_axes.relim()
         self.response_axes.autoscale_view()
-        self.response_axes.set_title(f"closed loop at k = {state.gain:.4g}", y=TITLE_Y)
+        title = f"closed loop at k = {state.gain:.4g}"
+        if state.leaves_range_at is not None:
+            title += (f"\nunstable: y(t) passes 1e308 at about t = {state.leaves_range_at:.3g} s; "
+                      "drawn up to there")
+        self.response_axes.set_title(title, y=TITLE_Y)
 
     def png(self) -> bytes:
         """The figure as PNG bytes."""
