@@ -178,10 +178,23 @@ def responses_within_range(openloop: OpenLoop, gain: Any, times: Sequence[float]
     return responses, leaves
 
 
-def _response(openloop: OpenLoop, gain: float, times: np.ndarray, kind: ResponseKind
-              ) -> tuple[np.ndarray, np.ndarray, int]:
-    """y at ``times``, the closed-loop roots, and how many of the first times y stays within
-    :data:`LIMIT` (the outputs after them are NaN)."""
+def closed_loop_coefficients(openloop: OpenLoop, gain: float) -> tuple[np.ndarray, float]:
+    """The coefficients of d(s) + k n(s) divided by ``scale`` (1, or |k| where they would
+    overflow: the same roots), and ``scale``.
+
+    Raises
+    ------
+    InvalidGainsError
+        If the leading coefficient vanishes at ``gain`` (a root goes to infinity).
+
+    Examples
+    --------
+    >>> from rootlocus import OpenLoop, s
+    >>> closed_loop_coefficients(OpenLoop(num=s + 1, den=s**2), 2.0)
+    (array([1., 2., 2.]), 1.0)
+    >>> closed_loop_coefficients(OpenLoop(num=4*s + 4, den=s**2), 1e308)[0].tolist()
+    [1e-308, 4.0, 4.0]
+    """
     den, num = openloop.den_array, openloop.num_array
     num = np.concatenate([np.zeros(den.size - num.size), num])
     with np.errstate(over="ignore", invalid="ignore"):
@@ -194,6 +207,15 @@ def _response(openloop: OpenLoop, gain: float, times: np.ndarray, kind: Response
         raise InvalidGainsError(
             f"at k = {gain:g} the leading coefficient of d(s) + k n(s) vanishes (a root is at "
             "infinity); choose another gain")
+    return closed, scale
+
+
+def _response(openloop: OpenLoop, gain: float, times: np.ndarray, kind: ResponseKind
+              ) -> tuple[np.ndarray, np.ndarray, int]:
+    """y at ``times``, the closed-loop roots, and how many of the first times y stays within
+    :data:`LIMIT` (the outputs after them are NaN)."""
+    closed, scale = closed_loop_coefficients(openloop, gain)
+    num = np.concatenate([np.zeros(closed.size - openloop.num_array.size), openloop.num_array])
     roots = doubles.roots(closed, f"d(s) + k n(s) at k = {gain:g}")   # first: refuses overflow
     leading = closed[0]
     closed = closed / leading
@@ -414,5 +436,6 @@ def _times(times: Any) -> np.ndarray:
     return array
 
 
-__all__ = ["LIMIT", "ClosedLoopResponses", "ResponseKind", "closed_loop_responses", "real_gain",
+__all__ = ["LIMIT", "ClosedLoopResponses", "ResponseKind", "closed_loop_coefficients",
+           "closed_loop_responses", "real_gain",
            "responses_within_range"]

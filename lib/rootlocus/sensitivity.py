@@ -26,7 +26,7 @@ import numpy as np
 
 from . import doubles
 from .arguments import require_openloop
-from .closedloop import real_gain
+from .closedloop import closed_loop_coefficients, real_gain
 from .openloop import OpenLoop
 
 
@@ -69,7 +69,11 @@ def root_sensitivity(openloop: OpenLoop, gain: Any) -> RootSensitivity:
     NotOpenLoopError
         If ``openloop`` is not an OpenLoop.
     InvalidGainsError
-        If ``gain`` is not a finite real number.
+        If ``gain`` is not a finite real number, or the leading coefficient of d + k n vanishes
+        at it (a root goes to infinity), as :func:`rootlocus.closedloop.closed_loop_responses`
+        refuses it.
+    LocusRangeError
+        If a root of d + k n lies beyond double precision's range.
 
     Examples
     --------
@@ -81,12 +85,11 @@ def root_sensitivity(openloop: OpenLoop, gain: Any) -> RootSensitivity:
     """
     require_openloop(openloop, "root_sensitivity")
     k = real_gain(gain)
-    den, num = openloop.den_array, openloop.num_array
-    closed = np.polyadd(den, k * num)
+    closed, scale = closed_loop_coefficients(openloop, k)
     roots = doubles.roots(closed, f"d(s) + k n(s) at k = {k:g}").astype(complex)
     roots = roots[np.lexsort((roots.imag, roots.real))]
     slope = np.polyval(np.polyder(closed), roots)
-    n_values = np.polyval(num, roots)
+    n_values = np.polyval(openloop.num_array / scale, roots)
     scale = np.polyval(np.abs(np.polyder(closed)), np.abs(roots)) + 1.0
     multiple = np.abs(slope) <= 1e-7 * scale
     with np.errstate(divide="ignore", invalid="ignore"):

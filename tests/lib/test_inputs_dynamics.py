@@ -104,3 +104,20 @@ def test_slider_at_an_unstable_gain_draws_the_response_while_in_range():
     bottom, top = slider._drawing.response_axes.get_ylim()
     assert max(abs(bottom), abs(top)) < 1.8e308
     assert "passes 1e308" in slider._drawing.response_axes.get_title()
+
+
+# --- root sensitivity at gains where a root leaves or the coefficients overflow ---
+
+@pytest.mark.parametrize("loop, gain", [(OpenLoop(num=s, den=s + 2), -1),
+                                        (OpenLoop(num=2 * s**2 + 1, den=s**2 + s), -0.5),
+                                        (OpenLoop(num=-s + 3, den=s + 1), 1)], ids=str)
+def test_root_sensitivity_refuses_a_gain_that_drops_the_degree(loop, gain):
+    with pytest.raises(rl.errors.InvalidGainsError, match="leading coefficient"):
+        rl.root_sensitivity(loop, gain)
+    with pytest.raises(rl.errors.InvalidGainsError, match="leading coefficient"):
+        rl.closed_loop_responses(loop, [gain], [0, 1])
+
+
+def test_root_sensitivity_names_double_precision_where_the_coefficients_overflow():
+    with pytest.raises(rl.errors.LocusRangeError, match="beyond the range of double precision"):
+        rl.root_sensitivity(LC, 1e308)
