@@ -51,6 +51,15 @@ def closed_loop_transfer_function(K: Any, loop: OpenLoop) -> tuple[sympy.Poly, s
     (numerator, denominator) : tuple of sympy.Poly
         K k n(s) and d(s) + K k n(s), with no common factor cancelled.
 
+    Raises
+    ------
+    NotOpenLoopError
+        If ``loop`` is not an OpenLoop.
+    NotPolynomialError
+        If ``K`` is not a number or a sympy expression free of ``s``.
+    DegenerateLocusError
+        If d(s) + K k n(s) vanishes identically (the closed loop has no denominator).
+
     Examples
     --------
     >>> import sympy

@@ -37,6 +37,7 @@ import sympy
 from sympy.polys import polyutils
 
 from .errors import (
+    DegenerateLocusError,
     ImproperSystemError,
     InvalidParameterError,
     NonFiniteCoefficientError,
@@ -116,6 +117,11 @@ def as_coefficient(value: Any, where: str) -> sympy.Expr:
         )
     if not isinstance(expr, sympy.Expr) or s in expr.free_symbols:
         raise NotPolynomialError(f"{where} is {expr!r}; a coefficient must not contain s")
+    if expr.has(s):
+        raise NotPolynomialError(
+            f"{where} is {expr}, a constant written with s inside it (bound, as in CRootOf or an "
+            "Integral), which sympy cannot keep as a coefficient of a polynomial in s; pass its "
+            f"value as a number (float({where}) or its radicals) or write it without s")
     _check_real_and_finite(expr, where)
     return expr
 
@@ -496,8 +502,33 @@ class OpenLoop:
         return OpenLoop(num=self.num.as_expr().subs(mapping), den=self.den.as_expr().subs(mapping))
 
     def closed_loop_polynomial(self, k: Any) -> sympy.Poly:
-        """d(s) + k n(s) as a ``Poly`` in ``s`` (``k`` a number or a symbol)."""
-        return sympy.Poly(self.den.as_expr() + as_coefficient(k, "k") * self.num.as_expr(), s)
+        """d(s) + k n(s) as a ``Poly`` in ``s`` (``k`` a number or a symbol).
+
+        Raises
+        ------
+        NotPolynomialError
+            If ``k`` is not a number or a sympy expression free of ``s``.
+        DegenerateLocusError
+            If d(s) + k n(s) vanishes identically at ``k`` (d is -k times n): there is no
+            closed-loop polynomial and no root.
+
+        Examples
+        --------
+        >>> OpenLoop(num=1, den=s + 2).closed_loop_polynomial(3)
+        Poly(s + 5, s, domain='ZZ')
+        >>> OpenLoop(num=1, den=1).closed_loop_polynomial(-1)
+        Traceback (most recent call last):
+        ...
+        rootlocus.errors.DegenerateLocusError: at k = -1, d(s) + k n(s) = 1 + (-1)*(1) vanishes identically, so the closed loop has no characteristic polynomial; choose another gain (d(s)/n(s) is the constant 1)
+        """
+        gain = as_coefficient(k, "k")
+        closed = sympy.Poly(self.den.as_expr() + gain * self.num.as_expr(), s)
+        if closed.is_zero:
+            raise DegenerateLocusError(
+                f"at k = {gain}, d(s) + k n(s) = {self.den.as_expr()} + ({gain})*({self.num.as_expr()}) "
+                "vanishes identically, so the closed loop has no characteristic polynomial; "
+                f"choose another gain (d(s)/n(s) is the constant {sympy.cancel(self.den.as_expr() / self.num.as_expr())})")
+        return closed
 
     def __repr__(self) -> str:
         return f"OpenLoop(num={self.num.as_expr()}, den={self.den.as_expr()})"

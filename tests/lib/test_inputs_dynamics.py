@@ -121,3 +121,27 @@ def test_root_sensitivity_refuses_a_gain_that_drops_the_degree(loop, gain):
 def test_root_sensitivity_names_double_precision_where_the_coefficients_overflow():
     with pytest.raises(rl.errors.LocusRangeError, match="beyond the range of double precision"):
         rl.root_sensitivity(LC, 1e308)
+
+
+# --- gains at which d + k n vanishes, and gains written with s inside ---
+
+LK = OpenLoop(num=1, den=1)
+VANISHING = [(LK, -1), (OpenLoop(num=2.0 * s + 2, den=2 * s + 2.0), -1.0),
+             (OpenLoop(num=s + 1, den=3 * s + 3), -3)]
+
+
+@pytest.mark.parametrize("loop, gain", VANISHING, ids=str)
+def test_a_vanishing_closed_loop_polynomial_is_refused(loop, gain):
+    with pytest.raises(rl.errors.DegenerateLocusError, match="vanishes identically"):
+        loop.closed_loop_polynomial(gain)
+    with pytest.raises(rl.errors.DegenerateLocusError, match="vanishes identically"):
+        rl.closed_loop_transfer_function(gain, loop)
+
+
+@pytest.mark.parametrize("gain", [sympy.CRootOf(s**5 - s - 1, 0),
+                                  sympy.Integral(s, (s, 0, 1))], ids=str)
+def test_a_gain_written_with_s_inside_is_refused_by_name(gain):
+    with pytest.raises(rl.errors.NotPolynomialError, match=r"^K is .*written with s"):
+        rl.closed_loop_transfer_function(gain, LK)
+    with pytest.raises(rl.errors.NotPolynomialError, match=r"^k is .*written with s"):
+        L1.closed_loop_polynomial(gain)
