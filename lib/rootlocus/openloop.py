@@ -392,7 +392,14 @@ class OpenLoop:
 
     @classmethod
     def from_control(cls, system: control.TransferFunction) -> OpenLoop:
-        """Build from a SISO python-control transfer function (its numerator and denominator).
+        """Build from a continuous-time SISO python-control transfer function (its numerator and
+        denominator).
+
+        Raises
+        ------
+        NotSISOError
+            If ``system`` is not a transfer function, has more than one input or output, or is
+            discrete-time (its ``dt`` neither 0 nor None).
 
         Examples
         --------
@@ -412,6 +419,11 @@ class OpenLoop:
                 f"the system has {system.ninputs} inputs and {system.noutputs} outputs; a root "
                 "locus needs a SISO transfer function, pick one entry with system[i, j]"
             )
+        if system.dt not in (0, None):
+            raise NotSISOError(
+                f"the system is discrete-time (dt = {system.dt}); from_control takes "
+                "continuous-time systems only (dt = 0 or None), as a pole in the z-plane is no "
+                "pole in s; build the continuous-time model, for example control.tf(num, den)")
         return cls.from_coeffs(num=list(system.num[0][0]), den=list(system.den[0][0]))
 
     def to_control(self) -> control.TransferFunction:

@@ -145,3 +145,12 @@ def test_a_gain_written_with_s_inside_is_refused_by_name(gain):
         rl.closed_loop_transfer_function(gain, LK)
     with pytest.raises(rl.errors.NotPolynomialError, match=r"^k is .*written with s"):
         L1.closed_loop_polynomial(gain)
+
+
+# --- python-control systems that are not continuous-time ---
+
+@pytest.mark.parametrize("dt", [0.1, 1, True], ids=str)
+def test_from_control_refuses_a_discrete_time_system(dt):
+    control = pytest.importorskip("control")
+    with pytest.raises(rl.errors.NotSISOError, match="continuous-time systems only"):
+        OpenLoop.from_control(control.tf([1], [1, -0.5], dt=dt))
