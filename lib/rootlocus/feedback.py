@@ -31,7 +31,7 @@ import sympy
 from .aircraft import as_square_matrix, characteristic_polynomial, short_period_control_vector, \
     short_period_matrix
 from .arguments import require_openloop
-from .errors import MatrixShapeError
+from .errors import MatrixShapeError, ZeroDenominatorError
 from .openloop import OpenLoop, as_coefficient
 from .symbols import s
 
@@ -96,6 +96,8 @@ def siso_transfer_function(F: Any, b: Any, c: Any) -> OpenLoop:
     ------
     MatrixShapeError
         If F is not square or b, c do not have n entries.
+    ZeroDenominatorError
+        If c (sI - F)^-1 b is identically zero (the output does not see the input).
 
     Examples
     --------
@@ -108,6 +110,11 @@ def siso_transfer_function(F: Any, b: Any, c: Any) -> OpenLoop:
     row = _vector(c, size, "c").T
     open_loop = characteristic_polynomial(matrix)
     numerator = characteristic_polynomial(matrix - column * row) - open_loop
+    if sympy.Poly(numerator, s).is_zero:
+        raise ZeroDenominatorError(
+            "c (sI - F)^-1 b is identically zero: the output y = c x does not see the input u "
+            "(no state that b drives reaches c), so there is no transfer function to close a "
+            "loop around; check b and c, or choose another output")
     return OpenLoop(num=numerator.as_expr(), den=open_loop)
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import warnings
 
+import numpy as np
 import pytest
 import sympy
 
@@ -154,3 +155,15 @@ def test_from_control_refuses_a_discrete_time_system(dt):
     control = pytest.importorskip("control")
     with pytest.raises(rl.errors.NotSISOError, match="continuous-time systems only"):
         OpenLoop.from_control(control.tf([1], [1, -0.5], dt=dt))
+
+
+# --- a state-space model whose output does not see its input ---
+
+@pytest.mark.parametrize("F, b, c", [
+    (np.eye(2), [[0], [1]], [[1, 0]]),
+    ([[-1, 0], [0, -2]], [1, 0], [0, 1]),
+    ([[0, 1], [-2, -3]], [0, 0], [1, 0]),
+], ids=str)
+def test_siso_transfer_function_says_the_output_does_not_see_the_input(F, b, c):
+    with pytest.raises(rl.errors.ZeroDenominatorError, match=r"c \(sI - F\)\^-1 b is identically zero"):
+        rl.feedback.siso_transfer_function(F, b, c)
