@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import html
 import math
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -42,11 +43,14 @@ from .closedloop import closed_loop_responses, real_gain
 from .errors import InvalidGainsError, InvalidTimesError, LocusSignError
 from .evans import evans_rules
 from .openloop import OpenLoop
-from .scalars import finite_reals
+from .scalars import finite_real, finite_reals
 
 #: Times of the free response when none are given: about five time constants of the slowest
 #: nonzero pole, at most 600 s, in 401 points.
 _DEFAULT_POINTS = 401
+
+#: The smallest positive double (subnormal): the default range never reaches down to zero.
+_SMALLEST_GAIN = 5e-324
 
 
 @dataclass(frozen=True, eq=False)
@@ -193,13 +197,10 @@ class GainSlider:
         Raises
         ------
         InvalidGainsError
-            If ``gain`` has the wrong sign or is outside the slider's range.
+            If ``gain`` is not a finite real number (strings and booleans are refused), or has
+            the wrong sign or is outside the slider's range.
         """
-        low, high = sorted(abs(g) for g in self.gains)
-        if isinstance(gain, bool) or not isinstance(gain, (int, float)) or not math.isfinite(gain) \
-                or gain * self.sign <= 0 or not (low * (1 - 1e-9) <= abs(gain) <= high * (1 + 1e-9)):
-            raise InvalidGainsError(f"the gain {gain!r} is outside the slider's range "
-                                    f"{self.gains[0]:g} .. {self.gains[1]:g}")
+        gain = _gain_within(gain, "the gain", self.gains, tolerance=1e-9)
         self.state = slider_state(self.openloop, gain, self.times)
         self._drawing.show(self.state)
         self._png = None
@@ -266,7 +267,8 @@ def gain_slider(openloop: OpenLoop, *, sign: int = +1, gains: tuple[float, float
     LocusSignError
         If ``sign`` is not +1 or -1.
     InvalidGainsError
-        If the range or the initial gain is unusable.
+        If ``gains`` is not two different finite real gains of one sign, or ``value`` is not a
+        finite real gain within them (strings and booleans are refused, never parsed).
     ModuleNotFoundError
         If ``static=False`` and ipywidgets is not installed (``pip install ipywidgets``).
     """
@@ -276,33 +278,52 @@ def gain_slider(openloop: OpenLoop, *, sign: int = +1, gains: tuple[float, float
             raise LocusSignError(f"sign is {sign!r}; pass +1 (k > 0) or -1 (k < 0)")
         events = [abs(g) for g in evans_rules(openloop).event_gains(sign)]
         reference = max(events) if events else 1.0
-        gains = (sign * reference / 100.0, sign * reference * 100.0)
+        gains = (sign * max(reference / 100.0, _SMALLEST_GAIN),
+                 sign * min(reference * 100.0, sys.float_info.max))
     gains = _checked_range(gains)
-    if value is None:
-        value = math.copysign(math.sqrt(abs(gains[0] * gains[1])), gains[0])
-    low, high = sorted(abs(g) for g in gains)
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
-            or value * gains[0] <= 0 or not (low <= abs(value) <= high):
-        raise InvalidGainsError(f"value={value!r} is not a gain within {gains[0]:g} .. {gains[1]:g}")
+    value = _geometric_mean(gains) if value is None else value
+    value = _gain_within(value, "value", gains, tolerance=0.0)
     grid = (finite_reals(times, "times", InvalidTimesError, at_least=2) if times is not None
             else _default_times(openloop))
     widgets = None
     if static is not True:
         widgets = _widgets(required=static is False)
-    return GainSlider(openloop, gains, float(value), grid, widgets)
+    return GainSlider(openloop, gains, value, grid, widgets)
 
 
 def _checked_range(gains: Any) -> tuple[float, float]:
-    try:
-        first, second = (float(g) for g in gains)
-    except (TypeError, ValueError):
-        raise InvalidGainsError(f"gains={gains!r}; pass two gains (start, stop)") from None
-    if not (math.isfinite(first) and math.isfinite(second)) or first == 0 or second == 0 \
-            or (first > 0) != (second > 0) or first == second:
+    """The slider's range read from ``gains``: two different finite real gains of one sign,
+    smaller |k| first."""
+    ends = finite_reals(gains, "gains", InvalidGainsError, at_least=2)
+    if ends.size != 2:
+        raise InvalidGainsError(f"gains holds {ends.size} values; pass two gains (start, stop)")
+    first, second = float(ends[0]), float(ends[1])
+    if first == 0 or second == 0 or (first > 0) != (second > 0) or first == second:
         raise InvalidGainsError(
             f"gains=({first:g}, {second:g}); the slider is logarithmic in |k|, so give two "
             "different nonzero gains of one sign, for example (-0.01, -10)")
     return (first, second) if abs(first) < abs(second) else (second, first)
+
+
+def _geometric_mean(gains: tuple[float, float]) -> float:
+    """The gain halfway along the logarithmic slider, computed in logarithms so that neither
+    the product of the ends nor its square root leaves double precision's range."""
+    middle = math.exp((math.log(abs(gains[0])) + math.log(abs(gains[1]))) / 2.0)
+    low, high = sorted(abs(g) for g in gains)
+    return math.copysign(min(max(middle, low), high), gains[0])
+
+
+def _gain_within(value: Any, what: str, gains: tuple[float, float], tolerance: float) -> float:
+    """``value`` as a float gain of the slider's sign within its range (``tolerance`` relative
+    at either end), or InvalidGainsError naming ``what``."""
+    gain = finite_real(value, what, InvalidGainsError)
+    low, high = sorted(abs(g) for g in gains)
+    same_sign = gain != 0 and (gain > 0) == (gains[0] > 0)
+    if not same_sign or not (low * (1 - tolerance) <= abs(gain) <= high * (1 + tolerance)):
+        shown = f"{what}={gain:g}" if what.isidentifier() else f"{what} {gain:g}"
+        raise InvalidGainsError(f"{shown} is outside the slider's range "
+                                f"{gains[0]:g} .. {gains[1]:g}; pass a gain within it")
+    return gain
 
 
 def _default_times(openloop: OpenLoop) -> np.ndarray:
