@@ -16,7 +16,13 @@ import sympy  # noqa: E402
 
 import rootlocus as rl  # noqa: E402
 from rootlocus import OpenLoop, s  # noqa: E402
-from rootlocus.errors import InvalidGainsError  # noqa: E402
+from matplotlib.backends.backend_pdf import FigureCanvasPdf  # noqa: E402
+from matplotlib.backends.backend_ps import FigureCanvasPS  # noqa: E402
+from matplotlib.backends.backend_svg import FigureCanvasSVG  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from rootlocus.errors import ArgumentTypeError, InvalidGainsError  # noqa: E402
+from rootlocus.plot._common import png  # noqa: E402
 
 L3 = OpenLoop(num=1, den=s * (s + 1) * (s + 3))
 TIMES = np.linspace(0.0, 2.0, 21)
@@ -74,3 +80,102 @@ def test_gain_slider_refuses_what_is_not_a_gain_within_its_range(gain, message) 
 def test_gain_slider_refuses_gains_that_are_not_two_real_numbers(gains) -> None:
     with pytest.raises(InvalidGainsError, match="gains"):
         rl.gain_slider(L3, gains=gains, static=True, times=TIMES)
+
+
+# the axes a picture is drawn in
+
+def _contour():
+    a, b = sympy.symbols("a b")
+    return rl.root_contour(s**2 + b * s + a, a, b, [1.0, 2.0])
+
+
+def _band():
+    from rootlocus.handling import short_period_damping
+    return short_period_damping(1, "A")
+
+
+PICTURES = {
+    "root_locus_plot": lambda ax: rl.root_locus_plot(L3, ax, sign=1),
+    "angle_criterion_plot": lambda ax: rl.angle_criterion_plot(
+        rl.angle_construction(L3, -1 + 1j, 1), ax),
+    "real_axis_rule_plot": lambda ax: rl.real_axis_rule_plot(rl.real_axis_rule(L3), ax),
+    "real_axis_gain_plot": lambda ax: rl.real_axis_gain_plot(rl.real_axis_gain(L3), ax),
+    "root_contour_plot": lambda ax: rl.root_contour_plot(_contour(), ax),
+    "damping_band": lambda ax: rl.damping_band(ax, _band()),
+}
+EQUAL_SCALE = {"root_locus_plot", "angle_criterion_plot", "root_contour_plot"}
+
+
+def _render(handle, ax) -> bytes:
+    if isinstance(handle, tuple):
+        return png(ax.figure)
+    return handle._repr_png_()
+
+
+def _polar():
+    return Figure().add_subplot(projection="polar")
+
+
+def _three_d():
+    return Figure().add_subplot(projection="3d")
+
+
+def _log_x():
+    ax = Figure().add_subplot()
+    ax.set_xscale("log")
+    return ax
+
+
+def _log_y():
+    ax = Figure().add_subplot()
+    ax.set_yscale("log")
+    return ax
+
+
+def _removed():
+    ax = Figure().add_subplot()
+    ax.remove()
+    return ax
+
+
+@pytest.mark.parametrize("picture", PICTURES)
+@pytest.mark.parametrize("make_axes, message", [
+    (_polar, "rectilinear"), (_three_d, "rectilinear"), (_log_x, "linear"), (_log_y, "linear"),
+    (_removed, "removed"),
+])
+def test_pictures_refuse_axes_they_cannot_draw_in(picture, make_axes, message) -> None:
+    with pytest.raises(ArgumentTypeError, match=message):
+        _render(PICTURES[picture](make_axes()), None)
+
+
+@pytest.mark.parametrize("picture", sorted(EQUAL_SCALE))
+def test_equal_scale_pictures_refuse_twinned_axes(picture) -> None:
+    with pytest.raises(ArgumentTypeError, match="twinned"):
+        PICTURES[picture](Figure().add_subplot().twinx())
+
+
+@pytest.mark.parametrize("picture", sorted(set(PICTURES) - EQUAL_SCALE))
+def test_other_pictures_draw_on_twinned_axes(picture) -> None:
+    ax = Figure().add_subplot().twinx()
+    assert _render(PICTURES[picture](ax), ax)[1:4] == b"PNG"
+
+
+@pytest.mark.parametrize("picture", PICTURES)
+def test_pictures_draw_in_a_subfigure(picture) -> None:
+    figure = Figure(figsize=(10, 4))
+    ax = figure.subfigures(1, 2)[1].add_subplot()
+    handle = PICTURES[picture](ax)
+    data = _render(handle, ax) if not isinstance(handle, tuple) else png(figure)
+    assert int.from_bytes(data[16:20], "big") == 1000
+    if not isinstance(handle, tuple):
+        assert handle.figure is figure
+
+
+@pytest.mark.parametrize("canvas", [FigureCanvasSVG, FigureCanvasPdf, FigureCanvasPS])
+def test_a_figure_keeps_its_own_canvas_when_shown_as_png(canvas) -> None:
+    figure = Figure()
+    own = canvas(figure)
+    handle = rl.root_locus_plot(L3, figure.add_subplot(), sign=1)
+    first = handle._repr_png_()
+    assert figure.canvas is own and handle._repr_png_() == first
+    assert handle.figure.canvas is own

@@ -9,7 +9,8 @@ from dataclasses import dataclass
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
+from matplotlib.backend_bases import FigureCanvasBase
+from matplotlib.figure import Figure, SubFigure
 from PIL import Image
 
 from ..errors import ArgumentTypeError
@@ -45,16 +46,26 @@ def new_figure(size: tuple[float, float], columns: int = 1,
     return figure, list(axes)
 
 
-def new_axes(ax: Axes | None, size: tuple[float, float]) -> Axes:
+def new_axes(ax: Axes | None, size: tuple[float, float], *, equal_scale: bool = False) -> Axes:
     """``ax`` itself (:func:`checked_axes`), or the axes of a new Figure (:func:`new_figure`)."""
     if ax is not None:
-        return checked_axes(ax)
+        return checked_axes(ax, equal_scale=equal_scale)
     return new_figure(size)[1][0]
 
 
-def checked_axes(ax: object) -> Axes:
-    """``ax`` itself if it is a matplotlib Axes, else :class:`~rootlocus.errors.ArgumentTypeError`
-    saying what to pass.
+PLAIN_AXES = ("pass a plain 2-D Axes (for example ax from fig, ax = plt.subplots()) or leave ax "
+              "out for a figure of its own")
+"""What to pass instead of axes a picture cannot draw in."""
+
+
+def checked_axes(ax: object, *, equal_scale: bool = False) -> Axes:
+    """``ax`` itself if it is matplotlib Axes a picture of the s-plane or of a real axis can
+    draw in, else :class:`~rootlocus.errors.ArgumentTypeError` saying what to pass.
+
+    The pictures need rectilinear axes (not polar, not 3-D), linear on both axes, still in a
+    figure; one drawn at equal scale (``equal_scale``, the s-plane's pictures) also needs axes
+    not twinned (``ax.twinx()``), whose box matplotlib cannot adjust to that scale. Axes of a
+    subfigure are fine.
 
     Examples
     --------
@@ -62,14 +73,52 @@ def checked_axes(ax: object) -> Axes:
     Traceback (most recent call last):
     ...
     rootlocus.errors.ArgumentTypeError: ax is a list, not a matplotlib Axes; pass one Axes (for example ax from fig, ax = plt.subplots()) or leave ax out for a figure of its own
+    >>> figure, (ax,) = new_figure((4.0, 3.0))
+    >>> ax.set_xscale("log")
+    >>> checked_axes(ax)
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.ArgumentTypeError: ax has a log x axis; the picture needs linear axes: set ax.set_xscale("linear"), or pass a plain 2-D Axes (for example ax from fig, ax = plt.subplots()) or leave ax out for a figure of its own
     """
-    if isinstance(ax, Axes):
-        return ax
-    hint = " (plt.subplots gave an array of them: pass one, such as axes[0])" \
-        if isinstance(ax, np.ndarray) else ""
-    raise ArgumentTypeError(
-        f"ax is a {type(ax).__name__}, not a matplotlib Axes{hint}; pass one Axes (for example "
-        "ax from fig, ax = plt.subplots()) or leave ax out for a figure of its own")
+    if not isinstance(ax, Axes):
+        hint = " (plt.subplots gave an array of them: pass one, such as axes[0])" \
+            if isinstance(ax, np.ndarray) else ""
+        raise ArgumentTypeError(
+            f"ax is a {type(ax).__name__}, not a matplotlib Axes{hint}; pass one Axes (for "
+            "example ax from fig, ax = plt.subplots()) or leave ax out for a figure of its own")
+    if ax.name != "rectilinear":
+        raise ArgumentTypeError(f"ax is a {ax.name} Axes ({type(ax).__name__}); the picture "
+                                f"needs rectilinear axes: {PLAIN_AXES}")
+    if ax.figure is None:
+        raise ArgumentTypeError(f"ax was removed from its figure; {PLAIN_AXES}")
+    for name, scale in (("x", ax.get_xscale()), ("y", ax.get_yscale())):
+        if scale != "linear":
+            raise ArgumentTypeError(
+                f"ax has a {scale} {name} axis; the picture needs linear axes: set "
+                f'ax.set_{name}scale("linear"), or {PLAIN_AXES}')
+    if equal_scale and _twinned(ax):
+        raise ArgumentTypeError(
+            "ax is twinned (ax.twinx() or ax.twiny()), and a twinned Axes cannot keep the "
+            f"equal scale of the s-plane; {PLAIN_AXES}")
+    return ax
+
+
+def _twinned(ax: Axes) -> bool:
+    """Whether ``ax`` shares its position with a twin (matplotlib keeps them in a grouper)."""
+    twins = getattr(ax, "_twinned_axes", None)
+    return twins is not None and len(twins.get_siblings(ax)) > 1
+
+
+def root_figure(ax: Axes) -> Figure:
+    """The Figure that holds ``ax``, through any subfigures between them."""
+    return whole_figure(ax.figure)
+
+
+def whole_figure(figure: Figure | SubFigure) -> Figure:
+    """``figure`` itself, or the Figure that holds the subfigure ``figure``."""
+    while isinstance(figure, SubFigure):
+        figure = figure.figure
+    return figure
 
 
 TITLE_Y = 1.0
@@ -119,12 +168,14 @@ PNG_COMPRESSION = 3
 figures, at half the time."""
 
 
-def png(figure: Figure) -> bytes:
+def png(figure: Figure | SubFigure) -> bytes:
     """The figure as PNG bytes (for ``_repr_png_``), at :data:`DPI`.
 
     The figure is drawn by matplotlib's Agg renderer, as ``savefig`` draws it, but on a canvas
     the figure keeps (``savefig`` makes a new canvas and a new pixel buffer for a figure that has
-    none at every call); a figure whose every pixel is opaque (the course's figures are: their
+    none at every call) where it has no canvas of a backend; a figure on another backend's canvas
+    (SVG, PDF, a GUI's) is drawn on a new Agg canvas and keeps its own. A subfigure is drawn as
+    the whole figure that holds it; a figure whose every pixel is opaque (the course's figures are: their
     background is white) is stored as RGB without the alpha channel, which would only repeat
     255, at :data:`PNG_COMPRESSION`.
 
@@ -139,8 +190,9 @@ def png(figure: Figure) -> bytes:
     >>> png(figure) == data                           # drawn again on the same canvas
     True
     """
-    canvas = figure.canvas if isinstance(figure.canvas, FigureCanvasAgg) \
-        else FigureCanvasAgg(figure)
+    figure = whole_figure(figure)
+    kept = figure.canvas
+    canvas = kept if isinstance(kept, FigureCanvasAgg) else FigureCanvasAgg(figure)
     dpi = figure.dpi
     figure.dpi = DPI
     try:
@@ -151,6 +203,8 @@ def png(figure: Figure) -> bytes:
                                 else pixels.copy())
     finally:
         figure.dpi = dpi
+        if type(kept) is not FigureCanvasBase:
+            figure.set_canvas(kept)
     buffer = io.BytesIO()
     image.save(buffer, format="png", compress_level=PNG_COMPRESSION, dpi=(DPI, DPI))
     return buffer.getvalue()
@@ -223,7 +277,7 @@ def emptiest_corner(ax: Axes, labels: Sequence[str], fontsize: float = 8.0) -> s
     'upper left'
     """
     box = ax.get_position()
-    width_in, height_in = ax.figure.get_size_inches()
+    width_in, height_in = root_figure(ax).get_size_inches()
     em_x = fontsize / 72.0 / (box.width * width_in)      # one em as a fraction of the axes
     em_y = fontsize / 72.0 / (box.height * height_in)
     longest = max((len(label) for label in labels), default=0)

@@ -29,7 +29,7 @@ from matplotlib.lines import Line2D
 from ..arguments import require
 from ..contour import RootContour
 from ._common import (TITLE_Y, X_LABEL, Y_LABEL, emptiest_corner, few_ticks, new_axes, png,
-                      square_view)
+                      root_figure, square_view)
 
 
 @dataclass(frozen=True)
@@ -94,7 +94,7 @@ def root_contour_plot(contour: RootContour, ax: Axes | None = None, *,
     """
     require(contour, RootContour, "root_contour_plot",
             "make one with root_contour(polynomial, parameter, family, values)")
-    ax = new_axes(ax, (8.5, 6.5))
+    ax = new_axes(ax, (8.5, 6.5), equal_scale=True)
     cmap = colormaps["viridis"]
     count = len(contour.loci)
     lines, poles = [], []
@@ -131,7 +131,7 @@ def root_contour_plot(contour: RootContour, ax: Axes | None = None, *,
     if legend:
         handles, names = ax.get_legend_handles_labels()
         ax.legend(handles, names, fontsize=8, loc=emptiest_corner(ax, names))
-    return ContourPlot(figure=ax.figure, axes=ax, contour=contour, lines=tuple(lines),
+    return ContourPlot(figure=root_figure(ax), axes=ax, contour=contour, lines=tuple(lines),
                        poles=tuple(poles))
 
 

@@ -31,7 +31,8 @@ from matplotlib.text import Text
 from ..arguments import require
 from ..criterion import AngleConstruction
 from ..locus import root_locus_map
-from ._common import TITLE_Y, X_LABEL, Y_LABEL, few_ticks, new_axes, png, square_view
+from ._common import (TITLE_Y, X_LABEL, Y_LABEL, few_ticks, new_axes, png, root_figure,
+                      square_view)
 from .locus import STYLES
 
 
@@ -99,7 +100,7 @@ def angle_criterion_plot(construction: AngleConstruction, ax: Axes | None = None
     """
     require(construction, AngleConstruction, "angle_criterion_plot",
             "make one with angle_construction(openloop, point)")
-    ax = new_axes(ax, (7.0, 6.0))
+    ax = new_axes(ax, (7.0, 6.0), equal_scale=True)
     style = STYLES[construction.sign]
     locus_lines: list[Line2D] = []
     if show_locus:
@@ -152,7 +153,7 @@ def angle_criterion_plot(construction: AngleConstruction, ax: Axes | None = None
     ax.set_xlabel(X_LABEL)
     ax.set_ylabel(Y_LABEL)
     ax.set_title(f"Angle criterion at s0 = {_short(s0)}", y=TITLE_Y)
-    return AngleCriterionPlot(figure=ax.figure, axes=ax, construction=construction,
+    return AngleCriterionPlot(figure=root_figure(ax), axes=ax, construction=construction,
                               vectors=tuple(vectors), arcs=tuple(arcs), labels=tuple(labels),
                               point=point, locus=tuple(locus_lines), summary=summary)
 

@@ -42,7 +42,7 @@ from ..locus import LocusData, root_locus_map
 from ..openloop import OpenLoop
 from ..scalars import finite_complexes
 from ._common import (TITLE_Y, Box, box_around, checked_axes, few_ticks, new_figure, png,
-                      set_limits)
+                      root_figure, set_limits)
 
 #: Colour and line style of each locus: k > 0 solid blue, k < 0 dashed orange.
 STYLES: Mapping[int, Mapping[str, str]] = MappingProxyType({
@@ -165,7 +165,8 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
     Raises
     ------
     ArgumentTypeError
-        If ``data_or_openloop`` is neither LocusData nor an OpenLoop, or ``ax`` is not an Axes.
+        If ``data_or_openloop`` is neither LocusData nor an OpenLoop, or ``ax`` is not plain
+        2-D Axes (rectilinear, linear, in a figure, not twinned).
     LocusSignError
         If ``sign`` is not None, +1 or -1, or contradicts the LocusData given.
     InvalidRootError
@@ -207,7 +208,7 @@ def draw_locus(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = None, *
     (for the pictures built on a locus, which would otherwise build the legend twice)."""
     extra = _finite_points(include)
     if ax is not None:
-        ax = checked_axes(ax)
+        ax = checked_axes(ax, equal_scale=True)
     loci = _loci(data_or_openloop, sign)
     openloop = next(iter(loci.values())).openloop
     rules = evans_rules(openloop)
@@ -222,7 +223,7 @@ def draw_locus(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = None, *
             _, (ax, inset) = new_figure((12.0, 6.0), columns=2, width_ratios=[1.45, 1.0])
         else:
             _, (ax,) = new_figure((8.0, 6.0))
-    figure = ax.figure
+    figure = root_figure(ax)
     view = _view(poles, zeros, points, numbers, aspect=1.25, include=extra)
     if wants_slow and inset is None:
         inset = ax.inset_axes(_inset_position(poles, zeros, view))

@@ -33,7 +33,7 @@ from matplotlib.text import Text
 
 from ..arguments import require
 from ..realaxis import RealAxisGain, RealAxisRule
-from ._common import TITLE_Y, X_LABEL, emptiest_corner, few_ticks, new_axes, png
+from ._common import TITLE_Y, X_LABEL, emptiest_corner, few_ticks, new_axes, png, root_figure
 from .locus import STYLES
 
 
@@ -149,7 +149,7 @@ def real_axis_rule_plot(rule: RealAxisRule, ax: Axes | None = None) -> RealAxisR
     ax.set_xlabel(X_LABEL)
     ax.set_title("Real-axis rule: real poles and zeros to the right of each interval "
                  f"(lc(n)/lc(d) {'>' if rule.leading_sign > 0 else '<'} 0)", fontsize=10, y=TITLE_Y)
-    return RealAxisRulePlot(figure=ax.figure, axes=ax, rule=rule, bands=tuple(bands),
+    return RealAxisRulePlot(figure=root_figure(ax), axes=ax, rule=rule, bands=tuple(bands),
                             labels=tuple(labels))
 
 
@@ -210,7 +210,7 @@ def real_axis_gain_plot(curve: RealAxisGain, ax: Axes | None = None) -> RealAxis
     ax.set_ylabel("gain k that puts a root at sigma")
     handles, names = ax.get_legend_handles_labels()
     ax.legend(handles, names, loc=emptiest_corner(ax, names), fontsize=8)
-    return RealAxisGainPlot(figure=ax.figure, axes=ax, curve=curve, line=line,
+    return RealAxisGainPlot(figure=root_figure(ax), axes=ax, curve=curve, line=line,
                             breakaways=markers, labels=tuple(labels))
 
 
