@@ -159,3 +159,8 @@ class AssignmentCostError(RootLocusError):
 class TickMarksError(RootLocusError):
     """Tick places or labels given for a figure's axes do not fit together: labels without
     places, a different number of labels than places, or places that are not finite numbers."""
+
+
+class PlotOptionError(RootLocusError):
+    """An option of a picture (a flag such as ``legend``, a text such as ``title``, a colour, a
+    radius, a view) is not of the kind it takes: the message names the option and what to pass."""

@@ -179,3 +179,90 @@ def test_a_figure_keeps_its_own_canvas_when_shown_as_png(canvas) -> None:
     first = handle._repr_png_()
     assert figure.canvas is own and handle._repr_png_() == first
     assert handle.figure.canvas is own
+
+
+# damping_plot and damping_band
+
+from rootlocus.errors import PlotOptionError, RequirementError  # noqa: E402
+from rootlocus.handling import DampingBand, short_period_damping  # noqa: E402
+
+SWEEP = rl.damping_sweep(rl.root_locus_map(L3))
+
+
+@pytest.mark.parametrize("band", [rl.root_locus_map(L3), 0, "abc", 1j, (0.3, 0.8)])
+def test_damping_plot_refuses_a_band_that_is_not_a_damping_band(band) -> None:
+    with pytest.raises(ArgumentTypeError, match="DampingBand"):
+        rl.damping_plot(SWEEP, band=band)
+
+
+@pytest.mark.parametrize("band", [DampingBand(0, sympy.oo, "any"),
+                                  DampingBand(Fraction(1, 3), Fraction(1, 2), "thirds"),
+                                  DampingBand(sympy.Rational(1, 3), sympy.Integer(2), "exact")])
+def test_damping_pictures_take_a_band_of_any_real_bounds(band) -> None:
+    handle = rl.damping_plot(SWEEP, band=band)
+    assert handle._repr_png_()[1:4] == b"PNG"
+    locus = rl.root_locus_plot(L3, sign=1)
+    sectors = rl.damping_band(locus.axes, band)
+    assert all(np.isfinite(sector.get_xy()).all() for sector in sectors)
+    locus._repr_png_()
+
+
+@pytest.mark.parametrize("marks", [5, ["1"], np.zeros((2, 2)), [1j, 2.0], [float("nan")],
+                                   np.array([True, False])])
+def test_damping_plot_refuses_marks_that_are_not_gains(marks) -> None:
+    with pytest.raises(InvalidGainsError, match="marks"):
+        rl.damping_plot(SWEEP, marks=marks)
+
+
+@pytest.mark.parametrize("mark", [1e308, -1e300, 1e-300])
+def test_a_mark_outside_the_view_leaves_it(mark) -> None:
+    plain = rl.damping_plot(SWEEP)
+    marked = rl.damping_plot(SWEEP, marks=[mark, 2.0])
+    marked._repr_png_()
+    assert marked.damping_axes.get_xlim() == plain.damping_axes.get_xlim()
+
+
+@pytest.mark.parametrize("gains", [[1e-300, 1e300], [1e-300, 1.0], [1.0, 1e300]])
+def test_damping_plot_log_axis_over_any_range_of_doubles(gains) -> None:
+    handle = rl.damping_plot(rl.damping_sweep(rl.root_locus_map(L3, gains=gains)))
+    handle._repr_png_()
+    low, high = handle.damping_axes.get_xlim()
+    assert handle.damping_axes.get_xscale() == "log" and 0 < low <= min(gains) <= max(gains) <= high
+
+
+def test_damping_plot_log_axis_needs_a_nonzero_gain() -> None:
+    sweep = rl.damping_sweep(rl.root_locus_map(L3, gains=[0]))
+    with pytest.raises(InvalidGainsError, match="log_gain"):
+        rl.damping_plot(sweep, log_gain=True)
+    rl.damping_plot(sweep)._repr_png_()
+
+
+@pytest.mark.parametrize("radius", ["5", -1, 0, float("nan"), float("inf"), True,
+                                    np.array([1, 2]), None.__class__])
+def test_damping_band_refuses_a_radius_that_is_not_a_positive_number(radius) -> None:
+    locus = rl.root_locus_plot(L3, sign=1)
+    with pytest.raises(PlotOptionError, match="radius"):
+        rl.damping_band(locus.axes, short_period_damping(1, "A"), radius=radius)
+
+
+@pytest.mark.parametrize("radius", [Fraction(3), sympy.Integer(3), np.float32(3.0), 3])
+def test_damping_band_takes_any_positive_radius(radius) -> None:
+    locus = rl.root_locus_plot(L3, sign=1)
+    (sector,) = rl.damping_band(locus.axes, short_period_damping(1, "A"), radius=radius)
+    assert np.abs(sector.get_xy()).max() == pytest.approx(3.0)
+    locus._repr_png_()
+
+
+@pytest.mark.parametrize("color", ["notacolor", "#12", 5, None])
+def test_damping_band_refuses_what_is_not_a_colour(color) -> None:
+    locus = rl.root_locus_plot(L3, sign=1)
+    with pytest.raises(PlotOptionError, match="color"):
+        rl.damping_band(locus.axes, short_period_damping(1, "A"), color=color)
+
+
+def test_damping_band_default_radius_on_the_widest_view_is_finite() -> None:
+    ax = Figure().add_subplot()
+    ax.set_xlim(-1e308, 1e308)
+    ax.set_ylim(-1e308, 1e308)
+    (sector,) = rl.damping_band(ax, short_period_damping(1, "A"))
+    assert np.isfinite(sector.get_xy()).all() and np.abs(sector.get_xy()).max() > 1e307

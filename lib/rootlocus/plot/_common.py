@@ -7,13 +7,15 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from matplotlib import cbook
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.backend_bases import FigureCanvasBase
 from matplotlib.figure import Figure, SubFigure
+from matplotlib.mathtext import MathTextParser
 from PIL import Image
 
-from ..errors import ArgumentTypeError
+from ..errors import ArgumentTypeError, PlotOptionError
 from ._marks import ScaleMarks
 
 
@@ -119,6 +121,56 @@ def whole_figure(figure: Figure | SubFigure) -> Figure:
     while isinstance(figure, SubFigure):
         figure = figure.figure
     return figure
+
+
+def flag(value: object, name: str, *, none: bool = False) -> bool | None:
+    """``value`` of the option ``name`` as a bool (numpy's bool too; None where ``none``), or
+    :class:`~rootlocus.errors.PlotOptionError` naming it: a string, a number or an array is
+    never taken for true or false.
+
+    Examples
+    --------
+    >>> flag(np.True_, "legend"), flag(None, "log_gain", none=True)
+    (True, None)
+    >>> flag("no", "legend")
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.PlotOptionError: legend is 'no'; pass True or False
+    """
+    if none and value is None:
+        return None
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    shown = f"an array of shape {value.shape}" if isinstance(value, np.ndarray) else repr(value)
+    raise PlotOptionError(f"{name} is {shown}; pass True or False{' or None' if none else ''}")
+
+
+def text(value: object, name: str) -> str | None:
+    """``value`` of the option ``name`` as a text (a str or None), or
+    :class:`~rootlocus.errors.PlotOptionError` naming it; a text holding mathtext (between
+    an even number of ``$`` signs) must be mathtext matplotlib can typeset.
+
+    Examples
+    --------
+    >>> text("Pitch loop", "title"), text(None, "title")
+    ('Pitch loop', None)
+    >>> text(3, "title")
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.PlotOptionError: title is 3 (int); pass a str or None
+    """
+    if value is None:
+        return None
+    if not isinstance(value, str):
+        raise PlotOptionError(f"{name} is {value!r} ({type(value).__name__}); pass a str or None")
+    if cbook.is_math_text(value):
+        try:
+            MathTextParser("path").parse(value)
+        except ValueError:
+            raise PlotOptionError(
+                f"{name} is {value!r}, whose mathtext (between $ signs) matplotlib cannot "
+                r"typeset; write valid mathtext, or escape a dollar sign as \$") from None
+    return str(value)
 
 
 TITLE_Y = 1.0

@@ -22,16 +22,22 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+import sys
+
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.colors import is_color_like
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Polygon, Rectangle
 
 from ..arguments import require
+from ..errors import InvalidGainsError, PlotOptionError, RequirementError
 from ..handling import DampingBand
 from ..sweep import DampingSweep
-from ._common import checked_axes, emptiest_corner, few_ticks, new_figure, png
+from ..scalars import finite_real, finite_reals
+from ._common import checked_axes, emptiest_corner, few_ticks, flag, new_figure, png
 
 
 @dataclass(frozen=True)
@@ -76,13 +82,25 @@ def damping_plot(sweep: DampingSweep, *, band: DampingBand | None = None,
     band
         A damping requirement to shade on the damping panel.
     marks
-        Gains to mark with vertical lines (for example a design gain).
+        Gains to mark with vertical lines (for example a design gain); a gain outside the view
+        is not shown, and does not widen it.
     log_gain
         Logarithmic |k| axis; by default when the nonzero gains span more than two decades.
+        True needs a nonzero gain in the sweep.
 
     Returns
     -------
     DampingPlot
+
+    Raises
+    ------
+    ArgumentTypeError
+        If ``sweep`` is not a DampingSweep or ``band`` not a DampingBand.
+    InvalidGainsError
+        If ``marks`` is not a list of finite real numbers, or ``log_gain`` is True for a sweep
+        of k = 0 alone.
+    PlotOptionError
+        If ``log_gain`` is neither True, False nor None.
 
     Examples
     --------
@@ -93,6 +111,10 @@ def damping_plot(sweep: DampingSweep, *, band: DampingBand | None = None,
     ((1,), 0.25)
     """
     require(sweep, DampingSweep, "damping_plot", "make one with damping_sweep(root_locus_map(openloop))")
+    if band is not None:
+        require(band, DampingBand, "damping_plot", "make one with short_period_damping(level, category)")
+    gains_marked = finite_reals(marks, "marks", InvalidGainsError, at_least=0)
+    log_gain = flag(log_gain, "log_gain", none=True)
     figure, (damping_axes, frequency_axes) = new_figure((11.0, 4.2), columns=2)
     frequency_axes.sharex(damping_axes)
     magnitude = np.abs(sweep.gains)
@@ -113,20 +135,27 @@ def damping_plot(sweep: DampingSweep, *, band: DampingBand | None = None,
         frequency_lines.append(line)
     patch = None
     if band is not None:
-        top = band.zeta_max if np.isfinite(band.zeta_max) else 1.05
-        patch = damping_axes.axhspan(band.zeta_min, min(top, 1.05), color="tab:green", alpha=0.15,
+        zeta_min, zeta_max = _bounds(band)
+        top = zeta_max if np.isfinite(zeta_max) else 1.05
+        patch = damping_axes.axhspan(zeta_min, min(top, 1.05), color="tab:green", alpha=0.15,
                                      label=band.label)
-    for gain in marks:
-        for ax in (damping_axes, frequency_axes):
-            ax.axvline(abs(gain), color="crimson", linestyle="--", linewidth=1.0)
-    nonzero = magnitude[magnitude > 0]
+    nonzero = magnitude[(magnitude > 0) & np.isfinite(magnitude)]
     if log_gain is None:
         log_gain = bool(nonzero.size and nonzero.max() > 100 * nonzero.min())
+    elif log_gain and nonzero.size == 0:
+        raise InvalidGainsError("log_gain=True needs a nonzero gain, and the sweep has only "
+                                "k = 0; pass log_gain=False or None, or sweep nonzero gains")
     if log_gain:
+        damping_axes.set_xlim(*_log_limits(nonzero))
         damping_axes.set_xscale("log")
     omega = sweep.frequency[np.isfinite(sweep.frequency) & (sweep.frequency > 0)]
     if omega.size and omega.max() > 100 * omega.min():
+        frequency_axes.set_ylim(*_log_limits(omega))
         frequency_axes.set_yscale("log")
+    for gain in gains_marked:
+        for ax in (damping_axes, frequency_axes):
+            ax.add_artist(Line2D([abs(gain)] * 2, [0.0, 1.0], transform=ax.get_xaxis_transform(),
+                                 color="crimson", linestyle="--", linewidth=1.0))
     few_ticks(damping_axes, frequency_axes, grid=True)
     sign_text = "k > 0" if sweep.data.sign > 0 else "k < 0"
     damping_axes.set_ylim(-0.2, 1.08)
@@ -165,6 +194,13 @@ def damping_band(ax: Axes, band: DampingBand, *, radius: float | None = None,
     tuple of Polygon
         One sector (zeta_max >= 1) or two, upper and lower.
 
+    Raises
+    ------
+    ArgumentTypeError
+        If ``ax`` is not plain 2-D Axes or ``band`` not a DampingBand.
+    PlotOptionError
+        If ``radius`` is not a finite positive number or ``color`` not a matplotlib colour.
+
     Examples
     --------
     >>> from rootlocus import OpenLoop, root_locus_plot, s
@@ -176,12 +212,18 @@ def damping_band(ax: Axes, band: DampingBand, *, radius: float | None = None,
     """
     ax = checked_axes(ax)
     require(band, DampingBand, "damping_band", "make one with short_period_damping(level, category)")
+    zeta_min, zeta_max = _bounds(band)
     if radius is None:
-        x0, x1 = ax.get_xlim()
-        y0, y1 = ax.get_ylim()
-        radius = 1.5 * float(np.hypot(max(abs(x0), abs(x1)), max(abs(y0), abs(y1))))
-    widest = float(np.arccos(min(band.zeta_min, 1.0)))
-    narrowest = float(np.arccos(min(band.zeta_max, 1.0)))
+        radius = _past_the_corners(ax)
+    else:
+        radius = finite_real(radius, "radius", PlotOptionError)
+        if radius <= 0:
+            raise PlotOptionError(f"radius is {radius:g}; pass a positive reach of the sector")
+    if not is_color_like(color):
+        raise PlotOptionError(f"color is {color!r}, which matplotlib does not know as a colour; "
+                              "pass a colour name such as 'tab:green', or '#2ca02c'")
+    widest = float(np.arccos(min(zeta_min, 1.0)))
+    narrowest = float(np.arccos(min(zeta_max, 1.0)))
     if narrowest == 0.0:
         arcs = [np.linspace(widest, -widest, 61)]
     else:
@@ -196,6 +238,36 @@ def damping_band(ax: Axes, band: DampingBand, *, radius: float | None = None,
         ax.add_patch(polygon)
         sectors.append(polygon)
     return tuple(sectors)
+
+
+def _past_the_corners(ax: Axes) -> float:
+    """1.5 times the distance from the origin to the farthest corner of the view of ``ax``
+    (at most a quarter of the largest double, so that the sector's points stay finite)."""
+    x = max(abs(float(limit)) for limit in ax.get_xlim())
+    y = max(abs(float(limit)) for limit in ax.get_ylim())
+    farthest = max(x, y)
+    if farthest == 0.0:
+        return 1.0
+    ratio = 1.5 * math.hypot(x / farthest, y / farthest)
+    ceiling = sys.float_info.max / 4.0
+    return farthest * ratio if farthest <= ceiling / ratio else ceiling
+
+
+def _bounds(band: DampingBand) -> tuple[float, float]:
+    """The band's zeta_min and zeta_max as floats (zeta_max may be infinite)."""
+    try:
+        return float(band.zeta_min), float(band.zeta_max)
+    except (TypeError, ValueError):
+        raise RequirementError(f"the damping band {band.label!r} has bounds {band.zeta_min!r} and "
+                               f"{band.zeta_max!r}; a band needs real numbers") from None
+
+
+def _log_limits(values: np.ndarray) -> tuple[float, float]:
+    """Limits of a log axis showing the positive ``values``, padded by matplotlib's margin
+    (5 % of the decades shown each side, a decade when they are one value), within the doubles."""
+    low, high = np.log10(values.min()), np.log10(values.max())
+    pad = 0.05 * (high - low) if high > low else 1.0
+    return (float(10.0 ** max(low - pad, -307.0)), float(10.0 ** min(high + pad, 308.0)))
 
 
 __all__ = ["DampingPlot", "damping_band", "damping_plot"]
