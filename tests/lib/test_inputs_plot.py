@@ -266,3 +266,75 @@ def test_damping_band_default_radius_on_the_widest_view_is_finite() -> None:
     ax.set_ylim(-1e308, 1e308)
     (sector,) = rl.damping_band(ax, short_period_damping(1, "A"))
     assert np.isfinite(sector.get_xy()).all() and np.abs(sector.get_xy()).max() > 1e307
+
+
+# points a view must show: root_contour_plot(view=...), root_locus_plot(include=...)
+
+from rootlocus.errors import InvalidRootError, LocusRangeError  # noqa: E402
+
+
+@pytest.mark.parametrize("view", [2, [[1, 2], [3, 4]], [""], {1}, ["5", 1.0], [float("nan")],
+                                  np.array([True, False]), "1 2"])
+def test_contour_view_refuses_what_is_not_a_list_of_points(view) -> None:
+    with pytest.raises(InvalidRootError, match="view"):
+        rl.root_contour_plot(_contour(), view=view)
+
+
+@pytest.mark.parametrize("view", [[1e308, -1e308], [1e308], [1e307j]])
+def test_contour_view_refuses_points_beyond_any_drawable_view(view) -> None:
+    with pytest.raises(LocusRangeError, match="view"):
+        rl.root_contour_plot(_contour(), view=view)
+
+
+@pytest.mark.parametrize("view", [np.array([1.0, 2.0]), [-3 + 2j], (), np.array([]), [1e6]])
+def test_contour_view_takes_any_list_of_points(view) -> None:
+    handle = rl.root_contour_plot(_contour(), view=view)
+    handle._repr_png_()
+    x0, x1 = handle.axes.get_xlim()
+    assert all(x0 <= complex(point).real <= x1 for point in view)
+
+
+@pytest.mark.parametrize("include", [[1e308], [-1e307], [2e306j]])
+def test_locus_include_refuses_points_beyond_any_drawable_view(include) -> None:
+    with pytest.raises(LocusRangeError, match="include"):
+        rl.root_locus_plot(L3, include=include)
+
+
+# flags and texts of the pictures
+
+FLAGS = [
+    ("legend", lambda bad: rl.root_locus_plot(L3, sign=1, legend=bad)),
+    ("grid", lambda bad: rl.root_locus_plot(L3, sign=1, grid=bad)),
+    ("slow_mode_inset", lambda bad: rl.root_locus_plot(L3, sign=1, slow_mode_inset=bad)),
+    ("show_locus", lambda bad: rl.angle_criterion_plot(rl.angle_construction(L3, -1 + 1j, 1),
+                                                       show_locus=bad)),
+    ("log_gain", lambda bad: rl.damping_plot(SWEEP, log_gain=bad)),
+    ("legend", lambda bad: rl.root_contour_plot(_contour(), legend=bad)),
+    ("grid", lambda bad: rl.tick_marks(Figure().add_subplot(), grid=bad)),
+]
+
+
+@pytest.mark.parametrize("name, draw", FLAGS)
+@pytest.mark.parametrize("bad", ["no", "", np.array([True, False]), 1, 0.0, [True]])
+def test_flags_refuse_what_is_not_a_bool(name, draw, bad) -> None:
+    with pytest.raises(PlotOptionError, match=name):
+        draw(bad)
+
+
+@pytest.mark.parametrize("name, draw", FLAGS)
+@pytest.mark.parametrize("good", [np.True_, False])
+def test_flags_take_bools_and_numpy_bools(name, draw, good) -> None:
+    handle = draw(good)
+    assert handle is None or handle._repr_png_()[1:4] == b"PNG"
+
+
+@pytest.mark.parametrize("title, message", [(5, "str"), (["a"], "str"), (b"a", "str"),
+                                            ("$\\alpha_$", "mathtext"), ("$x^$", "mathtext")])
+def test_titles_refuse_what_is_not_a_text_matplotlib_can_set(title, message) -> None:
+    with pytest.raises(PlotOptionError, match=message):
+        rl.root_locus_plot(L3, sign=1, title=title)
+
+
+@pytest.mark.parametrize("title", ["cost $5", "$\\alpha$ and $\\zeta$", None, "a \\$ b"])
+def test_titles_take_any_text_matplotlib_can_set(title) -> None:
+    rl.root_locus_plot(L3, sign=1, title=title)._repr_png_()

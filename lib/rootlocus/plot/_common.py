@@ -15,7 +15,8 @@ from matplotlib.figure import Figure, SubFigure
 from matplotlib.mathtext import MathTextParser
 from PIL import Image
 
-from ..errors import ArgumentTypeError, PlotOptionError
+from ..errors import ArgumentTypeError, InvalidRootError, LocusRangeError, PlotOptionError
+from ..scalars import finite_complexes
 from ._marks import ScaleMarks
 
 
@@ -171,6 +172,36 @@ def text(value: object, name: str) -> str | None:
                 f"{name} is {value!r}, whose mathtext (between $ signs) matplotlib cannot "
                 r"typeset; write valid mathtext, or escape a dollar sign as \$") from None
     return str(value)
+
+
+VIEW_LIMIT = 1e306
+"""The largest magnitude of a point a picture of the s-plane is asked to show: its view, padded
+and with asymptotes three times its span, stays well within double precision."""
+
+
+def shown_points(points: object, what: str) -> np.ndarray:
+    """The points of the s-plane a caller asks a picture to show (``include``, ``view``), as a
+    complex array (empty for none): :class:`~rootlocus.errors.InvalidRootError` for what is not
+    a list of finite numbers, :class:`~rootlocus.errors.LocusRangeError` for a point beyond
+    :data:`VIEW_LIMIT`.
+
+    Examples
+    --------
+    >>> shown_points([-1 + 2j, 3], "include").tolist()
+    [(-1+2j), (3+0j)]
+    >>> shown_points([1e308], "include")
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.LocusRangeError: include holds 1e+308, too far from the origin for a view in double precision; pass points within 1e+306 of it
+    """
+    array = finite_complexes(points, what, InvalidRootError, at_least=0)
+    far = np.flatnonzero(np.abs(array) > VIEW_LIMIT)
+    if far.size:
+        point = array[far[0]]
+        shown = f"{point.real:g}" if point.imag == 0 else f"{point:g}"
+        raise LocusRangeError(f"{what} holds {shown}, too far from the origin for a view in "
+                              f"double precision; pass points within {VIEW_LIMIT:g} of it")
+    return array
 
 
 TITLE_Y = 1.0

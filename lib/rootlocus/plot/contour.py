@@ -29,7 +29,7 @@ from matplotlib.lines import Line2D
 from ..arguments import require
 from ..contour import RootContour
 from ._common import (TITLE_Y, X_LABEL, Y_LABEL, emptiest_corner, few_ticks, new_axes, png,
-                      root_figure, square_view)
+                      flag, root_figure, shown_points, square_view)
 
 
 @dataclass(frozen=True)
@@ -79,6 +79,17 @@ def root_contour_plot(contour: RootContour, ax: Axes | None = None, *,
     -------
     ContourPlot
 
+    Raises
+    ------
+    ArgumentTypeError
+        If ``contour`` is not a RootContour or ``ax`` not plain 2-D Axes.
+    InvalidRootError
+        If ``view`` is not a list of finite numbers (strings and booleans are refused).
+    LocusRangeError
+        If a point of ``view`` is farther than 1e306 from the origin.
+    PlotOptionError
+        If ``legend`` is not a bool.
+
     Examples
     --------
     >>> import sympy
@@ -94,6 +105,8 @@ def root_contour_plot(contour: RootContour, ax: Axes | None = None, *,
     """
     require(contour, RootContour, "root_contour_plot",
             "make one with root_contour(polynomial, parameter, family, values)")
+    legend = flag(legend, "legend")
+    asked = shown_points(view, "view (points the view must show)")
     ax = new_axes(ax, (8.5, 6.5), equal_scale=True)
     cmap = colormaps["viridis"]
     count = len(contour.loci)
@@ -111,8 +124,8 @@ def root_contour_plot(contour: RootContour, ax: Axes | None = None, *,
         (marker,) = ax.plot(data.poles.real, data.poles.imag, "x", color=colour, markersize=8,
                             markeredgewidth=2)
         poles.append(marker)
-    if view:
-        shown = np.asarray(view, dtype=complex)
+    if asked.size:
+        shown = asked
     else:
         singular = np.concatenate([np.concatenate([d.poles, d.zeros]) for d in contour.loci])
         scale = float(np.abs(singular).max(initial=0.0)) or 1.0

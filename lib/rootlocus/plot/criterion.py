@@ -31,7 +31,7 @@ from matplotlib.text import Text
 from ..arguments import require
 from ..criterion import AngleConstruction
 from ..locus import root_locus_map
-from ._common import (TITLE_Y, X_LABEL, Y_LABEL, few_ticks, new_axes, png, root_figure,
+from ._common import (TITLE_Y, X_LABEL, Y_LABEL, few_ticks, flag, new_axes, png, root_figure,
                       square_view)
 from .locus import STYLES
 
@@ -103,7 +103,7 @@ def angle_criterion_plot(construction: AngleConstruction, ax: Axes | None = None
     ax = new_axes(ax, (7.0, 6.0), equal_scale=True)
     style = STYLES[construction.sign]
     locus_lines: list[Line2D] = []
-    if show_locus:
+    if flag(show_locus, "show_locus"):
         data = root_locus_map(construction.openloop, construction.sign)
         roots = np.where(np.isfinite(data.roots), data.roots, np.nan)
         for column in range(roots.shape[1]):

@@ -40,9 +40,8 @@ from ..errors import ArgumentTypeError, InvalidRootError, LocusSignError
 from ..evans import EvansRules, evans_rules
 from ..locus import LocusData, root_locus_map
 from ..openloop import OpenLoop
-from ..scalars import finite_complexes
 from ._common import (TITLE_Y, Box, box_around, checked_axes, few_ticks, new_figure, png,
-                      root_figure, set_limits)
+                      flag, root_figure, set_limits, shown_points, text)
 
 #: Colour and line style of each locus: k > 0 solid blue, k < 0 dashed orange.
 STYLES: Mapping[int, Mapping[str, str]] = MappingProxyType({
@@ -171,6 +170,11 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
         If ``sign`` is not None, +1 or -1, or contradicts the LocusData given.
     InvalidRootError
         If a point of ``include`` is not a finite number.
+    LocusRangeError
+        If a point of ``include`` is farther than 1e306 from the origin.
+    PlotOptionError
+        If ``slow_mode_inset``, ``grid`` or ``legend`` is not a bool, or ``title`` neither a
+        str (valid mathtext where it has some) nor None.
 
     Notes
     -----
@@ -207,6 +211,10 @@ def draw_locus(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = None, *
     """:func:`root_locus_plot`, its legend ending with the already drawn ``legend_extra``
     (for the pictures built on a locus, which would otherwise build the legend twice)."""
     extra = _finite_points(include)
+    slow_mode_inset = flag(slow_mode_inset, "slow_mode_inset")
+    grid = flag(grid, "grid")
+    legend = flag(legend, "legend")
+    title = text(title, "title")
     if ax is not None:
         ax = checked_axes(ax, equal_scale=True)
     loci = _loci(data_or_openloop, sign)
@@ -330,9 +338,9 @@ def _real(value: object) -> float:
 
 
 def _finite_points(include: Sequence[complex]) -> np.ndarray:
-    """``include`` as a complex array, or a clear error naming the point that is not usable."""
-    return finite_complexes(include, "include= (points of the s-plane)", InvalidRootError,
-                            at_least=0)
+    """``include`` as a complex array, or a clear error naming the point that is not usable
+    (:func:`~rootlocus.plot._common.shown_points`)."""
+    return shown_points(include, "include= (points of the s-plane)")
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,7 @@ from matplotlib.axes import Axes
 
 from ..errors import TickMarksError
 from ..scalars import finite_reals
-from ._common import scale_marks
+from ._common import flag, scale_marks
 from ._marks import ScaleMarks
 
 
@@ -62,6 +62,8 @@ def tick_marks(*axes: Axes, x: Sequence[float] | None = None, y: Sequence[float]
         If no axes are given or one is not a matplotlib Axes, labels come without places,
         their number differs from the number of places, or the places are not one flat list
         of finite numbers.
+    PlotOptionError
+        If ``grid`` is not True, False or None.
 
     Notes
     -----
@@ -77,6 +79,7 @@ def tick_marks(*axes: Axes, x: Sequence[float] | None = None, y: Sequence[float]
                     if isinstance(ax, np.ndarray) else "")
             raise TickMarksError(f"tick_marks takes matplotlib Axes, not {type(ax).__name__}"
                                  f"{hint}")
+    grid = flag(grid, "grid", none=True)
     places = {"x": _places("x", x, x_labels), "y": _places("y", y, y_labels)}
     for ax in axes:
         drawn = scale_marks(ax)
