@@ -338,3 +338,35 @@ def test_titles_refuse_what_is_not_a_text_matplotlib_can_set(title, message) -> 
 @pytest.mark.parametrize("title", ["cost $5", "$\\alpha$ and $\\zeta$", None, "a \\$ b"])
 def test_titles_take_any_text_matplotlib_can_set(title) -> None:
     rl.root_locus_plot(L3, sign=1, title=title)._repr_png_()
+
+
+@pytest.mark.parametrize("sigma", [[-0.5], [0.0], [-1e300]])
+def test_real_axis_gain_plot_of_one_sigma_shows_it_in_a_view_of_its_own(sigma) -> None:
+    handle = rl.real_axis_gain_plot(rl.real_axis_gain(L3, sigma=sigma))
+    handle._repr_png_()
+    left, right = handle.axes.get_xlim()
+    assert left < sigma[0] < right
+
+
+# the slider's figure, built directly
+
+from rootlocus.errors import NotOpenLoopError  # noqa: E402
+from rootlocus.interactive import slider_state  # noqa: E402
+from rootlocus.plot.slider import SliderFigure  # noqa: E402
+
+
+@pytest.mark.parametrize("arguments, error", [
+    (("1/s", 1, (0.1, 10.0)), NotOpenLoopError),
+    ((L3, 1, (0.1,)), InvalidGainsError),
+    ((L3, 1, None), InvalidGainsError),
+    ((L3, 1, ("0.1", "10")), InvalidGainsError),
+    ((L3, 1, (0.1, 1.0, 10.0)), InvalidGainsError),
+])
+def test_slider_figure_refuses_what_is_not_a_loop_and_its_range(arguments, error) -> None:
+    with pytest.raises(error):
+        SliderFigure(*arguments, slider_state(L3, 2.0, TIMES))
+
+
+def test_slider_figure_refuses_a_state_that_is_not_a_slider_state() -> None:
+    with pytest.raises(ArgumentTypeError, match="SliderState"):
+        SliderFigure(L3, 1, (0.1, 10.0), None)

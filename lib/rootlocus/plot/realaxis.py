@@ -203,7 +203,7 @@ def real_axis_gain_plot(curve: RealAxisGain, ax: Axes | None = None) -> RealAxis
     limit = 2.5 * max(scale) if scale else 2.0 * typical
     limit = limit if limit > 0 else 1.0
     ax.set_ylim(-limit, limit)
-    ax.set_xlim(float(curve.sigma[0]), float(curve.sigma[-1]))
+    ax.set_xlim(*_sigma_limits(curve.sigma))
     few_ticks(ax)
     ax.axhline(0.0, color="0.6", linewidth=0.6, zorder=0)
     ax.set_xlabel("sigma, a point of the real axis (1/s)")
@@ -212,6 +212,16 @@ def real_axis_gain_plot(curve: RealAxisGain, ax: Axes | None = None) -> RealAxis
     ax.legend(handles, names, loc=emptiest_corner(ax, names), fontsize=8)
     return RealAxisGainPlot(figure=root_figure(ax), axes=ax, curve=curve, line=line,
                             breakaways=markers, labels=tuple(labels))
+
+
+def _sigma_limits(sigma: np.ndarray) -> tuple[float, float]:
+    """The first and last sigma; around a single sigma, half its magnitude (at least 1/2) on
+    either side."""
+    left, right = float(sigma[0]), float(sigma[-1])
+    if left == right:
+        pad = 0.5 * max(abs(left), 1.0)
+        left, right = left - pad, right + pad
+    return left, right
 
 
 __all__ = ["RealAxisGainPlot", "RealAxisRulePlot", "real_axis_gain_plot", "real_axis_rule_plot"]
