@@ -21,8 +21,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..arguments import require, require_openloop
+from ..errors import InvalidGainsError
 from ..locus import root_locus_map
 from ..openloop import OpenLoop
+from ..scalars import finite_reals
 from ._common import TITLE_Y, few_ticks, new_figure, png
 from .locus import root_locus_plot
 
@@ -43,10 +46,29 @@ class SliderFigure:
         The free response at the current gain.
     readout : matplotlib.text.Text
         The gain and the zeta, omega_n of the roots, as text on the locus.
+
+    Raises
+    ------
+    NotOpenLoopError
+        If ``openloop`` is not an OpenLoop.
+    InvalidGainsError
+        If ``gains`` is not two finite real numbers.
+    ArgumentTypeError
+        If ``state`` is not a SliderState.
     """
 
     def __init__(self, openloop: OpenLoop, sign: int, gains: tuple[float, float],
                  state: SliderState) -> None:
+        from ..interactive import SliderState
+
+        require_openloop(openloop, "SliderFigure")
+        ends = finite_reals(gains, "gains", InvalidGainsError, at_least=2)
+        if ends.size != 2:
+            raise InvalidGainsError(f"gains holds {ends.size} values; pass the slider's two "
+                                    "ends (start, stop)")
+        gains = (float(ends[0]), float(ends[1]))
+        require(state, SliderState, "SliderFigure", "make one with slider_state(openloop, gain, "
+                "times)")
         self.figure, (locus_axes, self.response_axes) = new_figure((12.0, 5.0), columns=2,
                                                                   width_ratios=[1.2, 1.0])
         far = root_locus_map(openloop, sign, gains=[0.0, gains[0], gains[1]])
