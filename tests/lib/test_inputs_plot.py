@@ -370,3 +370,25 @@ def test_slider_figure_refuses_what_is_not_a_loop_and_its_range(arguments, error
 def test_slider_figure_refuses_a_state_that_is_not_a_slider_state() -> None:
     with pytest.raises(ArgumentTypeError, match="SliderState"):
         SliderFigure(L3, 1, (0.1, 10.0), None)
+
+
+# tick_marks' places and labels
+
+from rootlocus.errors import TickMarksError  # noqa: E402
+
+
+@pytest.mark.parametrize("x, x_labels", [
+    ([1.0, 2.0], 5), ([1.0, 2.0], "ab"), ([1.0, 2.0], iter(["a", "b"])), ([1.0, 2.0], ["a", 2]),
+    ([1.0, 1.0], ["a", "b"]), ([1.0, 1.0], None),
+])
+def test_tick_marks_refuses_labels_that_are_not_one_string_a_place(x, x_labels) -> None:
+    with pytest.raises(TickMarksError, match="x"):
+        rl.tick_marks(Figure().add_subplot(), x=x, x_labels=x_labels)
+
+
+@pytest.mark.parametrize("labels", [["a", "b"], ("a", ""), np.array(["a", "b"])])
+def test_tick_marks_takes_a_list_of_strings(labels) -> None:
+    ax = Figure().add_subplot()
+    ax.set_xlim(0, 3)
+    rl.tick_marks(ax, x=[1.0, 2.0], x_labels=labels)
+    png(ax.figure)

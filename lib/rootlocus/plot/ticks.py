@@ -61,7 +61,7 @@ def tick_marks(*axes: Axes, x: Sequence[float] | None = None, y: Sequence[float]
     TickMarksError
         If no axes are given or one is not a matplotlib Axes, labels come without places,
         their number differs from the number of places, or the places are not one flat list
-        of finite numbers.
+        of finite numbers or place a tick twice, or labels are not a list of strings.
     PlotOptionError
         If ``grid`` is not True, False or None.
 
@@ -99,7 +99,17 @@ def _places(name: str, values: Sequence[float] | None,
         return None
     places = finite_reals(values, f"{name} (the places of the ticks)", TickMarksError,
                           at_least=0)
-    if labels is not None and len(labels) != places.size:
+    if np.unique(places).size != places.size:
+        raise TickMarksError(f"{name} places a tick twice; give each place once")
+    if labels is None:
+        return places.tolist()
+    if isinstance(labels, (str, bytes)) or not isinstance(labels, (Sequence, np.ndarray)):
+        raise TickMarksError(f"{name}_labels is {labels!r}; pass a list of strings, one per "
+                             "place")
+    if not all(isinstance(label, str) for label in labels):
+        raise TickMarksError(f"{name}_labels holds something other than a str; pass a list of "
+                             "strings, one per place")
+    if len(labels) != places.size:
         raise TickMarksError(f"{len(labels)} {name}_labels for {places.size} places in {name}; "
                              "give one label per place")
     return places.tolist()
