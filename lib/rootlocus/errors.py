@@ -164,3 +164,8 @@ class TickMarksError(RootLocusError):
 class InvalidToleranceError(RootLocusError):
     """A tolerance is not a finite number at least zero (NaN, infinite, negative, complex, a
     boolean, an array or a symbol)."""
+
+
+class PlotOptionError(RootLocusError):
+    """An option of a picture (a flag such as ``legend``, a text such as ``title``, a colour, a
+    radius, a view) is not of the kind it takes: the message names the option and what to pass."""

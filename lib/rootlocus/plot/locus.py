@@ -40,9 +40,9 @@ from ..errors import ArgumentTypeError, InvalidRootError, LocusSignError
 from ..evans import EvansRules, evans_rules
 from ..locus import LocusData, root_locus_map
 from ..openloop import OpenLoop
-from ..scalars import finite_complexes, locus_sign
+from ..scalars import locus_sign
 from ._common import (TITLE_Y, Box, box_around, checked_axes, few_ticks, new_figure, png,
-                      set_limits)
+                      flag, root_figure, set_limits, shown_points, text)
 
 #: Colour and line style of each locus: k > 0 solid blue, k < 0 dashed orange.
 STYLES: Mapping[int, Mapping[str, str]] = MappingProxyType({
@@ -165,11 +165,17 @@ def root_locus_plot(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = No
     Raises
     ------
     ArgumentTypeError
-        If ``data_or_openloop`` is neither LocusData nor an OpenLoop, or ``ax`` is not an Axes.
+        If ``data_or_openloop`` is neither LocusData nor an OpenLoop, or ``ax`` is not plain
+        2-D Axes (rectilinear, linear, in a figure, not twinned).
     LocusSignError
         If ``sign`` is not None, +1 or -1, or contradicts the LocusData given.
     InvalidRootError
         If a point of ``include`` is not a finite number.
+    LocusRangeError
+        If a point of ``include`` is farther than 1e306 from the origin.
+    PlotOptionError
+        If ``slow_mode_inset``, ``grid`` or ``legend`` is not a bool, or ``title`` neither a
+        str (valid mathtext where it has some) nor None.
 
     Notes
     -----
@@ -206,8 +212,12 @@ def draw_locus(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = None, *
     """:func:`root_locus_plot`, its legend ending with the already drawn ``legend_extra``
     (for the pictures built on a locus, which would otherwise build the legend twice)."""
     extra = _finite_points(include)
+    slow_mode_inset = flag(slow_mode_inset, "slow_mode_inset")
+    grid = flag(grid, "grid")
+    legend = flag(legend, "legend")
+    title = text(title, "title")
     if ax is not None:
-        ax = checked_axes(ax)
+        ax = checked_axes(ax, equal_scale=True)
     loci = _loci(data_or_openloop, sign)
     openloop = next(iter(loci.values())).openloop
     rules = evans_rules(openloop)
@@ -222,7 +232,7 @@ def draw_locus(data_or_openloop: LocusData | OpenLoop, ax: Axes | None = None, *
             _, (ax, inset) = new_figure((12.0, 6.0), columns=2, width_ratios=[1.45, 1.0])
         else:
             _, (ax,) = new_figure((8.0, 6.0))
-    figure = ax.figure
+    figure = root_figure(ax)
     view = _view(poles, zeros, points, numbers, aspect=1.25, include=extra)
     if wants_slow and inset is None:
         inset = ax.inset_axes(_inset_position(poles, zeros, view))
@@ -329,9 +339,9 @@ def _real(value: object) -> float:
 
 
 def _finite_points(include: Sequence[complex]) -> np.ndarray:
-    """``include`` as a complex array, or a clear error naming the point that is not usable."""
-    return finite_complexes(include, "include= (points of the s-plane)", InvalidRootError,
-                            at_least=0)
+    """``include`` as a complex array, or a clear error naming the point that is not usable
+    (:func:`~rootlocus.plot._common.shown_points`)."""
+    return shown_points(include, "include= (points of the s-plane)")
 
 
 @dataclass(frozen=True)

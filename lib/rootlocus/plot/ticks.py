@@ -27,7 +27,7 @@ from matplotlib.axes import Axes
 
 from ..errors import TickMarksError
 from ..scalars import finite_reals
-from ._common import scale_marks
+from ._common import flag, scale_marks
 from ._marks import ScaleMarks
 
 
@@ -61,7 +61,9 @@ def tick_marks(*axes: Axes, x: Sequence[float] | None = None, y: Sequence[float]
     TickMarksError
         If no axes are given or one is not a matplotlib Axes, labels come without places,
         their number differs from the number of places, or the places are not one flat list
-        of finite numbers.
+        of finite numbers or place a tick twice, or labels are not a list of strings.
+    PlotOptionError
+        If ``grid`` is not True, False or None.
 
     Notes
     -----
@@ -77,6 +79,7 @@ def tick_marks(*axes: Axes, x: Sequence[float] | None = None, y: Sequence[float]
                     if isinstance(ax, np.ndarray) else "")
             raise TickMarksError(f"tick_marks takes matplotlib Axes, not {type(ax).__name__}"
                                  f"{hint}")
+    grid = flag(grid, "grid", none=True)
     places = {"x": _places("x", x, x_labels), "y": _places("y", y, y_labels)}
     for ax in axes:
         drawn = scale_marks(ax)
@@ -96,7 +99,17 @@ def _places(name: str, values: Sequence[float] | None,
         return None
     places = finite_reals(values, f"{name} (the places of the ticks)", TickMarksError,
                           at_least=0)
-    if labels is not None and len(labels) != places.size:
+    if np.unique(places).size != places.size:
+        raise TickMarksError(f"{name} places a tick twice; give each place once")
+    if labels is None:
+        return places.tolist()
+    if isinstance(labels, (str, bytes)) or not isinstance(labels, (Sequence, np.ndarray)):
+        raise TickMarksError(f"{name}_labels is {labels!r}; pass a list of strings, one per "
+                             "place")
+    if not all(isinstance(label, str) for label in labels):
+        raise TickMarksError(f"{name}_labels holds something other than a str; pass a list of "
+                             "strings, one per place")
+    if len(labels) != places.size:
         raise TickMarksError(f"{len(labels)} {name}_labels for {places.size} places in {name}; "
                              "give one label per place")
     return places.tolist()
