@@ -61,7 +61,7 @@ def test_gain_slider_takes_any_real_number_as_a_gain(gain) -> None:
 
 
 @pytest.mark.parametrize("gain, message", [
-    ("2", "string"), (True, "string"), (np.bool_(True), "string"), (2 + 1j, "not real"),
+    ("2", "string"), (True, "boolean"), (np.bool_(True), "boolean"), (2 + 1j, "not real"),
     (float("nan"), "not finite"), ([2.0], "real number"), (200.0, "outside"), (-2.0, "outside"),
     (0.0, "outside"),
 ])
