@@ -36,10 +36,11 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any
 
+import numpy as np
 import sympy
 
-from .errors import (FlightConditionError, MatrixShapeError, NaturalFrequencyError, NotPolynomialError,
-                     PolynomialDegreeError)
+from .errors import (FlightConditionError, MatrixShapeError, NaturalFrequencyError,
+                     NonFiniteCoefficientError, NotPolynomialError, PolynomialDegreeError)
 from .openloop import as_polynomial
 from .symbols import s
 
@@ -145,7 +146,10 @@ def characteristic_polynomial(F: Any) -> sympy.Poly:
     MatrixShapeError
         If F is not a non-empty square matrix.
     NotPolynomialError
-        If an entry of F contains ``s``.
+        If an entry of F contains ``s`` or is not a number or a sympy expression (strings are
+        never parsed, booleans and ``None`` are not numbers).
+    NonFiniteCoefficientError
+        If an entry of F is NaN or infinite.
 
     Examples
     --------
@@ -163,23 +167,141 @@ def characteristic_polynomial(F: Any) -> sympy.Poly:
 
 
 def as_square_matrix(F: Any, where: str) -> sympy.Matrix:
-    """``F`` as a new non-empty square sympy Matrix, or a :class:`MatrixShapeError` naming ``where``.
+    """``F`` as a new non-empty square sympy Matrix, or an error naming ``where``.
+
+    The entries are read by :func:`as_matrix`.
+
+    Raises
+    ------
+    MatrixShapeError
+        If ``F`` is not a non-empty square matrix.
+    NotPolynomialError
+        If an entry is not a number or a sympy expression (a string, ``None``, a boolean).
+    NonFiniteCoefficientError
+        If an entry is NaN or infinite.
 
     Examples
     --------
     >>> as_square_matrix([[1, 0], [0, 1]], "F").shape
     (2, 2)
     """
-    try:
-        matrix = sympy.Matrix(F)
-    except (TypeError, ValueError) as error:
-        raise MatrixShapeError(f"{where} is not a matrix ({error}); pass a sympy Matrix, "
-                               "a nested list or a 2-D numpy array") from None
+    matrix = as_matrix(F, where)
     rows, cols = matrix.shape
     if rows == 0 or rows != cols:
         raise MatrixShapeError(
             f"{where} has shape {rows}x{cols}; det(sI - {where}) needs a non-empty square matrix")
     return matrix
+
+
+def as_matrix(value: Any, where: str) -> sympy.Matrix:
+    """``value`` as a new sympy Matrix whose entries are numbers or expressions, never parsed.
+
+    ``value`` is a sympy Matrix, a 2-D numpy array or a list of rows (lists, tuples, 1-D arrays
+    or one-row sympy matrices); a flat list or 1-D array is a column, as ``sympy.Matrix`` makes
+    it. An entry is a real number of any numeric type (int, float, Fraction, Decimal, numpy
+    scalars, a complex number with no imaginary part) or a sympy expression (symbols allowed,
+    not known to be complex); it must be finite.
+
+    Raises
+    ------
+    MatrixShapeError
+        If ``value`` is not one- or two-dimensional (a number, a string, a 3-D array, rows of
+        different lengths).
+    NotPolynomialError
+        If an entry is a string, bytes, ``None``, a boolean or another object that is not a
+        number, or is not real.
+    NonFiniteCoefficientError
+        If an entry is NaN or infinite.
+
+    Examples
+    --------
+    >>> as_matrix([0, 1], "b").shape
+    (2, 1)
+    >>> as_matrix([[1, 2], [3, "x"]], "F")
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.NotPolynomialError: F[1, 1] is the string 'x'; entries are never parsed, pass a number or a sympy expression (sympy.Rational(1, 3), sympy.Symbol('M_q'))
+    >>> as_matrix([[float("nan"), 0], [0, 1]], "F")
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.NonFiniteCoefficientError: F[0, 0] is nan; the entries of a matrix must be finite numbers or sympy expressions
+    """
+    rows, flat = _rows(value, where)
+    entries = [[_entry(item, f"{where}[{i}]" if flat else f"{where}[{i}, {j}]")
+                for j, item in enumerate(row)] for i, row in enumerate(rows)]
+    if not entries:
+        return sympy.zeros(0, 0)
+    return sympy.Matrix(entries)
+
+
+_HOW_TO_PASS_A_MATRIX = "pass a sympy Matrix, a list of rows (a flat list for a vector) or a numpy array"
+
+
+def _rows(value: Any, where: str) -> tuple[list[list[Any]], bool]:
+    """The rows of ``value`` as lists of its raw entries, and whether ``value`` was flat (a flat
+    sequence is one column)."""
+    if isinstance(value, sympy.MatrixBase):
+        return value.tolist(), False
+    if isinstance(value, np.ndarray):
+        if value.ndim not in (1, 2):
+            raise MatrixShapeError(f"{where} is an array of shape {value.shape}; "
+                                   f"{_HOW_TO_PASS_A_MATRIX}")
+        listed = value.tolist()
+        return ([[item] for item in listed], True) if value.ndim == 1 else (listed, False)
+    if isinstance(value, (str, bytes)) or not isinstance(value, Sequence):
+        raise MatrixShapeError(f"{where} is {_shown(value)}, not a matrix; {_HOW_TO_PASS_A_MATRIX}")
+    as_rows = [_row(item) for item in value]
+    if not any(row is not None for row in as_rows):
+        return [[item] for item in value], True         # a flat list: one column
+    if any(row is None for row in as_rows):
+        raise MatrixShapeError(f"{where} mixes rows and single entries; {_HOW_TO_PASS_A_MATRIX}")
+    if len({len(row) for row in as_rows}) > 1:
+        raise MatrixShapeError(f"{where} has rows of different lengths "
+                               f"({', '.join(str(len(row)) for row in as_rows)}); every row needs "
+                               "as many entries")
+    for i, row in enumerate(as_rows):
+        for j, item in enumerate(row):
+            if _row(item) is not None:
+                raise MatrixShapeError(f"{where}[{i}, {j}] is itself a sequence, so {where} has "
+                                       f"more than two dimensions; {_HOW_TO_PASS_A_MATRIX}")
+    return as_rows, False
+
+
+def _row(item: Any) -> list[Any] | None:
+    """``item`` as a list of entries if it is a row (a sequence, array or sympy matrix), else None."""
+    if isinstance(item, sympy.MatrixBase):
+        return list(item) if 1 in item.shape else [item]
+    if isinstance(item, np.ndarray):
+        return item.tolist() if item.ndim == 1 else [item] if item.ndim > 1 else None
+    if isinstance(item, Sequence) and not isinstance(item, (str, bytes)):
+        return list(item)
+    return None
+
+
+def _entry(value: Any, where: str) -> sympy.Expr:
+    """One entry of a matrix as a finite sympy expression, or a narrow error naming ``where``."""
+    if isinstance(value, (str, bytes, np.str_, np.bytes_)):
+        raise NotPolynomialError(
+            f"{where} is the string {value!r}; entries are never parsed, pass a number or a sympy "
+            "expression (sympy.Rational(1, 3), sympy.Symbol('M_q'))")
+    if isinstance(value, (bool, np.bool_)) or value is None or not isinstance(
+            value, (numbers.Number, sympy.Expr)):
+        raise NotPolynomialError(f"{where} is {_shown(value)}, not a number; pass a number or a "
+                                 "sympy expression")
+    expr = value if isinstance(value, sympy.Expr) else sympy.sympify(value)
+    if expr.has(sympy.nan, sympy.oo, -sympy.oo, sympy.zoo):
+        raise NonFiniteCoefficientError(f"{where} is {expr}; the entries of a matrix must be "
+                                        "finite numbers or sympy expressions")
+    if expr.is_real is False:
+        raise NotPolynomialError(f"{where} is {_shown(value)}, which is not real; the entries of a state "
+                                 "matrix are real numbers or real sympy expressions")
+    return expr
+
+
+def _shown(value: Any) -> str:
+    """``repr(value)``, cut short, or its type for an object without a useful one."""
+    written = repr(value)
+    return written if len(written) <= 60 else f"a {type(value).__name__}"
 
 
 def example_quartic() -> sympy.Poly:
@@ -507,7 +629,7 @@ def _positive(value: Any, name: str) -> float:
 __all__ = [
     "D_V", "D_alpha", "L_V", "L_alpha", "M_V", "M_alpha", "M_q", "g", "V_N", "L_q", "D_q",
     "gamma_N", "M_dE", "L_dE", "STABILITY_DERIVATIVES", "STANDARD_GRAVITY", "example_flight_condition",
-    "longitudinal_matrix", "characteristic_polynomial", "as_square_matrix", "example_quartic",
+    "longitudinal_matrix", "characteristic_polynomial", "as_matrix", "as_square_matrix", "example_quartic",
     "phugoid_matrix", "short_period_matrix", "short_period_control_vector", "phugoid_polynomial",
     "short_period_polynomial", "second_order_parameters", "PhugoidApproximation",
     "phugoid_airspeed_approximation", "phugoid_table", "phugoid_airspeed_substitution",

@@ -28,7 +28,7 @@ from typing import Any
 
 import sympy
 
-from .aircraft import as_square_matrix, characteristic_polynomial, short_period_control_vector, \
+from .aircraft import as_matrix, as_square_matrix, characteristic_polynomial, short_period_control_vector, \
     short_period_matrix
 from .arguments import require_openloop
 from .errors import MatrixShapeError
@@ -87,6 +87,11 @@ def siso_transfer_function(F: Any, b: Any, c: Any) -> OpenLoop:
     ------
     MatrixShapeError
         If F is not square or b, c do not have n entries.
+    NotPolynomialError
+        If an entry of F, b or c is not a number or a sympy expression (strings are never
+        parsed), or F contains ``s``.
+    NonFiniteCoefficientError
+        If an entry of F, b or c is NaN or infinite.
 
     Examples
     --------
@@ -123,10 +128,7 @@ def pitch_rate_loop() -> OpenLoop:
 
 
 def _vector(value: Any, size: int, where: str) -> sympy.Matrix:
-    try:
-        vector = sympy.Matrix(value)
-    except (TypeError, ValueError) as error:
-        raise MatrixShapeError(f"{where} is not a vector ({error})") from None
+    vector = as_matrix(value, where)
     if len(vector) != size or 1 not in vector.shape:
         raise MatrixShapeError(
             f"{where} has shape {vector.shape[0]}x{vector.shape[1]}; it must hold {size} entries, "

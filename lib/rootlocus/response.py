@@ -36,8 +36,9 @@ import numpy as np
 import scipy.linalg
 import sympy
 
+from . import doubles
 from .aircraft import as_square_matrix
-from .errors import DefectiveMatrixError, MatrixShapeError, SymbolicCoefficientsError
+from .errors import DefectiveMatrixError, LocusRangeError, MatrixShapeError, SymbolicCoefficientsError
 from .modes import Mode, modes
 from .scalars import finite_reals
 
@@ -64,6 +65,9 @@ def state_transition_matrix(F: Any, t: sympy.Expr) -> sympy.Matrix:
     ------
     MatrixShapeError
         If F is not 2x2 (use :func:`transition_matrix_numeric` for larger numeric matrices).
+    NotPolynomialError, NonFiniteCoefficientError
+        If an entry of F is not a number or a sympy expression (a string, ``None``, a boolean)
+        or is not finite.
 
     Examples
     --------
@@ -113,6 +117,10 @@ def transition_matrix_numeric(F: Any, times: Sequence[float] | np.ndarray) -> np
     ------
     MatrixShapeError
         If F is not square or ``times`` is not one-dimensional.
+    NotPolynomialError, NonFiniteCoefficientError
+        If an entry of F is not a real number (a string, ``None``, a boolean) or is not finite.
+    LocusRangeError
+        If an entry of F lies beyond double precision's range.
     SymbolicCoefficientsError
         If F holds symbols.
 
@@ -175,6 +183,8 @@ def initial_condition_response(F: Any, x0: Sequence[float] | np.ndarray,
     ------
     MatrixShapeError
         If the shapes do not agree.
+    NotPolynomialError, NonFiniteCoefficientError
+        If an entry of F is not a real number (a string, ``None``, a boolean) or is not finite.
     DefectiveMatrixError
         If F lacks a full set of independent eigenvectors (a repeated eigenvalue with a single
         eigenvector), where the modes cannot be separated; use :func:`transition_matrix_numeric`.
@@ -224,17 +234,21 @@ def _numeric_matrix(F: Any) -> np.ndarray:
     if isinstance(F, np.ndarray) and F.dtype.kind in "iuf":
         if F.ndim != 2 or F.shape[0] != F.shape[1] or F.shape[0] == 0:
             raise MatrixShapeError(f"F has shape {F.shape}; give a non-empty square matrix")
-        if not np.all(np.isfinite(F)):
-            raise MatrixShapeError("F holds infinite or NaN entries; give finite real numbers")
-        return F.astype(float)
+        if np.all(np.isfinite(F)):
+            return F.astype(float)
     matrix = as_square_matrix(F, "F")
     symbols = sorted(str(x) for x in matrix.free_symbols)
     if symbols:
         raise SymbolicCoefficientsError(
             f"F holds the symbols {', '.join(symbols)}; substitute numbers first, e.g. F.subs({{...}})")
     values = np.array(matrix.evalf().tolist(), dtype=complex)
-    if np.any(values.imag != 0) or not np.all(np.isfinite(values)):
-        raise MatrixShapeError("F holds complex, infinite or NaN entries; give finite real numbers")
+    if np.any(values.imag != 0):
+        raise MatrixShapeError("F holds complex entries; give finite real numbers")
+    if not np.all(np.isfinite(values)):
+        i, j = np.argwhere(~np.isfinite(values))[0]
+        doubles.double(matrix[i, j], f"F[{i}, {j}]")     # raises LocusRangeError, naming it
+        raise LocusRangeError(f"F[{i}, {j}] has no value within {doubles.RANGE}; "
+                              f"{doubles.RESCALE}")
     return values.real.astype(float)
 
 

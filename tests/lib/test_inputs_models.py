@@ -1,0 +1,144 @@
+"""Inputs of the model functions (state matrices, times, flight conditions, requirements,
+variants): every bad input gets a narrow error of :mod:`rootlocus.errors` naming it, and every
+valid one the answer it always had."""
+
+from __future__ import annotations
+
+import math
+import warnings
+from decimal import Decimal
+from fractions import Fraction
+from typing import Any, Callable
+
+import numpy as np
+import pytest
+import sympy
+
+import rootlocus as rl
+from rootlocus import s
+from rootlocus.aircraft import M_q
+from rootlocus.errors import (MatrixShapeError, NonFiniteCoefficientError, NotPolynomialError,
+                              RootLocusError)
+from rootlocus.feedback import siso_transfer_function
+
+t = sympy.Symbol("t")
+
+# --- state matrices and their vectors ---
+
+#: Every function that reads a state matrix F, called with a bad F.
+_MATRIX_TAKERS: list[Callable[[Any], Any]] = [
+    rl.characteristic_polynomial,
+    lambda F: rl.state_transition_matrix(F, t),
+    lambda F: rl.transition_matrix_numeric(F, [0.0, 1.0]),
+    lambda F: rl.initial_condition_response(F, [1.0, 0.0], [0.0, 1.0]),
+    lambda F: siso_transfer_function(F, [0, 1], [1, 0]),
+]
+
+#: Every vector read beside F, called with a bad vector.
+_VECTOR_TAKERS: list[Callable[[Any], Any]] = [
+    lambda b: siso_transfer_function([[0, 1], [-2, -3]], b, [1, 0]),
+    lambda c: siso_transfer_function([[0, 1], [-2, -3]], [0, 1], c),
+]
+
+
+@pytest.mark.parametrize(("entry", "error", "words"), [
+    ("4", NotPolynomialError, r"F\[1, 1\] is the string '4'; entries are never parsed"),
+    ("x", NotPolynomialError, "the string 'x'"),
+    (b"4", NotPolynomialError, "the string b'4'"),
+    (np.str_("4"), NotPolynomialError, "the string"),
+    (None, NotPolynomialError, r"F\[1, 1\] is None, not a number"),
+    (True, NotPolynomialError, "is True, not a number"),
+    (np.bool_(False), NotPolynomialError, "not a number"),
+    (object(), NotPolynomialError, "not a number"),
+    (sympy.true, NotPolynomialError, "not a number"),
+    (float("nan"), NonFiniteCoefficientError, r"F\[1, 1\] is nan"),
+    (float("-inf"), NonFiniteCoefficientError, "is -oo"),
+    (np.float64("inf"), NonFiniteCoefficientError, "is oo"),
+    (Decimal("nan"), NonFiniteCoefficientError, "is nan"),
+    (sympy.zoo, NonFiniteCoefficientError, "is zoo"),
+    (sympy.nan, NonFiniteCoefficientError, "is nan"),
+    (M_q * sympy.oo, NonFiniteCoefficientError, "oo"),
+    (2j, NotPolynomialError, "not real"),
+    (sympy.I, NotPolynomialError, "not real"),
+])
+@pytest.mark.parametrize("call", _MATRIX_TAKERS)
+def test_a_bad_entry_of_F_is_named(call: Callable[[Any], Any], entry: Any, error: type,
+                                   words: str) -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(error, match=words):
+            call([[0, 1], [-2, entry]])
+
+
+@pytest.mark.parametrize(("F", "words"), [
+    (np.zeros((2, 2, 2)), r"shape \(2, 2, 2\)"),
+    (np.array(5.0), r"shape \(\)"),
+    ([[[1]]], "more than two dimensions"),
+    ([[[1, 2], [3, 4]], [[1, 2], [3, 4]]], "more than two dimensions"),
+    ([[1, 2], [3]], "rows of different lengths"),
+    ([[1, 2], 3], "mixes rows and single entries"),
+    (5, "F is 5, not a matrix"),
+])
+@pytest.mark.parametrize("call", _MATRIX_TAKERS)
+def test_F_that_is_not_a_square_matrix_is_a_shape_error(call: Callable[[Any], Any], F: Any,
+                                                         words: str) -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(MatrixShapeError, match=words):
+            call(F)
+
+
+@pytest.mark.parametrize(("vector", "error", "words"), [
+    ([0, "1"], NotPolynomialError, r"\[1\] is the string '1'"),
+    ([[0], ["1"]], NotPolynomialError, r"\[1, 0\] is the string '1'"),
+    ([0, None], NotPolynomialError, r"\[1\] is None"),
+    ([0, True], NotPolynomialError, "True, not a number"),
+    ([0, float("nan")], NonFiniteCoefficientError, r"\[1\] is nan"),
+    (np.array([0.0, np.inf]), NonFiniteCoefficientError, "oo"),
+    (np.zeros((2, 1, 1)), MatrixShapeError, "shape"),
+    ([[[0], [1]]], MatrixShapeError, "more than two dimensions"),
+    (1, MatrixShapeError, "not a matrix"),
+    ("01", MatrixShapeError, "not a matrix"),
+    ([[0, 1], [1, 0]], MatrixShapeError, "shape 2x2"),
+])
+@pytest.mark.parametrize("call", _VECTOR_TAKERS)
+def test_a_bad_input_or_output_vector_is_named(call: Callable[[Any], Any], vector: Any,
+                                               error: type, words: str) -> None:
+    with pytest.raises(error, match=words):
+        call(vector)
+
+
+@pytest.mark.parametrize("F", [
+    [[0, 1], [-2, -3]],
+    ((0, 1), (-2, -3)),
+    np.array([[0, 1], [-2, -3]]),
+    np.array([[0.0, 1.0], [-2.0, -3.5]]),
+    np.array([[0, 1], [-2, -3]], dtype=object),
+    [np.array([0, 1]), np.array([-2, -3])],
+    sympy.Matrix([[0, 1], [-2, -3]]),
+    sympy.ImmutableMatrix([[0, 1], [-2, -3]]),
+    [sympy.Matrix([[0, 1]]), sympy.Matrix([[-2, -3]])],
+    [[Fraction(1, 3), Decimal("1.5")], [np.float32(0.5), np.int8(-3)]],
+    [[0, 1], [-2, 3 + 0j]],
+    [[M_q, 1], [sympy.Rational(-2, 3), sympy.sqrt(2)]],
+    [[10**400, 0], [0, 1]],
+])
+def test_valid_matrices_give_the_characteristic_polynomial_they_gave(F: Any) -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        expected = sympy.Poly(sympy.Matrix(F).charpoly(s).as_expr(), s)
+    assert rl.characteristic_polynomial(F) == expected
+
+
+def test_valid_vectors_give_the_transfer_function_they_gave() -> None:
+    F = [[0, 1], [-2, -3]]
+    for b in ([0, 1], [[0], [1]], [[0, 1]], np.array([0, 1]), np.array([[0], [1]]),
+              sympy.Matrix([0, 1]), (0, Fraction(1))):
+        loop = siso_transfer_function(F, b, [1, 0])
+        assert (loop.num.as_expr(), loop.den.as_expr()) == (1, s**2 + 3 * s + 2)
+
+
+def test_an_entry_beyond_double_precision_is_named_by_the_numeric_responses() -> None:
+    from rootlocus.errors import LocusRangeError
+    with pytest.raises(LocusRangeError, match=r"F\[0, 0\], about 1e\+400"):
+        rl.transition_matrix_numeric([[10**400, 0], [0, 1]], [0.0, 1.0])
