@@ -28,8 +28,10 @@ Matrix([
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
@@ -38,9 +40,11 @@ import sympy
 
 from . import doubles
 from .aircraft import as_square_matrix
-from .errors import DefectiveMatrixError, LocusRangeError, MatrixShapeError, SymbolicCoefficientsError
+from .errors import (DefectiveMatrixError, InvalidTimesError, LocusRangeError, MatrixShapeError,
+                     SymbolicCoefficientsError)
 from .modes import Mode, modes
-from .scalars import finite_reals
+from .scalars import finite_real, finite_reals
+from .symbols import s
 
 #: Largest condition number of the eigenvector matrix accepted for a modal superposition.
 _MAX_EIGENVECTOR_CONDITION = 1e10
@@ -54,7 +58,7 @@ def state_transition_matrix(F: Any, t: sympy.Expr) -> sympy.Matrix:
     F
         A 2x2 matrix, numeric or symbolic (sympy Matrix, nested list or array).
     t
-        The time: a sympy symbol (or any expression).
+        The time: a sympy symbol (or any sympy expression free of ``s``), or a finite real number.
 
     Returns
     -------
@@ -65,6 +69,9 @@ def state_transition_matrix(F: Any, t: sympy.Expr) -> sympy.Matrix:
     ------
     MatrixShapeError
         If F is not 2x2 (use :func:`transition_matrix_numeric` for larger numeric matrices).
+    InvalidTimesError
+        If ``t`` is neither a sympy expression free of ``s`` nor a finite real number (strings
+        are never parsed; NaN, infinities, booleans, sequences and complex numbers are refused).
     NotPolynomialError, NonFiniteCoefficientError
         If an entry of F is not a number or a sympy expression (a string, ``None``, a boolean)
         or is not finite.
@@ -83,7 +90,7 @@ def state_transition_matrix(F: Any, t: sympy.Expr) -> sympy.Matrix:
         raise MatrixShapeError(
             f"F is {matrix.shape[0]}x{matrix.shape[1]}; the closed-form Phi(t) is for 2x2 matrices, "
             "use transition_matrix_numeric for a larger numeric one")
-    time = sympy.sympify(t)
+    time = _time(t)
     sigma = sympy.cancel(matrix.trace() / 2)
     A = matrix - sigma * sympy.eye(2)
     D = sympy.cancel(sigma**2 - matrix.det())
@@ -116,13 +123,18 @@ def transition_matrix_numeric(F: Any, times: Sequence[float] | np.ndarray) -> np
     Raises
     ------
     MatrixShapeError
-        If F is not square or ``times`` is not one-dimensional.
+        If F is not square.
+    InvalidTimesError
+        If ``times`` is not one flat list of finite real numbers.
     NotPolynomialError, NonFiniteCoefficientError
         If an entry of F is not a real number (a string, ``None``, a boolean) or is not finite.
     LocusRangeError
         If an entry of F lies beyond double precision's range.
     SymbolicCoefficientsError
         If F holds symbols.
+    LocusRangeError
+        If an entry of Phi(t) lies beyond double precision's range at one of the times (e^(F t)
+        grows past 1.8e308).
 
     Examples
     --------
@@ -134,7 +146,10 @@ def transition_matrix_numeric(F: Any, times: Sequence[float] | np.ndarray) -> np
     """
     matrix = _numeric_matrix(F)
     grid = _times(times)
-    return scipy.linalg.expm(grid[:, None, None] * matrix[None, :, :])
+    with np.errstate(all="ignore"):
+        phi = scipy.linalg.expm(grid[:, None, None] * matrix[None, :, :])
+    _check_within_range(phi, grid, "Phi(t) = e^(F t)")
+    return phi
 
 
 @dataclass(frozen=True, eq=False)
@@ -183,6 +198,8 @@ def initial_condition_response(F: Any, x0: Sequence[float] | np.ndarray,
     ------
     MatrixShapeError
         If the shapes do not agree.
+    InvalidTimesError
+        If ``times`` is not one flat list of finite real numbers.
     NotPolynomialError, NonFiniteCoefficientError
         If an entry of F is not a real number (a string, ``None``, a boolean) or is not finite.
     DefectiveMatrixError
@@ -190,6 +207,9 @@ def initial_condition_response(F: Any, x0: Sequence[float] | np.ndarray,
         eigenvector), where the modes cannot be separated; use :func:`transition_matrix_numeric`.
     SymbolicCoefficientsError
         If F holds symbols.
+    LocusRangeError
+        If an eigenvalue of F, or the response at one of the times, lies beyond double
+        precision's range.
 
     Examples
     --------
@@ -208,6 +228,11 @@ def initial_condition_response(F: Any, x0: Sequence[float] | np.ndarray,
                                "finite numbers")
     grid = _times(times)
     eigenvalues, vectors = np.linalg.eig(matrix)
+    if not np.all(np.isfinite(eigenvalues)) or not np.all(np.isfinite(vectors)):
+        raise LocusRangeError(
+            f"an eigenvalue of F lies beyond {doubles.RANGE}: F's entries are too large for "
+            "its eigenvalues to be computed in floats; rescale the model (change the units of "
+            "time) and try again")
     if np.linalg.cond(vectors) > _MAX_EIGENVECTOR_CONDITION:
         raise DefectiveMatrixError(
             f"F has the eigenvalues {np.round(eigenvalues, 6).tolist()} without a full set of "
@@ -221,9 +246,16 @@ def initial_condition_response(F: Any, x0: Sequence[float] | np.ndarray,
         for root in mode.roots:
             nearest = min(unused, key=lambda i: abs(eigenvalues[i] - root))
             unused.remove(nearest)
-            term = np.exp(np.outer(grid, eigenvalues[nearest])) * (vectors[:, nearest] * weights[nearest])
-            contributions[index] += term.real
-    states = contributions.sum(axis=0)
+            shape = vectors[:, nearest] * weights[nearest]
+            if not np.any(shape):
+                continue                        # x0 does not excite this mode: it adds zero
+            with np.errstate(all="ignore"):
+                term = np.exp(np.outer(grid, eigenvalues[nearest])) * shape
+                contributions[index] += term.real
+    with np.errstate(all="ignore"):
+        states = contributions.sum(axis=0)
+    _check_within_range(contributions, grid, "the response x(t)", axis=1)
+    _check_within_range(states, grid, "the response x(t)")
     for array in (grid, states, contributions):
         array.setflags(write=False)
     return InitialConditionResponse(times=grid, states=states, modes=found,
@@ -253,7 +285,38 @@ def _numeric_matrix(F: Any) -> np.ndarray:
 
 
 def _times(times: Sequence[float] | np.ndarray) -> np.ndarray:
-    return finite_reals(times, "times", MatrixShapeError)
+    return finite_reals(times, "times", InvalidTimesError)
+
+
+def _time(t: Any) -> sympy.Expr:
+    """The time of a closed-form Phi(t): a sympy expression free of ``s``, or a finite real
+    number (kept exact when it is an integer or a fraction)."""
+    if isinstance(t, sympy.Basic):
+        if not isinstance(t, sympy.Expr) or t.has(sympy.nan, sympy.oo, -sympy.oo, sympy.zoo) \
+                or s in t.free_symbols or t.is_real is False:
+            raise InvalidTimesError(
+                f"t is {t}; pass a real time: a sympy symbol such as sympy.Symbol('t') (not s, "
+                "the Laplace variable) or a finite real number")
+        return t
+    number = finite_real(t, "t", InvalidTimesError)
+    if isinstance(t, numbers.Integral):
+        return sympy.Integer(int(t))
+    if isinstance(t, Fraction):
+        return sympy.Rational(t.numerator, t.denominator)
+    return sympy.Float(number)
+
+
+def _check_within_range(values: np.ndarray, grid: np.ndarray, what: str, axis: int = 0) -> None:
+    """LocusRangeError naming the first time at which ``values`` (time along ``axis``) leave
+    double precision's range, if they do."""
+    finite = np.isfinite(values)
+    if np.all(finite):
+        return
+    moved = np.moveaxis(finite, axis, 0).reshape(grid.size, -1)
+    first = grid[np.flatnonzero(~moved.all(axis=1))[0]]
+    raise LocusRangeError(
+        f"{what} leaves {doubles.RANGE} at t = {first:g}; take times closer to 0 or rescale the "
+        "model (change the units of time) and try again")
 
 
 __all__ = ["state_transition_matrix", "transition_matrix_numeric", "InitialConditionResponse",

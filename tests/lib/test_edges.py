@@ -572,8 +572,8 @@ def _list_takers():
         ("sigma", InvalidGainsError, lambda bad: real_axis_gain(loop, bad)),
         ("values", InvalidParameterError, lambda bad: root_contour(s**2 + a * s + b, a, b, bad)),
         ("x0", MatrixShapeError, lambda bad: initial_condition_response(spring, bad, [0.0, 1.0])),
-        ("times", MatrixShapeError, lambda bad: initial_condition_response(spring, [1.0, 0.0], bad)),
-        ("times", MatrixShapeError, lambda bad: transition_matrix_numeric(spring, bad)),
+        ("times", InvalidTimesError, lambda bad: initial_condition_response(spring, [1.0, 0.0], bad)),
+        ("times", InvalidTimesError, lambda bad: transition_matrix_numeric(spring, bad)),
         ("include", InvalidRootError, lambda bad: plot.root_locus_plot(loop, include=bad)),
     ]
 

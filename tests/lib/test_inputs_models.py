@@ -12,6 +12,7 @@ from typing import Any, Callable
 
 import numpy as np
 import pytest
+import scipy.linalg
 import sympy
 
 import rootlocus as rl
@@ -142,3 +143,85 @@ def test_an_entry_beyond_double_precision_is_named_by_the_numeric_responses() ->
     from rootlocus.errors import LocusRangeError
     with pytest.raises(LocusRangeError, match=r"F\[0, 0\], about 1e\+400"):
         rl.transition_matrix_numeric([[10**400, 0], [0, 1]], [0.0, 1.0])
+
+
+# --- times ---
+
+
+@pytest.mark.parametrize(("time", "words"), [
+    ("abc", "the string|strings are never parsed"),
+    (b"1", "strings are never parsed"),
+    (float("nan"), "not finite"),
+    (float("inf"), "not finite"),
+    (sympy.zoo, "pass a real time"),
+    (sympy.oo, "pass a real time"),
+    (sympy.nan, "pass a real time"),
+    (s, "not s, the Laplace variable"),
+    (s * t, "not s"),
+    (sympy.I, "pass a real time"),
+    (2j, "not real"),
+    ([1], "pass a real number"),
+    (np.array([1.0, 2.0]), "array of shape"),
+    (object(), "pass a real number"),
+    (sympy.Matrix([1]), "pass a real number"),
+    (True, "pass a real number"),
+    (None, "pass a real number"),
+])
+def test_state_transition_matrix_refuses_a_time_that_is_not_a_real_time(time: Any,
+                                                                        words: str) -> None:
+    from rootlocus.errors import InvalidTimesError
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InvalidTimesError, match=rf"^t is .*({words})"):
+            rl.state_transition_matrix([[0, 1], [-2, -3]], time)
+
+
+@pytest.mark.parametrize("time", [t, 2 * t, sympy.Symbol("tau", positive=True), 1, 0.5, -2,
+                                  sympy.Rational(1, 3), sympy.sqrt(2), np.float64(0.25)])
+def test_state_transition_matrix_takes_a_symbol_or_a_real_number_as_before(time: Any) -> None:
+    F = [[0, 1], [-2, -3]]
+    phi = rl.state_transition_matrix(F, time)
+    at = {x: 0.3 for x in phi.free_symbols}
+    expected = scipy.linalg.expm(np.array(F, dtype=float) * float(sympy.sympify(time).subs(at)))
+    assert np.allclose(np.array(phi.subs(at).evalf(), dtype=float), expected, rtol=1e-12)
+
+
+@pytest.mark.parametrize("call", [
+    lambda times: rl.transition_matrix_numeric([[0.0, 1.0], [-1.0, 0.0]], times),
+    lambda times: rl.initial_condition_response([[0.0, 1.0], [-1.0, -1.0]], [1.0, 0.0], times),
+])
+@pytest.mark.parametrize("times", [["0"], [[0.0, 1.0]], [0.0, float("nan")], [], 1.0])
+def test_bad_times_of_the_numeric_responses_are_times_errors(call: Callable[[Any], Any],
+                                                            times: Any) -> None:
+    from rootlocus.errors import InvalidTimesError
+    with pytest.raises(InvalidTimesError, match="times"):
+        call(times)
+
+
+@pytest.mark.parametrize(("call", "when"), [
+    (lambda: rl.transition_matrix_numeric([[1e5, 0], [0, -1e5]], [0, 1]), "t = 1"),
+    (lambda: rl.transition_matrix_numeric([[0, 1], [-2, -3]], [-800, 0]), "t = -800"),
+    (lambda: rl.transition_matrix_numeric([[800, 0], [0, 1]], [0, 0.5, 1, 2]), "t = 1"),
+    (lambda: rl.initial_condition_response([[1e5, 0], [0, -1e5]], [1, 0], [0, 1]), "t = 1"),
+    (lambda: rl.initial_condition_response([[0, 1], [-2, -3]], [1, 0], [0, -400]), "t = -400"),
+])
+def test_a_response_beyond_double_precision_names_the_time(call: Callable[[], Any],
+                                                          when: str) -> None:
+    from rootlocus.errors import LocusRangeError
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(LocusRangeError, match=rf"leaves the range of double precision .* at {when};"):
+            call()
+
+
+def test_a_mode_that_x0_leaves_unexcited_adds_zero_however_fast_it_grows() -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        response = rl.initial_condition_response([[1e5, 0], [0, -1e5]], [0, 1], [0, 1])
+    assert response.states.tolist() == [[0.0, 1.0], [0.0, 0.0]]
+
+
+def test_an_eigenvalue_of_F_beyond_double_precision_is_named_as_one() -> None:
+    from rootlocus.errors import LocusRangeError
+    with pytest.raises(LocusRangeError, match="an eigenvalue of F lies beyond"):
+        rl.initial_condition_response([[1e308, 1e308], [1e308, 1e308]], [1, 0], [0, 1])

@@ -8,7 +8,8 @@ import scipy.linalg
 import sympy
 
 from rootlocus.aircraft import example_quartic, short_period_matrix
-from rootlocus.errors import DefectiveMatrixError, MatrixShapeError, SymbolicCoefficientsError
+from rootlocus.errors import (DefectiveMatrixError, InvalidTimesError, MatrixShapeError,
+                              SymbolicCoefficientsError)
 from rootlocus.modes import longitudinal_modes
 from rootlocus.response import (
     initial_condition_response,
@@ -145,7 +146,7 @@ def test_bad_inputs() -> None:
         initial_condition_response([[-1.0, 1.0], [0.0, -1.0]], [1.0, 0.0], [0.0, 1.0])
     with pytest.raises(MatrixShapeError, match="x0 has 3 entries"):
         initial_condition_response(np.eye(2), [1.0, 2.0, 3.0], [0.0])
-    with pytest.raises(MatrixShapeError, match="times"):
+    with pytest.raises(InvalidTimesError, match="times"):
         initial_condition_response(np.eye(2), [1.0, 2.0], [[0.0, 1.0]])
     with pytest.raises(SymbolicCoefficientsError, match="M_q"):
         transition_matrix_numeric(short_period_matrix(), [0.0])
