@@ -29,15 +29,22 @@ Examples
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 from types import MappingProxyType
+from typing import Any
+
+import numpy as np
 
 from .errors import RequirementError
+from .scalars import finite_real
 
 
 @dataclass(frozen=True)
 class DampingBand:
     """An interval of damping ratios that meets a requirement.
+
+    The bounds are stored as floats, whatever real numbers they were given as.
 
     Attributes
     ----------
@@ -48,6 +55,22 @@ class DampingBand:
         on the s-plane they lie on the real axis, so a band reaching past 1 includes the real axis.
     label : str
         Words naming the requirement, for legends.
+
+    Raises
+    ------
+    RequirementError
+        If a bound is not a real number (strings are never parsed, booleans are not numbers),
+        ``zeta_min`` is not finite, the bounds are not 0 <= zeta_min < zeta_max, or ``label``
+        is not a string.
+
+    Examples
+    --------
+    >>> DampingBand(0, float("inf"), "any stable damping").zeta_max
+    inf
+    >>> DampingBand(0.5, "1", "x")
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.RequirementError: zeta_max is '1'; pass a real number (strings are never parsed)
     """
 
     zeta_min: float
@@ -55,13 +78,37 @@ class DampingBand:
     label: str
 
     def __post_init__(self) -> None:
-        if not (0.0 <= self.zeta_min < self.zeta_max):
+        low = finite_real(self.zeta_min, "zeta_min", RequirementError)
+        high = _upper_bound(self.zeta_max)
+        if not (0.0 <= low < high):
             raise RequirementError(f"a damping band needs 0 <= zeta_min < zeta_max; got "
                                    f"{self.zeta_min!r} and {self.zeta_max!r}")
+        if not isinstance(self.label, str):
+            raise RequirementError(f"the label of a damping band is {self.label!r}; pass a string "
+                                   "naming the requirement")
+        object.__setattr__(self, "zeta_min", low)
+        object.__setattr__(self, "zeta_max", high)
 
     def contains(self, zeta: float) -> bool:
-        """True when ``zeta`` lies in the band (ends included)."""
-        return self.zeta_min <= zeta <= self.zeta_max
+        """True when ``zeta`` lies in the band (ends included).
+
+        Raises
+        ------
+        RequirementError
+            If ``zeta`` is not a finite real number (one damping ratio, not a sequence).
+        """
+        return self.zeta_min <= finite_real(zeta, "zeta", RequirementError) <= self.zeta_max
+
+
+def _upper_bound(value: Any) -> float:
+    """``zeta_max`` as a float: a finite real number, or positive infinity (no upper bound)."""
+    if not isinstance(value, (str, bytes, bool, np.bool_, np.ndarray)):
+        try:
+            if float(value) == math.inf:
+                return math.inf
+        except (TypeError, ValueError, OverflowError):
+            pass
+    return finite_real(value, "zeta_max", RequirementError)
 
 
 _BANDS = MappingProxyType({
@@ -99,10 +146,8 @@ def short_period_damping(level: int, category: str) -> DampingBand:
     ...
     rootlocus.errors.RequirementError: no short-period damping requirement for level 1, category 'D'; levels are 1, 2, 3 and categories 'A', 'B', 'C'
     """
-    try:
-        bounds = _BANDS.get((level, category)) if not isinstance(level, bool) else None
-    except TypeError:  # a list or another unhashable value
-        bounds = None
+    number = _level(level)
+    bounds = _BANDS.get((number, category if isinstance(category, str) else None))
     if bounds is None:
         raise RequirementError(
             f"no short-period damping requirement for level {level!r}, category {category!r}; "
@@ -110,7 +155,15 @@ def short_period_damping(level: int, category: str) -> DampingBand:
     low, high = bounds
     upper = f" <= {high:g}" if math.isfinite(high) else ""
     return DampingBand(zeta_min=low, zeta_max=high,
-                       label=f"Level {level}, category {category}: {low:g} <= zeta_sp{upper}")
+                       label=f"Level {number}, category {category}: {low:g} <= zeta_sp{upper}")
+
+
+def _level(level: Any) -> int | None:
+    """``level`` as the int 1, 2 or 3, or None for anything else (booleans and numpy times
+    included: numpy counts its timedelta64 as an integer)."""
+    if isinstance(level, (bool, np.bool_, np.timedelta64)) or not isinstance(level, numbers.Real):
+        return None
+    return int(level) if level in (1, 2, 3) else None
 
 
 __all__ = ["DampingBand", "short_period_damping"]

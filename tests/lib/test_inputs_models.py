@@ -225,3 +225,76 @@ def test_an_eigenvalue_of_F_beyond_double_precision_is_named_as_one() -> None:
     from rootlocus.errors import LocusRangeError
     with pytest.raises(LocusRangeError, match="an eigenvalue of F lies beyond"):
         rl.initial_condition_response([[1e308, 1e308], [1e308, 1e308]], [1, 0], [0, 1])
+
+
+# --- handling-qualities requirements ---
+
+
+@pytest.mark.parametrize(("zeta", "words"), [
+    (float("nan"), "not finite"), (sympy.nan, "not finite"), (Decimal("nan"), "not finite"),
+    (float("inf"), "not finite"), (True, "pass a real number"), (np.bool_(False), "pass a real"),
+    (np.array([0.1, 0.5]), "array of shape"), ([0.5], "pass a real number"),
+    ("0.5", "strings are never parsed"), (2j, "not real"), (None, "pass a real number"),
+])
+def test_damping_band_contains_refuses_what_is_not_one_damping_ratio(zeta: Any,
+                                                                     words: str) -> None:
+    from rootlocus.errors import RequirementError
+    band = rl.short_period_damping(1, "A")
+    with pytest.raises(RequirementError, match=rf"^zeta is .*{words}"):
+        band.contains(zeta)
+
+
+@pytest.mark.parametrize(("zeta", "inside"), [
+    (0.5, True), (np.float32(0.4), True), (Fraction(1, 2), True), (sympy.Rational(1, 3), False),
+    (np.array(0.5), True), (5, False), (0.35, True), (1.3, True), (1.3 + 0j, True)])
+def test_damping_band_contains_reads_every_real_number(zeta: Any, inside: bool) -> None:
+    assert rl.short_period_damping(1, "A").contains(zeta) is inside
+
+
+@pytest.mark.parametrize(("bounds", "words"), [
+    ((True, 2), "zeta_min is True"),
+    ((np.array([0]), 1), "zeta_min is an array"),
+    (("0", "1"), "zeta_min is '0'.*strings are never parsed"),
+    ((0.2, "1"), "zeta_max is '1'"),
+    ((0.2, 0.3 + 1j), "zeta_max is .* not real"),
+    ((0.2, float("nan")), "zeta_max is nan"),
+    ((0.2, sympy.nan), "zeta_max is nan"),
+    ((float("inf"), float("inf")), "zeta_min is inf"),
+    ((0.2, -math.inf), "zeta_max is -inf"),
+    ((0.2, None), "zeta_max is None"),
+])
+def test_damping_band_refuses_bounds_that_are_not_real_numbers(bounds: tuple[Any, Any],
+                                                               words: str) -> None:
+    from rootlocus.errors import RequirementError
+    from rootlocus.handling import DampingBand
+    with pytest.raises(RequirementError, match=words):
+        DampingBand(*bounds, "x")
+
+
+@pytest.mark.parametrize(("bounds", "stored"), [
+    ((Fraction(1, 4), Fraction(1, 2)), (0.25, 0.5)),
+    ((0, sympy.oo), (0.0, math.inf)),
+    ((0, Decimal("Infinity")), (0.0, math.inf)),
+    ((sympy.Rational(1, 5), 0.3 + 0j), (0.2, 0.3)),
+    ((np.float32(0.25), np.int64(2)), (0.25, 2.0)),
+])
+def test_damping_band_stores_its_bounds_as_floats(bounds: tuple[Any, Any],
+                                                  stored: tuple[float, float]) -> None:
+    from rootlocus.handling import DampingBand
+    band = DampingBand(*bounds, "x")
+    assert (band.zeta_min, band.zeta_max) == stored
+    assert all(type(bound) is float for bound in (band.zeta_min, band.zeta_max))
+
+
+def test_damping_band_refuses_a_label_that_is_not_a_string() -> None:
+    from rootlocus.errors import RequirementError
+    from rootlocus.handling import DampingBand
+    with pytest.raises(RequirementError, match="label"):
+        DampingBand(0.1, 0.5, 5)
+
+
+@pytest.mark.parametrize("level", [np.bool_(True), np.bool_(False), np.timedelta64(1), np.timedelta64(2)])
+def test_short_period_damping_refuses_a_level_that_is_not_1_2_or_3(level: Any) -> None:
+    from rootlocus.errors import RequirementError
+    with pytest.raises(RequirementError, match="no short-period damping requirement for level"):
+        rl.short_period_damping(level, "A")
