@@ -42,6 +42,7 @@ import sympy
 from .errors import (FlightConditionError, MatrixShapeError, NaturalFrequencyError,
                      NonFiniteCoefficientError, NotPolynomialError, PolynomialDegreeError)
 from .openloop import as_polynomial
+from .scalars import finite_real, finite_reals
 from .symbols import s
 
 #: Drag change per unit airspeed change, divided by mass (1/s).
@@ -299,9 +300,9 @@ def _entry(value: Any, where: str) -> sympy.Expr:
 
 
 def _shown(value: Any) -> str:
-    """``repr(value)``, cut short, or its type for an object without a useful one."""
+    """``repr(value)``, cut short when it is long."""
     written = repr(value)
-    return written if len(written) <= 60 else f"a {type(value).__name__}"
+    return written if len(written) <= 60 else f"{written[:20]}... ({len(written)} characters)"
 
 
 def example_quartic() -> sympy.Poly:
@@ -526,7 +527,8 @@ def phugoid_airspeed_approximation(airspeed: float, lift_to_drag: float,
     Raises
     ------
     FlightConditionError
-        If any argument is not a positive finite real number.
+        If any argument is not a positive finite real number (strings are never parsed,
+        booleans are not numbers), or the estimates lie beyond double precision's range.
 
     Examples
     --------
@@ -538,9 +540,17 @@ def phugoid_airspeed_approximation(airspeed: float, lift_to_drag: float,
     ratio = _positive(lift_to_drag, "lift_to_drag")
     gravity = _positive(g, "g")
     omega_n = math.sqrt(2.0) * gravity / speed
+    period = 2.0 * math.pi / omega_n if omega_n != 0.0 else math.inf
+    zeta = 1.0 / (math.sqrt(2.0) * ratio)
+    estimates = {"natural frequency": omega_n, "period": period, "damping ratio": zeta}
+    beyond = [name for name, value in estimates.items() if not 0.0 < value < math.inf]
+    if beyond:
+        raise FlightConditionError(
+            f"airspeed={speed:g}, lift_to_drag={ratio:g}, g={gravity:g} give a {beyond[0]} beyond "
+            "the range of double precision (5e-324 to 1.8e308); pass the flight condition in "
+            "ordinary units (m/s and m/s^2)")
     return PhugoidApproximation(airspeed=speed, lift_to_drag=ratio, natural_frequency=omega_n,
-                                period=2.0 * math.pi / omega_n,
-                                damping_ratio=1.0 / (math.sqrt(2.0) * ratio))
+                                period=period, damping_ratio=zeta)
 
 
 def phugoid_table(airspeeds: Sequence[float] = (50, 100, 200, 400),
@@ -553,18 +563,21 @@ def phugoid_table(airspeeds: Sequence[float] = (50, 100, 200, 400),
     Raises
     ------
     FlightConditionError
-        If the two sequences differ in length or a value is not positive.
+        If either is not a flat list or 1-D array of positive finite numbers, or the two differ
+        in length.
 
     Examples
     --------
     >>> [round(row.damping_ratio, 3) for row in phugoid_table()]
     [0.141, 0.071, 0.035, 0.018]
     """
-    speeds, ratios = tuple(airspeeds), tuple(lift_to_drag)
+    speeds = finite_reals(airspeeds, "airspeeds", FlightConditionError)
+    ratios = finite_reals(lift_to_drag, "lift_to_drag", FlightConditionError)
     if len(speeds) != len(ratios):
         raise FlightConditionError(
             f"{len(speeds)} airspeeds but {len(ratios)} lift-to-drag ratios; give one L/D per airspeed")
-    return tuple(phugoid_airspeed_approximation(v, ld, g) for v, ld in zip(speeds, ratios))
+    return tuple(phugoid_airspeed_approximation(v, ld, g)
+                 for v, ld in zip(speeds.tolist(), ratios.tolist()))
 
 
 def phugoid_airspeed_substitution(lift_to_drag: sympy.Expr) -> dict[sympy.Symbol, sympy.Expr]:
@@ -577,14 +590,20 @@ def phugoid_airspeed_substitution(lift_to_drag: sympy.Expr) -> dict[sympy.Symbol
     Parameters
     ----------
     lift_to_drag
-        The lift-to-drag ratio: a symbol or a number.
+        The lift-to-drag ratio: a sympy symbol or expression, or a positive finite real number.
+
+    Raises
+    ------
+    FlightConditionError
+        If ``lift_to_drag`` is a string, a boolean, not a number, not finite, not positive, or
+        an expression holding ``s``.
 
     Examples
     --------
     >>> phugoid_airspeed_substitution(sympy.Symbol("E"))
     {D_V: 2*g/(E*V_N), L_V: 2*g/V_N}
     """
-    ratio = sympy.sympify(lift_to_drag)
+    ratio = _lift_to_drag(lift_to_drag)
     return {D_V: 2 * g / (V_N * ratio), L_V: 2 * g / V_N}
 
 
@@ -594,6 +613,12 @@ def phugoid_approximate_parameters(lift_to_drag: sympy.Expr) -> tuple[sympy.Expr
     g, V_N and the symbols of the lift-to-drag ratio are taken as positive, so the square root
     of (g / V_N)^2 that the substitution leaves is g / V_N; nothing else is rewritten (a
     lift-to-drag expression stays as it is given).
+
+    Raises
+    ------
+    FlightConditionError
+        If ``lift_to_drag`` is not a sympy expression or a positive finite real number, as in
+        :func:`phugoid_airspeed_substitution`.
 
     Examples
     --------
@@ -619,11 +644,35 @@ def _as_positive(expr: sympy.Expr) -> sympy.Expr:
 
 def _positive(value: Any, name: str) -> float:
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise FlightConditionError(f"{name} is {value!r}; it must be a positive real number")
-    number = float(value)
-    if not math.isfinite(number) or number <= 0.0:
+        raise FlightConditionError(f"{name} is {_shown(value)}; it must be a positive real number")
+    try:
+        float(value)
+    except OverflowError:
+        raise FlightConditionError(f"{name} is {_shown(value)}, beyond the range of double "
+                                   "precision (1.8e308); pass it in ordinary units") from None
+    number = finite_real(value, name, FlightConditionError)
+    if number <= 0.0:
         raise FlightConditionError(f"{name} is {value!r}; it must be a positive finite number")
     return number
+
+
+def _lift_to_drag(value: Any) -> sympy.Expr:
+    """A lift-to-drag ratio as a sympy expression: a symbol or expression free of ``s`` that is
+    not known to be zero or negative, or a positive finite real number (kept exact when it is an
+    integer or a fraction)."""
+    if isinstance(value, sympy.Basic):
+        if not isinstance(value, sympy.Expr) or s in value.free_symbols or value.has(
+                sympy.nan, sympy.oo, -sympy.oo, sympy.zoo) or value.is_positive is False:
+            raise FlightConditionError(
+                f"lift_to_drag is {value}; pass a positive finite number or a sympy symbol for "
+                "the lift-to-drag ratio")
+        return value
+    number = _positive(value, "lift_to_drag")
+    if isinstance(value, numbers.Integral):
+        return sympy.Integer(int(value))
+    if isinstance(value, numbers.Rational):
+        return sympy.Rational(int(value.numerator), int(value.denominator))
+    return sympy.Float(number)
 
 
 __all__ = [

@@ -298,3 +298,66 @@ def test_short_period_damping_refuses_a_level_that_is_not_1_2_or_3(level: Any) -
     from rootlocus.errors import RequirementError
     with pytest.raises(RequirementError, match="no short-period damping requirement for level"):
         rl.short_period_damping(level, "A")
+
+
+# --- the phugoid estimates ---
+
+
+@pytest.mark.parametrize(("args", "words"), [
+    ((10**400, 10), r"airspeed is 1000.*characters\), beyond the range of double precision"),
+    ((100, -(10**400)), "lift_to_drag is -1000.*beyond the range"),
+    ((1e-320, 10), "give a natural frequency beyond the range of double precision"),
+    ((1e300, 10, 1e-300), "give a natural frequency beyond"),
+    ((100, 10, 1e-320), "give a period beyond"),
+    ((100, 1e-320), "give a damping ratio beyond"),
+])
+def test_phugoid_estimates_beyond_double_precision_are_named(args: tuple[Any, ...],
+                                                             words: str) -> None:
+    from rootlocus.errors import FlightConditionError
+    with pytest.raises(FlightConditionError, match=words):
+        rl.phugoid_airspeed_approximation(*args)
+
+
+@pytest.mark.parametrize(("airspeeds", "ratios", "words"), [
+    (5, 5, "airspeeds is 5; pass a list"),
+    (None, None, "airspeeds is None"),
+    ({100: 1}, {10: 1}, "airspeeds is"),
+    ({100}, {10}, "airspeeds is"),
+    ([], [], "airspeeds holds 0 values"),
+    ([[100]], [[10]], "airspeeds has shape"),
+])
+def test_phugoid_table_takes_two_lists_of_numbers(airspeeds: Any, ratios: Any, words: str) -> None:
+    from rootlocus.errors import FlightConditionError
+    with pytest.raises(FlightConditionError, match=words):
+        rl.phugoid_table(airspeeds, ratios)
+
+
+def test_phugoid_table_rows_are_as_before() -> None:
+    rows = rl.phugoid_table((100, np.float32(200)), np.array([10, 20]))
+    assert [(row.airspeed, row.lift_to_drag) for row in rows] == [(100.0, 10.0), (200.0, 20.0)]
+    assert rows[0] == rl.phugoid_airspeed_approximation(100, 10)
+
+
+_LIFT_TO_DRAG_TAKERS = ["phugoid_airspeed_substitution", "phugoid_approximate_parameters"]
+
+
+@pytest.mark.parametrize("value", ["abc", "10", b"10", 0, -1, float("nan"), float("inf"),
+                                   sympy.nan, sympy.zoo, sympy.oo, sympy.Integer(0),
+                                   -sympy.Symbol("E", positive=True), s, [], [10], object(),
+                                   True, np.array([1, 2]), np.array(10.0), None, 2j])
+@pytest.mark.parametrize("name", _LIFT_TO_DRAG_TAKERS)
+def test_a_lift_to_drag_ratio_is_a_positive_number_or_an_expression(name: str,
+                                                                    value: Any) -> None:
+    from rootlocus import aircraft
+    from rootlocus.errors import FlightConditionError
+    with pytest.raises(FlightConditionError, match="^lift_to_drag is"):
+        getattr(aircraft, name)(value)
+
+
+@pytest.mark.parametrize("value", [sympy.Symbol("E"), 10, 10.5, Fraction(21, 2),
+                                   sympy.Rational(21, 2), np.int64(10), np.float64(10.5),
+                                   sympy.Symbol("E") + 1])
+def test_lift_to_drag_ratios_give_the_substitution_they_gave(value: Any) -> None:
+    from rootlocus.aircraft import D_V, L_V, V_N, g, phugoid_airspeed_substitution
+    assert phugoid_airspeed_substitution(value) == {
+        D_V: 2 * g / (V_N * sympy.sympify(value)), L_V: 2 * g / V_N}
