@@ -65,8 +65,8 @@ def numeric(value: Any) -> float | complex:
     InvalidRootError
         If ``value`` is not a number (a string, ``None``, a sequence), or is not finite.
     LocusRangeError
-        If ``value`` is exact and finite but beyond double precision's range, or holds a
-        rational beyond it.
+        If ``value`` is exact and finite but beyond double precision's range (above it, or
+        nonzero and below it, as ``sympy.exp(-1000)``), or holds a rational beyond it.
 
     Examples
     --------
@@ -99,12 +99,19 @@ def numeric(value: Any) -> float | complex:
             "sympy or Python number (map it over a sequence)")
     if not (math.isfinite(result.real) and math.isfinite(result.imag)):
         if isinstance(value, sympy.Basic) and not value.has(sympy.oo, sympy.zoo, sympy.nan):
-            written = str(value)
-            written = written if len(written) <= 80 else f"{written[:60]}... ({len(written)} characters)"
-            raise LocusRangeError(f"the exact number {written} lies beyond {doubles.RANGE}; "
-                                  f"{doubles.RESCALE}")
+            raise LocusRangeError(f"the exact number {_written(value)} lies beyond "
+                                  f"{doubles.RANGE}; {doubles.RESCALE}")
         raise InvalidRootError(f"{value} is not finite; numeric() takes finite numbers")
+    if result == 0 and isinstance(value, sympy.Basic) and value.is_zero is False:
+        raise LocusRangeError(f"the exact number {_written(value)} is not zero but lies below "
+                              f"{doubles.RANGE}; {doubles.RESCALE}")
     return float(result.real) + 0.0 if result.imag == 0 else complex(result)
+
+
+def _written(value: sympy.Basic) -> str:
+    """``value`` as text, cut short when it is long."""
+    written = str(value)
+    return written if len(written) <= 80 else f"{written[:60]}... ({len(written)} characters)"
 
 
 def _evaluate(expr: sympy.Expr) -> complex:

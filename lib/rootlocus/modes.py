@@ -40,6 +40,7 @@ import sympy
 from . import doubles
 from .errors import (
     InvalidRootError,
+    LocusRangeError,
     ModeIdentificationError,
     NotPolynomialError,
     PolynomialDegreeError,
@@ -148,6 +149,10 @@ def modes(poly_or_roots: sympy.Poly | sympy.Expr | Sequence[complex] | np.ndarra
         For a constant polynomial or an empty sequence (no roots).
     SymbolicCoefficientsError
         If the polynomial has symbolic coefficients.
+    LocusRangeError
+        If a number of a mode lies beyond double precision's range (the time constant of a
+        root within 1e-308 of the imaginary axis, the natural frequency of a pair beyond
+        1.3e308).
 
     Examples
     --------
@@ -164,6 +169,10 @@ def modes(poly_or_roots: sympy.Poly | sympy.Expr | Sequence[complex] | np.ndarra
 
 
 def _modes_of(roots: list[complex]) -> tuple[Mode, ...]:
+    for root in roots:
+        if not math.isfinite(math.hypot(root.real, root.imag)):
+            raise LocusRangeError(f"the root {root:.6g} has a magnitude |lambda| (its natural "
+                                  f"frequency) beyond {doubles.RANGE}; {doubles.RESCALE}")
     found = [_real_mode(r) for r in roots if abs(r.imag) <= _REAL_TOLERANCE * max(1.0, abs(r))]
     upper = [r for r in roots if r.imag > _REAL_TOLERANCE * max(1.0, abs(r))]
     lower = [r for r in roots if -r.imag > _REAL_TOLERANCE * max(1.0, abs(r))]
@@ -310,27 +319,43 @@ def _roots_of(value: sympy.Poly | sympy.Expr | Sequence[complex] | np.ndarray,
 
 def _real_mode(root: complex) -> Mode:
     mu = float(root.real)
-    return Mode(kind="real", roots=(complex(mu, 0.0),), natural_frequency=abs(mu),
-                damping_ratio=None if mu == 0.0 else (1.0 if mu < 0.0 else -1.0),
-                damped_frequency=0.0, period=None, **_growth(mu))
+    return _within_range(Mode(kind="real", roots=(complex(mu, 0.0),), natural_frequency=abs(mu),
+                              damping_ratio=None if mu == 0.0 else (1.0 if mu < 0.0 else -1.0),
+                              damped_frequency=0.0, period=None, **_growth(mu)))
 
 
 def _pair_mode(upper: complex, lower: complex) -> Mode:
-    mu = (upper.real + lower.real) / 2.0
-    nu = (upper.imag - lower.imag) / 2.0
+    mu = upper.real / 2.0 + lower.real / 2.0        # halves first: the sum may overflow
+    nu = upper.imag / 2.0 - lower.imag / 2.0
     omega_n = math.hypot(mu, nu)
-    return Mode(kind="oscillatory", roots=(complex(mu, nu), complex(mu, -nu)),
-                natural_frequency=omega_n, damping_ratio=-mu / omega_n, damped_frequency=nu,
-                period=2.0 * math.pi / nu, **_growth(mu))
+    return _within_range(Mode(kind="oscillatory", roots=(complex(mu, nu), complex(mu, -nu)),
+                              natural_frequency=omega_n, damping_ratio=-mu / omega_n,
+                              damped_frequency=nu, period=2.0 * math.pi / nu, **_growth(mu)))
 
 
 def _growth(mu: float) -> dict[str, float | bool | None]:
-    return {
-        "time_constant": None if mu == 0.0 else -1.0 / mu,
-        "time_to_half": math.log(2.0) / -mu if mu < 0.0 else None,
-        "time_to_double": math.log(2.0) / mu if mu > 0.0 else None,
-        "stable": mu < 0.0,
-    }
+    with np.errstate(over="ignore", divide="ignore"):
+        return {
+            "time_constant": None if mu == 0.0 else float(np.float64(-1.0) / mu),
+            "time_to_half": float(np.float64(math.log(2.0)) / -mu) if mu < 0.0 else None,
+            "time_to_double": float(np.float64(math.log(2.0)) / mu) if mu > 0.0 else None,
+            "stable": mu < 0.0,
+        }
+
+
+def _within_range(mode: Mode) -> Mode:
+    """``mode`` itself, or LocusRangeError naming the first of its numbers (a time constant of
+    a root within 1e-308 of the imaginary axis, the natural frequency of a pair beyond 1.3e308)
+    that lies beyond double precision's range."""
+    for name in ("natural_frequency", "time_constant", "period", "time_to_half",
+                 "time_to_double"):
+        value = getattr(mode, name)
+        if value is not None and not math.isfinite(value):
+            roots = " and ".join(f"{root:.6g}" for root in mode.roots)
+            raise LocusRangeError(
+                f"the {name.replace('_', ' ')} of the mode of {roots} lies beyond "
+                f"{doubles.RANGE}; {doubles.RESCALE}")
+    return mode
 
 
 def _unpaired_message(root: complex) -> str:

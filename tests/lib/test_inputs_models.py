@@ -361,3 +361,44 @@ def test_lift_to_drag_ratios_give_the_substitution_they_gave(value: Any) -> None
     from rootlocus.aircraft import D_V, L_V, V_N, g, phugoid_airspeed_substitution
     assert phugoid_airspeed_substitution(value) == {
         D_V: 2 * g / (V_N * sympy.sympify(value)), L_V: 2 * g / V_N}
+
+
+# --- modes and numeric values beyond double precision ---
+
+
+@pytest.mark.parametrize(("roots", "words"), [
+    ([1e-320], "the time constant of the mode of"),
+    ([-5e-324], "the time constant"),
+    ([1e-320 + 1j, 1e-320 - 1j], "the time constant"),
+    ([1.5e308 + 1.5e308j, 1.5e308 - 1.5e308j], r"magnitude \|lambda\|"),
+])
+def test_a_mode_whose_numbers_leave_double_precision_is_named(roots: list[complex],
+                                                              words: str) -> None:
+    from rootlocus.errors import LocusRangeError
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(LocusRangeError, match=words):
+            rl.modes(roots)
+
+
+def test_a_pair_near_the_top_of_double_precision_has_its_right_numbers() -> None:
+    pair, = rl.modes([1e308 + 1e308j, 1e308 - 1e308j])
+    assert pair.roots == (1e308 + 1e308j, 1e308 - 1e308j)
+    assert pair.damping_ratio == pytest.approx(-math.sqrt(0.5))
+    assert pair.natural_frequency == pytest.approx(math.sqrt(2) * 1e308)
+    assert pair.time_constant == pytest.approx(-1e-308)
+
+
+@pytest.mark.parametrize("value", [sympy.exp(-1000), sympy.I * sympy.exp(-1000),
+                                   sympy.Float("1e-400"), sympy.exp(-800) * sympy.sqrt(2)])
+def test_numeric_names_a_nonzero_exact_number_below_double_precision(value: sympy.Expr) -> None:
+    from rootlocus.errors import LocusRangeError
+    with pytest.raises(LocusRangeError, match="is not zero but lies below the range"):
+        rl.numeric(value)
+
+
+@pytest.mark.parametrize(("value", "expected"), [
+    (sympy.Integer(0), 0.0), (sympy.sqrt(2) - sympy.sqrt(2), 0.0), (0.0, 0.0),
+    (sympy.exp(-700), math.exp(-700))])
+def test_numeric_of_zero_and_small_numbers_is_as_before(value: Any, expected: float) -> None:
+    assert rl.numeric(value) == pytest.approx(expected, rel=1e-15)
