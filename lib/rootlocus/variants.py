@@ -61,10 +61,13 @@ import functools
 import hashlib
 import hmac
 import json
+import math
+import numbers
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from decimal import Decimal
 from types import MappingProxyType
+from typing import Any
 
 import sympy
 
@@ -77,6 +80,7 @@ from .evans import evans_rules
 from .feedback import pitch_rate_loop
 from .modes import modes
 from .openloop import OpenLoop
+from .scalars import finite_real
 from .split import split
 from .symbols import s
 
@@ -349,20 +353,37 @@ class Variant:
         return MappingProxyType(condition)
 
 
+def _exact_rational(value: Any) -> sympy.Rational:
+    """``value`` as a sympy Rational: an int, a Fraction, a sympy Rational, a finite Decimal, or
+    a finite float (exactly, as its binary value), or VariantError."""
+    if isinstance(value, numbers.Rational) and not isinstance(value, bool):
+        return sympy.Rational(value)
+    if isinstance(value, (float, sympy.Float)) and math.isfinite(float(value)):
+        return sympy.Rational(value)
+    if isinstance(value, Decimal) and value.is_finite():
+        numerator, denominator = value.as_integer_ratio()
+        return sympy.Rational(numerator, denominator)
+    raise VariantError(f"{value!r} is not a finite rational number; decimal_text takes an int, "
+                       "a Fraction, a sympy Rational, a Decimal or a finite float (strings are never "
+                       "parsed)")
+
+
 def decimal_text(value: sympy.Rational) -> str:
     """A rational with a terminating decimal expansion, written out exactly.
 
     Raises
     ------
     VariantError
-        If the expansion does not terminate (the denominator has a prime factor other than 2, 5).
+        If the expansion does not terminate (the denominator has a prime factor other than 2, 5),
+        or ``value`` is not a finite rational number (NaN, an infinity, a complex number, a
+        string, a boolean).
 
     Examples
     --------
     >>> decimal_text(sympy.Rational(1868, 100000)), decimal_text(sympy.Integer(100))
     ('0.01868', '100')
     """
-    rational = sympy.Rational(value)
+    rational = _exact_rational(value)
     q = int(rational.q)
     twos = fives = 0
     while q % 2 == 0:
@@ -522,7 +543,9 @@ def numeric_coefficients(poly: sympy.Poly, condition: Mapping[sympy.Symbol, symp
     Raises
     ------
     VariantError
-        If ``condition`` has no value for a symbol of ``poly``.
+        If ``condition`` has no value for a symbol of ``poly``, a value is not a finite real
+        number (strings are never parsed, booleans are not numbers), or the coefficients are
+        not finite there (a division by a zero V_N, an overflow).
 
     Examples
     --------
@@ -534,7 +557,20 @@ def numeric_coefficients(poly: sympy.Poly, condition: Mapping[sympy.Symbol, symp
     if missing:
         raise VariantError(f"the flight condition has no value for {', '.join(missing)}; give "
                            "a number for every symbol of the model")
-    return [float(c) for c in evaluate(*(float(condition[x]) for x in symbols))]
+    values = [finite_real(condition[x], f"the flight condition's {x.name}", VariantError)
+              for x in symbols]
+    try:
+        coefficients = [float(c) for c in evaluate(*values)]
+    except (ZeroDivisionError, OverflowError) as error:
+        raise VariantError(f"the flight condition gives {poly.as_expr()} no finite coefficients "
+                           f"({error}); {_CONDITION_VALUES}") from None
+    if not all(math.isfinite(c) for c in coefficients):
+        raise VariantError(f"the flight condition gives {poly.as_expr()} coefficients beyond the "
+                           f"range of double precision; {_CONDITION_VALUES}")
+    return coefficients
+
+
+_CONDITION_VALUES = "give every symbol a finite real value in ordinary units (V_N not zero)"
 
 
 def _float_poly(coefficients: Sequence[float]) -> sympy.Poly:

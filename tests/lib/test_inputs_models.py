@@ -402,3 +402,56 @@ def test_numeric_names_a_nonzero_exact_number_below_double_precision(value: symp
     (sympy.exp(-700), math.exp(-700))])
 def test_numeric_of_zero_and_small_numbers_is_as_before(value: Any, expected: float) -> None:
     assert rl.numeric(value) == pytest.approx(expected, rel=1e-15)
+
+
+# --- variants ---
+
+
+@pytest.mark.parametrize(("value", "words"), [
+    (float("nan"), "nan, which is not finite"), ("1", "strings are never parsed"),
+    (b"1", "strings are never parsed"), (True, "True"), (None, "None"),
+    (2j, "not real"), (10**400, "1000"), ("abc", "strings are never parsed"),
+    (sympy.nan, "not finite"), (sympy.zoo, "zoo"),
+])
+def test_numeric_coefficients_refuses_a_value_that_is_not_a_finite_real(value: Any,
+                                                                         words: str) -> None:
+    from rootlocus import variants
+    from rootlocus.aircraft import D_V, phugoid_polynomial
+    from rootlocus.errors import VariantError
+    condition = dict(rl.example_flight_condition())
+    condition[D_V] = value
+    with pytest.raises(VariantError, match=f"^the flight condition.s D_V is .*{words}"):
+        variants.numeric_coefficients(phugoid_polynomial(), condition)
+
+
+@pytest.mark.parametrize(("changes", "words"), [
+    ({"V_N": 0}, "no finite coefficients"),
+    ({"V_N": 1e-320}, "beyond the range of double precision"),
+])
+def test_numeric_coefficients_refuses_a_condition_without_finite_coefficients(
+        changes: dict[str, Any], words: str) -> None:
+    from rootlocus import variants
+    from rootlocus.aircraft import phugoid_polynomial
+    from rootlocus.errors import VariantError
+    condition = {x: changes.get(x.name, v) for x, v in rl.example_flight_condition().items()}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(VariantError, match=words):
+            variants.numeric_coefficients(phugoid_polynomial(), condition)
+
+
+@pytest.mark.parametrize("value", [float("inf"), float("nan"), sympy.oo, sympy.nan, 2j, "0.5",
+                                   True, None, Decimal("nan")])
+def test_decimal_text_refuses_what_is_not_a_finite_rational(value: Any) -> None:
+    from rootlocus.errors import VariantError
+    from rootlocus.variants import decimal_text
+    with pytest.raises(VariantError, match="not a finite rational number"):
+        decimal_text(value)
+
+
+@pytest.mark.parametrize(("value", "text"), [
+    (0.5, "0.5"), (Fraction(1, 4), "0.25"), (sympy.Rational(-1301, 1000), "-1.301"), (3, "3"),
+    (np.int64(7), "7"), (sympy.Float(0.25), "0.25"), (Decimal("0.1"), "0.1")])
+def test_decimal_text_writes_finite_rationals_exactly(value: Any, text: str) -> None:
+    from rootlocus.variants import decimal_text
+    assert decimal_text(value) == text
