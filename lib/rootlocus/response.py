@@ -28,18 +28,23 @@ Matrix([
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
 import scipy.linalg
 import sympy
 
+from . import doubles
 from .aircraft import as_square_matrix
-from .errors import DefectiveMatrixError, MatrixShapeError, SymbolicCoefficientsError
+from .errors import (DefectiveMatrixError, InvalidTimesError, LocusRangeError, MatrixShapeError,
+                     SymbolicCoefficientsError)
 from .modes import Mode, modes
-from .scalars import finite_reals
+from .scalars import finite_real, finite_reals
+from .symbols import s
 
 #: Largest condition number of the eigenvector matrix accepted for a modal superposition.
 _MAX_EIGENVECTOR_CONDITION = 1e10
@@ -53,7 +58,7 @@ def state_transition_matrix(F: Any, t: sympy.Expr) -> sympy.Matrix:
     F
         A 2x2 matrix, numeric or symbolic (sympy Matrix, nested list or array).
     t
-        The time: a sympy symbol (or any expression).
+        The time: a sympy symbol (or any sympy expression free of ``s``), or a finite real number.
 
     Returns
     -------
@@ -64,6 +69,12 @@ def state_transition_matrix(F: Any, t: sympy.Expr) -> sympy.Matrix:
     ------
     MatrixShapeError
         If F is not 2x2 (use :func:`transition_matrix_numeric` for larger numeric matrices).
+    InvalidTimesError
+        If ``t`` is neither a sympy expression free of ``s`` nor a finite real number (strings
+        are never parsed; NaN, infinities, booleans, sequences and complex numbers are refused).
+    NotPolynomialError, NonFiniteCoefficientError
+        If an entry of F is not a number or a sympy expression (a string, ``None``, a boolean)
+        or is not finite.
 
     Examples
     --------
@@ -79,7 +90,7 @@ def state_transition_matrix(F: Any, t: sympy.Expr) -> sympy.Matrix:
         raise MatrixShapeError(
             f"F is {matrix.shape[0]}x{matrix.shape[1]}; the closed-form Phi(t) is for 2x2 matrices, "
             "use transition_matrix_numeric for a larger numeric one")
-    time = sympy.sympify(t)
+    time = _time(t)
     sigma = sympy.cancel(matrix.trace() / 2)
     A = matrix - sigma * sympy.eye(2)
     D = sympy.cancel(sigma**2 - matrix.det())
@@ -112,9 +123,18 @@ def transition_matrix_numeric(F: Any, times: Sequence[float] | np.ndarray) -> np
     Raises
     ------
     MatrixShapeError
-        If F is not square or ``times`` is not one-dimensional.
+        If F is not square.
+    InvalidTimesError
+        If ``times`` is not one flat list of finite real numbers.
+    NotPolynomialError, NonFiniteCoefficientError
+        If an entry of F is not a real number (a string, ``None``, a boolean) or is not finite.
+    LocusRangeError
+        If an entry of F lies beyond double precision's range.
     SymbolicCoefficientsError
         If F holds symbols.
+    LocusRangeError
+        If an entry of Phi(t) lies beyond double precision's range at one of the times (e^(F t)
+        grows past 1.8e308).
 
     Examples
     --------
@@ -126,7 +146,10 @@ def transition_matrix_numeric(F: Any, times: Sequence[float] | np.ndarray) -> np
     """
     matrix = _numeric_matrix(F)
     grid = _times(times)
-    return scipy.linalg.expm(grid[:, None, None] * matrix[None, :, :])
+    with np.errstate(all="ignore"):
+        phi = scipy.linalg.expm(grid[:, None, None] * matrix[None, :, :])
+    _check_within_range(phi, grid, "Phi(t) = e^(F t)")
+    return phi
 
 
 @dataclass(frozen=True, eq=False)
@@ -175,11 +198,18 @@ def initial_condition_response(F: Any, x0: Sequence[float] | np.ndarray,
     ------
     MatrixShapeError
         If the shapes do not agree.
+    InvalidTimesError
+        If ``times`` is not one flat list of finite real numbers.
+    NotPolynomialError, NonFiniteCoefficientError
+        If an entry of F is not a real number (a string, ``None``, a boolean) or is not finite.
     DefectiveMatrixError
         If F lacks a full set of independent eigenvectors (a repeated eigenvalue with a single
         eigenvector), where the modes cannot be separated; use :func:`transition_matrix_numeric`.
     SymbolicCoefficientsError
         If F holds symbols.
+    LocusRangeError
+        If an eigenvalue of F, or the response at one of the times, lies beyond double
+        precision's range.
 
     Examples
     --------
@@ -198,6 +228,11 @@ def initial_condition_response(F: Any, x0: Sequence[float] | np.ndarray,
                                "finite numbers")
     grid = _times(times)
     eigenvalues, vectors = np.linalg.eig(matrix)
+    if not np.all(np.isfinite(eigenvalues)) or not np.all(np.isfinite(vectors)):
+        raise LocusRangeError(
+            f"an eigenvalue of F lies beyond {doubles.RANGE}: F's entries are too large for "
+            "its eigenvalues to be computed in floats; rescale the model (change the units of "
+            "time) and try again")
     if np.linalg.cond(vectors) > _MAX_EIGENVECTOR_CONDITION:
         raise DefectiveMatrixError(
             f"F has the eigenvalues {np.round(eigenvalues, 6).tolist()} without a full set of "
@@ -211,9 +246,16 @@ def initial_condition_response(F: Any, x0: Sequence[float] | np.ndarray,
         for root in mode.roots:
             nearest = min(unused, key=lambda i: abs(eigenvalues[i] - root))
             unused.remove(nearest)
-            term = np.exp(np.outer(grid, eigenvalues[nearest])) * (vectors[:, nearest] * weights[nearest])
-            contributions[index] += term.real
-    states = contributions.sum(axis=0)
+            shape = vectors[:, nearest] * weights[nearest]
+            if not np.any(shape):
+                continue                        # x0 does not excite this mode: it adds zero
+            with np.errstate(all="ignore"):
+                term = np.exp(np.outer(grid, eigenvalues[nearest])) * shape
+                contributions[index] += term.real
+    with np.errstate(all="ignore"):
+        states = contributions.sum(axis=0)
+    _check_within_range(contributions, grid, "the response x(t)", axis=1)
+    _check_within_range(states, grid, "the response x(t)")
     for array in (grid, states, contributions):
         array.setflags(write=False)
     return InitialConditionResponse(times=grid, states=states, modes=found,
@@ -224,22 +266,57 @@ def _numeric_matrix(F: Any) -> np.ndarray:
     if isinstance(F, np.ndarray) and F.dtype.kind in "iuf":
         if F.ndim != 2 or F.shape[0] != F.shape[1] or F.shape[0] == 0:
             raise MatrixShapeError(f"F has shape {F.shape}; give a non-empty square matrix")
-        if not np.all(np.isfinite(F)):
-            raise MatrixShapeError("F holds infinite or NaN entries; give finite real numbers")
-        return F.astype(float)
+        if np.all(np.isfinite(F)):
+            return F.astype(float)
     matrix = as_square_matrix(F, "F")
     symbols = sorted(str(x) for x in matrix.free_symbols)
     if symbols:
         raise SymbolicCoefficientsError(
             f"F holds the symbols {', '.join(symbols)}; substitute numbers first, e.g. F.subs({{...}})")
     values = np.array(matrix.evalf().tolist(), dtype=complex)
-    if np.any(values.imag != 0) or not np.all(np.isfinite(values)):
-        raise MatrixShapeError("F holds complex, infinite or NaN entries; give finite real numbers")
+    if np.any(values.imag != 0):
+        raise MatrixShapeError("F holds complex entries; give finite real numbers")
+    if not np.all(np.isfinite(values)):
+        i, j = np.argwhere(~np.isfinite(values))[0]
+        doubles.double(matrix[i, j], f"F[{i}, {j}]")     # raises LocusRangeError, naming it
+        raise LocusRangeError(f"F[{i}, {j}] has no value within {doubles.RANGE}; "
+                              f"{doubles.RESCALE}")
     return values.real.astype(float)
 
 
 def _times(times: Sequence[float] | np.ndarray) -> np.ndarray:
-    return finite_reals(times, "times", MatrixShapeError)
+    return finite_reals(times, "times", InvalidTimesError)
+
+
+def _time(t: Any) -> sympy.Expr:
+    """The time of a closed-form Phi(t): a sympy expression free of ``s``, or a finite real
+    number (kept exact when it is an integer or a fraction)."""
+    if isinstance(t, sympy.Basic):
+        if not isinstance(t, sympy.Expr) or t.has(sympy.nan, sympy.oo, -sympy.oo, sympy.zoo) \
+                or s in t.free_symbols or t.is_real is False:
+            raise InvalidTimesError(
+                f"t is {t}; pass a real time: a sympy symbol such as sympy.Symbol('t') (not s, "
+                "the Laplace variable) or a finite real number")
+        return t
+    number = finite_real(t, "t", InvalidTimesError)
+    if isinstance(t, numbers.Integral):
+        return sympy.Integer(int(t))
+    if isinstance(t, Fraction):
+        return sympy.Rational(t.numerator, t.denominator)
+    return sympy.Float(number)
+
+
+def _check_within_range(values: np.ndarray, grid: np.ndarray, what: str, axis: int = 0) -> None:
+    """LocusRangeError naming the first time at which ``values`` (time along ``axis``) leave
+    double precision's range, if they do."""
+    finite = np.isfinite(values)
+    if np.all(finite):
+        return
+    moved = np.moveaxis(finite, axis, 0).reshape(grid.size, -1)
+    first = grid[np.flatnonzero(~moved.all(axis=1))[0]]
+    raise LocusRangeError(
+        f"{what} leaves {doubles.RANGE} at t = {first:g}; take times closer to 0 or rescale the "
+        "model (change the units of time) and try again")
 
 
 __all__ = ["state_transition_matrix", "transition_matrix_numeric", "InitialConditionResponse",
