@@ -410,7 +410,8 @@ def test_numeric_of_zero_and_small_numbers_is_as_before(value: Any, expected: fl
 @pytest.mark.parametrize(("value", "words"), [
     (float("nan"), "nan, which is not finite"), ("1", "strings are never parsed"),
     (b"1", "strings are never parsed"), (True, "True"), (None, "None"),
-    (2j, "not real"), (10**400, "1000"), ("abc", "strings are never parsed"),
+    (2j, "not real"), (10**400, "beyond the range of double precision"),
+    ("abc", "strings are never parsed"),
     (sympy.nan, "not finite"), (sympy.zoo, "zoo"),
 ])
 def test_numeric_coefficients_refuses_a_value_that_is_not_a_finite_real(value: Any,
