@@ -72,10 +72,11 @@ from typing import Any
 import sympy
 
 from . import aircraft, doubles
+from .arguments import require, require_openloop
 from .aircraft import (D_V, L_alpha, L_V, M_alpha, M_dE, M_q, V_N, characteristic_polynomial,
                        example_flight_condition, g, longitudinal_matrix, phugoid_polynomial,
                        short_period_polynomial)
-from .errors import RootLocusError, VariantError, VariantFamilyTooTightError
+from .errors import ArgumentTypeError, RootLocusError, VariantError, VariantFamilyTooTightError
 from .evans import evans_rules
 from .feedback import pitch_rate_loop
 from .modes import modes
@@ -89,6 +90,12 @@ MIN_SECRET_BYTES = 16
 
 _REAL_RTOL = 1e-7
 _NEAR_RTOL = 1e-6
+
+_MAKE_FAMILY = ("make one with VariantFamily(ranges=(ParameterRange(symbol, low, high, step), ...)) "
+                "or default_family()")
+_MAKE_RANGES = "give one ParameterRange(symbol, low, high, step) per varied symbol"
+_MAKE_BOUNDS = "make them with StoryBounds(...) or leave the default"
+_MAKE_SCENARIOS = "give Scenario(description, changes, holds) objects, as LESSON_SCENARIOS holds"
 
 
 @dataclass(frozen=True)
@@ -177,15 +184,50 @@ class StoryBounds:
     frequency_ratio
         Smallest allowed ratio of the short period's natural frequency to the phugoid's.
 
+    The bounds are kept as floats (a list of two numbers as a tuple).
+
+    Raises
+    ------
+    VariantError
+        If a damping range is not two real numbers (low, high) with low <= high, or the
+        frequency ratio is not a finite real number at least 0 (strings are never parsed,
+        booleans are not numbers).
+
     Examples
     --------
     >>> StoryBounds().phugoid_damping
     (0.03, 0.15)
+    >>> StoryBounds(frequency_ratio="12")
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.VariantError: StoryBounds' frequency_ratio is '12'; pass a real number (strings are never parsed)
     """
 
     phugoid_damping: tuple[float, float] = (0.03, 0.15)
     short_period_damping: tuple[float, float] = (0.3, 0.6)
     frequency_ratio: float = 12.0
+
+    def __post_init__(self) -> None:
+        for name in ("phugoid_damping", "short_period_damping"):
+            object.__setattr__(self, name, _damping_range(getattr(self, name), name))
+        ratio = finite_real(self.frequency_ratio, "StoryBounds' frequency_ratio", VariantError)
+        if ratio < 0:
+            raise VariantError(f"StoryBounds' frequency_ratio is {self.frequency_ratio!r}; give the "
+                               "smallest allowed ratio of the modes' natural frequencies, at least 0")
+        object.__setattr__(self, "frequency_ratio", ratio)
+
+
+def _damping_range(value: Any, name: str) -> tuple[float, float]:
+    """A (low, high) pair of damping ratios as floats, or VariantError naming StoryBounds' ``name``."""
+    if not isinstance(value, (tuple, list)) or len(value) != 2:
+        raise VariantError(f"StoryBounds' {name} is {value!r}; give (low, high), two real numbers "
+                           "with low <= high")
+    low, high = (finite_real(end, f"the {label} end of StoryBounds' {name}", VariantError)
+                 for end, label in zip(value, ("low", "high")))
+    if low > high:
+        raise VariantError(f"StoryBounds' {name} is {value!r}, an empty range; give (low, high) "
+                           "with low <= high")
+    return low, high
 
 
 @dataclass(frozen=True)
@@ -200,11 +242,36 @@ class Scenario:
         Symbol -> value replacing the variant's value.
     holds
         A pure function of the changed flight condition, True when the claim holds.
+
+    Raises
+    ------
+    VariantError
+        If the description is not a string, the changes are not a mapping of sympy Symbols to
+        finite real numbers, or ``holds`` cannot be called.
     """
 
     description: str
     changes: Mapping[sympy.Symbol, sympy.Rational] = field(hash=False)
     holds: Callable[[Mapping[sympy.Symbol, sympy.Expr]], bool] = field(hash=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.description, str):
+            raise VariantError(f"a scenario's description is {self.description!r}; give the "
+                               "exercise's claim in words, as a string")
+        if not isinstance(self.changes, Mapping):
+            raise VariantError(f"the changes of scenario {self.description!r} are "
+                               f"{type(self.changes).__name__}; give a mapping symbol -> value, "
+                               "such as {M_alpha: sympy.Rational(5, 2)}")
+        for symbol, value in self.changes.items():
+            if not isinstance(symbol, sympy.Symbol):
+                raise VariantError(f"scenario {self.description!r} changes {symbol!r}, not a "
+                                   "sympy Symbol; use the symbols of rootlocus.aircraft")
+            finite_real(value, f"the value of {symbol.name} in scenario {self.description!r}",
+                        VariantError)
+        if not callable(self.holds):
+            raise VariantError(f"the holds of scenario {self.description!r} is {self.holds!r}; give "
+                               "a function of the changed flight condition returning True when "
+                               "the claim holds")
 
 
 def _short_period_diverges(condition: Mapping[sympy.Symbol, sympy.Expr]) -> bool:
@@ -255,8 +322,19 @@ class VariantFamily:
     Raises
     ------
     VariantError
-        If a symbol is varied twice or is not one of the nominal flight condition's symbols, or
-        ``max_tries`` is not a positive integer.
+        If a symbol is varied twice or is not one of the nominal flight condition's symbols,
+        ``max_tries`` is not a positive integer, or ``family_id`` is not a string.
+    ArgumentTypeError
+        If ``ranges`` is not a tuple (or list) of :class:`ParameterRange`, ``bounds`` is not a
+        :class:`StoryBounds`, or ``scenarios`` is not a tuple (or list) of :class:`Scenario`.
+        A list is kept as a tuple.
+
+    Examples
+    --------
+    >>> VariantFamily(ranges=None)
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.ArgumentTypeError: VariantFamily(ranges=...) takes a tuple of ParameterRange, not NoneType; give one ParameterRange(symbol, low, high, step) per varied symbol
     """
 
     ranges: tuple[ParameterRange, ...]
@@ -266,6 +344,15 @@ class VariantFamily:
     family_id: str = "rootlocus-flight-condition-1"
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "ranges", _tuple_of(self.ranges, ParameterRange,
+                                                     "VariantFamily(ranges=...)", _MAKE_RANGES))
+        require(self.bounds, StoryBounds, "VariantFamily(bounds=...)", _MAKE_BOUNDS)
+        object.__setattr__(self, "scenarios", _tuple_of(self.scenarios, Scenario,
+                                                        "VariantFamily(scenarios=...)",
+                                                        _MAKE_SCENARIOS))
+        if not isinstance(self.family_id, str):
+            raise VariantError(f"the family id is {self.family_id!r}; give a string naming the "
+                               "family (changing it gives every student a new variant)")
         known = set(example_flight_condition())
         names = [r.symbol.name for r in self.ranges]
         if not self.ranges:
@@ -289,6 +376,18 @@ class VariantFamily:
                 return grid
         raise VariantError(f"{name} is not varied in this family; it varies "
                            f"{', '.join(r.symbol.name for r in self.ranges)}")
+
+
+def _tuple_of(values: Any, kind: type, where: str, how: str) -> tuple:
+    """``values`` as a tuple if it is a tuple or list of ``kind``, else ArgumentTypeError."""
+    if not isinstance(values, (tuple, list)):
+        raise ArgumentTypeError(f"{where} takes a tuple of {kind.__name__}, not "
+                                f"{type(values).__name__}; {how}")
+    for position, item in enumerate(values):
+        if not isinstance(item, kind):
+            raise ArgumentTypeError(f"{where} takes a tuple of {kind.__name__}, but item "
+                                    f"{position} is {type(item).__name__}; {how}")
+    return tuple(values)
 
 
 def default_family() -> VariantFamily:
@@ -412,6 +511,8 @@ def draw(student_id: str, secret: str | bytes, family: VariantFamily, attempt: i
     ------
     VariantError
         For an empty student id or a secret shorter than :data:`MIN_SECRET_BYTES`.
+    ArgumentTypeError
+        If ``family`` is not a :class:`VariantFamily`.
 
     Examples
     --------
@@ -419,6 +520,7 @@ def draw(student_id: str, secret: str | bytes, family: VariantFamily, attempt: i
     >>> draw("ada", "0123456789abcdef", family, 0) != draw("ada", "0123456789abcdef", family, 1)
     True
     """
+    require(family, VariantFamily, "draw", _MAKE_FAMILY)
     key = _secret_bytes(secret)
     student = _student_id(student_id)
     values = []
@@ -451,6 +553,8 @@ def variant_for(student_id: str, secret: str | bytes,
     ------
     VariantError
         For an empty student id or a short secret.
+    ArgumentTypeError
+        If ``family`` is given and is not a :class:`VariantFamily`.
     VariantFamilyTooTightError
         If none of ``family.max_tries`` candidates keeps the story; the message gives the
         reasons the last candidates were refused, so the ranges can be widened.
@@ -460,7 +564,8 @@ def variant_for(student_id: str, secret: str | bytes,
     >>> variant_for("ada", "0123456789abcdef").attempt >= 0
     True
     """
-    chosen = default_family() if family is None else family
+    chosen = default_family() if family is None else require(family, VariantFamily, "variant_for",
+                                                             _MAKE_FAMILY)
     reasons: dict[str, int] = {}
     for attempt in range(chosen.max_tries):
         candidate = draw(student_id, secret, chosen, attempt)
@@ -520,6 +625,12 @@ class LessonSplit:
     name: str
     loop: OpenLoop
 
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str):
+            raise VariantError(f"a lesson split's name is {self.name!r}; give words naming it, as "
+                               "a string")
+        require_openloop(self.loop, "LessonSplit")
+
     def numeric(self, condition: Mapping[sympy.Symbol, sympy.Expr]) -> OpenLoop:
         """The open loop with the numbers of ``condition`` in it, as floats.
 
@@ -542,8 +653,10 @@ def numeric_coefficients(poly: sympy.Poly, condition: Mapping[sympy.Symbol, symp
 
     Raises
     ------
+    ArgumentTypeError
+        If ``poly`` is not a sympy Poly.
     VariantError
-        If ``condition`` has no value for a symbol of ``poly``, a value is not a finite real
+        If ``condition`` is not a mapping, has no value for a symbol of ``poly``, a value is not a finite real
         number (strings are never parsed, booleans are not numbers), or the coefficients are
         not finite there (a division by a zero V_N, an overflow).
 
@@ -552,6 +665,9 @@ def numeric_coefficients(poly: sympy.Poly, condition: Mapping[sympy.Symbol, symp
     >>> numeric_coefficients(phugoid_polynomial(), example_flight_condition())
     [1.0, 0.01868, 0.0181485]
     """
+    require(poly, sympy.Poly, "numeric_coefficients", "make one with sympy.Poly(expression, s), as "
+            "rootlocus.aircraft's polynomials are")
+    _flight_condition(condition)
     symbols, evaluate = _compiled(poly)
     missing = [x.name for x in symbols if x not in condition]
     if missing:
@@ -571,6 +687,15 @@ def numeric_coefficients(poly: sympy.Poly, condition: Mapping[sympy.Symbol, symp
 
 
 _CONDITION_VALUES = "give every symbol a finite real value in ordinary units (V_N not zero)"
+
+
+def _flight_condition(condition: Any) -> Mapping[sympy.Symbol, Any]:
+    """``condition`` itself if it is a mapping (symbol -> value), else VariantError."""
+    if not isinstance(condition, Mapping):
+        raise VariantError(f"the flight condition is {type(condition).__name__}, not a mapping; "
+                           "give one of symbol -> number, as example_flight_condition() and "
+                           "Variant.condition() return")
+    return condition
 
 
 def _float_poly(coefficients: Sequence[float]) -> sympy.Poly:
@@ -628,6 +753,11 @@ def lesson_splits() -> tuple[LessonSplit, ...]:
 def split_signature(loop: OpenLoop) -> tuple[SplitSignature, tuple[str, ...]]:
     """The signature of a numeric open loop, and what makes it degenerate (empty if nothing).
 
+    Raises
+    ------
+    NotOpenLoopError
+        If ``loop`` is not an :class:`~rootlocus.openloop.OpenLoop`.
+
     Examples
     --------
     >>> signature, problems = split_signature(OpenLoop(num=s + 3, den=s * (s + 1)))
@@ -636,6 +766,7 @@ def split_signature(loop: OpenLoop) -> tuple[SplitSignature, tuple[str, ...]]:
     >>> split_signature(OpenLoop(num=s + 1, den=(s + 1) * (s + 2)))[1]
     ('d(s) and n(s) share the root -1', 'a zero lies within 1e-6 (relative) of a pole')
     """
+    require_openloop(loop, "split_signature")
     rules = evans_rules(loop if loop.is_numeric and not loop.is_exact else OpenLoop(
         num=_float_poly(loop.num_array), den=_float_poly(loop.den_array)))
     poles = [complex(p) for p in rules.poles]
@@ -679,6 +810,17 @@ def story_problems(condition: Mapping[sympy.Symbol, sympy.Expr],
     tuple of str
         One sentence per problem.
 
+    Raises
+    ------
+    VariantError
+        If ``condition`` is not a mapping with a finite real value for every symbol of the
+        model, or its polynomials have no finite coefficients.
+    ArgumentTypeError
+        If ``bounds`` is not a :class:`StoryBounds` or ``scenarios`` is not a tuple (or list)
+        of :class:`Scenario`.
+    LocusRangeError
+        If a split's locus needs gains or roots beyond the range of double precision.
+
     Examples
     --------
     >>> story_problems(example_flight_condition())
@@ -687,6 +829,9 @@ def story_problems(condition: Mapping[sympy.Symbol, sympy.Expr],
     >>> story_problems({**example_flight_condition(), M_q: sympy.Rational(-4)})[0]
     'the short period has damping ratio 0.73, outside [0.3, 0.6]'
     """
+    require(bounds, StoryBounds, "story_problems(bounds=...)", _MAKE_BOUNDS)
+    scenarios = _tuple_of(scenarios, Scenario, "story_problems(scenarios=...)", _MAKE_SCENARIOS)
+    _flight_condition(condition)
     problems: list[str] = []
     found = modes(_roots(_delta_lon(), condition))
     pairs = [mode for mode in found if mode.kind == "oscillatory"]

@@ -1,0 +1,143 @@
+"""Inputs of rootlocus.variants that are not what its functions take are refused by name."""
+
+from __future__ import annotations
+
+from types import MappingProxyType
+
+import pytest
+import sympy
+
+from rootlocus import OpenLoop, s
+from rootlocus.aircraft import M_alpha, M_q, example_flight_condition, phugoid_polynomial
+from rootlocus.errors import ArgumentTypeError, NotOpenLoopError, VariantError
+from rootlocus.variants import (LESSON_SCENARIOS, LessonSplit, ParameterRange, Scenario, StoryBounds,
+                                VariantFamily, default_family, draw, numeric_coefficients,
+                                split_signature, story_problems, variant_for)
+
+SECRET = "0123456789abcdef"
+NOT_OBJECTS = [0, None, "family", [1], object()]
+
+
+@pytest.fixture(scope="module")
+def family() -> VariantFamily:
+    return default_family()
+
+
+# ------------------------------------------------------------- object types
+
+
+@pytest.mark.parametrize("value", NOT_OBJECTS)
+def test_draw_and_variant_for_take_a_variant_family_only(value):
+    with pytest.raises(ArgumentTypeError, match=r"^draw takes a VariantFamily, not .*default_family\(\)"):
+        draw("ada", SECRET, value, 0)
+    if value is not None:
+        with pytest.raises(ArgumentTypeError, match=r"^variant_for takes a VariantFamily"):
+            variant_for("ada", SECRET, family=value)
+
+
+@pytest.mark.parametrize("value", NOT_OBJECTS + ["s + 1", s + 1])
+def test_split_signature_takes_an_open_loop_only(value):
+    with pytest.raises(NotOpenLoopError, match=r"^split_signature takes an OpenLoop"):
+        split_signature(value)
+
+
+@pytest.mark.parametrize("ranges", [None, 0, "V_N", iter(()), [1], (None,), [M_q]])
+def test_a_family_takes_a_tuple_of_parameter_ranges(ranges):
+    with pytest.raises(ArgumentTypeError, match=r"^VariantFamily\(ranges=\.\.\.\) takes a tuple of "
+                                                r"ParameterRange.*ParameterRange\(symbol, low"):
+        VariantFamily(ranges=ranges)
+
+
+def test_a_family_keeps_lists_of_ranges_and_scenarios_as_tuples(family):
+    listed = VariantFamily(ranges=list(family.ranges), scenarios=list(LESSON_SCENARIOS))
+    assert listed == family and hash(listed) == hash(family)
+    assert story_problems(example_flight_condition(), listed.bounds, listed.scenarios) == ()
+
+
+@pytest.mark.parametrize("field, value, error, words", [
+    ("bounds", None, ArgumentTypeError, r"^VariantFamily\(bounds=\.\.\.\) takes a StoryBounds"),
+    ("bounds", (0.03, 0.15), ArgumentTypeError, r"^VariantFamily\(bounds=\.\.\.\) takes a StoryBounds"),
+    ("scenarios", None, ArgumentTypeError, r"^VariantFamily\(scenarios=\.\.\.\) takes a tuple of Scenario"),
+    ("scenarios", (1,), ArgumentTypeError, r"item 0 is int"),
+    ("scenarios", "abc", ArgumentTypeError, r"takes a tuple of Scenario, not str"),
+    ("family_id", None, VariantError, r"^the family id is None; give a string"),
+    ("family_id", 1, VariantError, r"^the family id is 1; give a string"),
+])
+def test_a_family_checks_its_other_fields(family, field, value, error, words):
+    with pytest.raises(error, match=words):
+        VariantFamily(ranges=family.ranges, **{field: value})
+
+
+@pytest.mark.parametrize("field, value, words", [
+    ("frequency_ratio", "12", r"frequency_ratio is '12'; pass a real number \(strings are never parsed\)"),
+    ("frequency_ratio", None, r"frequency_ratio is None"),
+    ("frequency_ratio", True, r"frequency_ratio is True, a boolean"),
+    ("frequency_ratio", float("nan"), r"frequency_ratio is nan, which is not finite"),
+    ("frequency_ratio", -1, r"frequency_ratio is -1; give .* at least 0"),
+    ("short_period_damping", None, r"short_period_damping is None; give \(low, high\)"),
+    ("short_period_damping", 0.5, r"short_period_damping is 0.5; give \(low, high\)"),
+    ("short_period_damping", (0.3, 0.4, 0.5), r"give \(low, high\)"),
+    ("short_period_damping", "ab", r"give \(low, high\)"),
+    ("phugoid_damping", ("0.03", 0.15), r"the low end of StoryBounds' phugoid_damping is '0.03'"),
+    ("phugoid_damping", (0.03, float("inf")), r"the high end of StoryBounds' phugoid_damping is inf"),
+    ("phugoid_damping", (0.15, 0.03), r"phugoid_damping is \(0.15, 0.03\), an empty range"),
+])
+def test_story_bounds_are_read_as_numbers(field, value, words):
+    with pytest.raises(VariantError, match=words):
+        StoryBounds(**{field: value})
+
+
+def test_story_bounds_keep_valid_numbers_as_floats():
+    bounds = StoryBounds(phugoid_damping=[0, 1], frequency_ratio=12)
+    assert bounds.phugoid_damping == (0.0, 1.0) and bounds.frequency_ratio == 12.0
+    assert StoryBounds() == StoryBounds((0.03, 0.15), (0.3, 0.6), 12.0)
+    hash(bounds)
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    ({"description": None}, r"^a scenario's description is None"),
+    ({"changes": None}, r"the changes of scenario 'claim' are NoneType; give a mapping"),
+    ({"changes": {"M_alpha": 1}}, r"changes 'M_alpha', not a sympy Symbol"),
+    ({"changes": {M_alpha: "1"}}, r"the value of M_alpha in scenario 'claim' is '1'"),
+    ({"changes": {M_alpha: float("nan")}}, r"the value of M_alpha in scenario 'claim' is nan"),
+    ({"holds": None}, r"the holds of scenario 'claim' is None; give a function"),
+])
+def test_a_scenario_checks_its_fields(kwargs, words):
+    fields = {"description": "claim", "changes": MappingProxyType({M_alpha: sympy.Integer(-4)}),
+              "holds": lambda condition: True, **kwargs}
+    with pytest.raises(VariantError, match=words):
+        Scenario(**fields)
+
+
+@pytest.mark.parametrize("loop", [None, 0, "1/(s+1)"])
+def test_a_lesson_split_takes_an_open_loop(loop):
+    with pytest.raises(NotOpenLoopError, match=r"^LessonSplit takes an OpenLoop"):
+        LessonSplit("split", loop)
+    with pytest.raises(VariantError, match=r"^a lesson split's name is 1"):
+        LessonSplit(1, OpenLoop(num=1, den=s + 1))
+
+
+@pytest.mark.parametrize("condition", [None, 0, [1, 2], "V_N", {1, 2}])
+def test_a_flight_condition_is_a_mapping(condition):
+    pattern = r"^the flight condition is \w+, not a mapping"
+    with pytest.raises(VariantError, match=pattern):
+        story_problems(condition)
+    with pytest.raises(VariantError, match=pattern):
+        numeric_coefficients(phugoid_polynomial(), condition)
+
+
+@pytest.mark.parametrize("poly", [None, "s**2 + 1", s**2 + 1, [1, 0, 1]])
+def test_numeric_coefficients_takes_a_poly(poly):
+    with pytest.raises(ArgumentTypeError, match=r"^numeric_coefficients takes a Poly"):
+        numeric_coefficients(poly, example_flight_condition())
+
+
+@pytest.mark.parametrize("bounds, scenarios, words", [
+    (None, LESSON_SCENARIOS, r"^story_problems\(bounds=\.\.\.\) takes a StoryBounds"),
+    ((0.03, 0.15), LESSON_SCENARIOS, r"^story_problems\(bounds=\.\.\.\) takes a StoryBounds"),
+    (StoryBounds(), None, r"^story_problems\(scenarios=\.\.\.\) takes a tuple of Scenario"),
+    (StoryBounds(), ("x",), r"item 0 is str"),
+])
+def test_story_problems_checks_bounds_and_scenarios(bounds, scenarios, words):
+    with pytest.raises(ArgumentTypeError, match=words):
+        story_problems(example_flight_condition(), bounds, scenarios)
