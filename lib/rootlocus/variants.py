@@ -419,11 +419,32 @@ class Variant:
         (symbol name, value) per varied symbol, in the family's order; values are exact
         rationals on the family's decimal grid.
     attempt
-        Which candidate of the rejection loop this is (0 for the first).
+        Which candidate of the rejection loop this is (0 for the first); kept as an int.
+
+    Raises
+    ------
+    VariantError
+        If a value is not a (name, number) pair with the name of a symbol of the flight
+        condition and a finite real number, or ``attempt`` is not a whole number at least 0.
     """
 
     values: tuple[tuple[str, sympy.Rational], ...]
     attempt: int
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.values, (tuple, list)):
+            raise VariantError(f"a variant's values are {type(self.values).__name__}; give "
+                               "(symbol name, value) pairs, such as (('M_q', "
+                               "sympy.Rational(-13, 10)),)")
+        names = {symbol.name for symbol in example_flight_condition()}
+        for pair in self.values:
+            if not (isinstance(pair, tuple) and len(pair) == 2 and isinstance(pair[0], str)
+                    and pair[0] in names):
+                raise VariantError(f"a variant's value {pair!r} is not a (symbol name, value) pair "
+                                   f"of the flight condition; name one of {', '.join(sorted(names))}")
+            finite_real(pair[1], f"the variant's {pair[0]}", VariantError)
+        object.__setattr__(self, "values", tuple(self.values))
+        object.__setattr__(self, "attempt", _attempt(self.attempt))
 
     def value(self, name: str) -> sympy.Rational:
         """The value of the varied symbol called ``name``."""
@@ -510,7 +531,9 @@ def draw(student_id: str, secret: str | bytes, family: VariantFamily, attempt: i
     Raises
     ------
     VariantError
-        For an empty student id or a secret shorter than :data:`MIN_SECRET_BYTES`.
+        For an empty student id, a secret shorter than :data:`MIN_SECRET_BYTES`, or an
+        ``attempt`` that is not a whole number at least 0 (an int or a numpy or sympy integer;
+        a boolean or a float is not a candidate's number).
     ArgumentTypeError
         If ``family`` is not a :class:`VariantFamily`.
 
@@ -523,13 +546,14 @@ def draw(student_id: str, secret: str | bytes, family: VariantFamily, attempt: i
     require(family, VariantFamily, "draw", _MAKE_FAMILY)
     key = _secret_bytes(secret)
     student = _student_id(student_id)
+    number = _attempt(attempt)
     values = []
     for grid in family.ranges:
-        message = json.dumps([family.family_id, student, attempt, grid.symbol.name],
+        message = json.dumps([family.family_id, student, number, grid.symbol.name],
                              ensure_ascii=False).encode("utf-8")
         digest = hmac.new(key, message, hashlib.sha256).digest()
         values.append((grid.symbol.name, grid.value(int.from_bytes(digest, "big") % grid.count)))
-    return Variant(values=tuple(values), attempt=attempt)
+    return Variant(values=tuple(values), attempt=number)
 
 
 def variant_for(student_id: str, secret: str | bytes,
@@ -906,6 +930,25 @@ def _decimal_rational(value: str | int, where: str) -> sympy.Rational:
     if not number.is_finite():
         raise VariantError(f"the {where} is {value!r}; give a finite decimal number")
     return sympy.Rational(str(number))
+
+
+def _whole_number(value: Any, what: str, how: str) -> int:
+    """``value`` as an int if it is a Python, numpy or sympy integer (not a boolean), else
+    VariantError saying ``what`` it is and ``how`` to give it."""
+    if isinstance(value, bool) or type(value).__name__ in ("bool", "bool_"):
+        raise VariantError(f"{what} is {value!r}, a boolean; {how}")
+    if not isinstance(value, numbers.Integral):
+        raise VariantError(f"{what} is {value!r}, not a whole number; {how}")
+    return int(value)
+
+
+def _attempt(attempt: Any) -> int:
+    """The number of a candidate of the rejection loop, an int at least 0, or VariantError."""
+    how = "give the candidate's number in the rejection loop, an int from 0 up"
+    number = _whole_number(attempt, "the attempt", how)
+    if number < 0:
+        raise VariantError(f"the attempt is {attempt!r}; {how}")
+    return number
 
 
 def _secret_bytes(secret: str | bytes) -> bytes:

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 from types import MappingProxyType
 
+import numpy as np
 import pytest
 import sympy
 
 from rootlocus import OpenLoop, s
 from rootlocus.aircraft import M_alpha, M_q, example_flight_condition, phugoid_polynomial
 from rootlocus.errors import ArgumentTypeError, NotOpenLoopError, VariantError
-from rootlocus.variants import (LESSON_SCENARIOS, LessonSplit, ParameterRange, Scenario, StoryBounds,
+from rootlocus.variants import (LESSON_SCENARIOS, LessonSplit, ParameterRange, Scenario, StoryBounds, Variant,
                                 VariantFamily, default_family, draw, numeric_coefficients,
                                 split_signature, story_problems, variant_for)
 
@@ -141,3 +142,43 @@ def test_numeric_coefficients_takes_a_poly(poly):
 def test_story_problems_checks_bounds_and_scenarios(bounds, scenarios, words):
     with pytest.raises(ArgumentTypeError, match=words):
         story_problems(example_flight_condition(), bounds, scenarios)
+
+
+# ------------------------------------------------------------- the attempt
+
+
+@pytest.mark.parametrize("attempt, words", [
+    (float("nan"), "nan, not a whole number"), (float("inf"), "inf, not a whole number"),
+    (None, "None, not a whole number"), ([], r"\[\], not a whole number"),
+    ("abc", "'abc', not a whole number"), ("1", "'1', not a whole number"),
+    (2j, r"2j, not a whole number"), (0.5, "0.5, not a whole number"), (2.0, "2.0, not a whole number"),
+    (True, "True, a boolean"), (np.bool_(False), r"np.False_, a boolean"), (-1, r"-1; give"),
+    (np.int64(-2), r"np.int64\(-2\); give"),
+])
+def test_an_attempt_is_a_count(family, attempt, words):
+    pattern = rf"^the attempt is {words}.*an int from 0 up"
+    with pytest.raises(VariantError, match=pattern):
+        draw("ada", SECRET, family, attempt)
+    with pytest.raises(VariantError, match=pattern):
+        Variant(values=(("M_q", sympy.Integer(-1)),), attempt=attempt)
+
+
+@pytest.mark.parametrize("attempt", [np.int64(3), np.uint8(3), sympy.Integer(3)])
+def test_an_integer_attempt_of_numpy_or_sympy_draws_as_the_int(family, attempt):
+    drawn = draw("ada", SECRET, family, attempt)
+    assert drawn == draw("ada", SECRET, family, 3)
+    assert type(drawn.attempt) is int
+
+
+@pytest.mark.parametrize("values, words", [
+    (None, r"^a variant's values are NoneType"),
+    ((("X", 1),), r"^a variant's value \('X', 1\) is not a \(symbol name, value\) pair"),
+    ((([1], 1),), r"is not a \(symbol name, value\) pair"),
+    ((("M_q", 1, 2),), r"is not a \(symbol name, value\) pair"),
+    (("M_q",), r"is not a \(symbol name, value\) pair"),
+    ((("M_q", "-1.3"),), r"^the variant's M_q is '-1.3'; pass a real number"),
+    ((("M_q", float("nan")),), r"^the variant's M_q is nan"),
+])
+def test_a_variant_checks_its_values(values, words):
+    with pytest.raises(VariantError, match=words):
+        Variant(values=values, attempt=0)
