@@ -323,7 +323,8 @@ class VariantFamily:
     ------
     VariantError
         If a symbol is varied twice or is not one of the nominal flight condition's symbols,
-        ``max_tries`` is not a positive integer, or ``family_id`` is not a string.
+        ``max_tries`` is not a positive integer, or ``family_id`` is not a string that can be
+        encoded as UTF-8.
     ArgumentTypeError
         If ``ranges`` is not a tuple (or list) of :class:`ParameterRange`, ``bounds`` is not a
         :class:`StoryBounds`, or ``scenarios`` is not a tuple (or list) of :class:`Scenario`.
@@ -353,6 +354,7 @@ class VariantFamily:
         if not isinstance(self.family_id, str):
             raise VariantError(f"the family id is {self.family_id!r}; give a string naming the "
                                "family (changing it gives every student a new variant)")
+        _utf8(self.family_id, "the family id", "give a name of ordinary characters")
         known = set(example_flight_condition())
         names = [r.symbol.name for r in self.ranges]
         if not self.ranges:
@@ -531,7 +533,8 @@ def draw(student_id: str, secret: str | bytes, family: VariantFamily, attempt: i
     Raises
     ------
     VariantError
-        For an empty student id, a secret shorter than :data:`MIN_SECRET_BYTES`, or an
+        For an empty student id, a secret shorter than :data:`MIN_SECRET_BYTES`, a student id
+        or secret that is not valid text (a str that cannot be encoded as UTF-8), or an
         ``attempt`` that is not a whole number at least 0 (an int or a numpy or sympy integer;
         a boolean or a float is not a candidate's number).
     ArgumentTypeError
@@ -576,7 +579,8 @@ def variant_for(student_id: str, secret: str | bytes,
     Raises
     ------
     VariantError
-        For an empty student id or a short secret.
+        For an empty student id, a short secret, or a student id or secret that cannot be
+        encoded as UTF-8.
     ArgumentTypeError
         If ``family`` is given and is not a :class:`VariantFamily`.
     VariantFamilyTooTightError
@@ -953,7 +957,8 @@ def _attempt(attempt: Any) -> int:
 
 def _secret_bytes(secret: str | bytes) -> bytes:
     if isinstance(secret, str):
-        key = secret.encode("utf-8")
+        key = _utf8(secret, "the course secret", "give the secret as its file holds it, or as bytes",
+                    shown=False)
     elif isinstance(secret, bytes):
         key = secret
     else:
@@ -969,7 +974,19 @@ def _student_id(student_id: str) -> str:
     if not isinstance(student_id, str) or not student_id.strip():
         raise VariantError(f"the student id is {student_id!r}; give the non-empty id of the "
                            "roster")
+    _utf8(student_id, "the student id", "give the id as the roster spells it")
     return student_id
+
+
+def _utf8(text: str, what: str, how: str, *, shown: bool = True) -> bytes:
+    """``text`` encoded as UTF-8, or VariantError saying ``what`` is not valid text (it holds a
+    lone surrogate); the text itself is in the message only when ``shown``."""
+    try:
+        return text.encode("utf-8")
+    except UnicodeEncodeError as error:
+        named = f"{what} {text!r}" if shown else what
+        raise VariantError(f"{named} is not valid text: it cannot be encoded as UTF-8 (character "
+                           f"{error.start} is a lone surrogate, {text[error.start]!r}); {how}") from None
 
 
 __all__ = ["MIN_SECRET_BYTES", "ParameterRange", "StoryBounds", "Scenario", "LESSON_SCENARIOS",

@@ -182,3 +182,30 @@ def test_an_integer_attempt_of_numpy_or_sympy_draws_as_the_int(family, attempt):
 def test_a_variant_checks_its_values(values, words):
     with pytest.raises(VariantError, match=words):
         Variant(values=values, attempt=0)
+
+
+# ------------------------------------------------------------- text that is not UTF-8
+
+LONE_SURROGATES = ["\ud800", "s12\udfff34", "ada\udc80"]
+
+
+@pytest.mark.parametrize("student_id", LONE_SURROGATES)
+def test_a_student_id_with_a_lone_surrogate_is_refused_by_name(family, student_id):
+    pattern = r"^the student id .* is not valid text: it cannot be encoded as UTF-8"
+    with pytest.raises(VariantError, match=pattern):
+        variant_for(student_id, SECRET)
+    with pytest.raises(VariantError, match=pattern):
+        draw(student_id, SECRET, family, 0)
+
+
+@pytest.mark.parametrize("secret", [text * 16 for text in LONE_SURROGATES])
+def test_a_secret_with_a_lone_surrogate_is_refused_without_showing_it(family, secret):
+    with pytest.raises(VariantError, match=r"^the course secret is not valid text: it cannot be "
+                                           r"encoded as UTF-8 .*or as bytes") as refused:
+        draw("ada", secret, family, 0)
+    assert secret not in str(refused.value)
+
+
+def test_a_family_id_with_a_lone_surrogate_is_refused(family):
+    with pytest.raises(VariantError, match=r"^the family id 'x\\udfff' is not valid text"):
+        VariantFamily(ranges=family.ranges, family_id="x\udfff")
