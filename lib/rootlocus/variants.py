@@ -88,6 +88,10 @@ from .symbols import s
 #: Shortest course secret accepted, in bytes (a short one lets students guess the draws).
 MIN_SECRET_BYTES = 16
 
+#: Most significant digits a bound or step of a :class:`ParameterRange` may have (a double
+#: carries 17).
+MAX_DECIMAL_DIGITS = 30
+
 _REAL_RTOL = 1e-7
 _NEAR_RTOL = 1e-6
 
@@ -117,7 +121,9 @@ class ParameterRange:
     Raises
     ------
     VariantError
-        If a bound is not a finite decimal, the range is empty or the step does not divide it.
+        If a bound is not a finite decimal within the range of double precision with at most
+        :data:`MAX_DECIMAL_DIGITS` significant digits, the range is empty or the step does not
+        divide it.
 
     Examples
     --------
@@ -164,11 +170,34 @@ class ParameterRange:
         return int((self.high - self.low) / self.step) + 1
 
     def value(self, index: int) -> sympy.Rational:
-        """The ``index``-th value of the grid, exactly (0 is ``low``)."""
-        if not 0 <= index < self.count:
-            raise VariantError(f"index {index} is outside the grid of {self.symbol.name} "
-                               f"(0 ... {self.count - 1})")
-        return self.low + index * self.step
+        """The ``index``-th value of the grid, exactly (0 is ``low``).
+
+        Parameters
+        ----------
+        index
+            A position in the grid: an int (or a numpy or sympy integer) from 0 to
+            ``count - 1``.
+
+        Raises
+        ------
+        VariantError
+            If ``index`` is not a whole number (a float, even 2.0, a Fraction, an array, a
+            boolean, a string) or lies outside the grid.
+
+        Examples
+        --------
+        >>> from rootlocus.aircraft import M_q
+        >>> ParameterRange(M_q, "-1.6", "-1.0", "0.001").value(0.5)
+        Traceback (most recent call last):
+        ...
+        rootlocus.errors.VariantError: the index into the grid of M_q is 0.5, not a whole number; give an int from 0 to 600
+        """
+        how = f"give an int from 0 to {self.count - 1}"
+        position = _whole_number(index, f"the index into the grid of {self.symbol.name}", how)
+        if not 0 <= position < self.count:
+            raise VariantError(f"index {position} is outside the grid of {self.symbol.name} "
+                               f"(0 ... {self.count - 1}); {how}")
+        return self.low + position * self.step
 
 
 @dataclass(frozen=True)
@@ -927,13 +956,21 @@ def _decimal_rational(value: str | int, where: str) -> sympy.Rational:
         raise VariantError(f"the {where} is {value!r}; give a decimal string such as '-1.6' "
                            "or an integer")
     try:
-        number = Decimal(str(value).strip())
+        number = Decimal(value.strip() if isinstance(value, str) else value)
     except ArithmeticError:
         raise VariantError(f"the {where} is {value!r}, not a decimal number; write it like "
                            "'-1.6' or '0.0001'") from None
     if not number.is_finite():
         raise VariantError(f"the {where} is {value!r}; give a finite decimal number")
-    return sympy.Rational(str(number))
+    if not math.isfinite(float(number)) or (number != 0 and float(number) == 0):
+        raise VariantError(f"the {where} is about {number:.4g}, beyond {doubles.RANGE}; give a "
+                           "number within it")
+    digits = len("".join(map(str, number.as_tuple().digits)).strip("0"))
+    if digits > MAX_DECIMAL_DIGITS:
+        raise VariantError(f"the {where} has {digits} significant digits, more than "
+                           f"{MAX_DECIMAL_DIGITS}; round it to a shorter decimal")
+    numerator, denominator = number.as_integer_ratio()
+    return sympy.Rational(numerator, denominator)
 
 
 def _whole_number(value: Any, what: str, how: str) -> int:
@@ -989,6 +1026,6 @@ def _utf8(text: str, what: str, how: str, *, shown: bool = True) -> bytes:
                            f"{error.start} is a lone surrogate, {text[error.start]!r}); {how}") from None
 
 
-__all__ = ["MIN_SECRET_BYTES", "ParameterRange", "StoryBounds", "Scenario", "LESSON_SCENARIOS",
+__all__ = ["MIN_SECRET_BYTES", "MAX_DECIMAL_DIGITS", "ParameterRange", "StoryBounds", "Scenario", "LESSON_SCENARIOS",
            "VariantFamily", "default_family", "Variant", "decimal_text", "draw", "variant_for",
            "SplitSignature", "LessonSplit", "lesson_splits", "split_signature", "story_problems"]

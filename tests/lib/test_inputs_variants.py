@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from fractions import Fraction
 from types import MappingProxyType
 
 import numpy as np
@@ -209,3 +210,55 @@ def test_a_secret_with_a_lone_surrogate_is_refused_without_showing_it(family, se
 def test_a_family_id_with_a_lone_surrogate_is_refused(family):
     with pytest.raises(VariantError, match=r"^the family id 'x\\udfff' is not valid text"):
         VariantFamily(ranges=family.ranges, family_id="x\udfff")
+
+
+# ------------------------------------------------------------- a grid's index and bounds
+
+
+@pytest.fixture(scope="module")
+def grid() -> ParameterRange:
+    return ParameterRange(M_q, "-1.6", "-1.0", "0.001")
+
+
+@pytest.mark.parametrize("index, words", [
+    (0.5, "0.5, not a whole number"), (3.0, "3.0, not a whole number"),
+    (Fraction(1, 2), r"Fraction\(1, 2\), not a whole number"), (np.float64(2), "not a whole number"),
+    (np.array(1), r"array\(1\), not a whole number"), (np.array([1, 2]), "not a whole number"),
+    (2j, "2j, not a whole number"), ("1", "'1', not a whole number"), (None, "None, not a whole number"),
+    (float("nan"), "nan, not a whole number"), (sympy.Rational(1, 2), "1/2, not a whole number"),
+    (True, "True, a boolean"), (np.bool_(True), "a boolean"),
+])
+def test_a_grid_value_takes_an_index_only(grid, index, words):
+    with pytest.raises(VariantError, match=rf"^the index into the grid of M_q is .*{words}; give an int "
+                                           r"from 0 to 600$"):
+        grid.value(index)
+
+
+@pytest.mark.parametrize("index", [-1, 601, np.int64(10**6)])
+def test_an_index_outside_the_grid_says_what_to_give(grid, index):
+    with pytest.raises(VariantError, match=r"is outside the grid of M_q \(0 \.\.\. 600\); give an int from 0 to 600"):
+        grid.value(index)
+    for inside, expected in ((np.int64(3), sympy.Rational(-1597, 1000)), (sympy.Integer(600), sympy.Integer(-1))):
+        assert grid.value(inside) == expected and isinstance(grid.value(inside), sympy.Rational)
+
+
+@pytest.mark.parametrize("low, high, step, words", [
+    ("-1", "1", "9" * 5000, r"^the step of M_q is about 1\.000e\+5000, beyond the range of double precision"),
+    pytest.param("-1", "1", 10**5000 - 1, r"^the step of M_q is about 1\.000e\+5000, beyond the range",
+                 id="a 5000-digit int"),
+    ("-1", "1e400", "1", r"^the high of M_q is about 1e\+400, beyond the range"),
+    ("-1e999999999", "1", "1", r"^the low of M_q is about -1e\+999999999, beyond the range"),
+    ("-1", "1", "1e-400", r"^the step of M_q is about 1e-400, beyond the range"),
+    ("-1", "1", "0." + "1" * 40, r"^the step of M_q has 40 significant digits, more than 30"),
+    ("-1", "1", "0." + "1" * 5000, r"^the step of M_q has 5000 significant digits"),
+])
+def test_range_bounds_beyond_double_precision_or_too_long_are_refused(low, high, step, words):
+    with pytest.raises(VariantError, match=words):
+        ParameterRange(M_q, low, high, step)
+
+
+def test_a_step_of_too_many_digits_is_refused_but_trailing_zeros_are_no_digits():
+    with pytest.raises(VariantError, match=r"^the step of M_q has 31 significant digits, more than 30"):
+        ParameterRange(M_q, "-1", "1", "0.5" + "0" * 29 + "1")
+    long = ParameterRange(M_q, "-1.6" + "0" * 40, "-1.0", "0.001" + "0" * 40)
+    assert long == ParameterRange(M_q, "-1.6", "-1.0", "0.001")
