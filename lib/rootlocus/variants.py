@@ -344,7 +344,8 @@ class VariantFamily:
     scenarios
         The exercises' what-ifs that every variant must keep (:data:`LESSON_SCENARIOS`).
     max_tries
-        How many candidates :func:`variant_for` draws before it gives up.
+        How many candidates :func:`variant_for` draws before it gives up (an int, or a numpy
+        or sympy integer kept as an int).
     family_id
         A name that enters every draw: changing it gives every student a new variant.
 
@@ -396,9 +397,10 @@ class VariantFamily:
         if duplicates:
             raise VariantError(f"{', '.join(duplicates)} is varied more than once; give one "
                                "range per symbol")
-        if isinstance(self.max_tries, bool) or not isinstance(self.max_tries, int) \
-                or self.max_tries < 1:
+        tries = _whole_number(self.max_tries, "max_tries", "give a positive integer")
+        if tries < 1:
             raise VariantError(f"max_tries is {self.max_tries!r}; give a positive integer")
+        object.__setattr__(self, "max_tries", tries)
 
     def range_of(self, name: str) -> ParameterRange:
         """The range of the symbol called ``name``."""

@@ -262,3 +262,13 @@ def test_a_step_of_too_many_digits_is_refused_but_trailing_zeros_are_no_digits()
         ParameterRange(M_q, "-1", "1", "0.5" + "0" * 29 + "1")
     long = ParameterRange(M_q, "-1.6" + "0" * 40, "-1.0", "0.001" + "0" * 40)
     assert long == ParameterRange(M_q, "-1.6", "-1.0", "0.001")
+
+
+@pytest.mark.parametrize("tries, words", [(2.0, "2.0, not a whole number"), ("5", "'5', not a whole number"),
+                                          (None, "None, not a whole number"), (True, "True, a boolean"),
+                                          (0, "0; give")])
+def test_max_tries_is_a_count_read_like_the_attempt(family, tries, words):
+    with pytest.raises(VariantError, match=rf"^max_tries is {words}.*a positive integer$"):
+        VariantFamily(ranges=family.ranges, max_tries=tries)
+    numpy_tries = VariantFamily(ranges=family.ranges, max_tries=np.int64(5))
+    assert numpy_tries.max_tries == 5 and type(numpy_tries.max_tries) is int
