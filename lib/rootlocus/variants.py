@@ -72,10 +72,11 @@ from typing import Any
 import sympy
 
 from . import aircraft, doubles
+from .arguments import require, require_openloop
 from .aircraft import (D_V, L_alpha, L_V, M_alpha, M_dE, M_q, V_N, characteristic_polynomial,
                        example_flight_condition, g, longitudinal_matrix, phugoid_polynomial,
                        short_period_polynomial)
-from .errors import RootLocusError, VariantError, VariantFamilyTooTightError
+from .errors import ArgumentTypeError, RootLocusError, VariantError, VariantFamilyTooTightError
 from .evans import evans_rules
 from .feedback import pitch_rate_loop
 from .modes import modes
@@ -87,8 +88,18 @@ from .symbols import s
 #: Shortest course secret accepted, in bytes (a short one lets students guess the draws).
 MIN_SECRET_BYTES = 16
 
+#: Most significant digits a bound or step of a :class:`ParameterRange` may have (a double
+#: carries 17).
+MAX_DECIMAL_DIGITS = 30
+
 _REAL_RTOL = 1e-7
 _NEAR_RTOL = 1e-6
+
+_MAKE_FAMILY = ("make one with VariantFamily(ranges=(ParameterRange(symbol, low, high, step), ...)) "
+                "or default_family()")
+_MAKE_RANGES = "give one ParameterRange(symbol, low, high, step) per varied symbol"
+_MAKE_BOUNDS = "make them with StoryBounds(...) or leave the default"
+_MAKE_SCENARIOS = "give Scenario(description, changes, holds) objects, as LESSON_SCENARIOS holds"
 
 
 @dataclass(frozen=True)
@@ -110,7 +121,9 @@ class ParameterRange:
     Raises
     ------
     VariantError
-        If a bound is not a finite decimal, the range is empty or the step does not divide it.
+        If a bound is not a finite decimal within the range of double precision with at most
+        :data:`MAX_DECIMAL_DIGITS` significant digits, the range is empty or the step does not
+        divide it.
 
     Examples
     --------
@@ -157,11 +170,34 @@ class ParameterRange:
         return int((self.high - self.low) / self.step) + 1
 
     def value(self, index: int) -> sympy.Rational:
-        """The ``index``-th value of the grid, exactly (0 is ``low``)."""
-        if not 0 <= index < self.count:
-            raise VariantError(f"index {index} is outside the grid of {self.symbol.name} "
-                               f"(0 ... {self.count - 1})")
-        return self.low + index * self.step
+        """The ``index``-th value of the grid, exactly (0 is ``low``).
+
+        Parameters
+        ----------
+        index
+            A position in the grid: an int (or a numpy or sympy integer) from 0 to
+            ``count - 1``.
+
+        Raises
+        ------
+        VariantError
+            If ``index`` is not a whole number (a float, even 2.0, a Fraction, an array, a
+            boolean, a string) or lies outside the grid.
+
+        Examples
+        --------
+        >>> from rootlocus.aircraft import M_q
+        >>> ParameterRange(M_q, "-1.6", "-1.0", "0.001").value(0.5)
+        Traceback (most recent call last):
+        ...
+        rootlocus.errors.VariantError: the index into the grid of M_q is 0.5, not a whole number; give an int from 0 to 600
+        """
+        how = f"give an int from 0 to {self.count - 1}"
+        position = _whole_number(index, f"the index into the grid of {self.symbol.name}", how)
+        if not 0 <= position < self.count:
+            raise VariantError(f"index {position} is outside the grid of {self.symbol.name} "
+                               f"(0 ... {self.count - 1}); {how}")
+        return self.low + position * self.step
 
 
 @dataclass(frozen=True)
@@ -177,15 +213,50 @@ class StoryBounds:
     frequency_ratio
         Smallest allowed ratio of the short period's natural frequency to the phugoid's.
 
+    The bounds are kept as floats (a list of two numbers as a tuple).
+
+    Raises
+    ------
+    VariantError
+        If a damping range is not two real numbers (low, high) with low <= high, or the
+        frequency ratio is not a finite real number at least 0 (strings are never parsed,
+        booleans are not numbers).
+
     Examples
     --------
     >>> StoryBounds().phugoid_damping
     (0.03, 0.15)
+    >>> StoryBounds(frequency_ratio="12")
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.VariantError: StoryBounds' frequency_ratio is '12'; pass a real number (strings are never parsed)
     """
 
     phugoid_damping: tuple[float, float] = (0.03, 0.15)
     short_period_damping: tuple[float, float] = (0.3, 0.6)
     frequency_ratio: float = 12.0
+
+    def __post_init__(self) -> None:
+        for name in ("phugoid_damping", "short_period_damping"):
+            object.__setattr__(self, name, _damping_range(getattr(self, name), name))
+        ratio = finite_real(self.frequency_ratio, "StoryBounds' frequency_ratio", VariantError)
+        if ratio < 0:
+            raise VariantError(f"StoryBounds' frequency_ratio is {self.frequency_ratio!r}; give the "
+                               "smallest allowed ratio of the modes' natural frequencies, at least 0")
+        object.__setattr__(self, "frequency_ratio", ratio)
+
+
+def _damping_range(value: Any, name: str) -> tuple[float, float]:
+    """A (low, high) pair of damping ratios as floats, or VariantError naming StoryBounds' ``name``."""
+    if not isinstance(value, (tuple, list)) or len(value) != 2:
+        raise VariantError(f"StoryBounds' {name} is {value!r}; give (low, high), two real numbers "
+                           "with low <= high")
+    low, high = (finite_real(end, f"the {label} end of StoryBounds' {name}", VariantError)
+                 for end, label in zip(value, ("low", "high")))
+    if low > high:
+        raise VariantError(f"StoryBounds' {name} is {value!r}, an empty range; give (low, high) "
+                           "with low <= high")
+    return low, high
 
 
 @dataclass(frozen=True)
@@ -200,11 +271,36 @@ class Scenario:
         Symbol -> value replacing the variant's value.
     holds
         A pure function of the changed flight condition, True when the claim holds.
+
+    Raises
+    ------
+    VariantError
+        If the description is not a string, the changes are not a mapping of sympy Symbols to
+        finite real numbers, or ``holds`` cannot be called.
     """
 
     description: str
     changes: Mapping[sympy.Symbol, sympy.Rational] = field(hash=False)
     holds: Callable[[Mapping[sympy.Symbol, sympy.Expr]], bool] = field(hash=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.description, str):
+            raise VariantError(f"a scenario's description is {self.description!r}; give the "
+                               "exercise's claim in words, as a string")
+        if not isinstance(self.changes, Mapping):
+            raise VariantError(f"the changes of scenario {self.description!r} are "
+                               f"{type(self.changes).__name__}; give a mapping symbol -> value, "
+                               "such as {M_alpha: sympy.Rational(5, 2)}")
+        for symbol, value in self.changes.items():
+            if not isinstance(symbol, sympy.Symbol):
+                raise VariantError(f"scenario {self.description!r} changes {symbol!r}, not a "
+                                   "sympy Symbol; use the symbols of rootlocus.aircraft")
+            finite_real(value, f"the value of {symbol.name} in scenario {self.description!r}",
+                        VariantError)
+        if not callable(self.holds):
+            raise VariantError(f"the holds of scenario {self.description!r} is {self.holds!r}; give "
+                               "a function of the changed flight condition returning True when "
+                               "the claim holds")
 
 
 def _short_period_diverges(condition: Mapping[sympy.Symbol, sympy.Expr]) -> bool:
@@ -248,15 +344,28 @@ class VariantFamily:
     scenarios
         The exercises' what-ifs that every variant must keep (:data:`LESSON_SCENARIOS`).
     max_tries
-        How many candidates :func:`variant_for` draws before it gives up.
+        How many candidates :func:`variant_for` draws before it gives up (an int, or a numpy
+        or sympy integer kept as an int).
     family_id
         A name that enters every draw: changing it gives every student a new variant.
 
     Raises
     ------
     VariantError
-        If a symbol is varied twice or is not one of the nominal flight condition's symbols, or
-        ``max_tries`` is not a positive integer.
+        If a symbol is varied twice or is not one of the nominal flight condition's symbols,
+        ``max_tries`` is not a positive integer, or ``family_id`` is not a string that can be
+        encoded as UTF-8.
+    ArgumentTypeError
+        If ``ranges`` is not a tuple (or list) of :class:`ParameterRange`, ``bounds`` is not a
+        :class:`StoryBounds`, or ``scenarios`` is not a tuple (or list) of :class:`Scenario`.
+        A list is kept as a tuple.
+
+    Examples
+    --------
+    >>> VariantFamily(ranges=None)
+    Traceback (most recent call last):
+    ...
+    rootlocus.errors.ArgumentTypeError: VariantFamily(ranges=...) takes a tuple of ParameterRange, not NoneType; give one ParameterRange(symbol, low, high, step) per varied symbol
     """
 
     ranges: tuple[ParameterRange, ...]
@@ -266,6 +375,16 @@ class VariantFamily:
     family_id: str = "rootlocus-flight-condition-1"
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "ranges", _tuple_of(self.ranges, ParameterRange,
+                                                     "VariantFamily(ranges=...)", _MAKE_RANGES))
+        require(self.bounds, StoryBounds, "VariantFamily(bounds=...)", _MAKE_BOUNDS)
+        object.__setattr__(self, "scenarios", _tuple_of(self.scenarios, Scenario,
+                                                        "VariantFamily(scenarios=...)",
+                                                        _MAKE_SCENARIOS))
+        if not isinstance(self.family_id, str):
+            raise VariantError(f"the family id is {self.family_id!r}; give a string naming the "
+                               "family (changing it gives every student a new variant)")
+        _utf8(self.family_id, "the family id", "give a name of ordinary characters")
         known = set(example_flight_condition())
         names = [r.symbol.name for r in self.ranges]
         if not self.ranges:
@@ -278,9 +397,10 @@ class VariantFamily:
         if duplicates:
             raise VariantError(f"{', '.join(duplicates)} is varied more than once; give one "
                                "range per symbol")
-        if isinstance(self.max_tries, bool) or not isinstance(self.max_tries, int) \
-                or self.max_tries < 1:
+        tries = _whole_number(self.max_tries, "max_tries", "give a positive integer")
+        if tries < 1:
             raise VariantError(f"max_tries is {self.max_tries!r}; give a positive integer")
+        object.__setattr__(self, "max_tries", tries)
 
     def range_of(self, name: str) -> ParameterRange:
         """The range of the symbol called ``name``."""
@@ -289,6 +409,18 @@ class VariantFamily:
                 return grid
         raise VariantError(f"{name} is not varied in this family; it varies "
                            f"{', '.join(r.symbol.name for r in self.ranges)}")
+
+
+def _tuple_of(values: Any, kind: type, where: str, how: str) -> tuple:
+    """``values`` as a tuple if it is a tuple or list of ``kind``, else ArgumentTypeError."""
+    if not isinstance(values, (tuple, list)):
+        raise ArgumentTypeError(f"{where} takes a tuple of {kind.__name__}, not "
+                                f"{type(values).__name__}; {how}")
+    for position, item in enumerate(values):
+        if not isinstance(item, kind):
+            raise ArgumentTypeError(f"{where} takes a tuple of {kind.__name__}, but item "
+                                    f"{position} is {type(item).__name__}; {how}")
+    return tuple(values)
 
 
 def default_family() -> VariantFamily:
@@ -320,11 +452,32 @@ class Variant:
         (symbol name, value) per varied symbol, in the family's order; values are exact
         rationals on the family's decimal grid.
     attempt
-        Which candidate of the rejection loop this is (0 for the first).
+        Which candidate of the rejection loop this is (0 for the first); kept as an int.
+
+    Raises
+    ------
+    VariantError
+        If a value is not a (name, number) pair with the name of a symbol of the flight
+        condition and a finite real number, or ``attempt`` is not a whole number at least 0.
     """
 
     values: tuple[tuple[str, sympy.Rational], ...]
     attempt: int
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.values, (tuple, list)):
+            raise VariantError(f"a variant's values are {type(self.values).__name__}; give "
+                               "(symbol name, value) pairs, such as (('M_q', "
+                               "sympy.Rational(-13, 10)),)")
+        names = {symbol.name for symbol in example_flight_condition()}
+        for pair in self.values:
+            if not (isinstance(pair, tuple) and len(pair) == 2 and isinstance(pair[0], str)
+                    and pair[0] in names):
+                raise VariantError(f"a variant's value {pair!r} is not a (symbol name, value) pair "
+                                   f"of the flight condition; name one of {', '.join(sorted(names))}")
+            finite_real(pair[1], f"the variant's {pair[0]}", VariantError)
+        object.__setattr__(self, "values", tuple(self.values))
+        object.__setattr__(self, "attempt", _attempt(self.attempt))
 
     def value(self, name: str) -> sympy.Rational:
         """The value of the varied symbol called ``name``."""
@@ -411,7 +564,12 @@ def draw(student_id: str, secret: str | bytes, family: VariantFamily, attempt: i
     Raises
     ------
     VariantError
-        For an empty student id or a secret shorter than :data:`MIN_SECRET_BYTES`.
+        For an empty student id, a secret shorter than :data:`MIN_SECRET_BYTES`, a student id
+        or secret that is not valid text (a str that cannot be encoded as UTF-8), or an
+        ``attempt`` that is not a whole number at least 0 (an int or a numpy or sympy integer;
+        a boolean or a float is not a candidate's number).
+    ArgumentTypeError
+        If ``family`` is not a :class:`VariantFamily`.
 
     Examples
     --------
@@ -419,15 +577,17 @@ def draw(student_id: str, secret: str | bytes, family: VariantFamily, attempt: i
     >>> draw("ada", "0123456789abcdef", family, 0) != draw("ada", "0123456789abcdef", family, 1)
     True
     """
+    require(family, VariantFamily, "draw", _MAKE_FAMILY)
     key = _secret_bytes(secret)
     student = _student_id(student_id)
+    number = _attempt(attempt)
     values = []
     for grid in family.ranges:
-        message = json.dumps([family.family_id, student, attempt, grid.symbol.name],
+        message = json.dumps([family.family_id, student, number, grid.symbol.name],
                              ensure_ascii=False).encode("utf-8")
         digest = hmac.new(key, message, hashlib.sha256).digest()
         values.append((grid.symbol.name, grid.value(int.from_bytes(digest, "big") % grid.count)))
-    return Variant(values=tuple(values), attempt=attempt)
+    return Variant(values=tuple(values), attempt=number)
 
 
 def variant_for(student_id: str, secret: str | bytes,
@@ -450,7 +610,10 @@ def variant_for(student_id: str, secret: str | bytes,
     Raises
     ------
     VariantError
-        For an empty student id or a short secret.
+        For an empty student id, a short secret, or a student id or secret that cannot be
+        encoded as UTF-8.
+    ArgumentTypeError
+        If ``family`` is given and is not a :class:`VariantFamily`.
     VariantFamilyTooTightError
         If none of ``family.max_tries`` candidates keeps the story; the message gives the
         reasons the last candidates were refused, so the ranges can be widened.
@@ -460,7 +623,8 @@ def variant_for(student_id: str, secret: str | bytes,
     >>> variant_for("ada", "0123456789abcdef").attempt >= 0
     True
     """
-    chosen = default_family() if family is None else family
+    chosen = default_family() if family is None else require(family, VariantFamily, "variant_for",
+                                                             _MAKE_FAMILY)
     reasons: dict[str, int] = {}
     for attempt in range(chosen.max_tries):
         candidate = draw(student_id, secret, chosen, attempt)
@@ -520,6 +684,12 @@ class LessonSplit:
     name: str
     loop: OpenLoop
 
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str):
+            raise VariantError(f"a lesson split's name is {self.name!r}; give words naming it, as "
+                               "a string")
+        require_openloop(self.loop, "LessonSplit")
+
     def numeric(self, condition: Mapping[sympy.Symbol, sympy.Expr]) -> OpenLoop:
         """The open loop with the numbers of ``condition`` in it, as floats.
 
@@ -542,8 +712,10 @@ def numeric_coefficients(poly: sympy.Poly, condition: Mapping[sympy.Symbol, symp
 
     Raises
     ------
+    ArgumentTypeError
+        If ``poly`` is not a sympy Poly.
     VariantError
-        If ``condition`` has no value for a symbol of ``poly``, a value is not a finite real
+        If ``condition`` is not a mapping, has no value for a symbol of ``poly``, a value is not a finite real
         number (strings are never parsed, booleans are not numbers), or the coefficients are
         not finite there (a division by a zero V_N, an overflow).
 
@@ -552,6 +724,9 @@ def numeric_coefficients(poly: sympy.Poly, condition: Mapping[sympy.Symbol, symp
     >>> numeric_coefficients(phugoid_polynomial(), example_flight_condition())
     [1.0, 0.01868, 0.0181485]
     """
+    require(poly, sympy.Poly, "numeric_coefficients", "make one with sympy.Poly(expression, s), as "
+            "rootlocus.aircraft's polynomials are")
+    _flight_condition(condition)
     symbols, evaluate = _compiled(poly)
     missing = [x.name for x in symbols if x not in condition]
     if missing:
@@ -571,6 +746,15 @@ def numeric_coefficients(poly: sympy.Poly, condition: Mapping[sympy.Symbol, symp
 
 
 _CONDITION_VALUES = "give every symbol a finite real value in ordinary units (V_N not zero)"
+
+
+def _flight_condition(condition: Any) -> Mapping[sympy.Symbol, Any]:
+    """``condition`` itself if it is a mapping (symbol -> value), else VariantError."""
+    if not isinstance(condition, Mapping):
+        raise VariantError(f"the flight condition is {type(condition).__name__}, not a mapping; "
+                           "give one of symbol -> number, as example_flight_condition() and "
+                           "Variant.condition() return")
+    return condition
 
 
 def _float_poly(coefficients: Sequence[float]) -> sympy.Poly:
@@ -628,6 +812,11 @@ def lesson_splits() -> tuple[LessonSplit, ...]:
 def split_signature(loop: OpenLoop) -> tuple[SplitSignature, tuple[str, ...]]:
     """The signature of a numeric open loop, and what makes it degenerate (empty if nothing).
 
+    Raises
+    ------
+    NotOpenLoopError
+        If ``loop`` is not an :class:`~rootlocus.openloop.OpenLoop`.
+
     Examples
     --------
     >>> signature, problems = split_signature(OpenLoop(num=s + 3, den=s * (s + 1)))
@@ -636,6 +825,7 @@ def split_signature(loop: OpenLoop) -> tuple[SplitSignature, tuple[str, ...]]:
     >>> split_signature(OpenLoop(num=s + 1, den=(s + 1) * (s + 2)))[1]
     ('d(s) and n(s) share the root -1', 'a zero lies within 1e-6 (relative) of a pole')
     """
+    require_openloop(loop, "split_signature")
     rules = evans_rules(loop if loop.is_numeric and not loop.is_exact else OpenLoop(
         num=_float_poly(loop.num_array), den=_float_poly(loop.den_array)))
     poles = [complex(p) for p in rules.poles]
@@ -679,6 +869,17 @@ def story_problems(condition: Mapping[sympy.Symbol, sympy.Expr],
     tuple of str
         One sentence per problem.
 
+    Raises
+    ------
+    VariantError
+        If ``condition`` is not a mapping with a finite real value for every symbol of the
+        model, or its polynomials have no finite coefficients.
+    ArgumentTypeError
+        If ``bounds`` is not a :class:`StoryBounds` or ``scenarios`` is not a tuple (or list)
+        of :class:`Scenario`.
+    LocusRangeError
+        If a split's locus needs gains or roots beyond the range of double precision.
+
     Examples
     --------
     >>> story_problems(example_flight_condition())
@@ -687,6 +888,9 @@ def story_problems(condition: Mapping[sympy.Symbol, sympy.Expr],
     >>> story_problems({**example_flight_condition(), M_q: sympy.Rational(-4)})[0]
     'the short period has damping ratio 0.73, outside [0.3, 0.6]'
     """
+    require(bounds, StoryBounds, "story_problems(bounds=...)", _MAKE_BOUNDS)
+    scenarios = _tuple_of(scenarios, Scenario, "story_problems(scenarios=...)", _MAKE_SCENARIOS)
+    _flight_condition(condition)
     problems: list[str] = []
     found = modes(_roots(_delta_lon(), condition))
     pairs = [mode for mode in found if mode.kind == "oscillatory"]
@@ -754,18 +958,46 @@ def _decimal_rational(value: str | int, where: str) -> sympy.Rational:
         raise VariantError(f"the {where} is {value!r}; give a decimal string such as '-1.6' "
                            "or an integer")
     try:
-        number = Decimal(str(value).strip())
+        number = Decimal(value.strip() if isinstance(value, str) else value)
     except ArithmeticError:
         raise VariantError(f"the {where} is {value!r}, not a decimal number; write it like "
                            "'-1.6' or '0.0001'") from None
     if not number.is_finite():
         raise VariantError(f"the {where} is {value!r}; give a finite decimal number")
-    return sympy.Rational(str(number))
+    if not math.isfinite(float(number)) or (number != 0 and float(number) == 0):
+        raise VariantError(f"the {where} is about {number:.4g}, beyond {doubles.RANGE}; give a "
+                           "number within it")
+    digits = len("".join(map(str, number.as_tuple().digits)).strip("0"))
+    if digits > MAX_DECIMAL_DIGITS:
+        raise VariantError(f"the {where} has {digits} significant digits, more than "
+                           f"{MAX_DECIMAL_DIGITS}; round it to a shorter decimal")
+    numerator, denominator = number.as_integer_ratio()
+    return sympy.Rational(numerator, denominator)
+
+
+def _whole_number(value: Any, what: str, how: str) -> int:
+    """``value`` as an int if it is a Python, numpy or sympy integer (not a boolean), else
+    VariantError saying ``what`` it is and ``how`` to give it."""
+    if isinstance(value, bool) or type(value).__name__ in ("bool", "bool_"):
+        raise VariantError(f"{what} is {value!r}, a boolean; {how}")
+    if not isinstance(value, numbers.Integral):
+        raise VariantError(f"{what} is {value!r}, not a whole number; {how}")
+    return int(value)
+
+
+def _attempt(attempt: Any) -> int:
+    """The number of a candidate of the rejection loop, an int at least 0, or VariantError."""
+    how = "give the candidate's number in the rejection loop, an int from 0 up"
+    number = _whole_number(attempt, "the attempt", how)
+    if number < 0:
+        raise VariantError(f"the attempt is {attempt!r}; {how}")
+    return number
 
 
 def _secret_bytes(secret: str | bytes) -> bytes:
     if isinstance(secret, str):
-        key = secret.encode("utf-8")
+        key = _utf8(secret, "the course secret", "give the secret as its file holds it, or as bytes",
+                    shown=False)
     elif isinstance(secret, bytes):
         key = secret
     else:
@@ -781,9 +1013,21 @@ def _student_id(student_id: str) -> str:
     if not isinstance(student_id, str) or not student_id.strip():
         raise VariantError(f"the student id is {student_id!r}; give the non-empty id of the "
                            "roster")
+    _utf8(student_id, "the student id", "give the id as the roster spells it")
     return student_id
 
 
-__all__ = ["MIN_SECRET_BYTES", "ParameterRange", "StoryBounds", "Scenario", "LESSON_SCENARIOS",
+def _utf8(text: str, what: str, how: str, *, shown: bool = True) -> bytes:
+    """``text`` encoded as UTF-8, or VariantError saying ``what`` is not valid text (it holds a
+    lone surrogate); the text itself is in the message only when ``shown``."""
+    try:
+        return text.encode("utf-8")
+    except UnicodeEncodeError as error:
+        named = f"{what} {text!r}" if shown else what
+        raise VariantError(f"{named} is not valid text: it cannot be encoded as UTF-8 (character "
+                           f"{error.start} is a lone surrogate, {text[error.start]!r}); {how}") from None
+
+
+__all__ = ["MIN_SECRET_BYTES", "MAX_DECIMAL_DIGITS", "ParameterRange", "StoryBounds", "Scenario", "LESSON_SCENARIOS",
            "VariantFamily", "default_family", "Variant", "decimal_text", "draw", "variant_for",
            "SplitSignature", "LessonSplit", "lesson_splits", "split_signature", "story_problems"]
