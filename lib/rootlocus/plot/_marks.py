@@ -12,7 +12,10 @@ get ticks of their own, as with matplotlib's.
 
 The axes keep a :class:`~matplotlib.ticker.NullLocator` for their own ticks (their formatters
 are left as they are); an axis given ticks of its own afterwards (``ax.set_xticks``, a new
-scale) is left to matplotlib, which then draws and labels them as it would have.
+scale) is left to matplotlib, which then draws and labels them as it would have. An axis of
+categories or dates (matplotlib's units, set by plotting strings or dates on it, before or
+after the marks are made) has its ticks where its units put them and labels its formatter
+writes, as matplotlib's own ticks would.
 """
 
 from __future__ import annotations
@@ -24,12 +27,14 @@ import numpy as np
 from matplotlib import rcParams
 from matplotlib.artist import Artist
 from matplotlib.axes import Axes
+from matplotlib.axis import Axis
 from matplotlib.lines import TICKDOWN, TICKLEFT, Line2D
 from matplotlib.text import Text
-from matplotlib.ticker import Locator, NullLocator
+from matplotlib.ticker import Formatter, Locator, NullLocator
 from matplotlib.transforms import Bbox, Transform, offset_copy
 
-from ._locators import BetweenDecades, DecadeTicks, GivenTicks, ViewTicks, decade_label
+from ._locators import (BetweenDecades, DecadeTicks, GivenTicks, ViewTicks, decade_label,
+                        inside_view)
 
 GRID_ALPHA = 0.3
 """Opacity of the grid lines a figure of the course asks for (``grid=True``); a grid that comes
@@ -43,7 +48,8 @@ class MarksDrawn(NullLocator):
 
 def linear_labels(values: Sequence[float]) -> list[str]:
     """Labels of evenly spaced ticks with the decimals their step needs, a true minus sign, no
-    mathtext ("0.0", "2.5", "5.0"; "1e-05" style where fixed decimals would not do).
+    mathtext ("0.0", "2.5", "5.0"; "1e-05" style where fixed decimals would not do, with as
+    many significant digits as it takes to tell the ticks apart).
 
     Examples
     --------
@@ -53,13 +59,15 @@ def linear_labels(values: Sequence[float]) -> list[str]:
     (['0.0', '2.5', '5.0'], ['−0.2', '0.0', '0.2'])
     >>> linear_labels([0.0, 0.25, 0.5]), linear_labels([0.0, 1e6, 2e6]), linear_labels([1.0])
     (['0.00', '0.25', '0.50'], ['0', '1e+06', '2e+06'], ['1'])
+    >>> linear_labels([1.0, 1.0 + 2e-14, 1.0 + 4e-14])
+    ['1', '1.00000000000002', '1.00000000000004']
     """
     values = [float(v) for v in values]
     steps = [b - a for a, b in zip(values, values[1:]) if b != a]
     step = min((abs(s) for s in steps), default=abs(values[0]) if values else 1.0) or 1.0
     biggest = max((abs(v) for v in values), default=0.0)
     if biggest >= 1e6 or step < 1e-4:
-        texts = [f"{v:.3g}" for v in values]
+        texts = _distinct_significant(values)
     else:
         decimals = max(0, -math.floor(math.log10(step) + 1e-9))
         while decimals < 8 and abs(round(step * 10**decimals) - step * 10**decimals) > 1e-6:
@@ -67,6 +75,55 @@ def linear_labels(values: Sequence[float]) -> list[str]:
         texts = [f"{v:.{decimals}f}" for v in values]
     return [MINUS + t[1:] if t.startswith("-") and t.strip("-0.") else t.lstrip("-")
             for t in texts]
+
+
+def _distinct_significant(values: list[float]) -> list[str]:
+    """``values`` in "g" style with three significant digits, or as many more (up to the 17
+    that tell any two doubles apart) as it takes to write different values differently.
+
+    Examples
+    --------
+    >>> _distinct_significant([1e6, 1e6 + 0.5, 1e6 + 1.0])
+    ['1000000', '1000000.5', '1000001']
+    """
+    for digits in range(3, 18):
+        texts = [f"{v:.{digits}g}" for v in values]
+        if len(set(texts)) == len(set(values)):
+            return texts
+    return [repr(v) for v in values]
+
+
+def unit_ticks(axis: Axis) -> tuple[Locator, Formatter] | None:
+    """Where the units of ``axis`` (categories, dates: matplotlib's converters) put its ticks
+    and how its formatter writes them, as matplotlib's own ticks of it would be placed and
+    written; None for an axis of plain numbers.
+
+    The locator is the converter's, made anew for the current units; the formatter is the
+    axis's own where one was set on it (``ax.xaxis.set_major_formatter``), else the
+    converter's.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> ax = Figure().subplots()
+    >>> _ = ax.plot(["low", "high"], [1.0, 2.0])
+    >>> locator, formatter = unit_ticks(ax.xaxis)
+    >>> formatter.format_ticks(list(locator())), unit_ticks(ax.yaxis)
+    (['low', 'high'], None)
+    """
+    converter = axis.get_converter()
+    if converter is None:
+        return None
+    info = converter.axisinfo(axis.get_units(), axis)
+    if info is None:
+        return None
+    locator = info.majloc if info.majloc is not None else ViewTicks()
+    locator.set_axis(axis)
+    formatter = (info.majfmt if info.majfmt is not None and axis.isDefault_majfmt
+                 else axis.get_major_formatter())
+    if formatter is not axis.get_major_formatter():
+        formatter.set_axis(axis)
+    return locator, formatter
 
 
 class _Axis:
@@ -86,6 +143,7 @@ class _Axis:
         self.major: Locator = (GivenTicks(given) if given is not None
                                else DecadeTicks() if log else ViewTicks())
         self.minor: Locator | None = BetweenDecades() if log and given is None else None
+        self.given = given is not None
         self.given_labels = (None if given_labels is None else
                              dict(zip(np.asarray(given, dtype=float).ravel().tolist(),
                                       given_labels)))
@@ -134,7 +192,10 @@ class _Axis:
     def update(self) -> None:
         """Place the ticks and labels for the current view."""
         low, high = self.axis.get_view_interval()
-        locations = np.asarray(self.major.tick_values(low, high), dtype=float)
+        units = unit_ticks(self.axis)
+        locations = np.asarray(units[0]() if units is not None and not self.given
+                               else self.major.tick_values(low, high), dtype=float)
+        locations = inside_view(locations, low, high)
         minor = (np.asarray(self.minor.tick_values(low, high), dtype=float)
                  if self.minor is not None else np.array([]))
         minor = minor[~np.isin(minor, locations)]
@@ -153,6 +214,8 @@ class _Axis:
             grid.set_data((along, across) if self.name == "x" else (across, along))
         if self.given_labels is not None:
             labels = [self.given_labels[v] for v in locations.tolist()]
+        elif units is not None:
+            labels = [str(label) for label in units[1].format_ticks(locations.tolist())]
         else:
             labels = ([decade_label(v) for v in locations] if self.log
                       else linear_labels(locations))
@@ -307,4 +370,4 @@ class ScaleMarks(Artist):
         return self.get_window_extent(renderer)
 
 
-__all__ = ["MarksDrawn", "ScaleMarks", "linear_labels"]
+__all__ = ["MarksDrawn", "ScaleMarks", "linear_labels", "unit_ticks"]

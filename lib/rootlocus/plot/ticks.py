@@ -47,11 +47,14 @@ def tick_marks(*axes: Axes, x: Sequence[float] | None = None, y: Sequence[float]
         ``ax.minorticks_off()``, except that only those inside the view are drawn (matplotlib
         widens the view to show them all). None (default): at most six
         intervals at matplotlib's round steps on a linear axis, whole decades (with unlabelled
-        ticks at 2 and 5 times each, over at most three decades) on a log axis, placed anew
-        for the view at every drawing.
+        ticks at 2 and 5 times each, over at most three decades) on a log axis, where
+        matplotlib puts them on an axis of categories or dates (plotted strings or dates),
+        placed anew for the view at every drawing.
     x_labels, y_labels
         One label per place of ``x`` or ``y`` (empty strings: ticks without labels); None
-        (default): the values written out, with a true minus sign.
+        (default): the values written out, with a true minus sign and as many digits as
+        tell the ticks apart; on an axis of categories or dates, as its formatter writes
+        them.
     grid
         Grid lines at the major ticks; None (default) as matplotlib's ``axes.grid`` setting
         says.
