@@ -16,7 +16,12 @@ from matplotlib.dates import DateFormatter  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 import rootlocus as rl  # noqa: E402
+from rootlocus import OpenLoop, s  # noqa: E402
+from rootlocus.closedloop import closed_loop_responses  # noqa: E402
+from rootlocus.errors import ArgumentTypeError, PlotOptionError  # noqa: E402
+from rootlocus.interactive import slider_state  # noqa: E402
 from rootlocus.plot._common import scale_marks  # noqa: E402
+from rootlocus.plot.slider import SliderFigure  # noqa: E402
 
 
 @pytest.fixture(autouse=True)
@@ -90,3 +95,38 @@ def test_tick_marks_label_every_tick_of_a_narrow_view_differently(low, width) ->
     read = [float(label.replace("\N{MINUS SIGN}", "-")) for label in labels]
     step = float(np.min(np.diff(ticks)))
     assert np.all(np.abs(np.array(read) - ticks) < 0.5 * step)
+
+
+@pytest.mark.parametrize("labels", [["$\\foo$", "b"], ["a", "$x^$"]])
+def test_tick_marks_refuse_labels_matplotlib_cannot_typeset(labels) -> None:
+    ax = Figure().subplots()
+    with pytest.raises(PlotOptionError, match=r"x_labels\[\d\] is .*mathtext"):
+        rl.tick_marks(ax, x=[0.0, 1.0], x_labels=labels)
+
+
+# response_plot and SliderFigure read their options as the other pictures do
+
+L3 = OpenLoop(num=1, den=s * (s + 1) * (s + 3))
+RESPONSES = closed_loop_responses(L3, [1.0, 2.0], np.linspace(0.0, 2.0, 21))
+NOT_TEXTS = [3, ["a"], b"label", object(), np.array(["a", "b"]), "$\\foo$", "$x^$"]
+
+
+@pytest.mark.parametrize("ylabel", NOT_TEXTS)
+def test_response_plot_refuses_a_ylabel_that_is_not_a_text(ylabel) -> None:
+    with pytest.raises(PlotOptionError, match="^ylabel is "):
+        rl.response_plot(RESPONSES, ylabel=ylabel)
+
+
+@pytest.mark.parametrize("ylabel, shown", [(None, "free response y(t), y(0) = 1"),
+                                           ("pitch rate q (rad/s)", "pitch rate q (rad/s)"),
+                                           (np.str_("q"), "q"), ("", "")])
+def test_response_plot_labels_its_axis_as_asked(ylabel, shown) -> None:
+    handle = rl.response_plot(RESPONSES, ylabel=ylabel, grid=np.False_)
+    assert handle.response_axes.get_ylabel() == shown
+
+
+@pytest.mark.parametrize("state", [None, 2.0, "state", rl.root_locus_map(L3)])
+def test_slider_figure_shows_only_a_slider_state(state) -> None:
+    figure = SliderFigure(L3, 1, (0.1, 10.0), slider_state(L3, 2.0, np.linspace(0.0, 2.0, 21)))
+    with pytest.raises(ArgumentTypeError, match="^SliderFigure.show takes a SliderState"):
+        figure.show(state)

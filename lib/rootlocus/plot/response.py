@@ -29,7 +29,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from ..arguments import require
-from ._common import emptiest_corner, few_ticks, new_figure, png
+from ._common import emptiest_corner, few_ticks, flag, new_figure, png, text
 from .locus import LocusPlot, draw_locus
 
 if TYPE_CHECKING:  # for annotations only: closedloop imports scipy.signal, a costly import
@@ -78,11 +78,19 @@ def response_plot(responses: ClosedLoopResponses, *, grid: bool = True,
     grid
         Draw lines of constant zeta and omega_n on the locus.
     ylabel
-        Label of the response axis; by default it names the kind of response.
+        Label of the response axis (a str, empty for none); None (default) names the kind of
+        response.
 
     Returns
     -------
     ResponsePlot
+
+    Raises
+    ------
+    ArgumentTypeError
+        If ``responses`` is not a ClosedLoopResponses.
+    PlotOptionError
+        If ``grid`` is not True or False, or ``ylabel`` neither a str nor None.
 
     Examples
     --------
@@ -97,6 +105,11 @@ def response_plot(responses: ClosedLoopResponses, *, grid: bool = True,
 
     require(responses, ClosedLoopResponses, "response_plot",
             "make one with closed_loop_responses(openloop, gains, times)")
+    grid = flag(grid, "grid")
+    ylabel = text(ylabel, "ylabel")
+    if ylabel is None:
+        ylabel = ("free response y(t), y(0) = 1" if responses.kind == "initial"
+                  else "unit-step response y(t)")
     figure, (locus_axes, response_axes) = new_figure((13.0, 5.2), columns=2,
                                                      width_ratios=[1.15, 1.0])
     signs = sorted({1 if g >= 0 else -1 for g in responses.gains}, reverse=True)
@@ -115,8 +128,7 @@ def response_plot(responses: ClosedLoopResponses, *, grid: bool = True,
                        legend_extra=markers)
     response_axes.axhline(0.0, color="0.6", linewidth=0.6)
     response_axes.set_xlabel("time t (s)")
-    response_axes.set_ylabel(ylabel or ("free response y(t), y(0) = 1" if responses.kind == "initial"
-                                        else "unit-step response y(t)"))
+    response_axes.set_ylabel(ylabel)
     few_ticks(response_axes, grid=True)
     handles, names = response_axes.get_legend_handles_labels()
     response_axes.legend(handles, names, fontsize=8, loc=emptiest_corner(response_axes, names))

@@ -59,16 +59,13 @@ class SliderFigure:
 
     def __init__(self, openloop: OpenLoop, sign: int, gains: tuple[float, float],
                  state: SliderState) -> None:
-        from ..interactive import SliderState
-
         require_openloop(openloop, "SliderFigure")
         ends = finite_reals(gains, "gains", InvalidGainsError, at_least=2)
         if ends.size != 2:
             raise InvalidGainsError(f"gains holds {ends.size} values; pass the slider's two "
                                     "ends (start, stop)")
         gains = (float(ends[0]), float(ends[1]))
-        require(state, SliderState, "SliderFigure", "make one with slider_state(openloop, gain, "
-                "times)")
+        _checked_state(state, "SliderFigure")
         self.figure, (locus_axes, self.response_axes) = new_figure((12.0, 5.0), columns=2,
                                                                   width_ratios=[1.2, 1.0])
         far = root_locus_map(openloop, sign, gains=[0.0, gains[0], gains[1]])
@@ -88,7 +85,14 @@ class SliderFigure:
         self.show(state)
 
     def show(self, state: SliderState) -> None:
-        """Move the markers, the readout and the response to ``state``."""
+        """Move the markers, the readout and the response to ``state``.
+
+        Raises
+        ------
+        ArgumentTypeError
+            If ``state`` is not a SliderState.
+        """
+        _checked_state(state, "SliderFigure.show")
         self.roots.set_data(state.roots.real, state.roots.imag)
         lines = [f"k = {state.gain:.4g}"]
         for row in state.table():
@@ -107,6 +111,14 @@ class SliderFigure:
     def png(self) -> bytes:
         """The figure as PNG bytes."""
         return png(self.figure)
+
+
+def _checked_state(state: object, where: str) -> SliderState:
+    """``state`` if it is a SliderState, else ArgumentTypeError saying how to make one."""
+    from ..interactive import SliderState  # here: interactive imports scipy, a costly import
+
+    return require(state, SliderState, where,
+                   "make one with slider_state(openloop, gain, times)")
 
 
 __all__ = ["SliderFigure"]

@@ -27,7 +27,7 @@ from matplotlib.axes import Axes
 
 from ..errors import TickMarksError
 from ..scalars import finite_reals
-from ._common import flag, scale_marks
+from ._common import flag, scale_marks, text
 from ._marks import ScaleMarks
 
 
@@ -66,7 +66,8 @@ def tick_marks(*axes: Axes, x: Sequence[float] | None = None, y: Sequence[float]
         their number differs from the number of places, or the places are not one flat list
         of finite numbers or place a tick twice, or labels are not a list of strings.
     PlotOptionError
-        If ``grid`` is not True, False or None.
+        If ``grid`` is not True, False or None, or a label holds mathtext (between ``$`` signs)
+        matplotlib cannot typeset.
 
     Notes
     -----
@@ -115,6 +116,8 @@ def _places(name: str, values: Sequence[float] | None,
     if len(labels) != places.size:
         raise TickMarksError(f"{len(labels)} {name}_labels for {places.size} places in {name}; "
                              "give one label per place")
+    for number, label in enumerate(labels):
+        text(label, f"{name}_labels[{number}]")
     return places.tolist()
 
 
