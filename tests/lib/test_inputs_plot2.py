@@ -18,10 +18,14 @@ from matplotlib.figure import Figure  # noqa: E402
 import rootlocus as rl  # noqa: E402
 from rootlocus import OpenLoop, s  # noqa: E402
 from rootlocus.closedloop import closed_loop_responses  # noqa: E402
-from rootlocus.errors import ArgumentTypeError, PlotOptionError  # noqa: E402
+from rootlocus.errors import (ArgumentTypeError, LocusRangeError, PlotOptionError,  # noqa: E402
+                              TickMarksError)
+from rootlocus.handling import DampingBand  # noqa: E402
 from rootlocus.interactive import slider_state  # noqa: E402
 from rootlocus.plot._common import scale_marks  # noqa: E402
 from rootlocus.plot.slider import SliderFigure  # noqa: E402
+from rootlocus.realaxis import real_axis_gain  # noqa: E402
+from rootlocus.sweep import damping_sweep  # noqa: E402
 
 
 @pytest.fixture(autouse=True)
@@ -130,3 +134,35 @@ def test_slider_figure_shows_only_a_slider_state(state) -> None:
     figure = SliderFigure(L3, 1, (0.1, 10.0), slider_state(L3, 2.0, np.linspace(0.0, 2.0, 21)))
     with pytest.raises(ArgumentTypeError, match="^SliderFigure.show takes a SliderState"):
         figure.show(state)
+
+
+# what the earlier pictures still let through
+
+@pytest.mark.parametrize("projection", ["polar", "3d"])
+@pytest.mark.parametrize("options", [{}, {"x": [0.0, 1.0]}, {"y": [0.5]}])
+def test_tick_marks_refuse_axes_that_are_not_rectilinear(projection, options) -> None:
+    ax = Figure().add_subplot(projection=projection)
+    with pytest.raises(TickMarksError, match=f"not {projection} Axes"):
+        rl.tick_marks(ax, **options)
+
+
+@pytest.mark.parametrize("labels", [np.array("a"), np.array(1.0), np.array([["a", "b"]])])
+def test_tick_marks_refuse_labels_that_are_not_a_flat_list(labels) -> None:
+    with pytest.raises(TickMarksError, match="^x_labels is .*pass a list of strings"):
+        rl.tick_marks(Figure().subplots(), x=[1.0, 2.0], x_labels=labels)
+
+
+@pytest.mark.parametrize("label", ["$\\foo$", "a$x^$b"])
+def test_damping_pictures_refuse_a_band_label_matplotlib_cannot_typeset(label) -> None:
+    band = DampingBand(0.5, 0.6, label)
+    with pytest.raises(PlotOptionError, match="^the damping band's label is "):
+        rl.damping_plot(damping_sweep(rl.root_locus_map(L3)), band=band)
+    with pytest.raises(PlotOptionError, match="^the damping band's label is "):
+        rl.damping_band(rl.root_locus_plot(L3, sign=1).axes, band)
+
+
+@pytest.mark.parametrize("loop", [L3, OpenLoop(num=1, den=s), OpenLoop(num=s, den=s**2 + 2 * s + 2)])
+@pytest.mark.parametrize("sigma", [[-1e308, 1e308], [-1.0, 1e307], [-2e306]])
+def test_real_axis_gain_plot_refuses_a_curve_beyond_the_view(loop, sigma) -> None:
+    with pytest.raises(LocusRangeError, match="too far from the origin"):
+        rl.real_axis_gain_plot(real_axis_gain(loop, sigma=sigma))

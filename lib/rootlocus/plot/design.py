@@ -37,7 +37,7 @@ from ..errors import InvalidGainsError, PlotOptionError, RequirementError
 from ..handling import DampingBand
 from ..sweep import DampingSweep
 from ..scalars import finite_real, finite_reals
-from ._common import checked_axes, emptiest_corner, few_ticks, flag, new_figure, png
+from ._common import checked_axes, emptiest_corner, few_ticks, flag, new_figure, png, text
 
 
 @dataclass(frozen=True)
@@ -100,7 +100,8 @@ def damping_plot(sweep: DampingSweep, *, band: DampingBand | None = None,
         If ``marks`` is not a list of finite real numbers, or ``log_gain`` is True for a sweep
         of k = 0 alone.
     PlotOptionError
-        If ``log_gain`` is neither True, False nor None.
+        If ``log_gain`` is neither True, False nor None, or the band's label holds mathtext
+        (between ``$`` signs) matplotlib cannot typeset.
 
     Examples
     --------
@@ -138,7 +139,7 @@ def damping_plot(sweep: DampingSweep, *, band: DampingBand | None = None,
         zeta_min, zeta_max = _bounds(band)
         top = zeta_max if np.isfinite(zeta_max) else 1.05
         patch = damping_axes.axhspan(zeta_min, min(top, 1.05), color="tab:green", alpha=0.15,
-                                     label=band.label)
+                                     label=_label(band))
     nonzero = magnitude[(magnitude > 0) & np.isfinite(magnitude)]
     if log_gain is None:
         log_gain = bool(nonzero.size and nonzero.max() > 100 * nonzero.min())
@@ -199,7 +200,8 @@ def damping_band(ax: Axes, band: DampingBand, *, radius: float | None = None,
     ArgumentTypeError
         If ``ax`` is not plain 2-D Axes or ``band`` not a DampingBand.
     PlotOptionError
-        If ``radius`` is not a finite positive number or ``color`` not a matplotlib colour.
+        If ``radius`` is not a finite positive number, ``color`` not a matplotlib colour, or
+        the band's label holds mathtext (between ``$`` signs) matplotlib cannot typeset.
 
     Examples
     --------
@@ -213,6 +215,7 @@ def damping_band(ax: Axes, band: DampingBand, *, radius: float | None = None,
     ax = checked_axes(ax)
     require(band, DampingBand, "damping_band", "make one with short_period_damping(level, category)")
     zeta_min, zeta_max = _bounds(band)
+    label = _label(band)
     if radius is None:
         radius = _past_the_corners(ax)
     else:
@@ -234,7 +237,7 @@ def damping_band(ax: Axes, band: DampingBand, *, radius: float | None = None,
         points = np.concatenate([[0j], edge])
         polygon = Polygon(np.column_stack([points.real, points.imag]), closed=True,
                           facecolor=color, edgecolor=color, alpha=0.12, zorder=0,
-                          label=band.label if number == 0 else None)
+                          label=label if number == 0 else None)
         ax.add_patch(polygon)
         sectors.append(polygon)
     return tuple(sectors)
@@ -251,6 +254,12 @@ def _past_the_corners(ax: Axes) -> float:
     ratio = 1.5 * math.hypot(x / farthest, y / farthest)
     ceiling = sys.float_info.max / 4.0
     return farthest * ratio if farthest <= ceiling / ratio else ceiling
+
+
+def _label(band: DampingBand) -> str | None:
+    """The band's label for a legend, its mathtext (between ``$`` signs) one matplotlib can
+    typeset (:func:`~rootlocus.plot._common.text`)."""
+    return text(band.label, "the damping band's label")
 
 
 def _bounds(band: DampingBand) -> tuple[float, float]:

@@ -33,7 +33,9 @@ from matplotlib.text import Text
 
 from ..arguments import require
 from ..realaxis import RealAxisGain, RealAxisRule
-from ._common import TITLE_Y, X_LABEL, emptiest_corner, few_ticks, new_axes, png, root_figure
+from ..errors import LocusRangeError
+from ._common import (TITLE_Y, VIEW_LIMIT, X_LABEL, emptiest_corner, few_ticks, new_axes, png,
+                      root_figure)
 from .locus import STYLES
 
 
@@ -167,6 +169,13 @@ def real_axis_gain_plot(curve: RealAxisGain, ax: Axes | None = None) -> RealAxis
     -------
     RealAxisGainPlot
 
+    Raises
+    ------
+    ArgumentTypeError
+        If ``curve`` is not a RealAxisGain or ``ax`` not plain 2-D Axes.
+    LocusRangeError
+        If the curve reaches a sigma more than 1e306 from the origin.
+
     Examples
     --------
     >>> from rootlocus import OpenLoop, s
@@ -176,6 +185,7 @@ def real_axis_gain_plot(curve: RealAxisGain, ax: Axes | None = None) -> RealAxis
     ([-1.0], [1.0])
     """
     require(curve, RealAxisGain, "real_axis_gain_plot", "make one with real_axis_gain(openloop)")
+    _within_view(curve.sigma)
     ax = new_axes(ax, (8.0, 4.5))
     (line,) = ax.plot(curve.sigma, curve.gain, color="black", linewidth=1.4, zorder=3,
                       label="k(sigma) = -d(sigma)/n(sigma)")
@@ -201,7 +211,7 @@ def real_axis_gain_plot(curve: RealAxisGain, ax: Axes | None = None) -> RealAxis
     values = np.abs(curve.gain[finite])
     typical = float(np.quantile(values, 0.6)) if values.size else 1.0
     limit = 2.5 * max(scale) if scale else 2.0 * typical
-    limit = limit if limit > 0 else 1.0
+    limit = min(limit, VIEW_LIMIT) if limit > 0 else 1.0
     ax.set_ylim(-limit, limit)
     ax.set_xlim(*_sigma_limits(curve.sigma))
     few_ticks(ax)
@@ -212,6 +222,18 @@ def real_axis_gain_plot(curve: RealAxisGain, ax: Axes | None = None) -> RealAxis
     ax.legend(handles, names, loc=emptiest_corner(ax, names), fontsize=8)
     return RealAxisGainPlot(figure=root_figure(ax), axes=ax, curve=curve, line=line,
                             breakaways=markers, labels=tuple(labels))
+
+
+def _within_view(sigma: np.ndarray) -> None:
+    """:class:`~rootlocus.errors.LocusRangeError` if a sigma of the curve lies beyond
+    :data:`~rootlocus.plot._common.VIEW_LIMIT`, where the view (and matplotlib's margins
+    around it) would leave double precision."""
+    far = np.flatnonzero(np.abs(sigma) > VIEW_LIMIT)
+    if far.size:
+        raise LocusRangeError(
+            f"the curve reaches sigma = {float(sigma[far[0]]):g}, too far from the origin for a "
+            f"view in double precision; make it with real_axis_gain(openloop, sigma=...) within "
+            f"{VIEW_LIMIT:g} of the origin")
 
 
 def _sigma_limits(sigma: np.ndarray) -> tuple[float, float]:

@@ -62,7 +62,8 @@ def tick_marks(*axes: Axes, x: Sequence[float] | None = None, y: Sequence[float]
     Raises
     ------
     TickMarksError
-        If no axes are given or one is not a matplotlib Axes, labels come without places,
+        If no axes are given or one is not rectilinear matplotlib Axes (polar and 3-D axes
+        keep matplotlib's ticks), labels come without places,
         their number differs from the number of places, or the places are not one flat list
         of finite numbers or place a tick twice, or labels are not a list of strings.
     PlotOptionError
@@ -83,6 +84,10 @@ def tick_marks(*axes: Axes, x: Sequence[float] | None = None, y: Sequence[float]
                     if isinstance(ax, np.ndarray) else "")
             raise TickMarksError(f"tick_marks takes matplotlib Axes, not {type(ax).__name__}"
                                  f"{hint}")
+        if ax.name != "rectilinear":
+            raise TickMarksError(f"tick_marks marks rectilinear axes, not {ax.name} Axes "
+                                 f"({type(ax).__name__}); leave the ticks of those to matplotlib "
+                                 "(ax.set_xticks, ax.tick_params)")
     grid = flag(grid, "grid", none=True)
     places = {"x": _places("x", x, x_labels), "y": _places("y", y, y_labels)}
     for ax in axes:
@@ -107,7 +112,8 @@ def _places(name: str, values: Sequence[float] | None,
         raise TickMarksError(f"{name} places a tick twice; give each place once")
     if labels is None:
         return places.tolist()
-    if isinstance(labels, (str, bytes)) or not isinstance(labels, (Sequence, np.ndarray)):
+    if (isinstance(labels, (str, bytes)) or not isinstance(labels, (Sequence, np.ndarray))
+            or np.ndim(labels) != 1):
         raise TickMarksError(f"{name}_labels is {labels!r}; pass a list of strings, one per "
                              "place")
     if not all(isinstance(label, str) for label in labels):
