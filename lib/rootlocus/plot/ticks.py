@@ -27,7 +27,7 @@ from matplotlib.axes import Axes
 
 from ..errors import TickMarksError
 from ..scalars import finite_reals
-from ._common import flag, scale_marks
+from ._common import flag, scale_marks, text
 from ._marks import ScaleMarks
 
 
@@ -47,11 +47,14 @@ def tick_marks(*axes: Axes, x: Sequence[float] | None = None, y: Sequence[float]
         ``ax.minorticks_off()``, except that only those inside the view are drawn (matplotlib
         widens the view to show them all). None (default): at most six
         intervals at matplotlib's round steps on a linear axis, whole decades (with unlabelled
-        ticks at 2 and 5 times each, over at most three decades) on a log axis, placed anew
-        for the view at every drawing.
+        ticks at 2 and 5 times each, over at most three decades) on a log axis, where
+        matplotlib puts them on an axis of categories or dates (plotted strings or dates),
+        placed anew for the view at every drawing.
     x_labels, y_labels
         One label per place of ``x`` or ``y`` (empty strings: ticks without labels); None
-        (default): the values written out, with a true minus sign.
+        (default): the values written out, with a true minus sign and as many digits as
+        tell the ticks apart; on an axis of categories or dates, as its formatter writes
+        them.
     grid
         Grid lines at the major ticks; None (default) as matplotlib's ``axes.grid`` setting
         says.
@@ -59,11 +62,13 @@ def tick_marks(*axes: Axes, x: Sequence[float] | None = None, y: Sequence[float]
     Raises
     ------
     TickMarksError
-        If no axes are given or one is not a matplotlib Axes, labels come without places,
+        If no axes are given or one is not rectilinear matplotlib Axes (polar and 3-D axes
+        keep matplotlib's ticks), labels come without places,
         their number differs from the number of places, or the places are not one flat list
         of finite numbers or place a tick twice, or labels are not a list of strings.
     PlotOptionError
-        If ``grid`` is not True, False or None.
+        If ``grid`` is not True, False or None, or a label holds mathtext (between ``$`` signs)
+        matplotlib cannot typeset.
 
     Notes
     -----
@@ -79,6 +84,10 @@ def tick_marks(*axes: Axes, x: Sequence[float] | None = None, y: Sequence[float]
                     if isinstance(ax, np.ndarray) else "")
             raise TickMarksError(f"tick_marks takes matplotlib Axes, not {type(ax).__name__}"
                                  f"{hint}")
+        if ax.name != "rectilinear":
+            raise TickMarksError(f"tick_marks marks rectilinear axes, not {ax.name} Axes "
+                                 f"({type(ax).__name__}); leave the ticks of those to matplotlib "
+                                 "(ax.set_xticks, ax.tick_params)")
     grid = flag(grid, "grid", none=True)
     places = {"x": _places("x", x, x_labels), "y": _places("y", y, y_labels)}
     for ax in axes:
@@ -103,7 +112,8 @@ def _places(name: str, values: Sequence[float] | None,
         raise TickMarksError(f"{name} places a tick twice; give each place once")
     if labels is None:
         return places.tolist()
-    if isinstance(labels, (str, bytes)) or not isinstance(labels, (Sequence, np.ndarray)):
+    if (isinstance(labels, (str, bytes)) or not isinstance(labels, (Sequence, np.ndarray))
+            or np.ndim(labels) != 1):
         raise TickMarksError(f"{name}_labels is {labels!r}; pass a list of strings, one per "
                              "place")
     if not all(isinstance(label, str) for label in labels):
@@ -112,6 +122,8 @@ def _places(name: str, values: Sequence[float] | None,
     if len(labels) != places.size:
         raise TickMarksError(f"{len(labels)} {name}_labels for {places.size} places in {name}; "
                              "give one label per place")
+    for number, label in enumerate(labels):
+        text(label, f"{name}_labels[{number}]")
     return places.tolist()
 
 
