@@ -305,19 +305,19 @@ def _propagate(matrix: np.ndarray, start: np.ndarray, times: np.ndarray) -> np.n
     step; others get one per step. Once the state leaves :data:`LIMIT` (an unstable matrix) the
     states after it are NaN.
     """
-    states = np.full((times.size, start.size), np.nan)
-    with np.errstate(over="ignore", invalid="ignore"):
-        state = _transition(matrix, float(times[0])) @ start if times[0] != 0 else start.copy()
+    states = np.empty((times.size, start.size))
     steps = np.diff(times)
     uniform = bool(np.allclose(steps, steps[0], rtol=1e-9, atol=0.0))
-    transition = _transition(matrix, float(steps[0])) if uniform else None
-    for i in range(times.size):
-        if i:
-            with np.errstate(over="ignore", invalid="ignore"):
-                state = (transition if uniform else _transition(matrix, float(steps[i - 1]))) @ state
-        if not np.all(np.abs(state) <= LIMIT):
-            break
-        states[i] = state
+    with np.errstate(over="ignore", invalid="ignore"):
+        state = _transition(matrix, float(times[0])) @ start if times[0] != 0 else start.copy()
+        transition = _transition(matrix, float(steps[0])) if uniform else None
+        states[0] = state
+        for i, step in enumerate(steps, start=1):
+            state = (transition if uniform else _transition(matrix, float(step))) @ state
+            states[i] = state
+        beyond = ~np.all(np.abs(states) <= LIMIT, axis=1)     # NaN and infinities too
+    if beyond.any():
+        states[int(np.argmax(beyond)):] = np.nan
     return states
 
 
