@@ -79,6 +79,7 @@ _LAZY: dict[str, str] = {
     "numeric": "approx",
     # routh
     "routh_array": "routh",
+    "stable_gain_range": "routh",
     # modes
     "Mode": "modes",
     "LongitudinalModes": "modes",
