@@ -40,6 +40,7 @@ from fractions import Fraction
 from functools import cached_property
 
 import sympy
+from mpmath.libmp import prec_to_dps
 
 from .arguments import BUILD_OPENLOOP, require_openloop
 from .errors import NotPolynomialError, SymbolicCoefficientsError
@@ -176,6 +177,15 @@ class RouthArray:
 def routh_array(poly: PolynomialLike) -> RouthArray:
     """The Routh array of ``poly`` (a polynomial in ``s``, coefficients may hold symbols).
 
+    A polynomial whose coefficients are numbers, some of them floating-point, has its Floats
+    read as the decimals they print as (2.57 as 257/100, 0.1 as 1/10, as
+    :func:`stable_gain_range` reads them), its array computed exactly and its entries written
+    back as Floats of the coefficients' precision. So a row that vanishes for those decimals is
+    a row of zeros, as for the exact polynomial, not a rounding residue such as 6.7e-16 whose
+    sign would be noise: ``1.0*s**5 + 2.0*s**3 + 1.0*s`` has the auxiliary rows of
+    ``s**5 + 2*s**3 + s``. Digits beyond those a Float prints (15 significant for a double)
+    are not read.
+
     Parameters
     ----------
     poly
@@ -198,11 +208,16 @@ def routh_array(poly: PolynomialLike) -> RouthArray:
     ((1, 4), (2, 8), (4,), (8,))
     >>> routh_array(s**3 + 2*s**2 + 4*s + 8).auxiliary_rows
     (2,)
+    >>> routh_array(1.0*s**5 + 2.0*s**3 + 1.0*s).auxiliary_rows
+    (1, 4)
     """
     polynomial = as_polynomial(poly, "poly", "routh_array(poly)")
     if polynomial.is_zero:
         raise NotPolynomialError("poly is identically zero; a Routh array needs a nonzero polynomial")
+    precision = _float_precision(polynomial)
     coefficients = [sympy.cancel(c) for c in polynomial.all_coeffs()]
+    if precision:
+        coefficients = [_decimal_rational(c) for c in coefficients]
     degree = len(coefficients) - 1
     rows: list[list[sympy.Expr]] = [coefficients[0::2], coefficients[1::2]] if degree else \
         [coefficients]
@@ -233,6 +248,8 @@ def routh_array(poly: PolynomialLike) -> RouthArray:
         rows.append([sympy.cancel((last[0] * entry(above, j + 1) - above[0] * entry(last, j + 1))
                                   / last[0]) for j in range(width)])
         fix(index)
+    if precision:
+        rows = [[_as_float(entry, precision) for entry in row] for row in rows]
     return RouthArray(polynomial=polynomial, rows=tuple(tuple(row) for row in rows),
                       epsilon_rows=tuple(epsilon_rows), auxiliary_rows=tuple(auxiliary_rows))
 
@@ -286,7 +303,7 @@ def stable_gain_range(openloop: OpenLoop) -> sympy.Set:
             f"the stable gain range needs numeric coefficients, but the loop holds {names}; "
             "substitute numbers first, for example stable_gain_range(loop.subs({...}))")
     k = sympy.Symbol("k", real=True)
-    rational = {c: sympy.nsimplify(c, rational=True)
+    rational = {c: _decimal_rational(c)
                 for c in openloop.num_coeffs + openloop.den_coeffs if c.has(sympy.Float)}
     den = openloop.den.as_expr().xreplace(rational)
     num = openloop.num.as_expr().xreplace(rational)
@@ -412,6 +429,34 @@ def _without(coefficients: list[int], low: Fraction, high: Fraction, q: Fraction
         if sign_at(coefficients, middle) == sign_at_q:   # the root is between middle and far
             return (middle, far) if middle < far else (far, middle)
         far = middle
+
+
+def _float_precision(polynomial: sympy.Poly) -> int:
+    """The binary precision of the widest Float among the coefficients of a polynomial free of
+    symbols, or 0 when a coefficient holds a symbol or none is a Float (an exact array)."""
+    coefficients = polynomial.all_coeffs()
+    if any(c.free_symbols for c in coefficients):
+        return 0
+    return max((number._prec for c in coefficients for number in c.atoms(sympy.Float)), default=0)
+
+
+def _decimal_rational(number: sympy.Expr) -> sympy.Expr:
+    """``number`` with its Floats read as the decimals they print as (2.57 as 257/100).
+
+    Examples
+    --------
+    >>> _decimal_rational(sympy.Float(2.57)), _decimal_rational(sympy.Float(0.8) + sympy.I)
+    (257/100, 4/5 + I)
+    """
+    return sympy.nsimplify(number, rational=True)
+
+
+def _as_float(entry: sympy.Expr, precision: int) -> sympy.Expr:
+    """An exact array entry (a number, or a rational function of epsilon) written with Floats of
+    ``precision`` bits, as the float polynomial it came from was."""
+    if entry.is_number and entry.is_real:
+        return sympy.Float(entry, precision=precision)
+    return sympy.nfloat(entry, prec_to_dps(precision), exponent=False)
 
 
 def _vanishes(entry: sympy.Expr) -> bool:

@@ -28,3 +28,28 @@ def test_every_public_name_of_routh_is_a_name_of_the_package():
     for name in ("routh_array", "stable_gain_range"):
         assert getattr(rl, name) is getattr(routh, name)
         assert name in rl.__all__
+
+
+# --- float Routh arrays: rows that vanish for the decimals the coefficients print as ---
+
+ROWS_VANISHING_UP_TO_ROUNDING = [           # roots on the imaginary axis, +-j sqrt(a)
+    s**5 + 2*s**3 + s,                                                  # (s**2 + 1)**2 s
+    (s**2 + sympy.Rational(7, 10)) * (s + sympy.Rational(1, 10)),
+    (s**2 + sympy.Rational(257, 100)) * (s + sympy.Rational(3, 10)),
+    (s**2 + sympy.Rational(1, 10)) * (s**2 + s + sympy.Rational(7, 10)),
+    (s**2 + sympy.Rational(7, 10))**2 * (s + sympy.Rational(3, 10)),
+    (s**2 + 3) * (s**3 + sympy.Rational(3, 10)*s**2 + 2*s + sympy.Rational(1, 10)),
+]
+
+
+@pytest.mark.parametrize("exact", ROWS_VANISHING_UP_TO_ROUNDING, ids=str)
+def test_float_routh_array_has_the_rows_of_the_exact_one(exact):
+    coefficients = sympy.Poly(exact, s).all_coeffs()
+    floats = sympy.Poly([sympy.Float(float(c)) for c in coefficients], s)
+    exact_array, float_array = rl.routh_array(exact), rl.routh_array(floats)
+    assert float_array.auxiliary_rows == exact_array.auxiliary_rows
+    assert float_array.epsilon_rows == exact_array.epsilon_rows
+    assert float_array.sign_changes == exact_array.sign_changes
+    for exact_row, float_row in zip(exact_array.rows, float_array.rows):
+        assert all(isinstance(entry, sympy.Float) for entry in float_row)
+        assert [float(e) for e in float_row] == pytest.approx([float(e) for e in exact_row])
