@@ -53,3 +53,29 @@ def test_float_routh_array_has_the_rows_of_the_exact_one(exact):
     for exact_row, float_row in zip(exact_array.rows, float_array.rows):
         assert all(isinstance(entry, sympy.Float) for entry in float_row)
         assert [float(e) for e in float_row] == pytest.approx([float(e) for e in exact_row])
+
+
+# --- the step response of a stiff loop with a slow double root ---
+
+def step_of_double_root_beside_a_fast_one(a: float, fast: float, times: np.ndarray) -> np.ndarray:
+    """y(t) of 1/(s (s + a)**2 (s + fast)) by partial fractions, in mpmath at 50 digits."""
+    import mpmath
+    with mpmath.workdps(50):
+        a, fast = mpmath.mpf(a), mpmath.mpf(fast)
+        constant = 1 / (a**2 * fast)
+        simple = -(fast - 2*a) / (a**2 * (fast - a)**2)
+        double = 1 / (-a * (fast - a))
+        quick = 1 / (-fast * (a - fast)**2)
+        return np.array([float(constant + (simple + double * t) * mpmath.exp(-a * t)
+                               + quick * mpmath.exp(-fast * t)) for t in map(mpmath.mpf, times)])
+
+
+@pytest.mark.parametrize("a, fast", [(0.5, 2.0**40), (0.125, 2.0**50), (2.0, 2.0**40)])
+@pytest.mark.parametrize("end", [10.0, 1000.0])
+def test_step_response_of_a_stiff_loop_keeps_its_slow_double_root(a, fast, end):
+    closed = np.polymul(np.polymul([1.0, a], [1.0, a]), [1.0, fast])     # exact in doubles
+    loop = OpenLoop.from_coeffs([1.0], closed - [0.0, 0.0, 0.0, 1.0])   # k = 1 closes it
+    times = np.linspace(0.0, end, 101)
+    output = rl.closed_loop_responses(loop, [1.0], times, kind="step").outputs[0]
+    truth = step_of_double_root_beside_a_fast_one(a, fast, times)
+    assert np.max(np.abs(output - truth)) <= 1e-6 * np.max(np.abs(truth))
