@@ -1763,9 +1763,16 @@ class _ScaledValue:
 
     Far from the origin (abs(point) > 1 and the plain value overflows) the polynomial is
     evaluated in w = 1/point, ``mantissa = sum c_j w**j`` for the coefficients c_j highest
-    first, with ``power`` its degree; elsewhere ``power`` is 0 and ``mantissa`` the plain value
-    (``numpy.polyval``'s). ``size`` is the same scaling of sum abs(c_j) abs(point)**j, the
-    size against which the value counts as zero.
+    first, with ``power`` its degree. Next to the origin (a nonzero point at which the plain
+    value and its size underflow) a polynomial with a root of multiplicity m at 0 is
+    point**m q(point), and ``mantissa`` is q(point), with ``power`` m. Elsewhere ``power`` is 0
+    and ``mantissa`` the plain value (``numpy.polyval``'s). ``size`` is the same scaling of
+    sum abs(c_j) abs(point)**j, the size against which the value counts as zero.
+
+    Examples
+    --------
+    >>> _ScaledValue.of(np.array([1.0, 1.0, 0.0, 0.0, 0.0]), 1e-200)     # s**4 + s**3
+    _ScaledValue(mantissa=(1+0j), size=64.0, power=3)
     """
 
     mantissa: complex
@@ -1776,15 +1783,34 @@ class _ScaledValue:
     def of(cls, coefficients: np.ndarray, point: complex) -> _ScaledValue:
         with np.errstate(all="ignore"):
             value, size = complex(np.polyval(coefficients, point)), _scale(coefficients, point)
-            if cmath.isfinite(value) and math.isfinite(size) or abs(point) <= 1:
+            if abs(point) <= 1:
+                return cls._near_origin(coefficients, point, value, size)
+            if cmath.isfinite(value) and math.isfinite(size):
                 return cls(mantissa=value, size=size, power=0)
             reversed_ = coefficients[::-1]
             return cls(mantissa=complex(np.polyval(reversed_, 1 / point)),
                        size=_scale(reversed_, 1 / abs(point)), power=len(coefficients) - 1)
 
+    @classmethod
+    def _near_origin(cls, coefficients: np.ndarray, point: complex, value: complex,
+                     size: float) -> _ScaledValue:
+        nonzero = np.flatnonzero(coefficients)
+        multiplicity = coefficients.size - 1 - int(nonzero[-1]) if nonzero.size else 0
+        if point == 0 or multiplicity == 0 or size >= _SMALLEST_SIZE:
+            return cls(mantissa=value, size=size, power=0)
+        quotient = coefficients[:coefficients.size - multiplicity]
+        with np.errstate(all="ignore"):
+            return cls(mantissa=complex(np.polyval(quotient, point)),
+                       size=_scale(quotient, point), power=multiplicity)
+
     @property
     def is_zero(self) -> bool:
         return abs(self.mantissa) <= _EPS * self.size
+
+
+#: Below this size a value next to the origin is evaluated as point**m q(point): the plain
+#: value and its size lose their digits to underflow (the smallest normal double over eps).
+_SMALLEST_SIZE = float(np.finfo(float).tiny) / _EPS
 
 
 def _quotient_phase(n_value: _ScaledValue, d_value: _ScaledValue, point: complex,

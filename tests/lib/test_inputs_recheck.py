@@ -79,3 +79,21 @@ def test_step_response_of_a_stiff_loop_keeps_its_slow_double_root(a, fast, end):
     output = rl.closed_loop_responses(loop, [1.0], times, kind="step").outputs[0]
     truth = step_of_double_root_beside_a_fast_one(a, fast, times)
     assert np.max(np.abs(output - truth)) <= 1e-6 * np.max(np.abs(truth))
+
+
+# --- the phase next to a multiple pole at the origin, where d(s0) underflows ---
+
+def lowest_term(polynomial: sympy.Expr) -> tuple[float, int]:
+    """The lowest nonzero coefficient of a polynomial in s and its power."""
+    (power,), coefficient = sympy.Poly(polynomial, s).terms()[-1]
+    return float(coefficient), power
+
+
+@pytest.mark.parametrize("point", [1e-200, 1e-300, 5e-324, -1e-200 + 1e-200j, 1e-160j])
+@pytest.mark.parametrize("num, den", [(1, s**3 * (s + 1)), (s + 2, s**4), (s**2, s**2 * (s + 3)),
+                                      (-1, 2 * s**3 + s**5)])
+def test_phase_next_to_a_multiple_root_at_the_origin_is_that_of_the_lowest_terms(point, num, den):
+    (n0, a), (d0, b) = lowest_term(num), lowest_term(den)
+    expected = np.pi + np.angle(n0 / d0) + (a - b) * np.angle(point)   # of -n(s0)/d(s0)
+    error = rl.evans_rules(OpenLoop(num=num, den=den)).phase_error(point, +1)
+    assert abs(np.remainder(error - expected + np.pi, 2 * np.pi) - np.pi) < 1e-12
