@@ -47,7 +47,7 @@ from .errors import (
     UnpairedRootError,
 )
 from .openloop import as_polynomial, coefficient_array
-from .scalars import finite_complex
+from .scalars import finite_complex, finite_complexes
 from .symbols import s
 
 #: Relative size of an imaginary part below which a root counts as real.
@@ -261,8 +261,7 @@ def factor_quartic(quartic: sympy.Poly | sympy.Expr) -> tuple[sympy.Poly, sympy.
     quadratics = [_factor(m) for m in found if m.kind == "oscillatory"]
     real = sorted((m.roots[0].real for m in found if m.kind == "real"), key=lambda r: (abs(r), r))
     for first, second in zip(real[::2], real[1::2]):
-        quadratics.append(sympy.Poly(
-            [1, _coefficient(-(first + second)), _coefficient(first * second)], s))
+        quadratics.append(_monic([_coefficient(-(first + second)), _coefficient(first * second)]))
     slow, fast = sorted(quadratics, key=lambda q: (abs(float(q.all_coeffs()[-1])),
                                                    float(q.all_coeffs()[1])))
     return slow, fast
@@ -270,9 +269,17 @@ def factor_quartic(quartic: sympy.Poly | sympy.Expr) -> tuple[sympy.Poly, sympy.
 
 def _factor(mode: Mode) -> sympy.Poly:
     if mode.kind == "real":
-        return sympy.Poly([1, _coefficient(-mode.real_part)], s)
+        return _monic([_coefficient(-mode.real_part)])
     _, a1, a0 = mode.quadratic
-    return sympy.Poly([1, _coefficient(a1), _coefficient(a0)], s)
+    return _monic([_coefficient(a1), _coefficient(a0)])
+
+
+def _monic(coefficients: list[sympy.Expr]) -> sympy.Poly:
+    """s**n + c_1 s**(n-1) + ... in the domain sympy picks for these coefficients: RR (named,
+    so that sympy does not build a new real field for every factor) when one is a Float."""
+    if any(isinstance(c, sympy.Float) for c in coefficients):
+        return sympy.Poly([1, *coefficients], s, domain=sympy.RR)
+    return sympy.Poly([1, *coefficients], s)
 
 
 def _coefficient(value: float) -> sympy.Expr:
@@ -307,6 +314,8 @@ def _roots_of(value: sympy.Poly | sympy.Expr | Sequence[complex] | np.ndarray,
     if isinstance(value, np.ndarray) and value.ndim != 1:
         raise InvalidRootError(
             f"the roots are an array of shape {value.shape}; give a 1-D sequence of roots")
+    if isinstance(value, np.ndarray) and value.dtype.kind in "iufc" and value.size:
+        return finite_complexes(value, "the roots", InvalidRootError).tolist()
     roots: list[complex] = []
     for item in value.tolist() if isinstance(value, np.ndarray) else value:
         if isinstance(item, bool) or not isinstance(item, (numbers.Number, sympy.Expr)):
@@ -333,14 +342,17 @@ def _pair_mode(upper: complex, lower: complex) -> Mode:
                               damped_frequency=nu, period=2.0 * math.pi / nu, **_growth(mu)))
 
 
+_LN2 = math.log(2.0)
+
+
 def _growth(mu: float) -> dict[str, float | bool | None]:
-    with np.errstate(over="ignore", divide="ignore"):
-        return {
-            "time_constant": None if mu == 0.0 else float(np.float64(-1.0) / mu),
-            "time_to_half": float(np.float64(math.log(2.0)) / -mu) if mu < 0.0 else None,
-            "time_to_double": float(np.float64(math.log(2.0)) / mu) if mu > 0.0 else None,
-            "stable": mu < 0.0,
-        }
+    # Python floats: a quotient beyond the doubles is inf, without numpy's warning
+    return {
+        "time_constant": None if mu == 0.0 else -1.0 / mu,
+        "time_to_half": _LN2 / -mu if mu < 0.0 else None,
+        "time_to_double": _LN2 / mu if mu > 0.0 else None,
+        "stable": mu < 0.0,
+    }
 
 
 def _within_range(mode: Mode) -> Mode:
