@@ -395,7 +395,8 @@ def _separated_exponential(matrix: np.ndarray, step: float) -> np.ndarray:
             block[:fast, fast:] = coupling @ e2 - e1 @ coupling
             return unitary @ block @ unitary.conj().T
     norm_exponent, step_exponent = int(np.frexp(norm)[1]), int(np.frexp(step)[1])
-    result = linalg.expm(np.ldexp(matrix, -norm_exponent) * np.ldexp(step, -step_exponent))
+    scaled = matrix * np.ldexp(1.0, -norm_exponent)        # a power of two: exact, complex too
+    result = linalg.expm(scaled * np.ldexp(step, -step_exponent))
     for _ in range(norm_exponent + step_exponent):        # squared back to the whole step
         result = result @ result
         if not np.all(np.isfinite(result)):
