@@ -102,11 +102,9 @@ def test_phase_next_to_a_multiple_root_at_the_origin_is_that_of_the_lowest_terms
 # --- long lists of roots ---
 
 def test_real_factors_of_a_long_array_of_roots_share_one_real_field():
-    import time
     roots = -np.linspace(1.0, 10.0, 5000)
-    started = time.perf_counter()
     factors = rl.real_factors(roots)
-    assert time.perf_counter() - started < 2.0          # sympy built a real field per factor
+    assert len({id(f.domain) for f in factors}) == 1    # sympy built a real field per factor
     assert factors[:3] == tuple(sympy.Poly([1, -r], s) for r in roots[:3])
     assert all(f.domain == sympy.RR for f in factors)
     assert [m.roots[0].real for m in rl.modes(roots)[:2]] == [-1.0, roots[1]]
