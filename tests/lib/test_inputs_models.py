@@ -18,8 +18,7 @@ import sympy
 import rootlocus as rl
 from rootlocus import s
 from rootlocus.aircraft import M_q
-from rootlocus.errors import (MatrixShapeError, NonFiniteCoefficientError, NotPolynomialError,
-                              RootLocusError)
+from rootlocus.errors import MatrixShapeError, NonFiniteCoefficientError, NotPolynomialError
 from rootlocus.feedback import siso_transfer_function
 
 t = sympy.Symbol("t")

@@ -13,16 +13,21 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 import sympy  # noqa: E402
-
-import rootlocus as rl  # noqa: E402
-from rootlocus import OpenLoop, s  # noqa: E402
 from matplotlib.backends.backend_pdf import FigureCanvasPdf  # noqa: E402
 from matplotlib.backends.backend_ps import FigureCanvasPS  # noqa: E402
 from matplotlib.backends.backend_svg import FigureCanvasSVG  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from rootlocus.errors import ArgumentTypeError, InvalidGainsError  # noqa: E402
+import rootlocus as rl  # noqa: E402
+from rootlocus import OpenLoop, s  # noqa: E402
+from rootlocus.errors import (  # noqa: E402
+    ArgumentTypeError, InvalidGainsError, InvalidRootError,
+    LocusRangeError, NotOpenLoopError, PlotOptionError, TickMarksError,
+)
+from rootlocus.handling import DampingBand, short_period_damping  # noqa: E402
+from rootlocus.interactive import slider_state  # noqa: E402
 from rootlocus.plot._common import png  # noqa: E402
+from rootlocus.plot.slider import SliderFigure  # noqa: E402
 
 L3 = OpenLoop(num=1, den=s * (s + 1) * (s + 3))
 TIMES = np.linspace(0.0, 2.0, 21)
@@ -183,8 +188,6 @@ def test_a_figure_keeps_its_own_canvas_when_shown_as_png(canvas) -> None:
 
 # damping_plot and damping_band
 
-from rootlocus.errors import PlotOptionError, RequirementError  # noqa: E402
-from rootlocus.handling import DampingBand, short_period_damping  # noqa: E402
 
 SWEEP = rl.damping_sweep(rl.root_locus_map(L3))
 
@@ -270,7 +273,6 @@ def test_damping_band_default_radius_on_the_widest_view_is_finite() -> None:
 
 # points a view must show: root_contour_plot(view=...), root_locus_plot(include=...)
 
-from rootlocus.errors import InvalidRootError, LocusRangeError  # noqa: E402
 
 
 @pytest.mark.parametrize("view", [2, [[1, 2], [3, 4]], [""], {1}, ["5", 1.0], [float("nan")],
@@ -350,9 +352,6 @@ def test_real_axis_gain_plot_of_one_sigma_shows_it_in_a_view_of_its_own(sigma) -
 
 # the slider's figure, built directly
 
-from rootlocus.errors import NotOpenLoopError  # noqa: E402
-from rootlocus.interactive import slider_state  # noqa: E402
-from rootlocus.plot.slider import SliderFigure  # noqa: E402
 
 
 @pytest.mark.parametrize("arguments, error", [
@@ -374,7 +373,6 @@ def test_slider_figure_refuses_a_state_that_is_not_a_slider_state() -> None:
 
 # tick_marks' places and labels
 
-from rootlocus.errors import TickMarksError  # noqa: E402
 
 
 @pytest.mark.parametrize("x, x_labels", [

@@ -8,6 +8,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 
+import cmath  # noqa: E402
 import warnings  # noqa: E402
 from decimal import Decimal  # noqa: E402
 from fractions import Fraction  # noqa: E402
@@ -19,7 +20,11 @@ import sympy  # noqa: E402
 
 import rootlocus as rl  # noqa: E402
 from rootlocus import OpenLoop, s  # noqa: E402
-from rootlocus.errors import LocusSignError  # noqa: E402
+from rootlocus.errors import (  # noqa: E402
+    InvalidParameterError, InvalidRootError, InvalidToleranceError,
+    LocusRangeError, LocusSignError, RootLocusError,
+)
+from rootlocus.scalars import finite_complex, finite_complexes, finite_real, finite_reals  # noqa: E402
 
 L3 = OpenLoop(num=1, den=s * (s + 1) * (s + 3))
 A, B = sympy.symbols("a b")
@@ -97,8 +102,6 @@ def test_a_sign_contradicting_the_locus_data_is_named_for_any_real_unit():
 
 
 # ------------------------------------------------------------- booleans and times among numbers
-from rootlocus.errors import RootLocusError  # noqa: E402
-from rootlocus.scalars import finite_complex, finite_complexes, finite_real, finite_reals  # noqa: E402,I001
 
 LIST_TAKERS = {
     "finite_reals": lambda values: finite_reals(values, "values", RootLocusError),
@@ -147,7 +150,6 @@ def test_numbers_in_a_sequence_still_read(values):
 
 
 # ------------------------------------------------------------------ the angle criterion's tol
-from rootlocus.errors import InvalidToleranceError  # noqa: E402
 
 NOT_TOLERANCES = {"nan": float("nan"), "inf": float("inf"), "negative": -1e-3, "bool": True,
                   "array": np.array([1.0]), "symbol": sympy.Symbol("x"), "complex": 2j,
@@ -168,9 +170,7 @@ def test_angle_criterion_reads_a_real_tolerance(tol):
 
 
 # ------------------------------------------------------------------------------ the test point
-import cmath  # noqa: E402
 
-from rootlocus.errors import InvalidRootError, LocusRangeError  # noqa: E402
 
 FLOAT_LOOP = OpenLoop.from_coeffs([1], [1, 2.57, 9.68, 0.202, 0])
 X = sympy.Symbol("x")
@@ -290,7 +290,6 @@ def test_a_long_double_beyond_the_doubles_is_named(reader):
 
 
 # ------------------------------------------------------------------------ root_contour's fixed
-from rootlocus.errors import InvalidParameterError  # noqa: E402
 
 C = sympy.Symbol("c")
 
