@@ -437,7 +437,14 @@ def _float_precision(polynomial: sympy.Poly) -> int:
     coefficients = polynomial.all_coeffs()
     if any(c.free_symbols for c in coefficients):
         return 0
-    return max((number._prec for c in coefficients for number in c.atoms(sympy.Float)), default=0)
+    return max((_bits(number) for c in coefficients for number in c.atoms(sympy.Float)), default=0)
+
+
+def _bits(number: sympy.Float) -> int:
+    """The binary precision of a sympy Float: sympy's own ``_prec`` (not public API), or a
+    double's 53 bits where a sympy has none."""
+    bits = getattr(number, "_prec", None)
+    return bits if isinstance(bits, int) and bits > 0 else 53
 
 
 def _decimal_rational(number: sympy.Expr) -> sympy.Expr:
