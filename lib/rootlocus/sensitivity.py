@@ -85,13 +85,13 @@ def root_sensitivity(openloop: OpenLoop, gain: Any) -> RootSensitivity:
     """
     require_openloop(openloop, "root_sensitivity")
     k = real_gain(gain)
-    closed, scale = closed_loop_coefficients(openloop, k)
+    closed, divisor = closed_loop_coefficients(openloop, k)
     roots = doubles.roots(closed, f"d(s) + k n(s) at k = {k:g}").astype(complex)
     roots = roots[np.lexsort((roots.imag, roots.real))]
     slope = np.polyval(np.polyder(closed), roots)
-    n_values = np.polyval(openloop.num_array / scale, roots)
-    scale = np.polyval(np.abs(np.polyder(closed)), np.abs(roots)) + 1.0
-    multiple = np.abs(slope) <= 1e-7 * scale
+    n_values = np.polyval(openloop.num_array / divisor, roots)
+    size = np.polyval(np.abs(np.polyder(closed)), np.abs(roots)) + 1.0
+    multiple = np.abs(slope) <= 1e-7 * size
     with np.errstate(divide="ignore", invalid="ignore"):
         derivatives = np.where(multiple, complex(np.inf, 0.0), -n_values / np.where(multiple, 1.0, slope))
     return RootSensitivity(openloop=openloop, gain=k, roots=roots, derivatives=derivatives)
