@@ -22,6 +22,7 @@ module                 job
 ``realaxis``           the real-axis rule and k(sigma) = -d(sigma)/n(sigma)
 ``sweep``              zeta and omega_n of every root along a locus
 ``closedloop``         free and step responses of the closed loop at chosen gains
+``expm``               matrix exponentials exp(A t) without overflow on the way
 ``sensitivity``        root sensitivity dlambda/dk = -n(lambda)/p'(lambda)
 ``contour``            root contours: loci in one parameter for values of another
 ``handling``           handling-qualities bands of the short-period damping ratio

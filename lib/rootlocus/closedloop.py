@@ -29,11 +29,11 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
-from scipy import linalg
 
 from . import doubles
 from .arguments import require_openloop
 from .errors import InvalidGainsError, InvalidTimesError, LocusRangeError, ResponseKindError
+from .expm import DIRECT_NORM, exponentials, matrix_exponential
 from .openloop import OpenLoop
 from .scalars import finite_real, finite_reals
 
@@ -125,8 +125,7 @@ def closed_loop_responses(openloop: OpenLoop, gains: Sequence[float] | np.ndarra
     True
     """
     require_openloop(openloop, "closed_loop_responses")
-    if kind not in ("initial", "step"):
-        raise ResponseKindError(f"kind is {kind!r}; pass 'initial' (free response) or 'step'")
+    _check_kind(kind)
     gain_array = _gains(gains)
     time_array = _times(times)
     outputs = np.empty((gain_array.size, time_array.size))
@@ -166,8 +165,7 @@ def responses_within_range(openloop: OpenLoop, gain: Any, times: Sequence[float]
     ([0.0, 100.0], 709.2)
     """
     require_openloop(openloop, "responses_within_range")
-    if kind not in ("initial", "step"):
-        raise ResponseKindError(f"kind is {kind!r}; pass 'initial' (free response) or 'step'")
+    _check_kind(kind)
     k = real_gain(gain)
     time_array = _times(times)
     output, roots, within = _response(openloop, k, time_array, kind)
@@ -176,6 +174,11 @@ def responses_within_range(openloop: OpenLoop, gain: Any, times: Sequence[float]
                                     times=time_array[:within], outputs=output[None, :within],
                                     roots=roots[None, :])
     return responses, leaves
+
+
+def _check_kind(kind: Any) -> None:
+    if kind not in ("initial", "step"):
+        raise ResponseKindError(f"kind is {kind!r}; pass 'initial' (free response) or 'step'")
 
 
 def closed_loop_coefficients(openloop: OpenLoop, gain: float) -> tuple[np.ndarray, float]:
@@ -255,7 +258,7 @@ def _free_response(closed: np.ndarray, times: np.ndarray, roots: np.ndarray) -> 
     """y(t) of p(D) y = 0, y(0) = 1, other derivatives 0 (state: y and its derivatives).
 
     Where a step of ``times`` is too long for the roots to take exp(A t) as it is (see
-    :data:`_DIRECT_NORM`), y is the sum of its modes, y(t) = sum_i c_i exp(r_i t) with
+    :data:`DIRECT_NORM`), y is the sum of its modes, y(t) = sum_i c_i exp(r_i t) with
     c_i = prod_(j != i) r_j / (r_j - r_i), when the roots are distinct enough for the products
     to be finite: a slow mode beside a fast one (roots -1 and -1e200) keeps its weight there.
     """
@@ -275,10 +278,10 @@ def _free_response(closed: np.ndarray, times: np.ndarray, roots: np.ndarray) -> 
 
 def _beyond_direct(closed: np.ndarray, times: np.ndarray) -> bool:
     """Whether some step of ``times`` (from 0) times the companion matrix's 1-norm passes
-    :data:`_DIRECT_NORM`."""
+    :data:`DIRECT_NORM`."""
     norm = max(1.0, float(np.abs(closed[1:]).max(initial=0.0)) + 1.0)
     longest = float(max(times[0], np.diff(times).max()))
-    return norm * longest > _DIRECT_NORM
+    return norm * longest > DIRECT_NORM
 
 
 def _modal_free_response(roots: np.ndarray, times: np.ndarray) -> np.ndarray | None:
@@ -292,7 +295,7 @@ def _modal_free_response(roots: np.ndarray, times: np.ndarray) -> np.ndarray | N
         weights = ratios.prod(axis=1)
         if not np.all(np.isfinite(weights)) or np.abs(weights).max() > 1e8:
             return None
-        output = np.array([np.sum(weights * _exponentials(roots, float(t))) for t in times])
+        output = np.array([np.sum(weights * exponentials(roots, float(t))) for t in times])
     if np.any(np.abs(output.imag) > 1e-9 * np.maximum(1.0, np.abs(output.real))):
         return None
     return output.real
@@ -309,108 +312,17 @@ def _propagate(matrix: np.ndarray, start: np.ndarray, times: np.ndarray) -> np.n
     steps = np.diff(times)
     uniform = bool(np.allclose(steps, steps[0], rtol=1e-9, atol=0.0))
     with np.errstate(over="ignore", invalid="ignore"):
-        state = _transition(matrix, float(times[0])) @ start if times[0] != 0 else start.copy()
-        transition = _transition(matrix, float(steps[0])) if uniform else None
+        state = (matrix_exponential(matrix, float(times[0])) @ start if times[0] != 0
+                 else start.copy())
+        transition = matrix_exponential(matrix, float(steps[0])) if uniform else None
         states[0] = state
         for i, step in enumerate(steps, start=1):
-            state = (transition if uniform else _transition(matrix, float(step))) @ state
+            state = (transition if uniform else matrix_exponential(matrix, float(step))) @ state
             states[i] = state
         beyond = ~np.all(np.abs(states) <= LIMIT, axis=1)     # NaN and infinities too
     if beyond.any():
         states[int(np.argmax(beyond)):] = np.nan
     return states
-
-
-#: Up to this 1-norm of matrix * step, scipy's expm is used as it is; beyond it (where its own
-#: powers of the matrix may overflow, and scaling and squaring loses a slow mode beside a fast
-#: one) the exponential is taken from the eigenvectors when they are well conditioned.
-_DIRECT_NORM = 2.0 ** 30
-
-#: The largest condition number of the eigenvectors for which exp(matrix step) is taken from them.
-_EIGENVECTOR_CONDITION = 1e8
-
-
-def _transition(matrix: np.ndarray, step: float) -> np.ndarray:
-    """exp(matrix step), with no overflow on the way where the result is within range (a stable
-    matrix over a long step, a stiff one over a short step); entries beyond the range are
-    infinite or NaN, without numpy's warnings.
-
-    Over a long step the exponential is taken from the eigenvectors when they are well
-    conditioned, and otherwise from a Schur form whose fast and slow eigenvalues are separated
-    into blocks (:func:`_separated_exponential`): scaling and squaring the whole matrix would
-    lose a slow mode, nearly repeated, beside a fast one.
-
-    Examples
-    --------
-    >>> slow = np.array([[0.0, 1.0], [-2.0, -3.0]])                   # roots -1 and -2
-    >>> _transition(slow, 1e300).tolist(), bool(np.isfinite(_transition(-slow, 1e300)).any())
-    ([[0.0, 0.0], [0.0, 0.0]], False)
-    """
-    norm = float(np.linalg.norm(matrix, 1))
-    if norm == 0.0 or step == 0.0:
-        return np.eye(matrix.shape[0])
-    with np.errstate(over="ignore", invalid="ignore"):
-        if norm * step <= _DIRECT_NORM:
-            return linalg.expm(matrix * step)
-        values, vectors = np.linalg.eig(matrix)
-        if np.linalg.cond(vectors) <= _EIGENVECTOR_CONDITION:
-            return (vectors * _exponentials(values, step) @ np.linalg.inv(vectors)).real
-        return _separated_exponential(matrix.astype(complex), step).real
-
-
-#: The smallest ratio of two neighbouring eigenvalue magnitudes (each times the step, at least
-#: 1) at which the Schur form is split into a fast and a slow block.
-_SEPARATION = 8.0
-
-
-def _separated_exponential(matrix: np.ndarray, step: float) -> np.ndarray:
-    """exp(matrix step) of a complex matrix whose eigenvectors are ill conditioned.
-
-    The eigenvalues' magnitudes times the step (at least 1) are split at their widest gap, when
-    it is at least :data:`_SEPARATION`: the Schur form Q T Q^H puts the fast ones in T11 and the
-    slow ones in T22; the Sylvester equation T11 X - X T22 = -T12, well conditioned for blocks
-    apart, decouples them, and exp(T step) = [[E1, X E2 - E1 X], [0, E2]] with E1, E2 the
-    exponentials of the blocks (each taken the same way). A matrix without such a gap (its
-    eigenvalues alike in size) is scaled to a 1-norm below 1 and squared back.
-    """
-    size = matrix.shape[0]
-    if size == 1:
-        return _exponentials(matrix[0], step)[:, None]
-    norm = float(np.linalg.norm(matrix, 1))
-    if norm * step <= _DIRECT_NORM:
-        return linalg.expm(matrix * step)
-    sizes = np.sort(np.maximum(np.abs(np.linalg.eigvals(matrix)) * step, 1.0))
-    ratios = sizes[1:] / sizes[:-1]
-    widest = int(np.argmax(ratios))
-    if ratios[widest] >= _SEPARATION:
-        boundary = math.sqrt(sizes[widest] * sizes[widest + 1]) / step
-        upper, unitary, fast = linalg.schur(matrix, output="complex",
-                                            sort=lambda value: abs(value) > boundary)
-        if 0 < fast < size:
-            t11, t12, t22 = upper[:fast, :fast], upper[:fast, fast:], upper[fast:, fast:]
-            coupling = linalg.solve_sylvester(t11, -t22, -t12)
-            e1, e2 = _separated_exponential(t11, step), _separated_exponential(t22, step)
-            block = np.zeros_like(upper)
-            block[:fast, :fast], block[fast:, fast:] = e1, e2
-            block[:fast, fast:] = coupling @ e2 - e1 @ coupling
-            return unitary @ block @ unitary.conj().T
-    norm_exponent, step_exponent = int(np.frexp(norm)[1]), int(np.frexp(step)[1])
-    scaled = matrix * np.ldexp(1.0, -norm_exponent)        # a power of two: exact, complex too
-    result = linalg.expm(scaled * np.ldexp(step, -step_exponent))
-    for _ in range(norm_exponent + step_exponent):        # squared back to the whole step
-        result = result @ result
-        if not np.all(np.isfinite(result)):
-            break
-    return result
-
-
-def _exponentials(values: np.ndarray, step: float) -> np.ndarray:
-    """exp(value step) for complex values: zero where the modulus underflows, whatever the phase
-    (whose product with a long step may overflow), infinite where it overflows."""
-    with np.errstate(over="ignore", invalid="ignore"):
-        modulus = np.exp(values.real * step)
-        phase = np.remainder(values.imag * step, 2 * np.pi)
-        return np.where(modulus == 0.0, 0.0, modulus * np.exp(1j * np.nan_to_num(phase)))
 
 
 def _step_response(numerator: np.ndarray, closed: np.ndarray, times: np.ndarray) -> np.ndarray:

@@ -42,6 +42,7 @@ from . import doubles
 from .aircraft import as_square_matrix
 from .errors import (DefectiveMatrixError, InvalidTimesError, LocusRangeError, MatrixShapeError,
                      SymbolicCoefficientsError)
+from .expm import DIRECT_NORM, matrix_exponential
 from .modes import Mode, modes
 from .scalars import finite_real, finite_reals
 from .symbols import s
@@ -146,8 +147,13 @@ def transition_matrix_numeric(F: Any, times: Sequence[float] | np.ndarray) -> np
     """
     matrix = _numeric_matrix(F)
     grid = _times(times)
+    long = grid * float(np.linalg.norm(matrix, 1)) > DIRECT_NORM   # expm's powers may overflow
+    phi = np.empty((grid.size, *matrix.shape))
     with np.errstate(all="ignore"):
-        phi = scipy.linalg.expm(grid[:, None, None] * matrix[None, :, :])
+        if not long.all():
+            phi[~long] = scipy.linalg.expm(grid[~long, None, None] * matrix[None, :, :])
+        for index in np.flatnonzero(long):
+            phi[index] = matrix_exponential(matrix, float(grid[index]))
     _check_within_range(phi, grid, "Phi(t) = e^(F t)")
     return phi
 

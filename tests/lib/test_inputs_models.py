@@ -455,3 +455,13 @@ def test_decimal_text_refuses_what_is_not_a_finite_rational(value: Any) -> None:
 def test_decimal_text_writes_finite_rationals_exactly(value: Any, text: str) -> None:
     from rootlocus.variants import decimal_text
     assert decimal_text(value) == text
+
+
+@pytest.mark.parametrize("times", [[0.0, 1e300], [1e12, 1e300], [0.0, 1.0, 1e9]])
+def test_the_transition_matrix_of_a_stable_system_over_long_times_is_zero_not_refused(times):
+    # scipy's expm squares e^(F t / 2^j) back to t and overflows for t = 1e300 though the result
+    # is zero; long steps are taken by rootlocus.expm, as the closed-loop responses take them
+    phi = rl.transition_matrix_numeric([[0, 1], [-2, -3]], times)
+    assert np.all(np.isfinite(phi)) and np.abs(phi[-1]).max() < 1e-300
+    short = rl.transition_matrix_numeric([[0, 1], [-2, -3]], [0.0, 1.0])
+    assert np.allclose(short[1], [[0.600424, 0.232544], [-0.465088, -0.097209]], atol=1e-6)
