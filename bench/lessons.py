@@ -1,11 +1,15 @@
 """Time every lesson notebook executed headless with nbclient, against a bare-kernel floor.
 
 Run with ``python3 kit.py bench bench/lessons.py`` (or ``.venv/bin/python bench/lessons.py``).
-Every lesson in ``lessons/`` is measured. Each has its own floor: a notebook holding only the
-lesson's first code cell (its imports and settings: the course stack it uses), executed the
-same way (the same kernel, started the same way, in the same directory), so that the floor
-pays the same kernel start and the same imports as the lesson and the ratio is what the rest
-of the lesson costs on top. In every round each lesson runs right after its floor, so that a
+Every lesson in ``lessons/`` is measured. Each has its own floor: a bare kernel importing the
+course stack the lesson uses, executed the same way (the same kernel, started the same way, in
+the same directory): a notebook of the lesson's first code cell (its imports and settings) and
+one cell importing every module the rest of the lesson imports (the library imports most of its
+modules on first use, and some cells import modules of their own). Those modules are found once,
+before the rounds, by running the lesson untimed with a cell after its first that notes
+``sys.modules`` and a last cell that lists what came since. So the floor pays the same kernel
+start and the same imports as the lesson, and the ratio is what the lesson's own work costs on
+top; the script prints the seconds of the floor's import cell too. In every round each lesson runs right after its floor, so that a
 slow stretch of the machine hits both; the script prints each lesson's median seconds, its
 floor's median, their ratio (target at most 1.5x) and the total against the course's targets
 (under 60 s each, under 180 s for all on a 2-core machine). With ``--cells`` it also prints,
@@ -22,10 +26,12 @@ It measures, it asserts nothing.
 
 from __future__ import annotations
 
+import json
 import os
 import statistics
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 import nbformat
@@ -38,7 +44,17 @@ TARGET_FLOOR_RATIO = 1.5
 ROUNDS = 3
 
 
-def floor_notebook(lesson: nbformat.NotebookNode) -> nbformat.NotebookNode:
+NOTED = "_bench_modules_after_first_cell"
+LATER_IMPORTS_CELL = """import importlib, sys
+for _name in {names!r}:
+    if _name not in sys.modules:   # most come with an earlier one's import
+        try:
+            importlib.import_module(_name)
+        except ImportError:        # made under its name by another module, not importable alone
+            pass"""
+
+
+def first_cell_notebook(lesson: nbformat.NotebookNode) -> nbformat.NotebookNode:
     """A notebook of the lesson's first code cell only (its imports), same kernel spec."""
     first = next(cell for cell in lesson.cells if cell.cell_type == "code")
     notebook = nbformat.v4.new_notebook()
@@ -47,9 +63,34 @@ def floor_notebook(lesson: nbformat.NotebookNode) -> nbformat.NotebookNode:
     return notebook
 
 
+def imported_later(lesson: nbformat.NotebookNode) -> list[str]:
+    """The modules the lesson imports after its first cell, in the order they came: the lesson
+    is run once, untimed, with a cell after its first noting ``sys.modules`` and a last one
+    listing what is new."""
+    notebook = nbformat.from_dict(lesson)
+    first = next(i for i, cell in enumerate(notebook.cells) if cell.cell_type == "code")
+    notebook.cells.insert(first + 1, nbformat.v4.new_code_cell(
+        f"import sys\n{NOTED} = list(sys.modules)"))
+    notebook.cells.append(nbformat.v4.new_code_cell(
+        "import json, sys\n"
+        f"_before = set({NOTED})\n"
+        "print(json.dumps([name for name in sys.modules if name not in _before]))"))
+    NotebookClient(notebook, timeout=300, kernel_name="python3",
+                   resources={"metadata": {"path": str(LESSONS)}}).execute()
+    (listed,) = [output.text for output in notebook.cells[-1].outputs if output.get("name") == "stdout"]
+    return [name for name in json.loads(listed) if not name.startswith("__")]
+
+
+def floor_notebook(lesson: nbformat.NotebookNode, later: Sequence[str]) -> nbformat.NotebookNode:
+    """The lesson's first code cell, then one cell importing the modules ``later``."""
+    notebook = first_cell_notebook(lesson)
+    notebook.cells.append(nbformat.v4.new_code_cell(LATER_IMPORTS_CELL.format(names=list(later))))
+    return notebook
+
+
 def cells_floor_notebook(lesson: nbformat.NotebookNode) -> nbformat.NotebookNode:
-    """The floor notebook followed by one ``pass`` cell for each other code cell of the lesson."""
-    notebook = floor_notebook(lesson)
+    """The lesson's first code cell followed by one ``pass`` cell for each of its other code cells."""
+    notebook = first_cell_notebook(lesson)
     others = sum(cell.cell_type == "code" for cell in lesson.cells) - 1
     notebook.cells.extend(nbformat.v4.new_code_cell("pass") for _ in range(others))
     return notebook
@@ -100,10 +141,14 @@ def main() -> None:
     slowest: dict[str, list[tuple[float, int]]] = {}
     lesson_cpu: dict[str, list[float]] = {path.stem: [] for path in lessons}
     cells_floor_cpu: dict[str, list[float]] = {path.stem: [] for path in lessons}
+    later = {path.stem: imported_later(nbformat.read(path, as_version=4)) for path in lessons}
+    later_import_times: dict[str, list[float]] = {path.stem: [] for path in lessons}
     for _ in range(rounds):
         for path in lessons:
             lesson = nbformat.read(path, as_version=4)
-            floor_times[path.stem].append(run(floor_notebook(lesson))[0])
+            seconds, floor_cells, _ = run(floor_notebook(lesson, later[path.stem]))
+            floor_times[path.stem].append(seconds)
+            later_import_times[path.stem].append(max(floor_cells, key=lambda pair: pair[1])[0])
             if show_cells:
                 empty = cells_floor_notebook(lesson)
                 other_cells[path.stem] = len(empty.cells) - 1
@@ -116,7 +161,8 @@ def main() -> None:
             if cpu is not None:
                 lesson_cpu[path.stem].append(cpu)
             slowest[path.stem] = sorted(cells, reverse=True)[:5]
-    print("floor of each lesson: a fresh kernel running only the lesson's first cell (its imports)")
+    print("floor of each lesson: a fresh kernel running the lesson's first cell (its imports) and a "
+          "cell importing the modules the lesson imports later")
     print(f"{'lesson':<32} {'seconds':>8} {'floor':>7} {'x floor':>8}   rounds (lesson / floor)")
     total = 0.0
     for name, times in lesson_times.items():
@@ -125,6 +171,8 @@ def main() -> None:
         flag = "" if seconds / floor <= TARGET_FLOOR_RATIO else f"   above {TARGET_FLOOR_RATIO}x"
         pairs = ", ".join(f"{t:.2f}/{f:.2f}" for t, f in zip(times, floor_times[name]))
         print(f"{name:<32} {seconds:8.2f} {floor:7.2f} {seconds / floor:8.2f}   {pairs}{flag}")
+        print(f"    the floor's imports of {len(later[name])} modules the lesson imports after its first "
+              f"cell: {statistics.median(later_import_times[name]):.2f} s")
         if show_cells:
             print("    slowest cells: " + ", ".join(f"[{i}] {t:.2f} s" for t, i in slowest[name]))
             others, empty = other_cells[name], statistics.median(cells_floor_times[name])
