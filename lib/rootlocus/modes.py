@@ -32,6 +32,7 @@ import math
 import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass
+from fractions import Fraction
 from typing import Literal
 
 import numpy as np
@@ -47,7 +48,7 @@ from .errors import (
     UnpairedRootError,
 )
 from .openloop import as_polynomial, coefficient_array
-from .scalars import finite_complex, finite_complexes
+from .scalars import finite_complex, finite_complexes, float_text
 from .symbols import s
 
 #: Relative size of an imaginary part below which a root counts as real.
@@ -110,11 +111,22 @@ class Mode:
 
     @property
     def quadratic(self) -> tuple[float, float, float]:
-        """(1, 2 zeta omega_n, omega_n^2) of the pair, highest power first (pairs only)."""
+        """(1, 2 zeta omega_n, omega_n^2) of the pair, highest power first (pairs only).
+
+        Raises
+        ------
+        ModeIdentificationError
+            For a real mode.
+        LocusRangeError
+            If 2 zeta omega_n or omega_n^2 lies beyond double precision's range (a pair whose
+            natural frequency is beyond 1.3e154 or below 2.2e-162), though zeta and omega_n
+            do not.
+        """
         if self.kind != "oscillatory":
             raise ModeIdentificationError(
                 "a real mode has a linear factor s - lambda, not a quadratic one; use real_factors")
-        return (1.0, -2.0 * self.real_part, self.natural_frequency**2)
+        mu, omega_n = self.real_part, self.natural_frequency
+        return (1.0, *_quadratic_coefficients(self.roots, (mu, mu), (omega_n, omega_n)))
 
 
 @dataclass(frozen=True)
@@ -229,6 +241,13 @@ def real_factors(poly: sympy.Poly | sympy.Expr | Sequence[complex]) -> tuple[sym
     poly
         A polynomial in ``s`` with numeric coefficients, or a sequence of its roots.
 
+    Raises
+    ------
+    LocusRangeError
+        If a number of a mode (see :func:`modes`) or a coefficient of a factor lies beyond
+        double precision's range (omega_n^2 of a pair whose omega_n is beyond 1.3e154 or below
+        2.2e-162).
+
     Examples
     --------
     >>> from rootlocus import s
@@ -248,6 +267,8 @@ def factor_quartic(quartic: sympy.Poly | sympy.Expr) -> tuple[sympy.Poly, sympy.
     ------
     PolynomialDegreeError
         If the polynomial is not of degree 4.
+    LocusRangeError
+        If a coefficient of a quadratic lies beyond double precision's range.
 
     Examples
     --------
@@ -261,7 +282,9 @@ def factor_quartic(quartic: sympy.Poly | sympy.Expr) -> tuple[sympy.Poly, sympy.
     quadratics = [_factor(m) for m in found if m.kind == "oscillatory"]
     real = sorted((m.roots[0].real for m in found if m.kind == "real"), key=lambda r: (abs(r), r))
     for first, second in zip(real[::2], real[1::2]):
-        quadratics.append(_monic([_coefficient(-(first + second)), _coefficient(first * second)]))
+        a1, a0 = _quadratic_coefficients((complex(first), complex(second)), (first, second),
+                                         (first, second))
+        quadratics.append(_monic([_coefficient(a1), _coefficient(a0)]))
     slow, fast = sorted(quadratics, key=lambda q: (abs(float(q.all_coeffs()[-1])),
                                                    float(q.all_coeffs()[1])))
     return slow, fast
@@ -272,6 +295,25 @@ def _factor(mode: Mode) -> sympy.Poly:
         return _monic([_coefficient(-mode.real_part)])
     _, a1, a0 = mode.quadratic
     return _monic([_coefficient(a1), _coefficient(a0)])
+
+
+def _quadratic_coefficients(roots: tuple[complex, ...], terms: tuple[float, float],
+                            factors: tuple[float, float]) -> tuple[float, float]:
+    """-(x + y) and u * v for (x, y) = ``terms`` and (u, v) = ``factors``: the coefficients of
+    s and 1 of the monic quadratic factor with ``roots``, or LocusRangeError naming the roots
+    and the coefficient's size when one lies beyond double precision's range (it overflows, or
+    the product of nonzero factors underflows to 0)."""
+    a1, a0 = -(terms[0] + terms[1]), factors[0] * factors[1]
+    if math.isfinite(a1) and math.isfinite(a0) and (a0 != 0.0 or 0.0 in factors):
+        return a1, a0
+    if math.isfinite(a1):
+        power, value = 0, Fraction(factors[0]) * Fraction(factors[1])
+    else:
+        power, value = 1, -(Fraction(terms[0]) + Fraction(terms[1]))
+    shown = " and ".join(f"{root:.6g}" for root in roots)
+    raise LocusRangeError(
+        f"the coefficient of s**{power} of the quadratic factor of the roots {shown}, about "
+        f"{float_text(value)}, lies beyond {doubles.RANGE}; {doubles.RESCALE}")
 
 
 def _monic(coefficients: list[sympy.Expr]) -> sympy.Poly:
