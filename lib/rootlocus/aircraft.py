@@ -42,7 +42,7 @@ import sympy
 from .errors import (FlightConditionError, MatrixShapeError, NaturalFrequencyError,
                      NonFiniteCoefficientError, NotPolynomialError, PolynomialDegreeError)
 from .openloop import as_polynomial
-from .scalars import finite_real, finite_reals
+from .scalars import finite_real, finite_reals, not_a_number
 from .symbols import s
 
 #: Drag change per unit airspeed change, divided by mass (1/s).
@@ -285,7 +285,7 @@ def _entry(value: Any, where: str) -> sympy.Expr:
         raise NotPolynomialError(
             f"{where} is the string {value!r}; entries are never parsed, pass a number or a sympy "
             "expression (sympy.Rational(1, 3), sympy.Symbol('M_q'))")
-    if isinstance(value, (bool, np.bool_)) or value is None or not isinstance(
+    if not_a_number(value) is not None or value is None or not isinstance(
             value, (numbers.Number, sympy.Expr)):
         raise NotPolynomialError(f"{where} is {_shown(value)}, not a number; pass a number or a "
                                  "sympy expression")

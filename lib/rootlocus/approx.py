@@ -43,6 +43,7 @@ import sympy
 from . import doubles
 from .errors import InvalidRootError, LocusRangeError, SymbolicCoefficientsError
 from .exactroots import crootof_value
+from .scalars import not_a_number
 
 def numeric(value: Any) -> float | complex:
     """The value of an exact number to double precision: ``float`` if real, else ``complex``.
@@ -63,7 +64,8 @@ def numeric(value: Any) -> float | complex:
     SymbolicCoefficientsError
         If ``value`` holds a symbol.
     InvalidRootError
-        If ``value`` is not a number (a string, ``None``, a sequence), or is not finite.
+        If ``value`` is not a number (a string, ``None``, a sequence, a boolean, a numpy time),
+        or is not finite.
     LocusRangeError
         If ``value`` is exact and finite but beyond double precision's range (above it, or
         nonzero and below it, as ``sympy.exp(-1000)``), or holds a rational beyond it.
@@ -77,8 +79,11 @@ def numeric(value: Any) -> float | complex:
     >>> numeric(sympy.CRootOf(x**3 + x + 1, 1))
     (0.3411639019140...-1.1615413999972...j)
     """
-    if isinstance(value, (bool, str, bytes)) or value is None:
+    if isinstance(value, (str, bytes)) or value is None:
         raise InvalidRootError(f"{value!r} is not a number; numeric() takes a sympy or Python number")
+    if (kind := not_a_number(value)) is not None:
+        raise InvalidRootError(f"{value!r} is {kind.removesuffix(', not a number')}, not a "
+                               "number; numeric() takes a sympy or Python number")
     if isinstance(value, sympy.CRootOf):  # the commonest exact number, and it holds no symbol
         result = crootof_value(value)
     elif isinstance(value, sympy.Basic):

@@ -80,7 +80,7 @@ from .exactroots import (
     scaled_factor,
 )
 from .openloop import OpenLoop, coefficient_array
-from .scalars import finite_real, locus_sign
+from .scalars import finite_real, locus_sign, not_a_number
 from .symbols import s
 
 #: The frequency variable of the imaginary-axis polynomial, s = j omega.
@@ -1718,7 +1718,7 @@ def _check_point(s0: Any) -> None:
         if s0.is_number and s0.has(sympy.nan, sympy.oo, -sympy.oo, sympy.zoo):
             raise InvalidRootError(f"s0 is {s0}; give a finite point of the s-plane")
         return
-    if isinstance(s0, (bool, str, bytes, np.timedelta64, np.datetime64)) \
+    if isinstance(s0, (str, bytes)) or not_a_number(s0) is not None \
             or not isinstance(s0, (numbers.Number, np.number)):
         raise InvalidRootError(
             f"s0 is {s0!r} of type {type(s0).__name__}; give one point of the s-plane as a "

@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from .errors import RequirementError
-from .scalars import finite_real
+from .scalars import finite_real, not_a_number
 
 
 @dataclass(frozen=True)
@@ -161,7 +161,7 @@ def short_period_damping(level: int, category: str) -> DampingBand:
 def _level(level: Any) -> int | None:
     """``level`` as the int 1, 2 or 3, or None for anything else (booleans and numpy times
     included: numpy counts its timedelta64 as an integer)."""
-    if isinstance(level, (bool, np.bool_, np.timedelta64)) or not isinstance(level, numbers.Real):
+    if not_a_number(level) is not None or not isinstance(level, numbers.Real):
         return None
     return int(level) if level in (1, 2, 3) else None
 

@@ -47,6 +47,7 @@ from .errors import (
     ZeroDenominatorError,
 )
 from .doubles import double
+from .scalars import not_a_number
 from .symbols import s
 from .sympyversions import is_tested_sympy
 
@@ -84,7 +85,8 @@ def as_coefficient(value: Any, where: str) -> sympy.Expr:
     Raises
     ------
     NotPolynomialError
-        For strings, complex numbers, ``None`` and expressions that contain ``s``.
+        For strings, complex numbers, ``None``, booleans, numpy times (``timedelta64``,
+        ``datetime64``) and expressions that contain ``s``.
 
     Examples
     --------
@@ -95,8 +97,12 @@ def as_coefficient(value: Any, where: str) -> sympy.Expr:
     ...
     rootlocus.errors.NotPolynomialError: a0 is the string '1/3'; strings are never parsed, pass a number or a sympy expression such as sympy.Rational(1, 3)
     """
-    if isinstance(value, bool) or value is None:
-        raise NotPolynomialError(f"{where} is {value!r}; pass a number or a sympy expression")
+    if value is None:
+        raise NotPolynomialError(f"{where} is None; pass a number or a sympy expression")
+    kind = not_a_number(value)
+    if kind is not None:
+        raise NotPolynomialError(f"{where} is {value!r}, {kind}; pass a number or a sympy "
+                                 "expression")
     if isinstance(value, str):
         raise NotPolynomialError(
             f"{where} is the string {value!r}; strings are never parsed, pass a number or a "

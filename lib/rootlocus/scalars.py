@@ -121,10 +121,9 @@ def locus_sign(value: Any, choices: str = SIGN_CHOICES) -> int:
         if value.ndim != 0:
             raise LocusSignError(f"sign is an array of shape {value.shape}; {choices}")
         number = value[()]
-    if isinstance(number, (bool, np.bool_)):
-        raise LocusSignError(f"sign is {value!r}, a boolean; {choices}")
-    if isinstance(number, (np.timedelta64, np.datetime64)):
-        raise LocusSignError(f"sign is {value!r}, a time, not a number; {choices}")
+    kind = not_a_number(number)
+    if kind is not None:
+        raise LocusSignError(f"sign is {value!r}, {kind}; {choices}")
     if isinstance(number, numbers.Complex) and not isinstance(number, numbers.Real):
         raise LocusSignError(f"sign is {value!r}, a complex number; {choices}")
     if isinstance(number, (numbers.Real, Decimal)) and _is_unit(number):
@@ -143,13 +142,35 @@ _NOT_NUMBERS = (bool, np.bool_, np.timedelta64, np.datetime64)
 """Types whose values ``complex()`` reads as numbers, though they are truth values or times."""
 
 
+def not_a_number(value: Any) -> str | None:
+    """What ``value`` is when Python or numpy would take it as a number though it is none: "a
+    boolean" (``bool``, ``numpy.bool_``) or "a time, not a number" (numpy's ``timedelta64``,
+    which numpy counts as an integer, and ``datetime64``), also as a 0-d array; None for
+    anything else.
+
+    The library's one rule for such values: every reader of a number refuses them by name.
+
+    Examples
+    --------
+    >>> not_a_number(np.timedelta64(1)), not_a_number(np.array(True)), not_a_number(1)
+    ('a time, not a number', 'a boolean', None)
+    """
+    scalar = value[()] if isinstance(value, np.ndarray) and value.ndim == 0 else value
+    if isinstance(scalar, (bool, np.bool_)):
+        return "a boolean"
+    if isinstance(scalar, (np.timedelta64, np.datetime64)):
+        return "a time, not a number"
+    return None
+
+
 def _read(value: Any, what: str, error: type[RootLocusError], kind: str) -> complex:
     if isinstance(value, (str, bytes)):
         raise error(f"{what} is {value!r}; pass {kind} (strings are never parsed)")
     if isinstance(value, np.ndarray) and value.ndim != 0:
         raise error(f"{what} is an array of shape {value.shape}; pass one number, not an array")
-    if isinstance(value[()] if isinstance(value, np.ndarray) else value, _NOT_NUMBERS):
-        raise error(f"{what} is {value!r}, {_not_a_number(value)}; pass {kind}")
+    kind_of_value = not_a_number(value)
+    if kind_of_value is not None:
+        raise error(f"{what} is {value!r}, {kind_of_value}; pass {kind}")
     try:
         number = complex(value)
     except OverflowError:
@@ -258,14 +279,9 @@ def _refuse_hidden_non_numbers(values: Any, what: str, error: type[RootLocusErro
     if not any(issubclass(kind, (*_NOT_NUMBERS, np.ndarray)) for kind in set(map(type, values))):
         return
     for index, value in enumerate(values):
-        if isinstance(value[()] if isinstance(value, np.ndarray) else value, _NOT_NUMBERS):
-            raise error(f"{what}[{index}] is {value!r}, {_not_a_number(value)}; pass numbers")
-
-
-def _not_a_number(value: Any) -> str:
-    if isinstance(value, np.ndarray):
-        value = value[()]
-    return "a boolean" if isinstance(value, (bool, np.bool_)) else "a time, not a number"
+        kind = not_a_number(value)
+        if kind is not None:
+            raise error(f"{what}[{index}] is {value!r}, {kind}; pass numbers")
 
 
 def _is_finite(value: Any) -> bool:
@@ -288,4 +304,4 @@ def _shown(number: complex) -> str:
 
 
 __all__ = ["SIGN_CHOICES", "finite_complex", "finite_complexes", "finite_real", "finite_reals",
-           "locus_sign"]
+           "locus_sign", "not_a_number"]

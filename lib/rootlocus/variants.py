@@ -81,7 +81,7 @@ from .evans import evans_rules
 from .feedback import pitch_rate_loop
 from .modes import modes
 from .openloop import OpenLoop
-from .scalars import finite_real
+from .scalars import finite_real, not_a_number
 from .split import split
 from .symbols import s
 
@@ -509,7 +509,7 @@ class Variant:
 def _exact_rational(value: Any) -> sympy.Rational:
     """``value`` as a sympy Rational: an int, a Fraction, a sympy Rational, a finite Decimal, or
     a finite float (exactly, as its binary value), or VariantError."""
-    if isinstance(value, numbers.Rational) and not isinstance(value, bool):
+    if isinstance(value, numbers.Rational) and not_a_number(value) is None:
         return sympy.Rational(value)
     if isinstance(value, (float, sympy.Float)) and math.isfinite(float(value)):
         return sympy.Rational(value)
@@ -978,8 +978,8 @@ def _decimal_rational(value: str | int, where: str) -> sympy.Rational:
 def _whole_number(value: Any, what: str, how: str) -> int:
     """``value`` as an int if it is a Python, numpy or sympy integer (not a boolean), else
     VariantError saying ``what`` it is and ``how`` to give it."""
-    if isinstance(value, bool) or type(value).__name__ in ("bool", "bool_"):
-        raise VariantError(f"{what} is {value!r}, a boolean; {how}")
+    if (kind := not_a_number(value)) is not None:
+        raise VariantError(f"{what} is {value!r}, {kind}; {how}")
     if not isinstance(value, numbers.Integral):
         raise VariantError(f"{what} is {value!r}, not a whole number; {how}")
     return int(value)

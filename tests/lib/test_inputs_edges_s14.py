@@ -6,12 +6,18 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 import sympy
 
 import rootlocus
-from rootlocus import s
-from rootlocus.errors import LocusRangeError
+from rootlocus import OpenLoop, s
+from rootlocus.aircraft import M_q, as_matrix
+from rootlocus.approx import numeric
+from rootlocus.errors import InvalidRootError, LocusRangeError, NotPolynomialError, VariantError
+from rootlocus.evans import evans_rules
+from rootlocus.feedback import closed_loop_transfer_function
+from rootlocus.variants import ParameterRange, VariantFamily, decimal_text, default_family
 
 # ------------------------------------------------------------- factors of modes
 
@@ -33,3 +39,49 @@ def test_the_quadratic_factor_of_a_far_pair_is_a_range_error(pair, power):
         mode.quadratic
     with pytest.raises(LocusRangeError, match=pattern):
         rootlocus.real_factors(list(pair))
+
+
+# ------------------------------------------------------------- numpy scalars that are not numbers
+
+
+TIMES = [np.timedelta64(1), np.timedelta64(2, "s"), np.datetime64(1, "D"),
+         np.array(np.timedelta64(1))]
+BOOLEANS = [np.bool_(True), np.array(False)]
+
+a, b = sympy.symbols("a b")
+
+COEFFICIENT_READERS = {
+    "from_coeffs": lambda value: OpenLoop.from_coeffs(num=[value], den=[1, 2]),
+    "from_coeffs den": lambda value: OpenLoop.from_coeffs(num=[1], den=[1, value]),
+    "OpenLoop": lambda value: OpenLoop(num=value, den=s + 2),
+    "closed_loop_polynomial": lambda value: OpenLoop(num=1, den=s + 2).closed_loop_polynomial(value),
+    "subs": lambda value: OpenLoop(num=1, den=s + a).subs({a: value}),
+    "root_contour fixed": lambda value: rootlocus.root_contour(s**2 + a * s + b + M_q, a, b, [1, 2],
+                                                               fixed={M_q: value}),
+    "closed_loop_transfer_function": lambda value: closed_loop_transfer_function(
+        value, OpenLoop(num=1, den=s + 1)),
+}
+
+
+@pytest.mark.parametrize("reader, value", [
+    pytest.param(reader, value, id=f"{name}-{value!r}")
+    for name, reader in COEFFICIENT_READERS.items() for value in TIMES + BOOLEANS
+    if not (name == "OpenLoop" and isinstance(value, np.ndarray))])   # an array is a sequence there
+def test_a_coefficient_is_not_a_time_or_a_boolean(reader, value):
+    expected = "a time, not a number" if any(value is time for time in TIMES) else "a boolean"
+    with pytest.raises(NotPolynomialError, match=rf", {expected}; pass a number or a sympy"):
+        reader(value)
+
+
+@pytest.mark.parametrize("value", TIMES, ids=repr)
+def test_other_readers_of_one_number_refuse_numpy_times(value):
+    with pytest.raises(InvalidRootError, match=r"is a time, not a number; numeric\(\) takes"):
+        numeric(value)
+    with pytest.raises(NotPolynomialError, match=r"^F\[0, 0\] is .*, not a number"):
+        as_matrix([[value]], "F")
+    with pytest.raises(VariantError, match=r"a time, not a number"):
+        ParameterRange(M_q, "-1.6", "-1.0", "0.1").value(value)
+    with pytest.raises(VariantError, match=r"^max_tries is .*, a time, not a number"):
+        VariantFamily(ranges=default_family().ranges, max_tries=value)
+    with pytest.raises(VariantError, match=r"is not a finite rational number"):
+        decimal_text(value)
