@@ -87,6 +87,8 @@ from .symbols import s
 omega: sympy.Symbol = sympy.Symbol("omega", real=True)
 
 _EPS = float(np.finfo(float).eps)
+#: The smallest normal double: below it a float result may have lost its digits to underflow.
+_TINY = float(np.finfo(float).tiny)
 _REAL_RTOL = 1e-7        # |Im r| below this (relative) makes a numeric root real
 _GAIN_IMAG_RTOL = 1e-6   # |Im K| below this (relative) makes a numeric gain real
 _NEAR_RTOL = 1e-6        # a numeric root this close (relative) to a pole or zero is that point
@@ -699,10 +701,8 @@ class EvansRules:
             raise UndefinedGainError(
                 f"s0 = {point} is a zero of n(s); no finite gain puts a root there (it is where "
                 "branches end as |k| grows)")
-        try:
-            gain = _gain_value([Fraction(c) for c in den], [Fraction(c) for c in num], point)
-        except LocusRangeError:
-            gain = complex(math.inf)
+        gain = _gain_value([Fraction(c) for c in den], [Fraction(c) for c in num], point,
+                           f"the gain at s0 = {point}")
         if not cmath.isfinite(gain):
             raise LocusRangeError(f"the gain at s0 = {point} lies beyond {doubles.RANGE}; "
                                   f"{doubles.RESCALE}")
@@ -1056,14 +1056,16 @@ def _gain_at(root: ExactRoot, top: Sequence[Fraction], bottom: Sequence[Fraction
 
 
 def _gain_value(top: Sequence[Fraction], bottom: Sequence[Fraction],
-                point: float | complex) -> complex:
+                point: float | complex, what: str = "a gain") -> complex:
     """-top(point)/bottom(point) in double precision, at a double ``point``.
 
-    Evaluated in floats when every coefficient is a double and the result is finite; otherwise
-    exactly, in Fractions (the products of d(s) and n(s) in a gain's numerator and denominator
-    can pass 1e308 though the gain does not), then rounded: a real part beyond double precision
-    raises :class:`~rootlocus.errors.LocusRangeError`, and so does a point beyond it (an
-    infinite double, as the value of an exact root beyond the range is).
+    Evaluated in floats when every coefficient is a double and the result is finite and at
+    least the smallest normal double; otherwise exactly, in Fractions (the products of d(s) and
+    n(s) in a gain's numerator and denominator can pass 1e308 though the gain does not, and
+    underflow to 0 though it is not 0), then rounded: a real part beyond double precision, or
+    a nonzero gain whose size is below it, raises :class:`~rootlocus.errors.LocusRangeError`,
+    and so does a point beyond it (an infinite double, as the value of an exact root beyond the
+    range is).
     """
     if not cmath.isfinite(point):
         raise LocusRangeError("a point of the locus (a breakaway point or an imaginary-axis "
@@ -1078,7 +1080,7 @@ def _gain_value(top: Sequence[Fraction], bottom: Sequence[Fraction],
         with np.errstate(all="ignore"):
             below = _horner(bottom_floats, point)
             value = complex(-_horner(top_floats, point) / below) if below else complex(math.inf)
-        if math.isfinite(value.real) and math.isfinite(value.imag):
+        if math.isfinite(value.real) and math.isfinite(value.imag) and abs(value) >= _TINY:
             return value
     x = (Fraction(point.real), Fraction(point.imag))
     (t_re, t_im), (b_re, b_im) = _complex_horner(top, x), _complex_horner(bottom, x)
@@ -1088,7 +1090,10 @@ def _gain_value(top: Sequence[Fraction], bottom: Sequence[Fraction],
                               f"rounds to a zero of its denominator); {doubles.RESCALE}")
     real = -(t_re * b_re + t_im * b_im) / size
     imag = -(t_im * b_re - t_re * b_im) / size
-    return complex(doubles.double(real, "a gain") if real else 0.0,
+    magnitude = max(abs(real), abs(imag))
+    if magnitude and not doubles.saturated(magnitude):
+        doubles.double(magnitude, f"the size of {what}")   # raises: below the range
+    return complex(doubles.double(real, what) if real else 0.0,
                    doubles.saturated(imag))
 
 
@@ -1737,7 +1742,8 @@ def _numeric_point(s0: Any, purpose: str) -> complex:
     """A checked ``s0`` as a complex double, for ``purpose``, which computes in doubles.
 
     Raises InvalidRootError for an ``s0`` holding symbols and LocusRangeError for one beyond
-    double precision's range.
+    double precision's range (above it, or nonzero and below it: an exact ``s0`` whose double
+    is 0).
     """
     if isinstance(s0, sympy.Basic) and s0.free_symbols:
         names = ", ".join(sorted(map(str, s0.free_symbols)))
@@ -1750,11 +1756,17 @@ def _numeric_point(s0: Any, purpose: str) -> complex:
     except (TypeError, ValueError):
         raise InvalidRootError(f"s0 is {s0!r}, which is not a number; give a point of the "
                                "s-plane, a number") from None
-    if not cmath.isfinite(point):
-        shown = sympy.N(sympy.sympify(s0), 4) if isinstance(s0, (int, sympy.Basic)) else s0
+    if not cmath.isfinite(point) or (point == 0 and _is_nonzero(s0)):
+        shown = sympy.N(sympy.sympify(s0), 4) if isinstance(s0, (int, Fraction, sympy.Basic)) \
+            else str(s0)      # numpy's long doubles: their format() goes through a double
         raise LocusRangeError(f"s0, about {shown}, lies beyond {doubles.RANGE}, which "
                               f"{purpose} uses; {doubles.RESCALE}")
     return point
+
+
+def _is_nonzero(s0: Any) -> bool:
+    """Whether a checked ``s0`` is certainly not zero (sympy may not know)."""
+    return s0.is_zero is False if isinstance(s0, sympy.Basic) else bool(s0 != 0)
 
 
 @dataclass(frozen=True)

@@ -19,6 +19,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -27,6 +28,7 @@ import numpy as np
 from . import doubles
 from .arguments import require_openloop
 from .closedloop import closed_loop_coefficients, real_gain
+from .errors import LocusRangeError
 from .openloop import OpenLoop
 
 
@@ -73,7 +75,8 @@ def root_sensitivity(openloop: OpenLoop, gain: Any) -> RootSensitivity:
         at it (a root goes to infinity), as :func:`rootlocus.closedloop.closed_loop_responses`
         refuses it.
     LocusRangeError
-        If a root of d + k n lies beyond double precision's range.
+        If a root of d + k n lies beyond double precision's range, or a derivative is nonzero
+        but below it (n(lambda) is not 0, yet -n(lambda)/p'(lambda) rounds to 0).
 
     Examples
     --------
@@ -94,7 +97,21 @@ def root_sensitivity(openloop: OpenLoop, gain: Any) -> RootSensitivity:
     multiple = np.abs(slope) <= 1e-7 * size
     with np.errstate(divide="ignore", invalid="ignore"):
         derivatives = np.where(multiple, complex(np.inf, 0.0), -n_values / np.where(multiple, 1.0, slope))
+    _refuse_underflow(derivatives, n_values, slope, roots)
     return RootSensitivity(openloop=openloop, gain=k, roots=roots, derivatives=derivatives)
+
+
+def _refuse_underflow(derivatives: np.ndarray, n_values: np.ndarray, slope: np.ndarray,
+                      roots: np.ndarray) -> None:
+    """LocusRangeError naming the first derivative that is 0 though n(lambda) is not: its true
+    value, n(lambda)/p'(lambda), is nonzero and below double precision's range."""
+    lost = np.flatnonzero((derivatives == 0) & (n_values != 0))
+    if lost.size:
+        index = int(lost[0])
+        power = math.log10(abs(n_values[index])) - math.log10(abs(slope[index]))
+        raise LocusRangeError(
+            f"the root sensitivity dlambda/dk at the root {roots[index]:.6g}, about "
+            f"1e{math.floor(power):+d}, lies beyond {doubles.RANGE}; {doubles.RESCALE}")
 
 
 __all__ = ["RootSensitivity", "root_sensitivity"]

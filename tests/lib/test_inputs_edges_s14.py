@@ -5,6 +5,7 @@ coefficients of a characteristic polynomial, and the wording of messages about l
 from __future__ import annotations
 
 import math
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -85,3 +86,40 @@ def test_other_readers_of_one_number_refuse_numpy_times(value):
         VariantFamily(ranges=default_family().ranges, max_tries=value)
     with pytest.raises(VariantError, match=r"is not a finite rational number"):
         decimal_text(value)
+
+
+# ------------------------------------------------------------- gains below the smallest double
+
+TINY_GAIN_POINTS = [
+    pytest.param(OpenLoop(num=1, den=s**2 * (s + 1.0)), -1e-200, id="float-loop-real-point"),
+    pytest.param(OpenLoop(num=1, den=s**2 * (s + 1.0)), 1e-200j, id="float-loop-imaginary-point"),
+    pytest.param(OpenLoop(num=1, den=s**2 * (s + 1)), -1e-200, id="exact-loop-float-point"),
+    pytest.param(OpenLoop(num=1e300, den=s * (s + 1.0)), 1e-30 + 1e-30j, id="large-numerator"),
+]
+
+
+@pytest.mark.parametrize("loop, point", TINY_GAIN_POINTS)
+def test_a_nonzero_gain_below_the_doubles_is_a_range_error(loop, point):
+    with pytest.raises(LocusRangeError, match=r"^the size of the gain at s0 = .*, about 1e-\d{3}, "
+                                              r"lies beyond the range of double precision"):
+        evans_rules(loop).gain_at(point)
+
+
+@pytest.mark.parametrize("point", [sympy.Rational(-1, 10**400), Fraction(1, 10**400),
+                                   sympy.I / 10**400, sympy.exp(-1000)],
+                         ids=["Rational", "Fraction", "imaginary", "exp"])
+@pytest.mark.parametrize("ask", [lambda rules, p: rules.gain_at(p),
+                                 lambda rules, p: rules.phase_error(p, 1)],
+                         ids=["gain_at", "phase_error"])
+def test_an_exact_point_below_the_doubles_is_a_range_error(point, ask):
+    rules = evans_rules(OpenLoop(num=1, den=s * (s + 1.0)))
+    with pytest.raises(LocusRangeError, match=r"^s0, about .*[eE]-\d+.*, lies beyond the range"):
+        ask(rules, point)
+
+
+@pytest.mark.parametrize("numerator", [1e-320, 1e-300])
+def test_a_root_sensitivity_below_the_doubles_is_a_range_error(numerator):
+    loop = OpenLoop(num=numerator, den=s**2 + 1e30 * s + 1.0)
+    with pytest.raises(LocusRangeError, match=r"^the root sensitivity dlambda/dk at the root "
+                                              r".*, about 1e-3\d\d, lies beyond"):
+        rootlocus.root_sensitivity(loop, 1.0)
