@@ -148,8 +148,11 @@ def _check_real_and_finite(expr: sympy.Expr, where: str) -> None:
             "(declare symbols with real=True, or leave them without assumptions)")
 
 
-def _check_coefficients(poly: sympy.Poly, where: str) -> None:
-    """Refuse ``poly`` (in ``s``) if a coefficient is NaN, infinite or known not to be real."""
+def check_coefficients(poly: sympy.Poly, where: str) -> None:
+    """Refuse ``poly`` (in ``s``) with NonFiniteCoefficientError if a coefficient is NaN or
+    infinite, or with NotPolynomialError if one is known not to be real (``sympy.I``,
+    ``sqrt(-2)``, a symbol declared imaginary): the library's one rule for the coefficients of
+    d(s) and n(s)."""
     if SYMPY_SHORTCUTS and _finite_and_possibly_real(poly):
         return
     coefficients = poly.all_coeffs()
@@ -267,7 +270,7 @@ def as_polynomial(value: Any, where: str, caller: str, *, instead: str | None = 
         if value.gens != (s,):
             value = sympy.Poly(value.as_expr(), s)
         if SYMPY_SHORTCUTS and _is_canonical(value):
-            _check_coefficients(value, where)
+            check_coefficients(value, where)
             return value
         expr = value.as_expr()
     elif isinstance(value, (str, bytes)):
@@ -283,7 +286,7 @@ def as_polynomial(value: Any, where: str, caller: str, *, instead: str | None = 
     if not isinstance(expr, sympy.Expr) or not expr.is_polynomial(s):
         raise NotPolynomialError(f"{where} is {value}, which is not a polynomial in s")
     poly = sympy.Poly(expr, s)
-    _check_coefficients(poly, where)
+    check_coefficients(poly, where)
     return poly
 
 
@@ -583,4 +586,4 @@ def _number_polynomial(coefficients: list[sympy.Expr]) -> sympy.Poly:
     return sympy.Poly.from_list(kept, s)
 
 
-__all__ = ["OpenLoop", "as_coefficient", "as_polynomial", "coefficient_array"]
+__all__ = ["OpenLoop", "as_coefficient", "as_polynomial", "check_coefficients", "coefficient_array"]

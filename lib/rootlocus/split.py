@@ -68,7 +68,9 @@ def split(poly: sympy.Poly | sympy.Expr, k: sympy.Expr, *,
         If ``k`` is not a symbol or a single product/ratio of symbols, or ``solve_for`` is not
         one of its symbols to the power +-1.
     NotPolynomialError
-        If ``poly`` is not a polynomial in ``s``.
+        If ``poly`` is not a polynomial in ``s``, or a coefficient of d(s) or n(s) is known not
+        to be real (``sympy.I*k``, ``sqrt(-2)*k``, a symbol declared imaginary): a
+        characteristic polynomial d(s) + k n(s) has real coefficients.
 
     Examples
     --------
@@ -180,10 +182,13 @@ def _affine_split(expr: sympy.Expr, k: sympy.Symbol, shown: sympy.Expr) -> tuple
 
 
 def _with_parameter(d: sympy.Poly, n: sympy.Poly, shown: sympy.Expr) -> tuple[sympy.Poly, sympy.Poly]:
-    """``(d, n)``, once ``n`` is known not to be zero (``shown`` names the parameter)."""
+    """``(d, n)``, once ``n`` is known not to be zero and no coefficient of ``d`` or ``n`` to be
+    other than real (``shown`` names the parameter)."""
     if n.is_zero:
         raise ParameterNotFoundError(
             f"{shown} cancels out of the polynomial (its n(s) is 0); it does not move any root")
+    for poly, name in ((d, "d(s)"), (n, "n(s)")):
+        openloop.check_coefficients(poly, f"{name} of poly = d(s) + {shown} n(s)")
     return d, n
 
 

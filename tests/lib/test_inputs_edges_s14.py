@@ -123,3 +123,26 @@ def test_a_root_sensitivity_below_the_doubles_is_a_range_error(numerator):
     with pytest.raises(LocusRangeError, match=r"^the root sensitivity dlambda/dk at the root "
                                               r".*, about 1e-3\d\d, lies beyond"):
         rootlocus.root_sensitivity(loop, 1.0)
+
+
+# ------------------------------------------------------------- complex coefficients of d + k n
+
+X, Y = sympy.Symbol("X"), sympy.Symbol("Y", imaginary=True)
+P, Q = sympy.symbols("P Q")
+
+COMPLEX_SPLITS = [
+    pytest.param(s**2 + X * sympy.I, X, "n", 0, id="I-times-k"),
+    pytest.param(s**2 + sympy.sqrt(-2) * X * s + 1, X, "n", 1, id="sqrt(-2)-times-k"),
+    pytest.param(s**2 + (1 + sympy.I) * X + sympy.I * X, X, "n", 0, id="complex-sum"),
+    pytest.param(s**2 + X + Y, X, "d", 0, id="imaginary-symbol-in-d"),
+    pytest.param(s**2 + X * Y, X, "n", 0, id="imaginary-symbol-in-n"),
+    pytest.param(s**2 + P * Q * sympy.I * s + 1, P * Q, "n", 1, id="product-parameter"),
+]
+
+
+@pytest.mark.parametrize("poly, k, part, power", COMPLEX_SPLITS)
+def test_split_refuses_coefficients_that_are_not_real(poly, k, part, power):
+    pattern = (rf"^the coefficient of s\*\*{power} in {part}\(s\) of poly = d\(s\) \+ .* n\(s\) "
+               r"is .*, which is not real; coefficients of a root locus must be real")
+    with pytest.raises(NotPolynomialError, match=pattern):
+        rootlocus.split(poly, k)
