@@ -177,7 +177,7 @@ def modes(poly_or_roots: sympy.Poly | sympy.Expr | Sequence[complex] | np.ndarra
     >>> undamped.damping_ratio, undamped.time_constant, round(undamped.period, 4)
     (0.0, None, 3.1416)
     """
-    return _modes_of(_roots_of(poly_or_roots, "modes"))
+    return _modes_of(_roots_of(poly_or_roots, "modes", "poly_or_roots"))
 
 
 def _modes_of(roots: list[complex]) -> tuple[Mode, ...]:
@@ -254,7 +254,7 @@ def real_factors(poly: sympy.Poly | sympy.Expr | Sequence[complex]) -> tuple[sym
     >>> [[round(float(c), 9) for c in f.all_coeffs()] for f in real_factors(s**3 + 3*s**2 + 4*s + 2)]
     [[1.0, 1.0], [1.0, 2.0, 2.0]]
     """
-    return tuple(_factor(mode) for mode in _modes_of(_roots_of(poly, "real_factors")))
+    return tuple(_factor(mode) for mode in _modes_of(_roots_of(poly, "real_factors", "poly")))
 
 
 def factor_quartic(quartic: sympy.Poly | sympy.Expr) -> tuple[sympy.Poly, sympy.Poly]:
@@ -342,7 +342,9 @@ def _quartic(quartic: sympy.Poly | sympy.Expr, caller: str) -> sympy.Poly:
 
 
 def _roots_of(value: sympy.Poly | sympy.Expr | Sequence[complex] | np.ndarray,
-              caller: str) -> list[complex]:
+              caller: str, argument: str) -> list[complex]:
+    """The roots of a polynomial or a sequence of roots passed as ``argument`` of ``caller``,
+    as complex doubles; messages name the argument."""
     if isinstance(value, (sympy.Poly, sympy.Basic)):
         poly = as_polynomial(value, "the polynomial", f"{caller}(...)")
         if poly.degree() < 1:
@@ -357,7 +359,7 @@ def _roots_of(value: sympy.Poly | sympy.Expr | Sequence[complex] | np.ndarray,
         raise InvalidRootError(
             f"the roots are an array of shape {value.shape}; give a 1-D sequence of roots")
     if isinstance(value, np.ndarray) and value.dtype.kind in "iufc" and value.size:
-        return finite_complexes(value, "the roots", InvalidRootError).tolist()
+        return finite_complexes(value, argument, InvalidRootError).tolist()
     roots: list[complex] = []
     for item in value.tolist() if isinstance(value, np.ndarray) else value:
         if isinstance(item, bool) or not isinstance(item, (numbers.Number, sympy.Expr)):

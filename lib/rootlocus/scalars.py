@@ -8,7 +8,9 @@ is converted with ``float()`` or ``complex()`` and must be finite. A list of num
 (:func:`finite_reals`, :func:`finite_complexes`) must be one flat list or 1-D array (never
 flattened from rows) whose every element passes the same rules: one boolean among numbers
 (``[True, 2]``, which numpy turns into integers) is refused as a boolean. Each caller names the value
-and the narrow error type of :mod:`rootlocus.errors` it raises.
+and the narrow error type of :mod:`rootlocus.errors` it raises. Messages are built with the name as
+a singular subject ("times holds nan", "the gain is '1'"): a name is an argument's name (``times``,
+``poly_or_roots``) or a phrase in the singular, never a plural phrase such as "the roots".
 
 Examples
 --------

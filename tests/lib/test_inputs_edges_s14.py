@@ -146,3 +146,16 @@ def test_split_refuses_coefficients_that_are_not_real(poly, k, part, power):
                r"is .*, which is not real; coefficients of a root locus must be real")
     with pytest.raises(NotPolynomialError, match=pattern):
         rootlocus.split(poly, k)
+
+
+# ------------------------------------------------------------- messages built from argument names
+
+
+@pytest.mark.parametrize("call, argument", [(rootlocus.modes, "poly_or_roots"),
+                                            (rootlocus.real_factors, "poly")],
+                         ids=["modes", "real_factors"])
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf], ids=str)
+def test_a_message_about_an_array_of_roots_names_its_argument(call, argument, bad):
+    with pytest.raises(InvalidRootError, match=rf"^{argument} holds -?(nan|inf), which is not "
+                                               "finite; pass finite numbers$"):
+        call(np.array([1.0, bad]))
