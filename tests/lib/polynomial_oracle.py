@@ -19,12 +19,16 @@ from rootlocus.errors import (
     NotPolynomialError,
     ZeroDenominatorError,
 )
+from rootlocus.scalars import not_a_number
 from rootlocus.symbols import s
 
 
 def as_coefficient(value: Any, where: str) -> sympy.Expr:
-    if isinstance(value, bool) or value is None:
-        raise NotPolynomialError(f"{where} is {value!r}; pass a number or a sympy expression")
+    if value is None:
+        raise NotPolynomialError(f"{where} is None; pass a number or a sympy expression")
+    if not_a_number(value) is not None:
+        raise NotPolynomialError(f"{where} is {value!r}, {not_a_number(value)}; pass a number or "
+                                 "a sympy expression")
     if isinstance(value, str):
         raise NotPolynomialError(
             f"{where} is the string {value!r}; strings are never parsed, pass a number or a "
