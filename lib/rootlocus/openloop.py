@@ -47,6 +47,7 @@ from .errors import (
     ZeroDenominatorError,
 )
 from .doubles import double
+from .scalars import not_a_number
 from .symbols import s
 from .sympyversions import is_tested_sympy
 
@@ -84,7 +85,8 @@ def as_coefficient(value: Any, where: str) -> sympy.Expr:
     Raises
     ------
     NotPolynomialError
-        For strings, complex numbers, ``None`` and expressions that contain ``s``.
+        For strings, complex numbers, ``None``, booleans, numpy times (``timedelta64``,
+        ``datetime64``) and expressions that contain ``s``.
 
     Examples
     --------
@@ -95,8 +97,12 @@ def as_coefficient(value: Any, where: str) -> sympy.Expr:
     ...
     rootlocus.errors.NotPolynomialError: a0 is the string '1/3'; strings are never parsed, pass a number or a sympy expression such as sympy.Rational(1, 3)
     """
-    if isinstance(value, bool) or value is None:
-        raise NotPolynomialError(f"{where} is {value!r}; pass a number or a sympy expression")
+    if value is None:
+        raise NotPolynomialError(f"{where} is None; pass a number or a sympy expression")
+    kind = not_a_number(value)
+    if kind is not None:
+        raise NotPolynomialError(f"{where} is {value!r}, {kind}; pass a number or a sympy "
+                                 "expression")
     if isinstance(value, str):
         raise NotPolynomialError(
             f"{where} is the string {value!r}; strings are never parsed, pass a number or a "
@@ -142,8 +148,11 @@ def _check_real_and_finite(expr: sympy.Expr, where: str) -> None:
             "(declare symbols with real=True, or leave them without assumptions)")
 
 
-def _check_coefficients(poly: sympy.Poly, where: str) -> None:
-    """Refuse ``poly`` (in ``s``) if a coefficient is NaN, infinite or known not to be real."""
+def check_coefficients(poly: sympy.Poly, where: str) -> None:
+    """Refuse ``poly`` (in ``s``) with NonFiniteCoefficientError if a coefficient is NaN or
+    infinite, or with NotPolynomialError if one is known not to be real (``sympy.I``,
+    ``sqrt(-2)``, a symbol declared imaginary): the library's one rule for the coefficients of
+    d(s) and n(s)."""
     if SYMPY_SHORTCUTS and _finite_and_possibly_real(poly):
         return
     coefficients = poly.all_coeffs()
@@ -261,7 +270,7 @@ def as_polynomial(value: Any, where: str, caller: str, *, instead: str | None = 
         if value.gens != (s,):
             value = sympy.Poly(value.as_expr(), s)
         if SYMPY_SHORTCUTS and _is_canonical(value):
-            _check_coefficients(value, where)
+            check_coefficients(value, where)
             return value
         expr = value.as_expr()
     elif isinstance(value, (str, bytes)):
@@ -277,7 +286,7 @@ def as_polynomial(value: Any, where: str, caller: str, *, instead: str | None = 
     if not isinstance(expr, sympy.Expr) or not expr.is_polynomial(s):
         raise NotPolynomialError(f"{where} is {value}, which is not a polynomial in s")
     poly = sympy.Poly(expr, s)
-    _check_coefficients(poly, where)
+    check_coefficients(poly, where)
     return poly
 
 
@@ -577,4 +586,4 @@ def _number_polynomial(coefficients: list[sympy.Expr]) -> sympy.Poly:
     return sympy.Poly.from_list(kept, s)
 
 
-__all__ = ["OpenLoop", "as_coefficient", "as_polynomial", "coefficient_array"]
+__all__ = ["OpenLoop", "as_coefficient", "as_polynomial", "check_coefficients", "coefficient_array"]
