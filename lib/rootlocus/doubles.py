@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import math
 from numbers import Real
+from typing import Any
 
 import numpy as np
 import sympy
@@ -90,7 +91,7 @@ def double(value: Real, what: str) -> float:
     >>> double(10**400, "the coefficient of s**0 of d(s)")
     Traceback (most recent call last):
     ...
-    rootlocus.errors.LocusRangeError: the coefficient of s**0 of d(s), about 1e+400, lies beyond the range of double precision (5e-324 to 1.8e308 in magnitude), which the library's float computations use; rescale the model (change the units of time, s -> c s, or multiply n(s) or d(s) by a constant) and try again
+    rootlocus.errors.LocusRangeError: the coefficient of s**0 of d(s), about 1.000e+400, lies beyond the range of double precision (5e-324 to 1.8e308 in magnitude), which the library's float computations use; rescale the model (change the units of time, s -> c s, or multiply n(s) or d(s) by a constant) and try again
     """
     try:
         result = float(value)
@@ -100,10 +101,28 @@ def double(value: Real, what: str) -> float:
         return result
     if isinstance(value, float):
         raise LocusRangeError(f"{what} is {value}, not a finite number")
-    exact = sympy.sympify(value)
-    power = int(sympy.floor(sympy.log(abs(exact), 10).evalf(30)))
-    raise LocusRangeError(f"{what}, about {'-' if exact.is_negative else ''}1e{power:+d}, lies "
-                          f"beyond {RANGE}, which the library's float computations use; {RESCALE}")
+    raise LocusRangeError(f"{what}, about {exact_text(value)}, lies beyond {RANGE}, which the "
+                          f"library's float computations use; {RESCALE}")
+
+
+def exact_text(value: Any) -> str:
+    """A number no double holds, written to four significant digits from its exact value (its
+    own digits may be thousands): the one way the library's messages write a number beyond
+    double precision's range. A complex number is written as sympy writes it; a value sympy
+    cannot read as a number (strings are never read) by the name of its type.
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> exact_text(10**400), exact_text(-Fraction(999, 10**403)), exact_text(Fraction(-3, 4) * 2**1065)
+    ('1.000e+400', '-9.990e-401', '-2.965e+320')
+    >>> exact_text("1e400")
+    'str'
+    """
+    try:
+        return str(sympy.N(sympy.sympify(value, strict=True), 4))
+    except (TypeError, ValueError, sympy.SympifyError):
+        return type(value).__name__
 
 
 def saturated(value: Real) -> float:
@@ -158,4 +177,4 @@ def roots(coefficients: np.ndarray, what: str) -> np.ndarray:
     return np.roots(trimmed)
 
 
-__all__ = ["RANGE", "RESCALE", "double", "normalized", "roots", "saturated"]
+__all__ = ["RANGE", "RESCALE", "double", "exact_text", "normalized", "roots", "saturated"]

@@ -1477,7 +1477,8 @@ class _FloatLoop:
             gain = float(np.ldexp(value, power))
         if not math.isfinite(gain) or (gain == 0.0) != (value == 0.0):
             raise LocusRangeError(
-                f"a gain of this loop, about {_decimal_text(value, power)}, lies beyond the range "
+                f"a gain of this loop, about {doubles.exact_text(Fraction(value) * Fraction(2) ** power)}, "
+                "lies beyond the range "
                 "of double precision; rescale the model (multiply n(s) or d(s) by a constant) "
                 "and try again")
         return gain
@@ -1698,19 +1699,6 @@ def _value_key(value: complex, real: bool) -> tuple[int, float, float]:
 
 
 # ====================================================================== shared helpers
-def _decimal_text(value: float, power: int) -> str:
-    """``value * 2**power`` written in decimal, though it may lie beyond the doubles.
-
-    >>> _decimal_text(-0.75, 1065)
-    '-3.034e+320'
-    """
-    if value == 0:
-        return "0"
-    exponent10 = math.log10(abs(value)) + power * math.log10(2)
-    whole = math.floor(exponent10)
-    return f"{math.copysign(10 ** (exponent10 - whole), value):.4g}e{whole:+d}"
-
-
 def _check_point(s0: Any) -> None:
     """Refuse anything but one finite number (strings are never parsed).
 
@@ -1757,9 +1745,7 @@ def _numeric_point(s0: Any, purpose: str) -> complex:
         raise InvalidRootError(f"s0 is {s0!r}, which is not a number; give a point of the "
                                "s-plane, a number") from None
     if not cmath.isfinite(point) or (point == 0 and _is_nonzero(s0)):
-        shown = sympy.N(sympy.sympify(s0), 4) if isinstance(s0, (int, Fraction, sympy.Basic)) \
-            else str(s0)      # numpy's long doubles: their format() goes through a double
-        raise LocusRangeError(f"s0, about {shown}, lies beyond {doubles.RANGE}, which "
+        raise LocusRangeError(f"s0, about {doubles.exact_text(s0)}, lies beyond {doubles.RANGE}, which "
                               f"{purpose} uses; {doubles.RESCALE}")
     return point
 

@@ -48,7 +48,7 @@ from .errors import (
     UnpairedRootError,
 )
 from .openloop import as_polynomial, coefficient_array
-from .scalars import finite_complex, finite_complexes, float_text
+from .scalars import finite_complex, finite_complexes
 from .symbols import s
 
 #: Relative size of an imaginary part below which a root counts as real.
@@ -313,7 +313,7 @@ def _quadratic_coefficients(roots: tuple[complex, ...], terms: tuple[float, floa
     shown = " and ".join(f"{root:.6g}" for root in roots)
     raise LocusRangeError(
         f"the coefficient of s**{power} of the quadratic factor of the roots {shown}, about "
-        f"{float_text(value)}, lies beyond {doubles.RANGE}; {doubles.RESCALE}")
+        f"{doubles.exact_text(value)}, lies beyond {doubles.RANGE}; {doubles.RESCALE}")
 
 
 def _monic(coefficients: list[sympy.Expr]) -> sympy.Poly:

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 import sympy
 
-from .doubles import RANGE
+from .doubles import RANGE, exact_text
 from .errors import LocusSignError, RootLocusError
 
 SIGN_CHOICES = "pass +1 for the locus of k >= 0 or -1 for the complementary locus k <= 0"
@@ -176,12 +176,12 @@ def _read(value: Any, what: str, error: type[RootLocusError], kind: str) -> comp
     try:
         number = complex(value)
     except OverflowError:
-        raise error(f"{what} is about {float_text(value)}, beyond {RANGE}; pass {kind} "
+        raise error(f"{what} is about {exact_text(value)}, beyond {RANGE}; pass {kind} "
                     "within it") from None
     except (TypeError, ValueError):
         raise error(f"{what} is {value!r}; pass {kind}") from None
     if not cmath.isfinite(number) and _is_finite(value):
-        raise error(f"{what} is about {float_text(value)}, beyond {RANGE}; pass {kind} "
+        raise error(f"{what} is about {exact_text(value)}, beyond {RANGE}; pass {kind} "
                     "within it")
     if not cmath.isfinite(number):
         raise error(f"{what} is {value!r}, which is not finite; pass a finite "
@@ -291,14 +291,6 @@ def _is_finite(value: Any) -> bool:
     if isinstance(value, sympy.Basic):
         return value.is_finite is True
     return isinstance(value, Decimal) and value.is_finite()
-
-
-def float_text(value: Any) -> str:
-    """A short text of a number too large for a double (its exact digits may be thousands)."""
-    try:
-        return f"{sympy.N(sympy.sympify(value), 4)}"
-    except (TypeError, ValueError, sympy.SympifyError):
-        return type(value).__name__
 
 
 def _shown(number: complex) -> str:

@@ -19,11 +19,11 @@ Examples
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import sympy
 
 from . import doubles
 from .arguments import require_openloop
@@ -108,10 +108,15 @@ def _refuse_underflow(derivatives: np.ndarray, n_values: np.ndarray, slope: np.n
     lost = np.flatnonzero((derivatives == 0) & (n_values != 0))
     if lost.size:
         index = int(lost[0])
-        power = math.log10(abs(n_values[index])) - math.log10(abs(slope[index]))
+        size = _exact_size(n_values[index]) / _exact_size(slope[index])
         raise LocusRangeError(
-            f"the root sensitivity dlambda/dk at the root {roots[index]:.6g}, about "
-            f"1e{math.floor(power):+d}, lies beyond {doubles.RANGE}; {doubles.RESCALE}")
+            f"the root sensitivity dlambda/dk at the root {roots[index]:.6g}, of size about "
+            f"{doubles.exact_text(size)}, lies beyond {doubles.RANGE}; {doubles.RESCALE}")
+
+
+def _exact_size(value: complex) -> sympy.Expr:
+    """|value| of a complex double, exactly (no overflow or underflow on the way)."""
+    return sympy.sqrt(sympy.Rational(value.real) ** 2 + sympy.Rational(value.imag) ** 2)
 
 
 __all__ = ["RootSensitivity", "root_sensitivity"]

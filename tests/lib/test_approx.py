@@ -66,7 +66,7 @@ def test_symbols_and_infinities_are_refused() -> None:
 def test_python_rationals_beyond_double_precision_are_named_as_sympys_are(value) -> None:
     """A Python int or Fraction went through complex(): OverflowError beyond 1.8e308, and a
     silent 0.0 below 5e-324; now as sympy's rationals, LocusRangeError naming the number."""
-    with pytest.raises(LocusRangeError, match=r"the rational number, about -?1e[+-]\d+, lies beyond"):
+    with pytest.raises(LocusRangeError, match=r"the rational number, about -?\d\.\d{3}e[+-]\d+, lies beyond"):
         numeric(value)
     assert numeric(Fraction(1, 3)) == 1 / 3 and numeric(-7) == -7.0
 

@@ -271,7 +271,7 @@ def test_a_sympy_float_beyond_double_precision_is_finite_and_named_as_out_of_ran
     # the loop is built, and its float computations name double precision's range; it was
     # refused as "NaN and infinity" when it was built
     loop = OpenLoop(num=1, den=s**2 + sympy.Float("1e400"))
-    with pytest.raises(LocusRangeError, match=r"s\*\*0 of den, about 1e\+400, lies beyond"):
+    with pytest.raises(LocusRangeError, match=r"s\*\*0 of den, about 1\.000e\+400, lies beyond"):
         loop.den_array
     with pytest.raises(LocusRangeError, match="double precision"):
         root_locus_map(loop)
@@ -281,12 +281,12 @@ def test_a_sympy_float_beyond_double_precision_is_finite_and_named_as_out_of_ran
 
 def test_an_exact_coefficient_beyond_double_precision_is_named() -> None:
     loop = OpenLoop(num=1, den=s**2 + sympy.Integer(10)**400)
-    with pytest.raises(LocusRangeError, match=r"s\*\*0 of den, about 1e\+400, lies beyond"):
+    with pytest.raises(LocusRangeError, match=r"s\*\*0 of den, about 1\.000e\+400, lies beyond"):
         loop.den_array
-    with pytest.raises(LocusRangeError, match=r"s\*\*0 of d\(s\), about 1e\+400"):
+    with pytest.raises(LocusRangeError, match=r"s\*\*0 of d\(s\), about 1\.000e\+400"):
         evans_rules(loop).poles
     tiny = OpenLoop(num=sympy.Rational(1, 10**400), den=s + 1)
-    with pytest.raises(LocusRangeError, match=r"s\*\*0 of num, about 1e-400"):
+    with pytest.raises(LocusRangeError, match=r"s\*\*0 of num, about 1\.000e-400"):
         root_locus_map(tiny)
     far = OpenLoop(num=1, den=sympy.Rational(1, 10**300) * s + sympy.Integer(10)**300)  # root -1e600
     with pytest.raises(LocusRangeError, match="a root of the loop's polynomial of degree 1 lies beyond"):
@@ -297,7 +297,7 @@ def test_breakaway_gains_whose_float_evaluation_overflows_are_exact_or_named(rec
     """d = (s + 10**300)(s + 1)(s + 2): the breakaway points near -1.7e150 have gains near
     -1e300, which Horner's rule in floats passed through infinity to NaN on the way (numpy's
     RuntimeWarning, and a NaN gain); they are evaluated exactly instead. With n = 1 one gain is
-    about -1e899, beyond double precision, and is named."""
+    about -1.481e899 (near -(4/27) 1e900: d at -2e300/3), beyond double precision, and is named."""
     den = (s + sympy.Integer(10)**300) * (s + 1) * (s + 2)
     rules = evans_rules(OpenLoop(num=s**2 + 1, den=den))
     assert len(rules.breakaway_points) == 4
@@ -305,7 +305,7 @@ def test_breakaway_gains_whose_float_evaluation_overflows_are_exact_or_named(rec
         exact = sympy.N(-(den / (s**2 + 1)).subs(s, point.s), 30)
         assert complex(point.gain if not isinstance(point.gain, sympy.Expr) else sympy.N(point.gain, 30)) \
             == pytest.approx(complex(exact), rel=1e-12)
-    with pytest.raises(LocusRangeError, match=r"a gain, about -1e\+899, lies beyond"):
+    with pytest.raises(LocusRangeError, match=r"a gain, about -1\.481e\+899, lies beyond"):
         evans_rules(OpenLoop(num=1, den=den)).breakaway_points
     assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]
 

@@ -4,7 +4,9 @@ coefficients of a characteristic polynomial, and the wording of messages about l
 
 from __future__ import annotations
 
+import decimal
 import math
+import re
 from fractions import Fraction
 
 import numpy as np
@@ -12,7 +14,7 @@ import pytest
 import sympy
 
 import rootlocus
-from rootlocus import OpenLoop, s
+from rootlocus import OpenLoop, doubles, s
 from rootlocus.aircraft import M_q, as_matrix
 from rootlocus.approx import numeric
 from rootlocus.errors import InvalidRootError, LocusRangeError, NotPolynomialError, VariantError
@@ -35,7 +37,7 @@ def test_the_quadratic_factor_of_a_far_pair_is_a_range_error(pair, power):
     (mode,) = rootlocus.modes(list(pair))
     assert math.isfinite(mode.natural_frequency) and -1 < mode.damping_ratio < 1
     pattern = (rf"^the coefficient of s\*\*{power} of the quadratic factor of the roots "
-               r".* and .*, about .*E\+\d+, lies beyond the range of double precision")
+               r".* and .*, about -?\d\.\d{3}e\+\d+, lies beyond the range of double precision")
     with pytest.raises(LocusRangeError, match=pattern):
         mode.quadratic
     with pytest.raises(LocusRangeError, match=pattern):
@@ -100,7 +102,7 @@ TINY_GAIN_POINTS = [
 
 @pytest.mark.parametrize("loop, point", TINY_GAIN_POINTS)
 def test_a_nonzero_gain_below_the_doubles_is_a_range_error(loop, point):
-    with pytest.raises(LocusRangeError, match=r"^the size of the gain at s0 = .*, about 1e-\d{3}, "
+    with pytest.raises(LocusRangeError, match=r"^the size of the gain at s0 = .*, about 1\.000e-\d{3}, "
                                               r"lies beyond the range of double precision"):
         evans_rules(loop).gain_at(point)
 
@@ -121,7 +123,7 @@ def test_an_exact_point_below_the_doubles_is_a_range_error(point, ask):
 def test_a_root_sensitivity_below_the_doubles_is_a_range_error(numerator):
     loop = OpenLoop(num=numerator, den=s**2 + 1e30 * s + 1.0)
     with pytest.raises(LocusRangeError, match=r"^the root sensitivity dlambda/dk at the root "
-                                              r".*, about 1e-3\d\d, lies beyond"):
+                                              r".*, of size about 1\.000e-3\d\d, lies beyond"):
         rootlocus.root_sensitivity(loop, 1.0)
 
 
@@ -159,3 +161,22 @@ def test_a_message_about_an_array_of_roots_names_its_argument(call, argument, ba
     with pytest.raises(InvalidRootError, match=rf"^{argument} holds -?(nan|inf), which is not "
                                                "finite; pass finite numbers$"):
         call(np.array([1.0, bad]))
+
+
+@pytest.mark.parametrize(("value", "text"), [
+    (Fraction(999, 10**403), "9.990e-401"),       # just under a power of ten: not "1e-401"
+    (-7 * 10**400, "-7.000e+400"),
+    (Fraction(-3, 4) * 2**1065, "-2.965e+320"),
+    (sympy.Rational(10**500, 3), "3.333e+499"),
+])
+def test_a_number_beyond_the_doubles_is_written_to_four_digits_from_its_exact_value(value, text) -> None:
+    """Every message writes such a number by doubles.exact_text, to four significant digits of
+    its exact value (the texts above are checked against Python's decimal arithmetic at 50
+    digits, which shares nothing with sympy's evaluation)."""
+    exact = Fraction(value.p, value.q) if isinstance(value, sympy.Rational) else Fraction(value)
+    with decimal.localcontext() as context:
+        context.prec = 50
+        assert f"{decimal.Decimal(exact.numerator) / decimal.Decimal(exact.denominator):.3e}" == text
+    assert doubles.exact_text(value) == text
+    with pytest.raises(LocusRangeError, match=rf"^x, about {re.escape(text)}, lies beyond"):
+        doubles.double(value, "x")

@@ -140,7 +140,7 @@ def test_valid_vectors_give_the_transfer_function_they_gave() -> None:
 
 def test_an_entry_beyond_double_precision_is_named_by_the_numeric_responses() -> None:
     from rootlocus.errors import LocusRangeError
-    with pytest.raises(LocusRangeError, match=r"F\[0, 0\], about 1e\+400"):
+    with pytest.raises(LocusRangeError, match=r"F\[0, 0\], about 1\.000e\+400"):
         rl.transition_matrix_numeric([[10**400, 0], [0, 1]], [0.0, 1.0])
 
 
