@@ -33,7 +33,7 @@ import numpy as np
 from . import doubles
 from .arguments import require_openloop
 from .errors import InvalidGainsError, InvalidTimesError, LocusRangeError, ResponseKindError
-from .expm import DIRECT_NORM, exponentials, matrix_exponential
+from .expm import DIRECT_NORM, exponentials, propagated
 from .openloop import OpenLoop
 from .scalars import finite_real, finite_reals
 
@@ -295,30 +295,19 @@ def _modal_free_response(roots: np.ndarray, times: np.ndarray) -> np.ndarray | N
         weights = ratios.prod(axis=1)
         if not np.all(np.isfinite(weights)) or np.abs(weights).max() > 1e8:
             return None
-        output = np.array([np.sum(weights * exponentials(roots, float(t))) for t in times])
+        output = (exponentials(roots, times[:, None]) * weights).sum(axis=1)
     if np.any(np.abs(output.imag) > 1e-9 * np.maximum(1.0, np.abs(output.real))):
         return None
     return output.real
 
 
 def _propagate(matrix: np.ndarray, start: np.ndarray, times: np.ndarray) -> np.ndarray:
-    """exp(matrix t) start at every time, shape (t, n): one matrix exponential per distinct step.
-
-    Uniformly spaced times (the usual numpy.linspace) need a single exponential, applied step by
-    step; others get one per step. Once the state leaves :data:`LIMIT` (an unstable matrix) the
-    states after it are NaN.
+    """exp(matrix t) start at every time, shape (t, n), all the times at once (see
+    :func:`rootlocus.expm.propagated`). Once the state leaves :data:`LIMIT` (an unstable matrix)
+    the states after it are NaN.
     """
-    states = np.empty((times.size, start.size))
-    steps = np.diff(times)
-    uniform = bool(np.allclose(steps, steps[0], rtol=1e-9, atol=0.0))
     with np.errstate(over="ignore", invalid="ignore"):
-        state = (matrix_exponential(matrix, float(times[0])) @ start if times[0] != 0
-                 else start.copy())
-        transition = matrix_exponential(matrix, float(steps[0])) if uniform else None
-        states[0] = state
-        for i, step in enumerate(steps, start=1):
-            state = (transition if uniform else matrix_exponential(matrix, float(step))) @ state
-            states[i] = state
+        states = propagated(matrix, start, times)
         beyond = ~np.all(np.abs(states) <= LIMIT, axis=1)     # NaN and infinities too
     if beyond.any():
         states[int(np.argmax(beyond)):] = np.nan

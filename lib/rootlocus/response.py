@@ -35,14 +35,13 @@ from fractions import Fraction
 from typing import Any
 
 import numpy as np
-import scipy.linalg
 import sympy
 
 from . import doubles
 from .aircraft import as_square_matrix
 from .errors import (DefectiveMatrixError, InvalidTimesError, LocusRangeError, MatrixShapeError,
                      SymbolicCoefficientsError)
-from .expm import DIRECT_NORM, matrix_exponential
+from .expm import matrix_exponentials
 from .modes import Mode, modes
 from .scalars import finite_real, finite_reals
 from .symbols import s
@@ -116,6 +115,10 @@ def state_transition_matrix(F: Any, t: sympy.Expr) -> sympy.Matrix:
 def transition_matrix_numeric(F: Any, times: Sequence[float] | np.ndarray) -> np.ndarray:
     """Phi(t) = e^(F t) at each time, for a numeric n x n matrix.
 
+    All the times are taken at once (see :func:`rootlocus.expm.matrix_exponentials`): from the
+    eigenvectors where they are well conditioned, over powers of two of the step for evenly
+    spaced times otherwise, without overflow on the way over long times.
+
     Returns
     -------
     numpy.ndarray
@@ -147,13 +150,7 @@ def transition_matrix_numeric(F: Any, times: Sequence[float] | np.ndarray) -> np
     """
     matrix = _numeric_matrix(F)
     grid = _times(times)
-    long = grid * float(np.linalg.norm(matrix, 1)) > DIRECT_NORM   # expm's powers may overflow
-    phi = np.empty((grid.size, *matrix.shape))
-    with np.errstate(all="ignore"):
-        if not long.all():
-            phi[~long] = scipy.linalg.expm(grid[~long, None, None] * matrix[None, :, :])
-        for index in np.flatnonzero(long):
-            phi[index] = matrix_exponential(matrix, float(grid[index]))
+    phi = matrix_exponentials(matrix, grid)
     _check_within_range(phi, grid, "Phi(t) = e^(F t)")
     return phi
 
