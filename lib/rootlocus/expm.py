@@ -7,10 +7,10 @@ overflow though the result is near zero, and beside a fast mode it loses a slow 
 :data:`DIRECT_NORM`, and beyond it the eigenvectors or a Schur form split into fast and slow
 blocks.
 
-Over many times at once, :func:`matrix_exponentials` and :func:`propagated` take every time in
-one vectorised computation where the eigenvectors are well conditioned (V exp(L t) V^-1), and
-otherwise, for evenly spaced times, products of exponentials over the step's powers of two;
-other times get :func:`matrix_exponential` each.
+Over many times at once, :func:`matrix_exponentials` and :func:`propagated` take evenly spaced
+times as products of exponentials over the step's powers of two, and other times in one
+vectorised computation where the eigenvectors are well conditioned (V exp(L t) V^-1); the rest
+get :func:`matrix_exponential` each.
 
 Examples
 --------
@@ -143,10 +143,12 @@ def matrix_exponentials(matrix: np.ndarray, times: np.ndarray) -> np.ndarray:
     """exp(matrix t) at each of ``times`` (any finite reals), shape (len(times), n, n), as
     :func:`matrix_exponential` gives it at each time, without a Python loop over the times.
 
-    Where the eigenvectors V are well conditioned, V exp(L t) V^-1 for all the times at once
+    For times start + k step evenly spaced, products of exp(matrix start) and
+    exp(matrix 2^j step) over the binary digits of each k; for other times, where the
+    eigenvectors V are well conditioned, V exp(L t) V^-1 for all of them at once
     (I + V (exp(L t) - 1) V^-1 where |L t| <= 1, which keeps exp(matrix t) - I accurate at short
-    times); otherwise, for times start + k step evenly spaced, products of exp(matrix start)
-    and exp(matrix 2^j step) over the binary digits of each k; other times one by one.
+    times); other times one by one. Long steps (1-norm times step beyond :data:`DIRECT_NORM`)
+    are taken from the eigenvectors as :func:`matrix_exponential` takes them.
     Entries beyond the range are infinite or NaN, without numpy's warnings.
 
     Examples
@@ -197,7 +199,8 @@ def _modal_times(matrix: np.ndarray, times: np.ndarray, norm: float
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
     """The eigenvalues, eigenvectors, their inverse and the indices of the times at which
     exp(matrix t) is taken from them: every time when they are conditioned within
-    :data:`_SHORT_STEP_CONDITION`, the long steps alone (as :func:`matrix_exponential` takes
+    :data:`_SHORT_STEP_CONDITION` and the times are not evenly spaced (the powers of two of an
+    even step keep expm's accuracy beside a fast mode), the long steps alone (as :func:`matrix_exponential` takes
     them) within :data:`_EIGENVECTOR_CONDITION`; None when no time is."""
     try:
         values, vectors = np.linalg.eig(matrix)
@@ -206,7 +209,7 @@ def _modal_times(matrix: np.ndarray, times: np.ndarray, norm: float
     if not (np.all(np.isfinite(values)) and np.all(np.isfinite(vectors))):
         return None
     condition = float(np.linalg.cond(vectors))
-    if condition <= _SHORT_STEP_CONDITION:
+    if condition <= _SHORT_STEP_CONDITION and _even_grid(times) is None:
         chosen = np.arange(times.size)
     elif condition <= _EIGENVECTOR_CONDITION:
         with np.errstate(over="ignore"):
