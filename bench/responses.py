@@ -3,7 +3,7 @@
 Run with ``.venv/bin/python bench/responses.py``. On 1e3, 1e5 and 1e6 evenly spaced times
 (numpy.linspace from 0 to 10) it times :func:`rootlocus.transition_matrix_numeric` of a 3x3
 companion matrix (roots -1, -2, -3) and of a Jordan block (the route for ill-conditioned
-eigenvectors) against scipy.linalg.expm called at each time (at most 1e5 times; beyond, its
+eigenvectors) against scipy.linalg.expm called at each time (at most 1e4 times; beyond, its
 time per call is scaled), and on 1e3 and 1e5 times :func:`rootlocus.closed_loop_responses`
 (step and free response of (s + 3)/(s (s + 1) (s + 2)) at k = 5) against scipy.signal.lsim and
 python-control's ``step_response`` and ``impulse_response`` of the same closed loop (the free
@@ -29,7 +29,7 @@ COMPANION = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-6.0, -11.0, -6.0]])
 JORDAN = np.array([[-1.0, 1.0, 0.0], [0.0, -1.0, 1.0], [0.0, 0.0, -1.0]])
 LOOP = OpenLoop(num=s + 3, den=s * (s + 1) * (s + 2))
 GAIN = 5.0
-PER_TIME_LIMIT = 100_000
+PER_TIME_LIMIT = 10_000
 
 
 def best(function, *args) -> float:
