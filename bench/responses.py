@@ -67,7 +67,7 @@ def closed_loop() -> None:
     for count in (1_000, 100_000):
         grid = np.linspace(0.0, 10.0, count)
         for kind, system in (("step", step_system), ("initial", free_system)):
-            ours = best(rootlocus.closed_loop_responses, LOOP, [GAIN], grid, kind=kind)
+            ours = best(lambda: rootlocus.closed_loop_responses(LOOP, [GAIN], grid, kind=kind))
             outputs = rootlocus.closed_loop_responses(LOOP, [GAIN], grid, kind=kind).outputs[0]
             signal = scipy.signal.lti(system.num[0][0], system.den[0][0])
             if kind == "step":
