@@ -88,7 +88,7 @@ def double(value: Real, what: str) -> float:
     >>> from fractions import Fraction
     >>> double(Fraction(1, 3), "x")
     0.3333333333333333
-    >>> double(10**400, "the coefficient of s**0 of d(s)")
+    >>> double(10**400, "the coefficient of s**0 of d(s)")  # doctest: -NUMBER
     Traceback (most recent call last):
     ...
     rootlocus.errors.LocusRangeError: the coefficient of s**0 of d(s), about 1.000e+400, lies beyond the range of double precision (5e-324 to 1.8e308 in magnitude), which the library's float computations use; rescale the model (change the units of time, s -> c s, or multiply n(s) or d(s) by a constant) and try again
@@ -114,7 +114,7 @@ def exact_text(value: Any) -> str:
     Examples
     --------
     >>> from fractions import Fraction
-    >>> exact_text(10**400), exact_text(-Fraction(999, 10**403)), exact_text(Fraction(-3, 4) * 2**1065)
+    >>> exact_text(10**400), exact_text(-Fraction(999, 10**403)), exact_text(Fraction(-3, 4) * 2**1065)  # doctest: -NUMBER
     ('1.000e+400', '-9.990e-401', '-2.965e+320')
     >>> exact_text("1e400")
     'str'
