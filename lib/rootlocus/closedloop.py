@@ -183,7 +183,7 @@ def _check_kind(kind: Any) -> None:
 
 def closed_loop_coefficients(openloop: OpenLoop, gain: float) -> tuple[np.ndarray, float]:
     """The coefficients of d(s) + k n(s) divided by ``scale`` (1, or |k| where they would
-    overflow: the same roots), and ``scale``.
+    overflow, or 2 max(1, |k|) where they would even so: the same roots), and ``scale``.
 
     Raises
     ------
@@ -205,6 +205,10 @@ def closed_loop_coefficients(openloop: OpenLoop, gain: float) -> tuple[np.ndarra
     scale = 1.0
     if not np.all(np.isfinite(closed)):          # the same polynomial divided by |k|
         scale = abs(gain)
+        with np.errstate(over="ignore", invalid="ignore"):
+            closed = den / scale + (gain / scale) * num
+    if not np.all(np.isfinite(closed)):          # |k| <= 1, or both terms near 1e308: by
+        scale = 2.0 * max(1.0, abs(gain))        # 2 max(1, |k|), which no coefficient can pass
         closed = den / scale + (gain / scale) * num
     if abs(closed[0]) <= 1e-12 * (abs(den[0]) / scale + abs(gain / scale * num[0])):
         raise InvalidGainsError(

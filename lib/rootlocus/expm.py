@@ -56,7 +56,7 @@ def matrix_exponential(matrix: np.ndarray, step: float) -> np.ndarray:
     >>> bool(np.isfinite(matrix_exponential(-slow, 1e300)).any())
     False
     """
-    norm = float(np.linalg.norm(matrix, 1))
+    norm = one_norm(matrix)
     if norm == 0.0 or step == 0.0:
         return np.eye(matrix.shape[0])
     with np.errstate(over="ignore", invalid="ignore"):
@@ -86,7 +86,7 @@ def _separated_exponential(matrix: np.ndarray, step: float) -> np.ndarray:
     size = matrix.shape[0]
     if size == 1:
         return exponentials(matrix[0], step)[:, None]
-    norm = float(np.linalg.norm(matrix, 1))
+    norm = one_norm(matrix)
     if norm * step <= DIRECT_NORM:
         return linalg.expm(matrix * step)
     sizes = np.sort(np.maximum(np.abs(np.linalg.eigvals(matrix)) * step, 1.0))
@@ -112,6 +112,17 @@ def _separated_exponential(matrix: np.ndarray, step: float) -> np.ndarray:
         if not np.all(np.isfinite(result)):
             break
     return result
+
+
+def one_norm(matrix: np.ndarray) -> float:
+    """The 1-norm of a finite matrix: infinity where it passes the largest double (entries near
+    1e308), without numpy's overflow warning.
+
+    >>> one_norm(np.array([[1e308, 1e308], [1e308, 1e308]]))
+    inf
+    """
+    with np.errstate(over="ignore"):
+        return float(np.linalg.norm(matrix, 1))
 
 
 def exponentials(values: np.ndarray, step: float | np.ndarray) -> np.ndarray:
@@ -179,9 +190,9 @@ def _exponential_actions(matrix: np.ndarray, times: np.ndarray, start: np.ndarra
     size = matrix.shape[0]
     shape = (times.size, size, size) if start is None else (times.size, size)
     result = np.empty(shape)
-    norm = float(np.linalg.norm(matrix, 1))
-    modal = _modal_times(matrix, times, norm)
-    with np.errstate(all="ignore"):
+    norm = one_norm(matrix)
+    with np.errstate(all="ignore"):     # entries near 1e308: infinite results, checked by callers
+        modal = _modal_times(matrix, times, norm)
         if modal is not None:
             values, vectors, inverse, chosen = modal
             for begin in range(0, int(chosen.size), _CHUNK):
@@ -294,4 +305,4 @@ def _even_grid(times: np.ndarray) -> tuple[float, float, np.ndarray] | None:
 
 
 __all__ = ["DIRECT_NORM", "exponentials", "matrix_exponential", "matrix_exponentials",
-           "propagated"]
+           "one_norm", "propagated"]

@@ -238,7 +238,7 @@ def initial_condition_response(F: Any, x0: Sequence[float] | np.ndarray,
             "time) and try again")
     if np.linalg.cond(vectors) > _MAX_EIGENVECTOR_CONDITION:
         raise DefectiveMatrixError(
-            f"F has the eigenvalues {np.round(eigenvalues, 6).tolist()} without a full set of "
+            f"F has the eigenvalues {', '.join(map(_shown, eigenvalues))} without a full set of "
             "independent eigenvectors, so its modes cannot be superposed; use "
             "transition_matrix_numeric for its response")
     weights = np.linalg.solve(vectors, initial.astype(complex))
@@ -321,6 +321,12 @@ def _check_within_range(values: np.ndarray, grid: np.ndarray, what: str, axis: i
         f"{what} leaves {doubles.RANGE} at t = {first:g}; take times closer to 0 or rescale the "
         "model (change the units of time) and try again")
 
+
+
+def _shown(value: complex) -> str:
+    """An eigenvalue to six significant digits, real when its imaginary part is 0 (no rounding
+    arithmetic, which overflows near 1e308)."""
+    return f"{value.real:.6g}" if value.imag == 0 else f"{complex(value):.6g}"
 
 __all__ = ["state_transition_matrix", "transition_matrix_numeric", "InitialConditionResponse",
            "initial_condition_response"]

@@ -7,6 +7,7 @@ from __future__ import annotations
 import decimal
 import math
 import re
+import warnings
 from fractions import Fraction
 
 import numpy as np
@@ -17,7 +18,9 @@ import rootlocus
 from rootlocus import OpenLoop, doubles, s
 from rootlocus.aircraft import M_q, as_matrix
 from rootlocus.approx import numeric
-from rootlocus.errors import InvalidRootError, LocusRangeError, NotPolynomialError, VariantError
+from rootlocus.closedloop import closed_loop_coefficients
+from rootlocus.errors import (DefectiveMatrixError, InvalidRootError, LocusRangeError, NotPolynomialError,
+                              VariantError)
 from rootlocus.evans import evans_rules
 from rootlocus.feedback import closed_loop_transfer_function
 from rootlocus.variants import ParameterRange, VariantFamily, decimal_text, default_family
@@ -180,3 +183,44 @@ def test_a_number_beyond_the_doubles_is_written_to_four_digits_from_its_exact_va
     assert doubles.exact_text(value) == text
     with pytest.raises(LocusRangeError, match=rf"^x, about {re.escape(text)}, lies beyond"):
         doubles.double(value, "x")
+
+
+# ------------------------------------------------- state matrices near the top of the doubles
+
+NEAR_TOP = np.array([[1e308, 1e308], [1e308, 1e308]])
+
+
+@pytest.mark.parametrize("times", [[0.0, 1.0], [0.0, 1e-300], [0.0, 0.5, 1.0]])
+def test_a_transition_matrix_whose_norm_passes_the_doubles_is_a_range_error(times) -> None:
+    """The 1-norm of F (2e308) overflowed with numpy's warning on the way to the range error."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(LocusRangeError, match=r"^Phi\(t\) = e\^\(F t\) leaves the range"):
+            rootlocus.transition_matrix_numeric(NEAR_TOP, times)
+
+
+def test_a_defective_matrix_near_the_top_of_the_doubles_is_named_without_overflow() -> None:
+    """The message rounded the eigenvalues with numpy (which multiplies by 1e6: overflow)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(DefectiveMatrixError, match=r"eigenvalues -1e\+308, -1e\+308 without"):
+            rootlocus.initial_condition_response(np.array([[-1e308, 1e308], [0.0, -1e308]]),
+                                                 [1.0, 1.0], np.linspace(0.0, 1.0, 20))
+
+
+@pytest.mark.parametrize("gain", [1.0, 0.5, 1e-300, -0.75])
+def test_closed_loop_coefficients_that_pass_the_doubles_at_small_gains_are_scaled(gain) -> None:
+    """d + k n = s**2 + 1e308 s + (1 + k) 1e308 passes 1.8e308 for k > 0.8, where dividing by
+    |k| <= 1 does not help; the coefficients are divided by 2 max(1, |k|) instead (the same
+    roots), and closed_loop_responses then names the root beyond the doubles."""
+    loop = OpenLoop.from_coeffs(num=[1e308], den=[1.0, 1e308, 1e308])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        closed, scale = closed_loop_coefficients(loop, gain)
+        assert np.all(np.isfinite(closed))
+        exact = [Fraction(1), Fraction(10**308), Fraction(10**308) * (1 + Fraction(gain))]
+        for got, want in zip((Fraction(c) * Fraction(scale) for c in closed), exact):
+            assert abs(got - want) <= Fraction(1, 10**15) * abs(want)
+        if exact[2] > Fraction(float(np.finfo(float).max)):
+            with pytest.raises(LocusRangeError, match=r"^a root of d\(s\) \+ k n\(s\)"):
+                rootlocus.closed_loop_responses(loop, [gain], np.linspace(0.0, 1.0, 20))
