@@ -114,7 +114,8 @@ def exact_text(value: Any) -> str:
     Examples
     --------
     >>> from fractions import Fraction
-    >>> exact_text(10**400), exact_text(-Fraction(999, 10**403)), exact_text(Fraction(-3, 4) * 2**1065)  # doctest: -NUMBER
+    >>> large, small = exact_text(10**400), exact_text(-Fraction(999, 10**403))
+    >>> large, small, exact_text(Fraction(-3, 4) * 2**1065)  # doctest: -NUMBER
     ('1.000e+400', '-9.990e-401', '-2.965e+320')
     >>> exact_text("1e400")
     'str'

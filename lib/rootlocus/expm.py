@@ -211,8 +211,9 @@ def _modal_times(matrix: np.ndarray, times: np.ndarray, norm: float
     """The eigenvalues, eigenvectors, their inverse and the indices of the times at which
     exp(matrix t) is taken from them: every time when they are conditioned within
     :data:`_SHORT_STEP_CONDITION` and the times are not evenly spaced (the powers of two of an
-    even step keep expm's accuracy beside a fast mode), the long steps alone (as :func:`matrix_exponential` takes
-    them) within :data:`_EIGENVECTOR_CONDITION`; None when no time is."""
+    even step keep expm's accuracy beside a fast mode), the long steps alone (as
+    :func:`matrix_exponential` takes them) within :data:`_EIGENVECTOR_CONDITION`; None when no
+    time is."""
     try:
         values, vectors = np.linalg.eig(matrix)
     except np.linalg.LinAlgError:
