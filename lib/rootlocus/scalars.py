@@ -140,7 +140,9 @@ def _is_unit(number: numbers.Real | Decimal) -> bool:
         return False
 
 
-_NOT_NUMBERS = (bool, np.bool_, np.timedelta64, np.datetime64)
+_BOOLEANS = (bool, np.bool_)
+_TIMES = (np.timedelta64, np.datetime64)
+_NOT_NUMBERS = _BOOLEANS + _TIMES
 """Types whose values ``complex()`` reads as numbers, though they are truth values or times."""
 
 
@@ -158,9 +160,9 @@ def not_a_number(value: Any) -> str | None:
     ('a time, not a number', 'a boolean', None)
     """
     scalar = value[()] if isinstance(value, np.ndarray) and value.ndim == 0 else value
-    if isinstance(scalar, (bool, np.bool_)):
+    if isinstance(scalar, _BOOLEANS):
         return "a boolean"
-    if isinstance(scalar, (np.timedelta64, np.datetime64)):
+    if isinstance(scalar, _TIMES):
         return "a time, not a number"
     return None
 
