@@ -322,11 +322,11 @@ def _check_within_range(values: np.ndarray, grid: np.ndarray, what: str, axis: i
         "model (change the units of time) and try again")
 
 
-
 def _shown(value: complex) -> str:
     """An eigenvalue to six significant digits, real when its imaginary part is 0 (no rounding
     arithmetic, which overflows near 1e308)."""
     return f"{value.real:.6g}" if value.imag == 0 else f"{complex(value):.6g}"
+
 
 __all__ = ["state_transition_matrix", "transition_matrix_numeric", "InitialConditionResponse",
            "initial_condition_response"]
