@@ -35,6 +35,7 @@ import numpy as np
 import sympy
 
 from .errors import LocusRangeError
+from .rootscales import graded_roots
 
 #: The range every range error names.
 RANGE = "the range of double precision (5e-324 to 1.8e308 in magnitude)"
@@ -151,11 +152,19 @@ def _provably_nonzero(value: Real) -> bool:
 
 
 def roots(coefficients: np.ndarray, what: str) -> np.ndarray:
-    """``np.roots(coefficients)``, or :class:`~rootlocus.errors.LocusRangeError` naming ``what``
-    (``"d(s)"``) when a root lies beyond double precision's range.
+    """The roots of ``coefficients``, or :class:`~rootlocus.errors.LocusRangeError` naming
+    ``what`` (``"d(s)"``) when a root lies beyond double precision's range.
 
     Leading zeros are dropped first, as numpy drops them. The roots are those of the
-    polynomial scaled by :func:`normalized`, which are its own.
+    polynomial scaled by :func:`normalized`, which are its own, found by
+    :func:`rootlocus.rootscales.graded_roots`: ``np.roots``, or where the roots lie at scales
+    far apart each group of them at its own scale, so that a root 1e20 times smaller than the
+    largest keeps its digits.
+
+    Examples
+    --------
+    >>> roots(np.array([1.0, 1e290, 0.0, 3e284]), "d(s)")[:2].round(12).tolist()   # np.roots: 0, 0
+    [-0.001732050808j, 0.001732050808j]
     """
     array = np.atleast_1d(np.asarray(coefficients, dtype=float))
     nonzero = np.flatnonzero(array)
@@ -175,7 +184,7 @@ def roots(coefficients: np.ndarray, what: str) -> np.ndarray:
             f"a root of {what} = {written} lies beyond the range of double precision (its "
             f"coefficient of s**{degree - 1 - int(beyond[0])} is more than 1e308 times its "
             f"leading one); {RESCALE}")
-    return np.roots(trimmed)
+    return graded_roots(trimmed)
 
 
 __all__ = ["RANGE", "RESCALE", "double", "exact_text", "normalized", "roots", "saturated"]
