@@ -33,8 +33,10 @@ import numpy as np
 from . import doubles
 from .arguments import require_openloop
 from .errors import InvalidGainsError, InvalidTimesError, LocusRangeError, ResponseKindError
-from .expm import DIRECT_NORM, exponentials, propagated
+from .expm import DIRECT_NORM, propagated
 from .openloop import OpenLoop
+from .partialfractions import group_fractions
+from .rootscales import SEPARATION, root_groups
 from .scalars import finite_real, finite_reals
 
 ResponseKind = Literal["initial", "step"]
@@ -226,10 +228,18 @@ def _response(openloop: OpenLoop, gain: float, times: np.ndarray, kind: Response
     roots = doubles.roots(closed, f"d(s) + k n(s) at k = {gain:g}")   # first: refuses overflow
     leading = closed[0]
     closed = closed / leading
-    if kind == "initial":
-        output = _free_response(closed, times, roots)
-    else:
-        output = _step_response((gain / scale) * num / leading, closed, times)
+    try:
+        if kind == "initial":
+            output = _free_response(closed, times, roots)
+        else:
+            output = _step_response((gain / scale) * num / leading, closed, times, roots)
+    except _StiffResponseError as error:
+        sizes = np.abs(roots[roots != 0])
+        raise LocusRangeError(
+            f"at k = {gain:g} the closed loop is stiff (its roots range from {sizes.min():.3g} "
+            f"to {sizes.max():.3g} in size) and its {kind} response over these times cannot be "
+            f"computed within double precision: {error}; pass times on the scale of the modes "
+            f"you want to see, or rescale the model") from None
     out = ~(np.abs(output) <= LIMIT)
     within = int(np.argmax(out)) if out.any() else times.size
     output[within:] = np.nan
@@ -262,16 +272,21 @@ def _free_response(closed: np.ndarray, times: np.ndarray, roots: np.ndarray) -> 
     """y(t) of p(D) y = 0, y(0) = 1, other derivatives 0 (state: y and its derivatives).
 
     Where a step of ``times`` is too long for the roots to take exp(A t) as it is (see
-    :data:`DIRECT_NORM`), y is the sum of its modes, y(t) = sum_i c_i exp(r_i t) with
-    c_i = prod_(j != i) r_j / (r_j - r_i), when the roots are distinct enough for the products
-    to be finite: a slow mode beside a fast one (roots -1 and -1e200) keeps its weight there.
+    :data:`DIRECT_NORM`), y is the sum of its modes (:func:`_modal_free_response`) when the
+    roots are distinct enough, so that a slow mode beside a fast one (roots -1 and -1e200) keeps
+    its weight; otherwise, for roots at scales far apart, the sum of one response per group of
+    them (:func:`_stiff_response`).
     """
     order = closed.size - 1
     if order == 0:
         return np.zeros_like(times)
-    modal = _modal_free_response(roots, times) if _beyond_direct(closed, times) else None
-    if modal is not None:
-        return modal
+    if _beyond_direct(closed, times):
+        modal = _modal_free_response(roots, times)
+        if modal is None:
+            modal = _stiff_response(np.concatenate([[0.0], closed[:-1]]), closed, roots, times,
+                                    impulse=True)
+        if modal is not None:
+            return modal
     matrix = np.zeros((order, order))
     matrix[np.arange(order - 1), np.arange(1, order)] = 1.0
     matrix[-1, :] = -closed[:0:-1]
@@ -289,20 +304,72 @@ def _beyond_direct(closed: np.ndarray, times: np.ndarray) -> bool:
 
 
 def _modal_free_response(roots: np.ndarray, times: np.ndarray) -> np.ndarray | None:
-    """sum_i c_i exp(r_i t), c_i = prod_(j != i) r_j / (r_j - r_i); None when the roots are too
-    close for the weights to be finite and the sum within range."""
-    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+    """1 + sum_i c_i (exp(r_i t) - 1), c_i = prod_(j != i) r_j / (r_j - r_i) (the c_i sum to
+    y(0) = 1); None when the roots are not distinct or the sum loses its digits (see
+    :func:`_sum_of_modes`)."""
+    roots = roots.astype(complex)
+    with np.errstate(divide="ignore", invalid="ignore"):
         differences = roots[None, :] - roots[:, None]
         np.fill_diagonal(differences, 1.0)
+        if np.any(differences == 0):
+            return None
         ratios = roots[None, :] / differences
         np.fill_diagonal(ratios, 1.0)
-        weights = ratios.prod(axis=1)
-        if not np.all(np.isfinite(weights)) or np.abs(weights).max() > 1e8:
+        logs = np.log(np.abs(ratios)).sum(axis=1)
+        phases = np.angle(ratios).sum(axis=1)
+    return _sum_of_modes(1.0, logs, phases, roots, times)
+
+
+def _sum_of_modes(start: float, logs: np.ndarray, phases: np.ndarray, roots: np.ndarray,
+                  times: np.ndarray) -> np.ndarray | None:
+    """y(t) = start + sum_i w_i (exp(r_i t) - 1) with w_i = exp(logs_i + 1j phases_i): each
+    weight meets its mode in logarithms (a weight beyond the doubles beside a mode that has
+    decayed below them), and exp(r t) - 1 is taken as expm1 where r t is small, so that a slow
+    mode's motion (r t = 1e-30) is not lost to the 1 it starts from.
+
+    None where a term overflows, or where the terms' sizes pass :data:`MODAL_SPREAD` times the
+    largest |y| (their cancellation would leave fewer than about 8 digits of the roots'), or
+    where y is not real within 1e-8 of the terms' sizes (a conjugate pair's phases, each
+    omega t rounded, leave about omega t times the rounding unit).
+    """
+    if roots.size == 0:
+        return np.full_like(times, start)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        moved = _expm1(roots[None, :] * times[:, None])
+        exponents = logs[None, :] + np.log(np.abs(moved))
+        if np.any(np.isnan(exponents)) or np.any(exponents > 709.0):
             return None
-        output = (exponentials(roots, times[:, None]) * weights).sum(axis=1)
-    if np.any(np.abs(output.imag) > 1e-9 * np.maximum(1.0, np.abs(output.real))):
+        terms = np.exp(exponents) * np.exp(1j * (phases[None, :] + np.angle(moved)))
+        output = start + terms.sum(axis=1)
+        size = max(float(np.abs(output).max()), np.finfo(float).tiny)
+        spread = float(np.abs(terms).sum(axis=1).max())
+    if not np.isfinite(spread) or spread > MODAL_SPREAD * size:
+        return None
+    if np.any(np.abs(output.imag) > 1e-8 * spread):
         return None
     return output.real
+
+
+#: The largest ratio of the sum of the modes' sizes to the largest |y(t)| a modal response is
+#: taken at: the roots are found to about 1e-14 of their sizes, so y keeps about 8 digits.
+MODAL_SPREAD = 1e6
+
+
+def _expm1(values: np.ndarray) -> np.ndarray:
+    """exp(z) - 1 for complex z, accurate where |z| is small: expm1(x) cos y - 2 sin(y/2)**2
+    + 1j exp(x) sin y.
+
+    Examples
+    --------
+    >>> complex(_expm1(np.array([1e-30 + 1e-30j]))[0])
+    (1e-30+1e-30j)
+    """
+    real, imag = values.real, values.imag
+    with np.errstate(over="ignore", invalid="ignore"):
+        growth = np.exp(real)
+        result = (np.expm1(real) * np.cos(imag) - 2.0 * np.sin(imag / 2.0) ** 2
+                  + 1j * np.where(imag == 0.0, 0.0, growth * np.sin(imag)))
+    return np.where(growth == 0.0, -1.0 + 0j, result)
 
 
 def _propagate(matrix: np.ndarray, start: np.ndarray, times: np.ndarray) -> np.ndarray:
@@ -318,11 +385,20 @@ def _propagate(matrix: np.ndarray, start: np.ndarray, times: np.ndarray) -> np.n
     return states
 
 
-def _step_response(numerator: np.ndarray, closed: np.ndarray, times: np.ndarray) -> np.ndarray:
-    """Unit-step response of numerator/closed (closed monic, numerator as long): the state of the
-    realisation augmented by the constant input, propagated exactly."""
+def _step_response(numerator: np.ndarray, closed: np.ndarray, times: np.ndarray,
+                   roots: np.ndarray) -> np.ndarray:
+    """Unit-step response of numerator/closed (closed monic with ``roots``, numerator as long):
+    the state of the realisation augmented by the constant input, propagated exactly; where a
+    step of ``times`` is too long for the roots to take exp(A t) as it is (see
+    :data:`DIRECT_NORM`), the sum of the modes (:func:`_modal_step_response`) when it holds."""
     if closed.size == 1:
         return np.full_like(times, numerator[-1])
+    if _beyond_direct(closed, times):
+        modal = _modal_step_response(numerator, roots, times)
+        if modal is None:
+            modal = _stiff_response(numerator, closed, roots, times, impulse=False)
+        if modal is not None:
+            return modal
     a, b, c, d = _controllable_realisation(numerator, closed)
     order = a.shape[0]
     augmented = np.zeros((order + 1, order + 1))
@@ -332,6 +408,104 @@ def _step_response(numerator: np.ndarray, closed: np.ndarray, times: np.ndarray)
     states = _propagate(augmented, start, times)
     with np.errstate(over="ignore", invalid="ignore"):
         return states[:, :order] @ c + d
+
+
+def _modal_step_response(numerator: np.ndarray, roots: np.ndarray, times: np.ndarray
+                         ) -> np.ndarray | None:
+    """y(t) of Y(s) = N(s) / (s p(s)) from its residues: D + sum_i w_i (exp(r_i t) - 1) with
+    w_i = N(r_i) / (r_i p'(r_i)), N(r_i) = b prod_l (r_i - z_l) from the zeros z_l of N,
+    p'(r_i) = prod_(j != i) (r_i - r_j) and D = y(0+) the direct term (the residue at s = 0 is
+    constant and gives no motion); None where 0 and the roots are not distinct or the sum loses
+    its digits (see :func:`_sum_of_modes`).
+    """
+    nonzero = np.flatnonzero(numerator)
+    if nonzero.size == 0:
+        return np.zeros_like(times)
+    leading = float(numerator[nonzero[0]])
+    zeros = doubles.roots(numerator, "N(s)").astype(complex)
+    roots = roots.astype(complex)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        differences = roots[:, None] - roots[None, :]
+        np.fill_diagonal(differences, 1.0)
+        if np.any(differences == 0) or np.any(roots == 0):
+            return None
+        at_zeros = roots[:, None] - zeros[None, :]
+        logs = (math.log(abs(leading)) + np.log(np.abs(at_zeros)).sum(axis=1)
+                - np.log(np.abs(roots)) - np.log(np.abs(differences)).sum(axis=1))
+        phases = (math.atan2(0.0, leading) + np.angle(at_zeros).sum(axis=1)
+                  - np.angle(roots) - np.angle(differences).sum(axis=1))
+    return _sum_of_modes(float(numerator[0]), logs, phases, roots, times)
+
+
+#: A group of modes whose roots (at its own scale) all have real parts below -DECAYED_RATE has
+#: decayed entirely (exp(-DECAYED_RATE t) = 0) by the time exp(DECAYED_LOG): where its own
+#: times would pass the doubles, they are cut there.
+DECAYED_RATE = 1e-3
+DECAYED_LOG = 690.0
+
+#: A group of modes is scaled by exp(-log tau): below log tau = -EDGE_LOG (2.2e-308, the
+#: smallest normal double) tau has lost digits and its inverse overflows.
+EDGE_LOG = 708.0
+
+
+class _StiffResponseError(Exception):
+    """A stiff closed loop's response that no route here keeps the digits of (see
+    :func:`_stiff_response`); :func:`_response` names the gain and raises LocusRangeError."""
+
+
+def _stiff_response(numerator: np.ndarray, closed: np.ndarray, roots: np.ndarray,
+                    times: np.ndarray, *, impulse: bool) -> np.ndarray | None:
+    """The step (or, ``impulse``, the impulse) response of numerator/closed as the sum of one
+    response per group of roots at scales far apart (:mod:`rootlocus.partialfractions`), each
+    taken in its own time t tau_g where it is an ordinary system: nearly coinciding roots in a
+    group, and times at which the slow modes have hardly moved, keep their digits there. None
+    where the roots form one group (the loop is not stiff: the caller's matrix exponential
+    holds).
+
+    Raises
+    ------
+    _StiffResponseError
+        Where the groups' responses cancel beyond :data:`MODAL_SPREAD` (a direct term beside a
+        fast group: their sum is far smaller than each) or pass the doubles in their own time.
+    """
+    at_zero = closed.size - 1 - int(np.flatnonzero(closed)[-1])
+    groups = root_groups(closed[:closed.size - at_zero]) if closed.size - at_zero > 1 else []
+    if at_zero:                                    # roots at 0 join the smallest group near 1
+        if groups and groups[0][0] <= math.log(SEPARATION):
+            groups[0] = (groups[0][0], groups[0][1] + at_zero)
+        else:
+            groups.insert(0, (0.0, at_zero))
+    if len(groups) <= 1:
+        return None
+    if groups[0][0] < -EDGE_LOG:
+        raise _StiffResponseError("its slowest modes lie below the normal doubles (their "
+                                  f"roots are about {math.exp(groups[0][0]):.3g} in size), "
+                                  "where they cannot be scaled to their own time")
+    total = np.full_like(times, 0.0 if impulse else float(numerator[0]))
+    spread = np.abs(total)
+    for fraction in group_fractions(numerator, roots, groups):
+        with np.errstate(over="ignore"):
+            scaled_times = times * math.exp(fraction.log_scale)
+        part_numerator, log_gain = fraction.numerator, fraction.log_gain
+        if impulse:                                # the impulse response of R is the step of x R
+            part_numerator = np.concatenate([part_numerator[1:], [0.0]])
+            log_gain += fraction.log_scale
+        if not np.all(np.isfinite(scaled_times)):
+            if np.any(fraction.roots.real > -DECAYED_RATE):
+                raise _StiffResponseError("its fastest modes' times pass the doubles")
+            scaled_times = np.minimum(times * math.exp(fraction.log_scale - DECAYED_LOG), 1.0)
+            scaled_times = scaled_times * math.exp(DECAYED_LOG)   # decayed: exp(-1e-3 t) = 0
+        part = _step_response(part_numerator, fraction.denominator, scaled_times, fraction.roots)
+        with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+            contribution = fraction.sign * np.sign(part) * np.exp(log_gain + np.log(np.abs(part)))
+        total = total + contribution
+        spread = spread + np.abs(contribution)
+    if not np.all(np.isfinite(spread)):
+        return total                               # beyond LIMIT: the caller names it
+    if spread.max() > MODAL_SPREAD * max(float(np.abs(total).max()), np.finfo(float).tiny):
+        raise _StiffResponseError("the responses of its groups of modes cancel beyond the "
+                                  "digits of double precision")
+    return total
 
 
 def _controllable_realisation(numerator: np.ndarray, closed: np.ndarray
