@@ -19,7 +19,8 @@ Examples
 >>> np.roots([1.0, 1e290, 0.0, 3e284])[1:].tolist()
 [0.0, 0.0]
 >>> found = graded_roots(np.array([1.0, 1e290, 0.0, 3e284]))
->>> sorted(abs(r) for r in found)[:2] == [abs(np.sqrt(3e284 / 1e290 + 0j))] * 2
+>>> small = sorted(found, key=abs)[:2]                 # +-j sqrt(3e-6), to 1e-14 of their size
+>>> bool(np.allclose(small, [-1j * np.sqrt(3e-6), 1j * np.sqrt(3e-6)], rtol=1e-14, atol=0))
 True
 """
 
