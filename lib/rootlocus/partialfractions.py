@@ -29,6 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .rootscales import scaled_to
+
 
 @dataclass(frozen=True, eq=False)
 class GroupFraction:
@@ -61,9 +63,10 @@ class GroupFraction:
 def group_fractions(numerator: np.ndarray, roots: np.ndarray, groups: list[tuple[float, int]]
                     ) -> list[GroupFraction]:
     """The fractions of numerator(s) / prod (s - roots) over ``groups`` (``(log tau, count)``
-    smallest first, as :func:`rootlocus.rootscales.root_groups` gives them; the roots are taken
-    in that order by size). ``numerator`` has as many coefficients as the roots plus one (its
-    direct term, the first, is not in any fraction); no root may be 0.
+    smallest first, as :func:`rootlocus.rootscales.root_groups` gives them, roots at 0 counted
+    in the first; the roots are taken in that order by size). ``numerator`` has as many
+    coefficients as the roots plus one, the denominator being monic: its first is the direct
+    term D, which no fraction holds (N = D p + ..., and p is 0 modulo every group's q_g).
     """
     ordered = roots[np.argsort(np.abs(roots), kind="stable")].astype(complex)
     members, begin = [], 0
@@ -71,16 +74,9 @@ def group_fractions(numerator: np.ndarray, roots: np.ndarray, groups: list[tuple
         members.append((log_scale, ordered[begin:begin + count]))
         begin += count
     degree = roots.size
-    powers = np.arange(degree, -1, -1)
-    nonzero = numerator != 0
-    with np.errstate(divide="ignore"):
-        numerator_logs = np.where(nonzero, np.log(np.abs(numerator)), -np.inf)
     fractions = []
     for index, (log_scale, own) in enumerate(members):
-        scaled_logs = numerator_logs + powers * log_scale
-        top = float(scaled_logs.max())
-        with np.errstate(under="ignore"):
-            scaled_numerator = np.where(nonzero, np.sign(numerator) * np.exp(scaled_logs - top), 0.0)
+        scaled_numerator, top = scaled_to(numerator, log_scale)
         denominator = np.poly(own / math.exp(log_scale)).real
         other_product, log_size, sign = np.array([1.0]), top - degree * log_scale, 1.0
         for other_index, (other_scale, other) in enumerate(members):
@@ -88,12 +84,12 @@ def group_fractions(numerator: np.ndarray, roots: np.ndarray, groups: list[tuple
                 continue
             if other_index < index:
                 factor = np.poly(other / math.exp(log_scale)).real
-            else:
-                factor = np.poly(math.exp(log_scale) / other).real[::-1]   # prod (1 - x tau / r)
-                size = np.prod(-other / np.exp(other_scale))
-                log_size -= float(np.log(np.abs(other / np.exp(other_scale))).sum()) + (
-                    other.size * (other_scale - log_scale))
-                sign *= float(np.sign(size.real))
+            else:                    # prod (x - r / tau) = prod (-r / tau) prod (1 - x tau / r)
+                factor = np.poly(math.exp(log_scale) / other).real[::-1]
+                at_own_scale = other / math.exp(other_scale)
+                log_size -= (float(np.log(np.abs(at_own_scale)).sum())
+                             + other.size * (other_scale - log_scale))
+                sign *= float(np.sign(np.prod(-at_own_scale).real))
             other_product = _remainder(np.polymul(other_product, factor), denominator)
         fraction = _solve_modulo(scaled_numerator, other_product, denominator)
         fractions.append(GroupFraction(

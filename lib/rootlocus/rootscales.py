@@ -118,22 +118,34 @@ def graded_roots(coefficients: np.ndarray) -> np.ndarray:
     groups = root_groups(trimmed) if trimmed.size > 2 else []
     if len(groups) <= 1:
         return np.roots(coefficients)
-    degree = trimmed.size - 1
-    powers = np.arange(degree, -1, -1)
-    with np.errstate(divide="ignore"):
-        logs = np.log(np.abs(trimmed))
     found = [np.zeros(at_zero, dtype=complex)]
     below = 0
     for scale, count in groups:
-        scaled_logs = logs + powers * scale
-        with np.errstate(under="ignore"):
-            scaled = np.sign(trimmed) * np.exp(scaled_logs - scaled_logs.max())
-        roots = _pencil_roots(scaled)
+        roots = _pencil_roots(scaled_to(trimmed, scale)[0])
         roots = roots[np.argsort(np.abs(roots), kind="stable")]
         found.append(roots[below:below + count] * math.exp(scale))
         below += count
     roots = np.concatenate(found)
     return roots if np.any(roots.imag) else roots.real      # real when all are, as numpy's
+
+
+def scaled_to(coefficients: np.ndarray, log_scale: float) -> tuple[np.ndarray, float]:
+    """The polynomial in x = s / tau (tau = exp(log_scale)), its coefficients c_j tau**j
+    divided by the largest of them, and the log of that largest: computed in logarithms, so
+    that none overflows (those far below the largest underflow to 0).
+
+    Examples
+    --------
+    >>> scaled, log_top = scaled_to(np.array([1.0, 1e200, 1e300]), math.log(1e100))
+    >>> scaled.tolist(), round(log_top / math.log(10), 9)        # 1e200 x**2 + 1e300 x + 1e300
+    ([0.01, 1.0, 1.0], 300.0)
+    """
+    powers = np.arange(coefficients.size - 1, -1, -1)
+    with np.errstate(divide="ignore"):
+        logs = np.log(np.abs(coefficients)) + powers * log_scale
+    top = float(logs.max())
+    with np.errstate(under="ignore"):
+        return np.sign(coefficients) * np.exp(logs - top), top
 
 
 def _pencil_roots(coefficients: np.ndarray) -> np.ndarray:
@@ -155,4 +167,4 @@ def _pencil_roots(coefficients: np.ndarray) -> np.ndarray:
         return linalg.eigvals(companion, leading, check_finite=False).astype(complex)
 
 
-__all__ = ["SEPARATION", "graded_roots", "newton_polygon", "root_groups"]
+__all__ = ["SEPARATION", "graded_roots", "newton_polygon", "root_groups", "scaled_to"]
