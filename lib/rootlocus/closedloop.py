@@ -308,16 +308,22 @@ def _modal_free_response(roots: np.ndarray, times: np.ndarray) -> np.ndarray | N
     y(0) = 1); None when the roots are not distinct or the sum loses its digits (see
     :func:`_sum_of_modes`)."""
     roots = roots.astype(complex)
+    differences = _differences(roots)
+    if differences is None:
+        return None
     with np.errstate(divide="ignore", invalid="ignore"):
-        differences = roots[None, :] - roots[:, None]
-        np.fill_diagonal(differences, 1.0)
-        if np.any(differences == 0):
-            return None
-        ratios = roots[None, :] / differences
+        ratios = -roots[None, :] / differences          # r_j / (r_j - r_i), row i
         np.fill_diagonal(ratios, 1.0)
         logs = np.log(np.abs(ratios)).sum(axis=1)
         phases = np.angle(ratios).sum(axis=1)
     return _sum_of_modes(1.0, logs, phases, roots, times)
+
+
+def _differences(roots: np.ndarray) -> np.ndarray | None:
+    """r_i - r_j (row i, column j), 1 on the diagonal; None where two roots coincide."""
+    differences = roots[:, None] - roots[None, :]
+    np.fill_diagonal(differences, 1.0)
+    return None if np.any(differences == 0) else differences
 
 
 def _sum_of_modes(start: float, logs: np.ndarray, phases: np.ndarray, roots: np.ndarray,
@@ -424,11 +430,10 @@ def _modal_step_response(numerator: np.ndarray, roots: np.ndarray, times: np.nda
     leading = float(numerator[nonzero[0]])
     zeros = doubles.roots(numerator, "N(s)").astype(complex)
     roots = roots.astype(complex)
+    differences = _differences(roots)
+    if differences is None or np.any(roots == 0):
+        return None
     with np.errstate(divide="ignore", invalid="ignore"):
-        differences = roots[:, None] - roots[None, :]
-        np.fill_diagonal(differences, 1.0)
-        if np.any(differences == 0) or np.any(roots == 0):
-            return None
         at_zeros = roots[:, None] - zeros[None, :]
         logs = (math.log(abs(leading)) + np.log(np.abs(at_zeros)).sum(axis=1)
                 - np.log(np.abs(roots)) - np.log(np.abs(differences)).sum(axis=1))
@@ -493,8 +498,7 @@ def _stiff_response(numerator: np.ndarray, closed: np.ndarray, roots: np.ndarray
         if not np.all(np.isfinite(scaled_times)):
             if np.any(fraction.roots.real > -DECAYED_RATE):
                 raise _StiffResponseError("its fastest modes' times pass the doubles")
-            scaled_times = np.minimum(times * math.exp(fraction.log_scale - DECAYED_LOG), 1.0)
-            scaled_times = scaled_times * math.exp(DECAYED_LOG)   # decayed: exp(-1e-3 t) = 0
+            scaled_times = np.minimum(scaled_times, math.exp(DECAYED_LOG))  # exp(-1e-3 t) = 0
         part = _step_response(part_numerator, fraction.denominator, scaled_times, fraction.roots)
         with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
             contribution = fraction.sign * np.sign(part) * np.exp(log_gain + np.log(np.abs(part)))

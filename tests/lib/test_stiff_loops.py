@@ -121,13 +121,8 @@ def test_step_response_of_a_near_double_slow_root_beside_a_fast_one():
     loop = OpenLoop.from_coeffs(num=[1e200], den=den - [0, 0, 0, 1e200])       # k = 1 closes it
     times = np.linspace(0.0, 8.0, 9)
     outputs = closed_loop_responses(loop, [1.0], times, kind="step").outputs[0]
-    truth = [float(y) for y in 1 - mpmath_double_root_step(times)]
+    truth = [1 - (1 + t) * math.exp(-t) for t in times]   # the step of 1/(s + 1)**2, its limit
     assert outputs == pytest.approx(truth, abs=1e-7)
-
-
-def mpmath_double_root_step(times: np.ndarray) -> np.ndarray:
-    """1 - y(t) of 1/(s + 1)**2 (the near-double root's limit): (1 + t) exp(-t)."""
-    return np.array([(1 + t) * math.exp(-t) for t in times])
 
 
 def test_a_stiff_loop_with_a_mode_at_the_end_of_the_doubles_is_refused_by_name():
